@@ -1,0 +1,102 @@
+# poe - build, test, benchmark, install.
+#
+#   make                 libpoe.a and libpoe.so in build/cc-double/ (build/cc-float/ with FLOAT=1)
+#   make test            C tests, then the Python tests; ends "N passed, N failed"
+#   make check           test in double and float, with gcc and clang, and sanitize
+#   make FLOAT=1 test    the same with poe_real = float
+#   make CC=clang test   with clang
+#   make sanitize        C tests under AddressSanitizer + UBSan (clang)
+#   make cross           the core for Cortex-M4F (float) and Cortex-M7 (double)
+#   make bench           benchmarks (bench/RESULTS.md)
+#   make install PREFIX=/usr/local DESTDIR=
+#
+# MAX_JOINTS=N sets POE_MAX_JOINTS (default 64).
+
+CC       ?= cc
+FLOAT    ?= 0
+OPT      ?= -O2
+PREFIX   ?= /usr/local
+DESTDIR  ?=
+VERSION  := 0.1.0
+WARN     := -std=c99 -Wall -Wextra -Wpedantic -Werror
+CFLAGS_POE = $(WARN) $(OPT) $(EXTRA_CFLAGS)
+CPPFLAGS_POE = -Iinclude $(CONFIG_DEFS)
+
+ifeq ($(FLOAT),1)
+CONFIG_DEFS += -DPOE_FLOAT
+LIB_CFLAGS  += -Wdouble-promotion  # the library only: tests compute references in double
+endif
+# One build directory per compiler and precision, so that switching either
+# never links stale objects.
+BUILD    ?= build/$(notdir $(firstword $(CC)))-$(if $(filter 1,$(FLOAT)),float,double)
+ifdef MAX_JOINTS
+CONFIG_DEFS += -DPOE_MAX_JOINTS=$(MAX_JOINTS)
+endif
+
+SRC   := $(wildcard libpoe/*.c)
+HDR   := $(wildcard include/poe/*.h) libpoe/lie.h
+OBJ   := $(SRC:libpoe/%.c=$(BUILD)/obj/%.o)
+PIC   := $(SRC:libpoe/%.c=$(BUILD)/pic/%.o)
+CTESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(wildcard tests/test_*.c))
+
+.PHONY: all test test-c check sanitize cross bench demo install clean
+all: $(BUILD)/libpoe.a $(BUILD)/libpoe.so
+
+$(BUILD)/obj/%.o: libpoe/%.c $(HDR) | $(BUILD)/obj
+	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) $(LIB_CFLAGS) -c $< -o $@
+$(BUILD)/pic/%.o: libpoe/%.c $(HDR) | $(BUILD)/pic
+	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) $(LIB_CFLAGS) -fPIC -c $< -o $@
+$(BUILD)/libpoe.a: $(OBJ)
+	rm -f $@ && ar rcs $@ $^
+$(BUILD)/libpoe.so: $(PIC)
+	$(CC) -shared -o $@ $^ -lm
+$(BUILD)/obj $(BUILD)/pic $(BUILD)/tests:
+	mkdir -p $@
+
+$(BUILD)/tests/%: tests/%.c tests/check.h tests/golden.h tests/models.h $(BUILD)/libpoe.a | $(BUILD)/tests
+	$(CC) $(CPPFLAGS_POE) -Itests $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
+
+test-c: $(CTESTS)
+	@sh tests/run_tests.sh $(CTESTS) tests/check_cross.sh
+
+test: test-c
+
+check:
+	@sh tests/check_all.sh
+
+# Sanitizers need their own objects: a separate build directory.
+sanitize:
+	$(MAKE) BUILD=build/sanitize CC=clang \
+	  EXTRA_CFLAGS="-g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
+	  test-c
+
+# Cross builds for Cortex-M (../shared/NOTES-toolchain.md): float on an M4F,
+# double on an M7. tests/check_cross.sh checks what the objects reference.
+CROSS_CC ?= arm-none-eabi-gcc
+CROSS_M4F := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+CROSS_M7  := -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16
+cross:
+	$(MAKE) BUILD=build/cross-m4f CC=$(CROSS_CC) FLOAT=1 \
+	  EXTRA_CFLAGS="$(CROSS_M4F) -fno-math-errno" build/cross-m4f/libpoe.a
+	$(MAKE) BUILD=build/cross-m7 CC=$(CROSS_CC) FLOAT=0 \
+	  EXTRA_CFLAGS="$(CROSS_M7) -fno-math-errno" build/cross-m7/libpoe.a
+
+demo: $(BUILD)/examples/dynamics_tour
+	@$(BUILD)/examples/dynamics_tour
+
+$(BUILD)/examples/%: examples/%.c $(BUILD)/libpoe.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
+
+bench:
+	@$(MAKE) -s -C bench
+
+install: all
+	mkdir -p $(DESTDIR)$(PREFIX)/include/poe $(DESTDIR)$(PREFIX)/lib/pkgconfig
+	cp include/poe/*.h $(DESTDIR)$(PREFIX)/include/poe/
+	cp $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(DESTDIR)$(PREFIX)/lib/
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' \
+	    -e 's|@CFLAGS@|$(CONFIG_DEFS)|' poe.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/poe.pc
+
+clean:
+	rm -rf build out

@@ -1,0 +1,17 @@
+/* poe/cholesky.h - Cholesky factorization of a symmetric positive definite
+ * matrix, for the mass matrix. */
+#ifndef POE_CHOLESKY_H
+#define POE_CHOLESKY_H
+
+#include "poe/config.h"
+#include "poe/status.h"
+
+/* A = L L^T in place: A (n x n, row-major) receives L in its lower triangle
+ * (the strict upper triangle is left as it was). POE_ERR_SINGULAR when a
+ * pivot is not above n * eps times the largest diagonal entry. */
+poe_status poe_cholesky(int n, poe_real *A);
+
+/* Solves L L^T x = b in place (b becomes x), L from poe_cholesky. */
+poe_status poe_cholesky_solve(int n, const poe_real *L, poe_real *b);
+
+#endif

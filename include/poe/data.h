@@ -1,0 +1,53 @@
+/* poe/data.h - the scratch space of the algorithms, owned by the caller.
+ *
+ * One poe_data per thread (or per concurrent computation): every algorithm
+ * writes into it and reads the model only, so sharing one model between
+ * threads is safe. Fields marked "out" are documented results that later
+ * calls overwrite; the rest is scratch. Size: about
+ * (190 + POE_MAX_JOINTS) * POE_MAX_JOINTS * sizeof(poe_real) bytes. */
+#ifndef POE_DATA_H
+#define POE_DATA_H
+
+#include "poe/model.h"
+
+#define POE_N POE_MAX_JOINTS
+
+typedef struct poe_data {
+    /* Kinematics (out: every algorithm that takes q writes T; forward
+     * kinematics, Jacobians, CRBA and the RNEA derivatives write X and s). */
+    poe_transform T[POE_N];     /* T_{parent,i}(q) = M_i exp([S_i] q_i) */
+    poe_transform X[POE_N];     /* T_{0,i}(q): pose of link i in the base frame */
+    poe_real s[POE_N][6];       /* Ad_{X_i} S_i: joint screws in the base frame */
+
+    /* RNEA in link frames (paper, Figure 1) and ABA (out for poe_rnea:
+     * V, Vd, W; for poe_aba: V, Vd). */
+    poe_real V[POE_N][6];       /* link twist in its own frame */
+    poe_real Vd[POE_N][6];      /* its time derivative (gravity included as base acceleration) */
+    poe_real W[POE_N][6];       /* wrench joint i transmits to link i, in frame i */
+
+    /* ABA (Featherstone, "Rigid Body Dynamics Algorithms", table 7.1) */
+    poe_real IA[POE_N][36];     /* articulated inertia, 6x6 row-major */
+    poe_real pA[POE_N][6];      /* articulated bias force */
+    poe_real U[POE_N][6];       /* IA_i S_i */
+    poe_real c[POE_N][6];       /* velocity-product acceleration ad_{V_i} S_i qd_i */
+    poe_real Dinv[POE_N];       /* 1 / (S_i^T IA_i S_i) */
+    poe_real u[POE_N];          /* tau_i - S_i^T pA_i */
+
+    /* Base-frame recursions (CRBA, RNEA derivatives) */
+    poe_real v[POE_N][6];       /* twist of link i in the base frame */
+    poe_real a[POE_N][6];       /* its time derivative, gravity included */
+    poe_real h[POE_N][6];       /* momentum of the subtree of i */
+    poe_real f[POE_N][6];       /* wrench on the subtree of i, base frame */
+    poe_inertia Ic[POE_N];      /* composite inertia of the subtree of i, base frame */
+    poe_real Bw[POE_N][6];      /* d/dt Ic: its angular block, packed symmetric (see rnea_derivatives.c) */
+    poe_real Bk[POE_N][3];      /* d/dt Ic, coupling vector */
+    poe_real dv[POE_N][6];      /* v_{parent} x s_i */
+    poe_real da[POE_N][6];      /* v_{parent} x (v_{parent} x s_i) + a_{parent} x s_i */
+
+    /* Mass matrix and its Cholesky factor (forward dynamics by CRBA) */
+    poe_real Mq[POE_N * POE_N];
+    poe_real b[POE_N];
+} poe_data;
+
+#undef POE_N
+#endif

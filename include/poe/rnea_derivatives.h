@@ -1,0 +1,24 @@
+/* poe/rnea_derivatives.h - exact partial derivatives of inverse dynamics. */
+#ifndef POE_RNEA_DERIVATIVES_H
+#define POE_RNEA_DERIVATIVES_H
+
+#include "poe/data.h"
+
+/* The n x n matrices (row-major, entry [i*n + j] = d tau_i / d x_j) of the
+ * partial derivatives of tau = RNEA(q, qd, qdd) with respect to q, qd and
+ * qdd; dtau_dqdd is the mass matrix M(q). This is the paper's Figure 3 for
+ * every direction at once, in the base frame (see rnea_derivatives.c), in
+ * O(n d) for a tree of depth d. */
+poe_status poe_rnea_derivatives(const poe_model *m, poe_data *d, const poe_real *q,
+                                const poe_real *qd, const poe_real *qdd, poe_real *dtau_dq,
+                                poe_real *dtau_dqd, poe_real *dtau_dqdd);
+
+/* As poe_rnea_derivatives with external wrenches fext (n x 6 in link frames,
+ * as poe_rnea_fext; NULL for none); tau (n values, may be NULL) receives the
+ * torques themselves. */
+poe_status poe_rnea_derivatives_fext(const poe_model *m, poe_data *d, const poe_real *q,
+                                     const poe_real *qd, const poe_real *qdd,
+                                     const poe_real *fext, poe_real *tau, poe_real *dtau_dq,
+                                     poe_real *dtau_dqd, poe_real *dtau_dqdd);
+
+#endif

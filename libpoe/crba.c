@@ -1,0 +1,33 @@
+/* Composite rigid body algorithm (Featherstone, "Rigid Body Dynamics
+ * Algorithms", 6.2) with the composite inertias in the base frame, where
+ * adding a child's inertia to its parent's is a sum of ten parameters:
+ *   Ic_i = sum of I_k over the subtree of i,  M_ij = s_j . (Ic_i s_i)
+ * for j on the path from the base to i. */
+#include "poe/crba.h"
+#include "poe/kinematics.h"
+#include "lie.h"
+
+poe_status poe_crba(const poe_model *m, poe_data *d, const poe_real *q, poe_real *M)
+{
+    poe_status st;
+    int i, j, k, n;
+    if (!m || !d || !q || !M)
+        return POE_ERR_NULL;
+    if ((st = poe_forward_kinematics(m, d, q)) != POE_OK)
+        return st;
+    n = m->n;
+    for (i = 0; i < n; ++i)
+        inertia_transform(&d->X[i], &m->G[i], &d->Ic[i]);
+    for (k = 0; k < n * n; ++k)
+        M[k] = 0;
+    for (i = n - 1; i >= 0; --i) {
+        const int p = m->parent[i];
+        poe_real F[6];
+        inertia_apply(&d->Ic[i], d->s[i], F);
+        for (j = i; j >= 0; j = m->parent[j])
+            M[i * n + j] = M[j * n + i] = v6_dot(F, d->s[j]);
+        if (p >= 0)
+            inertia_add_to(&d->Ic[i], &d->Ic[p]);
+    }
+    return all_finite(M, n * n) ? POE_OK : POE_ERR_NONFINITE;
+}

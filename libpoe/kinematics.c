@@ -1,0 +1,26 @@
+/* Forward kinematics T_{0,i} = T_{0,parent} M_i exp([S_i] q_i) and the
+ * base-frame joint screws s_i = Ad_{T_{0,i}} S_i. */
+#include "poe/kinematics.h"
+#include "lie.h"
+
+poe_status poe_forward_kinematics(const poe_model *m, poe_data *d, const poe_real *q)
+{
+    poe_status st;
+    int i;
+    if (!m || !d || !q)
+        return POE_ERR_NULL;
+    if ((st = model_check_topology(m)) != POE_OK)
+        return st;
+    if (!all_finite(q, m->n))
+        return POE_ERR_NONFINITE;
+    for (i = 0; i < m->n; ++i) {
+        const int p = m->parent[i];
+        joint_transform(&m->M[i], m->S[i], q[i], &d->T[i]);
+        if (p < 0)
+            d->X[i] = d->T[i];
+        else
+            tf_mul(&d->X[p], &d->T[i], &d->X[i]);
+        twist_Ad(&d->X[i], m->S[i], d->s[i]);
+    }
+    return POE_OK;
+}

@@ -1,0 +1,104 @@
+/* check.h - the C test harness: counts checks, prints what failed with the
+ * worst error and its tolerance, and ends with "N passed, N failed".
+ * Tolerances for double and float builds are set here, in one place. */
+#ifndef POE_TESTS_CHECK_H
+#define POE_TESTS_CHECK_H
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include "poe/poe.h"
+
+#ifdef POE_FLOAT
+#define TOL_GOLDEN 2e-3   /* against Pinocchio's double results, relative */
+#define TOL_FD 2e-2       /* analytic derivative against central differences */
+#define TOL_ID 1e-4       /* algebraic identities */
+#define FD_STEP 3e-3
+#else
+#define TOL_GOLDEN 1e-10
+#define TOL_FD 1e-6
+#define TOL_ID 1e-11
+#define FD_STEP 1e-6
+#endif
+
+static int check_passed, check_failed;
+
+static inline void check_true(int ok, const char *fmt, ...)
+{
+    va_list ap;
+    if (ok) {
+        ++check_passed;
+        return;
+    }
+    ++check_failed;
+    printf("FAIL: ");
+    va_start(ap, fmt);
+    vprintf(fmt, ap);
+    va_end(ap);
+    printf("\n");
+}
+
+/* max |a - b| <= tol * max(1, max |b|); prints the worst entry if not. */
+static inline void check_near(const char *what, const poe_real *a, const double *b, int count,
+                       double tol)
+{
+    double scale = 1, worst = 0;
+    int k, at = 0;
+    for (k = 0; k < count; ++k)
+        scale = fmax(scale, fabs(b[k]));
+    for (k = 0; k < count; ++k) {
+        const double e = fabs((double)a[k] - b[k]);
+        if (!(e <= worst)) { /* NaN counts as worst */
+            worst = e;
+            at = k;
+        }
+    }
+    check_true(worst <= tol * scale, "%s: worst error %.3g at [%d] (got %.17g, want %.17g), "
+               "tolerance %.3g x scale %.3g", what, worst, at, count ? (double)a[at] : 0.0,
+               count ? b[at] : 0.0, tol, scale);
+}
+
+/* check_near for two poe_real arrays */
+static inline void check_near_r(const char *what, const poe_real *a, const poe_real *b, int count,
+                         double tol)
+{
+    static double bd[4096];
+    int k;
+    for (k = 0; k < count && k < 4096; ++k)
+        bd[k] = (double)b[k];
+    check_near(what, a, bd, count < 4096 ? count : 4096, tol);
+}
+
+static inline void check_status(poe_status got, poe_status want, const char *what)
+{
+    check_true(got == want, "%s: status %s, want %s", what, poe_status_string(got),
+               poe_status_string(want));
+}
+
+static inline int check_summary(const char *name)
+{
+    printf("%s: %d passed, %d failed\n", name, check_passed, check_failed);
+    return check_failed != 0;
+}
+
+/* Deterministic pseudo-random numbers in [-1, 1) (xorshift64*). */
+typedef struct rng {
+    unsigned long long s;
+} rng;
+
+static inline double rng_uniform(rng *r)
+{
+    r->s ^= r->s >> 12;
+    r->s ^= r->s << 25;
+    r->s ^= r->s >> 27;
+    return (double)((r->s * 2685821657736338717ULL) >> 11) / 4503599627370496.0 - 1.0;
+}
+
+static inline void rng_fill(rng *r, poe_real *x, int count, double scale)
+{
+    int k;
+    for (k = 0; k < count; ++k)
+        x[k] = (poe_real)(scale * rng_uniform(r));
+}
+
+#endif
