@@ -13,6 +13,7 @@ poe_status poe_forward_kinematics(const poe_model *m, poe_data *d, const poe_rea
         return st;
     if (!all_finite(q, m->n))
         return POE_ERR_NONFINITE;
+    d->linearized = 0; /* s changes: an earlier linearization is void */
     for (i = 0; i < m->n; ++i) {
         const int p = m->parent[i];
         joint_transform(&m->M[i], m->S[i], q[i], &d->T[i]);

@@ -31,7 +31,16 @@
  *   d tau_j / d q_i   = s_j . (s_i x* W_i + B_i c_i + c_i x* h_i + Ic_i g_i)
  *   d tau_j / d qd_i  = s_j . (B_i s_i + s_i x* h_i + 2 Ic_i c_i)
  *   d tau_j / d qdd_i = s_j . beta_i.
- * All other entries are zero. */
+ * All other entries are zero.
+ *
+ * Contracted with a weight vector g on the rows, the sums over i and j
+ * factor into subtree sums A_j = sum g_i alpha_i, Bv_j = sum g_i beta_i
+ * (over i in the subtree of j) and path sums sigma_i = sum g_j s_j (over j
+ * from the base to i), which is why g^T dtau/dq costs O(n):
+ *   (g^T dtau/dq)_i   = A_i . c_i + Bv_i . g_i + Gq_i . sigma_lambda(i)
+ *   (g^T dtau/dqd)_i  = A_i . s_i + 2 Bv_i . c_i + Gv_i . sigma_lambda(i)
+ *   (g^T dtau/dqdd)_i = Bv_i . s_i + beta_i . sigma_lambda(i)
+ * with Gq_i, Gv_i the vectors in brackets of the strict-ancestor formulas. */
 #include "poe/rnea_derivatives.h"
 #include "poe/kinematics.h"
 #include "lie.h"
@@ -75,12 +84,15 @@ static void rate_apply(const poe_real Bw[6], const poe_real Bk[3], const poe_rea
     v3_cross(x, Bk, out + 3); /* -k x w */
 }
 
+/* The mark of a linearization of a model of n joints in d->linearized: a
+ * cookie, so that uninitialized scratch is not mistaken for one. */
+#define LINEARIZED(m) (0x4c494e00 | (m)->n)
+
 static poe_status check_args(const poe_model *m, const poe_data *d, const poe_real *q,
-                             const poe_real *qd, const poe_real *qdd, const poe_real *fext,
-                             const poe_real *dq, const poe_real *dqd, const poe_real *dqdd)
+                             const poe_real *qd, const poe_real *qdd, const poe_real *fext)
 {
     poe_status st;
-    if (!m || !d || !q || !qd || !qdd || !dq || !dqd || !dqdd)
+    if (!m || !d || !q || !qd || !qdd)
         return POE_ERR_NULL;
     if ((st = model_check_topology(m)) != POE_OK)
         return st;
@@ -139,30 +151,26 @@ static void accumulate(poe_data *d, int i, int p)
     v6_add(d->f[i], d->f[p]);
 }
 
-poe_status poe_rnea_derivatives_fext(const poe_model *m, poe_data *d, const poe_real *q,
-                                     const poe_real *qd, const poe_real *qdd,
-                                     const poe_real *fext, poe_real *tau, poe_real *dq,
-                                     poe_real *dqd, poe_real *dqdd)
+poe_status poe_rnea_linearize(const poe_model *m, poe_data *d, const poe_real *q,
+                              const poe_real *qd, const poe_real *qdd, const poe_real *fext,
+                              poe_real *tau)
 {
     poe_status st;
-    int i, j, k, n;
-    if ((st = check_args(m, d, q, qd, qdd, fext, dq, dqd, dqdd)) != POE_OK)
+    int i, k;
+    if ((st = check_args(m, d, q, qd, qdd, fext)) != POE_OK)
         return st;
     if ((st = poe_forward_kinematics(m, d, q)) != POE_OK)
         return st;
-    n = m->n;
     forward_pass(m, d, qd, qdd, fext);
-    for (k = 0; k < n * n; ++k)
-        dq[k] = dqd[k] = dqdd[k] = 0;
-
-    for (i = n - 1; i >= 0; --i) {
+    /* Backward pass: when it reaches i, the composites of i are complete. */
+    for (i = m->n - 1; i >= 0; --i) {
         const poe_real *s = d->s[i], *c = d->dv[i], *g = d->da[i];
-        poe_real alpha[6], beta[6], Gq[6], Gv[6], t1[6], t2[6];
-        /* alpha = B s - s x* h; beta = Ic s */
+        poe_real *alpha = d->alpha[i], *beta = d->beta[i], *Gq = d->Gq[i], *Gv = d->Gv[i];
+        poe_real t1[6], t2[6];
+        /* alpha = B s - s x* h; beta = Ic s; Gv = B s + s x* h + 2 Ic c */
         rate_apply(d->Bw[i], d->Bk[i], s, alpha);
         wrench_cross(s, d->h[i], t1);
         inertia_apply(&d->Ic[i], s, beta);
-        /* Gv = B s + s x* h + 2 Ic c */
         inertia_apply(&d->Ic[i], c, t2);
         for (k = 0; k < 6; ++k) {
             Gv[k] = alpha[k] + t1[k] + 2 * t2[k];
@@ -178,7 +186,39 @@ poe_status poe_rnea_derivatives_fext(const poe_model *m, poe_data *d, const poe_
         v6_add(t1, Gq);
         if (tau)
             tau[i] = v6_dot(s, d->f[i]);
+        if (m->parent[i] >= 0)
+            accumulate(d, i, m->parent[i]);
+    }
+    if (tau && !all_finite(tau, m->n))
+        return POE_ERR_NONFINITE;
+    d->linearized = LINEARIZED(m);
+    return POE_OK;
+}
 
+static poe_status check_linearized(const poe_model *m, const poe_data *d)
+{
+    poe_status st;
+    if (!m || !d)
+        return POE_ERR_NULL;
+    if ((st = model_check_topology(m)) != POE_OK)
+        return st;
+    return d->linearized == LINEARIZED(m) ? POE_OK : POE_ERR_ARGUMENT;
+}
+
+poe_status poe_rnea_linearization_matrices(const poe_model *m, const poe_data *d,
+                                           poe_real *dq, poe_real *dqd, poe_real *dqdd)
+{
+    poe_status st;
+    int i, j, k, n;
+    if ((st = check_linearized(m, d)) != POE_OK)
+        return st;
+    if (!dq || !dqd || !dqdd)
+        return POE_ERR_NULL;
+    n = m->n;
+    for (k = 0; k < n * n; ++k)
+        dq[k] = dqd[k] = dqdd[k] = 0;
+    for (i = 0; i < n; ++i) {
+        const poe_real *alpha = d->alpha[i], *beta = d->beta[i];
         for (j = i; j >= 0; j = m->parent[j]) {
             const poe_real *sj = d->s[j];
             const poe_real Mij = v6_dot(beta, sj);
@@ -186,18 +226,67 @@ poe_status poe_rnea_derivatives_fext(const poe_model *m, poe_data *d, const poe_
             dqd[i * n + j] = v6_dot(alpha, sj) + 2 * v6_dot(beta, d->dv[j]);
             dqdd[i * n + j] = Mij;
             if (j != i) {
-                dq[j * n + i] = v6_dot(sj, Gq);
-                dqd[j * n + i] = v6_dot(sj, Gv);
+                dq[j * n + i] = v6_dot(sj, d->Gq[i]);
+                dqd[j * n + i] = v6_dot(sj, d->Gv[i]);
                 dqdd[j * n + i] = Mij;
             }
         }
-        if (m->parent[i] >= 0)
-            accumulate(d, i, m->parent[i]);
     }
-    if (!all_finite(dq, n * n) || !all_finite(dqd, n * n) || !all_finite(dqdd, n * n) ||
-        (tau && !all_finite(tau, n)))
+    return all_finite(dq, n * n) && all_finite(dqd, n * n) && all_finite(dqdd, n * n)
+               ? POE_OK
+               : POE_ERR_NONFINITE;
+}
+
+poe_status poe_rnea_linearization_vjp(const poe_model *m, poe_data *d, const poe_real *g,
+                                      poe_real *gq, poe_real *gqd, poe_real *gqdd)
+{
+    const poe_real zero[6] = {0, 0, 0, 0, 0, 0};
+    poe_status st;
+    int i, k, n;
+    if ((st = check_linearized(m, d)) != POE_OK)
+        return st;
+    if (!g || !gq || !gqd || !gqdd)
+        return POE_ERR_NULL;
+    n = m->n;
+    if (!all_finite(g, n))
         return POE_ERR_NONFINITE;
-    return POE_OK;
+    /* subtree sums A (sa), Bv (sb): leaves to base */
+    for (i = n - 1; i >= 0; --i)
+        for (k = 0; k < 6; ++k) {
+            d->sa[i][k] = g[i] * d->alpha[i][k];
+            d->sb[i][k] = g[i] * d->beta[i][k];
+        }
+    for (i = n - 1; i > 0; --i)
+        if (m->parent[i] >= 0) {
+            v6_add(d->sa[i], d->sa[m->parent[i]]);
+            v6_add(d->sb[i], d->sb[m->parent[i]]);
+        }
+    /* path sums sigma (ps): base to leaves, and the products */
+    for (i = 0; i < n; ++i) {
+        const int p = m->parent[i];
+        const poe_real *sig = p < 0 ? zero : d->ps[p];
+        for (k = 0; k < 6; ++k)
+            d->ps[i][k] = sig[k] + g[i] * d->s[i][k];
+        gq[i] = v6_dot(d->sa[i], d->dv[i]) + v6_dot(d->sb[i], d->da[i]) + v6_dot(d->Gq[i], sig);
+        gqd[i] = v6_dot(d->sa[i], d->s[i]) + 2 * v6_dot(d->sb[i], d->dv[i]) +
+                 v6_dot(d->Gv[i], sig);
+        gqdd[i] = v6_dot(d->sb[i], d->s[i]) + v6_dot(d->beta[i], sig);
+    }
+    return all_finite(gq, n) && all_finite(gqd, n) && all_finite(gqdd, n) ? POE_OK
+                                                                         : POE_ERR_NONFINITE;
+}
+
+poe_status poe_rnea_derivatives_fext(const poe_model *m, poe_data *d, const poe_real *q,
+                                     const poe_real *qd, const poe_real *qdd,
+                                     const poe_real *fext, poe_real *tau, poe_real *dq,
+                                     poe_real *dqd, poe_real *dqdd)
+{
+    poe_status st;
+    if (!dq || !dqd || !dqdd)
+        return POE_ERR_NULL;
+    if ((st = poe_rnea_linearize(m, d, q, qd, qdd, fext, tau)) != POE_OK)
+        return st;
+    return poe_rnea_linearization_matrices(m, d, dq, dqd, dqdd);
 }
 
 poe_status poe_rnea_derivatives(const poe_model *m, poe_data *d, const poe_real *q,

@@ -58,6 +58,31 @@ static void check_model(const char *name, const poe_model *m, rng *r, int with_f
         snprintf(what, sizeof what, "%s: dtau/dqdd vs central differences", name);
         check_near_r(what, dqdd, fd, n * n, TOL_FD);
 
+        { /* g^T dtau/dx without the matrices */
+            poe_real gw[N], gq[N], gqd[N], gqdd[N], ref[3][N];
+            int i, j;
+            rng_fill(r, gw, n, 1.0);
+            check_status(poe_rnea_linearize(m, &data, q, qd, qdd, fext, tau2), POE_OK, "linearize");
+            check_status(poe_rnea_linearization_vjp(m, &data, gw, gq, gqd, gqdd), POE_OK, "vjp");
+            for (j = 0; j < n; ++j) {
+                double a = 0, b = 0, c = 0;
+                for (i = 0; i < n; ++i) {
+                    a += (double)(gw[i] * dq[i * n + j]);
+                    b += (double)(gw[i] * dqd[i * n + j]);
+                    c += (double)(gw[i] * dqdd[i * n + j]);
+                }
+                ref[0][j] = (poe_real)a, ref[1][j] = (poe_real)b, ref[2][j] = (poe_real)c;
+            }
+            snprintf(what, sizeof what, "%s: vjp = g^T dtau/dq", name);
+            check_near_r(what, gq, ref[0], n, TOL_ID * 100);
+            snprintf(what, sizeof what, "%s: vjp = g^T dtau/dqd", name);
+            check_near_r(what, gqd, ref[1], n, TOL_ID * 100);
+            snprintf(what, sizeof what, "%s: vjp = g^T dtau/dqdd", name);
+            check_near_r(what, gqdd, ref[2], n, TOL_ID * 100);
+            poe_jacobian(m, &data, q, 0, NULL, POE_FRAME_WORLD, fd);
+            check_status(poe_rnea_linearization_vjp(m, &data, gw, gq, gqd, gqdd), POE_ERR_ARGUMENT,
+                         "vjp after another call voids the linearization");
+        }
         check_status(poe_crba(m, &data, q, M), POE_OK, "crba");
         snprintf(what, sizeof what, "%s: CRBA = dtau/dqdd", name);
         check_near_r(what, M, dqdd, n * n, TOL_ID * 10);

@@ -11,6 +11,11 @@
 #define POE_MAX_JOINTS 64
 #endif
 
+/* Control points of one B-spline curve (poe/bspline.h). */
+#ifndef POE_MAX_CONTROL_POINTS
+#define POE_MAX_CONTROL_POINTS 64
+#endif
+
 /* Bodies of a model under construction: links plus frames attached by fixed
  * joints (see poe/builder.h). */
 #ifndef POE_MAX_BODIES

@@ -41,8 +41,13 @@ typedef struct poe_data {
     poe_inertia Ic[POE_N];      /* composite inertia of the subtree of i, base frame */
     poe_real Bw[POE_N][6];      /* d/dt Ic: its angular block, packed symmetric (see rnea_derivatives.c) */
     poe_real Bk[POE_N][3];      /* d/dt Ic, coupling vector */
-    poe_real dv[POE_N][6];      /* v_{parent} x s_i */
-    poe_real da[POE_N][6];      /* v_{parent} x (v_{parent} x s_i) + a_{parent} x s_i */
+    poe_real dv[POE_N][6];      /* c_i = v_{parent} x s_i */
+    poe_real da[POE_N][6];      /* g_i = v_{parent} x c_i + a_{parent} x s_i */
+
+    /* The linearization of RNEA (poe_rnea_linearize; see rnea_derivatives.c) */
+    poe_real alpha[POE_N][6], beta[POE_N][6], Gq[POE_N][6], Gv[POE_N][6];
+    poe_real sa[POE_N][6], sb[POE_N][6], ps[POE_N][6]; /* vector-Jacobian products */
+    int      linearized;        /* marks alpha..Gv, s, dv, da as the last linearization */
 
     /* Mass matrix and its Cholesky factor (forward dynamics by CRBA) */
     poe_real Mq[POE_N * POE_N];

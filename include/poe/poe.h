@@ -21,5 +21,9 @@
 #include "poe/aba.h"
 #include "poe/cholesky.h"
 #include "poe/forward_dynamics.h"
+#include "poe/gauss.h"
+#include "poe/bspline.h"
+#include "poe/trajectory.h"
+#include "poe/effort.h"
 
 #endif

@@ -21,4 +21,21 @@ poe_status poe_rnea_derivatives_fext(const poe_model *m, poe_data *d, const poe_
                                      const poe_real *fext, poe_real *tau, poe_real *dtau_dq,
                                      poe_real *dtau_dqd, poe_real *dtau_dqdd);
 
+/* The two halves of poe_rnea_derivatives_fext. poe_rnea_linearize computes
+ * tau (may be NULL) and leaves in d the linearization of RNEA at (q, qd,
+ * qdd, fext); then poe_rnea_linearization_matrices gives the three n x n
+ * matrices, O(n d), and poe_rnea_linearization_vjp gives the products
+ * gq = g^T dtau/dq, gqd = g^T dtau/dqd, gqdd = g^T dtau/dqdd for any weight
+ * vector g (n values), O(n): the gradient of a cost on tau (paper, eq. 8)
+ * without forming a matrix. Both return POE_ERR_ARGUMENT unless d holds a
+ * linearization of this model (another call on d that takes q voids it). */
+poe_status poe_rnea_linearize(const poe_model *m, poe_data *d, const poe_real *q,
+                              const poe_real *qd, const poe_real *qdd, const poe_real *fext,
+                              poe_real *tau);
+poe_status poe_rnea_linearization_matrices(const poe_model *m, const poe_data *d,
+                                           poe_real *dtau_dq, poe_real *dtau_dqd,
+                                           poe_real *dtau_dqdd);
+poe_status poe_rnea_linearization_vjp(const poe_model *m, poe_data *d, const poe_real *g,
+                                      poe_real *gq, poe_real *gqd, poe_real *gqdd);
+
 #endif

@@ -1,0 +1,148 @@
+/* The effort integral and its gradient by Gauss-Legendre quadrature. */
+#include "poe/effort.h"
+#include "poe/rnea.h"
+#include "poe/rnea_derivatives.h"
+#include "lie.h"
+
+#define P1 (POE_MAX_DEGREE + 1)
+
+static poe_status check_args(const poe_model *m, const poe_data *d, const poe_bspline *b,
+                             const poe_real *P, poe_real T, const poe_effort_config *cfg,
+                             const poe_effort_value *out)
+{
+    poe_status st;
+    if (!m || !d || !b || !P || !cfg || !out)
+        return POE_ERR_NULL;
+    if ((st = model_check_topology(m)) != POE_OK)
+        return st;
+    if ((st = poe_bspline_check(b)) != POE_OK)
+        return st;
+    if (cfg->points < 1 || cfg->points > POE_MAX_GAUSS_POINTS)
+        return POE_ERR_SIZE;
+    if (!isfinite(T) || !all_finite(P, b->m * m->n) ||
+        (cfg->weight && !all_finite(cfg->weight, m->n)))
+        return POE_ERR_NONFINITE;
+    return T > 0 ? POE_OK : POE_ERR_ARGUMENT;
+}
+
+/* Adds c * (gq B0 + gqd B1 + gqdd B2) to the rows first..first+p of G. */
+static void add_basis_gradient(int n, int p, int first, const poe_real *B, poe_real c,
+                               const poe_real *gq, const poe_real *gqd, const poe_real *gqdd,
+                               poe_real *G)
+{
+    int r, j;
+    for (r = 0; r <= p; ++r) {
+        const poe_real b0 = c * B[r], b1 = c * B[p + 1 + r], b2 = c * B[2 * (p + 1) + r];
+        poe_real *row = G + (first + r) * n;
+        for (j = 0; j < n; ++j)
+            row[j] += gq[j] * b0 + gqd[j] * b1 + gqdd[j] * b2;
+    }
+}
+
+/* One quadrature node: its basis (derivatives in t), velocities, and the
+ * quadrature weight times dt/du. */
+typedef struct node {
+    int n, p, first;
+    const poe_real *B, *qd, *qdd;
+    poe_real c; /* quadrature weight times dt/du */
+} node;
+
+/* Adds one node's share of a quadratic form 1/2 g^T tau, g = (weights) tau:
+ * to its value, and, when G is not NULL, to its P gradient G and to the
+ * integrand of its T derivative. */
+static poe_status add_form(const poe_model *m, poe_data *d, const node *nd, const poe_real *g,
+                           const poe_real *tau, poe_real *G, poe_real *value, poe_real *rate)
+{
+    poe_real gq[POE_MAX_JOINTS], gqd[POE_MAX_JOINTS], gqdd[POE_MAX_JOINTS], e = 0, dedT = 0;
+    poe_status st;
+    int j;
+    for (j = 0; j < nd->n; ++j)
+        e += g[j] * tau[j] / 2;
+    *value += nd->c * e;
+    if (!G)
+        return POE_OK;
+    if ((st = poe_rnea_linearization_vjp(m, d, g, gq, gqd, gqdd)) != POE_OK)
+        return st;
+    add_basis_gradient(nd->n, nd->p, nd->first, nd->B, nd->c, gq, gqd, gqdd, G);
+    /* at fixed s: dqd/dT = -qd/T, dqdd/dT = -2 qdd/T; dt = T ds */
+    for (j = 0; j < nd->n; ++j)
+        dedT -= gqd[j] * nd->qd[j] + 2 * gqdd[j] * nd->qdd[j];
+    *rate += nd->c * (e + dedT); /* the caller divides by T */
+    return POE_OK;
+}
+
+poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, const poe_real *P,
+                      poe_real T, const poe_effort_config *cfg, poe_effort_value *out,
+                      poe_real *dJ_dP, poe_real *dJp_dP)
+{
+    const poe_real *gx, *gw;
+    poe_real B[3 * P1], q[POE_MAX_JOINTS], qd[POE_MAX_JOINTS], qdd[POE_MAX_JOINTS];
+    poe_real tau[POE_MAX_JOINTS], g[POE_MAX_JOINTS], gp[POE_MAX_JOINTS];
+    poe_real L, dJ_dT = 0, dJp_dT = 0;
+    const int grad = dJ_dP || dJp_dP;
+    int n, p, span, k, j, r, has_passive = 0;
+    poe_status st;
+    if ((st = check_args(m, d, b, P, T, cfg, out)) != POE_OK)
+        return st;
+    n = m->n, p = b->degree;
+    poe_gauss_legendre(cfg->points, &gx, &gw);
+    for (j = 0; j < n; ++j)
+        has_passive |= m->passive[j];
+    for (k = 0; k < b->m * n; ++k) {
+        if (dJ_dP)
+            dJ_dP[k] = 0;
+        if (dJp_dP)
+            dJp_dP[k] = 0;
+    }
+    out->J = out->Jp = 0;
+    L = b->knots[b->m] - b->knots[p];
+    for (span = p; span < b->m; ++span) {
+        const poe_real u0 = b->knots[span], u1 = b->knots[span + 1];
+        if (!(u1 > u0))
+            continue;
+        for (k = 0; k < cfg->points; ++k) {
+            /* node u in the span; t = T (u - u_start) / L, so dt = (T / L) du,
+             * d/dt = (L / T) d/du */
+            const poe_real u = (u0 + u1) / 2 + (u1 - u0) / 2 * gx[k];
+            const poe_real c = (u1 - u0) / 2 * gw[k] * T / L, f1 = L / T, f2 = f1 * f1;
+            node nd;
+            int first;
+            if ((st = poe_bspline_basis(b, u, 2, &first, B)) != POE_OK)
+                return st;
+            for (r = 0; r <= p; ++r) { /* basis derivatives in t */
+                B[p + 1 + r] *= f1;
+                B[2 * (p + 1) + r] *= f2;
+            }
+            for (j = 0; j < n; ++j) {
+                poe_real s0 = 0, s1 = 0, s2 = 0;
+                for (r = 0; r <= p; ++r) {
+                    const poe_real x = P[(first + r) * n + j];
+                    s0 += B[r] * x;
+                    s1 += B[p + 1 + r] * x;
+                    s2 += B[2 * (p + 1) + r] * x;
+                }
+                q[j] = s0, qd[j] = s1, qdd[j] = s2;
+            }
+            st = grad ? poe_rnea_linearize(m, d, q, qd, qdd, cfg->fext, tau)
+                      : poe_rnea_fext(m, d, q, qd, qdd, cfg->fext, tau);
+            if (st != POE_OK)
+                return st;
+            for (j = 0; j < n; ++j) {
+                const poe_real w = cfg->weight ? cfg->weight[j] : 1;
+                g[j] = m->passive[j] ? 0 : w * w * tau[j];
+                gp[j] = m->passive[j] ? tau[j] : 0;
+            }
+            nd.n = n, nd.p = p, nd.first = first, nd.B = B, nd.qd = qd, nd.qdd = qdd, nd.c = c;
+            if ((st = add_form(m, d, &nd, g, tau, dJ_dP, &out->J, &dJ_dT)) != POE_OK)
+                return st;
+            if (has_passive &&
+                (st = add_form(m, d, &nd, gp, tau, dJp_dP, &out->Jp, &dJp_dT)) != POE_OK)
+                return st;
+        }
+    }
+    out->dJ_dT = dJ_dP ? dJ_dT / T : 0;
+    out->dJp_dT = dJp_dP ? dJp_dT / T : 0;
+    if (!isfinite(out->J) || !isfinite(out->Jp) || !isfinite(out->dJ_dT))
+        return POE_ERR_NONFINITE;
+    return POE_OK;
+}
