@@ -22,6 +22,10 @@ static poe_status check_args(const poe_model *m, const poe_data *d, const poe_bs
     if (!isfinite(T) || !all_finite(P, b->m * m->n) ||
         (cfg->weight && !all_finite(cfg->weight, m->n)))
         return POE_ERR_NONFINITE;
+    if (cfg->dmodel && (st = model_check_topology(cfg->dmodel)) != POE_OK)
+        return st;
+    if (cfg->dmodel && cfg->dmodel->n != m->n)
+        return POE_ERR_SIZE;
     return T > 0 ? POE_OK : POE_ERR_ARGUMENT;
 }
 
@@ -39,35 +43,48 @@ static void add_basis_gradient(int n, int p, int first, const poe_real *B, poe_r
     }
 }
 
-/* One quadrature node: its basis (derivatives in t), velocities, and the
- * quadrature weight times dt/du. */
+/* One quadrature node: its basis (derivatives in t), velocities, the
+ * derivatives of the drive terms, dtau/dparam, and the quadrature weight
+ * times dt/du. */
 typedef struct node {
     int n, p, first;
-    const poe_real *B, *qd, *qdd;
-    poe_real c; /* quadrature weight times dt/du */
+    const poe_real *B, *qd, *qdd, *act_dqd, *act_dqdd, *tau_param;
+    poe_real c;
 } node;
+
+/* The partial sums of one quadratic form over the nodes. */
+typedef struct form {
+    poe_real value, rate_T, rate_param;
+} form;
 
 /* Adds one node's share of a quadratic form 1/2 g^T tau, g = (weights) tau:
  * to its value, and, when G is not NULL, to its P gradient G and to the
- * integrand of its T derivative. */
+ * integrands of its T and parameter derivatives. */
 static poe_status add_form(const poe_model *m, poe_data *d, const node *nd, const poe_real *g,
-                           const poe_real *tau, poe_real *G, poe_real *value, poe_real *rate)
+                           const poe_real *tau, poe_real *G, form *f)
 {
     poe_real gq[POE_MAX_JOINTS], gqd[POE_MAX_JOINTS], gqdd[POE_MAX_JOINTS], e = 0, dedT = 0;
     poe_status st;
     int j;
     for (j = 0; j < nd->n; ++j)
         e += g[j] * tau[j] / 2;
-    *value += nd->c * e;
+    f->value += nd->c * e;
     if (!G)
         return POE_OK;
     if ((st = poe_rnea_linearization_vjp(m, d, g, gq, gqd, gqdd)) != POE_OK)
         return st;
+    for (j = 0; j < nd->n; ++j) { /* the drive terms are diagonal */
+        gqd[j] += g[j] * nd->act_dqd[j];
+        gqdd[j] += g[j] * nd->act_dqdd[j];
+    }
     add_basis_gradient(nd->n, nd->p, nd->first, nd->B, nd->c, gq, gqd, gqdd, G);
     /* at fixed s: dqd/dT = -qd/T, dqdd/dT = -2 qdd/T; dt = T ds */
     for (j = 0; j < nd->n; ++j)
         dedT -= gqd[j] * nd->qd[j] + 2 * gqdd[j] * nd->qdd[j];
-    *rate += nd->c * (e + dedT); /* the caller divides by T */
+    f->rate_T += nd->c * (e + dedT); /* the caller divides by T */
+    if (nd->tau_param)
+        for (j = 0; j < nd->n; ++j)
+            f->rate_param += nd->c * g[j] * nd->tau_param[j];
     return POE_OK;
 }
 
@@ -78,7 +95,9 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
     const poe_real *gx, *gw;
     poe_real B[3 * P1], q[POE_MAX_JOINTS], qd[POE_MAX_JOINTS], qdd[POE_MAX_JOINTS];
     poe_real tau[POE_MAX_JOINTS], g[POE_MAX_JOINTS], gp[POE_MAX_JOINTS];
-    poe_real L, dJ_dT = 0, dJp_dT = 0;
+    poe_real act_dqd[POE_MAX_JOINTS], act_dqdd[POE_MAX_JOINTS], tau_param[POE_MAX_JOINTS];
+    poe_real L;
+    form fa = {0, 0, 0}, fp = {0, 0, 0};
     const int grad = dJ_dP || dJp_dP;
     int n, p, span, k, j, r, has_passive = 0;
     poe_status st;
@@ -94,7 +113,8 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
         if (dJp_dP)
             dJp_dP[k] = 0;
     }
-    out->J = out->Jp = 0;
+    for (j = 0; j < n; ++j)
+        act_dqd[j] = act_dqdd[j] = 0;
     L = b->knots[b->m] - b->knots[p];
     for (span = p; span < b->m; ++span) {
         const poe_real u0 = b->knots[span], u1 = b->knots[span + 1];
@@ -127,22 +147,38 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
                       : poe_rnea_fext(m, d, q, qd, qdd, cfg->fext, tau);
             if (st != POE_OK)
                 return st;
+            if (cfg->actuators &&
+                ((st = poe_actuator_torque(cfg->actuators, n, qd, qdd, tau)) != POE_OK ||
+                 (grad && (st = poe_actuator_derivatives(cfg->actuators, n, qd, act_dqd,
+                                                         act_dqdd)) != POE_OK)))
+                return st;
+            /* dtau/dparam: RNEA of the derivative model (leaves the
+             * linearization in d alone: RNEA writes only link-frame fields) */
+            if (grad && cfg->dmodel &&
+                (st = poe_rnea(cfg->dmodel, d, q, qd, qdd, tau_param)) != POE_OK)
+                return st;
             for (j = 0; j < n; ++j) {
                 const poe_real w = cfg->weight ? cfg->weight[j] : 1;
                 g[j] = m->passive[j] ? 0 : w * w * tau[j];
                 gp[j] = m->passive[j] ? tau[j] : 0;
             }
-            nd.n = n, nd.p = p, nd.first = first, nd.B = B, nd.qd = qd, nd.qdd = qdd, nd.c = c;
-            if ((st = add_form(m, d, &nd, g, tau, dJ_dP, &out->J, &dJ_dT)) != POE_OK)
+            nd.n = n, nd.p = p, nd.first = first, nd.B = B, nd.qd = qd, nd.qdd = qdd;
+            nd.act_dqd = act_dqd, nd.act_dqdd = act_dqdd, nd.c = c;
+            nd.tau_param = cfg->dmodel ? tau_param : NULL;
+            if ((st = add_form(m, d, &nd, g, tau, dJ_dP, &fa)) != POE_OK)
                 return st;
-            if (has_passive &&
-                (st = add_form(m, d, &nd, gp, tau, dJp_dP, &out->Jp, &dJp_dT)) != POE_OK)
+            if (has_passive && (st = add_form(m, d, &nd, gp, tau, dJp_dP, &fp)) != POE_OK)
                 return st;
         }
     }
-    out->dJ_dT = dJ_dP ? dJ_dT / T : 0;
-    out->dJp_dT = dJp_dP ? dJp_dT / T : 0;
-    if (!isfinite(out->J) || !isfinite(out->Jp) || !isfinite(out->dJ_dT))
-        return POE_ERR_NONFINITE;
-    return POE_OK;
+    out->J = fa.value;
+    out->dJ_dT = fa.rate_T / T;
+    out->dJ_dparam = fa.rate_param;
+    out->Jp = fp.value;
+    out->dJp_dT = fp.rate_T / T;
+    out->dJp_dparam = fp.rate_param;
+    return isfinite(out->J) && isfinite(out->Jp) && isfinite(out->dJ_dT) &&
+                   isfinite(out->dJp_dT) && isfinite(out->dJ_dparam)
+               ? POE_OK
+               : POE_ERR_NONFINITE;
 }

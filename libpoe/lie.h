@@ -19,6 +19,7 @@
 #define FABS(x) fabsf(x)
 #define FMAX(x, y) fmaxf(x, y)
 #define ATAN2(y, x) atan2f(y, x)
+#define TANH(x) tanhf(x)
 #define POE_EPS FLT_EPSILON
 #define POE_TOL_UNIT 1e-5f /* |axis| - 1, R^T R - 1 */
 #else
@@ -28,6 +29,7 @@
 #define FABS(x) fabs(x)
 #define FMAX(x, y) fmax(x, y)
 #define ATAN2(y, x) atan2(y, x)
+#define TANH(x) tanh(x)
 #define POE_EPS DBL_EPSILON
 #define POE_TOL_UNIT 1e-9
 #endif

@@ -17,8 +17,8 @@ passed=0
 failed=0
 # libm (both precisions), the memory functions GCC may call for struct
 # copies (freestanding C requires them), and the ARM EABI runtime.
-allowed_m7='^(sin|cos|sqrt|fabs|fmax|atan2|memcpy|memset|memmove|__aeabi_.*)$'
-allowed_m4f='^(sinf|cosf|sqrtf|fabsf|fmaxf|atan2f|memcpy|memset|memmove|__aeabi_[^d].*)$'
+allowed_m7='^(sin|cos|sqrt|fabs|fmax|atan2|tanh|memcpy|memset|memmove|__aeabi_.*)$'
+allowed_m4f='^(sinf|cosf|sqrtf|fabsf|fmaxf|atan2f|tanhf|memcpy|memset|memmove|__aeabi_[^d].*)$'
 for target in m4f m7; do
     eval allowed=\$allowed_$target
     lib="build/cross-$target/libpoe.a"

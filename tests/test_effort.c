@@ -109,6 +109,7 @@ static void check_problem(const char *name, poe_model *m, rng *r, int degree, in
     for (k = 0; k < n; ++k)
         w[k] = (poe_real)(1.0 + 0.5 * rng_uniform(r));
     rng_fill(r, fext, 6 * n, 3.0);
+    memset(&cfg, 0, sizeof cfg);
     cfg.points = 8;
     cfg.weight = with_extras ? w : NULL;
     cfg.fext = with_extras ? fext : NULL;
@@ -152,10 +153,11 @@ static void check_convergence(poe_model *m, rng *r)
 {
     poe_trajectory tr;
     poe_real x[POE_MAX_CONTROL_POINTS * N], q0[N], q1[N];
-    poe_effort_config cfg = {0, NULL, NULL};
+    poe_effort_config cfg;
     poe_effort_value v;
     double ref;
     int k;
+    memset(&cfg, 0, sizeof cfg);
     poe_trajectory_init(&tr, 3, 10, m->n, 0, 0);
     rng_fill(r, q0, m->n, 1.5);
     rng_fill(r, q1, m->n, 1.5);
@@ -175,11 +177,97 @@ static void check_convergence(poe_model *m, rng *r)
     }
 }
 
+/* Drive terms and a payload parameter: the gradient through the armature
+ * and smoothed friction, and dJ/dmass against differences of the model's
+ * payload mass. */
+static void check_drives_and_payload(poe_model *m, rng *r)
+{
+    static poe_model unit, heavy, light;
+    const int n = m->n, link = n - 1;
+    const double T = 1.3, mass = 2.0, h = 1e-5;
+    poe_real arm[N], visc[N], coul[N], x[POE_MAX_CONTROL_POINTS * N], q0[N], q1[N];
+    poe_trajectory tr;
+    poe_actuators act;
+    poe_effort_config cfg;
+    poe_effort_value v;
+    poe_inertia plate, scaled;
+    const poe_real Ic[6] = {(poe_real)0.02, 0, 0, (poe_real)0.02, 0, (poe_real)0.04};
+    const poe_transform at = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)0.25}};
+    double jp = 0, jm = 0;
+    int k;
+    for (k = 0; k < n; ++k) {
+        arm[k] = (poe_real)(0.5 + 0.3 * rng_uniform(r));
+        visc[k] = (poe_real)(2.0 + rng_uniform(r));
+        coul[k] = (poe_real)(1.5 + rng_uniform(r));
+    }
+    act.armature = arm, act.viscous = visc, act.coulomb = coul, act.eps = (poe_real)0.2;
+    /* a 1 kg plate 0.25 m out along z of the last link, as the unit payload */
+    poe_inertia_from_com(1, &at, Ic, &plate);
+    unit = *m;
+    for (k = 0; k < n; ++k)
+        memset(&unit.G[k], 0, sizeof unit.G[k]);
+    unit.G[link] = plate;
+    heavy = *m;
+    scaled = plate;
+    scaled.m *= (poe_real)mass;
+    for (k = 0; k < 3; ++k)
+        scaled.h[k] *= (poe_real)mass;
+    for (k = 0; k < 6; ++k)
+        scaled.I[k] *= (poe_real)mass;
+    poe_inertia_add(&m->G[link], &scaled, &heavy.G[link]);
+
+    poe_trajectory_init(&tr, 5, 9, n, 0, 0);
+    rng_fill(r, q0, n, 1.0);
+    rng_fill(r, q1, n, 1.0);
+    poe_trajectory_straight_line(&tr, q0, q1, x);
+    poe_trajectory_control_points(&tr, x, q0, q1, P);
+    memset(&cfg, 0, sizeof cfg);
+    cfg.points = 8;
+    cfg.actuators = &act;
+    cfg.dmodel = &unit;
+    check_status(poe_effort(&heavy, &data, &tr.basis, P, (poe_real)T, &cfg, &v, G, NULL), POE_OK,
+                 "effort with drives and payload");
+    check_gradient("6R arm with drives and payload", &heavy, &tr.basis, G, (double)v.dJ_dT, T,
+                   &cfg, 0);
+    /* d/dmass by central differences of the payload mass in the model */
+    light = heavy;
+    for (k = 0; k < 2; ++k) {
+        const double mm = mass + (k ? -h : h);
+        poe_inertia s2 = plate;
+        int c;
+        s2.m *= (poe_real)mm;
+        for (c = 0; c < 3; ++c)
+            s2.h[c] *= (poe_real)mm;
+        for (c = 0; c < 6; ++c)
+            s2.I[c] *= (poe_real)mm;
+        poe_inertia_add(&m->G[link], &s2, &light.G[link]);
+        if (k)
+            jm = value(&light, &tr.basis, P, T, &cfg, 0);
+        else
+            jp = value(&light, &tr.basis, P, T, &cfg, 0);
+    }
+    {
+        const double fdm = (jp - jm) / (2 * h);
+#ifdef POE_FLOAT
+        check_true(fabs((double)v.dJ_dparam - fdm) <= 5e-2 * fabs(fdm), "dJ/dmass");
+#else
+        check_true(fabs((double)v.dJ_dparam - fdm) <= 1e-6 * fabs(fdm),
+                   "dJ/dmass %.12g vs central differences %.12g", (double)v.dJ_dparam, fdm);
+#endif
+    }
+    /* friction without a smoothing speed is refused */
+    act.eps = 0;
+    check_status(poe_effort(&heavy, &data, &tr.basis, P, (poe_real)T, &cfg, &v, NULL, NULL),
+                 POE_ERR_ARGUMENT, "Coulomb friction with eps = 0");
+}
+
 static void check_errors(const poe_model *m)
 {
     poe_trajectory tr;
-    poe_effort_config cfg = {8, NULL, NULL};
+    poe_effort_config cfg;
     poe_effort_value v;
+    memset(&cfg, 0, sizeof cfg);
+    cfg.points = 8;
     poe_trajectory_init(&tr, 3, 6, m->n, 0, 0);
     memset(P, 0, sizeof P);
     check_status(poe_effort(m, &data, &tr.basis, P, 0, &cfg, &v, NULL, NULL), POE_ERR_ARGUMENT,
@@ -209,6 +297,7 @@ int main(void)
     check_problem("6R arm, cubic", &m, &r, 3, 10, 1);
     check_problem("6R arm, quintic", &m, &r, 5, 9, 0);
     check_convergence(&m, &r);
+    check_drives_and_payload(&m, &r);
     check_errors(&m);
     random_tree(&r, 12, &m);
     check_problem("12-joint tree, cubic", &m, &r, 3, 7, 1);
