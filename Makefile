@@ -33,14 +33,23 @@ ifdef MAX_JOINTS
 CONFIG_DEFS += -DPOE_MAX_JOINTS=$(MAX_JOINTS)
 endif
 
+# The optimizer (libpoe_opt, Ipopt) is a host tool, built in double only.
+HAVE_IPOPT := $(if $(filter 1,$(FLOAT)),,$(shell pkg-config --exists ipopt 2>/dev/null && echo 1))
+IPOPT_CFLAGS := $(if $(HAVE_IPOPT),$(shell pkg-config --cflags ipopt))
+IPOPT_LIBS   := $(if $(HAVE_IPOPT),$(shell pkg-config --libs ipopt))
+
 SRC   := $(wildcard libpoe/*.c)
 HDR   := $(wildcard include/poe/*.h) libpoe/lie.h
 OBJ   := $(SRC:libpoe/%.c=$(BUILD)/obj/%.o)
 PIC   := $(SRC:libpoe/%.c=$(BUILD)/pic/%.o)
 CTESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(wildcard tests/test_*.c))
+OPT_SRC := $(wildcard libpoe/opt/*.c)
+OPT_OBJ := $(OPT_SRC:libpoe/opt/%.c=$(BUILD)/opt/%.o)
+OPT_LIBS := $(if $(HAVE_IPOPT),$(BUILD)/libpoe_opt.a $(BUILD)/libpoe_opt.so)
+OPT_TESTS := $(if $(HAVE_IPOPT),$(patsubst tests/opt/%.c,$(BUILD)/tests/opt_%,$(wildcard tests/opt/test_*.c)))
 
 .PHONY: all test test-c check sanitize cross bench demo install clean
-all: $(BUILD)/libpoe.a $(BUILD)/libpoe.so
+all: $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(OPT_LIBS)
 
 $(BUILD)/obj/%.o: libpoe/%.c $(HDR) | $(BUILD)/obj
 	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) $(LIB_CFLAGS) -c $< -o $@
@@ -50,14 +59,24 @@ $(BUILD)/libpoe.a: $(OBJ)
 	rm -f $@ && ar rcs $@ $^
 $(BUILD)/libpoe.so: $(PIC)
 	$(CC) -shared -o $@ $^ -lm
-$(BUILD)/obj $(BUILD)/pic $(BUILD)/tests:
+$(BUILD)/obj $(BUILD)/pic $(BUILD)/tests $(BUILD)/opt:
 	mkdir -p $@
+
+$(BUILD)/opt/%.o: libpoe/opt/%.c $(HDR) include/poe/opt.h | $(BUILD)/opt
+	$(CC) $(CPPFLAGS_POE) $(IPOPT_CFLAGS) $(CFLAGS_POE) -fPIC -c $< -o $@
+$(BUILD)/libpoe_opt.a: $(OPT_OBJ)
+	rm -f $@ && ar rcs $@ $^
+$(BUILD)/libpoe_opt.so: $(OPT_OBJ) $(BUILD)/libpoe.so
+	$(CC) -shared -o $@ $(OPT_OBJ) -L$(BUILD) -lpoe $(IPOPT_LIBS) -lm
+$(BUILD)/tests/opt_%: tests/opt/%.c tests/check.h tests/models.h $(OPT_LIBS) $(BUILD)/libpoe.a | $(BUILD)/tests
+	$(CC) $(CPPFLAGS_POE) -Itests $(IPOPT_CFLAGS) $(CFLAGS_POE) $< $(BUILD)/libpoe_opt.a \
+	  $(BUILD)/libpoe.a $(IPOPT_LIBS) -lm -o $@
 
 $(BUILD)/tests/%: tests/%.c tests/check.h tests/golden.h tests/models.h $(BUILD)/libpoe.a | $(BUILD)/tests
 	$(CC) $(CPPFLAGS_POE) -Itests $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
 
-test-c: $(CTESTS)
-	@sh tests/run_tests.sh $(CTESTS) tests/check_cross.sh
+test-c: $(CTESTS) $(OPT_TESTS)
+	@sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) tests/check_cross.sh
 
 test: test-c
 
@@ -94,7 +113,7 @@ bench:
 install: all
 	mkdir -p $(DESTDIR)$(PREFIX)/include/poe $(DESTDIR)$(PREFIX)/lib/pkgconfig
 	cp include/poe/*.h $(DESTDIR)$(PREFIX)/include/poe/
-	cp $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(DESTDIR)$(PREFIX)/lib/
+	cp $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(OPT_LIBS) $(DESTDIR)$(PREFIX)/lib/
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' \
 	    -e 's|@CFLAGS@|$(CONFIG_DEFS)|' poe.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/poe.pc
 

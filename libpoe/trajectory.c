@@ -58,6 +58,15 @@ static int source_row(const poe_trajectory *tr, int i)
     return off + i - r;
 }
 
+int poe_trajectory_variable_index(const poe_trajectory *tr, int i, int j)
+{
+    int s;
+    if (check(tr) != POE_OK || i < 0 || i >= tr->basis.m || j < 0 || j >= tr->n)
+        return -1;
+    s = source_row(tr, i);
+    return s < 0 ? -1 : s * tr->n + j;
+}
+
 poe_status poe_trajectory_control_points(const poe_trajectory *tr, const poe_real *x,
                                          const poe_real *q0, const poe_real *q1, poe_real *P)
 {

@@ -59,8 +59,10 @@ static inline void random_tree(rng *r, int n, poe_model *m)
         tf_from_axis_angle(r, 1.5, p, &M);
         unit3(r, axis);
         random_inertia(r, &G);
-        poe_builder_add(&b, parent, i % 4 == 2 ? POE_JOINT_PRISMATIC : POE_JOINT_REVOLUTE, &M,
-                        axis, &G, NULL);
+        check_status(poe_builder_add(&b, parent, i % 4 == 2 ? POE_JOINT_PRISMATIC
+                                                             : POE_JOINT_REVOLUTE,
+                                     &M, axis, &G, NULL),
+                     POE_OK, "random tree joint");
     }
     for (i = 0; i < n; i += 3)
         if (poe_joint_is_revolute(m, i)) {
@@ -85,13 +87,18 @@ static inline void planar_chain(int n, poe_model *m)
         poe_transform M = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {i ? (poe_real)0.4 : 0, 0, 0}};
         poe_transform C = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {(poe_real)0.2, 0, 0}};
         poe_inertia G;
-        poe_inertia_from_com((poe_real)(2.0 + 0.5 * i), &C, Ic, &G);
-        poe_builder_add(&b, i, POE_JOINT_REVOLUTE, &M, y, &G, NULL);
+        check_status(poe_inertia_from_com((poe_real)(2.0 + 0.5 * i), &C, Ic, &G), POE_OK,
+                     "planar chain inertia");
+        check_status(poe_builder_add(&b, i, POE_JOINT_REVOLUTE, &M, y, &G, NULL), POE_OK,
+                     "planar chain joint");
     }
 }
 
 /* A 6R arm of Puma 560 geometry and mass (Corke & Armstrong-Helouvry 1994),
- * joint frames placed by the modified DH parameters of ../shared/MODEL-DATA.md. */
+ * joint frames placed by the modified DH parameters of ../shared/MODEL-DATA.md.
+ * Corke's link-3 moments (0.066, 0.086, 0.0125) violate the triangle
+ * inequality (0.066 + 0.0125 < 0.086), so poe refuses them: the smallest is
+ * raised to 0.020 here (and the axes are ordered x, z, y). */
 static inline void puma_like(poe_model *m)
 {
     const double alpha[6] = {0, -1.5707963267948966, 0, -1.5707963267948966, 1.5707963267948966,
@@ -100,7 +107,7 @@ static inline void puma_like(poe_model *m)
     const double mass[6] = {1e-3, 17.4, 4.8, 0.82, 0.34, 0.09};
     const double com[6][3] = {{0, 0, 0}, {0.068, 0.006, -0.016}, {0, -0.070, 0.014},
                               {0, 0, -0.019}, {0, 0, 0}, {0, 0, 0.032}};
-    const double I[6][3] = {{0.35, 0.35, 0.35}, {0.13, 0.524, 0.539}, {0.066, 0.0125, 0.086},
+    const double I[6][3] = {{0.35, 0.35, 0.35}, {0.13, 0.524, 0.539}, {0.066, 0.020, 0.086},
                             {1.8e-3, 1.8e-3, 1.3e-3}, {0.3e-3, 0.3e-3, 0.4e-3},
                             {0.15e-3, 0.15e-3, 0.04e-3}};
     const poe_real z[3] = {0, 0, 1};
@@ -116,9 +123,12 @@ static inline void puma_like(poe_model *m)
                            {(poe_real)com[i][0], (poe_real)com[i][1], (poe_real)com[i][2]}};
         const poe_real Ic[6] = {(poe_real)I[i][0], 0, 0, (poe_real)I[i][1], 0, (poe_real)I[i][2]};
         poe_inertia G;
-        poe_inertia_from_com((poe_real)mass[i], &C, Ic, &G);
-        poe_builder_add(&b, i, POE_JOINT_REVOLUTE, &M, z, &G, NULL);
+        check_status(poe_inertia_from_com((poe_real)mass[i], &C, Ic, &G), POE_OK,
+                     "Puma-like inertia");
+        check_status(poe_builder_add(&b, i, POE_JOINT_REVOLUTE, &M, z, &G, NULL), POE_OK,
+                     "Puma-like joint");
     }
+    check_true(m->n == 6, "Puma-like arm has %d joints", m->n);
 }
 
 #endif

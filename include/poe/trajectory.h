@@ -41,6 +41,9 @@ poe_status poe_trajectory_control_points(const poe_trajectory *tr, const poe_rea
  * satisfies the rest conditions). */
 poe_status poe_trajectory_variables(const poe_trajectory *tr, const poe_real *P, poe_real *x);
 
+/* The index in x of control point i of joint j, -1 if it is a fixed end. */
+int poe_trajectory_variable_index(const poe_trajectory *tr, int i, int j);
+
 /* The straight line in joint space from q0 to q1: control points evenly
  * spaced between them (r at each end), as variables x. */
 poe_status poe_trajectory_straight_line(const poe_trajectory *tr, const poe_real *q0,

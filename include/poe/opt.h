@@ -1,0 +1,142 @@
+/* poe/opt.h - optimal motions: the B-spline trajectory problem of
+ * Bobrow et al. (2001), section 2.3, solved with Ipopt (libpoe_opt).
+ *
+ * Variables x: the trajectory variables of poe/trajectory.h (free start,
+ * interior control points, free end), then the duration T if it is free,
+ * then the payload mass if there is a payload. Cost:
+ *
+ *   effort_weight J(P, T) + Phi(q(T)) - payload_weight m_payload
+ *
+ * with J the effort of poe/effort.h (drive terms included when enabled) and
+ * Phi = 1/2 sum_j terminal_weight_j (q_j(T) - terminal_target_j)^2.
+ * Constraints, each optional: joint position limits as bounds on control
+ * points (convex hull); velocity and torque limits at check_points times
+ * t_k = k T / (K - 1), k = 0..K-1 (velocity rows skip t = 0 and t = T, where
+ * qd = 0 by construction); zero torque on passive joints at the same times;
+ * Cartesian constraints on a point of a link (and optionally its
+ * orientation) at t = 0 or t = T. All derivatives are exact: spline basis,
+ * RNEA derivatives, and dtau/dm = RNEA of the payload's unit inertia.
+ *
+ * Payload model: a rigid body of fixed shape whose inertia scales with its
+ * mass, m * payload_unit (the inertia of 1 kg of it in the link's frame),
+ * added to link payload_link; since RNEA is linear in the inertia,
+ * tau = tau_0 + m tau_unit, and the mass is one more variable.
+ *
+ * This library allocates (Ipopt does); the core (libpoe) stays free of it. */
+#ifndef POE_OPT_H
+#define POE_OPT_H
+
+#include "poe/poe.h"
+
+#define POE_MAX_CARTESIAN 4
+
+typedef struct poe_cartesian {
+    int           link;         /* the link carrying the point */
+    poe_real      point[3];     /* the point in the link frame [m] */
+    poe_transform target;       /* target.p: where the point must be (base frame) [m];
+                                   target.R: the link's axes, if orientation */
+    int           orientation;  /* 1: constrain the orientation too */
+    int           at_end;       /* 0: at t = 0 (needs a free start), 1: at t = T (free end) */
+} poe_cartesian;
+
+typedef struct poe_opt_problem {
+    const poe_model *model;     /* validated; gravity, limits and passive flags come from it */
+    /* trajectory */
+    int            degree;          /* 3 or 5 */
+    int            control_points;  /* per joint, the repeated ends included */
+    int            free_start, free_end;
+    poe_real       q_start[POE_MAX_JOINTS], q_end[POE_MAX_JOINTS]; /* fixed ends, or the
+                                   initial guess of free ones */
+    const poe_real *initial;    /* NULL: the straight line from q_start to q_end; else the
+                                   initial trajectory variables */
+    poe_real       duration;    /* T [s], the initial guess when free */
+    poe_real       duration_min, duration_max; /* T free within them when min < max */
+    /* cost */
+    poe_real       effort_weight;
+    poe_real       weight[POE_MAX_JOINTS];     /* w_j in J */
+    int            quadrature_points;          /* Gauss-Legendre points per knot span */
+    poe_real       terminal_weight[POE_MAX_JOINTS], terminal_target[POE_MAX_JOINTS];
+    /* constraints */
+    int            position_limits, velocity_limits, torque_limits;
+    int            check_points;   /* K >= 2 */
+    int            ncartesian;
+    poe_cartesian  cartesian[POE_MAX_CARTESIAN];
+    /* payload */
+    int            payload_link;   /* -1: none */
+    poe_inertia    payload_unit;
+    poe_real       payload_mass, payload_min, payload_max, payload_weight;
+    /* drives: armature and friction (poe/actuator.h) in torques and effort */
+    int            drives;
+    poe_real       armature[POE_MAX_JOINTS], viscous[POE_MAX_JOINTS], coulomb[POE_MAX_JOINTS];
+    poe_real       coulomb_eps;
+} poe_opt_problem;
+
+typedef struct poe_opt_options {
+    double tol;               /* Ipopt tol */
+    int    max_iter;
+    double max_cpu_time;      /* [s] */
+    int    print_level;       /* Ipopt's, 0 = silent */
+    int    finite_differences;/* 1: gradients and Jacobians by central differences instead
+                                 of the exact ones (for comparison) */
+    int    derivative_test;   /* 1: Ipopt's first-order derivative test */
+    int    exact_hessian;     /* reserved: 0 = limited-memory quasi-Newton (the default) */
+    /* called at each iteration; return 0 to stop (status User_Requested_Stop) */
+    int  (*progress)(void *user, int iter, double cost, double violation);
+    void  *user;
+} poe_opt_options;
+
+typedef struct poe_opt_result {
+    int         status;        /* Ipopt's ApplicationReturnStatus */
+    const char *status_name;   /* its name, "Solve_Succeeded", ... */
+    double      cost, initial_cost;
+    double      effort, initial_effort;  /* J alone */
+    double      violation;     /* max constraint violation at the solution */
+    int         iterations;
+    double      solve_time;    /* wall clock [s] */
+    double      duration, payload;
+} poe_opt_result;
+
+/* Fills a problem with defaults for model m: cubic, 8 control points, fixed
+ * ends at 0, T = 1 s fixed, effort weight 1, w = 1, 8 quadrature points, no
+ * terminal cost, position limits on, other limits off, 50 check points, no
+ * payload (link -1), no drives, no Cartesian constraints. */
+poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m);
+poe_status poe_opt_options_defaults(poe_opt_options *o);
+
+/* The number of variables of the problem, -1 if it is invalid. */
+int poe_opt_num_variables(const poe_opt_problem *pb);
+
+/* Checks the problem; on failure *why (may be NULL) receives a static
+ * message naming the problem. */
+poe_status poe_opt_check(const poe_opt_problem *pb, const char **why);
+
+/* Solves; x (poe_opt_num_variables values) receives the iterate Ipopt ends
+ * on, whatever its status. Returns a poe_status for a problem that cannot be
+ * set up (then *why says why); the solver's own outcome is in res. */
+poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, poe_real *x,
+                         poe_opt_result *res, const char **why);
+
+/* The trajectory of a solution x: control points P (m x n), the duration
+ * and the payload mass (each may be NULL). */
+poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real *P,
+                          poe_real *duration, poe_real *payload);
+
+/* The NLP behind poe_opt_solve, for tests and other solvers: an evaluator
+ * that owns its scratch (allocated). */
+typedef struct poe_nlp poe_nlp;
+poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *st, const char **why);
+void     poe_nlp_destroy(poe_nlp *nlp);
+int      poe_nlp_num_variables(const poe_nlp *nlp);
+int      poe_nlp_num_constraints(const poe_nlp *nlp);
+int      poe_nlp_jacobian_nonzeros(const poe_nlp *nlp);
+poe_status poe_nlp_bounds(const poe_nlp *nlp, double *xl, double *xu, double *gl, double *gu);
+poe_status poe_nlp_initial(const poe_nlp *nlp, double *x);
+/* cost and (grad not NULL) its gradient */
+poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad);
+poe_status poe_nlp_constraints(poe_nlp *nlp, const double *x, double *g);
+poe_status poe_nlp_jacobian_structure(const poe_nlp *nlp, int *row, int *col);
+poe_status poe_nlp_jacobian(poe_nlp *nlp, const double *x, double *values);
+/* the effort J alone at x */
+poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
+
+#endif

@@ -1,0 +1,749 @@
+/* The trajectory optimization problem as a nonlinear program: variables,
+ * bounds, cost and gradient, constraints and their sparse Jacobian. Every
+ * derivative is exact (see poe/opt.h); finite differences of these same
+ * functions are the comparison option. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "poe/opt.h"
+
+#define INF 1e20 /* Ipopt's infinity is 1e19 */
+#define N POE_MAX_JOINTS
+
+enum row_kind { ROW_VELOCITY, ROW_TORQUE, ROW_PASSIVE, ROW_POSITION, ROW_ROTATION };
+
+typedef struct row {
+    int kind, joint, index; /* index: check time or Cartesian constraint */
+    double lo, hi;
+} row;
+
+struct poe_nlp {
+    poe_opt_problem pb;
+    poe_model model;        /* with the payload at the current mass */
+    poe_model unit;         /* the payload's unit inertia alone: tau_unit = dtau/dm */
+    poe_inertia link0;      /* the payload link's own inertia */
+    poe_trajectory tr;
+    poe_actuators act;
+    poe_effort_config cfg;
+    poe_data d;
+    int nxt, ixT, ixm, nx, ng, nnz;
+    row *rows;
+    int *start, *col;       /* the Jacobian's nonzeros: row r holds col[start[r] .. start[r+1]) */
+    int *jrow;              /* and their rows */
+    double *dense;          /* one Jacobian row, by variable */
+    int *first;             /* check time k: first nonzero basis function, and its basis */
+    poe_real *B;            /* (K) x 3 x (p + 1), derivatives in s */
+    poe_real *P, *G, *xr;
+};
+
+static const poe_real *check_basis(const poe_nlp *nlp, int k)
+{
+    return nlp->B + (size_t)k * 3 * (nlp->tr.basis.degree + 1);
+}
+
+/* ---- set-up ---------------------------------------------------------- */
+
+poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m)
+{
+    int j;
+    if (!pb || !m)
+        return POE_ERR_NULL;
+    memset(pb, 0, sizeof *pb);
+    pb->model = m;
+    pb->degree = 3;
+    pb->control_points = 8;
+    pb->duration = pb->duration_min = pb->duration_max = 1;
+    pb->effort_weight = 1;
+    pb->quadrature_points = 8;
+    pb->position_limits = 1;
+    pb->check_points = 50;
+    pb->payload_link = -1;
+    pb->coulomb_eps = (poe_real)0.05;
+    for (j = 0; j < N; ++j)
+        pb->weight[j] = 1;
+    return POE_OK;
+}
+
+poe_status poe_opt_options_defaults(poe_opt_options *o)
+{
+    if (!o)
+        return POE_ERR_NULL;
+    memset(o, 0, sizeof *o);
+    o->tol = 1e-8;
+    o->max_iter = 3000;
+    o->max_cpu_time = 600;
+    return POE_OK;
+}
+
+static int duration_free(const poe_opt_problem *pb)
+{
+    return pb->duration_min < pb->duration_max;
+}
+
+poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
+{
+    const char *dummy;
+    poe_status st;
+    int j, c, n;
+    if (!why)
+        why = &dummy;
+    *why = "";
+    if (!pb || !pb->model)
+        return *why = "no problem or no model", POE_ERR_NULL;
+    if ((st = poe_model_validate(pb->model)) != POE_OK)
+        return *why = "the model is not valid (poe_model_validate)", st;
+    n = pb->model->n;
+    if (pb->degree != 3 && pb->degree != 5)
+        return *why = "degree must be 3 or 5", POE_ERR_ARGUMENT;
+    if (pb->control_points < pb->degree + 1 || pb->control_points > POE_MAX_CONTROL_POINTS ||
+        pb->control_points < pb->degree + 1 + (pb->degree == 5))
+        return *why = "control_points out of range (at least degree + 1, at most POE_MAX_CONTROL_POINTS)",
+               POE_ERR_SIZE;
+    if (!(pb->duration > 0) || !isfinite(pb->duration))
+        return *why = "duration must be positive", POE_ERR_ARGUMENT;
+    if (duration_free(pb) && (!(pb->duration_min > 0) || !isfinite(pb->duration_max) ||
+                              pb->duration < pb->duration_min || pb->duration > pb->duration_max))
+        return *why = "duration bounds must be positive and contain the initial duration",
+               POE_ERR_ARGUMENT;
+    if (pb->quadrature_points < 1 || pb->quadrature_points > POE_MAX_GAUSS_POINTS)
+        return *why = "quadrature_points out of range", POE_ERR_SIZE;
+    if (pb->check_points < 2 || pb->check_points > 100000)
+        return *why = "check_points must be at least 2", POE_ERR_SIZE;
+    for (j = 0; j < n; ++j) {
+        if (!isfinite(pb->q_start[j]) || !isfinite(pb->q_end[j]) || !isfinite(pb->weight[j]) ||
+            !isfinite(pb->terminal_weight[j]) || !isfinite(pb->terminal_target[j]))
+            return *why = "non-finite start, end, weight or terminal target", POE_ERR_NONFINITE;
+        if (pb->position_limits &&
+            (pb->q_start[j] < pb->model->lower[j] || pb->q_start[j] > pb->model->upper[j]))
+            return *why = "the start configuration is outside the joint limits", POE_ERR_LIMITS;
+        if (pb->position_limits &&
+            (pb->q_end[j] < pb->model->lower[j] || pb->q_end[j] > pb->model->upper[j]))
+            return *why = "the end configuration is outside the joint limits", POE_ERR_LIMITS;
+    }
+    if (pb->payload_link >= n || pb->payload_link < -1)
+        return *why = "payload_link is not a link of the model", POE_ERR_SIZE;
+    if (pb->payload_link >= 0) {
+        if ((st = poe_inertia_check(&pb->payload_unit)) != POE_OK || !(pb->payload_unit.m > 0))
+            return *why = "the payload's unit inertia is not physical", POE_ERR_INERTIA;
+        if (!(pb->payload_min >= 0) || !(pb->payload_min <= pb->payload_max) ||
+            !isfinite(pb->payload_max) || pb->payload_mass < pb->payload_min ||
+            pb->payload_mass > pb->payload_max)
+            return *why = "payload bounds must satisfy 0 <= min <= mass <= max", POE_ERR_LIMITS;
+    }
+    if (pb->drives && pb->coulomb_eps <= 0)
+        return *why = "coulomb_eps must be positive", POE_ERR_ARGUMENT;
+    if (pb->ncartesian < 0 || pb->ncartesian > POE_MAX_CARTESIAN)
+        return *why = "too many Cartesian constraints", POE_ERR_SIZE;
+    for (c = 0; c < pb->ncartesian; ++c) {
+        const poe_cartesian *k = &pb->cartesian[c];
+        if (k->link < 0 || k->link >= n)
+            return *why = "a Cartesian constraint names a link the model does not have",
+                   POE_ERR_SIZE;
+        if (k->at_end ? !pb->free_end : !pb->free_start)
+            return *why = "a Cartesian constraint at an end needs that end to be free",
+                   POE_ERR_ARGUMENT;
+    }
+    return POE_OK;
+}
+
+int poe_opt_num_variables(const poe_opt_problem *pb)
+{
+    poe_trajectory tr;
+    if (poe_opt_check(pb, NULL) != POE_OK ||
+        poe_trajectory_init(&tr, pb->degree, pb->control_points, pb->model->n, pb->free_start,
+                            pb->free_end) != POE_OK)
+        return -1;
+    return poe_trajectory_num_variables(&tr) + duration_free(pb) + (pb->payload_link >= 0);
+}
+
+static void add_row(poe_nlp *nlp, int kind, int joint, int index, double lo, double hi)
+{
+    if (nlp->rows) {
+        row *r = &nlp->rows[nlp->ng];
+        r->kind = kind, r->joint = joint, r->index = index, r->lo = lo, r->hi = hi;
+    }
+    ++nlp->ng;
+}
+
+/* All rows, in order: per check time velocity, torque, passive rows; then
+ * the Cartesian rows. Called twice: to count, then to fill. */
+static void enumerate_rows(poe_nlp *nlp)
+{
+    const poe_opt_problem *pb = &nlp->pb;
+    const poe_model *m = pb->model;
+    const int K = pb->check_points;
+    int k, j, c, a;
+    nlp->ng = 0;
+    for (k = 0; k < K; ++k) {
+        if (pb->velocity_limits && k > 0 && k < K - 1)
+            for (j = 0; j < m->n; ++j)
+                if (isfinite(m->velocity[j]))
+                    add_row(nlp, ROW_VELOCITY, j, k, -m->velocity[j], m->velocity[j]);
+        if (pb->torque_limits)
+            for (j = 0; j < m->n; ++j)
+                if (!m->passive[j] && isfinite(m->effort[j]))
+                    add_row(nlp, ROW_TORQUE, j, k, -m->effort[j], m->effort[j]);
+        for (j = 0; j < m->n; ++j)
+            if (m->passive[j])
+                add_row(nlp, ROW_PASSIVE, j, k, 0, 0);
+    }
+    for (c = 0; c < pb->ncartesian; ++c)
+        for (a = 0; a < (pb->cartesian[c].orientation ? 6 : 3); ++a)
+            add_row(nlp, a < 3 ? ROW_POSITION : ROW_ROTATION, a % 3, c, 0, 0);
+}
+
+/* The trajectory row (control point) range a row depends on. */
+static void row_support(const poe_nlp *nlp, const row *r, int *i0, int *i1)
+{
+    const int p = nlp->tr.basis.degree, m = nlp->tr.basis.m;
+    if (r->kind == ROW_POSITION || r->kind == ROW_ROTATION) {
+        *i0 = *i1 = nlp->pb.cartesian[r->index].at_end ? m - 1 : 0;
+        return;
+    }
+    *i0 = nlp->first[r->index];
+    *i1 = *i0 + p;
+}
+
+/* The columns of every row: its control points (one joint for a velocity
+ * row, all joints otherwise), then T and the payload mass. Called twice:
+ * to count, then to fill. */
+static void enumerate_columns(poe_nlp *nlp, int *mark)
+{
+    const int n = nlp->tr.n;
+    int r, i, j, i0, i1, k = 0;
+    for (r = 0; r < nlp->ng; ++r) {
+        const row *rw = &nlp->rows[r];
+        const int one = rw->kind == ROW_VELOCITY;
+        if (nlp->start)
+            nlp->start[r] = k;
+        row_support(nlp, rw, &i0, &i1);
+        for (i = i0; i <= i1; ++i)
+            for (j = one ? rw->joint : 0; j < (one ? rw->joint + 1 : n); ++j) {
+                const int c = poe_trajectory_variable_index(&nlp->tr, i, j);
+                if (c >= 0 && mark[c] != r + 1) {
+                    mark[c] = r + 1;
+                    if (nlp->col)
+                        nlp->col[k] = c, nlp->jrow[k] = r;
+                    ++k;
+                }
+            }
+        if (nlp->ixT >= 0 && rw->kind <= ROW_PASSIVE) {
+            if (nlp->col)
+                nlp->col[k] = nlp->ixT, nlp->jrow[k] = r;
+            ++k;
+        }
+        if (nlp->ixm >= 0 && (rw->kind == ROW_TORQUE || rw->kind == ROW_PASSIVE)) {
+            if (nlp->col)
+                nlp->col[k] = nlp->ixm, nlp->jrow[k] = r;
+            ++k;
+        }
+    }
+    if (nlp->start)
+        nlp->start[nlp->ng] = k;
+    nlp->nnz = k;
+}
+
+void poe_nlp_destroy(poe_nlp *nlp)
+{
+    if (!nlp)
+        return;
+    free(nlp->rows);
+    free(nlp->start);
+    free(nlp->col);
+    free(nlp->jrow);
+    free(nlp->dense);
+    free(nlp->first);
+    free(nlp->B);
+    free(nlp->P);
+    free(nlp->G);
+    free(nlp->xr);
+    free(nlp);
+}
+
+poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *status, const char **why)
+{
+    const char *dummy;
+    poe_status st;
+    poe_nlp *nlp;
+    int k, j, K, p1, *mark;
+    if (!why)
+        why = &dummy;
+    if (!status)
+        status = &st;
+    if ((*status = poe_opt_check(pb, why)) != POE_OK)
+        return NULL;
+    nlp = calloc(1, sizeof *nlp);
+    if (!nlp)
+        return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
+    nlp->pb = *pb;
+    nlp->model = *pb->model;
+    poe_trajectory_init(&nlp->tr, pb->degree, pb->control_points, pb->model->n, pb->free_start,
+                        pb->free_end);
+    nlp->nxt = poe_trajectory_num_variables(&nlp->tr);
+    nlp->nx = nlp->nxt;
+    nlp->ixT = duration_free(pb) ? nlp->nx++ : -1;
+    nlp->ixm = pb->payload_link >= 0 ? nlp->nx++ : -1;
+    if (pb->payload_link >= 0) {
+        nlp->link0 = pb->model->G[pb->payload_link];
+        nlp->unit = *pb->model;
+        memset(nlp->unit.G, 0, sizeof nlp->unit.G);
+        nlp->unit.G[pb->payload_link] = pb->payload_unit;
+    }
+    nlp->act.armature = pb->armature;
+    nlp->act.viscous = pb->viscous;
+    nlp->act.coulomb = pb->coulomb;
+    nlp->act.eps = pb->coulomb_eps;
+    nlp->cfg.points = pb->quadrature_points;
+    nlp->cfg.weight = nlp->pb.weight;
+    nlp->cfg.actuators = pb->drives ? &nlp->act : NULL;
+    nlp->cfg.dmodel = pb->payload_link >= 0 ? &nlp->unit : NULL;
+
+    K = pb->check_points;
+    p1 = pb->degree + 1;
+    nlp->first = malloc(sizeof(int) * (size_t)K);
+    nlp->B = malloc(sizeof(poe_real) * (size_t)K * 3 * (size_t)p1);
+    nlp->P = malloc(sizeof(poe_real) * (size_t)pb->control_points * (size_t)pb->model->n);
+    nlp->G = malloc(sizeof(poe_real) * (size_t)pb->control_points * (size_t)pb->model->n);
+    nlp->xr = malloc(sizeof(poe_real) * (size_t)nlp->nx);
+    nlp->dense = calloc((size_t)nlp->nx, sizeof(double));
+    mark = calloc((size_t)nlp->nx, sizeof(int));
+    if (!nlp->first || !nlp->B || !nlp->P || !nlp->G || !nlp->xr || !nlp->dense || !mark) {
+        free(mark);
+        poe_nlp_destroy(nlp);
+        return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
+    }
+    for (k = 0; k < K; ++k) /* the basis at each check time, once */
+        poe_bspline_basis(&nlp->tr.basis, (poe_real)k / (poe_real)(K - 1), 2, &nlp->first[k],
+                          nlp->B + (size_t)k * 3 * (size_t)p1);
+    enumerate_rows(nlp);
+    nlp->rows = malloc(sizeof(row) * (size_t)(nlp->ng ? nlp->ng : 1));
+    nlp->start = malloc(sizeof(int) * (size_t)(nlp->ng + 1));
+    if (!nlp->rows || !nlp->start) {
+        free(mark);
+        poe_nlp_destroy(nlp);
+        return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
+    }
+    enumerate_rows(nlp);
+    enumerate_columns(nlp, mark); /* count */
+    nlp->col = malloc(sizeof(int) * (size_t)(nlp->nnz ? nlp->nnz : 1));
+    nlp->jrow = malloc(sizeof(int) * (size_t)(nlp->nnz ? nlp->nnz : 1));
+    for (j = 0; j < nlp->nx; ++j)
+        mark[j] = 0;
+    if (!nlp->col || !nlp->jrow) {
+        free(mark);
+        poe_nlp_destroy(nlp);
+        return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
+    }
+    enumerate_columns(nlp, mark);
+    free(mark);
+    *status = POE_OK;
+    return nlp;
+}
+
+int poe_nlp_num_variables(const poe_nlp *nlp) { return nlp ? nlp->nx : 0; }
+int poe_nlp_num_constraints(const poe_nlp *nlp) { return nlp ? nlp->ng : 0; }
+int poe_nlp_jacobian_nonzeros(const poe_nlp *nlp) { return nlp ? nlp->nnz : 0; }
+
+poe_status poe_nlp_bounds(const poe_nlp *nlp, double *xl, double *xu, double *gl, double *gu)
+{
+    const poe_opt_problem *pb;
+    poe_real lo[N], hi[N];
+    int j, r;
+    if (!nlp || !xl || !xu || (nlp->ng && (!gl || !gu)))
+        return POE_ERR_NULL;
+    pb = &nlp->pb;
+    for (j = 0; j < pb->model->n; ++j) {
+        lo[j] = pb->position_limits ? pb->model->lower[j] : -INFINITY;
+        hi[j] = pb->position_limits ? pb->model->upper[j] : INFINITY;
+    }
+    poe_trajectory_bounds(&nlp->tr, lo, hi, nlp->xr, nlp->G);
+    for (j = 0; j < nlp->nxt; ++j) {
+        xl[j] = isfinite(nlp->xr[j]) ? (double)nlp->xr[j] : -INF;
+        xu[j] = isfinite(nlp->G[j]) ? (double)nlp->G[j] : INF;
+    }
+    if (nlp->ixT >= 0)
+        xl[nlp->ixT] = pb->duration_min, xu[nlp->ixT] = pb->duration_max;
+    if (nlp->ixm >= 0)
+        xl[nlp->ixm] = pb->payload_min, xu[nlp->ixm] = pb->payload_max;
+    for (r = 0; r < nlp->ng; ++r)
+        gl[r] = nlp->rows[r].lo, gu[r] = nlp->rows[r].hi;
+    return POE_OK;
+}
+
+poe_status poe_nlp_initial(const poe_nlp *nlp, double *x)
+{
+    const poe_opt_problem *pb;
+    int j;
+    if (!nlp || !x)
+        return POE_ERR_NULL;
+    pb = &nlp->pb;
+    if (pb->initial) {
+        for (j = 0; j < nlp->nxt; ++j)
+            nlp->xr[j] = pb->initial[j];
+    } else {
+        poe_trajectory_straight_line(&nlp->tr, pb->q_start, pb->q_end, nlp->xr);
+    }
+    for (j = 0; j < nlp->nxt; ++j)
+        x[j] = (double)nlp->xr[j];
+    if (nlp->ixT >= 0)
+        x[nlp->ixT] = pb->duration;
+    if (nlp->ixm >= 0)
+        x[nlp->ixm] = pb->payload_mass;
+    return POE_OK;
+}
+
+/* ---- evaluation ------------------------------------------------------- */
+
+/* Unpacks x: the control points into nlp->P, the duration, and the payload
+ * mass into the model's link inertia. */
+static poe_status unpack(poe_nlp *nlp, const double *x, poe_real *T, poe_real *mass)
+{
+    const poe_opt_problem *pb = &nlp->pb;
+    poe_status st;
+    int j;
+    for (j = 0; j < nlp->nx; ++j)
+        if (!isfinite(x[j]))
+            return POE_ERR_NONFINITE;
+    for (j = 0; j < nlp->nxt; ++j)
+        nlp->xr[j] = (poe_real)x[j];
+    if ((st = poe_trajectory_control_points(&nlp->tr, nlp->xr, pb->q_start, pb->q_end,
+                                            nlp->P)) != POE_OK)
+        return st;
+    *T = nlp->ixT >= 0 ? (poe_real)x[nlp->ixT] : pb->duration;
+    *mass = nlp->ixm >= 0 ? (poe_real)x[nlp->ixm] : 0;
+    if (!(*T > 0))
+        return POE_ERR_ARGUMENT;
+    if (nlp->ixm >= 0) {
+        poe_inertia G = pb->payload_unit;
+        int k;
+        G.m *= *mass;
+        for (k = 0; k < 3; ++k)
+            G.h[k] *= *mass;
+        for (k = 0; k < 6; ++k)
+            G.I[k] *= *mass;
+        poe_inertia_add(&nlp->link0, &G, &nlp->model.G[pb->payload_link]);
+    }
+    return POE_OK;
+}
+
+poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real *P,
+                          poe_real *duration, poe_real *payload)
+{
+    poe_trajectory tr;
+    poe_status st;
+    int nxt;
+    if ((st = poe_opt_check(pb, NULL)) != POE_OK)
+        return st;
+    if (!x)
+        return POE_ERR_NULL;
+    poe_trajectory_init(&tr, pb->degree, pb->control_points, pb->model->n, pb->free_start,
+                        pb->free_end);
+    nxt = poe_trajectory_num_variables(&tr);
+    if (P && (st = poe_trajectory_control_points(&tr, x, pb->q_start, pb->q_end, P)) != POE_OK)
+        return st;
+    if (duration)
+        *duration = duration_free(pb) ? x[nxt] : pb->duration;
+    if (payload)
+        *payload = pb->payload_link >= 0 ? x[nxt + duration_free(pb)] : 0;
+    return POE_OK;
+}
+
+poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J)
+{
+    poe_effort_value v;
+    poe_real T, mass;
+    poe_status st;
+    if (!nlp || !x || !J)
+        return POE_ERR_NULL;
+    if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
+        return st;
+    if ((st = poe_effort(&nlp->model, &nlp->d, &nlp->tr.basis, nlp->P, T, &nlp->cfg, &v, NULL,
+                         NULL)) != POE_OK)
+        return st;
+    *J = (double)v.J;
+    return POE_OK;
+}
+
+poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad)
+{
+    const poe_opt_problem *pb;
+    const int last = nlp ? nlp->tr.basis.m - 1 : 0;
+    poe_effort_value v;
+    poe_real T, mass, phi = 0;
+    poe_status st;
+    int j, n;
+    if (!nlp || !x || !f)
+        return POE_ERR_NULL;
+    pb = &nlp->pb;
+    n = pb->model->n;
+    if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
+        return st;
+    if ((st = poe_effort(&nlp->model, &nlp->d, &nlp->tr.basis, nlp->P, T, &nlp->cfg, &v,
+                         grad ? nlp->G : NULL, NULL)) != POE_OK)
+        return st;
+    for (j = 0; j < n; ++j) { /* Phi on q(T), the last control point */
+        const poe_real e = nlp->P[last * n + j] - pb->terminal_target[j];
+        phi += pb->terminal_weight[j] * e * e / 2;
+    }
+    *f = (double)(pb->effort_weight * v.J + phi - pb->payload_weight * mass);
+    if (!grad)
+        return isfinite(*f) ? POE_OK : POE_ERR_NONFINITE;
+    for (j = 0; j < nlp->tr.basis.m * n; ++j)
+        nlp->G[j] *= pb->effort_weight;
+    for (j = 0; j < n; ++j)
+        nlp->G[last * n + j] +=
+            pb->terminal_weight[j] * (nlp->P[last * n + j] - pb->terminal_target[j]);
+    if ((st = poe_trajectory_gradient(&nlp->tr, nlp->G, nlp->xr)) != POE_OK)
+        return st;
+    for (j = 0; j < nlp->nxt; ++j)
+        grad[j] = (double)nlp->xr[j];
+    if (nlp->ixT >= 0)
+        grad[nlp->ixT] = (double)(pb->effort_weight * v.dJ_dT);
+    if (nlp->ixm >= 0)
+        grad[nlp->ixm] = (double)(pb->effort_weight * v.dJ_dparam - pb->payload_weight);
+    return isfinite(*f) ? POE_OK : POE_ERR_NONFINITE;
+}
+
+/* q, qd, qdd at check time k (basis in s, derivatives scaled to t). */
+static void state_at(const poe_nlp *nlp, int k, poe_real T, poe_real *q, poe_real *qd,
+                     poe_real *qdd)
+{
+    const int n = nlp->tr.n, p = nlp->tr.basis.degree, f = nlp->first[k];
+    const poe_real *B = check_basis(nlp, k);
+    int j, r;
+    for (j = 0; j < n; ++j) {
+        poe_real s0 = 0, s1 = 0, s2 = 0;
+        for (r = 0; r <= p; ++r) {
+            const poe_real x = nlp->P[(f + r) * n + j];
+            s0 += B[r] * x;
+            s1 += B[p + 1 + r] * x;
+            s2 += B[2 * (p + 1) + r] * x;
+        }
+        q[j] = s0, qd[j] = s1 / T, qdd[j] = s2 / (T * T);
+    }
+}
+
+/* The position error (point - target) and orientation error
+ * log(R_target^T R) of Cartesian constraint c. */
+static poe_status cartesian_error(poe_nlp *nlp, int c, poe_real e[6])
+{
+    const poe_cartesian *k = &nlp->pb.cartesian[c];
+    const int n = nlp->tr.n, i = k->at_end ? nlp->tr.basis.m - 1 : 0;
+    const poe_transform *X;
+    poe_real Rrel[9];
+    poe_status st;
+    int a, b;
+    if ((st = poe_forward_kinematics(&nlp->model, &nlp->d, nlp->P + i * n)) != POE_OK)
+        return st;
+    X = &nlp->d.X[k->link];
+    for (a = 0; a < 3; ++a)
+        e[a] = X->p[a] + X->R[a][0] * k->point[0] + X->R[a][1] * k->point[1] +
+               X->R[a][2] * k->point[2] - k->target.p[a];
+    for (a = 0; a < 3; ++a)
+        for (b = 0; b < 3; ++b)
+            Rrel[3 * a + b] = k->target.R[0][a] * X->R[0][b] + k->target.R[1][a] * X->R[1][b] +
+                              k->target.R[2][a] * X->R[2][b];
+    return poe_so3_log(Rrel, e + 3);
+}
+
+poe_status poe_nlp_constraints(poe_nlp *nlp, const double *x, double *g)
+{
+    poe_real T, mass, q[N], qd[N], qdd[N], tau[N], e[6];
+    poe_status st;
+    int r, k = -1, c = -1;
+    if (!nlp || !x || (nlp->ng && !g))
+        return POE_ERR_NULL;
+    if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
+        return st;
+    for (r = 0; r < nlp->ng; ++r) {
+        const row *rw = &nlp->rows[r];
+        if (rw->kind <= ROW_PASSIVE && rw->index != k) { /* a new check time */
+            k = rw->index;
+            state_at(nlp, k, T, q, qd, qdd);
+            if ((st = poe_rnea(&nlp->model, &nlp->d, q, qd, qdd, tau)) != POE_OK)
+                return st;
+            if (nlp->cfg.actuators &&
+                (st = poe_actuator_torque(&nlp->act, nlp->tr.n, qd, qdd, tau)) != POE_OK)
+                return st;
+        }
+        if (rw->kind > ROW_PASSIVE && rw->index != c) { /* a new Cartesian constraint */
+            c = rw->index;
+            if ((st = cartesian_error(nlp, c, e)) != POE_OK)
+                return st;
+        }
+        switch (rw->kind) {
+        case ROW_VELOCITY: g[r] = (double)qd[rw->joint]; break;
+        case ROW_TORQUE:
+        case ROW_PASSIVE: g[r] = (double)tau[rw->joint]; break;
+        case ROW_POSITION: g[r] = (double)e[rw->joint]; break;
+        default: g[r] = (double)e[3 + rw->joint]; break;
+        }
+        if (!isfinite(g[r]))
+            return POE_ERR_NONFINITE;
+    }
+    return POE_OK;
+}
+
+poe_status poe_nlp_jacobian_structure(const poe_nlp *nlp, int *rowi, int *coli)
+{
+    int k;
+    if (!nlp || (nlp->nnz && (!rowi || !coli)))
+        return POE_ERR_NULL;
+    for (k = 0; k < nlp->nnz; ++k)
+        rowi[k] = nlp->jrow[k], coli[k] = nlp->col[k];
+    return POE_OK;
+}
+
+/* Everything the rows of check time k need: the torque derivatives (drive
+ * terms included) and dtau/dm. */
+typedef struct lin {
+    poe_real q[N], qd[N], qdd[N], dq[N * N], dqd[N * N], dqdd[N * N], tau_m[N];
+} lin;
+
+static poe_status linearize_at(poe_nlp *nlp, int k, poe_real T, int torque, lin *L)
+{
+    const int n = nlp->tr.n;
+    poe_status st;
+    int j;
+    state_at(nlp, k, T, L->q, L->qd, L->qdd);
+    if (!torque)
+        return POE_OK;
+    if ((st = poe_rnea_linearize(&nlp->model, &nlp->d, L->q, L->qd, L->qdd, NULL, NULL)) !=
+            POE_OK ||
+        (st = poe_rnea_linearization_matrices(&nlp->model, &nlp->d, L->dq, L->dqd, L->dqdd)) !=
+            POE_OK)
+        return st;
+    if (nlp->cfg.actuators) {
+        poe_real a1[N], a2[N];
+        if ((st = poe_actuator_derivatives(&nlp->act, n, L->qd, a1, a2)) != POE_OK)
+            return st;
+        for (j = 0; j < n; ++j) {
+            L->dqd[j * n + j] += a1[j];
+            L->dqdd[j * n + j] += a2[j];
+        }
+    }
+    if (nlp->ixm >= 0 && (st = poe_rnea(&nlp->unit, &nlp->d, L->q, L->qd, L->qdd, L->tau_m)) != POE_OK)
+        return st;
+    return POE_OK;
+}
+
+/* The derivative of row rw into nlp->dense (by variable). */
+static void row_derivative(poe_nlp *nlp, const row *rw, const lin *L, const poe_real *Jc,
+                           poe_real T)
+{
+    const int n = nlp->tr.n, p = nlp->tr.basis.degree;
+    double *D = nlp->dense;
+    int r, l;
+    if (rw->kind == ROW_POSITION || rw->kind == ROW_ROTATION) {
+        const int i = nlp->pb.cartesian[rw->index].at_end ? nlp->tr.basis.m - 1 : 0;
+        const int a = rw->kind == ROW_POSITION ? rw->joint : 3 + rw->joint;
+        for (l = 0; l < n; ++l) {
+            const int c = poe_trajectory_variable_index(&nlp->tr, i, l);
+            if (c >= 0)
+                D[c] += (double)Jc[a * n + l];
+        }
+        return;
+    }
+    {
+        const poe_real *B = check_basis(nlp, rw->index);
+        const int f = nlp->first[rw->index], j = rw->joint;
+        if (rw->kind == ROW_VELOCITY) { /* qd_j = sum B'_r P_rj / T */
+            for (r = 0; r <= p; ++r) {
+                const int c = poe_trajectory_variable_index(&nlp->tr, f + r, j);
+                if (c >= 0)
+                    D[c] += (double)(B[p + 1 + r] / T);
+            }
+            if (nlp->ixT >= 0)
+                D[nlp->ixT] += (double)(-L->qd[j] / T);
+            return;
+        }
+        for (r = 0; r <= p; ++r)
+            for (l = 0; l < n; ++l) {
+                const int c = poe_trajectory_variable_index(&nlp->tr, f + r, l);
+                if (c >= 0)
+                    D[c] += (double)(L->dq[j * n + l] * B[r] +
+                                     L->dqd[j * n + l] * B[p + 1 + r] / T +
+                                     L->dqdd[j * n + l] * B[2 * (p + 1) + r] / (T * T));
+            }
+        if (nlp->ixT >= 0) { /* at fixed s: dqd/dT = -qd/T, dqdd/dT = -2 qdd/T */
+            poe_real s = 0;
+            for (l = 0; l < n; ++l)
+                s -= L->dqd[j * n + l] * L->qd[l] / T + 2 * L->dqdd[j * n + l] * L->qdd[l] / T;
+            D[nlp->ixT] += (double)s;
+        }
+        if (nlp->ixm >= 0)
+            D[nlp->ixm] += (double)L->tau_m[j];
+    }
+}
+
+/* The Jacobian (6 x n) of Cartesian constraint c's error: position rows
+ * from the point's world Jacobian, orientation rows J_r^-1(e) times the
+ * body angular velocity rows (e = log(R_t^T R), d e = J_r(e)^-1 w_body). */
+static poe_status cartesian_jacobian(poe_nlp *nlp, int c, poe_real *Jc)
+{
+    const poe_cartesian *k = &nlp->pb.cartesian[c];
+    const int n = nlp->tr.n, i = k->at_end ? nlp->tr.basis.m - 1 : 0;
+    poe_real Jw[6 * N], Jb[6 * N], e[6], me[3], Jri[9];
+    poe_status st;
+    int a, b, l;
+    if ((st = cartesian_error(nlp, c, e)) != POE_OK ||
+        (st = poe_jacobian(&nlp->model, &nlp->d, nlp->P + i * n, k->link, k->point,
+                           POE_FRAME_WORLD, Jw)) != POE_OK ||
+        (st = poe_jacobian(&nlp->model, &nlp->d, nlp->P + i * n, k->link, k->point,
+                           POE_FRAME_BODY, Jb)) != POE_OK)
+        return st;
+    me[0] = -e[3], me[1] = -e[4], me[2] = -e[5]; /* J_r^-1(e) = J_l^-1(-e) */
+    poe_so3_left_jacobian_inv(me, Jri);
+    for (l = 0; l < n; ++l) {
+        for (a = 0; a < 3; ++a) {
+            Jc[a * n + l] = Jw[(3 + a) * n + l];
+            Jc[(3 + a) * n + l] = 0;
+            for (b = 0; b < 3; ++b)
+                Jc[(3 + a) * n + l] += Jri[3 * a + b] * Jb[b * n + l];
+        }
+    }
+    return POE_OK;
+}
+
+poe_status poe_nlp_jacobian(poe_nlp *nlp, const double *x, double *values)
+{
+    static const lin zero_lin;
+    poe_real T, mass, Jc[6 * N];
+    poe_status st;
+    lin *L;
+    int r, z, k = -1, c = -1;
+    if (!nlp || !x || (nlp->nnz && !values))
+        return POE_ERR_NULL;
+    if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
+        return st;
+    L = malloc(sizeof *L);
+    if (!L)
+        return POE_ERR_SIZE;
+    *L = zero_lin;
+    for (r = 0; r < nlp->ng; ++r) {
+        const row *rw = &nlp->rows[r];
+        if (rw->kind <= ROW_PASSIVE && rw->index != k) {
+            int torque = 0, rr;
+            k = rw->index;
+            for (rr = r; rr < nlp->ng && nlp->rows[rr].index == k && nlp->rows[rr].kind <= ROW_PASSIVE; ++rr)
+                torque |= nlp->rows[rr].kind != ROW_VELOCITY;
+            if ((st = linearize_at(nlp, k, T, torque, L)) != POE_OK)
+                break;
+        }
+        if (rw->kind > ROW_PASSIVE && rw->index != c) {
+            c = rw->index;
+            if ((st = cartesian_jacobian(nlp, c, Jc)) != POE_OK)
+                break;
+        }
+        row_derivative(nlp, rw, L, Jc, T);
+        for (z = nlp->start[r]; z < nlp->start[r + 1]; ++z) { /* gather, and clear */
+            values[z] = nlp->dense[nlp->col[z]];
+            nlp->dense[nlp->col[z]] = 0;
+        }
+    }
+    free(L);
+    for (z = 0; z < nlp->nnz && st == POE_OK; ++z)
+        if (!isfinite(values[z]))
+            st = POE_ERR_NONFINITE;
+    return st;
+}

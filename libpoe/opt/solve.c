@@ -1,0 +1,278 @@
+/* poe_opt_solve: the NLP of nlp.c handed to Ipopt through its C interface
+ * (IpStdCInterface.h; Ipopt 3.11 as in Debian 12). Quasi-Newton
+ * (limited-memory BFGS) Hessian, as in the paper. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include "IpStdCInterface.h"
+#include "poe/opt.h"
+
+/* Ipopt 3.14 renamed these types (ipnumber, ipindex, bool); this is the one
+ * place that would change. */
+typedef Number ip_number;
+typedef Index ip_index;
+typedef Bool ip_bool;
+
+typedef struct session {
+    poe_nlp *nlp;
+    const poe_opt_options *o;
+    double *xs, *gs;     /* finite differences: a shifted point and its constraints */
+    double *gp, *gm;
+    int iterations;
+} session;
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static double fd_step(double x)
+{
+    return 1e-6 * (1 + fabs(x));
+}
+
+static ip_bool eval_f(ip_index n, ip_number *x, ip_bool new_x, ip_number *f, UserDataPtr u)
+{
+    (void)n, (void)new_x;
+    return poe_nlp_cost(((session *)u)->nlp, x, f, NULL) == POE_OK;
+}
+
+/* The cost gradient, exact or by central differences. */
+static ip_bool eval_grad_f(ip_index n, ip_number *x, ip_bool new_x, ip_number *grad,
+                           UserDataPtr u)
+{
+    session *s = u;
+    double f, fp, fm;
+    ip_index k;
+    (void)new_x;
+    if (!s->o->finite_differences)
+        return poe_nlp_cost(s->nlp, x, &f, grad) == POE_OK;
+    memcpy(s->xs, x, sizeof(double) * (size_t)n);
+    for (k = 0; k < n; ++k) {
+        const double h = fd_step(x[k]);
+        s->xs[k] = x[k] + h;
+        if (poe_nlp_cost(s->nlp, s->xs, &fp, NULL) != POE_OK)
+            return 0;
+        s->xs[k] = x[k] - h;
+        if (poe_nlp_cost(s->nlp, s->xs, &fm, NULL) != POE_OK)
+            return 0;
+        s->xs[k] = x[k];
+        grad[k] = (fp - fm) / (2 * h);
+    }
+    return 1;
+}
+
+static ip_bool eval_g(ip_index n, ip_number *x, ip_bool new_x, ip_index m, ip_number *g,
+                      UserDataPtr u)
+{
+    (void)n, (void)new_x, (void)m;
+    return poe_nlp_constraints(((session *)u)->nlp, x, g) == POE_OK;
+}
+
+static ip_bool eval_jac_g(ip_index n, ip_number *x, ip_bool new_x, ip_index m, ip_index nele,
+                          ip_index *irow, ip_index *jcol, ip_number *values, UserDataPtr u)
+{
+    session *s = u;
+    ip_index k, z;
+    (void)new_x, (void)m;
+    if (!values) { /* the structure */
+        int *r = malloc(sizeof(int) * (size_t)(nele ? nele : 1));
+        int *c = malloc(sizeof(int) * (size_t)(nele ? nele : 1));
+        ip_bool ok = r && c && poe_nlp_jacobian_structure(s->nlp, r, c) == POE_OK;
+        for (z = 0; ok && z < nele; ++z)
+            irow[z] = r[z], jcol[z] = c[z];
+        free(r);
+        free(c);
+        return ok;
+    }
+    if (!s->o->finite_differences)
+        return poe_nlp_jacobian(s->nlp, x, values) == POE_OK;
+    { /* column by column: one pair of constraint evaluations per variable */
+        int *r = malloc(sizeof(int) * (size_t)(nele ? nele : 1));
+        int *c = malloc(sizeof(int) * (size_t)(nele ? nele : 1));
+        ip_bool ok = r && c && poe_nlp_jacobian_structure(s->nlp, r, c) == POE_OK;
+        memcpy(s->xs, x, sizeof(double) * (size_t)n);
+        for (k = 0; ok && k < n; ++k) {
+            const double h = fd_step(x[k]);
+            s->xs[k] = x[k] + h;
+            ok = poe_nlp_constraints(s->nlp, s->xs, s->gp) == POE_OK;
+            s->xs[k] = x[k] - h;
+            ok = ok && poe_nlp_constraints(s->nlp, s->xs, s->gm) == POE_OK;
+            s->xs[k] = x[k];
+            for (z = 0; ok && z < nele; ++z)
+                if (c[z] == k)
+                    values[z] = (s->gp[r[z]] - s->gm[r[z]]) / (2 * h);
+        }
+        free(r);
+        free(c);
+        return ok;
+    }
+}
+
+static ip_bool eval_h(ip_index n, ip_number *x, ip_bool new_x, ip_number obj_factor,
+                      ip_index m, ip_number *lambda, ip_bool new_lambda, ip_index nele_hess,
+                      ip_index *irow, ip_index *jcol, ip_number *values, UserDataPtr u)
+{
+    /* never called with the limited-memory Hessian; Ipopt 3.11 wants it set */
+    (void)n, (void)x, (void)new_x, (void)obj_factor, (void)m, (void)lambda, (void)new_lambda;
+    (void)nele_hess, (void)irow, (void)jcol, (void)values, (void)u;
+    return 0;
+}
+
+static ip_bool intermediate(ip_index alg_mod, ip_index iter, ip_number obj, ip_number inf_pr,
+                            ip_number inf_du, ip_number mu, ip_number d_norm,
+                            ip_number regularization, ip_number alpha_du, ip_number alpha_pr,
+                            ip_index ls_trials, UserDataPtr u)
+{
+    session *s = u;
+    (void)alg_mod, (void)inf_du, (void)mu, (void)d_norm, (void)regularization;
+    (void)alpha_du, (void)alpha_pr, (void)ls_trials;
+    s->iterations = iter;
+    return s->o->progress ? s->o->progress(s->o->user, iter, obj, inf_pr) != 0 : 1;
+}
+
+static const char *status_name(int status)
+{
+    switch (status) {
+    case 0: return "Solve_Succeeded";
+    case 1: return "Solved_To_Acceptable_Level";
+    case 2: return "Infeasible_Problem_Detected";
+    case 3: return "Search_Direction_Becomes_Too_Small";
+    case 4: return "Diverging_Iterates";
+    case 5: return "User_Requested_Stop";
+    case 6: return "Feasible_Point_Found";
+    case -1: return "Maximum_Iterations_Exceeded";
+    case -2: return "Restoration_Failed";
+    case -3: return "Error_In_Step_Computation";
+    case -4: return "Maximum_CpuTime_Exceeded";
+    case -10: return "Not_Enough_Degrees_Of_Freedom";
+    case -11: return "Invalid_Problem_Definition";
+    case -12: return "Invalid_Option";
+    case -13: return "Invalid_Number_Detected";
+    case -100: return "Unrecoverable_Exception";
+    case -101: return "NonIpopt_Exception_Thrown";
+    case -102: return "Insufficient_Memory";
+    case -199: return "Internal_Error";
+    default: return "Unknown_Status";
+    }
+}
+
+/* max violation of the bounds and constraints at x */
+static double violation(poe_nlp *nlp, const double *x, const double *xl, const double *xu,
+                        const double *gl, const double *gu, double *g)
+{
+    const int nx = poe_nlp_num_variables(nlp), ng = poe_nlp_num_constraints(nlp);
+    double v = 0;
+    int k;
+    if (poe_nlp_constraints(nlp, x, g) != POE_OK)
+        return INFINITY;
+    for (k = 0; k < nx; ++k)
+        v = fmax(v, fmax(xl[k] - x[k], x[k] - xu[k]));
+    for (k = 0; k < ng; ++k)
+        v = fmax(v, fmax(gl[k] - g[k], g[k] - gu[k]));
+    return v;
+}
+
+static int set_options(IpoptProblem ip, const poe_opt_options *o)
+{
+    char sb[] = "sb", yes[] = "yes", tol[] = "tol", iter[] = "max_iter", cpu[] = "max_cpu_time";
+    char pl[] = "print_level", hess[] = "hessian_approximation", lm[] = "limited-memory";
+    char dt[] = "derivative_test", first[] = "first-order";
+    int ok = AddIpoptStrOption(ip, sb, yes) && AddIpoptNumOption(ip, tol, o->tol) &&
+             AddIpoptIntOption(ip, iter, o->max_iter) &&
+             AddIpoptNumOption(ip, cpu, o->max_cpu_time) &&
+             AddIpoptIntOption(ip, pl, o->print_level) && AddIpoptStrOption(ip, hess, lm);
+    if (ok && o->derivative_test)
+        ok = AddIpoptStrOption(ip, dt, first);
+    return ok;
+}
+
+poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, poe_real *x,
+                         poe_opt_result *res, const char **why)
+{
+    const char *dummy;
+    poe_status st;
+    poe_nlp *nlp;
+    session s;
+    IpoptProblem ip = NULL;
+    double *xl, *xu, *gl, *gu, *xd, *g, t0, f;
+    int nx, ng, nnz, k, status;
+    if (!why)
+        why = &dummy;
+    *why = "";
+    if (!o || !x || !res)
+        return *why = "options, x or result missing", POE_ERR_NULL;
+    memset(res, 0, sizeof *res);
+    res->status_name = "Not_Started";
+    if (!(nlp = poe_nlp_create(pb, &st, why)))
+        return st;
+    nx = poe_nlp_num_variables(nlp), ng = poe_nlp_num_constraints(nlp);
+    nnz = poe_nlp_jacobian_nonzeros(nlp);
+    xl = malloc(sizeof(double) * (size_t)nx);
+    xu = malloc(sizeof(double) * (size_t)nx);
+    xd = malloc(sizeof(double) * (size_t)nx);
+    gl = malloc(sizeof(double) * (size_t)(ng + 1));
+    gu = malloc(sizeof(double) * (size_t)(ng + 1));
+    g = malloc(sizeof(double) * (size_t)(ng + 1));
+    memset(&s, 0, sizeof s);
+    s.nlp = nlp, s.o = o;
+    s.xs = malloc(sizeof(double) * (size_t)nx);
+    s.gp = malloc(sizeof(double) * (size_t)(ng + 1));
+    s.gm = malloc(sizeof(double) * (size_t)(ng + 1));
+    st = POE_OK;
+    if (!xl || !xu || !xd || !gl || !gu || !g || !s.xs || !s.gp || !s.gm) {
+        *why = "out of memory", st = POE_ERR_SIZE;
+        goto done;
+    }
+    poe_nlp_bounds(nlp, xl, xu, gl, gu);
+    poe_nlp_initial(nlp, xd);
+    for (k = 0; k < nx; ++k)
+        if (xd[k] < xl[k] - 1e-12 || xd[k] > xu[k] + 1e-12) {
+            *why = "the initial guess is outside the bounds (joint limits, duration or payload)";
+            st = POE_ERR_LIMITS;
+            goto done;
+        }
+    if (poe_nlp_cost(nlp, xd, &f, NULL) != POE_OK ||
+        poe_nlp_effort(nlp, xd, &res->initial_effort) != POE_OK) {
+        *why = "the cost cannot be evaluated at the initial guess";
+        st = POE_ERR_NONFINITE;
+        goto done;
+    }
+    res->initial_cost = f;
+    ip = CreateIpoptProblem(nx, xl, xu, ng, gl, gu, nnz, 0, 0, eval_f, eval_g, eval_grad_f,
+                            eval_jac_g, eval_h);
+    if (!ip || !set_options(ip, o)) {
+        *why = "Ipopt rejected the problem or an option";
+        st = POE_ERR_ARGUMENT;
+        goto done;
+    }
+    SetIntermediateCallback(ip, intermediate);
+    t0 = now();
+    status = IpoptSolve(ip, xd, ng ? g : NULL, &f, NULL, NULL, NULL, &s);
+    res->solve_time = now() - t0;
+    res->status = status;
+    res->status_name = status_name(status);
+    res->iterations = s.iterations;
+    if (poe_nlp_cost(nlp, xd, &res->cost, NULL) != POE_OK)
+        res->cost = f;
+    poe_nlp_effort(nlp, xd, &res->effort);
+    res->violation = violation(nlp, xd, xl, xu, gl, gu, g);
+    for (k = 0; k < nx; ++k)
+        x[k] = (poe_real)xd[k];
+    {
+        poe_real T, m;
+        poe_opt_decode(pb, x, NULL, &T, &m);
+        res->duration = T, res->payload = m;
+    }
+done:
+    if (ip)
+        FreeIpoptProblem(ip);
+    free(xl), free(xu), free(xd), free(gl), free(gu), free(g);
+    free(s.xs), free(s.gp), free(s.gm);
+    poe_nlp_destroy(nlp);
+    return st;
+}

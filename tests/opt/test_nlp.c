@@ -1,0 +1,215 @@
+/* The optimizer's NLP: exact cost gradient and constraint Jacobian against
+ * central differences with every feature on (free ends and duration,
+ * payload, drives, velocity and torque limits, a passive joint, Cartesian
+ * position and orientation constraints); then Ipopt solves a planar 2R
+ * problem and the constraints are checked on the result. */
+#include <stdlib.h>
+#include <string.h>
+#include "poe/opt.h"
+#include "../check.h"
+#include "../models.h"
+
+static void check_derivatives(const char *name, const poe_opt_problem *pb)
+{
+    poe_status st;
+    const char *why;
+    poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
+    int nx, ng, nnz, k, z;
+    double *x, *xs, *grad, *fd, *g, *gp, *gm, *J, *Jfd, f, fp, fm, scale = 0, worst = 0;
+    int *row, *col;
+    check_true(nlp != NULL, "%s: create: %s (%s)", name, why, poe_status_string(st));
+    if (!nlp)
+        return;
+    nx = poe_nlp_num_variables(nlp), ng = poe_nlp_num_constraints(nlp);
+    nnz = poe_nlp_jacobian_nonzeros(nlp);
+    x = calloc((size_t)nx, sizeof *x), xs = calloc((size_t)nx, sizeof *x);
+    grad = calloc((size_t)nx, sizeof *x), fd = calloc((size_t)nx, sizeof *x);
+    g = calloc((size_t)ng + 1, sizeof *x), gp = calloc((size_t)ng + 1, sizeof *x);
+    gm = calloc((size_t)ng + 1, sizeof *x);
+    J = calloc((size_t)nnz + 1, sizeof *x), Jfd = calloc((size_t)nnz + 1, sizeof *x);
+    row = calloc((size_t)nnz + 1, sizeof *row), col = calloc((size_t)nnz + 1, sizeof *col);
+    poe_nlp_initial(nlp, x);
+    {
+        rng r = {77};
+        for (k = 0; k < nx; ++k) /* away from the straight line */
+            x[k] += 0.05 * rng_uniform(&r);
+    }
+    check_status(poe_nlp_cost(nlp, x, &f, grad), POE_OK, "cost");
+    for (k = 0; k < nx; ++k) {
+        const double h = 1e-6 * (1 + fabs(x[k]));
+        memcpy(xs, x, sizeof(double) * (size_t)nx);
+        xs[k] += h;
+        poe_nlp_cost(nlp, xs, &fp, NULL);
+        xs[k] -= 2 * h;
+        poe_nlp_cost(nlp, xs, &fm, NULL);
+        fd[k] = (fp - fm) / (2 * h);
+        scale = fmax(scale, fabs(fd[k]));
+        worst = fmax(worst, fabs(fd[k] - grad[k]));
+    }
+    check_true(worst <= 1e-6 * scale, "%s: cost gradient vs central differences: %.3g of %.3g",
+               name, worst, scale);
+    check_status(poe_nlp_constraints(nlp, x, g), POE_OK, "constraints");
+    check_status(poe_nlp_jacobian(nlp, x, J), POE_OK, "jacobian");
+    poe_nlp_jacobian_structure(nlp, row, col);
+    for (k = 0; k < nx; ++k) {
+        const double h = 1e-6 * (1 + fabs(x[k]));
+        memcpy(xs, x, sizeof(double) * (size_t)nx);
+        xs[k] += h;
+        poe_nlp_constraints(nlp, xs, gp);
+        xs[k] -= 2 * h;
+        poe_nlp_constraints(nlp, xs, gm);
+        for (z = 0; z < nnz; ++z)
+            if (col[z] == k)
+                Jfd[z] = (gp[row[z]] - gm[row[z]]) / (2 * h);
+        /* nothing outside the structure may change */
+        {
+            int rr, in;
+            for (rr = 0; rr < ng; ++rr) {
+                const double d = (gp[rr] - gm[rr]) / (2 * h);
+                if (fabs(d) < 1e-7)
+                    continue;
+                for (in = 0, z = 0; z < nnz; ++z)
+                    in |= row[z] == rr && col[z] == k;
+                check_true(in, "%s: row %d depends on variable %d outside the structure", name,
+                           rr, k);
+            }
+        }
+    }
+    scale = 0, worst = 0;
+    for (z = 0; z < nnz; ++z) {
+        scale = fmax(scale, fabs(Jfd[z]));
+        worst = fmax(worst, fabs(Jfd[z] - J[z]) / (1 + fabs(Jfd[z])));
+    }
+    check_true(worst <= 1e-6, "%s: constraint Jacobian (%d rows, %d nonzeros) vs central "
+               "differences: %.3g", name, ng, nnz, worst);
+    free(x), free(xs), free(grad), free(fd), free(g), free(gp), free(gm), free(J), free(Jfd);
+    free(row), free(col);
+    poe_nlp_destroy(nlp);
+}
+
+static void all_features(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    rng r = {5};
+    int j;
+    puma_like(&m);
+    for (j = 0; j < m.n; ++j) {
+        m.velocity[j] = 2, m.effort[j] = 200;
+        m.lower[j] = -3, m.upper[j] = 3;
+    }
+    m.passive[4] = 1;
+    poe_opt_problem_defaults(&pb, &m);
+    pb.degree = 5;
+    pb.control_points = 9;
+    pb.free_start = pb.free_end = 1;
+    rng_fill(&r, pb.q_start, m.n, 1.0);
+    rng_fill(&r, pb.q_end, m.n, 1.0);
+    pb.duration = (poe_real)1.5, pb.duration_min = (poe_real)0.5, pb.duration_max = 5;
+    pb.terminal_weight[2] = 10, pb.terminal_target[2] = 1;
+    pb.velocity_limits = pb.torque_limits = 1;
+    pb.check_points = 12;
+    pb.payload_link = 5;
+    {
+        const poe_real Ic[6] = {(poe_real)0.01, 0, 0, (poe_real)0.01, 0, (poe_real)0.02};
+        const poe_transform at = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)0.25}};
+        poe_inertia_from_com(1, &at, Ic, &pb.payload_unit);
+    }
+    pb.payload_mass = 3, pb.payload_min = 0, pb.payload_max = 50, pb.payload_weight = 2;
+    pb.drives = 1;
+    for (j = 0; j < m.n; ++j)
+        pb.armature[j] = (poe_real)0.3, pb.viscous[j] = 2, pb.coulomb[j] = 1;
+    pb.coulomb_eps = (poe_real)0.3;
+    pb.ncartesian = 2;
+    pb.cartesian[0].link = 5, pb.cartesian[0].at_end = 0, pb.cartesian[0].orientation = 1;
+    pb.cartesian[0].point[2] = (poe_real)0.1;
+    tf_from_axis_angle(&r, 1.0, (const double[3]){0.3, 0.2, 0.4}, &pb.cartesian[0].target);
+    pb.cartesian[1].link = 3, pb.cartesian[1].at_end = 1;
+    tf_from_axis_angle(&r, 1.0, (const double[3]){0.1, -0.3, 0.5}, &pb.cartesian[1].target);
+    check_derivatives("Puma-like, every feature", &pb);
+    pb.duration_min = pb.duration_max = pb.duration; /* fixed T, fixed ends */
+    pb.free_start = pb.free_end = 0;
+    pb.ncartesian = 0;
+    pb.degree = 3;
+    check_derivatives("Puma-like, fixed ends and duration", &pb);
+}
+
+static void check_errors(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    const char *why = NULL;
+    poe_real x[64];
+    poe_opt_options o;
+    poe_opt_result res;
+    planar_chain(2, &m);
+    m.lower[0] = -1, m.upper[0] = 1;
+    poe_opt_options_defaults(&o);
+    poe_opt_problem_defaults(&pb, &m);
+    pb.q_start[0] = 2;
+    check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_ERR_LIMITS, "start outside limits");
+    check_true(why && strstr(why, "start") != NULL, "message names the start: %s", why);
+    pb.q_start[0] = 0;
+    pb.duration_min = 2, pb.duration_max = 1;
+    check_status(poe_opt_check(&pb, &why), POE_OK, "min > max: fixed duration");
+    pb.duration_min = (poe_real)0.5, pb.duration_max = 3, pb.duration = 4;
+    check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_ERR_ARGUMENT,
+                 "initial duration outside its bounds");
+    pb.duration = 1;
+    pb.payload_link = 1, pb.payload_min = 5, pb.payload_max = 1;
+    pb.payload_unit.m = 1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_LIMITS, "infeasible payload bounds");
+    pb.payload_link = -1;
+    pb.ncartesian = 1, pb.cartesian[0].link = 1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "Cartesian at a fixed end");
+    pb.ncartesian = 0;
+    m.G[0].m = -1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_INERTIA, "bad model");
+}
+
+/* A planar 2R arm swinging up; the solution is re-checked. */
+static void solve_2r(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result res;
+    const char *why;
+    poe_real x[64], P[64 * 2], q[2], qd[2], qdd[2], tau[2];
+    poe_trajectory tr;
+    static poe_data d;
+    int k, ok = 1;
+    planar_chain(2, &m);
+    m.velocity[0] = m.velocity[1] = 3;
+    m.effort[0] = m.effort[1] = 60;
+    poe_opt_problem_defaults(&pb, &m);
+    pb.q_end[0] = (poe_real)-1.5;
+    pb.q_end[1] = 1;
+    pb.duration = (poe_real)1.5;
+    pb.velocity_limits = pb.torque_limits = 1;
+    poe_opt_options_defaults(&o);
+    check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve 2R");
+    check_true(res.status == 0, "2R: Ipopt status %s", res.status_name);
+    check_true(res.cost < res.initial_cost, "2R: cost %.6g below the initial %.6g", res.cost,
+               res.initial_cost);
+    printf("2R swing-up: %s in %d iterations, %.3f s; cost %.6g -> %.6g\n", res.status_name,
+           res.iterations, res.solve_time, res.initial_cost, res.cost);
+    poe_opt_decode(&pb, x, P, NULL, NULL);
+    poe_trajectory_init(&tr, pb.degree, pb.control_points, 2, 0, 0);
+    for (k = 0; k <= 1000; ++k) { /* limits on a grid 20x denser than the check points */
+        poe_trajectory_eval(&tr, P, pb.duration, pb.duration * (poe_real)k / 1000, q, qd, qdd, NULL);
+        poe_rnea(&m, &d, q, qd, qdd, tau);
+        ok &= fabs((double)qd[0]) <= 3 * 1.01 && fabs((double)qd[1]) <= 3 * 1.01;
+        ok &= fabs((double)tau[0]) <= 60 * 1.01 && fabs((double)tau[1]) <= 60 * 1.01;
+    }
+    check_true(ok, "2R: velocity and torque limits hold (1%%) on a dense grid");
+    check_true(res.violation < 1e-6, "2R: constraint violation %.3g", res.violation);
+}
+
+int main(void)
+{
+    all_features();
+    check_errors();
+    solve_2r();
+    return check_summary("test_nlp");
+}

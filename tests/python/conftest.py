@@ -1,0 +1,125 @@
+"""Shared helpers of the Python tests: the tolerance, the example-robot-data
+URDFs, and the mapping between poe's and Pinocchio's joint orders.
+
+Pinocchio (PyPI `pin`) and example-robot-data are the independent reference;
+without them the comparisons are skipped, unless POE_TESTS_REQUIRE_PIN=1
+(set by `make test`), where a missing reference is an error.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any, Dict
+
+import numpy as np
+import pytest
+
+import poe
+
+# Agreement with Pinocchio: |poe - pin| <= TOL * max(1, max |pin|) entrywise.
+TOL = 1e-9
+
+REQUIRE_PIN = os.environ.get("POE_TESTS_REQUIRE_PIN") == "1"
+
+
+def import_pinocchio() -> Any:
+    if REQUIRE_PIN:
+        import pinocchio
+        return pinocchio
+    return pytest.importorskip("pinocchio")
+
+
+def assert_close(actual: np.ndarray, expected: np.ndarray, what: str, tol: float = TOL) -> None:
+    actual, expected = np.asarray(actual), np.asarray(expected)
+    assert actual.shape == expected.shape, f"{what}: shape {actual.shape} vs {expected.shape}"
+    scale = max(1.0, float(np.max(np.abs(expected)))) if expected.size else 1.0
+    err = float(np.max(np.abs(actual - expected))) if expected.size else 0.0
+    assert err <= tol * scale, (f"{what}: worst error {err:.3e} > tolerance {tol:g} x scale "
+                                f"{scale:.3g}")
+
+
+_robots: Dict[str, Path] = {}
+
+
+def robots_dir() -> Path:
+    """example-robot-data's robots/ folder (from its cmeel prefix)."""
+    if "dir" not in _robots:
+        try:
+            prefix = subprocess.run([sys.executable, "-m", "cmeel", "cmake"], check=True,
+                                    capture_output=True, text=True).stdout.strip()
+        except (OSError, subprocess.CalledProcessError):
+            prefix = ""
+        path = Path(prefix) / "share" / "example-robot-data" / "robots"
+        if not path.is_dir():
+            if REQUIRE_PIN:
+                raise RuntimeError(f"example-robot-data not found (looked in {path})")
+            pytest.skip("example-robot-data not installed")
+        _robots["dir"] = path
+    return _robots["dir"]
+
+
+class PinRef:
+    """A Pinocchio model of the same URDF and the joint-order map: poe joint
+    i is Pinocchio's velocity index iv[i] (and configuration index iq[i])."""
+
+    def __init__(self, model: poe.Model, pin_model: Any) -> None:
+        pin = import_pinocchio()
+        self.pin = pin
+        self.model = pin_model
+        self.data = pin_model.createData()
+        assert pin_model.nq == pin_model.nv == model.nq, (
+            f"Pinocchio has nq {pin_model.nq}, nv {pin_model.nv}; poe has {model.nq} joints")
+        ids = [pin_model.getJointId(name) for name in model.joint_names]
+        assert all(0 < i < pin_model.njoints for i in ids), "a joint name unknown to Pinocchio"
+        self.iv = np.array([pin_model.joints[i].idx_v for i in ids])
+        self.iq = np.array([pin_model.joints[i].idx_q for i in ids])
+
+    def q(self, q: np.ndarray) -> np.ndarray:
+        out = np.zeros(self.model.nq)
+        out[self.iq] = q
+        return out
+
+    def v(self, v: np.ndarray) -> np.ndarray:
+        out = np.zeros(self.model.nv)
+        out[self.iv] = v
+        return out
+
+    def back(self, x: np.ndarray) -> np.ndarray:
+        """A Pinocchio vector (nv,) or matrix (nv, nv) in poe's joint order."""
+        x = np.asarray(x)
+        return x[self.iv] if x.ndim == 1 else x[np.ix_(self.iv, self.iv)]
+
+    def jacobian_back(self, J: np.ndarray) -> np.ndarray:
+        """Pinocchio's (v, w) rows to poe's (w, v), columns in poe's order."""
+        J = np.asarray(J).reshape(6, -1)  # eigenpy returns a 6 x 1 matrix as a vector
+        return np.vstack([J[3:], J[:3]])[:, self.iv]
+
+    @staticmethod
+    def symmetric(M: np.ndarray) -> np.ndarray:
+        """Pinocchio fills the upper triangle of the mass matrix."""
+        return np.triu(M) + np.triu(M, 1).T
+
+
+def pin_from_urdf_string(text: str) -> Any:
+    return import_pinocchio().buildModelFromXML(text)
+
+
+def pin_from_urdf(path: Path) -> Any:
+    return import_pinocchio().buildModelFromUrdf(str(path))
+
+
+@pytest.fixture(scope="session")
+def robots() -> Path:
+    return robots_dir()
+
+
+@pytest.fixture(scope="session")
+def ur5(robots: Path) -> poe.Model:
+    return poe.Model.from_urdf(robots / "ur_description" / "urdf" / "ur5_robot.urdf")
+
+
+@pytest.fixture
+def arm() -> poe.Model:
+    return poe.Model.from_urdf_string(poe.examples.TWO_LINK_URDF)
