@@ -14,7 +14,7 @@
 
 CC       ?= cc
 FLOAT    ?= 0
-OPT      ?= -O2
+OPT      ?= -O3
 PREFIX   ?= /usr/local
 DESTDIR  ?=
 VERSION  := 0.1.0

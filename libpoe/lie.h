@@ -43,7 +43,8 @@ static inline poe_real v3_dot(const poe_real a[3], const poe_real b[3])
 }
 
 /* out = a x b */
-static inline void v3_cross(const poe_real a[3], const poe_real b[3], poe_real out[3])
+static inline void v3_cross(const poe_real *restrict a, const poe_real *restrict b,
+                            poe_real *restrict out)
 {
     out[0] = a[1] * b[2] - a[2] * b[1];
     out[1] = a[2] * b[0] - a[0] * b[2];
@@ -59,7 +60,8 @@ static inline void v3_cross_add(const poe_real a[3], const poe_real b[3], poe_re
 }
 
 /* out = R a */
-static inline void rot(const poe_transform *T, const poe_real a[3], poe_real out[3])
+static inline void rot(const poe_transform *restrict T, const poe_real *restrict a,
+                       poe_real *restrict out)
 {
     out[0] = T->R[0][0] * a[0] + T->R[0][1] * a[1] + T->R[0][2] * a[2];
     out[1] = T->R[1][0] * a[0] + T->R[1][1] * a[1] + T->R[1][2] * a[2];
@@ -67,7 +69,8 @@ static inline void rot(const poe_transform *T, const poe_real a[3], poe_real out
 }
 
 /* out = R^T a */
-static inline void rot_t(const poe_transform *T, const poe_real a[3], poe_real out[3])
+static inline void rot_t(const poe_transform *restrict T, const poe_real *restrict a,
+                         poe_real *restrict out)
 {
     out[0] = T->R[0][0] * a[0] + T->R[1][0] * a[1] + T->R[2][0] * a[2];
     out[1] = T->R[0][1] * a[0] + T->R[1][1] * a[1] + T->R[2][1] * a[2];
@@ -84,15 +87,18 @@ static inline void tf_identity(poe_transform *T)
     }
 }
 
-/* C = A B */
-static inline void tf_mul(const poe_transform *A, const poe_transform *B, poe_transform *C)
+/* C = A B (C must not alias A or B) */
+static inline void tf_mul(const poe_transform *restrict A, const poe_transform *restrict B,
+                          poe_transform *restrict C)
 {
-    int i, j;
+    const poe_real(*b)[3] = B->R;
+    int i;
     for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j)
-            C->R[i][j] = A->R[i][0] * B->R[0][j] + A->R[i][1] * B->R[1][j] +
-                         A->R[i][2] * B->R[2][j];
-        C->p[i] = A->R[i][0] * B->p[0] + A->R[i][1] * B->p[1] + A->R[i][2] * B->p[2] + A->p[i];
+        const poe_real a0 = A->R[i][0], a1 = A->R[i][1], a2 = A->R[i][2];
+        C->R[i][0] = a0 * b[0][0] + a1 * b[1][0] + a2 * b[2][0];
+        C->R[i][1] = a0 * b[0][1] + a1 * b[1][1] + a2 * b[2][1];
+        C->R[i][2] = a0 * b[0][2] + a1 * b[1][2] + a2 * b[2][2];
+        C->p[i] = a0 * B->p[0] + a1 * B->p[1] + a2 * B->p[2] + A->p[i];
     }
 }
 
@@ -106,16 +112,18 @@ static inline int tf_finite(const poe_transform *T)
     return 1;
 }
 
-/* T = exp([S] q) for a unit screw S = (w, v), |w| = 1 or w = 0 (paper,
+/* T = exp([S] q), given s = sin q and c = cos q, for a unit screw S = (w, v),
+ * |w| = 1 or w = 0 (paper,
  * section 2.1; Lynch & Park eq. 3.51 and 3.88):
  *   R = 1 + sin q [w] + (1 - cos q) [w]^2,
  *   p = (q 1 + (1 - cos q) [w] + (q - sin q) [w]^2) v.
  * With w = 0 it reduces to R = 1, p = q v: one formula for revolute and
  * prismatic joints. */
-static inline void screw_exp(const poe_real S[6], poe_real q, poe_transform *T)
+static inline void screw_exp(const poe_real S[6], poe_real q, poe_real s, poe_real c,
+                             poe_transform *T)
 {
     const poe_real *w = S, *v = S + 3;
-    const poe_real s = SIN(q), c1 = 1 - COS(q), qs = q - s;
+    const poe_real c1 = 1 - c, qs = q - s;
     const poe_real ww = v3_dot(w, w); /* [w]^2 = w w^T - |w|^2 1 */
     poe_real wv[3], wwv[3];
     int k;
@@ -134,13 +142,45 @@ static inline void screw_exp(const poe_real S[6], poe_real q, poe_transform *T)
         T->p[k] = q * v[k] + c1 * wv[k] + qs * wwv[k];
 }
 
-/* T_{parent,i}(q) = M exp([S] q) */
-static inline void joint_transform(const poe_transform *M, const poe_real S[6], poe_real q,
-                                   poe_transform *T)
+/* T_{parent,i}(q) = M exp([S] q). Most joints of real robots turn about a
+ * coordinate axis of their frame (S = (+-e_k, 0)), which makes exp([S] q) a
+ * plane rotation of two columns of M; prismatic joints (S = (0, v)) only
+ * translate. Both shortcuts give what screw_exp and tf_mul would, with a
+ * fifth of the arithmetic. */
+static inline void joint_transform(const poe_transform *restrict M, const poe_real S[6],
+                                   poe_real q, poe_transform *restrict T)
 {
-    poe_transform E;
-    screw_exp(S, q, &E);
-    tf_mul(M, &E, T);
+    const poe_real *w = S, *v = S + 3;
+    const poe_real sq = SIN(q), cq = COS(q); /* one sincos */
+    int i, k;
+    if (w[0] == 0 && w[1] == 0 && w[2] == 0) { /* R = R_M, p = p_M + R_M v q */
+        *T = *M;
+        for (i = 0; i < 3; ++i)
+            T->p[i] += (M->R[i][0] * v[0] + M->R[i][1] * v[1] + M->R[i][2] * v[2]) * q;
+        return;
+    }
+    k = v[0] != 0 || v[1] != 0 || v[2] != 0 ? -1
+        : w[1] == 0 && w[2] == 0            ? 0
+        : w[0] == 0 && w[2] == 0            ? 1
+        : w[0] == 0 && w[1] == 0            ? 2
+                                            : -1;
+    if (k >= 0) { /* about +-e_k: columns a, b = k+1, k+2 (cyclic) turn by w_k q */
+        const int a = (k + 1) % 3, b = (k + 2) % 3;
+        const poe_real c = cq, s = w[k] * sq;
+        for (i = 0; i < 3; ++i) {
+            const poe_real ma = M->R[i][a], mb = M->R[i][b];
+            T->R[i][k] = M->R[i][k];
+            T->R[i][a] = c * ma + s * mb;
+            T->R[i][b] = c * mb - s * ma;
+            T->p[i] = M->p[i];
+        }
+        return;
+    }
+    {
+        poe_transform E;
+        screw_exp(S, q, sq, cq, &E);
+        tf_mul(M, &E, T);
+    }
 }
 
 /* out = Ad_T V = (R w, p x R w + R v) */
@@ -211,7 +251,8 @@ static inline void sym_apply(const poe_real I[6], const poe_real a[3], poe_real 
 }
 
 /* out = G V = (I w + h x v, m v - h x w) */
-static inline void inertia_apply(const poe_inertia *G, const poe_real V[6], poe_real out[6])
+static inline void inertia_apply(const poe_inertia *restrict G, const poe_real *restrict V,
+                                 poe_real *restrict out)
 {
     const poe_real *w = V, *v = V + 3;
     sym_apply(G->I, w, out);
@@ -235,31 +276,40 @@ static inline void sym_cross_cross(const poe_real a[3], const poe_real b[3], poe
     I[4] -= s * (a[1] * b[2] + b[1] * a[2]);
 }
 
-/* out = R A R^T, A and out packed symmetric */
-static inline void sym_rotate(const poe_transform *T, const poe_real A[6], poe_real out[6])
+/* out = R A R^T, A and out packed symmetric (xx, xy, xz, yy, yz, zz) */
+static inline void sym_rotate(const poe_transform *restrict T, const poe_real *restrict A,
+                              poe_real *restrict out)
 {
+    const poe_real(*R)[3] = T->R;
     poe_real RA[3][3];
-    int i, j;
-    for (i = 0; i < 3; ++i)
-        for (j = 0; j < 3; ++j)
-            RA[i][j] = T->R[i][0] * A[SYM[0][j]] + T->R[i][1] * A[SYM[1][j]] +
-                       T->R[i][2] * A[SYM[2][j]];
-    for (i = 0; i < 3; ++i)
-        for (j = i; j < 3; ++j)
-            out[SYM[i][j]] = RA[i][0] * T->R[j][0] + RA[i][1] * T->R[j][1] + RA[i][2] * T->R[j][2];
+    int i;
+    for (i = 0; i < 3; ++i) { /* RA = R A, A symmetric */
+        const poe_real r0 = R[i][0], r1 = R[i][1], r2 = R[i][2];
+        RA[i][0] = r0 * A[0] + r1 * A[1] + r2 * A[2];
+        RA[i][1] = r0 * A[1] + r1 * A[3] + r2 * A[4];
+        RA[i][2] = r0 * A[2] + r1 * A[4] + r2 * A[5];
+    }
+    out[0] = RA[0][0] * R[0][0] + RA[0][1] * R[0][1] + RA[0][2] * R[0][2];
+    out[1] = RA[0][0] * R[1][0] + RA[0][1] * R[1][1] + RA[0][2] * R[1][2];
+    out[2] = RA[0][0] * R[2][0] + RA[0][1] * R[2][1] + RA[0][2] * R[2][2];
+    out[3] = RA[1][0] * R[1][0] + RA[1][1] * R[1][1] + RA[1][2] * R[1][2];
+    out[4] = RA[1][0] * R[2][0] + RA[1][1] * R[2][1] + RA[1][2] * R[2][2];
+    out[5] = RA[2][0] * R[2][0] + RA[2][1] * R[2][1] + RA[2][2] * R[2][2];
 }
 
 /* G (in frame b) expressed in frame a, T = T_{ab} = (R, p):
  * m' = m, h' = R h + m p, I' = R I R^T - [p][R h] - [R h][p] - m [p][p]. */
-static inline void inertia_transform(const poe_transform *T, const poe_inertia *G,
-                                     poe_inertia *out)
+static inline void inertia_transform(const poe_transform *restrict T,
+                                     const poe_inertia *restrict G, poe_inertia *restrict out)
 {
-    poe_real Rh[3];
+    poe_real Rh[3], b[3];
     int k;
     sym_rotate(T, G->I, out->I);
     rot(T, G->h, Rh);
-    sym_cross_cross(T->p, Rh, 1, out->I);
-    sym_cross_cross(T->p, T->p, G->m / 2, out->I);
+    /* -[p][Rh] - [Rh][p] - m [p][p] = -[p][b] - [b][p] with b = Rh + m p / 2 */
+    for (k = 0; k < 3; ++k)
+        b[k] = Rh[k] + G->m / 2 * T->p[k];
+    sym_cross_cross(T->p, b, 1, out->I);
     out->m = G->m;
     for (k = 0; k < 3; ++k)
         out->h[k] = Rh[k] + G->m * T->p[k];
@@ -295,13 +345,16 @@ static inline void v6_add(const poe_real a[6], poe_real out[6])
         out[k] += a[k];
 }
 
+/* 1 if no entry is NaN or Inf. A NaN or Inf makes the sum NaN or Inf; the
+ * sum of finite entries is finite unless it overflows, which only entries
+ * near DBL_MAX / count can make it do: such arrays are refused too. */
 static inline int all_finite(const poe_real *x, int count)
 {
+    poe_real s = 0;
     int k;
     for (k = 0; k < count; ++k)
-        if (!isfinite(x[k]))
-            return 0;
-    return 1;
+        s += x[k];
+    return isfinite(s);
 }
 
 /* The checks every algorithm makes on entry: the sizes and the tree, cheap
