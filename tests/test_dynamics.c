@@ -115,7 +115,7 @@ static void check_jacobian(const char *name, const poe_model *m, rng *r)
 {
     const int n = m->n, link = n - 1;
     const poe_real point[3] = {(poe_real)0.1, (poe_real)-0.05, (poe_real)0.2};
-    poe_real q[N], J[6 * N], F[6 * N], Jb[6 * N], Js[6 * N];
+    poe_real q[N] = {0}, J[6 * N], F[6 * N] = {0}, Jb[6 * N], Js[6 * N];
     poe_transform Xp, Xm;
     char what[160];
     int i, j;
