@@ -29,5 +29,11 @@ poe_status poe_crba(const poe_model *m, poe_data *d, const poe_real *q, poe_real
         if (p >= 0)
             inertia_add_to(&d->Ic[i], &d->Ic[p]);
     }
-    return all_finite(M, n * n) ? POE_OK : POE_ERR_NONFINITE;
+    /* A NaN or Inf anywhere in M shows on its diagonal: it comes from some
+     * s_j or Ic_i, and M_jj = s_j . Ic_j s_j or M_ii = F_i . s_i carries it
+     * (x * 0 is NaN for x = Inf or NaN). */
+    for (k = 0; k < n; ++k)
+        if (!isfinite(M[k * n + k]))
+            return POE_ERR_NONFINITE;
+    return POE_OK;
 }

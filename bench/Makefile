@@ -1,0 +1,151 @@
+# bench/Makefile - poe against Pinocchio, side by side in one process (issue 1/8).
+# Run by the top-level `make bench` ($(MAKE) -s -C bench). bench/README.md has the method.
+#
+#   make -C bench          build, check agreement, time, count instructions, and
+#                          rewrite the "Core dynamics vs Pinocchio" section of RESULTS.md
+#   make -C bench check    agreement of poe and Pinocchio only
+#   make -C bench time     timing only (table on stderr, records in build/bench/time.tsv)
+#   make -C bench count    instruction counts only (callgrind)
+#   make -C bench profile MODEL=talos ALGO=crba LIB=poe
+#                          callgrind profile of one function, annotated per function and line
+#   make -C bench POE_OPT=-O3
+#                          poe built with OPT=-O3 instead of the top-level default (its own
+#                          build directories; prints the table, leaves RESULTS.md alone)
+#
+# Needs the PyPI wheels pin, cmeel-eigen and cmeel-urdfdom-headers (Pinocchio,
+# its headers, example-robot-data) and cmake; valgrind for the instruction
+# counts. Without them the bench says what is missing and stops, with status 0.
+
+ROOT     := ..
+OUT      := $(ROOT)/build/bench
+PYTHON   ?= python3
+CXX      ?= g++
+CMEEL    := $(shell $(PYTHON) -m cmeel cmake 2>/dev/null)
+
+# poe: the top-level Makefile's library with its own flags, in double, plus -g
+# (which does not change the generated code; callgrind_annotate uses it).
+# POE_OPT overrides the top-level OPT; such a variant does not write
+# RESULTS.md. Each compiler and variant gets its own directory under
+# build/bench, e.g. build/bench/cc/ or build/bench/cc-O3/ (the lib, the
+# harness, the records), so that switching never links stale objects.
+POE_OPT   ?=
+empty     :=
+space     := $(empty) $(empty)
+CONFIG    := $(notdir $(firstword $(CC)))$(subst $(space),,$(strip $(POE_OPT)))
+DIR       := $(OUT)/$(CONFIG)
+POE_BUILD := build/bench/$(CONFIG)/poe
+POE_VARS  := BUILD=$(POE_BUILD) FLOAT=0 EXTRA_CFLAGS=-g $(if $(POE_OPT),OPT='$(POE_OPT)')
+POE_LIB   := $(ROOT)/$(POE_BUILD)/libpoe.a
+POE_MAKE  := $(MAKE) -s --no-print-directory -C $(ROOT) $(POE_VARS)
+
+HARNESS_DIR := $(DIR)/harness
+TIME_TSV    := $(DIR)/time.tsv
+CG_DIR      := $(DIR)/callgrind
+HARNESS     := $(HARNESS_DIR)/poe_vs_pinocchio
+# The harness's own flags: no -march (the wheel is SSE2, and Eigen's alignment
+# of Model/Data must agree with it); on x86-64 no AVX-512, for valgrind 3.19.
+BENCH_CXXFLAGS := -O3 -DNDEBUG $(if $(filter x86_64,$(shell uname -m)),-mno-avx512f)
+
+# One core, the last, if taskset exists.
+TASKSET := $(if $(shell command -v taskset 2>/dev/null),taskset -c $(shell echo $$(( $$(nproc) - 1 ))))
+VALGRIND := $(shell command -v valgrind 2>/dev/null)
+# Under valgrind, glibc's memset would use `rep stosb`, which callgrind counts
+# once per byte: make it use vector stores, as counted code would.
+CG_ENV   := GLIBC_TUNABLES=glibc.cpu.x86_rep_stosb_threshold=0x7fffffff:glibc.cpu.x86_rep_movsb_threshold=0x7fffffff
+CALLS    ?= 256
+BATCHES  ?= 201
+BATCH_MS ?= 1
+
+# What is missing, if anything.
+MISSING := $(if $(CMEEL),,the PyPI package pin ($(PYTHON) -m cmeel cmake fails))
+ifneq ($(CMEEL),)
+MISSING += $(if $(wildcard $(CMEEL)/lib/cmake/pinocchio/pinocchioConfig.cmake),,pinocchio's CMake files (pip install pin))
+MISSING += $(if $(wildcard $(CMEEL)/include/eigen3/Eigen/Core),,the Eigen headers (pip install cmeel-eigen))
+MISSING += $(if $(wildcard $(CMEEL)/include/urdfdom_headers/urdf_model/model.h),,the urdfdom headers (pip install cmeel-urdfdom-headers))
+MISSING += $(if $(wildcard $(CMEEL)/share/example-robot-data/robots/ur_description),,example-robot-data (pip install example-robot-data))
+endif
+MISSING += $(if $(shell command -v cmake 2>/dev/null),,cmake)
+MISSING := $(strip $(MISSING))
+
+.PHONY: all harness check time count results profile poe clean
+
+ifneq ($(MISSING),)
+all harness check time count results profile:
+	@echo "bench: skipped, missing: $(MISSING)."
+	@echo "bench: install with: pip install pin cmeel-eigen cmeel-urdfdom-headers (and apt-get install cmake valgrind)"
+else
+
+all: results
+
+# Always delegated: the top-level Makefile knows when libpoe is out of date.
+poe:
+	@$(POE_MAKE) $(POE_BUILD)/libpoe.a
+
+$(HARNESS_DIR)/CMakeCache.txt: CMakeLists.txt | poe
+	@mkdir -p $(HARNESS_DIR)
+	@echo "bench: configuring the harness (cmake, Pinocchio from $(CMEEL))"
+	@cmake -S . -B $(HARNESS_DIR) -DCMAKE_BUILD_TYPE=Release \
+	    -DCMAKE_CXX_COMPILER="$(CXX)" -DCMAKE_CXX_FLAGS_RELEASE="$(BENCH_CXXFLAGS)" \
+	    -DCMAKE_PREFIX_PATH="$(CMEEL)" -DPOE_ROOT="$(abspath $(ROOT))" \
+	    -DPOE_LIB="$(abspath $(POE_LIB))" > $(HARNESS_DIR)/configure.log 2>&1 \
+	  || { cat $(HARNESS_DIR)/configure.log; rm -f $@; exit 1; }
+
+harness: poe $(HARNESS_DIR)/CMakeCache.txt
+	@cmake --build $(HARNESS_DIR) > $(HARNESS_DIR)/build.log 2>&1 \
+	  || { cat $(HARNESS_DIR)/build.log; exit 1; }
+	@sh check_symbols.sh $(HARNESS)
+
+check: harness
+	@$(HARNESS) check
+
+# make time prints a line per measurement; make (results) only the final table.
+TIME_FLAGS := --verbose
+results: TIME_FLAGS :=
+time: harness
+	@echo "bench: timing ($(if $(TASKSET),$(TASKSET),not pinned: no taskset), $(BATCHES) batches of ~$(BATCH_MS) ms per library)"
+	@$(TASKSET) $(HARNESS) time --batches $(BATCHES) --batch-ms $(BATCH_MS) $(TIME_FLAGS) > $(TIME_TSV).tmp
+	@mv $(TIME_TSV).tmp $(TIME_TSV)
+
+count: harness
+ifeq ($(VALGRIND),)
+	@echo "bench: valgrind not found: no instruction counts"
+	@rm -rf $(CG_DIR)
+else
+	@echo "bench: counting instructions (callgrind, $(CALLS) calls per function)"
+	@rm -rf $(CG_DIR) && mkdir -p $(CG_DIR)
+	@$(CG_ENV) valgrind --tool=callgrind --instr-atstart=no --callgrind-out-file=$(CG_DIR)/cg.out \
+	    $(HARNESS) count --calls $(CALLS) > $(CG_DIR)/stdout.tsv 2> $(CG_DIR)/valgrind.log \
+	  || { cat $(CG_DIR)/valgrind.log; exit 1; }
+endif
+
+# poe's compile line, as the top-level Makefile has it.
+POE_CC_LINE = $(shell $(MAKE) -s --no-print-directory -C $(ROOT) \
+    --eval='bench-cc: ; @echo $$(CC) $$(CFLAGS_POE)' bench-cc $(POE_VARS))
+results: time count
+	@$(PYTHON) report.py --time $(TIME_TSV) --callgrind $(CG_DIR) \
+	    $(if $(POE_OPT),,--results RESULTS.md) --poe-cc "$(POE_CC_LINE)" \
+	    --harness-cxx "$(CXX) -std=c++17 $(BENCH_CXXFLAGS)" --calls $(CALLS) \
+	    --taskset "$(TASKSET)"
+
+# make profile MODEL=talos ALGO=crba LIB=poe: where the instructions of one call go.
+MODEL ?= talos
+ALGO  ?= crba
+LIB   ?= poe
+profile: harness
+ifeq ($(VALGRIND),)
+	@echo "bench: valgrind not found"
+else
+	@mkdir -p $(DIR)/profile
+	@$(CG_ENV) valgrind --tool=callgrind --instr-atstart=no --dump-instr=yes \
+	    --callgrind-out-file=$(DIR)/profile/$(MODEL)-$(ALGO)-$(LIB).out \
+	    $(HARNESS) profile $(MODEL) $(ALGO) $(LIB) --calls $(CALLS) > /dev/null 2> $(DIR)/profile/valgrind.log \
+	  || { cat $(DIR)/profile/valgrind.log; exit 1; }
+	@callgrind_annotate --auto=yes --threshold=99 --context=1 \
+	    --include=$(abspath $(ROOT)) $(DIR)/profile/$(MODEL)-$(ALGO)-$(LIB).out
+	@echo "bench: $(CALLS) calls; profile in $(DIR)/profile/$(MODEL)-$(ALGO)-$(LIB).out"
+endif
+
+endif
+
+clean:
+	rm -rf $(OUT)
