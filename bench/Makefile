@@ -67,19 +67,33 @@ endif
 MISSING += $(if $(shell command -v cmake 2>/dev/null),,cmake)
 MISSING := $(strip $(MISSING))
 
-.PHONY: all harness check time count results profile poe clean
-
-ifneq ($(MISSING),)
-all harness check time count results profile:
-	@echo "bench: skipped, missing: $(MISSING)."
-	@echo "bench: install with: pip install pin cmeel-eigen cmeel-urdfdom-headers (and apt-get install cmake valgrind)"
-else
-
-all: results
+.PHONY: all harness check time count results profile poe effort clean
+.DEFAULT_GOAL := all
 
 # Always delegated: the top-level Makefile knows when libpoe is out of date.
 poe:
 	@$(POE_MAKE) $(POE_BUILD)/libpoe.a
+
+# The effort and its gradient (issue 3/8): poe alone, needs no Pinocchio.
+EFFORT := $(DIR)/effort
+$(EFFORT): effort.c $(ROOT)/tests/check.h $(ROOT)/tests/golden.h poe
+	@mkdir -p $(DIR)
+	@$(CC) -std=c99 -O3 -I$(ROOT)/include -I$(ROOT)/tests effort.c $(POE_LIB) -lm -o $@
+effort: $(EFFORT)
+	@echo "bench: effort and gradient, UR5 ($(if $(TASKSET),$(TASKSET),not pinned))"
+	@$(TASKSET) $(EFFORT) $(ROOT)/data/golden/ur5.txt > $(DIR)/effort.md
+	@cat $(DIR)/effort.md
+	@$(if $(POE_OPT),true,$(PYTHON) results.py RESULTS.md "Effort and its exact gradient (issue 3/8)" $(DIR)/effort.md)
+
+ifneq ($(MISSING),)
+all: effort
+harness check time count results profile:
+	@echo "bench: skipped, missing: $(MISSING)."
+	@echo "bench: install with: pip install pin cmeel-eigen cmeel-urdfdom-headers (and apt-get install cmake valgrind)"
+else
+
+all: results effort
+
 
 $(HARNESS_DIR)/CMakeCache.txt: CMakeLists.txt | poe
 	@mkdir -p $(HARNESS_DIR)

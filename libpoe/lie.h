@@ -1,5 +1,6 @@
 /* lie.h - internal inline kernels on R^3, SO(3), SE(3) and spatial vectors.
- * Not installed. No aliasing between inputs and outputs unless stated.
+ * Not installed. Outputs never alias inputs (the restrict qualifiers say
+ * so to the compiler, which can then keep operands in registers).
  * Twists are (w, v), wrenches (n, f); see poe/se3.h for the conventions. */
 #ifndef POE_LIE_H
 #define POE_LIE_H
@@ -52,7 +53,8 @@ static inline void v3_cross(const poe_real *restrict a, const poe_real *restrict
 }
 
 /* out += a x b */
-static inline void v3_cross_add(const poe_real a[3], const poe_real b[3], poe_real out[3])
+static inline void v3_cross_add(const poe_real *restrict a, const poe_real *restrict b,
+                                poe_real *restrict out)
 {
     out[0] += a[1] * b[2] - a[2] * b[1];
     out[1] += a[2] * b[0] - a[0] * b[2];
@@ -184,7 +186,8 @@ static inline void joint_transform(const poe_transform *restrict M, const poe_re
 }
 
 /* out = Ad_T V = (R w, p x R w + R v) */
-static inline void twist_Ad(const poe_transform *T, const poe_real V[6], poe_real out[6])
+static inline void twist_Ad(const poe_transform *restrict T, const poe_real *restrict V,
+                            poe_real *restrict out)
 {
     rot(T, V, out);
     rot(T, V + 3, out + 3);
@@ -192,7 +195,8 @@ static inline void twist_Ad(const poe_transform *T, const poe_real V[6], poe_rea
 }
 
 /* out = Ad_{T^-1} V = (R^T w, R^T (v - p x w)) */
-static inline void twist_Ad_inv(const poe_transform *T, const poe_real V[6], poe_real out[6])
+static inline void twist_Ad_inv(const poe_transform *restrict T, const poe_real *restrict V,
+                                poe_real *restrict out)
 {
     poe_real u[3];
     v3_cross(V, T->p, u); /* -p x w */
@@ -204,7 +208,8 @@ static inline void twist_Ad_inv(const poe_transform *T, const poe_real V[6], poe
 }
 
 /* out = ad_V X = [V, X] = (w x xw, w x xv + v x xw) */
-static inline void twist_ad(const poe_real V[6], const poe_real X[6], poe_real out[6])
+static inline void twist_ad(const poe_real *restrict V, const poe_real *restrict X,
+                            poe_real *restrict out)
 {
     v3_cross(V, X, out);
     v3_cross(V, X + 3, out + 3);
@@ -213,7 +218,8 @@ static inline void twist_ad(const poe_real V[6], const poe_real X[6], poe_real o
 
 /* out = (Ad_{T^-1})^T F: a wrench in T's child frame expressed in its parent
  * frame, (R n + p x R f, R f). */
-static inline void wrench_to_parent(const poe_transform *T, const poe_real F[6], poe_real out[6])
+static inline void wrench_to_parent(const poe_transform *restrict T, const poe_real *restrict F,
+                                    poe_real *restrict out)
 {
     rot(T, F, out);
     rot(T, F + 3, out + 3);
@@ -222,7 +228,8 @@ static inline void wrench_to_parent(const poe_transform *T, const poe_real F[6],
 
 /* out = (Ad_T)^T F = (R^T (n - p x f), R^T f): a wrench in T's parent frame
  * expressed in its child frame. */
-static inline void wrench_to_child(const poe_transform *T, const poe_real F[6], poe_real out[6])
+static inline void wrench_to_child(const poe_transform *restrict T, const poe_real *restrict F,
+                                   poe_real *restrict out)
 {
     poe_real u[3];
     v3_cross(F + 3, T->p, u); /* -p x f */
@@ -235,7 +242,8 @@ static inline void wrench_to_child(const poe_transform *T, const poe_real F[6], 
 
 /* out = V x* F = -ad*_V F = (w x n + v x f, w x f): Featherstone's
  * cross-star, the rate of change of a body-fixed wrench. */
-static inline void wrench_cross(const poe_real V[6], const poe_real F[6], poe_real out[6])
+static inline void wrench_cross(const poe_real *restrict V, const poe_real *restrict F,
+                                poe_real *restrict out)
 {
     v3_cross(V, F, out);
     v3_cross_add(V + 3, F + 3, out);
@@ -243,7 +251,8 @@ static inline void wrench_cross(const poe_real V[6], const poe_real F[6], poe_re
 }
 
 /* out = I a for a packed symmetric I */
-static inline void sym_apply(const poe_real I[6], const poe_real a[3], poe_real out[3])
+static inline void sym_apply(const poe_real *restrict I, const poe_real *restrict a,
+                             poe_real *restrict out)
 {
     out[0] = I[0] * a[0] + I[1] * a[1] + I[2] * a[2];
     out[1] = I[1] * a[0] + I[3] * a[1] + I[4] * a[2];
