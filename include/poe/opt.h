@@ -49,6 +49,8 @@ typedef struct poe_opt_problem {
                                    initial guess of free ones */
     const poe_real *initial;    /* NULL: the straight line from q_start to q_end; else the
                                    initial trajectory variables */
+    int            locked[POE_MAX_JOINTS]; /* 1: the joint stays at q_start (its variables are
+                                   fixed by their bounds; q_end must equal q_start) */
     poe_real       duration;    /* T [s], the initial guess when free */
     poe_real       duration_min, duration_max; /* T free within them when min < max */
     /* cost */

@@ -119,6 +119,10 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
         if (pb->position_limits &&
             (pb->q_end[j] < pb->model->lower[j] || pb->q_end[j] > pb->model->upper[j]))
             return *why = "the end configuration is outside the joint limits", POE_ERR_LIMITS;
+        if (pb->locked[j] != 0 && pb->locked[j] != 1)
+            return *why = "locked flags must be 0 or 1", POE_ERR_ARGUMENT;
+        if (pb->locked[j] && pb->q_end[j] != pb->q_start[j])
+            return *why = "a locked joint must end where it starts", POE_ERR_ARGUMENT;
     }
     if (pb->payload_link >= n || pb->payload_link < -1)
         return *why = "payload_link is not a link of the model", POE_ERR_SIZE;
@@ -356,6 +360,9 @@ poe_status poe_nlp_bounds(const poe_nlp *nlp, double *xl, double *xu, double *gl
         lo[j] = pb->position_limits ? pb->model->lower[j] : -INFINITY;
         hi[j] = pb->position_limits ? pb->model->upper[j] : INFINITY;
     }
+    for (j = 0; j < pb->model->n; ++j)
+        if (pb->locked[j])
+            lo[j] = hi[j] = pb->q_start[j];
     poe_trajectory_bounds(&nlp->tr, lo, hi, nlp->xr, nlp->G);
     for (j = 0; j < nlp->nxt; ++j) {
         xl[j] = isfinite(nlp->xr[j]) ? (double)nlp->xr[j] : -INF;

@@ -206,9 +206,36 @@ static void solve_2r(void)
     check_true(res.violation < 1e-6, "2R: constraint violation %.3g", res.violation);
 }
 
+/* A locked joint stays where it starts. */
+static void solve_locked(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result res;
+    const char *why;
+    poe_real x[64], P[64 * 3];
+    int i, still = 1;
+    planar_chain(3, &m);
+    poe_opt_problem_defaults(&pb, &m);
+    pb.q_start[1] = pb.q_end[1] = (poe_real)0.4;
+    pb.q_end[0] = 1, pb.q_end[2] = -1;
+    pb.locked[1] = 1;
+    poe_opt_options_defaults(&o);
+    check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve with a locked joint");
+    check_true(res.status == 0, "locked: Ipopt status %s", res.status_name);
+    poe_opt_decode(&pb, x, P, NULL, NULL);
+    for (i = 0; i < pb.control_points; ++i)
+        still &= P[i * 3 + 1] == (poe_real)0.4;
+    check_true(still, "the locked joint's control points stay at its start");
+    pb.q_end[1] = 0;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "a locked joint that moves");
+}
+
 int main(void)
 {
     all_features();
+    solve_locked();
     check_errors();
     solve_2r();
     return check_summary("test_nlp");
