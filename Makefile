@@ -2,6 +2,7 @@
 #
 #   make                 libpoe.a and libpoe.so in build/cc-double/ (build/cc-float/ with FLOAT=1)
 #   make test            C tests, then the Python tests; ends "N passed, N failed"
+#   make test-py         the Python tests only (bindings/python against Pinocchio)
 #   make check           test in double and float, with gcc and clang, and sanitize
 #   make FLOAT=1 test    the same with poe_real = float
 #   make CC=clang test   with clang
@@ -48,7 +49,7 @@ OPT_OBJ := $(OPT_SRC:libpoe/opt/%.c=$(BUILD)/opt/%.o)
 OPT_LIBS := $(if $(HAVE_IPOPT),$(BUILD)/libpoe_opt.a $(BUILD)/libpoe_opt.so)
 OPT_TESTS := $(if $(HAVE_IPOPT),$(patsubst tests/opt/%.c,$(BUILD)/tests/opt_%,$(wildcard tests/opt/test_*.c)))
 
-.PHONY: all test test-c check sanitize cross bench demo install clean
+.PHONY: all test test-c test-py check sanitize cross bench demo install clean
 all: $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(OPT_LIBS)
 
 $(BUILD)/obj/%.o: libpoe/%.c $(HDR) | $(BUILD)/obj
@@ -76,9 +77,23 @@ $(BUILD)/tests/%: tests/%.c tests/check.h tests/golden.h tests/models.h $(BUILD)
 	$(CC) $(CPPFLAGS_POE) -Itests $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
 
 test-c: $(CTESTS) $(OPT_TESTS)
-	@sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) tests/check_cross.sh
+	@sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) tests/check_cross.sh tests/check_install.sh
 
-test: test-c
+# make test: the C tests (the list of test-c; keep the two in step), then the
+# Python tests, in one sum.
+test: $(CTESTS) $(OPT_TESTS) $(BUILD)/libpoe.a
+	@$(PYTEST_ENV) sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) tests/check_cross.sh \
+	  tests/check_install.sh tests/python/run.sh
+
+# The Python front end (bindings/python) built into $(BUILD)/python and tested
+# by pytest against Pinocchio (tests/python/run.sh). It is double only and is
+# compiled by the interpreter's compiler, so it runs once per `make check`: in
+# the double build of cc/gcc. PYTEST=1 forces it, PYTEST=0 skips it.
+PYTEST ?= $(if $(filter 1,$(FLOAT)),0,$(if $(filter cc gcc,$(notdir $(firstword $(CC)))),1,0))
+PYTEST_WHY := $(if $(filter 1,$(FLOAT)),FLOAT=1: the Python package is double only,runs in the cc double build; PYTEST=1 forces it)
+PYTEST_ENV = BUILD=$(BUILD) PYTEST=$(PYTEST) PYTEST_WHY="$(PYTEST_WHY)" MAX_JOINTS=$(MAX_JOINTS)
+test-py: $(BUILD)/libpoe.a
+	@$(PYTEST_ENV) sh tests/run_tests.sh tests/python/run.sh
 
 check:
 	@sh tests/check_all.sh

@@ -12,3 +12,10 @@ if [ -n "$need" ]; then
     apt-get update -qq
     apt-get install -y -qq --no-install-recommends $need >/dev/null
 fi
+# The Python front end (bindings/python) and its tests (tests/python): cffi and
+# numpy to build and run it, setuptools and wheel for make test's offline build
+# (pip install --no-build-isolation), pytest, and the independent reference,
+# Pinocchio with example-robot-data.
+PIP_BREAK_SYSTEM_PACKAGES=1 python3 -m pip install --quiet --disable-pip-version-check \
+    --root-user-action=ignore "cffi>=1.15" "numpy>=1.22" "setuptools>=64" wheel pytest \
+    pin==4.1.0 example-robot-data==6.0.0

@@ -16,7 +16,11 @@ from typing import Any, Dict
 import numpy as np
 import pytest
 
-import poe
+try:
+    import poe
+except ImportError as e:  # pragma: no cover
+    raise ImportError(f"{e}: build the package first (make test-py, or pip install "
+                      "./bindings/python)") from e
 
 # Agreement with Pinocchio: |poe - pin| <= TOL * max(1, max |pin|) entrywise.
 TOL = 1e-9

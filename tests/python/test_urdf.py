@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 
 import poe
+from poe._poe_cffi import lib
 
+MAX = lib.POE_MAX_JOINTS  # of this build of the extension
 INERTIA = '<inertia ixx="0.02" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.04"/>'
 
 
@@ -26,6 +28,20 @@ def joint(name: str, parent: str, child: str, jtype: str = "revolute", extra: st
 
 def robot(*parts: str) -> str:
     return '<?xml version="1.0"?>\n<robot name="t">\n' + "".join(parts) + "</robot>\n"
+
+
+def one_link(mass: float, ixx: float, ixy: float, ixz: float, iyy: float, iyz: float,
+             izz: float) -> str:
+    """A base and one link "a" of the given inertial on a revolute joint "j"."""
+    return robot(link("base", ""), link("a", f'<mass value="{mass}"/><inertia ixx="{ixx}" '
+                                             f'ixy="{ixy}" ixz="{ixz}" iyy="{iyy}" '
+                                             f'iyz="{iyz}" izz="{izz}"/>'),
+                 joint("j", "base", "a"))
+
+
+def one_joint(extra: str) -> str:
+    """A base and one link "a" on a revolute joint "j" with `extra` elements."""
+    return robot(link("base", ""), link("a"), joint("j", "base", "a", extra=extra))
 
 
 CHAIN = robot(link("base", ""), link("a"), link("b"), joint("j1", "base", "a"),
@@ -47,10 +63,8 @@ def test_chain_loads() -> None:
 
 def test_default_axis_is_x_and_axis_is_normalized() -> None:
     a = load(robot(link("base", ""), link("a"), joint("j", "base", "a")))
-    b = load(robot(link("base", ""), link("a"), joint("j", "base", "a",
-                                                       extra='<axis xyz="3 0 0"/>')))
-    c = load(robot(link("base", ""), link("a"), joint("j", "base", "a",
-                                                       extra='<axis xyz="1 0 0"/>')))
+    b = load(one_joint('<axis xyz="3 0 0"/>'))
+    c = load(one_joint('<axis xyz="1 0 0"/>'))
     q = np.array([0.7])
     for m in (a, b):
         np.testing.assert_array_equal(m.frame_pose(q, "a"), c.frame_pose(q, "a"))
@@ -134,9 +148,9 @@ def test_fixed_links_merge_into_parent_and_stay_frames() -> None:
     I2 = R @ I1 @ R.T
     com = (0 * 1 + c_tip * 2) / 3
 
-    def shifted(I: np.ndarray, m: float, c: np.ndarray) -> np.ndarray:
+    def shifted(Ic: np.ndarray, m: float, c: np.ndarray) -> np.ndarray:
         d = c - com
-        return I + m * (d @ d * np.eye(3) - np.outer(d, d))
+        return Ic + m * (d @ d * np.eye(3) - np.outer(d, d))
 
     Ic = shifted(I1, 1, np.zeros(3)) + shifted(I2, 2, c_tip)
     f = [repr(float(x)) for x in (*com, Ic[0, 0], Ic[0, 1], Ic[0, 2], Ic[1, 1], Ic[1, 2],
@@ -234,28 +248,21 @@ BAD = {
                            r"joint 'j': unknown joint type 'ball'"),
     "negative mass": (robot(link("base", ""), link("a", f'<mass value="-1"/>{INERTIA}'),
                             joint("j", "base", "a")), r"link 'a': negative mass -1"),
-    "negative inertia": (robot(link("base", ""), link("a", '<mass value="1"/><inertia ixx="-0.1" '
-                                                          'ixy="0" ixz="0" iyy="0.1" iyz="0" '
-                                                          'izz="0.1"/>'), joint("j", "base", "a")),
+    "negative inertia": (one_link(1, -0.1, 0, 0, 0.1, 0, 0.1),
                          r"link 'a': non-physical inertia: the inertia tensor is not positive "
                          r"semidefinite"),
-    "indefinite inertia": (robot(link("base", ""), link("a", '<mass value="1"/><inertia ixx="0.1" '
-                                                            'ixy="0.5" ixz="0" iyy="0.1" iyz="0" '
-                                                            'izz="0.1"/>'),
-                                 joint("j", "base", "a")),
+    "indefinite inertia": (one_link(1, 0.1, 0.5, 0, 0.1, 0, 0.1),
                            r"link 'a': non-physical inertia: the inertia tensor is not positive"),
-    "triangle inequality": (robot(link("base", ""), link("a", '<mass value="1"/><inertia ixx="1" '
-                                                             'ixy="0" ixz="0" iyy="1" iyz="0" '
-                                                             'izz="3"/>'), joint("j", "base", "a")),
+    "triangle inequality": (one_link(1, 1, 0, 0, 1, 0, 3),
                             r"link 'a': non-physical inertia: .*triangle inequality"),
     "massless with inertia": (robot(link("base", ""), link("a", f'<mass value="0"/>{INERTIA}'),
                                     joint("j", "base", "a")),
                               r"link 'a': non-physical inertia: a massless link must have a zero"),
     "missing mass": (robot(link("base", ""), link("a", INERTIA), joint("j", "base", "a")),
                      r"link 'a' <inertial>: missing <mass>"),
-    "missing inertia attribute": (robot(link("base", ""), link("a", '<mass value="1"/><inertia '
-                                                                   'ixx="1" iyy="1" izz="1"/>'),
-                                        joint("j", "base", "a")),
+    "missing inertia attribute": (robot(link("base", ""),
+                                        link("a", '<mass value="1"/><inertia ixx="1" iyy="1" '
+                                                  'izz="1"/>'), joint("j", "base", "a")),
                                   r"link 'a' <inertial>: <inertia> has no 'ixy' attribute"),
     "bad number count": (robot(link("base", ""), link("a"),
                                joint("j", "base", "a", extra='<origin xyz="1 2"/>')),
@@ -285,10 +292,10 @@ BAD = {
         "j", "base", "a", extra='<dynamics damping="-1"/>')), r"joint 'j': negative damping"),
     "only fixed joints": (robot(link("base", ""), link("a"), joint("j", "base", "a", "fixed")),
                           r"no revolute, continuous or prismatic joint"),
-    "too many joints": (robot(link("base", ""), *[link(f"l{i}") for i in range(65)],
+    "too many joints": (robot(link("base", ""), *[link(f"l{i}") for i in range(MAX + 1)],
                               joint("j0", "base", "l0"),
-                              *[joint(f"j{i}", f"l{i - 1}", f"l{i}") for i in range(1, 65)]),
-                        r"65 joints, more than POE_MAX_JOINTS = 64"),
+                              *[joint(f"j{i}", f"l{i - 1}", f"l{i}") for i in range(1, MAX + 1)]),
+                        rf"{MAX + 1} joints, more than POE_MAX_JOINTS = {MAX}"),
 }
 
 

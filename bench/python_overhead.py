@@ -1,0 +1,257 @@
+#!/usr/bin/env python3
+"""Python front end (issue 2/8): per-call overhead and the batch form.
+
+Measures, side by side in one process, on the UR5 of example-robot-data
+(6R, loaded from the same URDF by both libraries):
+
+1. one state: `model.inverse_dynamics(q, qd, qdd)` against Pinocchio's own
+   binding `pin.rnea(model, data, q, qd, qdd)` (float64 arrays of shape (6,),
+   the same ones for both; target: poe within 2x of Pinocchio);
+2. 10,000 states: the batch form `model.inverse_dynamics(Q, Qd, Qdd)` with
+   (10000, 6) arrays (the loop in C) against a Python loop of single calls
+   over the same rows, `for i in range(N): tau[i] = model.inverse_dynamics(
+   Q[i], Qd[i], Qdd[i])` (target: batch >= 20x faster per state). The loop
+   over pre-split rows (a list of (6,) arrays, no indexing) and Pinocchio's
+   loop are shown too.
+
+Method: pinned to the last core (os.sched_setaffinity); each measurement is
+a batch of calls (~2 ms for single calls, one whole pass for the 10,000
+states), batches of the two contenders alternate (and which goes first), so
+that both see the same machine noise; times are medians over batches, and a
+ratio is the median of the ratios of neighbouring batches. Before timing,
+poe's and Pinocchio's results are checked to agree (1e-9 relative).
+
+Usage: python3 bench/python_overhead.py [--batches 101] [--results bench/RESULTS.md]
+With --results, the section "Python front end (issue 2/8)" of that file is
+replaced (or appended) by bench/results.py's writer, and the rest of the file
+is left alone. Needs the poe
+package (pip install ./bindings/python), pin and example-robot-data.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Callable, List, Tuple
+
+import numpy as np
+
+SECTION = "## Python front end (issue 2/8)"
+STATES = 10_000
+
+
+def _imports():
+    try:
+        import poe
+    except ImportError:
+        sys.exit("python_overhead: the poe package is not importable: pip install "
+                 "./bindings/python (or run with PYTHONPATH=build/cc-double/python after "
+                 "make test)")
+    try:
+        import pinocchio as pin
+    except ImportError:
+        sys.exit("python_overhead: Pinocchio is not installed: pip install pin")
+    return poe, pin
+
+
+def ur5_path() -> Path:
+    prefix = subprocess.run([sys.executable, "-m", "cmeel", "cmake"], capture_output=True,
+                            text=True, check=True).stdout.strip()
+    path = Path(prefix) / "share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
+    if not path.is_file():
+        sys.exit(f"python_overhead: {path} not found: pip install example-robot-data")
+    return path
+
+
+def pin_core() -> str:
+    if not hasattr(os, "sched_setaffinity"):
+        return "not pinned"
+    cpu = max(os.sched_getaffinity(0))
+    os.sched_setaffinity(0, {cpu})
+    return f"pinned to CPU {cpu}"
+
+
+def per_call(f: Callable[[], object], calls: int) -> float:
+    """Mean time of one call of f [s] over `calls` calls."""
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        f()
+    return (time.perf_counter() - t0) / calls
+
+
+def duel(a: Callable[[], float], b: Callable[[], float],
+         batches: int) -> Tuple[float, float, float]:
+    """Median time of a, of b, and the median ratio a/b over batch pairs."""
+    ta: List[float] = []
+    tb: List[float] = []
+    for k in range(batches):
+        if k % 2:
+            x = a()
+            y = b()
+        else:
+            y = b()
+            x = a()
+        ta.append(x)
+        tb.append(y)
+    ratios = [x / y for x, y in zip(ta, tb)]
+    return statistics.median(ta), statistics.median(tb), statistics.median(ratios)
+
+
+def calibrate(f: Callable[[], object], target: float = 2e-3) -> int:
+    calls = 16
+    while per_call(f, calls) * calls < target:
+        calls *= 2
+    return calls
+
+
+def measure(batches: int) -> dict:
+    poe, pin = _imports()
+    where = pin_core()
+    urdf = ur5_path()
+    model = poe.Model.from_urdf(urdf)
+    pm = pin.buildModelFromUrdf(str(urdf))
+    pd = pm.createData()
+    assert [pm.names[i] for i in range(1, pm.njoints)] == list(model.joint_names)
+    rng = np.random.default_rng(2)
+    q, qd, qdd = (rng.uniform(-1.5, 1.5, 6) for _ in range(3))
+    Q, Qd, Qdd = (rng.uniform(-1.5, 1.5, (STATES, 6)) for _ in range(3))
+    rows = list(zip(list(Q), list(Qd), list(Qdd)))
+    tau = np.empty((STATES, 6))
+
+    # Agreement first.
+    ref = np.array([pin.rnea(pm, pd, Q[i], Qd[i], Qdd[i]) for i in range(STATES)])
+    batch = model.inverse_dynamics(Q, Qd, Qdd)
+    err = float(np.abs(batch - ref).max() / np.abs(ref).max())
+    assert err < 1e-9, f"poe and Pinocchio disagree: {err:.2e}"
+
+    def poe_one() -> object:
+        return model.inverse_dynamics(q, qd, qdd)
+
+    def pin_one() -> object:
+        return pin.rnea(pm, pd, q, qd, qdd)
+
+    for f in (poe_one, pin_one):  # warm-up
+        per_call(f, 20000)
+    calls = max(calibrate(poe_one), calibrate(pin_one))
+    t_poe, t_pin, r_single = duel(lambda: per_call(poe_one, calls),
+                                  lambda: per_call(pin_one, calls), batches)
+
+    def poe_batch() -> float:
+        t0 = time.perf_counter()
+        model.inverse_dynamics(Q, Qd, Qdd)
+        return (time.perf_counter() - t0) / STATES
+
+    def poe_loop() -> float:
+        f = model.inverse_dynamics
+        t0 = time.perf_counter()
+        for i in range(STATES):
+            tau[i] = f(Q[i], Qd[i], Qdd[i])
+        return (time.perf_counter() - t0) / STATES
+
+    def poe_rows() -> float:
+        f = model.inverse_dynamics
+        t0 = time.perf_counter()
+        for a, b, c in rows:
+            f(a, b, c)
+        return (time.perf_counter() - t0) / STATES
+
+    def pin_loop() -> float:
+        t0 = time.perf_counter()
+        for i in range(STATES):
+            tau[i] = pin.rnea(pm, pd, Q[i], Qd[i], Qdd[i])
+        return (time.perf_counter() - t0) / STATES
+
+    loops = max(11, batches // 5)
+    t_loop, t_batch, r_loop = duel(poe_loop, poe_batch, loops)
+    t_rows, _, r_rows = duel(poe_rows, poe_batch, loops)
+    t_pin_loop, _, r_pin_loop = duel(pin_loop, poe_batch, loops)
+    return dict(
+        where=where, calls=calls, batches=batches, loops=loops, err=err,
+        t_poe=t_poe, t_pin=t_pin, r_single=r_single, t_batch=t_batch, t_loop=t_loop,
+        r_loop=r_loop, t_rows=t_rows, r_rows=r_rows, t_pin_loop=t_pin_loop,
+        r_pin_loop=r_pin_loop, pin_version=pin.__version__, numpy=np.__version__,
+        poe_version=poe.__version__)
+
+
+def section(r: dict) -> str:
+    us = 1e6
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    try:
+        import cffi
+        cffi_version = cffi.__version__
+    except ImportError:  # pragma: no cover
+        cffi_version = "?"
+    ok1 = "met" if r["r_single"] <= 2 else "NOT met"
+    ok2 = "met" if r["r_loop"] >= 20 else "NOT met"
+    rows = [
+        ("measurement (UR5, 6R)", "time", "ratio", "target"),
+        ("---", "---:", "---:", "---"),
+        ("`model.inverse_dynamics(q, qd, qdd)`, one state", f"{r['t_poe'] * us:.2f} µs", "", ""),
+        ("`pin.rnea(model, data, q, qd, qdd)`, one state", f"{r['t_pin'] * us:.2f} µs",
+         f"poe / pin = {r['r_single']:.2f}", f"≤ 2: {ok1}"),
+        ("batch `model.inverse_dynamics(Q, Qd, Qdd)`, (10000, 6)",
+         f"{r['t_batch'] * us:.3f} µs / state", "", ""),
+        ("Python loop `tau[i] = model.inverse_dynamics(Q[i], Qd[i], Qdd[i])`",
+         f"{r['t_loop'] * us:.2f} µs / state", f"loop / batch = {r['r_loop']:.1f}",
+         f"≥ 20: {ok2}"),
+        ("Python loop over pre-split rows (a list of (6,) arrays)",
+         f"{r['t_rows'] * us:.2f} µs / state", f"loop / batch = {r['r_rows']:.1f}", ""),
+        ("Python loop `tau[i] = pin.rnea(model, data, Q[i], Qd[i], Qdd[i])`",
+         f"{r['t_pin_loop'] * us:.2f} µs / state",
+         f"loop / poe batch = {r['r_pin_loop']:.1f}", ""),
+    ]
+    table = "\n".join("| " + " | ".join(row) + " |" for row in rows)
+    return f"""{SECTION}
+
+Generated by `python3 bench/python_overhead.py --results bench/RESULTS.md` on {stamp};
+rerun it to refresh this section (it rewrites the section, numbers and all).
+
+{table}
+
+Times are medians over batches; ratios the medians of the ratios of neighbouring
+batches, the two contenders alternating (single calls: {r['batches']} batches of
+{r['calls']} calls; 10,000 states: {r['loops']} passes each). Before timing, the batch
+result agrees with Pinocchio's to {r['err']:.1e} relative.
+
+What bounds the ratios: a single call is ~{r['t_poe'] * us:.1f} µs, of which the C RNEA
+is about the batch's per-state time ({r['t_batch'] * us:.2f} µs) and the rest Python:
+four `ffi.from_buffer` (three inputs and the output), the shape and dtype checks, the
+output allocation and the cffi call. The batch form costs the C RNEA alone, so
+loop / batch is at most (Python overhead + C time) / C time. The two targets pull
+against each other: a single call within 2x of `pin.rnea` (at most
+{2 * r['t_pin'] * us:.1f} µs here) and a loop of such calls 20x slower per state than the
+batch need a C RNEA of at most {2 * r['t_pin'] * us / 20:.2f} µs for the UR5; against the
+loop measured here, {r['t_loop'] * us / 20:.2f} µs per state, which is
+{r['t_batch'] / (r['t_loop'] / 20):.1f}x faster than poe's C RNEA today.
+
+Setup: {platform.machine()}, {os.cpu_count()} cores, {platform.platform()}; {r['where']};
+Python {platform.python_version()}, numpy {r['numpy']}, cffi {cffi_version}, poe
+{r['poe_version']} (cffi API mode, the C core compiled with the interpreter's flags
+plus -O3), Pinocchio {r['pin_version']} (PyPI wheel `pin`).
+"""
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--batches", type=int, default=101,
+                    help="batches per single-call measurement (default 101)")
+    ap.add_argument("--results", type=Path, help="RESULTS.md to update")
+    args = ap.parse_args()
+    text = section(measure(args.batches))
+    print(text)
+    if args.results:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from results import rewrite  # bench/results.py: the shared section writer
+
+        rewrite(args.results, SECTION, text)
+        print(f"wrote the section to {args.results}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,406 @@
+"""cffi builder (API mode, out-of-line) for poe._poe_cffi.
+
+The extension compiles the repository's own C core (../../libpoe/*.c with
+../../include) together with a thin glue layer, the C code below: one loop
+per algorithm over N states (rows of (N, n) arrays), which checks that every
+input value is finite, calls the core once per row, and on failure returns
+which argument, row and column (or which row) it failed at, so that Python
+can say what and where without a second pass over the data. Each loop runs
+under the Model's mutex (cffi releases the GIL during calls).
+
+Build with `pip install ./bindings/python` (or `pip install -e`); run from
+any working directory: source paths are made relative to it, as setuptools
+rejects absolute ones.
+"""
+from __future__ import annotations
+
+import glob
+import os
+
+from cffi import FFI
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+LIBPOE = os.path.join(ROOT, "libpoe")
+INCLUDE = os.path.join(ROOT, "include")
+
+if not os.path.isfile(os.path.join(INCLUDE, "poe", "poe.h")):
+    raise RuntimeError(
+        f"poe's C sources are not at {ROOT}: build the Python package from a checkout of the "
+        "repository (pip install ./bindings/python), not from a copy of bindings/python alone")
+
+
+def _rel(path: str) -> str:
+    return os.path.relpath(path, os.getcwd())
+
+
+CDEF = r"""
+typedef double poe_real;
+#define POE_MAX_JOINTS ...
+#define POE_MAX_BODIES ...
+
+typedef enum poe_status {
+    POE_OK = 0, POE_ERR_NULL, POE_ERR_SIZE, POE_ERR_PARENT, POE_ERR_AXIS, POE_ERR_TRANSFORM,
+    POE_ERR_INERTIA, POE_ERR_TRIANGLE, POE_ERR_LIMITS, POE_ERR_NONFINITE, POE_ERR_SINGULAR,
+    POE_ERR_ARGUMENT, POE_ERR_KNOTS, POE_STATUS_COUNT
+} poe_status;
+typedef enum poe_joint_type {
+    POE_JOINT_REVOLUTE = 0, POE_JOINT_PRISMATIC = 1, POE_JOINT_FIXED = 2
+} poe_joint_type;
+typedef enum poe_frame { POE_FRAME_SPATIAL = 0, POE_FRAME_BODY = 1, POE_FRAME_WORLD = 2 } poe_frame;
+
+typedef struct poe_transform { poe_real R[3][3]; poe_real p[3]; } poe_transform;
+typedef struct poe_inertia { poe_real m; poe_real h[3]; poe_real I[6]; } poe_inertia;
+
+typedef struct poe_model {
+    int n;
+    int parent[...];
+    poe_transform M[...];
+    poe_real S[...][6];
+    poe_inertia G[...];
+    poe_real lower[...];
+    poe_real upper[...];
+    poe_real velocity[...];
+    poe_real effort[...];
+    int passive[...];
+    poe_real gravity[3];
+    ...;
+} poe_model;
+typedef struct poe_data { ...; } poe_data;
+typedef struct poe_builder { ...; } poe_builder;
+
+const char *poe_status_string(poe_status s);
+poe_status poe_config_check(int max_joints, int real_size);
+poe_status poe_model_validate(const poe_model *m);
+int poe_model_first_invalid_joint(const poe_model *m);
+
+poe_status poe_inertia_from_com(poe_real m, const poe_transform *com, const poe_real Ic[6],
+                                poe_inertia *G);
+poe_status poe_builder_init(poe_builder *b, poe_model *model, const poe_real gravity[3]);
+poe_status poe_builder_add(poe_builder *b, int parent, poe_joint_type type,
+                           const poe_transform *M, const poe_real axis[3],
+                           const poe_inertia *G, int *body);
+poe_status poe_builder_set_limits(poe_builder *b, int body, poe_real lower, poe_real upper,
+                                  poe_real velocity, poe_real effort);
+poe_status poe_builder_frame(const poe_builder *b, int body, int *link, poe_transform *T);
+poe_status poe_builder_finish(const poe_builder *b);
+
+/* The glue (see GLUE): a lock per Model, and one loop over N states per
+ * algorithm; each returns 0 or an error code (see poepy_code). */
+typedef struct poepy_lock { ...; } poepy_lock;
+int poepy_lock_init(poepy_lock *l);
+void poepy_lock_destroy(poepy_lock *l);
+void poepy_set_gravity(poepy_lock *l, poe_model *m, const double g[3]);
+
+long long poepy_rnea(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
+                     const double *qd, const double *qdd, double *tau);
+long long poepy_gravity_torque(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                               const double *q, double *tau);
+long long poepy_rnea_derivatives(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                                 const double *q, const double *qd, const double *qdd,
+                                 double *dtau_dq, double *dtau_dqd, double *dtau_dqdd);
+long long poepy_crba(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
+                     double *M);
+long long poepy_aba(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
+                    const double *qd, const double *tau, double *qdd);
+long long poepy_frame_pose(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                           const double *q, int link, const poe_transform *offset, double *H);
+long long poepy_jacobian(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                         const double *q, int link, const poe_transform *offset,
+                         const double *point, int frame, double *J);
+"""
+
+GLUE = r"""
+#include <math.h>
+#include <pthread.h>
+#include <string.h>
+#include "poe/poe.h"
+
+#ifdef POE_FLOAT
+#error "the Python package works in double: build it without POE_FLOAT"
+#endif
+
+/* cffi releases the GIL during every call, so threads sharing one Model
+ * would share its poe_data: each call holds the Model's mutex. */
+typedef struct poepy_lock { pthread_mutex_t mutex; } poepy_lock;
+
+int poepy_lock_init(poepy_lock *l) { return pthread_mutex_init(&l->mutex, NULL); }
+void poepy_lock_destroy(poepy_lock *l) { pthread_mutex_destroy(&l->mutex); }
+
+void poepy_set_gravity(poepy_lock *l, poe_model *m, const double g[3])
+{
+    pthread_mutex_lock(&l->mutex);
+    m->gravity[0] = g[0];
+    m->gravity[1] = g[1];
+    m->gravity[2] = g[2];
+    pthread_mutex_unlock(&l->mutex);
+}
+
+/* A failure as one number, so that concurrent calls need no shared error
+ * record: the status in bits 0-7, then arg + 1 (the non-finite input
+ * argument; 0: the core call failed) in bits 8-15, col + 1 in bits 16-31,
+ * row + 1 (the state) from bit 32. */
+static long long poepy_code(poe_status st, int arg, int row, int col)
+{
+    return (long long)st | (long long)(arg + 1) << 8 | (long long)(col + 1) << 16 |
+           (long long)(row + 1) << 32;
+}
+
+/* The first non-finite value among the na inputs of row r (count values
+ * each), as a failure code; 0 if all are finite. */
+static long long poepy_check_row(const double *const *in, int na, int count, int r)
+{
+    int a, k;
+    for (a = 0; a < na; ++a) {
+        const double *x = in[a] + (size_t)r * count;
+        for (k = 0; k < count; ++k)
+            if (!isfinite(x[k]))
+                return poepy_code(POE_ERR_NONFINITE, a, r, k);
+    }
+    return 0;
+}
+
+#define POEPY_FAIL(st, r) poepy_code((st), -1, (r), -1)
+
+static long long rnea_rows(const poe_model *m, poe_data *d, int N, const double *q,
+                           const double *qd, const double *qdd, double *tau)
+{
+    const int n = m->n;
+    const double *in[3];
+    long long e;
+    int r;
+    in[0] = q; in[1] = qd; in[2] = qdd;
+    for (r = 0; r < N; ++r) {
+        const size_t o = (size_t)r * n;
+        poe_status st;
+        if ((e = poepy_check_row(in, 3, n, r)) != 0)
+            return e;
+        if ((st = poe_rnea(m, d, q + o, qd + o, qdd + o, tau + o)) != POE_OK)
+            return POEPY_FAIL(st, r);
+    }
+    return 0;
+}
+
+static long long gravity_rows(const poe_model *m, poe_data *d, int N, const double *q,
+                              double *tau)
+{
+    const int n = m->n;
+    long long e;
+    int r;
+    for (r = 0; r < N; ++r) {
+        const size_t o = (size_t)r * n;
+        poe_status st;
+        if ((e = poepy_check_row(&q, 1, n, r)) != 0)
+            return e;
+        if ((st = poe_gravity_torque(m, d, q + o, tau + o)) != POE_OK)
+            return POEPY_FAIL(st, r);
+    }
+    return 0;
+}
+
+static long long derivative_rows(const poe_model *m, poe_data *d, int N, const double *q,
+                                 const double *qd, const double *qdd, double *dtau_dq,
+                                 double *dtau_dqd, double *dtau_dqdd)
+{
+    const int n = m->n;
+    const double *in[3];
+    long long e;
+    int r;
+    in[0] = q; in[1] = qd; in[2] = qdd;
+    for (r = 0; r < N; ++r) {
+        const size_t o = (size_t)r * n, oo = (size_t)r * n * n;
+        poe_status st;
+        if ((e = poepy_check_row(in, 3, n, r)) != 0)
+            return e;
+        st = poe_rnea_derivatives(m, d, q + o, qd + o, qdd + o, dtau_dq + oo, dtau_dqd + oo,
+                                  dtau_dqdd + oo);
+        if (st != POE_OK)
+            return POEPY_FAIL(st, r);
+    }
+    return 0;
+}
+
+static long long crba_rows(const poe_model *m, poe_data *d, int N, const double *q, double *M)
+{
+    const int n = m->n;
+    long long e;
+    int r;
+    for (r = 0; r < N; ++r) {
+        poe_status st;
+        if ((e = poepy_check_row(&q, 1, n, r)) != 0)
+            return e;
+        if ((st = poe_crba(m, d, q + (size_t)r * n, M + (size_t)r * n * n)) != POE_OK)
+            return POEPY_FAIL(st, r);
+    }
+    return 0;
+}
+
+static long long aba_rows(const poe_model *m, poe_data *d, int N, const double *q,
+                          const double *qd, const double *tau, double *qdd)
+{
+    const int n = m->n;
+    const double *in[3];
+    long long e;
+    int r;
+    in[0] = q; in[1] = qd; in[2] = tau;
+    for (r = 0; r < N; ++r) {
+        const size_t o = (size_t)r * n;
+        poe_status st;
+        if ((e = poepy_check_row(in, 3, n, r)) != 0)
+            return e;
+        if ((st = poe_aba(m, d, q + o, qd + o, tau + o, qdd + o)) != POE_OK)
+            return POEPY_FAIL(st, r);
+    }
+    return 0;
+}
+
+/* Pose of a frame fixed on link `link` (-1: the base) at `offset` in that
+ * link's frame: H = T_{0,link}(q) offset, 4x4 row-major per row of q. */
+static long long pose_rows(const poe_model *m, poe_data *d, int N, const double *q, int link,
+                           const poe_transform *offset, double *H)
+{
+    const int n = m->n;
+    long long e;
+    int r;
+    for (r = 0; r < N; ++r) {
+        poe_transform T;
+        poe_status st;
+        if ((e = poepy_check_row(&q, 1, n, r)) != 0)
+            return e;
+        if (link < 0) {
+            T = *offset;
+        } else {
+            if ((st = poe_forward_kinematics(m, d, q + (size_t)r * n)) != POE_OK)
+                return POEPY_FAIL(st, r);
+            if ((st = poe_se3_mul(&d->X[link], offset, &T)) != POE_OK)
+                return POEPY_FAIL(st, r);
+        }
+        if ((st = poe_transform_to_matrix(&T, H + (size_t)r * 16)) != POE_OK)
+            return POEPY_FAIL(st, r);
+    }
+    return 0;
+}
+
+/* Jacobian (6 x n, rows (w, v)) of the point `point` (in the frame at
+ * `offset` on link `link`; NULL = that frame's origin). POE_FRAME_BODY is
+ * expressed in the axes of that frame, not of the link carrying it. A frame
+ * on the base (link -1) does not move: J = 0. */
+static long long jacobian_rows(const poe_model *m, poe_data *d, int N, const double *q,
+                               int link, const poe_transform *offset, const double *point,
+                               int frame, double *J)
+{
+    const int n = m->n;
+    double p[3];
+    long long e;
+    int r, i, j, k;
+    for (k = 0; k < 3; ++k) {
+        p[k] = offset->p[k];
+        if (point)
+            for (j = 0; j < 3; ++j)
+                p[k] += offset->R[k][j] * point[j];
+    }
+    for (r = 0; r < N; ++r) {
+        double *Jr = J + (size_t)r * 6 * n;
+        poe_status st;
+        if ((e = poepy_check_row(&q, 1, n, r)) != 0)
+            return e;
+        if (link < 0) {
+            memset(Jr, 0, sizeof(double) * 6 * (size_t)n);
+            continue;
+        }
+        st = poe_jacobian(m, d, q + (size_t)r * n, link, p, (poe_frame)frame, Jr);
+        if (st != POE_OK)
+            return POEPY_FAIL(st, r);
+        if (frame == POE_FRAME_BODY) {
+            /* from the link's axes to the frame's: both halves times R^T */
+            for (j = 0; j < n; ++j)
+                for (k = 0; k < 6; k += 3) {
+                    double c[3];
+                    for (i = 0; i < 3; ++i)
+                        c[i] = Jr[(k + i) * n + j];
+                    for (i = 0; i < 3; ++i)
+                        Jr[(k + i) * n + j] = offset->R[0][i] * c[0] + offset->R[1][i] * c[1] +
+                                              offset->R[2][i] * c[2];
+                }
+        }
+    }
+    return 0;
+}
+
+/* The entry points: each loop under the Model's lock. */
+#define POEPY_LOCKED(l, call)              \
+    do {                                   \
+        long long result_;                 \
+        pthread_mutex_lock(&(l)->mutex);   \
+        result_ = (call);                  \
+        pthread_mutex_unlock(&(l)->mutex); \
+        return result_;                    \
+    } while (0)
+
+long long poepy_rnea(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
+                     const double *qd, const double *qdd, double *tau)
+{
+    POEPY_LOCKED(l, rnea_rows(m, d, N, q, qd, qdd, tau));
+}
+
+long long poepy_gravity_torque(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                               const double *q, double *tau)
+{
+    POEPY_LOCKED(l, gravity_rows(m, d, N, q, tau));
+}
+
+long long poepy_rnea_derivatives(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                                 const double *q, const double *qd, const double *qdd,
+                                 double *dtau_dq, double *dtau_dqd, double *dtau_dqdd)
+{
+    POEPY_LOCKED(l, derivative_rows(m, d, N, q, qd, qdd, dtau_dq, dtau_dqd, dtau_dqdd));
+}
+
+long long poepy_crba(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
+                     double *M)
+{
+    POEPY_LOCKED(l, crba_rows(m, d, N, q, M));
+}
+
+long long poepy_aba(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
+                    const double *qd, const double *tau, double *qdd)
+{
+    POEPY_LOCKED(l, aba_rows(m, d, N, q, qd, tau, qdd));
+}
+
+long long poepy_frame_pose(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                           const double *q, int link, const poe_transform *offset, double *H)
+{
+    POEPY_LOCKED(l, pose_rows(m, d, N, q, link, offset, H));
+}
+
+long long poepy_jacobian(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                         const double *q, int link, const poe_transform *offset,
+                         const double *point, int frame, double *J)
+{
+    POEPY_LOCKED(l, jacobian_rows(m, d, N, q, link, offset, point, frame, J));
+}
+"""
+
+# POE_MAX_JOINTS=N in the environment of the build sizes the C structs for
+# bigger models (the default of poe/config.h is 64).
+_MAX_JOINTS = os.environ.get("POE_MAX_JOINTS", "").strip()
+if _MAX_JOINTS and not _MAX_JOINTS.isdigit():
+    raise RuntimeError(f"POE_MAX_JOINTS={_MAX_JOINTS!r} is not a number")
+
+ffibuilder = FFI()
+ffibuilder.cdef(CDEF)
+ffibuilder.set_source(
+    "poe._poe_cffi",
+    GLUE,
+    sources=[_rel(p) for p in sorted(glob.glob(os.path.join(LIBPOE, "*.c")))],
+    include_dirs=[_rel(INCLUDE), _rel(LIBPOE)],
+    depends=[_rel(p) for p in sorted(glob.glob(os.path.join(INCLUDE, "poe", "*.h")))
+             + [os.path.join(LIBPOE, "lie.h")]],
+    define_macros=[("POE_MAX_JOINTS", _MAX_JOINTS)] if _MAX_JOINTS else [],
+    extra_compile_args=["-O3"],  # as the top-level Makefile builds the core
+    libraries=["m", "pthread"],
+)
+
+if __name__ == "__main__":
+    ffibuilder.compile(verbose=True)
