@@ -85,6 +85,26 @@ poe_status poe_builder_set_limits(poe_builder *b, int body, poe_real lower, poe_
 poe_status poe_builder_frame(const poe_builder *b, int body, int *link, poe_transform *T);
 poe_status poe_builder_finish(const poe_builder *b);
 
+#define POE_MAX_CONTROL_POINTS ...
+#define POE_MAX_DEGREE ...
+#define POE_MAX_GAUSS_POINTS ...
+typedef struct poe_bspline { int degree; int m; poe_real knots[...]; ...; } poe_bspline;
+typedef struct poe_actuators {
+    const poe_real *armature; const poe_real *viscous; const poe_real *coulomb; poe_real eps;
+} poe_actuators;
+typedef struct poe_effort_config {
+    int points; const poe_real *weight; const poe_real *fext; const poe_actuators *actuators;
+    const poe_model *dmodel;
+} poe_effort_config;
+typedef struct poe_effort_value {
+    poe_real J; poe_real dJ_dT; poe_real dJ_dparam; poe_real Jp; poe_real dJp_dT;
+    poe_real dJp_dparam;
+} poe_effort_value;
+poe_status poe_bspline_uniform(poe_bspline *b, int degree, int m, poe_real t0, poe_real t1);
+poe_status poe_bspline_init(poe_bspline *b, int degree, int m, const poe_real *knots);
+poe_status poe_bspline_basis(const poe_bspline *b, poe_real t, int nderiv, int *first,
+                             poe_real *B);
+
 /* The glue (see GLUE): a lock per Model, and one loop over N states per
  * algorithm; each returns 0 or an error code (see poepy_code). */
 typedef struct poepy_lock { ...; } poepy_lock;
@@ -108,6 +128,12 @@ long long poepy_frame_pose(poepy_lock *l, const poe_model *m, poe_data *d, int N
 long long poepy_jacobian(poepy_lock *l, const poe_model *m, poe_data *d, int N,
                          const double *q, int link, const poe_transform *offset,
                          const double *point, int frame, double *J);
+poe_status poepy_spline_sample(const poe_bspline *b, const double *P, int n, double T, int N,
+                               const double *t, double *q, double *qd, double *qdd,
+                               double *qddd);
+poe_status poepy_effort(poepy_lock *l, const poe_model *m, poe_data *d, const poe_bspline *b,
+                        const double *P, double T, const poe_effort_config *cfg,
+                        poe_effort_value *out, double *dJ_dP, double *dJp_dP);
 """
 
 GLUE = r"""
@@ -380,7 +406,132 @@ long long poepy_jacobian(poepy_lock *l, const poe_model *m, poe_data *d, int N,
 {
     POEPY_LOCKED(l, jacobian_rows(m, d, N, q, link, offset, point, frame, J));
 }
+
+/* q, qd, qdd, qddd (any NULL) of n curves at N times t in [0, T]: the spline
+ * on its domain [u0, u1] played over [0, T]. */
+poe_status poepy_spline_sample(const poe_bspline *b, const double *P, int n, double T, int N,
+                               const double *t, double *q, double *qd, double *qdd,
+                               double *qddd)
+{
+    double *out[4];
+    poe_real u0, u1;
+    poe_status st;
+    int r, j, k;
+    if ((st = poe_bspline_domain(b, &u0, &u1)) != POE_OK)
+        return st;
+    if (!(T > 0) || !isfinite(T))
+        return POE_ERR_ARGUMENT;
+    out[0] = q, out[1] = qd, out[2] = qdd, out[3] = qddd;
+    for (r = 0; r < N; ++r) {
+        const double L = u1 - u0, f = L / T;
+        double *o[4];
+        double scale = 1;
+        for (k = 0; k < 4; ++k)
+            o[k] = out[k] ? out[k] + (size_t)r * n : NULL;
+        if (!isfinite(t[r]) || t[r] < 0 || t[r] > T)
+            return isfinite(t[r]) ? POE_ERR_ARGUMENT : POE_ERR_NONFINITE;
+        st = poe_bspline_eval(b, P, n, u0 + (t[r] / T > 1 ? 1 : t[r] / T) * L, o[0], o[1], o[2],
+                              o[3]);
+        if (st != POE_OK)
+            return st;
+        for (k = 1; k < 4; ++k) { /* d/dt = (L / T) d/du */
+            scale *= f;
+            if (o[k])
+                for (j = 0; j < n; ++j)
+                    o[k][j] *= scale;
+        }
+    }
+    return POE_OK;
+}
+
+poe_status poepy_effort(poepy_lock *l, const poe_model *m, poe_data *d, const poe_bspline *b,
+                        const double *P, double T, const poe_effort_config *cfg,
+                        poe_effort_value *out, double *dJ_dP, double *dJp_dP)
+{
+    poe_status st;
+    pthread_mutex_lock(&l->mutex);
+    st = poe_effort(m, d, b, P, T, cfg, out, dJ_dP, dJp_dP);
+    pthread_mutex_unlock(&l->mutex);
+    return st;
+}
 """
+
+# The optimizer (libpoe/opt, poe/opt.h) joins the extension when Ipopt is
+# there (pkg-config ipopt; Debian's coinor-libipopt-dev). Without it the
+# package builds all the same, and poe.Problem.solve says what is missing.
+OPT_CDEF = r"""
+#define POE_MAX_CARTESIAN ...
+typedef struct poe_cartesian {
+    int link; poe_real point[3]; poe_transform target; int position_axes; int rotation_axes;
+    int at_end;
+} poe_cartesian;
+typedef struct poe_opt_problem {
+    const poe_model *model;
+    int degree; int control_points; int free_start; int free_end;
+    poe_real q_start[...]; poe_real q_end[...];
+    const poe_real *initial;
+    int locked[...];
+    poe_real duration; poe_real duration_min; poe_real duration_max;
+    poe_real effort_weight; poe_real weight[...]; int quadrature_points;
+    poe_real terminal_weight[...]; poe_real terminal_target[...];
+    int position_limits; int velocity_limits; int torque_limits; int check_points;
+    int ncartesian; poe_cartesian cartesian[...];
+    int payload_link; poe_inertia payload_unit;
+    poe_real payload_mass; poe_real payload_min; poe_real payload_max; poe_real payload_weight;
+    int drives; poe_real armature[...]; poe_real viscous[...]; poe_real coulomb[...];
+    poe_real coulomb_eps;
+    ...;
+} poe_opt_problem;
+typedef struct poe_opt_options {
+    double tol; int max_iter; double max_cpu_time; int print_level; int finite_differences;
+    int derivative_test; int lbfgs_history; const char *ipopt;
+    int (*progress)(void *user, int iter, double cost, double violation);
+    void *user;
+} poe_opt_options;
+typedef struct poe_opt_result {
+    int status; const char *status_name; double cost; double initial_cost; double effort;
+    double initial_effort; double violation; int iterations; double solve_time;
+    double duration; double payload;
+} poe_opt_result;
+poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m);
+poe_status poe_opt_options_defaults(poe_opt_options *o);
+int poe_opt_num_variables(const poe_opt_problem *pb);
+poe_status poe_opt_check(const poe_opt_problem *pb, const char **why);
+poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, poe_real *x,
+                         poe_opt_result *res, const char **why);
+poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real *P,
+                          poe_real *duration, poe_real *payload);
+extern "Python" int poepy_progress(void *user, int iter, double cost, double violation);
+"""
+
+
+def _ipopt_flags() -> dict | None:
+    """Compiler and linker arguments of Ipopt from pkg-config, or None."""
+    import shlex
+    import subprocess
+    try:
+        cflags = subprocess.run(["pkg-config", "--cflags", "ipopt"], capture_output=True,
+                                text=True, check=True).stdout
+        libs = subprocess.run(["pkg-config", "--libs", "ipopt"], capture_output=True,
+                              text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    out: dict = {"include_dirs": [], "extra_compile_args": [], "libraries": [],
+                 "library_dirs": [], "extra_link_args": []}
+    for f in shlex.split(cflags):
+        (out["include_dirs"].append(f[2:]) if f.startswith("-I")
+         else out["extra_compile_args"].append(f))
+    for f in shlex.split(libs):
+        if f.startswith("-l"):
+            out["libraries"].append(f[2:])
+        elif f.startswith("-L"):
+            out["library_dirs"].append(f[2:])
+        else:
+            out["extra_link_args"].append(f)
+    return out
+
+
+_IPOPT = None if os.environ.get("POE_NO_IPOPT") else _ipopt_flags()
 
 # POE_MAX_JOINTS=N in the environment of the build sizes the C structs for
 # bigger models (the default of poe/config.h is 64).
@@ -388,18 +539,26 @@ _MAX_JOINTS = os.environ.get("POE_MAX_JOINTS", "").strip()
 if _MAX_JOINTS and not _MAX_JOINTS.isdigit():
     raise RuntimeError(f"POE_MAX_JOINTS={_MAX_JOINTS!r} is not a number")
 
+_sources = sorted(glob.glob(os.path.join(LIBPOE, "*.c")))
+_ipopt = _IPOPT or {"include_dirs": [], "extra_compile_args": [], "libraries": [],
+                    "library_dirs": [], "extra_link_args": []}
+if _IPOPT:
+    _sources += sorted(glob.glob(os.path.join(LIBPOE, "opt", "*.c")))
+
 ffibuilder = FFI()
-ffibuilder.cdef(CDEF)
+ffibuilder.cdef(CDEF + (OPT_CDEF if _IPOPT else ""))
 ffibuilder.set_source(
     "poe._poe_cffi",
-    GLUE,
-    sources=[_rel(p) for p in sorted(glob.glob(os.path.join(LIBPOE, "*.c")))],
-    include_dirs=[_rel(INCLUDE), _rel(LIBPOE)],
+    ('#include "poe/opt.h"\n' if _IPOPT else "") + GLUE,
+    sources=[_rel(p) for p in _sources],
+    include_dirs=[_rel(INCLUDE), _rel(LIBPOE)] + _ipopt["include_dirs"],
     depends=[_rel(p) for p in sorted(glob.glob(os.path.join(INCLUDE, "poe", "*.h")))
              + [os.path.join(LIBPOE, "lie.h")]],
     define_macros=[("POE_MAX_JOINTS", _MAX_JOINTS)] if _MAX_JOINTS else [],
-    extra_compile_args=["-O3"],  # as the top-level Makefile builds the core
-    libraries=["m", "pthread"],
+    extra_compile_args=["-O3"] + _ipopt["extra_compile_args"],  # -O3 as the Makefile's core
+    libraries=["m", "pthread"] + _ipopt["libraries"],
+    library_dirs=_ipopt["library_dirs"],
+    extra_link_args=_ipopt["extra_link_args"],
 )
 
 if __name__ == "__main__":

@@ -34,8 +34,11 @@ typedef struct poe_cartesian {
     int           link;         /* the link carrying the point */
     poe_real      point[3];     /* the point in the link frame [m] */
     poe_transform target;       /* target.p: where the point must be (base frame) [m];
-                                   target.R: the link's axes, if orientation */
-    int           orientation;  /* 1: constrain the orientation too */
+                                   target.R: the link's axes */
+    int           position_axes;/* bits 0, 1, 2: constrain x, y, z of the point (7: all) */
+    int           rotation_axes;/* bits 0, 1, 2: components of log(target.R^T R) (0: none,
+                                   7: the whole orientation); a planar problem names only
+                                   the axes that can move, so that no row is identically 0 */
     int           at_end;       /* 0: at t = 0 (needs a free start), 1: at t = T (free end) */
 } poe_cartesian;
 
@@ -81,7 +84,11 @@ typedef struct poe_opt_options {
     int    finite_differences;/* 1: gradients and Jacobians by central differences instead
                                  of the exact ones (for comparison) */
     int    derivative_test;   /* 1: Ipopt's first-order derivative test */
-    int    exact_hessian;     /* reserved: 0 = limited-memory quasi-Newton (the default) */
+    int    lbfgs_history;     /* pairs kept by the limited-memory quasi-Newton Hessian (the
+                                 paper's method); 50 by default, at least the number of
+                                 variables converges like full BFGS on small problems */
+    const char *ipopt;        /* NULL, or more Ipopt options: lines "name value" (an integer,
+                                 a number or a string, tried in that order) */
     /* called at each iteration; return 0 to stop (status User_Requested_Stop) */
     int  (*progress)(void *user, int iter, double cost, double violation);
     void  *user;
@@ -97,6 +104,11 @@ typedef struct poe_opt_result {
     double      solve_time;    /* wall clock [s] */
     double      duration, payload;
 } poe_opt_result;
+
+/* Options: tol 1e-8, 3000 iterations, 600 s, silent, exact derivatives,
+ * history 50. The low-rank quasi-Newton update is folded into the factored
+ * KKT system (Ipopt's limited_memory_aug_solver = extended): one solve per
+ * step instead of two per stored pair, about 5x faster per iteration here. */
 
 /* Fills a problem with defaults for model m: cubic, 8 control points, fixed
  * ends at 0, T = 1 s fixed, effort weight 1, w = 1, 8 quadrature points, no

@@ -72,6 +72,7 @@ poe_status poe_opt_options_defaults(poe_opt_options *o)
     o->tol = 1e-8;
     o->max_iter = 3000;
     o->max_cpu_time = 600;
+    o->lbfgs_history = 50;
     return POE_OK;
 }
 
@@ -146,6 +147,10 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
         if (k->at_end ? !pb->free_end : !pb->free_start)
             return *why = "a Cartesian constraint at an end needs that end to be free",
                    POE_ERR_ARGUMENT;
+        if (k->position_axes < 0 || k->position_axes > 7 || k->rotation_axes < 0 ||
+            k->rotation_axes > 7 || (k->position_axes == 0 && k->rotation_axes == 0))
+            return *why = "a Cartesian constraint's axes must be bit masks 0..7, not both 0",
+                   POE_ERR_ARGUMENT;
     }
     return POE_OK;
 }
@@ -192,8 +197,10 @@ static void enumerate_rows(poe_nlp *nlp)
                 add_row(nlp, ROW_PASSIVE, j, k, 0, 0);
     }
     for (c = 0; c < pb->ncartesian; ++c)
-        for (a = 0; a < (pb->cartesian[c].orientation ? 6 : 3); ++a)
-            add_row(nlp, a < 3 ? ROW_POSITION : ROW_ROTATION, a % 3, c, 0, 0);
+        for (a = 0; a < 6; ++a)
+            if ((a < 3 ? pb->cartesian[c].position_axes : pb->cartesian[c].rotation_axes) &
+                (1 << (a % 3)))
+                add_row(nlp, a < 3 ? ROW_POSITION : ROW_ROTATION, a % 3, c, 0, 0);
 }
 
 /* The trajectory row (control point) range a row depends on. */

@@ -177,18 +177,64 @@ static double violation(poe_nlp *nlp, const double *x, const double *xl, const d
     return v;
 }
 
+/* One "name value" option: an integer, a number or a string. */
+static int add_option(IpoptProblem ip, char *name, char *value)
+{
+    char *end;
+    long i = strtol(value, &end, 10);
+    double d;
+    if (*value && !*end)
+        return AddIpoptIntOption(ip, name, (ip_index)i);
+    d = strtod(value, &end);
+    if (*value && !*end)
+        return AddIpoptNumOption(ip, name, d);
+    return AddIpoptStrOption(ip, name, value);
+}
+
+/* The lines "name value" of o->ipopt (blank lines are skipped). */
+static int add_extra_options(IpoptProblem ip, const char *text)
+{
+    char line[256];
+    while (text && *text) {
+        const char *nl = strchr(text, '\n');
+        const size_t len = nl ? (size_t)(nl - text) : strlen(text);
+        char *name = line, *value;
+        if (len >= sizeof line)
+            return 0;
+        memcpy(line, text, len);
+        line[len] = 0;
+        text += len + (nl != NULL);
+        while (*name == ' ' || *name == '\t')
+            ++name;
+        if (!*name)
+            continue;
+        for (value = name; *value && *value != ' ' && *value != '\t'; ++value)
+            ;
+        if (!*value)
+            return 0; /* a name without a value */
+        *value++ = 0;
+        while (*value == ' ' || *value == '\t')
+            ++value;
+        if (!*value || !add_option(ip, name, value))
+            return 0;
+    }
+    return 1;
+}
+
 static int set_options(IpoptProblem ip, const poe_opt_options *o)
 {
     char sb[] = "sb", yes[] = "yes", tol[] = "tol", iter[] = "max_iter", cpu[] = "max_cpu_time";
     char pl[] = "print_level", hess[] = "hessian_approximation", lm[] = "limited-memory";
-    char dt[] = "derivative_test", first[] = "first-order";
+    char hist[] = "limited_memory_max_history", aug[] = "limited_memory_aug_solver";
+    char ext[] = "extended", dt[] = "derivative_test", first[] = "first-order";
     int ok = AddIpoptStrOption(ip, sb, yes) && AddIpoptNumOption(ip, tol, o->tol) &&
              AddIpoptIntOption(ip, iter, o->max_iter) &&
              AddIpoptNumOption(ip, cpu, o->max_cpu_time) &&
-             AddIpoptIntOption(ip, pl, o->print_level) && AddIpoptStrOption(ip, hess, lm);
+             AddIpoptIntOption(ip, pl, o->print_level) && AddIpoptStrOption(ip, hess, lm) &&
+             AddIpoptIntOption(ip, hist, o->lbfgs_history) && AddIpoptStrOption(ip, aug, ext);
     if (ok && o->derivative_test)
         ok = AddIpoptStrOption(ip, dt, first);
-    return ok;
+    return ok && add_extra_options(ip, o->ipopt);
 }
 
 poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, poe_real *x,
@@ -246,7 +292,8 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
     ip = CreateIpoptProblem(nx, xl, xu, ng, gl, gu, nnz, 0, 0, eval_f, eval_g, eval_grad_f,
                             eval_jac_g, eval_h);
     if (!ip || !set_options(ip, o)) {
-        *why = "Ipopt rejected the problem or an option";
+        *why = "Ipopt rejected the problem or an option (an unknown name or a bad value: "
+               "Ipopt printed which)";
         st = POE_ERR_ARGUMENT;
         goto done;
     }

@@ -121,10 +121,12 @@ static void all_features(void)
         pb.armature[j] = (poe_real)0.3, pb.viscous[j] = 2, pb.coulomb[j] = 1;
     pb.coulomb_eps = (poe_real)0.3;
     pb.ncartesian = 2;
-    pb.cartesian[0].link = 5, pb.cartesian[0].at_end = 0, pb.cartesian[0].orientation = 1;
+    pb.cartesian[0].link = 5, pb.cartesian[0].at_end = 0;
+    pb.cartesian[0].position_axes = 7, pb.cartesian[0].rotation_axes = 7;
     pb.cartesian[0].point[2] = (poe_real)0.1;
     tf_from_axis_angle(&r, 1.0, (const double[3]){0.3, 0.2, 0.4}, &pb.cartesian[0].target);
     pb.cartesian[1].link = 3, pb.cartesian[1].at_end = 1;
+    pb.cartesian[1].position_axes = 5, pb.cartesian[1].rotation_axes = 2; /* x, z; about y */
     tf_from_axis_angle(&r, 1.0, (const double[3]){0.1, -0.3, 0.5}, &pb.cartesian[1].target);
     check_derivatives("Puma-like, every feature", &pb);
     pb.duration_min = pb.duration_max = pb.duration; /* fixed T, fixed ends */
@@ -160,8 +162,11 @@ static void check_errors(void)
     pb.payload_unit.m = 1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_LIMITS, "infeasible payload bounds");
     pb.payload_link = -1;
-    pb.ncartesian = 1, pb.cartesian[0].link = 1;
+    pb.ncartesian = 1, pb.cartesian[0].link = 1, pb.cartesian[0].position_axes = 7;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "Cartesian at a fixed end");
+    pb.free_start = 1, pb.cartesian[0].position_axes = 0;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "Cartesian with no axes");
+    pb.free_start = 0;
     pb.ncartesian = 0;
     m.G[0].m = -1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_INERTIA, "bad model");

@@ -19,6 +19,9 @@ ValueError); bad arguments raise ValueError.
 from . import examples
 from ._errors import ModelError, status_string
 from ._model import Model
+from ._problem import Problem, ProblemError, Result
+from ._spline import BSpline, effort
 
-__all__ = ["Model", "ModelError", "examples", "status_string", "__version__"]
+__all__ = ["BSpline", "Model", "ModelError", "Problem", "ProblemError", "Result", "effort",
+           "examples", "status_string", "__version__"]
 __version__ = "0.1.0"

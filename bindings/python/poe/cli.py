@@ -1,6 +1,7 @@
 """The `poe` command line: one subcommand per task.
 
     poe export-c MODEL.urdf -o model.c [--name NAME] [--gravity GX GY GZ]
+    poe solve PROBLEM.toml -o RESULT.npz [--rate HZ] [--quiet]
 
 Each subcommand is a function that adds its parser (`_add_<name>`) and one
 that runs it; add new ones to COMMANDS. Errors in the input (a bad URDF, a
@@ -56,7 +57,47 @@ def _add_export_c(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") ->
     return _run_export_c
 
 
-COMMANDS: Tuple[Callable[..., Runner], ...] = (_add_export_c,)
+def _run_solve(args: argparse.Namespace) -> int:
+    from ._problem import Problem
+
+    problem = Problem.from_toml(args.problem)
+    out = sys.stdout
+
+    def progress(it: int, cost: float, violation: float) -> None:
+        if not args.quiet:
+            out.write(f"  iter {it:4d}   cost {cost:14.6e}   violation {violation:9.2e}\n")
+            out.flush()
+
+    if not args.quiet:
+        out.write(f"poe solve {args.problem}: {problem.model.nq} joints "
+                  f"({', '.join(problem.model.joint_names)})\n")
+    result = problem.solve(progress=progress, rate=args.rate)
+    result.save(args.output)
+    out.write(f"{result.status} after {result.iterations} iterations in "
+              f"{result.solve_time:.3f} s\n"
+              f"  cost {result.initial_cost:.6g} -> {result.cost:.6g}"
+              f"   (effort {result.initial_effort:.6g} -> {result.effort:.6g})\n"
+              f"  duration {result.duration:.4g} s   payload {result.payload:.4g} kg"
+              f"   max constraint violation {result.violation:.2e}\n"
+              f"  wrote {args.output} ({result.t.size} samples at {args.rate:g} Hz)\n")
+    return 0 if result.success else 3
+
+
+def _add_solve(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> Runner:
+    p = sub.add_parser(
+        "solve", help="solve an optimal-motion problem (TOML) with Ipopt",
+        description="Solve PROBLEM.toml (docs/problems.md), print the progress and a "
+                    "summary, and write the sampled motion to RESULT.npz. Exit status 3 if "
+                    "the solver did not converge (the result is written anyway).")
+    p.add_argument("problem", metavar="PROBLEM.toml", help="problem file")
+    p.add_argument("-o", "--output", required=True, help="result file (.npz)")
+    p.add_argument("--rate", type=float, default=200.0, help="sampling rate [Hz] (default 200; "
+                   "at least 200 samples)")
+    p.add_argument("--quiet", action="store_true", help="no per-iteration progress")
+    return _run_solve
+
+
+COMMANDS: Tuple[Callable[..., Runner], ...] = (_add_export_c, _add_solve)
 
 
 def parser() -> Tuple[argparse.ArgumentParser, Dict[str, Runner]]:
@@ -80,7 +121,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 2
     try:
         return runners[args.command](args)
-    except (ModelError, ValueError, OSError) as e:
+    except (ModelError, ValueError, OSError, RuntimeError) as e:
         print(f"poe {args.command}: error: {e}", file=sys.stderr)
         return 1
 

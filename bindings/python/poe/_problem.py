@@ -1,0 +1,527 @@
+"""poe.Problem and poe.Result: optimal motions from TOML problem files,
+solved by the C optimizer (libpoe/opt, Ipopt). docs/problems.md has the
+file format; this module maps it onto poe_opt_problem."""
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._errors import raise_status
+from ._model import Model, _rpy_matrix, _set_transform
+from ._poe_cffi import ffi, lib
+from ._spline import BSpline
+
+__all__ = ["Problem", "Result", "ProblemError"]
+
+Array = NDArray[np.float64]
+PathLike = Union[str, "os.PathLike[str]"]
+_DOUBLES = ffi.typeof("double[]")
+HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
+
+# Every key a problem file may hold, by table: anything else is a typo.
+_SCHEMA: Dict[str, Tuple[str, ...]] = {
+    "model": ("urdf", "gravity", "passive"),
+    "trajectory": ("degree", "control_points", "duration", "duration_bounds", "free_start",
+                   "free_end", "locked"),
+    "start": ("q",),
+    "goal": ("q",),
+    "cost": ("effort", "weights", "terminal_weight", "terminal_target", "payload"),
+    "limits": ("position", "velocity", "torque", "check_points"),
+    "payload": ("link", "mass", "bounds", "shape", "size", "offset"),
+    "drives": ("armature", "viscous", "coulomb", "coulomb_speed"),
+    "cartesian": ("link", "point", "position", "rpy", "axes", "rotation_axes", "at"),
+    "initial": ("control_points",),
+    "solver": ("tol", "max_iter", "max_time", "print_level", "gradient", "quadrature_points",
+               "derivative_test", "lbfgs_history", "ipopt"),
+}
+
+
+class ProblemError(ValueError):
+    """A problem file poe cannot use; the message names the key and why."""
+
+
+@dataclass
+class Result:
+    """A solved problem: the motion sampled uniformly over [0, T] and what
+    the solver reports.
+
+    t (N,) [s]; q, qd, qdd (N, n) [rad, rad/s, rad/s^2 or m, m/s, m/s^2];
+    tau (N, n) the joint torques [N m or N] the drives must give (rigid
+    body plus armature and friction when the problem has drives); the B-spline
+    control points (m, n), duration [s] and payload [kg] of the solution;
+    cost and initial_cost (the full objective), effort and initial_effort
+    (J alone); status (Ipopt's return status, named), iterations,
+    solve_time [s], violation (max constraint violation); history: the
+    (iteration, cost, violation) of every iteration."""
+
+    t: Array
+    q: Array
+    qd: Array
+    qdd: Array
+    tau: Array
+    joint_names: Tuple[str, ...]
+    control_points: Array
+    degree: int
+    duration: float
+    payload: float
+    cost: float
+    initial_cost: float
+    effort: float
+    initial_effort: float
+    status: str
+    status_code: int
+    iterations: int
+    solve_time: float
+    violation: float
+    history: Array = field(default_factory=lambda: np.zeros((0, 3)))
+    problem: str = ""
+
+    @property
+    def success(self) -> bool:
+        """True if Ipopt converged (Solve_Succeeded or Solved_To_Acceptable_Level)."""
+        return self.status_code in (0, 1)
+
+    def spline(self) -> BSpline:
+        """The solution as a BSpline (over [0, duration])."""
+        return BSpline(self.degree, self.control_points, self.duration)
+
+    def save(self, path: PathLike) -> None:
+        """Writes the result to an .npz file (numpy arrays; strings as 0-d
+        arrays)."""
+        np.savez(path, t=self.t, q=self.q, qd=self.qd, qdd=self.qdd, tau=self.tau,
+                 joint_names=np.array(self.joint_names), control_points=self.control_points,
+                 degree=self.degree, duration=self.duration, payload=self.payload,
+                 cost=self.cost, initial_cost=self.initial_cost, effort=self.effort,
+                 initial_effort=self.initial_effort, status=self.status,
+                 status_code=self.status_code, iterations=self.iterations,
+                 solve_time=self.solve_time, violation=self.violation, history=self.history,
+                 problem=self.problem)
+
+    @classmethod
+    def load(cls, path: PathLike) -> "Result":
+        """A Result back from save()."""
+        with np.load(path, allow_pickle=False) as z:
+            get = {k: z[k] for k in z.files}
+        scalar = lambda k, f: f(get[k][()])  # noqa: E731
+        return cls(t=get["t"], q=get["q"], qd=get["qd"], qdd=get["qdd"], tau=get["tau"],
+                   joint_names=tuple(str(s) for s in get["joint_names"]),
+                   control_points=get["control_points"], degree=scalar("degree", int),
+                   duration=scalar("duration", float), payload=scalar("payload", float),
+                   cost=scalar("cost", float), initial_cost=scalar("initial_cost", float),
+                   effort=scalar("effort", float), initial_effort=scalar("initial_effort", float),
+                   status=scalar("status", str), status_code=scalar("status_code", int),
+                   iterations=scalar("iterations", int), solve_time=scalar("solve_time", float),
+                   violation=scalar("violation", float), history=get["history"],
+                   problem=scalar("problem", str))
+
+
+def _box_unit_inertia(size: Sequence[float]) -> Array:
+    """(Ixx, Ixy, Ixz, Iyy, Iyz, Izz) of a 1 kg solid box a x b x c about its centre."""
+    a, b, c = (float(s) for s in size)
+    return np.array([(b * b + c * c) / 12, 0, 0, (a * a + c * c) / 12, 0, (a * a + b * b) / 12])
+
+
+@dataclass
+class _Settings:
+    """What is not in poe_opt_problem: solver options and the sampling."""
+    options: Dict[str, Any]
+    drives: Dict[str, Array]
+
+
+class Problem:
+    """An optimal-motion problem: minimize effort_weight * J + Phi(q(T)) -
+    payload_weight * m_payload over B-spline joint paths (and the duration
+    and payload mass when free), subject to joint, velocity, torque,
+    passive-joint and Cartesian constraints (poe/opt.h; docs/problems.md).
+
+    Build it with Problem.from_toml(path) (or from_dict); solve() runs
+    Ipopt with exact gradients and returns a Result.
+    """
+
+    def __init__(self, model: Model, spec: Mapping[str, Any], source: str = "<dict>") -> None:
+        self.model = model
+        self.source = source
+        self.spec = spec
+        self._keep: List[Any] = []  # C buffers the problem points to
+        self._pb = ffi.new("poe_opt_problem *") if HAVE_OPTIMIZER else None
+        self._dmodel: Optional[Any] = None
+        self._settings = self._fill(spec)
+
+    # ------------------------------------------------------------ loading
+
+    @classmethod
+    def from_toml(cls, path: PathLike) -> "Problem":
+        """The problem of a TOML file (docs/problems.md); paths in it are
+        relative to the file."""
+        path = Path(path)
+        try:
+            with open(path, "rb") as f:
+                spec = tomllib.load(f)
+        except OSError as e:
+            raise ProblemError(f"{path}: cannot read it ({e.strerror})") from None
+        except tomllib.TOMLDecodeError as e:
+            raise ProblemError(f"{path}: not valid TOML: {e}") from None
+        return cls.from_dict(spec, path.parent, str(path))
+
+    @classmethod
+    def from_dict(cls, spec: Mapping[str, Any], base: PathLike = ".",
+                  source: str = "<dict>") -> "Problem":
+        """The problem of a dict shaped like the TOML file; [model] urdf is
+        relative to `base`."""
+        for table, value in spec.items():
+            if table not in _SCHEMA:
+                raise ProblemError(f"{source}: unknown table [{table}] (known: "
+                                   f"{', '.join(_SCHEMA)})")
+            items = value if isinstance(value, list) else [value]
+            for item in items:
+                if not isinstance(item, Mapping):
+                    raise ProblemError(f"{source}: [{table}] must be a table")
+                for key in item:
+                    if key not in _SCHEMA[table]:
+                        raise ProblemError(f"{source}: unknown key '{key}' in [{table}] "
+                                           f"(known: {', '.join(_SCHEMA[table])})")
+        try:
+            urdf = spec["model"]["urdf"]
+        except (KeyError, TypeError):
+            raise ProblemError(f"{source}: [model] urdf is required") from None
+        model = Model.from_urdf(Path(base) / urdf)
+        if "gravity" in spec["model"]:
+            model.gravity = spec["model"]["gravity"]
+        return cls(model, spec, source)
+
+    # ------------------------------------------------------------ mapping
+
+    def _where(self, table: str, key: str) -> str:
+        return f"{self.source}: [{table}] {key}"
+
+    def _joints(self, table: str, key: str, value: Any, default: float) -> Array:
+        """A per-joint value: a list in joint order, a table by joint name
+        (unnamed joints get `default`), or one number for all."""
+        n, names = self.model.nq, self.model.joint_names
+        out = np.full(n, float(default))
+        if isinstance(value, Mapping):
+            for name, v in value.items():
+                if name not in names:
+                    raise ProblemError(f"{self._where(table, key)}: no joint named '{name}' "
+                                       f"(joints: {', '.join(names)})")
+                out[names.index(name)] = self._number(table, key, v)
+        elif isinstance(value, (list, tuple)):
+            if len(value) != n:
+                raise ProblemError(f"{self._where(table, key)}: {len(value)} values, the model "
+                                   f"has {n} joints ({', '.join(names)})")
+            out[:] = [self._number(table, key, v) for v in value]
+        else:
+            out[:] = self._number(table, key, value)
+        return out
+
+    def _number(self, table: str, key: str, v: Any) -> float:
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ProblemError(f"{self._where(table, key)}: {v!r} is not a finite number")
+        return float(v)
+
+    def _names(self, table: str, key: str, value: Any) -> List[int]:
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise ProblemError(f"{self._where(table, key)}: expected a list of joint names")
+        out = []
+        for name in value:
+            if name not in self.model.joint_names:
+                raise ProblemError(f"{self._where(table, key)}: no joint named '{name}' "
+                                   f"(joints: {', '.join(self.model.joint_names)})")
+            out.append(self.model.joint_names.index(name))
+        return out
+
+    def _fill(self, spec: Mapping[str, Any]) -> _Settings:
+        g = lambda table, key, default: spec.get(table, {}).get(key, default)  # noqa: E731
+        model, n = self.model, self.model.nq
+        for i in self._names("model", "passive", g("model", "passive", [])):
+            model._m.passive[i] = 1
+        traj_deg = g("trajectory", "degree", 3)
+        cps = g("trajectory", "control_points", 8)
+        q0 = self._joints("start", "q", g("start", "q", 0.0), 0.0)
+        q1 = self._joints("goal", "q", g("goal", "q", 0.0), 0.0)
+        drives = {k: self._joints("drives", k, g("drives", k, 0.0), 0.0)
+                  for k in ("armature", "viscous", "coulomb")}
+        solver = spec.get("solver", {})
+        gradient = solver.get("gradient", "exact")
+        if gradient not in ("exact", "finite-difference"):
+            raise ProblemError(f"{self._where('solver', 'gradient')}: {gradient!r}, expected "
+                               "'exact' or 'finite-difference'")
+        options = {"tol": float(solver.get("tol", 1e-8)),
+                   "max_iter": int(solver.get("max_iter", 3000)),
+                   "max_cpu_time": float(solver.get("max_time", 600)),
+                   "print_level": int(solver.get("print_level", 0)),
+                   "finite_differences": int(gradient == "finite-difference"),
+                   "derivative_test": int(bool(solver.get("derivative_test", False))),
+                   "lbfgs_history": int(solver.get("lbfgs_history", 50))}
+        extra = solver.get("ipopt", {})
+        if not isinstance(extra, Mapping):
+            raise ProblemError(f"{self._where('solver', 'ipopt')}: expected a table of Ipopt "
+                               "options")
+        self._ipopt_text = ffi.new("char[]", "".join(
+            f"{k} {str(v).lower() if isinstance(v, bool) else v}\n"
+            for k, v in extra.items()).encode())
+        settings = _Settings(options, drives)
+        self.degree, self.control_points = int(traj_deg), int(cps)
+        self.q_start, self.q_end = q0, q1
+        if self._pb is None:
+            return settings
+        pb = self._pb
+        st = lib.poe_opt_problem_defaults(pb, model._m)
+        if st != lib.POE_OK:  # pragma: no cover
+            raise_status(st, "poe_opt_problem_defaults")
+        pb.degree, pb.control_points = self.degree, self.control_points
+        pb.free_start = int(bool(g("trajectory", "free_start", False)))
+        pb.free_end = int(bool(g("trajectory", "free_end", False)))
+        for j in range(n):
+            pb.q_start[j], pb.q_end[j] = q0[j], q1[j]
+        for i in self._names("trajectory", "locked", g("trajectory", "locked", [])):
+            pb.locked[i] = 1
+        T = self._number("trajectory", "duration", g("trajectory", "duration", 1.0))
+        pb.duration = pb.duration_min = pb.duration_max = T
+        bounds = g("trajectory", "duration_bounds", None)
+        if bounds is not None:
+            if not isinstance(bounds, list) or len(bounds) != 2:
+                raise ProblemError(f"{self._where('trajectory', 'duration_bounds')}: expected "
+                                   "[min, max]")
+            pb.duration_min, pb.duration_max = (self._number("trajectory", "duration_bounds", b)
+                                                for b in bounds)
+        pb.effort_weight = self._number("cost", "effort", g("cost", "effort", 1.0))
+        w = self._joints("cost", "weights", g("cost", "weights", 1.0), 1.0)
+        tw = self._joints("cost", "terminal_weight", g("cost", "terminal_weight", 0.0), 0.0)
+        tt = self._joints("cost", "terminal_target", g("cost", "terminal_target", list(q1)), 0.0)
+        for j in range(n):
+            pb.weight[j], pb.terminal_weight[j], pb.terminal_target[j] = w[j], tw[j], tt[j]
+        pb.quadrature_points = int(solver.get("quadrature_points", 8))
+        pb.position_limits = int(bool(g("limits", "position", True)))
+        pb.velocity_limits = int(bool(g("limits", "velocity", False)))
+        pb.torque_limits = int(bool(g("limits", "torque", False)))
+        pb.check_points = int(g("limits", "check_points", 50))
+        self._fill_payload(spec.get("payload"))
+        pb.payload_weight = self._number("cost", "payload", g("cost", "payload", 0.0))
+        if "drives" in spec:
+            pb.drives = 1
+            for j in range(n):
+                pb.armature[j] = drives["armature"][j]
+                pb.viscous[j] = drives["viscous"][j]
+                pb.coulomb[j] = drives["coulomb"][j]
+            pb.coulomb_eps = self._number("drives", "coulomb_speed",
+                                          g("drives", "coulomb_speed", 0.05))
+        self._fill_cartesian(spec.get("cartesian", []))
+        if "initial" in spec:
+            self._fill_initial(spec["initial"])
+        why = ffi.new("char **")
+        st = lib.poe_opt_check(pb, ffi.cast("const char **", why))
+        if st != lib.POE_OK:
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} "
+                               f"(poe_status {st})")
+        return settings
+
+    def _fill_payload(self, p: Optional[Mapping[str, Any]]) -> None:
+        pb = self._pb
+        if p is None:
+            return
+        if "link" not in p:
+            raise ProblemError(f"{self._where('payload', 'link')}: required")
+        link, offset = self.model._frame(p["link"])
+        if link < 0:
+            raise ProblemError(f"{self._where('payload', 'link')}: '{p['link']}' is fixed to "
+                               "the base: a payload there moves nothing")
+        shape = p.get("shape", "point")
+        if shape == "point":
+            Ic = np.zeros(6)
+        elif shape in ("plate", "box"):
+            size = p.get("size")
+            if not isinstance(size, list) or len(size) != 3:
+                raise ProblemError(f"{self._where('payload', 'size')}: a {shape} needs "
+                                   "[a, b, c] in m")
+            Ic = _box_unit_inertia([self._number("payload", "size", s) for s in size])
+        else:
+            raise ProblemError(f"{self._where('payload', 'shape')}: {shape!r}, expected "
+                               "'point', 'plate' or 'box'")
+        off = p.get("offset", [0.0, 0.0, 0.0])
+        # the payload's centre in the carrying link's frame: offset o within
+        # the URDF link's frame F, F itself at (R_F, p_F) on the link
+        com = ffi.new("poe_transform *")
+        for i in range(3):
+            for j in range(3):
+                com.R[i][j] = offset.R[i][j]
+            com.p[i] = offset.p[i] + sum(offset.R[i][j] * float(off[j]) for j in range(3))
+        st = lib.poe_inertia_from_com(1.0, com, ffi.new("double[6]", list(Ic)),
+                                      ffi.addressof(pb, "payload_unit"))
+        if st != lib.POE_OK:
+            raise_status(st, self._where("payload", "shape"))
+        pb.payload_link = link
+        pb.payload_mass = self._number("payload", "mass", p.get("mass", 0.0))
+        lo, hi = p.get("bounds", [pb.payload_mass, pb.payload_mass])
+        pb.payload_min = self._number("payload", "bounds", lo)
+        pb.payload_max = self._number("payload", "bounds", hi)
+
+    def _fill_cartesian(self, items: Any) -> None:
+        pb = self._pb
+        if isinstance(items, Mapping):
+            items = [items]
+        if len(items) > lib.POE_MAX_CARTESIAN:
+            raise ProblemError(f"{self.source}: more than {lib.POE_MAX_CARTESIAN} [[cartesian]]")
+        for c, item in enumerate(items):
+            k = pb.cartesian[c]
+            if "link" not in item or "position" not in item:
+                raise ProblemError(f"{self.source}: [[cartesian]] {c + 1} needs link and "
+                                   "position")
+            link, offset = self.model._frame(item["link"])
+            if link < 0:
+                raise ProblemError(f"{self._where('cartesian', 'link')}: '{item['link']}' is "
+                                   "fixed to the base")
+            point = np.array([float(v) for v in item.get("point", [0, 0, 0])])
+            R_off = np.array([[offset.R[i][j] for j in range(3)] for i in range(3)])
+            p_off = np.array([offset.p[i] for i in range(3)])
+            p_link = R_off @ point + p_off
+            k.link = link
+            for i in range(3):
+                k.point[i] = float(p_link[i])
+            pos = [self._number("cartesian", "position", v) for v in item["position"]]
+            R_t = np.eye(3)
+            k.position_axes = self._axes(item.get("axes", "xyz"), "axes")
+            if "rpy" in item:  # the URDF frame's axes: the link's are R_t R_off^T
+                k.rotation_axes = self._axes(item.get("rotation_axes", "xyz"), "rotation_axes")
+                R_t = _rpy_matrix([self._number("cartesian", "rpy", v) for v in item["rpy"]])
+                R_t = R_t @ R_off.T
+            elif "rotation_axes" in item:
+                raise ProblemError(f"{self._where('cartesian', 'rotation_axes')}: needs rpy")
+            _set_transform(ffi.addressof(k, "target"), pos, [0, 0, 0])
+            for i in range(3):
+                for j in range(3):
+                    k.target.R[i][j] = float(R_t[i, j])
+            at = item.get("at", "start")
+            if at not in ("start", "end"):
+                raise ProblemError(f"{self._where('cartesian', 'at')}: {at!r}, expected "
+                                   "'start' or 'end'")
+            k.at_end = int(at == "end")
+        pb.ncartesian = len(items)
+
+    def _axes(self, text: Any, key: str) -> int:
+        """'xz' -> the bit mask 0b101."""
+        if not isinstance(text, str) or not text or any(c not in "xyz" for c in text):
+            raise ProblemError(f"{self._where('cartesian', key)}: {text!r}, expected letters "
+                               "of 'xyz'")
+        return sum(1 << "xyz".index(c) for c in set(text))
+
+    def _fill_initial(self, init: Mapping[str, Any]) -> None:
+        """[initial] control_points (m, n): the trajectory variables they give."""
+        pb, n, m = self._pb, self.model.nq, self.control_points
+        P = np.asarray(init.get("control_points"), dtype=np.float64)
+        if P.shape != (m, n):
+            raise ProblemError(f"{self._where('initial', 'control_points')}: shape {P.shape}, "
+                               f"expected ({m}, {n}) (control_points x joints)")
+        r = (self.degree + 1) // 2
+        start, end = P[0], P[-1]
+        if not (np.allclose(P[:r], start) and np.allclose(P[m - r:], end)):
+            raise ProblemError(f"{self._where('initial', 'control_points')}: the first and the "
+                               f"last {r} rows must repeat (rest at both ends)")
+        rows = ([start] if pb.free_start else []) + list(P[r:m - r]) + ([end] if pb.free_end
+                                                                        else [])
+        if not pb.free_start and not np.allclose(start, self.q_start):
+            raise ProblemError(f"{self._where('initial', 'control_points')}: the first row "
+                               "differs from [start] q, which is fixed")
+        if not pb.free_end and not np.allclose(end, self.q_end):
+            raise ProblemError(f"{self._where('initial', 'control_points')}: the last row "
+                               "differs from [goal] q, which is fixed")
+        if pb.free_start:
+            for j in range(n):
+                pb.q_start[j] = start[j]
+        if pb.free_end:
+            for j in range(n):
+                pb.q_end[j] = end[j]
+        x = ffi.new("double[]", [float(v) for row in rows for v in row])
+        self._keep.append(x)
+        pb.initial = x
+
+    # ------------------------------------------------------------ solving
+
+    def solve(self, progress: Optional[Callable[[int, float, float], Optional[bool]]] = None,
+              rate: float = 200.0) -> Result:
+        """Solves the problem with Ipopt; `progress(iteration, cost,
+        violation)` is called at every iteration (return False to stop).
+        The motion is sampled at `rate` Hz (at least 200 samples)."""
+        if self._pb is None:
+            raise RuntimeError("poe was built without Ipopt: install coinor-libipopt-dev and "
+                               "pkg-config, then reinstall the package")
+        history: List[Tuple[int, float, float]] = []
+
+        def on_iteration(it: int, cost: float, violation: float) -> bool:
+            history.append((it, cost, violation))
+            return progress is None or progress(it, cost, violation) is not False
+
+        o = ffi.new("poe_opt_options *")
+        lib.poe_opt_options_defaults(o)
+        for k, v in self._settings.options.items():
+            setattr(o, k, v)
+        o.ipopt = self._ipopt_text
+        handle = ffi.new_handle(on_iteration)
+        o.progress = lib.poepy_progress
+        o.user = handle
+        nx = lib.poe_opt_num_variables(self._pb)
+        x = np.zeros(nx)
+        res = ffi.new("poe_opt_result *")
+        why = ffi.new("char **")
+        st = lib.poe_opt_solve(self._pb, o, ffi.from_buffer(_DOUBLES, x), res,
+                               ffi.cast("const char **", why))
+        if st != lib.POE_OK:
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status {st})")
+        return self._result(x, res, np.array(history).reshape(-1, 3), rate)
+
+    def _result(self, x: Array, res: Any, history: Array, rate: float) -> Result:
+        m, n = self.control_points, self.model.nq
+        P = np.zeros((m, n))
+        T, mass = ffi.new("double *"), ffi.new("double *")
+        lib.poe_opt_decode(self._pb, ffi.from_buffer(_DOUBLES, x), ffi.from_buffer(_DOUBLES, P),
+                           T, mass)
+        samples = max(200, int(math.ceil(rate * T[0])) + 1)
+        t = np.linspace(0.0, T[0], samples)
+        q, qd, qdd = BSpline(self.degree, P, T[0]).sample(t)
+        tau = self.torque(q, qd, qdd, mass[0])
+        return Result(t=t, q=q, qd=qd, qdd=qdd, tau=tau, joint_names=self.model.joint_names,
+                      control_points=P, degree=self.degree, duration=float(T[0]),
+                      payload=float(mass[0]), cost=res.cost, initial_cost=res.initial_cost,
+                      effort=res.effort, initial_effort=res.initial_effort,
+                      status=ffi.string(res.status_name).decode(), status_code=res.status,
+                      iterations=res.iterations, solve_time=res.solve_time,
+                      violation=res.violation, history=history, problem=self.source)
+
+    def torque(self, q: Array, qd: Array, qdd: Array, payload: float = 0.0) -> Array:
+        """The drive torques of the problem along sampled states (N, n): RNEA
+        with the payload of the given mass [kg] on its link, plus the drive
+        terms (armature, viscous and smoothed Coulomb friction) if any."""
+        model = self.model
+        pb = self._pb
+        if pb is not None and pb.payload_link >= 0 and payload != 0:
+            model = model.copy()
+            G = model._m.G[pb.payload_link]
+            U = pb.payload_unit
+            G.m += payload * U.m
+            for k in range(3):
+                G.h[k] += payload * U.h[k]
+            for k in range(6):
+                G.I[k] += payload * U.I[k]
+        tau = model.inverse_dynamics(q, qd, qdd)
+        if pb is not None and pb.drives:
+            d = self._settings.drives
+            tau = tau + d["armature"] * qdd + d["viscous"] * qd + \
+                d["coulomb"] * np.tanh(qd / pb.coulomb_eps)
+        return tau
+
+
+if HAVE_OPTIMIZER:
+    @ffi.def_extern()
+    def poepy_progress(user: Any, it: int, cost: float, violation: float) -> int:
+        """Ipopt's iteration callback, forwarded to Problem.solve's closure."""
+        try:
+            return 1 if ffi.from_handle(user)(it, cost, violation) else 0
+        except Exception:  # an exception cannot cross C: stop the solve
+            return 0
