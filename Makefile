@@ -49,7 +49,7 @@ OPT_OBJ := $(OPT_SRC:libpoe/opt/%.c=$(BUILD)/opt/%.o)
 OPT_LIBS := $(if $(HAVE_IPOPT),$(BUILD)/libpoe_opt.a $(BUILD)/libpoe_opt.so)
 OPT_TESTS := $(if $(HAVE_IPOPT),$(patsubst tests/opt/%.c,$(BUILD)/tests/opt_%,$(wildcard tests/opt/test_*.c)))
 
-.PHONY: all test test-c test-py check sanitize cross bench demo install clean
+.PHONY: all test test-c test-py check golden sanitize cross bench demo install clean
 all: $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(OPT_LIBS)
 
 $(BUILD)/obj/%.o: libpoe/%.c $(HDR) | $(BUILD)/obj
@@ -97,6 +97,14 @@ test-py: $(BUILD)/libpoe.a
 
 check:
 	@sh tests/check_all.sh
+
+# Regenerate the golden data (needs Pinocchio, PyPI pin): the reference
+# dynamics, then the optimized motions of the paper's examples. Commit the
+# result with the reason in the commit message.
+golden: $(BUILD)/libpoe.a
+	@$(PYTEST_ENV) PYTEST=1 sh tests/python/run.sh --build-only
+	python3 tools/make_golden.py
+	PYTHONPATH=$(BUILD)/python python3 tools/make_golden_motions.py
 
 # Sanitizers need their own objects: a separate build directory.
 sanitize:

@@ -2,7 +2,8 @@
 # The Python tests, as one entry of tests/run_tests.sh: builds the package
 # bindings/python into $BUILD/python (pip, offline: no build isolation, no
 # dependencies), runs pytest on tests/python against it, and ends with
-# "pytest: P passed, F failed". Environment (set by the Makefile):
+# "pytest: P passed, F failed" (with --build-only: builds, and stops).
+# Environment (set by the Makefile):
 #   BUILD         build directory of the C library (default build/cc-double)
 #   PYTEST        0: print a "skipped" summary and stop (FLOAT=1, other compilers)
 #   PYTEST_WHY    why it is skipped
@@ -26,6 +27,7 @@ if ! POE_MAX_JOINTS="${MAX_JOINTS:-}" "$PYTHON" -m pip install --quiet --disable
     echo "pytest: 0 passed, 1 failed"
     exit 1
 fi
+[ "${1:-}" = --build-only ] && exit 0
 xml="$BUILD/pytest.xml"
 rm -f "$xml"
 PYTHONPATH="$out" POE_TESTS_REQUIRE_PIN=1 POE_LIBPOE_A="$BUILD/libpoe.a" \

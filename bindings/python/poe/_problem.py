@@ -329,7 +329,7 @@ class Problem:
             return
         if "link" not in p:
             raise ProblemError(f"{self._where('payload', 'link')}: required")
-        link, offset = self.model._frame(p["link"])
+        link, offset = self._link("payload", p["link"])
         if link < 0:
             raise ProblemError(f"{self._where('payload', 'link')}: '{p['link']}' is fixed to "
                                "the base: a payload there moves nothing")
@@ -374,7 +374,7 @@ class Problem:
             if "link" not in item or "position" not in item:
                 raise ProblemError(f"{self.source}: [[cartesian]] {c + 1} needs link and "
                                    "position")
-            link, offset = self.model._frame(item["link"])
+            link, offset = self._link("cartesian", item["link"])
             if link < 0:
                 raise ProblemError(f"{self._where('cartesian', 'link')}: '{item['link']}' is "
                                    "fixed to the base")
@@ -404,6 +404,13 @@ class Problem:
                                    "'start' or 'end'")
             k.at_end = int(at == "end")
         pb.ncartesian = len(items)
+
+    def _link(self, table: str, name: Any) -> Tuple[int, Any]:
+        """The carrying link and the offset of URDF link `name`."""
+        try:
+            return self.model._frame(name)
+        except KeyError as e:
+            raise ProblemError(f"{self._where(table, 'link')}: {e.args[0]}") from None
 
     def _axes(self, text: Any, key: str) -> int:
         """'xz' -> the bit mask 0b101."""
