@@ -101,7 +101,7 @@ static int find_span(const poe_bspline *b, poe_real t)
  * knot differences (lower part); the derivative recursion divides by those
  * differences, which vanish only where the corresponding term does (a
  * repeated knot), so a zero difference contributes zero. */
-static void ders_basis(const poe_bspline *b, int i, poe_real t, int nd, poe_real *B)
+void poe_bspline_span_ders(const poe_bspline *b, int i, poe_real t, int nd, poe_real *B)
 {
     const int p = b->degree;
     const poe_real *U = b->knots;
@@ -176,7 +176,7 @@ poe_status poe_bspline_basis(const poe_bspline *b, poe_real t, int nderiv, int *
         return POE_ERR_ARGUMENT;
     span = find_span(b, t);
     nd = nderiv < b->degree ? nderiv : b->degree;
-    ders_basis(b, span, t, nd, B);
+    poe_bspline_span_ders(b, span, t, nd, B);
     for (k = nd + 1; k <= nderiv; ++k) /* above the degree */
         for (r = 0; r <= b->degree; ++r)
             B[k * (b->degree + 1) + r] = 0;

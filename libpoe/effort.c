@@ -1,7 +1,6 @@
 /* The effort integral and its gradient by Gauss-Legendre quadrature. */
 #include "poe/effort.h"
 #include "poe/rnea.h"
-#include "poe/rnea_derivatives.h"
 #include "lie.h"
 
 #define P1 (POE_MAX_DEGREE + 1)
@@ -20,13 +19,49 @@ static poe_status check_args(const poe_model *m, const poe_data *d, const poe_bs
     if (cfg->points < 1 || cfg->points > POE_MAX_GAUSS_POINTS)
         return POE_ERR_SIZE;
     if (!isfinite(T) || !all_finite(P, b->m * m->n) ||
-        (cfg->weight && !all_finite(cfg->weight, m->n)))
+        (cfg->weight && !all_finite(cfg->weight, m->n)) ||
+        (cfg->fext && !all_finite(cfg->fext, 6 * m->n)))
         return POE_ERR_NONFINITE;
     if (cfg->dmodel && (st = model_check_topology(cfg->dmodel)) != POE_OK)
         return st;
     if (cfg->dmodel && cfg->dmodel->n != m->n)
         return POE_ERR_SIZE;
     return T > 0 ? POE_OK : POE_ERR_ARGUMENT;
+}
+
+/* On a knot span the p + 1 nonzero basis functions are polynomials of
+ * degree p. C receives their Taylor coefficients at um in the span,
+ * C[k (p + 1) + r] = B_r^(k)(um) / k!, for k = 0..p. */
+static void span_taylor(const poe_bspline *b, int span, poe_real um, poe_real *C)
+{
+    const int p = b->degree;
+    poe_real f = 1;
+    int k, r;
+    poe_bspline_span_ders(b, span, um, p, C);
+    for (k = 2; k <= p; ++k) {
+        f *= (poe_real)k;
+        for (r = 0; r <= p; ++r)
+            C[k * (p + 1) + r] /= f;
+    }
+}
+
+/* The basis functions at um + x and their first two derivatives, times f1
+ * and f2, from the Taylor coefficients C at um, by Horner's rule. */
+static void basis_at(const poe_real *C, int p, poe_real x, poe_real f1, poe_real f2,
+                     poe_real *B)
+{
+    int k, r;
+    for (r = 0; r <= p; ++r) {
+        poe_real b0 = C[p * (p + 1) + r], b1 = 0, b2 = 0; /* value, slope, half curvature */
+        for (k = p - 1; k >= 0; --k) {
+            b2 = b2 * x + b1;
+            b1 = b1 * x + b0;
+            b0 = b0 * x + C[k * (p + 1) + r];
+        }
+        B[r] = b0;
+        B[p + 1 + r] = f1 * b1;
+        B[2 * (p + 1) + r] = 2 * f2 * b2;
+    }
 }
 
 /* Adds c * (gq B0 + gqd B1 + gqdd B2) to the rows first..first+p of G. */
@@ -44,8 +79,8 @@ static void add_basis_gradient(int n, int p, int first, const poe_real *B, poe_r
 }
 
 /* One quadrature node: its basis (derivatives in t), velocities, the
- * derivatives of the drive terms, dtau/dparam, and the quadrature weight
- * times dt/du. */
+ * derivatives of the drive terms (NULL: none), dtau/dparam, and the
+ * quadrature weight times dt/du. */
 typedef struct node {
     int n, p, first;
     const poe_real *B, *qd, *qdd, *act_dqd, *act_dqdd, *tau_param;
@@ -59,24 +94,24 @@ typedef struct form {
 
 /* Adds one node's share of a quadratic form 1/2 g^T tau, g = (weights) tau:
  * to its value, and, when G is not NULL, to its P gradient G and to the
- * integrands of its T and parameter derivatives. */
-static poe_status add_form(const poe_model *m, poe_data *d, const node *nd, const poe_real *g,
-                           const poe_real *tau, poe_real *G, form *f)
+ * integrands of its T and parameter derivatives (d holds the node's
+ * linearization). */
+static void add_form(const poe_model *m, poe_data *d, const node *nd, const poe_real *g,
+                     const poe_real *tau, poe_real *G, form *f)
 {
     poe_real gq[POE_MAX_JOINTS], gqd[POE_MAX_JOINTS], gqdd[POE_MAX_JOINTS], e = 0, dedT = 0;
-    poe_status st;
     int j;
     for (j = 0; j < nd->n; ++j)
         e += g[j] * tau[j] / 2;
     f->value += nd->c * e;
     if (!G)
-        return POE_OK;
-    if ((st = poe_rnea_linearization_vjp(m, d, g, gq, gqd, gqdd)) != POE_OK)
-        return st;
-    for (j = 0; j < nd->n; ++j) { /* the drive terms are diagonal */
-        gqd[j] += g[j] * nd->act_dqd[j];
-        gqdd[j] += g[j] * nd->act_dqdd[j];
-    }
+        return;
+    poe_rnea_vjp_core(m, d, g, gq, gqd, gqdd);
+    if (nd->act_dqd)
+        for (j = 0; j < nd->n; ++j) { /* the drive terms are diagonal */
+            gqd[j] += g[j] * nd->act_dqd[j];
+            gqdd[j] += g[j] * nd->act_dqdd[j];
+        }
     add_basis_gradient(nd->n, nd->p, nd->first, nd->B, nd->c, gq, gqd, gqdd, G);
     /* at fixed s: dqd/dT = -qd/T, dqdd/dT = -2 qdd/T; dt = T ds */
     for (j = 0; j < nd->n; ++j)
@@ -85,7 +120,6 @@ static poe_status add_form(const poe_model *m, poe_data *d, const node *nd, cons
     if (nd->tau_param)
         for (j = 0; j < nd->n; ++j)
             f->rate_param += nd->c * g[j] * nd->tau_param[j];
-    return POE_OK;
 }
 
 poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, const poe_real *P,
@@ -93,7 +127,7 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
                       poe_real *dJ_dP, poe_real *dJp_dP)
 {
     const poe_real *gx, *gw;
-    poe_real B[3 * P1], q[POE_MAX_JOINTS], qd[POE_MAX_JOINTS], qdd[POE_MAX_JOINTS];
+    poe_real C[P1 * P1], B[3 * P1], q[POE_MAX_JOINTS], qd[POE_MAX_JOINTS], qdd[POE_MAX_JOINTS];
     poe_real tau[POE_MAX_JOINTS], g[POE_MAX_JOINTS], gp[POE_MAX_JOINTS];
     poe_real act_dqd[POE_MAX_JOINTS], act_dqdd[POE_MAX_JOINTS], tau_param[POE_MAX_JOINTS];
     poe_real L;
@@ -113,26 +147,20 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
         if (dJp_dP)
             dJp_dP[k] = 0;
     }
-    for (j = 0; j < n; ++j)
-        act_dqd[j] = act_dqdd[j] = 0;
     L = b->knots[b->m] - b->knots[p];
     for (span = p; span < b->m; ++span) {
         const poe_real u0 = b->knots[span], u1 = b->knots[span + 1];
+        const int first = span - p;
         if (!(u1 > u0))
             continue;
+        span_taylor(b, span, (u0 + u1) / 2, C);
         for (k = 0; k < cfg->points; ++k) {
-            /* node u in the span; t = T (u - u_start) / L, so dt = (T / L) du,
-             * d/dt = (L / T) d/du */
-            const poe_real u = (u0 + u1) / 2 + (u1 - u0) / 2 * gx[k];
+            /* node u = (u0 + u1) / 2 + x in the span; t = T (u - u_start) / L,
+             * so dt = (T / L) du, d/dt = (L / T) d/du */
+            const poe_real x = (u1 - u0) / 2 * gx[k];
             const poe_real c = (u1 - u0) / 2 * gw[k] * T / L, f1 = L / T, f2 = f1 * f1;
             node nd;
-            int first;
-            if ((st = poe_bspline_basis(b, u, 2, &first, B)) != POE_OK)
-                return st;
-            for (r = 0; r <= p; ++r) { /* basis derivatives in t */
-                B[p + 1 + r] *= f1;
-                B[2 * (p + 1) + r] *= f2;
-            }
+            basis_at(C, p, x, f1, f2, B);
             for (j = 0; j < n; ++j) {
                 poe_real s0 = 0, s1 = 0, s2 = 0;
                 for (r = 0; r <= p; ++r) {
@@ -143,9 +171,11 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
                 }
                 q[j] = s0, qd[j] = s1, qdd[j] = s2;
             }
-            st = grad ? poe_rnea_linearize(m, d, q, qd, qdd, cfg->fext, tau)
-                      : poe_rnea_fext(m, d, q, qd, qdd, cfg->fext, tau);
-            if (st != POE_OK)
+            /* unchecked: the arguments were checked above, and a non-finite
+             * tau shows in J */
+            if (grad)
+                poe_rnea_linearize_core(m, d, q, qd, qdd, cfg->fext, tau);
+            else if ((st = poe_rnea_fext(m, d, q, qd, qdd, cfg->fext, tau)) != POE_OK)
                 return st;
             if (cfg->actuators &&
                 ((st = poe_actuator_torque(cfg->actuators, n, qd, qdd, tau)) != POE_OK ||
@@ -163,12 +193,11 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
                 gp[j] = m->passive[j] ? tau[j] : 0;
             }
             nd.n = n, nd.p = p, nd.first = first, nd.B = B, nd.qd = qd, nd.qdd = qdd;
-            nd.act_dqd = act_dqd, nd.act_dqdd = act_dqdd, nd.c = c;
+            nd.act_dqd = cfg->actuators ? act_dqd : NULL, nd.act_dqdd = act_dqdd, nd.c = c;
             nd.tau_param = cfg->dmodel ? tau_param : NULL;
-            if ((st = add_form(m, d, &nd, g, tau, dJ_dP, &fa)) != POE_OK)
-                return st;
-            if (has_passive && (st = add_form(m, d, &nd, gp, tau, dJp_dP, &fp)) != POE_OK)
-                return st;
+            add_form(m, d, &nd, g, tau, dJ_dP, &fa);
+            if (has_passive)
+                add_form(m, d, &nd, gp, tau, dJp_dP, &fp);
         }
     }
     out->J = fa.value;
@@ -178,7 +207,9 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
     out->dJp_dT = fp.rate_T / T;
     out->dJp_dparam = fp.rate_param;
     return isfinite(out->J) && isfinite(out->Jp) && isfinite(out->dJ_dT) &&
-                   isfinite(out->dJp_dT) && isfinite(out->dJ_dparam)
+                   isfinite(out->dJp_dT) && isfinite(out->dJ_dparam) &&
+                   (!dJ_dP || all_finite(dJ_dP, b->m * n)) &&
+                   (!dJp_dP || all_finite(dJp_dP, b->m * n))
                ? POE_OK
                : POE_ERR_NONFINITE;
 }

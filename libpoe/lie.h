@@ -1,4 +1,5 @@
-/* lie.h - internal inline kernels on R^3, SO(3), SE(3) and spatial vectors.
+/* lie.h - internal inline kernels on R^3, SO(3), SE(3) and spatial vectors,
+ * and the few internal functions that files of libpoe share (at the end).
  * Not installed. Outputs never alias inputs (the restrict qualifiers say
  * so to the compiler, which can then keep operands in registers).
  * Twists are (w, v), wrenches (n, f); see poe/se3.h for the conventions. */
@@ -8,7 +9,9 @@
 #include <float.h>
 #include <math.h>
 #include <stddef.h>
+#include "poe/bspline.h"
 #include "poe/config.h"
+#include "poe/data.h"
 #include "poe/model.h"
 
 /* libm in the precision of poe_real (<tgmath.h> would also do this, but it
@@ -192,6 +195,38 @@ static inline void twist_Ad(const poe_transform *restrict T, const poe_real *res
     rot(T, V, out);
     rot(T, V + 3, out + 3);
     v3_cross_add(T->p, out, out + 3);
+}
+
+/* s = Ad_X S; for a revolute joint about +-e_k through the origin,
+ * R w = +-(column k of R) and s = (R w, p x R w) needs no product. */
+static inline void screw_to_base(const poe_transform *restrict X, const poe_real S[6],
+                                 poe_real *restrict s)
+{
+    const poe_real *w = S, *v = S + 3;
+    int k = -1;
+    if (v[0] == 0 && v[1] == 0 && v[2] == 0)
+        k = w[1] == 0 && w[2] == 0 ? 0 : (w[0] == 0 && w[2] == 0 ? 1 : (w[0] == 0 && w[1] == 0 ? 2 : -1));
+    if (k < 0) {
+        twist_Ad(X, S, s);
+        return;
+    }
+    s[0] = w[k] * X->R[0][k];
+    s[1] = w[k] * X->R[1][k];
+    s[2] = w[k] * X->R[2][k];
+    v3_cross(X->p, s, s + 3);
+}
+
+/* Forward kinematics of joint i, its parent's done: d->T[i] = M_i exp([S_i] q),
+ * d->X[i] = T_{0,i} and d->s[i] = Ad_{X_i} S_i. */
+static inline void joint_pose(const poe_model *m, poe_data *d, int i, poe_real q)
+{
+    const int p = m->parent[i];
+    joint_transform(&m->M[i], m->S[i], q, &d->T[i]);
+    if (p < 0)
+        d->X[i] = d->T[i];
+    else
+        tf_mul(&d->X[p], &d->T[i], &d->X[i]);
+    screw_to_base(&d->X[i], m->S[i], d->s[i]);
 }
 
 /* out = Ad_{T^-1} V = (R^T w, R^T (v - p x w)) */
@@ -378,5 +413,24 @@ static inline poe_status model_check_topology(const poe_model *m)
             return POE_ERR_PARENT;
     return POE_OK;
 }
+
+/* Internal functions without the argument checks of the public ones, for
+ * callers that checked once (poe_effort). */
+
+/* The nonzero basis functions of knot span i (b->degree <= i < b->m) and
+ * their derivatives up to order nd <= b->degree at t in that span, laid out
+ * as by poe_bspline_basis (bspline.c). */
+void poe_bspline_span_ders(const poe_bspline *b, int i, poe_real t, int nd, poe_real *B);
+
+/* poe_rnea_linearize without the composites that only the matrices use:
+ * enough for poe_rnea_vjp_core, not a linearization for the public
+ * functions (it voids one). tau may be NULL (rnea_derivatives.c). */
+void poe_rnea_linearize_core(const poe_model *m, poe_data *d, const poe_real *q,
+                             const poe_real *qd, const poe_real *qdd, const poe_real *fext,
+                             poe_real *tau);
+
+/* poe_rnea_linearization_vjp after either linearization. */
+void poe_rnea_vjp_core(const poe_model *m, poe_data *d, const poe_real *g, poe_real *gq,
+                       poe_real *gqd, poe_real *gqdd);
 
 #endif

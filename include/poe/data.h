@@ -4,7 +4,7 @@
  * writes into it and reads the model only, so sharing one model between
  * threads is safe. Fields marked "out" are documented results that later
  * calls overwrite; the rest is scratch. Size: about
- * (190 + POE_MAX_JOINTS) * POE_MAX_JOINTS * sizeof(poe_real) bytes. */
+ * (188 + POE_MAX_JOINTS) * POE_MAX_JOINTS * sizeof(poe_real) bytes. */
 #ifndef POE_DATA_H
 #define POE_DATA_H
 
@@ -36,18 +36,19 @@ typedef struct poe_data {
     /* Base-frame recursions (CRBA, RNEA derivatives) */
     poe_real v[POE_N][6];       /* twist of link i in the base frame */
     poe_real a[POE_N][6];       /* its time derivative, gravity included */
+    poe_inertia Il[POE_N];      /* inertia of link i alone, base frame */
+    poe_real hl[POE_N][6];      /* its momentum Il_i v_i */
     poe_real h[POE_N][6];       /* momentum of the subtree of i */
     poe_real f[POE_N][6];       /* wrench on the subtree of i, base frame */
     poe_inertia Ic[POE_N];      /* composite inertia of the subtree of i, base frame */
     poe_real Bw[POE_N][6];      /* d/dt Ic: its angular block, packed symmetric (see rnea_derivatives.c) */
-    poe_real Bk[POE_N][3];      /* d/dt Ic, coupling vector */
     poe_real dv[POE_N][6];      /* c_i = v_{parent} x s_i */
     poe_real da[POE_N][6];      /* g_i = v_{parent} x c_i + a_{parent} x s_i */
 
-    /* The linearization of RNEA (poe_rnea_linearize; see rnea_derivatives.c) */
-    poe_real alpha[POE_N][6], beta[POE_N][6], Gq[POE_N][6], Gv[POE_N][6];
-    poe_real sa[POE_N][6], sb[POE_N][6], ps[POE_N][6]; /* vector-Jacobian products */
-    int      linearized;        /* marks alpha..Gv, s, dv, da as the last linearization */
+    /* The vector-Jacobian product of RNEA (see rnea_derivatives.c) */
+    poe_real sigma[POE_N][6];   /* sum of g_j s_j over the path from the base to i */
+    poe_real Y[POE_N][6], Z[POE_N][3]; /* subtree sums of the adjoint wrenches (Z: moment) */
+    int      linearized;        /* marks v..da, s as the last linearization */
 
     /* Mass matrix and its Cholesky factor (forward dynamics by CRBA) */
     poe_real Mq[POE_N * POE_N];
