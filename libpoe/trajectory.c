@@ -18,12 +18,35 @@ poe_status poe_trajectory_init(poe_trajectory *tr, int degree, int m, int n, int
     tr->rest = (degree + 1) / 2;
     tr->free_start = free_start;
     tr->free_end = free_end;
+    tr->rest_start = tr->rest_end = 1;
     return poe_bspline_uniform(&tr->basis, degree, m, 0, 1);
+}
+
+/* The control points tied to the start (lead) and to the end (tail). */
+static int lead(const poe_trajectory *tr)
+{
+    return tr->rest_start ? tr->rest : 1;
+}
+
+static int tail(const poe_trajectory *tr)
+{
+    return tr->rest_end ? tr->rest : 1;
 }
 
 static int interior(const poe_trajectory *tr)
 {
-    return tr->basis.m - 2 * tr->rest;
+    return tr->basis.m - lead(tr) - tail(tr);
+}
+
+poe_status poe_trajectory_set_rest(poe_trajectory *tr, int rest_start, int rest_end)
+{
+    if (!tr)
+        return POE_ERR_NULL;
+    if ((rest_start != 0 && rest_start != 1) || (rest_end != 0 && rest_end != 1))
+        return POE_ERR_ARGUMENT;
+    tr->rest_start = rest_start;
+    tr->rest_end = rest_end;
+    return POE_OK;
 }
 
 int poe_trajectory_num_variables(const poe_trajectory *tr)
@@ -43,6 +66,8 @@ static poe_status check(const poe_trajectory *tr)
     if (tr->n < 1 || tr->n > POE_MAX_JOINTS || tr->rest != (tr->basis.degree + 1) / 2 ||
         interior(tr) < 0)
         return POE_ERR_SIZE;
+    if ((tr->rest_start != 0 && tr->rest_start != 1) || (tr->rest_end != 0 && tr->rest_end != 1))
+        return POE_ERR_ARGUMENT;
     return POE_OK;
 }
 
@@ -50,12 +75,12 @@ static poe_status check(const poe_trajectory *tr)
  * the fixed start, (-2) the fixed end. */
 static int source_row(const poe_trajectory *tr, int i)
 {
-    const int m = tr->basis.m, r = tr->rest, off = tr->free_start;
-    if (i < r)
+    const int m = tr->basis.m, off = tr->free_start;
+    if (i < lead(tr))
         return tr->free_start ? 0 : -1;
-    if (i >= m - r)
+    if (i >= m - tail(tr))
         return tr->free_end ? off + interior(tr) : -2;
-    return off + i - r;
+    return off + i - lead(tr);
 }
 
 int poe_trajectory_variable_index(const poe_trajectory *tr, int i, int j)
@@ -111,18 +136,19 @@ poe_status poe_trajectory_straight_line(const poe_trajectory *tr, const poe_real
                                         const poe_real *q1, poe_real *x)
 {
     poe_status st;
-    int i, j, n, m, r;
+    int i, j, n, m, a, b;
     if ((st = check(tr)) != POE_OK)
         return st;
     if (!q0 || !q1 || !x)
         return POE_ERR_NULL;
-    n = tr->n, m = tr->basis.m, r = tr->rest;
+    n = tr->n, m = tr->basis.m, a = lead(tr), b = tail(tr);
     if (!all_finite(q0, n) || !all_finite(q1, n))
         return POE_ERR_NONFINITE;
     for (i = 0; i < m; ++i) {
-        /* rows 0..r-1 at q0, m-r..m-1 at q1, the rest evenly between */
-        const int k = i < r ? 0 : (i >= m - r ? m - 2 * r + 1 : i - r + 1);
-        const poe_real f = (poe_real)k / (poe_real)(m - 2 * r + 1);
+        /* the rows tied to the start at q0, those tied to the end at q1,
+         * the others evenly between */
+        const int k = i < a ? 0 : (i >= m - b ? m - a - b + 1 : i - a + 1);
+        const poe_real f = (poe_real)k / (poe_real)(m - a - b + 1);
         const int s = source_row(tr, i);
         if (s >= 0)
             for (j = 0; j < n; ++j)

@@ -5,9 +5,11 @@
  * on [0, 1] (paper, section 2.3). The first r = (degree + 1) / 2 control
  * points all equal the start configuration and the last r the end one, so
  * that qd = 0 (cubic) or qd = qdd = 0 (quintic) at both ends by
- * construction. The optimization variables x are then, in this order: the
- * start configuration (n values, if free), the m - 2r interior control
- * points (row-major, (m - 2r) x n), the end configuration (n, if free).
+ * construction; an end that is not at rest (poe_trajectory_set_rest) ties
+ * only its first (last) control point to its configuration, and the next
+ * r - 1 are free like the interior ones. The optimization variables x are
+ * then, in this order: the start configuration (n values, if free), the
+ * interior control points (row-major), the end configuration (n, if free).
  * Since the basis is a partition of unity with nonnegative functions, a
  * curve stays in the box of its control points: position limits on q become
  * bounds on x (the convex hull property). */
@@ -19,14 +21,19 @@
 typedef struct poe_trajectory {
     poe_bspline basis;   /* clamped uniform, on [0, 1] */
     int         n;       /* joints */
-    int         rest;    /* r: repeated control points at each end */
+    int         rest;    /* r: repeated control points at an end at rest */
     int         free_start, free_end; /* 1: that end configuration is a variable */
+    int         rest_start, rest_end; /* 1 (the default): that end is at rest */
 } poe_trajectory;
 
 /* A trajectory of n joints with m control points per joint (m >= 2r, and
- * m >= degree + 1), degree 3 or 5. */
+ * m >= degree + 1), degree 3 or 5, at rest at both ends. */
 poe_status poe_trajectory_init(poe_trajectory *tr, int degree, int m, int n, int free_start,
                                int free_end);
+
+/* Whether each end is at rest (1) or moves (0: its velocity, and for a
+ * quintic its acceleration, come from free control points). */
+poe_status poe_trajectory_set_rest(poe_trajectory *tr, int rest_start, int rest_end);
 
 /* The number of variables. */
 int poe_trajectory_num_variables(const poe_trajectory *tr);
