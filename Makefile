@@ -9,6 +9,7 @@
 #   make sanitize        C tests under AddressSanitizer + UBSan (clang)
 #   make cross           the core for Cortex-M4F (float) and Cortex-M7 (double)
 #   make bench           benchmarks (bench/RESULTS.md)
+#   make demo            solve and draw the example problems into out/ (tools/demo.py)
 #   make install PREFIX=/usr/local DESTDIR=
 #
 # MAX_JOINTS=N sets POE_MAX_JOINTS (default 64).
@@ -49,7 +50,7 @@ OPT_OBJ := $(OPT_SRC:libpoe/opt/%.c=$(BUILD)/opt/%.o)
 OPT_LIBS := $(if $(HAVE_IPOPT),$(BUILD)/libpoe_opt.a $(BUILD)/libpoe_opt.so)
 OPT_TESTS := $(if $(HAVE_IPOPT),$(patsubst tests/opt/%.c,$(BUILD)/tests/opt_%,$(wildcard tests/opt/test_*.c)))
 
-.PHONY: all test test-c test-py check golden sanitize cross bench demo install clean
+.PHONY: all test test-c test-py check golden sanitize cross bench demo demo-run install clean
 all: $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(OPT_LIBS)
 
 $(BUILD)/obj/%.o: libpoe/%.c $(HDR) | $(BUILD)/obj
@@ -123,8 +124,31 @@ cross:
 	$(MAKE) BUILD=build/cross-m7 CC=$(CROSS_CC) FLOAT=0 \
 	  EXTRA_CFLAGS="$(CROSS_M7) -fno-math-errno" build/cross-m7/libpoe.a
 
-demo: $(BUILD)/examples/dynamics_tour
+# make demo: checks what it needs (tools/demo.py --check) and, if something is
+# missing, runs tools/setup.sh (as root; otherwise says so and stops); then,
+# in a fresh make (which sees Ipopt if setup just installed it), builds the
+# core, runs examples/dynamics_tour, builds the Python package into
+# $(BUILD)/python, and runs tools/demo.py: the example problems solved and
+# drawn into out/ (videos, strips, plots, out/results.md).
+# DEMO_OUT is the output folder; DEMO_ARGS passes options to tools/demo.py,
+# e.g. DEMO_ARGS="--max-iter 20 weightlifter" (--quick: the smoke test's size).
+DEMO_OUT ?= out
+DEMO_ARGS ?=
+demo:
+	@python3 tools/demo.py --check >/dev/null 2>&1 || { \
+	  python3 tools/demo.py --check; \
+	  if [ "$$(id -u)" = 0 ]; then echo "make demo: installing what is missing (tools/setup.sh)"; \
+	    sh tools/setup.sh && python3 tools/demo.py --check; \
+	  else echo "make demo: run tools/setup.sh as root first"; exit 1; fi; }
+	@$(MAKE) --no-print-directory demo-run
+
+demo-run: $(BUILD)/examples/dynamics_tour
+	@echo "== examples/dynamics_tour (the C API)"
 	@$(BUILD)/examples/dynamics_tour
+	@echo "== building the Python package into $(BUILD)/python"
+	@$(PYTEST_ENV) PYTEST=1 sh tests/python/run.sh --build-only
+	@echo "== solving and drawing the example problems into $(DEMO_OUT)/"
+	@PYTHONPATH=$(BUILD)/python python3 tools/demo.py --out $(DEMO_OUT) $(DEMO_ARGS)
 
 $(BUILD)/examples/%: examples/%.c $(BUILD)/libpoe.a
 	@mkdir -p $(dir $@)

@@ -195,6 +195,38 @@ static void check_trajectory(rng *r, int degree)
     }
 }
 
+/* An end that is not at rest: one control point tied to its configuration,
+ * the next r - 1 free, so its velocity follows them. */
+static void check_moving_ends(int degree)
+{
+    const int n = 2, m = 9, r = (degree + 1) / 2;
+    poe_trajectory tr;
+    poe_real q0[2] = {0, 1}, q1[2] = {2, -1}, x[64], P[64], back[64], q[2], qd[2];
+    const poe_real T = 2;
+    int k, nx;
+    poe_trajectory_init(&tr, degree, m, n, 0, 0);
+    check_status(poe_trajectory_set_rest(&tr, 0, 1), POE_OK, "set_rest");
+    check_status(poe_trajectory_set_rest(&tr, 2, 1), POE_ERR_ARGUMENT, "set_rest 2");
+    poe_trajectory_set_rest(&tr, 0, 1);
+    nx = poe_trajectory_num_variables(&tr);
+    check_true(nx == (m - 1 - r) * n, "moving start: %d variables", nx);
+    check_true(poe_trajectory_variable_index(&tr, 1, 0) == 0, "row 1 is a variable");
+    for (k = 0; k < nx; ++k)
+        x[k] = (poe_real)(0.5 + 0.1 * k);
+    poe_trajectory_control_points(&tr, x, q0, q1, P);
+    poe_trajectory_variables(&tr, P, back);
+    check_near_r("moving start: variables round trip", back, x, nx, 0);
+    poe_trajectory_eval(&tr, P, T, 0, q, qd, NULL, NULL);
+    check_near_r("moving start: q(0) = start", q, q0, n, TOL_ID);
+    check_true(fabs((double)qd[0]) > 0.1, "moving start: qd(0) = %g is free", (double)qd[0]);
+    poe_trajectory_eval(&tr, P, T, T, q, qd, NULL, NULL);
+    check_true(fabs((double)qd[0]) < TOL_ID, "the end is still at rest");
+    poe_trajectory_straight_line(&tr, q0, q1, x);
+    poe_trajectory_control_points(&tr, x, q0, q1, P);
+    poe_trajectory_eval(&tr, P, T, T, q, NULL, NULL, NULL);
+    check_near_r("moving start: the straight line still ends at the goal", q, q1, n, TOL_ID);
+}
+
 static void check_errors(void)
 {
     poe_bspline b;
@@ -248,6 +280,8 @@ int main(void)
     }
     check_trajectory(&r, 3);
     check_trajectory(&r, 5);
+    check_moving_ends(3);
+    check_moving_ends(5);
     check_errors();
     return check_summary("test_bspline");
 }

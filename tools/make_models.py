@@ -31,6 +31,34 @@ puma762.urdf
     scaled by s^5, s^4 and s^4) go into the problem files, not the URDF
     (URDF has no armature; <dynamics> keeps the friction).
 
+diver.urdf
+    A planar diver (Bobrow et al. 2001, section 3.4) joined to the world by
+    three passive joints: x and z translations and the pitch rotation of the
+    trunk. Four segments of MODEL-DATA.md section 3 [D], with the 80 kg,
+    1.78 m worked case of section 2: arms (both, straight, shoulder to MET3
+    0.366 H = 0.651 m, 9.88 % = 7.90 kg, centre 46.9 % from the shoulder,
+    r 27.9 %), trunk+head (hip to shoulder 0.527 m, 40.32 kg, centre
+    0.361 m from the hip, 2.20 kg m^2), thighs (0.432 m, 22.66 kg, centre
+    0.177 m from the hip, 0.457 kg m^2), shanks+feet (0.450 m to the ankle,
+    11.40 % = 9.12 kg, the pointed feet lumped in [E]: centre 0.25 m from the
+    knee, 0.15 kg m^2 [E]). Zero angles: stretched, arms overhead. Torque
+    limits from the gymnast set times 80/69.6 (shoulder 146, hip 202, knee
+    328 N m) [E]; the slide and pitch joints are free (passive, unlimited).
+
+humanoid.urdf
+    The upper body of a humanoid like KIST's (Bobrow et al. 2001, section
+    3.3; no link data of it were found, MODEL-DATA.md section 4): a fixed
+    pelvis, a 2-DOF waist (pitch, roll) at the omphalion, a 2-DOF neck
+    (pitch, yaw) at the cervicale, two 7-DOF arms (shoulder flexion,
+    abduction, rotation; elbow; wrist pronation, flexion, deviation). Masses
+    and centres of de Leva (1996) [P] at 80 kg, 1.78 m [D]: trunk above the
+    waist (upper + middle trunk, 32.29 % = 25.8 kg, 0.395 m), head 5.55 kg,
+    upper arms 2.17 kg, forearms 1.30 kg, hands 0.49 kg, radii of gyration
+    from the same table [P] (longitudinal ones [E]); shoulder centres 0.36 m
+    above the waist and 0.178 m to each side (0.2 H apart) [E]. Limits and
+    peak torques human-like [E]: shoulder 120, elbow 80, wrist 20, waist 250,
+    neck 30 N m. Zero angles: upright, arms hanging.
+
 Usage: python3 tools/make_models.py [OUTDIR]   (default data/models)
 """
 from __future__ import annotations
@@ -111,6 +139,103 @@ def weightlifter() -> ET.Element:
     return robot
 
 
+def humanoid() -> ET.Element:
+    robot = ET.Element("robot", name="humanoid")
+    ET.SubElement(robot, "link", name="pelvis")
+    speed = 6.0  # rad/s [E]
+
+    def massless(name: str) -> None:
+        ET.SubElement(robot, "link", name=name)
+
+    def body(name: str, mass: float, com: tuple[float, float, float], length: float,
+             r_trans: float, r_long: float) -> None:
+        link = ET.SubElement(robot, "link", name=name)
+        it, il = mass * (r_trans * length) ** 2, mass * (r_long * length) ** 2
+        inertial(link, mass, com, it, it, il)
+
+    def rev(name: str, parent: str, child: str, xyz: tuple[float, float, float],
+            axis: tuple[float, float, float], lo: float, hi: float, effort: float) -> None:
+        joint(robot, name, "revolute", parent, child, xyz, axis=axis,
+              limit=(lo, hi, speed, effort))
+
+    # waist: pitch (about y: + leans forward), then roll (about x)
+    massless("waist_link")
+    rev("waist_pitch", "pelvis", "waist_link", (0, 0, 0), (0, 1, 0), -0.5, 1.2, 250)
+    body("torso", 25.8, (0, 0, 0.18), 0.395, 0.40, 0.30)
+    rev("waist_roll", "waist_link", "torso", (0, 0, 0), (1, 0, 0), -0.5, 0.5, 250)
+    # neck: pitch, then yaw; the head's centre 0.12 m above the cervicale
+    massless("neck_link")
+    rev("neck_pitch", "torso", "neck_link", (0, 0, 0.42), (0, 1, 0), -0.8, 0.8, 30)
+    body("head", 5.55, (0, 0, 0.12), 0.243, 0.315, 0.261)
+    rev("neck_yaw", "neck_link", "head", (0, 0, 0), (0, 0, 1), -1.2, 1.2, 30)
+    # arms: flexion about -y (+ raises the arm forward), abduction about -x
+    # for the right arm and +x for the left (+ raises it sideways), rotation
+    # about the arm; elbow flexion about -y; wrist pronation, flexion,
+    # deviation
+    for side, y, ab in (("r", -0.178, -1.0), ("l", 0.178, 1.0)):
+        massless(f"{side}_shoulder_a")
+        massless(f"{side}_shoulder_b")
+        rev(f"{side}_shoulder_flexion", "torso", f"{side}_shoulder_a", (0, y, 0.36), (0, -1, 0),
+            -1.0, 3.1, 120)
+        rev(f"{side}_shoulder_abduction", f"{side}_shoulder_a", f"{side}_shoulder_b", (0, 0, 0),
+            (ab, 0, 0), -0.4, 3.0, 120)
+        body(f"{side}_upper_arm", 2.17, (0, 0, -0.166), 0.288, 0.277, 0.158)
+        rev(f"{side}_shoulder_rotation", f"{side}_shoulder_b", f"{side}_upper_arm", (0, 0, 0),
+            (0, 0, 1), -1.5, 1.5, 60)
+        body(f"{side}_forearm", 1.30, (0, 0, -0.126), 0.275, 0.27, 0.121)
+        rev(f"{side}_elbow", f"{side}_upper_arm", f"{side}_forearm", (0, 0, -0.288), (0, -1, 0),
+            0.0, 2.6, 80)
+        massless(f"{side}_wrist_a")
+        massless(f"{side}_wrist_b")
+        rev(f"{side}_wrist_pronation", f"{side}_forearm", f"{side}_wrist_a", (0, 0, -0.275),
+            (0, 0, 1), -1.5, 1.5, 20)
+        rev(f"{side}_wrist_flexion", f"{side}_wrist_a", f"{side}_wrist_b", (0, 0, 0), (0, -1, 0),
+            -1.2, 1.2, 20)
+        body(f"{side}_hand", 0.49, (0, 0, -0.068), 0.088, 0.57, 0.40)
+        rev(f"{side}_wrist_deviation", f"{side}_wrist_b", f"{side}_hand", (0, 0, 0), (ab, 0, 0),
+            -0.5, 0.5, 20)
+        ET.SubElement(robot, "link", name=f"{side}_grip")
+        joint(robot, f"{side}_grip_point", "fixed", f"{side}_hand", f"{side}_grip",
+              (0, 0, -0.07))
+    return robot
+
+
+def diver() -> ET.Element:
+    robot = ET.Element("robot", name="diver")
+    ET.SubElement(robot, "link", name="world")
+    ET.SubElement(robot, "link", name="slide_x")  # massless intermediate bodies
+    ET.SubElement(robot, "link", name="slide_z")
+    big = 1e3  # "unlimited" for the passive joints
+    joint(robot, "x", "prismatic", "world", "slide_x", (0, 0, 0), axis=(1, 0, 0),
+          limit=(-big, big, big, big))
+    joint(robot, "z", "prismatic", "slide_x", "slide_z", (0, 0, 0), axis=(0, 0, 1),
+          limit=(-big, big, big, big))
+    trunk = ET.SubElement(robot, "link", name="trunk_head")  # origin at the hip
+    inertial(trunk, 40.32, (0, 0, 0.361), 2.20, 2.20, 0.44)
+    joint(robot, "pitch", "revolute", "slide_z", "trunk_head", (0, 0, 0), axis=(0, 1, 0),
+          limit=(-big, big, big, big))
+    # (name, joint, parent, joint position in the parent, limits, effort,
+    #  mass, centre along the segment (sign: +z up the body, -z down), I)
+    L_arm = 0.366 * 1.78
+    segments = [
+        ("arms", "shoulder", (0, 0, 0.527), (-0.5, 3.3), 146, 7.90, 0.469 * L_arm,
+         7.90 * (0.279 * L_arm) ** 2, +1),
+        ("thighs", "hip", (0, 0, 0), (-2.7, 0.5), 202, 22.66, 0.177, 0.457, -1),
+        ("shanks_feet", "knee", (0, 0, -0.432), (0.0, 2.7), 328, 9.12, 0.25, 0.15, -1),
+    ]
+    parents = {"arms": "trunk_head", "thighs": "trunk_head", "shanks_feet": "thighs"}
+    for name, jname, xyz, (lo, hi), effort, mass, com, inertia, up in segments:
+        link = ET.SubElement(robot, "link", name=name)
+        inertial(link, mass, (0, 0, up * com), inertia, inertia, inertia / 5)
+        joint(robot, jname, "revolute", parents[name], name, xyz, axis=(0, 1, 0),
+              limit=(lo, hi, 20.0, effort))
+    ET.SubElement(robot, "link", name="hands")  # the tips, for drawing and trails
+    joint(robot, "hands_tip", "fixed", "arms", "hands", (0, 0, L_arm))
+    ET.SubElement(robot, "link", name="feet")
+    joint(robot, "feet_tip", "fixed", "shanks_feet", "feet", (0, 0, -0.45))
+    return robot
+
+
 def puma762() -> ET.Element:
     robot = ET.Element("robot", name="puma762")
     s = math.sqrt((0.650 / 0.4318) * (0.600 / 0.4318))  # 1.45, MODEL-DATA.md 1c
@@ -162,6 +287,12 @@ def main() -> None:
     write(weightlifter(), out / "weightlifter.urdf",
           "Planar 5R weightlifter, 80 kg, 1.78 m (de Leva 1996 via ../shared/MODEL-DATA.md), "
           "40 kg barbell.")
+    write(humanoid(), out / "humanoid.urdf",
+          "Humanoid upper body, 18 DOF (2 waist, 2 neck, 2 x 7 arms); de Leva segments at "
+          "80 kg, 1.78 m (see tools/make_models.py).")
+    write(diver(), out / "diver.urdf",
+          "Planar diver on three passive joints (x, z, pitch); segments from "
+          "../shared/MODEL-DATA.md section 3 (see tools/make_models.py).")
     write(puma762(), out / "puma762.urdf",
           "Puma 762-class arm: Riley's 762 geometry, Puma 560 inertias scaled by 1.45 "
           "(see tools/make_models.py for every source and estimate).")

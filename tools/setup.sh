@@ -12,10 +12,23 @@ if [ -n "$need" ]; then
     apt-get update -qq
     apt-get install -y -qq --no-install-recommends $need >/dev/null
 fi
+# pip and the Python headers (the package compiles a C extension), where the
+# interpreter lacks them (Debian's own python3).
+py=""
+python3 -m pip --version >/dev/null 2>&1 || py="$py python3-pip"
+python3 -c 'import os, sysconfig; assert os.path.isfile(os.path.join(sysconfig.get_paths()["include"], "Python.h"))' \
+    >/dev/null 2>&1 || py="$py python3-dev"
+if [ -n "$py" ]; then
+    apt-get update -qq
+    apt-get install -y -qq --no-install-recommends $py >/dev/null
+fi
 # The Python front end (bindings/python) and its tests (tests/python): cffi and
 # numpy to build and run it, setuptools and wheel for make test's offline build
 # (pip install --no-build-isolation), pytest, and the independent reference,
-# Pinocchio with example-robot-data.
+# Pinocchio with example-robot-data. poe render and poe plot (make demo):
+# OpenCV (headless) to draw and write MPEG-4 video, imageio-ffmpeg for its
+# ffmpeg with libx264 (H.264 video, which browsers play), matplotlib.
 PIP_BREAK_SYSTEM_PACKAGES=1 python3 -m pip install --quiet --disable-pip-version-check \
     --root-user-action=ignore "cffi>=1.15" "numpy>=1.22" "setuptools>=64" wheel pytest \
-    pin==4.1.0 example-robot-data==6.0.0
+    pin==4.1.0 example-robot-data==6.0.0 \
+    "opencv-python-headless>=4.6,<6" "matplotlib>=3.5" "imageio-ffmpeg>=0.4.9"

@@ -471,9 +471,11 @@ typedef struct poe_opt_problem {
     poe_real q_start[...]; poe_real q_end[...];
     const poe_real *initial;
     int locked[...];
+    int rest_start; int rest_end; int start_velocity_set[...]; int end_velocity_set[...];
+    poe_real start_velocity[...]; poe_real end_velocity[...];
     poe_real duration; poe_real duration_min; poe_real duration_max;
     poe_real effort_weight; poe_real weight[...]; int quadrature_points;
-    poe_real terminal_weight[...]; poe_real terminal_target[...];
+    poe_real terminal_weight[...]; poe_real terminal_target[...]; poe_real passive_weight;
     int position_limits; int velocity_limits; int torque_limits; int check_points;
     int ncartesian; poe_cartesian cartesian[...];
     int payload_link; poe_inertia payload_unit;

@@ -5,7 +5,7 @@
  * interior control points, free end), then the duration T if it is free,
  * then the payload mass if there is a payload. Cost:
  *
- *   effort_weight J(P, T) + Phi(q(T)) - payload_weight m_payload
+ *   effort_weight J(P, T) + passive_weight Jp(P, T) + Phi(q(T)) - payload_weight m_payload
  *
  * with J the effort of poe/effort.h (drive terms included when enabled) and
  * Phi = 1/2 sum_j terminal_weight_j (q_j(T) - terminal_target_j)^2.
@@ -54,6 +54,11 @@ typedef struct poe_opt_problem {
                                    initial trajectory variables */
     int            locked[POE_MAX_JOINTS]; /* 1: the joint stays at q_start (its variables are
                                    fixed by their bounds; q_end must equal q_start) */
+    int            rest_start, rest_end; /* 1 (the default): at rest at that end; 0: the
+                                   velocity there is free, or set where *_velocity_set */
+    int            start_velocity_set[POE_MAX_JOINTS], end_velocity_set[POE_MAX_JOINTS];
+    poe_real       start_velocity[POE_MAX_JOINTS], end_velocity[POE_MAX_JOINTS]; /* [rad/s
+                                   or m/s]: equality constraints on qd_j(0), qd_j(T) */
     poe_real       duration;    /* T [s], the initial guess when free */
     poe_real       duration_min, duration_max; /* T free within them when min < max */
     /* cost */
@@ -61,6 +66,9 @@ typedef struct poe_opt_problem {
     poe_real       weight[POE_MAX_JOINTS];     /* w_j in J */
     int            quadrature_points;          /* Gauss-Legendre points per knot span */
     poe_real       terminal_weight[POE_MAX_JOINTS], terminal_target[POE_MAX_JOINTS];
+    poe_real       passive_weight; /* weight on Jp = integral 1/2 |tau_passive|^2 dt: with
+                                   the zero-torque rows at the check times, it keeps the
+                                   passive torques small between them too */
     /* constraints */
     int            position_limits, velocity_limits, torque_limits;
     int            check_points;   /* K >= 2 */
@@ -85,8 +93,10 @@ typedef struct poe_opt_options {
                                  of the exact ones (for comparison) */
     int    derivative_test;   /* 1: Ipopt's first-order derivative test */
     int    lbfgs_history;     /* pairs kept by the limited-memory quasi-Newton Hessian (the
-                                 paper's method); 50 by default, at least the number of
-                                 variables converges like full BFGS on small problems */
+                                 paper's method); 0 (the default): twice the number of
+                                 variables, at least 50 and at most 200 (fewer than the
+                                 variables left the 72-variable humanoid unconverged after
+                                 2000 iterations; twice as many converges in 146) */
     const char *ipopt;        /* NULL, or more Ipopt options: lines "name value" (an integer,
                                  a number or a string, tried in that order) */
     /* called at each iteration; return 0 to stop (status User_Requested_Stop) */
@@ -106,7 +116,7 @@ typedef struct poe_opt_result {
 } poe_opt_result;
 
 /* Options: tol 1e-8, 3000 iterations, 600 s, silent, exact derivatives,
- * history 50. The low-rank quasi-Newton update is folded into the factored
+ * automatic history. The low-rank quasi-Newton update is folded into the factored
  * KKT system (Ipopt's limited_memory_aug_solver = extended): one solve per
  * step instead of two per stored pair, about 5x faster per iteration here. */
 

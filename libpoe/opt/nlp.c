@@ -33,7 +33,7 @@ struct poe_nlp {
     double *dense;          /* one Jacobian row, by variable */
     int *first;             /* check time k: first nonzero basis function, and its basis */
     poe_real *B;            /* (K) x 3 x (p + 1), derivatives in s */
-    poe_real *P, *G, *xr;
+    poe_real *P, *G, *Gp, *xr;
 };
 
 static const poe_real *check_basis(const poe_nlp *nlp, int k)
@@ -59,6 +59,7 @@ poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m)
     pb->check_points = 50;
     pb->payload_link = -1;
     pb->coulomb_eps = (poe_real)0.05;
+    pb->rest_start = pb->rest_end = 1;
     for (j = 0; j < N; ++j)
         pb->weight[j] = 1;
     return POE_OK;
@@ -72,7 +73,6 @@ poe_status poe_opt_options_defaults(poe_opt_options *o)
     o->tol = 1e-8;
     o->max_iter = 3000;
     o->max_cpu_time = 600;
-    o->lbfgs_history = 50;
     return POE_OK;
 }
 
@@ -96,6 +96,8 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
     n = pb->model->n;
     if (pb->degree != 3 && pb->degree != 5)
         return *why = "degree must be 3 or 5", POE_ERR_ARGUMENT;
+    if ((pb->rest_start != 0 && pb->rest_start != 1) || (pb->rest_end != 0 && pb->rest_end != 1))
+        return *why = "rest_start and rest_end must be 0 or 1", POE_ERR_ARGUMENT;
     if (pb->control_points < pb->degree + 1 || pb->control_points > POE_MAX_CONTROL_POINTS ||
         pb->control_points < pb->degree + 1 + (pb->degree == 5))
         return *why = "control_points out of range (at least degree + 1, at most POE_MAX_CONTROL_POINTS)",
@@ -124,6 +126,11 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
             return *why = "locked flags must be 0 or 1", POE_ERR_ARGUMENT;
         if (pb->locked[j] && pb->q_end[j] != pb->q_start[j])
             return *why = "a locked joint must end where it starts", POE_ERR_ARGUMENT;
+        if ((pb->start_velocity_set[j] && pb->rest_start) ||
+            (pb->end_velocity_set[j] && pb->rest_end))
+            return *why = "a velocity is given at an end that is at rest", POE_ERR_ARGUMENT;
+        if (!isfinite(pb->start_velocity[j]) || !isfinite(pb->end_velocity[j]))
+            return *why = "non-finite boundary velocity", POE_ERR_NONFINITE;
     }
     if (pb->payload_link >= n || pb->payload_link < -1)
         return *why = "payload_link is not a link of the model", POE_ERR_SIZE;
@@ -135,6 +142,8 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
             pb->payload_mass > pb->payload_max)
             return *why = "payload bounds must satisfy 0 <= min <= mass <= max", POE_ERR_LIMITS;
     }
+    if (!isfinite(pb->passive_weight) || pb->passive_weight < 0)
+        return *why = "passive_weight must be finite and >= 0", POE_ERR_ARGUMENT;
     if (pb->drives && pb->coulomb_eps <= 0)
         return *why = "coulomb_eps must be positive", POE_ERR_ARGUMENT;
     if (pb->ncartesian < 0 || pb->ncartesian > POE_MAX_CARTESIAN)
@@ -155,12 +164,18 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
     return POE_OK;
 }
 
+/* The trajectory of a checked problem. */
+static poe_status init_trajectory(const poe_opt_problem *pb, poe_trajectory *tr)
+{
+    const poe_status st = poe_trajectory_init(tr, pb->degree, pb->control_points,
+                                              pb->model->n, pb->free_start, pb->free_end);
+    return st != POE_OK ? st : poe_trajectory_set_rest(tr, pb->rest_start, pb->rest_end);
+}
+
 int poe_opt_num_variables(const poe_opt_problem *pb)
 {
     poe_trajectory tr;
-    if (poe_opt_check(pb, NULL) != POE_OK ||
-        poe_trajectory_init(&tr, pb->degree, pb->control_points, pb->model->n, pb->free_start,
-                            pb->free_end) != POE_OK)
+    if (poe_opt_check(pb, NULL) != POE_OK || init_trajectory(pb, &tr) != POE_OK)
         return -1;
     return poe_trajectory_num_variables(&tr) + duration_free(pb) + (pb->payload_link >= 0);
 }
@@ -184,10 +199,18 @@ static void enumerate_rows(poe_nlp *nlp)
     int k, j, c, a;
     nlp->ng = 0;
     for (k = 0; k < K; ++k) {
-        if (pb->velocity_limits && k > 0 && k < K - 1)
-            for (j = 0; j < m->n; ++j)
-                if (isfinite(m->velocity[j]))
-                    add_row(nlp, ROW_VELOCITY, j, k, -m->velocity[j], m->velocity[j]);
+        /* at an end: the given velocity, else the limit unless at rest */
+        const int end = k == 0 ? 1 : (k == K - 1 ? 2 : 0);
+        const int rest = end == 1 ? pb->rest_start : (end == 2 ? pb->rest_end : 0);
+        for (j = 0; j < m->n; ++j) {
+            const int set = end == 1 ? pb->start_velocity_set[j]
+                                     : (end == 2 ? pb->end_velocity_set[j] : 0);
+            const poe_real v = end == 1 ? pb->start_velocity[j] : pb->end_velocity[j];
+            if (set)
+                add_row(nlp, ROW_VELOCITY, j, k, v, v);
+            else if (pb->velocity_limits && !rest && isfinite(m->velocity[j]))
+                add_row(nlp, ROW_VELOCITY, j, k, -m->velocity[j], m->velocity[j]);
+        }
         if (pb->torque_limits)
             for (j = 0; j < m->n; ++j)
                 if (!m->passive[j] && isfinite(m->effort[j]))
@@ -267,6 +290,7 @@ void poe_nlp_destroy(poe_nlp *nlp)
     free(nlp->B);
     free(nlp->P);
     free(nlp->G);
+    free(nlp->Gp);
     free(nlp->xr);
     free(nlp);
 }
@@ -288,8 +312,7 @@ poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *status, const cha
         return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
     nlp->pb = *pb;
     nlp->model = *pb->model;
-    poe_trajectory_init(&nlp->tr, pb->degree, pb->control_points, pb->model->n, pb->free_start,
-                        pb->free_end);
+    init_trajectory(pb, &nlp->tr);
     nlp->nxt = poe_trajectory_num_variables(&nlp->tr);
     nlp->nx = nlp->nxt;
     nlp->ixT = duration_free(pb) ? nlp->nx++ : -1;
@@ -315,10 +338,12 @@ poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *status, const cha
     nlp->B = malloc(sizeof(poe_real) * (size_t)K * 3 * (size_t)p1);
     nlp->P = malloc(sizeof(poe_real) * (size_t)pb->control_points * (size_t)pb->model->n);
     nlp->G = malloc(sizeof(poe_real) * (size_t)pb->control_points * (size_t)pb->model->n);
+    nlp->Gp = malloc(sizeof(poe_real) * (size_t)pb->control_points * (size_t)pb->model->n);
     nlp->xr = malloc(sizeof(poe_real) * (size_t)nlp->nx);
     nlp->dense = calloc((size_t)nlp->nx, sizeof(double));
     mark = calloc((size_t)nlp->nx, sizeof(int));
-    if (!nlp->first || !nlp->B || !nlp->P || !nlp->G || !nlp->xr || !nlp->dense || !mark) {
+    if (!nlp->first || !nlp->B || !nlp->P || !nlp->G || !nlp->Gp || !nlp->xr || !nlp->dense ||
+        !mark) {
         free(mark);
         poe_nlp_destroy(nlp);
         return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
@@ -450,8 +475,7 @@ poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real
         return st;
     if (!x)
         return POE_ERR_NULL;
-    poe_trajectory_init(&tr, pb->degree, pb->control_points, pb->model->n, pb->free_start,
-                        pb->free_end);
+    init_trajectory(pb, &tr);
     nxt = poe_trajectory_num_variables(&tr);
     if (P && (st = poe_trajectory_control_points(&tr, x, pb->q_start, pb->q_end, P)) != POE_OK)
         return st;
@@ -493,17 +517,20 @@ poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad)
     if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
         return st;
     if ((st = poe_effort(&nlp->model, &nlp->d, &nlp->tr.basis, nlp->P, T, &nlp->cfg, &v,
-                         grad ? nlp->G : NULL, NULL)) != POE_OK)
+                         grad ? nlp->G : NULL,
+                         grad && pb->passive_weight != 0 ? nlp->Gp : NULL)) != POE_OK)
         return st;
     for (j = 0; j < n; ++j) { /* Phi on q(T), the last control point */
         const poe_real e = nlp->P[last * n + j] - pb->terminal_target[j];
         phi += pb->terminal_weight[j] * e * e / 2;
     }
-    *f = (double)(pb->effort_weight * v.J + phi - pb->payload_weight * mass);
+    *f = (double)(pb->effort_weight * v.J + pb->passive_weight * v.Jp + phi -
+                  pb->payload_weight * mass);
     if (!grad)
         return isfinite(*f) ? POE_OK : POE_ERR_NONFINITE;
     for (j = 0; j < nlp->tr.basis.m * n; ++j)
-        nlp->G[j] *= pb->effort_weight;
+        nlp->G[j] = pb->effort_weight * nlp->G[j] +
+                    (pb->passive_weight != 0 ? pb->passive_weight * nlp->Gp[j] : 0);
     for (j = 0; j < n; ++j)
         nlp->G[last * n + j] +=
             pb->terminal_weight[j] * (nlp->P[last * n + j] - pb->terminal_target[j]);
@@ -512,9 +539,10 @@ poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad)
     for (j = 0; j < nlp->nxt; ++j)
         grad[j] = (double)nlp->xr[j];
     if (nlp->ixT >= 0)
-        grad[nlp->ixT] = (double)(pb->effort_weight * v.dJ_dT);
+        grad[nlp->ixT] = (double)(pb->effort_weight * v.dJ_dT + pb->passive_weight * v.dJp_dT);
     if (nlp->ixm >= 0)
-        grad[nlp->ixm] = (double)(pb->effort_weight * v.dJ_dparam - pb->payload_weight);
+        grad[nlp->ixm] = (double)(pb->effort_weight * v.dJ_dparam +
+                                  pb->passive_weight * v.dJp_dparam - pb->payload_weight);
     return isfinite(*f) ? POE_OK : POE_ERR_NONFINITE;
 }
 

@@ -221,7 +221,15 @@ static int add_extra_options(IpoptProblem ip, const char *text)
     return 1;
 }
 
-static int set_options(IpoptProblem ip, const poe_opt_options *o)
+/* The quasi-Newton memory: as given, or twice the variables within [50, 200]. */
+static int history(const poe_opt_options *o, int nx)
+{
+    if (o->lbfgs_history > 0)
+        return o->lbfgs_history;
+    return 2 * nx < 50 ? 50 : (2 * nx > 200 ? 200 : 2 * nx);
+}
+
+static int set_options(IpoptProblem ip, const poe_opt_options *o, int nx)
 {
     char sb[] = "sb", yes[] = "yes", tol[] = "tol", iter[] = "max_iter", cpu[] = "max_cpu_time";
     char pl[] = "print_level", hess[] = "hessian_approximation", lm[] = "limited-memory";
@@ -231,7 +239,7 @@ static int set_options(IpoptProblem ip, const poe_opt_options *o)
              AddIpoptIntOption(ip, iter, o->max_iter) &&
              AddIpoptNumOption(ip, cpu, o->max_cpu_time) &&
              AddIpoptIntOption(ip, pl, o->print_level) && AddIpoptStrOption(ip, hess, lm) &&
-             AddIpoptIntOption(ip, hist, o->lbfgs_history) && AddIpoptStrOption(ip, aug, ext);
+             AddIpoptIntOption(ip, hist, history(o, nx)) && AddIpoptStrOption(ip, aug, ext);
     if (ok && o->derivative_test)
         ok = AddIpoptStrOption(ip, dt, first);
     return ok && add_extra_options(ip, o->ipopt);
@@ -291,7 +299,7 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
     res->initial_cost = f;
     ip = CreateIpoptProblem(nx, xl, xu, ng, gl, gu, nnz, 0, 0, eval_f, eval_g, eval_grad_f,
                             eval_jac_g, eval_h);
-    if (!ip || !set_options(ip, o)) {
+    if (!ip || !set_options(ip, o, nx)) {
         *why = "Ipopt rejected the problem or an option (an unknown name or a bad value: "
                "Ipopt printed which)";
         st = POE_ERR_ARGUMENT;

@@ -100,6 +100,7 @@ static void all_features(void)
     }
     m.passive[4] = 1;
     poe_opt_problem_defaults(&pb, &m);
+    pb.passive_weight = (poe_real)0.7;
     pb.degree = 5;
     pb.control_points = 9;
     pb.free_start = pb.free_end = 1;
@@ -128,7 +129,11 @@ static void all_features(void)
     pb.cartesian[1].link = 3, pb.cartesian[1].at_end = 1;
     pb.cartesian[1].position_axes = 5, pb.cartesian[1].rotation_axes = 2; /* x, z; about y */
     tf_from_axis_angle(&r, 1.0, (const double[3]){0.1, -0.3, 0.5}, &pb.cartesian[1].target);
+    pb.rest_start = 0; /* moving at t = 0, two velocities given */
+    pb.start_velocity_set[0] = pb.start_velocity_set[3] = 1;
+    pb.start_velocity[0] = (poe_real)0.3, pb.start_velocity[3] = (poe_real)-0.2;
     check_derivatives("Puma-like, every feature", &pb);
+    pb.rest_start = 1, pb.start_velocity_set[0] = pb.start_velocity_set[3] = 0;
     pb.duration_min = pb.duration_max = pb.duration; /* fixed T, fixed ends */
     pb.free_start = pb.free_end = 0;
     pb.ncartesian = 0;
@@ -211,6 +216,36 @@ static void solve_2r(void)
     check_true(res.violation < 1e-6, "2R: constraint violation %.3g", res.violation);
 }
 
+/* A throw: the arm leaves at a given speed (not at rest at T). */
+static void solve_throw(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result res;
+    const char *why;
+    poe_real x[64], P[64 * 2], q[2], qd[2];
+    poe_trajectory tr;
+    planar_chain(2, &m);
+    poe_opt_problem_defaults(&pb, &m);
+    pb.q_end[0] = -1, pb.q_end[1] = (poe_real)0.5;
+    pb.rest_end = 0;
+    pb.end_velocity_set[0] = pb.end_velocity_set[1] = 1;
+    pb.end_velocity[0] = -2, pb.end_velocity[1] = 1;
+    poe_opt_options_defaults(&o);
+    check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve a throw");
+    check_true(res.status == 0, "throw: Ipopt status %s", res.status_name);
+    poe_opt_decode(&pb, x, P, NULL, NULL);
+    poe_trajectory_init(&tr, pb.degree, pb.control_points, 2, 0, 0);
+    poe_trajectory_set_rest(&tr, 1, 0);
+    poe_trajectory_eval(&tr, P, pb.duration, pb.duration, q, qd, NULL, NULL);
+    check_true(fabs((double)qd[0] + 2) < 1e-7 && fabs((double)qd[1] - 1) < 1e-7,
+               "throw: qd(T) = (%g, %g), want (-2, 1)", (double)qd[0], (double)qd[1]);
+    check_true(fabs((double)q[0] + 1) < 1e-12, "throw: q(T) is the goal");
+    pb.rest_end = 1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "a velocity at an end at rest");
+}
+
 /* A locked joint stays where it starts. */
 static void solve_locked(void)
 {
@@ -241,6 +276,7 @@ int main(void)
 {
     all_features();
     solve_locked();
+    solve_throw();
     check_errors();
     solve_2r();
     return check_summary("test_nlp");

@@ -29,10 +29,10 @@ HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
 _SCHEMA: Dict[str, Tuple[str, ...]] = {
     "model": ("urdf", "gravity", "passive"),
     "trajectory": ("degree", "control_points", "duration", "duration_bounds", "free_start",
-                   "free_end", "locked"),
-    "start": ("q",),
-    "goal": ("q",),
-    "cost": ("effort", "weights", "terminal_weight", "terminal_target", "payload"),
+                   "free_end", "locked", "rest_start", "rest_end"),
+    "start": ("q", "qd"),
+    "goal": ("q", "qd"),
+    "cost": ("effort", "weights", "terminal_weight", "terminal_target", "payload", "passive"),
     "limits": ("position", "velocity", "torque", "check_points"),
     "payload": ("link", "mass", "bounds", "shape", "size", "offset"),
     "drives": ("armature", "viscous", "coulomb", "coulomb_speed"),
@@ -168,7 +168,7 @@ class Problem:
             raise ProblemError(f"{path}: cannot read it ({e.strerror})") from None
         except tomllib.TOMLDecodeError as e:
             raise ProblemError(f"{path}: not valid TOML: {e}") from None
-        return cls.from_dict(spec, path.parent, str(path))
+        return cls.from_dict(spec, path.parent, str(path.resolve()))
 
     @classmethod
     def from_dict(cls, spec: Mapping[str, Any], base: PathLike = ".",
@@ -259,7 +259,7 @@ class Problem:
                    "print_level": int(solver.get("print_level", 0)),
                    "finite_differences": int(gradient == "finite-difference"),
                    "derivative_test": int(bool(solver.get("derivative_test", False))),
-                   "lbfgs_history": int(solver.get("lbfgs_history", 50))}
+                   "lbfgs_history": int(solver.get("lbfgs_history", 0))}
         extra = solver.get("ipopt", {})
         if not isinstance(extra, Mapping):
             raise ProblemError(f"{self._where('solver', 'ipopt')}: expected a table of Ipopt "
@@ -283,6 +283,18 @@ class Problem:
             pb.q_start[j], pb.q_end[j] = q0[j], q1[j]
         for i in self._names("trajectory", "locked", g("trajectory", "locked", [])):
             pb.locked[i] = 1
+        pb.rest_start = int(bool(g("trajectory", "rest_start", True)))
+        pb.rest_end = int(bool(g("trajectory", "rest_end", True)))
+        for table, given, value in (("start", pb.start_velocity_set, pb.start_velocity),
+                                    ("goal", pb.end_velocity_set, pb.end_velocity)):
+            qd = spec.get(table, {}).get("qd")
+            if qd is None:
+                continue
+            names = list(qd) if isinstance(qd, Mapping) else list(model.joint_names)
+            v = self._joints(table, "qd", qd, 0.0)
+            for name in names:
+                j = model.joint_names.index(name)
+                given[j], value[j] = 1, v[j]
         T = self._number("trajectory", "duration", g("trajectory", "duration", 1.0))
         pb.duration = pb.duration_min = pb.duration_max = T
         bounds = g("trajectory", "duration_bounds", None)
@@ -293,6 +305,7 @@ class Problem:
             pb.duration_min, pb.duration_max = (self._number("trajectory", "duration_bounds", b)
                                                 for b in bounds)
         pb.effort_weight = self._number("cost", "effort", g("cost", "effort", 1.0))
+        pb.passive_weight = self._number("cost", "passive", g("cost", "passive", 0.0))
         w = self._joints("cost", "weights", g("cost", "weights", 1.0), 1.0)
         tw = self._joints("cost", "terminal_weight", g("cost", "terminal_weight", 0.0), 0.0)
         tt = self._joints("cost", "terminal_target", g("cost", "terminal_target", list(q1)), 0.0)
@@ -427,11 +440,12 @@ class Problem:
             raise ProblemError(f"{self._where('initial', 'control_points')}: shape {P.shape}, "
                                f"expected ({m}, {n}) (control_points x joints)")
         r = (self.degree + 1) // 2
+        a, b = (r if pb.rest_start else 1), (r if pb.rest_end else 1)
         start, end = P[0], P[-1]
-        if not (np.allclose(P[:r], start) and np.allclose(P[m - r:], end)):
-            raise ProblemError(f"{self._where('initial', 'control_points')}: the first and the "
-                               f"last {r} rows must repeat (rest at both ends)")
-        rows = ([start] if pb.free_start else []) + list(P[r:m - r]) + ([end] if pb.free_end
+        if not (np.allclose(P[:a], start) and np.allclose(P[m - b:], end)):
+            raise ProblemError(f"{self._where('initial', 'control_points')}: the first {a} and "
+                               f"the last {b} rows must repeat (rest at an end at rest)")
+        rows = ([start] if pb.free_start else []) + list(P[a:m - b]) + ([end] if pb.free_end
                                                                         else [])
         if not pb.free_start and not np.allclose(start, self.q_start):
             raise ProblemError(f"{self._where('initial', 'control_points')}: the first row "
@@ -501,27 +515,90 @@ class Problem:
                       iterations=res.iterations, solve_time=res.solve_time,
                       violation=res.violation, history=history, problem=self.source)
 
+    @property
+    def passive(self) -> Tuple[bool, ...]:
+        """Which joints are passive (unactuated)."""
+        return tuple(bool(self.model._m.passive[j]) for j in range(self.model.nq))
+
+    def loaded_model(self, payload: float = 0.0) -> Model:
+        """The model with a payload of the given mass [kg] on its link (the
+        model itself when there is none)."""
+        pb = self._pb
+        if pb is None or pb.payload_link < 0 or payload == 0:
+            return self.model
+        model = self.model.copy()
+        G, U = model._m.G[pb.payload_link], pb.payload_unit
+        G.m += payload * U.m
+        for k in range(3):
+            G.h[k] += payload * U.h[k]
+        for k in range(6):
+            G.I[k] += payload * U.I[k]
+        return model
+
+    def _drive_terms(self, qd: Array, qdd: Array) -> Array:
+        """armature qdd + viscous qd + coulomb tanh(qd / eps), or 0."""
+        pb = self._pb
+        if pb is None or not pb.drives:
+            return np.zeros_like(qd)
+        d = self._settings.drives
+        return d["armature"] * qdd + d["viscous"] * qd + \
+            d["coulomb"] * np.tanh(qd / pb.coulomb_eps)
+
     def torque(self, q: Array, qd: Array, qdd: Array, payload: float = 0.0) -> Array:
         """The drive torques of the problem along sampled states (N, n): RNEA
         with the payload of the given mass [kg] on its link, plus the drive
         terms (armature, viscous and smoothed Coulomb friction) if any."""
-        model = self.model
+        return self.loaded_model(payload).inverse_dynamics(q, qd, qdd) + \
+            self._drive_terms(qd, qdd)
+
+    def simulate(self, result: Result, dt: float = 1e-3) -> Tuple[Array, Array, Array]:
+        """Plays the planned torques back on the model: RK4 with step dt
+        (shortened to divide T) from the planned initial state (q(0),
+        qd(0)), the planned torques on the actuated joints and zero torque on
+        the passive ones. Forward dynamics by ABA, or, with drives, by the
+        mass matrix with the armature added and the friction moved to the
+        torque side. Returns the step times t and the simulated q, qd."""
+        model = self.loaded_model(result.payload)
+        spline = result.spline()
+        T = result.duration
+        steps = max(1, int(math.ceil(T / dt)))
+        h = T / steps
+        th = np.linspace(0.0, T, 2 * steps + 1)  # every half step
+        tau_plan = self.torque(*spline.sample(th), payload=result.payload)
+        tau_plan[:, np.array(self.passive, dtype=bool)] = 0.0
         pb = self._pb
-        if pb is not None and pb.payload_link >= 0 and payload != 0:
-            model = model.copy()
-            G = model._m.G[pb.payload_link]
-            U = pb.payload_unit
-            G.m += payload * U.m
-            for k in range(3):
-                G.h[k] += payload * U.h[k]
-            for k in range(6):
-                G.I[k] += payload * U.I[k]
-        tau = model.inverse_dynamics(q, qd, qdd)
-        if pb is not None and pb.drives:
-            d = self._settings.drives
-            tau = tau + d["armature"] * qdd + d["viscous"] * qd + \
-                d["coulomb"] * np.tanh(qd / pb.coulomb_eps)
-        return tau
+        arm = self._settings.drives["armature"] if pb is not None and pb.drives else None
+
+        def accel(q: Array, qd: Array, tau: Array) -> Array:
+            if arm is None:
+                return model.forward_dynamics(q, qd, tau)
+            rhs = tau - model.inverse_dynamics(q, qd, np.zeros_like(q)) - \
+                self._drive_terms(qd, np.zeros_like(q))
+            return np.linalg.solve(model.mass_matrix(q) + np.diag(arm), rhs)
+
+        q, qd = spline.sample(0.0)[:2]
+        qs, qds = [q], [qd]
+        for k in range(steps):
+            t0, tm, t1 = tau_plan[2 * k], tau_plan[2 * k + 1], tau_plan[2 * k + 2]
+            k1q, k1v = qd, accel(q, qd, t0)
+            k2q, k2v = qd + h / 2 * k1v, accel(q + h / 2 * k1q, qd + h / 2 * k1v, tm)
+            k3q, k3v = qd + h / 2 * k2v, accel(q + h / 2 * k2q, qd + h / 2 * k2v, tm)
+            k4q, k4v = qd + h * k3v, accel(q + h * k3q, qd + h * k3v, t1)
+            q = q + h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q)
+            qd = qd + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+            qs.append(q)
+            qds.append(qd)
+        return th[::2], np.array(qs), np.array(qds)
+
+    def verify(self, result: Result, dt: float = 1e-3) -> Dict[str, Any]:
+        """The simulation check of simulate(): the largest deviation of the
+        simulated joint paths from the planned ones, per joint [rad or m],
+        and the deviation at T."""
+        t, q, _ = self.simulate(result, dt)
+        plan = result.spline().sample(t)[0]
+        dev = np.abs(q - plan)
+        return {"t": t, "q": q, "max_deviation": dev.max(axis=0), "final_deviation": dev[-1],
+                "joint_names": self.model.joint_names}
 
 
 if HAVE_OPTIMIZER:

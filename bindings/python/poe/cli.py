@@ -2,6 +2,9 @@
 
     poe export-c MODEL.urdf -o model.c [--name NAME] [--gravity GX GY GZ]
     poe solve PROBLEM.toml -o RESULT.npz [--rate HZ] [--quiet]
+    poe render RESULT.npz -o motion.mp4 [--strip motion.png] [--view VIEW] [--fps FPS]
+               [--compare OTHER.npz|initial] [--trail [LINK]] [--model MODEL.urdf]
+    poe plot RESULT.npz -o plots.png [--model MODEL.urdf]
 
 Each subcommand is a function that adds its parser (`_add_<name>`) and one
 that runs it; add new ones to COMMANDS. Errors in the input (a bad URDF, a
@@ -80,6 +83,14 @@ def _run_solve(args: argparse.Namespace) -> int:
               f"  duration {result.duration:.4g} s   payload {result.payload:.4g} kg"
               f"   max constraint violation {result.violation:.2e}\n"
               f"  wrote {args.output} ({result.t.size} samples at {args.rate:g} Hz)\n")
+    if args.verify:
+        v = problem.verify(result)
+        out.write("forward simulation (RK4, 1 ms, planned torques on the actuated joints, zero "
+                  "on the passive ones), deviation from the plan:\n")
+        for name, passive, worst, last in zip(v["joint_names"], problem.passive, v["max_deviation"],
+                                              v["final_deviation"]):
+            out.write(f"  {name:>16s}{' (passive)' if passive else '          '}  max "
+                      f"{worst:.3e}   at T {last:.3e}\n")
     return 0 if result.success else 3
 
 
@@ -94,10 +105,111 @@ def _add_solve(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> Ru
     p.add_argument("--rate", type=float, default=200.0, help="sampling rate [Hz] (default 200; "
                    "at least 200 samples)")
     p.add_argument("--quiet", action="store_true", help="no per-iteration progress")
+    p.add_argument("--verify", action="store_true",
+                   help="forward-simulate the planned torques (passive joints unactuated) and "
+                        "print how far the simulated motion drifts from the plan")
     return _run_solve
 
 
-COMMANDS: Tuple[Callable[..., Runner], ...] = (_add_export_c, _add_solve)
+def _size(text: str) -> Tuple[Optional[int], int]:
+    """'WxH' or 'H' (the width then follows the motion) -> (W or None, H)."""
+    try:
+        if "x" in text:
+            w, h = text.lower().split("x")
+            return int(w), int(h)
+        return None, int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected WIDTHxHEIGHT or HEIGHT in "
+                                         "pixels, e.g. 960x540") from None
+
+
+def _run_render(args: argparse.Namespace) -> int:
+    from . import render
+
+    if args.output is None and args.strip is None:
+        raise ValueError("nothing to write: give -o motion.mp4, --strip motion.png, or both")
+    motions = [render.load_motion(args.result)]
+    if args.compare == "initial":
+        problem = motions[0].problem_file()
+        if problem is None:
+            raise ValueError(f"--compare initial: the problem file of {args.result} "
+                             f"({motions[0].problem or 'not recorded'}) is not found")
+        motions.insert(0, render.initial_motion(problem))
+    elif args.compare is not None:
+        motions.insert(0, render.load_motion(args.compare))
+    width, height = args.size
+    if args.output is not None:
+        info = render.render_video(motions, args.output, view=args.view, fps=args.fps,
+                                   height=height, width=width, codec=args.codec,
+                                   trail=args.trail, model=args.model, speed=args.speed)
+        print(f"wrote {info.path}: {info.frames} frames of {info.width}x{info.height} at "
+              f"{info.fps:g} fps, {info.codec}")
+    if args.strip is not None:
+        w, h = render.render_strip(motions, args.strip, view=args.view,
+                                   snapshots=args.snapshots, trail=args.trail, model=args.model)
+        print(f"wrote {args.strip}: {args.snapshots} snapshots a row, {w}x{h}")
+    return 0
+
+
+def _add_render(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> Runner:
+    from .render import VIEWS
+
+    p = sub.add_parser(
+        "render", help="draw a result as a stick-figure video (.mp4) and snapshot strip (.png)",
+        description="Draw the motion of RESULT.npz (from poe solve) as a stick figure of its "
+                    "model: links, joints, payload and held objects, the ground, the time and "
+                    "the effort so far; orthographic views with the camera fitted to the "
+                    "whole motion. The model is the URDF of the result's problem file unless "
+                    "--model is given.")
+    p.add_argument("result", metavar="RESULT.npz", help="result file of poe solve")
+    p.add_argument("-o", "--output", metavar="motion.mp4", help="video to write (.mp4)")
+    p.add_argument("--strip", metavar="motion.png",
+                   help="also (or only) write a row of snapshots to this .png")
+    p.add_argument("--snapshots", type=int, default=6, help="snapshots in the strip (default 6)")
+    p.add_argument("--view", default="auto",
+                   help=f"{', '.join(VIEWS)} (side: x-z, front: y-z, top: x-y); auto "
+                        "(default): side for a motion in the x-z plane, else iso")
+    p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
+    p.add_argument("--speed", type=float, default=1.0,
+                   help="playback speed, 1 = real time (default)")
+    p.add_argument("--size", type=_size, default=(None, 540), metavar="WxH",
+                   help="a panel's size in pixels, or its height alone (default 540, the width "
+                        "following the motion)")
+    p.add_argument("--compare", metavar="OTHER.npz",
+                   help="draw OTHER.npz beside RESULT.npz (OTHER on the left / on top); the "
+                        "word 'initial' draws the initial guess of RESULT's problem file")
+    p.add_argument("--trail", nargs="?", const="", metavar="LINK",
+                   help="draw a faint trail of LINK (default: the last link, the end effector)")
+    p.add_argument("--model", metavar="MODEL.urdf", help="URDF overriding the problem file's")
+    p.add_argument("--codec", default="auto",
+                   help="h264 (an ffmpeg with libx264, e.g. PyPI imageio-ffmpeg; browsers play "
+                        "it), mp4v (OpenCV's MPEG-4 Part 2), auto (default): h264 if possible")
+    return _run_render
+
+
+def _run_plot(args: argparse.Namespace) -> int:
+    from .plot import plot_result
+
+    titles = plot_result(args.result, args.output, model=args.model)
+    print(f"wrote {args.output}: {', '.join(titles)}")
+    return 0
+
+
+def _add_plot(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> Runner:
+    p = sub.add_parser(
+        "plot", help="plot a result's joint angles, speeds, torques and cost history",
+        description="Plot RESULT.npz: joint angles, speeds and torques over time, one panel "
+                    "each, the model's velocity and torque limits dotted, and the cost "
+                    "history of the solve when the result holds one.")
+    p.add_argument("result", metavar="RESULT.npz", help="result file of poe solve")
+    p.add_argument("-o", "--output", required=True, metavar="plots.png",
+                   help="picture to write (.png, .pdf or .svg)")
+    p.add_argument("--model", metavar="MODEL.urdf",
+                   help="URDF for the limits, overriding the problem file's")
+    return _run_plot
+
+
+COMMANDS: Tuple[Callable[..., Runner], ...] = (_add_export_c, _add_solve, _add_render, _add_plot)
 
 
 def parser() -> Tuple[argparse.ArgumentParser, Dict[str, Runner]]:

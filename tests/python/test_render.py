@@ -1,0 +1,263 @@
+"""poe render, poe plot and make demo (issue 6/8): the videos read back with
+OpenCV (frame count, size, non-blank frames that move), the strips and plots
+are real pictures, bad input is one line on stderr and exit status 1, a 5 s
+motion renders in under 5 s, and make demo runs at reduced size."""
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any, Dict, List
+
+import numpy as np
+import pytest
+
+import poe
+from poe import render
+
+if os.environ.get("POE_TESTS_REQUIRE_PIN") == "1":  # make test: required (tools/setup.sh)
+    import cv2
+else:
+    cv2 = pytest.importorskip("cv2")
+
+ROOT = Path(__file__).resolve().parents[2]
+PROBLEMS = ROOT / "data" / "problems"
+MODELS = ROOT / "data" / "models"
+H264 = render._ffmpeg() is not None
+
+
+def poe_cli(*args: Any) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "poe", *map(str, args)], capture_output=True,
+                          text=True, cwd=ROOT)
+
+
+@pytest.fixture(scope="module")
+def lifter(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The weightlifter solved (about 0.2 s), its problem file recorded by
+    absolute path."""
+    result = poe.Problem.from_toml(PROBLEMS / "weightlifter.toml").solve()
+    assert result.success, result.status
+    path = tmp_path_factory.mktemp("lifter") / "weightlifter.npz"
+    result.save(path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def puma5(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A hand-made 5 s result of the Puma 762 with a 30 kg plate on the
+    flange (the [payload] of puma_6dof.toml): every joint moves."""
+    model = poe.Model.from_urdf(MODELS / "puma762.urdf")
+    t = np.linspace(0.0, 5.0, 1001)
+    q0 = np.array([0.0, 0.0, -1.5707963, 0.0, 1.5707963, 0.0])
+    s = 0.5 - 0.5 * np.cos(np.pi * t / 5.0)
+    q = q0 + s[:, None] * np.array([0.8, -0.5, 0.6, 3.14, -0.5, 1.0]) \
+        + 0.2 * np.sin(2 * np.pi * t)[:, None]
+    qd = np.gradient(q, t, axis=0)
+    qdd = np.gradient(qd, t, axis=0)
+    path = tmp_path_factory.mktemp("puma") / "puma5.npz"
+    np.savez(path, t=t, q=q, qd=qd, qdd=qdd, tau=model.inverse_dynamics(q, qd, qdd),
+             joint_names=np.array(model.joint_names), payload=30.0,
+             problem=str(PROBLEMS / "puma_6dof.toml"), status="hand-made")
+    return path
+
+
+def read_video(path: Path) -> List[np.ndarray]:
+    cap = cv2.VideoCapture(str(path))
+    assert cap.isOpened(), f"OpenCV cannot open {path}"
+    frames = []
+    while True:
+        ok, frame = cap.read()
+        if not ok:
+            break
+        frames.append(frame)
+    cap.release()
+    return frames
+
+
+def ink(img: np.ndarray) -> float:
+    """The fraction of pixels that are not (nearly) white."""
+    return float(np.mean(np.any(img < 200, axis=2)))
+
+
+def colour_fraction(img: np.ndarray, bgr: Any, tol: int = 40) -> float:
+    return float(np.mean(np.all(np.abs(img.astype(int) - np.array(bgr)) < tol, axis=2)))
+
+
+@pytest.mark.parametrize("codec", ["mp4v", "h264"])
+def test_video_reads_back(lifter: Path, tmp_path: Path, codec: str) -> None:
+    if codec == "h264" and not H264:
+        pytest.skip("no ffmpeg with libx264 (pip install imageio-ffmpeg)")
+    out = tmp_path / "motion.mp4"
+    run = poe_cli("render", lifter, "-o", out, "--fps", 20, "--size", "300x240", "--codec",
+                  codec, "--trail")
+    assert run.returncode == 0, run.stderr
+    T = float(np.load(lifter)["duration"])
+    expected = math.ceil(T * 20) + 1  # 1.5 s at 20 fps: 31 frames, the last at T
+    frames = read_video(out)
+    assert len(frames) == expected, f"{len(frames)} frames read back, expected {expected}"
+    assert all(f.shape == (240, 300, 3) for f in frames), frames[0].shape
+    assert f"{expected} frames of 300x240" in run.stdout, run.stdout
+    for k in (0, len(frames) // 2, -1):
+        assert 0.01 < ink(frames[k]) < 0.6, f"frame {k}: {ink(frames[k]):.3f} of it inked"
+    moved = np.mean(np.abs(frames[0].astype(int) - frames[-1].astype(int)))
+    assert moved > 1.0, f"first and last frames differ by only {moved:.2f} on average"
+    if shutil.which("ffprobe"):
+        probe = subprocess.run(["ffprobe", "-v", "error", "-select_streams", "v:0",
+                                "-show_entries", "stream=codec_name,width,height", "-of",
+                                "csv=p=0", str(out)], capture_output=True, text=True)
+        assert probe.stdout.strip() == {"mp4v": "mpeg4", "h264": "h264"}[codec] + ",300,240", \
+            probe.stdout
+
+
+def test_strip_and_plot(lifter: Path, tmp_path: Path) -> None:
+    strip, plot = tmp_path / "strip.png", tmp_path / "plots.png"
+    run = poe_cli("render", lifter, "--strip", strip, "--snapshots", 5)
+    assert run.returncode == 0, run.stderr
+    img = cv2.imread(str(strip))
+    assert img is not None and img.shape[1] > 2 * img.shape[0], img.shape  # a row
+    assert 0.01 < ink(img) < 0.5, ink(img)
+    assert colour_fraction(img, render._LINK) > 0.005  # the links are drawn
+    assert colour_fraction(img, render._HELD) > 0.005  # and the barbell
+    run = poe_cli("plot", lifter, "-o", plot)
+    assert run.returncode == 0, run.stderr
+    assert "joint angles, joint speeds, joint torques, cost history" in run.stdout
+    img = cv2.imread(str(plot))
+    assert img is not None and img.shape[0] > 800 and img.shape[1] > 600, img.shape
+    assert plot.stat().st_size > 30_000 and 0.02 < ink(img) < 0.5
+
+
+def test_compare_with_the_initial_guess(lifter: Path, tmp_path: Path) -> None:
+    """--compare initial draws the problem's initial guess beside the result:
+    the straight line the optimizer starts from, whose effort the result
+    records (computed there by the C core's quadrature)."""
+    initial = render.initial_motion(PROBLEMS / "weightlifter.toml")
+    z = np.load(lifter)
+    E = initial.effort_so_far()[-1]
+    assert abs(E - float(z["initial_effort"])) < 1e-3 * float(z["initial_effort"]), \
+        f"initial guess effort {E:.6g}, the result says {float(z['initial_effort']):.6g}"
+    one, two = tmp_path / "one.mp4", tmp_path / "two.mp4"
+    for out, extra in ((one, []), (two, ["--compare", "initial"])):
+        run = poe_cli("render", lifter, "-o", out, "--codec", "mp4v", "--size", "200x200",
+                      *extra)
+        assert run.returncode == 0, run.stderr
+    a, b = read_video(one), read_video(two)
+    assert len(a) == len(b) and b[0].shape == (200, 400, 3), (len(a), len(b), b[0].shape)
+    left, right = b[len(b) // 2][:, :200], b[len(b) // 2][:, 200:]
+    assert ink(left) > 0.01 and ink(right) > 0.01, (ink(left), ink(right))
+    # the same start, different motions: the panels differ half way only
+    start = np.mean(np.abs(b[0][:, :200].astype(int) - b[0][:, 200:].astype(int)))
+    half = np.mean(np.abs(left.astype(int) - right.astype(int)))
+    assert half > 2 * start, f"panels differ by {start:.2f} at t = 0, {half:.2f} half way"
+
+
+@pytest.mark.parametrize("view", ["side", "front", "top", "iso"])
+def test_views_payload_and_speed(puma5: Path, tmp_path: Path, view: str) -> None:
+    """Any view of a 3D arm with its payload; a 5 s motion at 30 fps renders
+    in under 5 s (H.264 when available, the slower of the two)."""
+    motion = render.load_motion(puma5)
+    out = tmp_path / f"{view}.mp4"
+    t0 = time.perf_counter()
+    info = render.render_video([motion], out, view=view, fps=30, trail="")
+    elapsed = time.perf_counter() - t0
+    assert elapsed < 5.0, f"{view}: {info.frames} frames in {elapsed:.2f} s"
+    frames = read_video(out)
+    assert len(frames) == info.frames == 151
+    # the camera holds the whole motion: no ink on the border of any frame
+    for f in frames[::10]:
+        border = np.concatenate([f[:3].reshape(-1, 3), f[-3:].reshape(-1, 3),
+                                 f[:, :3].reshape(-1, 3), f[:, -3:].reshape(-1, 3)])
+        assert np.mean(np.any(border < 150, axis=1)) < 0.02, f"{view}: figure off the frame"
+    assert max(colour_fraction(f, render._PAYLOAD) for f in frames) > 0.002  # the plate
+
+
+def test_planar_floating_base(tmp_path: Path) -> None:
+    """The diver's x and z sliders are virtual links: nothing drawn there."""
+    if not (MODELS / "diver.urdf").is_file():
+        pytest.skip("no diver model yet")
+    fig = render._figure(MODELS / "diver.urdf", None)
+    drawn = {fig.links[j] for _, j in fig.segments} | {fig.links[i] for i, _ in fig.segments}
+    assert not fig.base and not drawn & {"slide_x", "slide_z"}, (fig.base, drawn)
+
+
+def test_auto_view() -> None:
+    lifter = render._figure(MODELS / "weightlifter.urdf", None)
+    q = np.zeros((2, lifter.model.nq))
+    m = render.Motion(np.array([0.0, 1.0]), q, None, lifter.model.joint_names)
+    assert render._resolve_view("auto", [render._scene(m, lifter, m.t, None)]) == "side"
+    puma = render._figure(MODELS / "puma762.urdf", None)
+    m = render.Motion(np.array([0.0, 1.0]), np.zeros((2, 6)) + [0, 0, -1.57, 0, 1.57, 0], None,
+                      puma.model.joint_names)
+    assert render._resolve_view("auto", [render._scene(m, puma, m.t, None)]) == "iso"
+
+
+def bad_inputs(tmp: Path, lifter: Path) -> Dict[str, List[Any]]:
+    (tmp / "text.npz").write_text("not a zip")
+    np.savez(tmp / "keys.npz", t=np.linspace(0, 1, 5))
+    z = dict(np.load(lifter))
+    z["problem"] = np.array("nowhere/gone.toml")
+    np.savez(tmp / "lost.npz", **z)
+    out = tmp / "x.mp4"
+    return {
+        "no such result file": ["render", tmp / "none.npz", "-o", out],
+        "not a result file": ["render", tmp / "text.npz", "-o", out],
+        "missing q, joint_names": ["render", tmp / "keys.npz", "-o", out],
+        "unknown view 'diagonal'": ["render", lifter, "-o", out, "--view", "diagonal"],
+        "unknown codec": ["render", lifter, "-o", out, "--codec", "xvid"],
+        "no link named 'hand'": ["render", lifter, "-o", out, "--trail", "hand"],
+        "are not the model's": ["render", lifter, "-o", out, "--model",
+                                MODELS / "puma762.urdf"],
+        "is not found": ["render", tmp / "lost.npz", "-o", out],
+        "does not exist": ["render", lifter, "-o", tmp / "no" / "x.mp4"],
+        "must be a .mp4": ["render", lifter, "-o", tmp / "x.avi"],
+        "nothing to write": ["render", lifter],
+        "fps": ["render", lifter, "-o", out, "--fps", "0"],
+        "plot: error: " + str(tmp / "keys.npz"): ["plot", tmp / "keys.npz", "-o",
+                                                   tmp / "p.png"],
+        "must be a .png": ["plot", lifter, "-o", tmp / "p.gif"],
+    }
+
+
+def test_bad_input_is_one_clear_error(lifter: Path, tmp_path: Path) -> None:
+    for expected, args in bad_inputs(tmp_path, lifter).items():
+        run = poe_cli(*args)
+        what = " ".join(map(str, args))
+        assert run.returncode == 1, f"poe {what}: exit status {run.returncode}\n{run.stderr}"
+        assert "Traceback" not in run.stderr, f"poe {what}:\n{run.stderr}"
+        assert run.stderr.startswith(f"poe {args[0]}: error: ") and expected in run.stderr, \
+            f"poe {what}: {run.stderr!r} does not say {expected!r}"
+
+
+def test_make_demo_smoke(tmp_path: Path) -> None:
+    """make demo at reduced size: its own build folder, the weightlifter
+    alone at 15 iterations, every output and the table."""
+    missing = subprocess.run([sys.executable, str(ROOT / "tools" / "demo.py"), "--check"],
+                             capture_output=True, text=True)
+    assert missing.returncode == 0, f"make demo would install: {missing.stdout}"
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL", "PYTHONPATH")}
+    out = tmp_path / "out"
+    run = subprocess.run(["make", "--no-print-directory", "demo", f"BUILD={tmp_path}/build",
+                          f"DEMO_OUT={out}", "DEMO_ARGS=--quick"], cwd=ROOT, env=env,
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "[1/1] weightlifter: solving data/problems/weightlifter.toml" in run.stdout
+    assert "after 1 s of free fall" in run.stdout  # examples/dynamics_tour ran
+    for name in ("weightlifter.npz", "weightlifter.mp4", "weightlifter_vs_initial.mp4",
+                 "weightlifter_strip.png", "weightlifter_plots.png", "results.md"):
+        assert (out / name).stat().st_size > 300, name
+    table = (out / "results.md").read_text()
+    assert "| weightlifter | Maximum_Iterations_Exceeded | 15 |" in table, table
+    assert len(read_video(out / "weightlifter.mp4")) == 46
+
+
+@pytest.mark.parametrize("module", ["poe.render", "poe.plot"])
+def test_docstring_examples(module: str) -> None:
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module))
+    assert result.failed == 0, f"{result.failed} doctest failures in {module}"
