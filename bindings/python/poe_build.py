@@ -476,6 +476,7 @@ typedef struct poe_opt_problem {
     poe_real duration; poe_real duration_min; poe_real duration_max;
     poe_real effort_weight; poe_real weight[...]; int quadrature_points;
     poe_real terminal_weight[...]; poe_real terminal_target[...]; poe_real passive_weight;
+    int passive_integrate; int flight_steps;
     int position_limits; int velocity_limits; int torque_limits; int check_points;
     int ncartesian; poe_cartesian cartesian[...];
     int payload_link; poe_inertia payload_unit;
@@ -503,6 +504,9 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
                          poe_opt_result *res, const char **why);
 poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real *P,
                           poe_real *duration, poe_real *payload);
+poe_status poe_opt_flight_samples(const poe_opt_problem *pb, const poe_real *x, int max,
+                                  int *count, poe_real *t, poe_real *q, poe_real *qd,
+                                  poe_real *qdd, poe_real *tau);
 extern "Python" int poepy_progress(void *user, int iter, double cost, double violation);
 """
 

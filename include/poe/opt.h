@@ -69,6 +69,13 @@ typedef struct poe_opt_problem {
     poe_real       passive_weight; /* weight on Jp = integral 1/2 |tau_passive|^2 dt: with
                                    the zero-torque rows at the check times, it keeps the
                                    passive torques small between them too */
+    int            passive_integrate; /* 1: the passive joints are not B-splines held to zero
+                                   torque at the check times but integrated (RK4) from their
+                                   start and start_velocity under zero torque: the hybrid
+                                   dynamics (libpoe/opt/flight.c); J is integrated with them.
+                                   Needs a fixed duration and start, no drives, velocity or
+                                   torque limits or Cartesian constraints */
+    int            flight_steps;   /* RK4 steps over [0, T]; 0: T / 5 ms */
     /* constraints */
     int            position_limits, velocity_limits, torque_limits;
     int            check_points;   /* K >= 2 */
@@ -144,6 +151,14 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
  * and the payload mass (each may be NULL). */
 poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real *P,
                           poe_real *duration, poe_real *payload);
+
+/* With passive_integrate: the motion of a solution x at the integration
+ * grid, t_k = k T / steps for k = 0..steps: t (steps + 1 values), q, qd,
+ * qdd, tau ((steps + 1) x n each; tau is 0 on the passive joints up to
+ * rounding). *count receives steps + 1; the arrays must hold max rows. */
+poe_status poe_opt_flight_samples(const poe_opt_problem *pb, const poe_real *x, int max,
+                                  int *count, poe_real *t, poe_real *q, poe_real *qd,
+                                  poe_real *qdd, poe_real *tau);
 
 /* The NLP behind poe_opt_solve, for tests and other solvers: an evaluator
  * that owns its scratch (allocated). */

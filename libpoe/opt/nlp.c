@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "poe/opt.h"
+#include "flight.h"
 
 #define INF 1e20 /* Ipopt's infinity is 1e19 */
 #define N POE_MAX_JOINTS
@@ -34,6 +35,8 @@ struct poe_nlp {
     int *first;             /* check time k: first nonzero basis function, and its basis */
     poe_real *B;            /* (K) x 3 x (p + 1), derivatives in s */
     poe_real *P, *G, *Gp, *xr;
+    poe_flight flight;      /* with pb.passive_integrate */
+    double *fwork, *dqT;    /* its scratch, and dq(T)/dx (n x nxt) */
 };
 
 static const poe_real *check_basis(const poe_nlp *nlp, int k)
@@ -146,6 +149,14 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
         return *why = "passive_weight must be finite and >= 0", POE_ERR_ARGUMENT;
     if (pb->drives && pb->coulomb_eps <= 0)
         return *why = "coulomb_eps must be positive", POE_ERR_ARGUMENT;
+    if (pb->passive_integrate != 0 && pb->passive_integrate != 1)
+        return *why = "passive_integrate must be 0 or 1", POE_ERR_ARGUMENT;
+    if (pb->passive_integrate &&
+        (duration_free(pb) || pb->free_start || pb->drives || pb->velocity_limits ||
+         pb->torque_limits || pb->ncartesian || pb->flight_steps < 0))
+        return *why = "integrated passive joints need a fixed duration and start, and no "
+                      "drives, velocity or torque limits or Cartesian constraints",
+               POE_ERR_ARGUMENT;
     if (pb->ncartesian < 0 || pb->ncartesian > POE_MAX_CARTESIAN)
         return *why = "too many Cartesian constraints", POE_ERR_SIZE;
     for (c = 0; c < pb->ncartesian; ++c) {
@@ -205,6 +216,8 @@ static void enumerate_rows(poe_nlp *nlp)
         for (j = 0; j < m->n; ++j) {
             const int set = end == 1 ? pb->start_velocity_set[j]
                                      : (end == 2 ? pb->end_velocity_set[j] : 0);
+            if (pb->passive_integrate && m->passive[j])
+                continue; /* integrated: their start is their initial state */
             const poe_real v = end == 1 ? pb->start_velocity[j] : pb->end_velocity[j];
             if (set)
                 add_row(nlp, ROW_VELOCITY, j, k, v, v);
@@ -216,7 +229,7 @@ static void enumerate_rows(poe_nlp *nlp)
                 if (!m->passive[j] && isfinite(m->effort[j]))
                     add_row(nlp, ROW_TORQUE, j, k, -m->effort[j], m->effort[j]);
         for (j = 0; j < m->n; ++j)
-            if (m->passive[j])
+            if (m->passive[j] && !pb->passive_integrate)
                 add_row(nlp, ROW_PASSIVE, j, k, 0, 0);
     }
     for (c = 0; c < pb->ncartesian; ++c)
@@ -291,6 +304,8 @@ void poe_nlp_destroy(poe_nlp *nlp)
     free(nlp->P);
     free(nlp->G);
     free(nlp->Gp);
+    free(nlp->fwork);
+    free(nlp->dqT);
     free(nlp->xr);
     free(nlp);
 }
@@ -372,6 +387,25 @@ poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *status, const cha
     }
     enumerate_columns(nlp, mark);
     free(mark);
+    if (pb->passive_integrate) {
+        poe_flight *f = &nlp->flight;
+        f->m = &nlp->model;
+        f->tr = &nlp->tr;
+        f->d = &nlp->d;
+        f->weight = nlp->pb.weight;
+        f->q0 = nlp->pb.q_start;
+        f->qd0 = nlp->pb.start_velocity;
+        f->steps = pb->flight_steps > 0 ? pb->flight_steps
+                                        : (int)ceil((double)pb->duration / 0.005 - 1e-9);
+        f->nx = nlp->nxt;
+        nlp->fwork = malloc(sizeof(double) * poe_flight_work_size(pb->model->n, nlp->nxt));
+        nlp->dqT = malloc(sizeof(double) * (size_t)pb->model->n * (size_t)(nlp->nxt + 1));
+        f->work = nlp->fwork;
+        if (!nlp->fwork || !nlp->dqT) {
+            poe_nlp_destroy(nlp);
+            return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
+        }
+    }
     *status = POE_OK;
     return nlp;
 }
@@ -393,8 +427,8 @@ poe_status poe_nlp_bounds(const poe_nlp *nlp, double *xl, double *xu, double *gl
         hi[j] = pb->position_limits ? pb->model->upper[j] : INFINITY;
     }
     for (j = 0; j < pb->model->n; ++j)
-        if (pb->locked[j])
-            lo[j] = hi[j] = pb->q_start[j];
+        if (pb->locked[j] || (pb->passive_integrate && pb->model->passive[j]))
+            lo[j] = hi[j] = pb->q_start[j]; /* integrated joints: their splines are unused */
     poe_trajectory_bounds(&nlp->tr, lo, hi, nlp->xr, nlp->G);
     for (j = 0; j < nlp->nxt; ++j) {
         xl[j] = isfinite(nlp->xr[j]) ? (double)nlp->xr[j] : -INF;
@@ -424,6 +458,15 @@ poe_status poe_nlp_initial(const poe_nlp *nlp, double *x)
     }
     for (j = 0; j < nlp->nxt; ++j)
         x[j] = (double)nlp->xr[j];
+    if (pb->passive_integrate) { /* the unused splines of integrated joints: at their bound */
+        int i, k;
+        for (i = 0; i < nlp->tr.basis.m; ++i)
+            for (k = 0; k < pb->model->n; ++k) {
+                const int c = poe_trajectory_variable_index(&nlp->tr, i, k);
+                if (c >= 0 && pb->model->passive[k])
+                    x[c] = (double)pb->q_start[k];
+            }
+    }
     if (nlp->ixT >= 0)
         x[nlp->ixT] = pb->duration;
     if (nlp->ixm >= 0)
@@ -495,11 +538,79 @@ poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J)
         return POE_ERR_NULL;
     if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
         return st;
+    if (nlp->pb.passive_integrate) {
+        poe_real Jf, qT[N];
+        if ((st = poe_flight_run(&nlp->flight, nlp->P, T, &Jf, qT, NULL, NULL, NULL)) != POE_OK)
+            return st;
+        *J = (double)Jf;
+        return POE_OK;
+    }
     if ((st = poe_effort(&nlp->model, &nlp->d, &nlp->tr.basis, nlp->P, T, &nlp->cfg, &v, NULL,
                          NULL)) != POE_OK)
         return st;
     *J = (double)v.J;
     return POE_OK;
+}
+
+/* The cost with integrated passive joints: J and q(T) from poe_flight_run,
+ * the gradient through its sensitivities (effort_weight J + Phi(q(T))). */
+static poe_status flight_cost(poe_nlp *nlp, poe_real T, double *f, double *grad)
+{
+    const poe_opt_problem *pb = &nlp->pb;
+    const int n = pb->model->n, nx = nlp->nxt;
+    poe_real J, qT[N];
+    poe_status st;
+    int j, c;
+    if ((st = poe_flight_run(&nlp->flight, nlp->P, T, &J, qT, grad, grad ? nlp->dqT : NULL,
+                             NULL)) != POE_OK)
+        return st;
+    *f = pb->effort_weight * (double)J;
+    if (grad)
+        for (c = 0; c < nx; ++c)
+            grad[c] *= pb->effort_weight;
+    for (j = 0; j < n; ++j) {
+        const double e = (double)(qT[j] - pb->terminal_target[j]);
+        *f += pb->terminal_weight[j] * e * e / 2;
+        if (grad && pb->terminal_weight[j] != 0)
+            for (c = 0; c < nx; ++c)
+                grad[c] += pb->terminal_weight[j] * e * nlp->dqT[(size_t)j * nx + c];
+    }
+    return isfinite(*f) ? POE_OK : POE_ERR_NONFINITE;
+}
+
+poe_status poe_opt_flight_samples(const poe_opt_problem *pb, const poe_real *x, int max,
+                                  int *count, poe_real *t, poe_real *q, poe_real *qd,
+                                  poe_real *qdd, poe_real *tau)
+{
+    poe_flight_samples smp;
+    poe_real T, mass, J, qT[N];
+    poe_status st;
+    poe_nlp *nlp;
+    double *xd;
+    int k, nx;
+    if (!pb || !x || !count || !t || !q || !qd || !qdd || !tau)
+        return POE_ERR_NULL;
+    if (!pb->passive_integrate)
+        return POE_ERR_ARGUMENT;
+    if (!(nlp = poe_nlp_create(pb, &st, NULL)))
+        return st;
+    nx = nlp->nx;
+    *count = nlp->flight.steps + 1;
+    xd = malloc(sizeof(double) * (size_t)nx);
+    st = !xd ? POE_ERR_SIZE : (max < *count ? POE_ERR_SIZE : POE_OK);
+    for (k = 0; st == POE_OK && k < nx; ++k)
+        xd[k] = (double)x[k];
+    if (st == POE_OK)
+        st = unpack(nlp, xd, &T, &mass);
+    if (st == POE_OK) {
+        smp.q = q, smp.qd = qd, smp.qdd = qdd, smp.tau = tau;
+        st = poe_flight_run(&nlp->flight, nlp->P, T, &J, qT, NULL, NULL, &smp);
+        for (k = 0; k < *count; ++k)
+            t[k] = T * (poe_real)k / (poe_real)nlp->flight.steps;
+    }
+    free(xd);
+    poe_nlp_destroy(nlp);
+    return st;
 }
 
 poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad)
@@ -516,6 +627,8 @@ poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad)
     n = pb->model->n;
     if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
         return st;
+    if (pb->passive_integrate)
+        return flight_cost(nlp, T, f, grad);
     if ((st = poe_effort(&nlp->model, &nlp->d, &nlp->tr.basis, nlp->P, T, &nlp->cfg, &v,
                          grad ? nlp->G : NULL,
                          grad && pb->passive_weight != 0 ? nlp->Gp : NULL)) != POE_OK)

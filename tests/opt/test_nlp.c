@@ -216,6 +216,87 @@ static void solve_2r(void)
     check_true(res.violation < 1e-6, "2R: constraint violation %.3g", res.violation);
 }
 
+/* A planar free-floating body: passive x, z and pitch, then two actuated
+ * joints about y (a trunk with an arm and a leg). */
+static void floating_body(poe_model *m)
+{
+    const poe_real x[3] = {1, 0, 0}, y[3] = {0, 1, 0}, z[3] = {0, 0, 1};
+    const poe_real Ic[6] = {(poe_real)0.3, 0, 0, (poe_real)0.3, 0, (poe_real)0.1};
+    const poe_transform I = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, 0}};
+    const poe_transform up = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)0.5}};
+    const poe_transform c1 = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)0.25}};
+    const poe_transform c2 = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)-0.2}};
+    poe_inertia G, Ga, Gl;
+    poe_builder b;
+    int body;
+    poe_inertia_from_com(30, &c1, Ic, &G);
+    poe_inertia_from_com(5, &c1, Ic, &Ga);
+    poe_inertia_from_com(10, &c2, Ic, &Gl);
+    poe_builder_init(&b, m, NULL);
+    poe_builder_add(&b, 0, POE_JOINT_PRISMATIC, &I, x, NULL, &body);
+    poe_builder_add(&b, body, POE_JOINT_PRISMATIC, &I, z, NULL, &body);
+    poe_builder_add(&b, body, POE_JOINT_REVOLUTE, &I, y, &G, &body);
+    poe_builder_add(&b, body, POE_JOINT_REVOLUTE, &up, y, &Ga, NULL);
+    poe_builder_add(&b, body, POE_JOINT_REVOLUTE, &I, y, &Gl, NULL);
+    m->passive[0] = m->passive[1] = m->passive[2] = 1;
+    check_status(poe_builder_finish(&b), POE_OK, "floating body");
+}
+
+static void flight_problem(const poe_model *m, poe_opt_problem *pb)
+{
+    poe_opt_problem_defaults(pb, m);
+    pb->passive_integrate = 1;
+    pb->control_points = 12;
+    pb->duration = 1;
+    pb->rest_start = 0, pb->rest_end = 0, pb->free_end = 1;
+    pb->start_velocity_set[3] = pb->start_velocity_set[4] = 1; /* actuated start at rest */
+    pb->start_velocity[0] = 1, pb->start_velocity[1] = 4, pb->start_velocity[2] = 3;
+    pb->q_end[2] = 5, pb->q_end[1] = -1;
+    pb->terminal_weight[2] = 1e4, pb->terminal_target[2] = 5;
+    pb->terminal_weight[3] = pb->terminal_weight[4] = 100;
+    pb->flight_steps = 100;
+}
+
+/* Integrated passive joints: exact gradient, and torques that vanish at
+ * every integration step, not only at check times. */
+static void solve_flight(void)
+{
+    static poe_model m;
+    static poe_data d;
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result res;
+    const char *why;
+    static poe_real x[512], t[512], q[512 * 5], qd[512 * 5], qdd[512 * 5], tau[512 * 5];
+    int count = 0, k, j;
+    double worst = 0, scale = 0;
+    floating_body(&m);
+    flight_problem(&m, &pb);
+    check_derivatives("integrated passive joints", &pb);
+    poe_opt_options_defaults(&o);
+    check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve the flight");
+    check_true(res.status == 0 || res.status == 1, "flight: Ipopt status %s", res.status_name);
+    check_true(res.cost < res.initial_cost, "flight: cost %.6g below %.6g", res.cost,
+               res.initial_cost);
+    check_status(poe_opt_flight_samples(&pb, x, 512, &count, t, q, qd, qdd, tau), POE_OK,
+                 "flight samples");
+    check_true(count == 101, "flight samples: %d", count);
+    for (k = 0; k < count; ++k) { /* an independent RNEA on the samples */
+        poe_real tr[5];
+        poe_rnea(&m, &d, q + 5 * k, qd + 5 * k, qdd + 5 * k, tr);
+        for (j = 0; j < 3; ++j)
+            worst = fmax(worst, fabs((double)tr[j]));
+        for (j = 3; j < 5; ++j)
+            scale = fmax(scale, fabs((double)tr[j]));
+    }
+    check_true(worst < 1e-9 * (1 + scale), "flight: passive torques at most %.3g (actuated %.3g)",
+               worst, scale);
+    check_true(fabs((double)q[5 * 100 + 2] - 5) < 0.05, "flight: pitch(T) = %g, target 5",
+               (double)q[5 * 100 + 2]);
+    pb.velocity_limits = 1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "flight with velocity limits");
+}
+
 /* A throw: the arm leaves at a given speed (not at rest at T). */
 static void solve_throw(void)
 {
@@ -277,6 +358,7 @@ int main(void)
     all_features();
     solve_locked();
     solve_throw();
+    solve_flight();
     check_errors();
     solve_2r();
     return check_summary("test_nlp");

@@ -29,7 +29,8 @@ HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
 _SCHEMA: Dict[str, Tuple[str, ...]] = {
     "model": ("urdf", "gravity", "passive"),
     "trajectory": ("degree", "control_points", "duration", "duration_bounds", "free_start",
-                   "free_end", "locked", "rest_start", "rest_end"),
+                   "free_end", "locked", "rest_start", "rest_end", "passive",
+                   "integration_step"),
     "start": ("q", "qd"),
     "goal": ("q", "qd"),
     "cost": ("effort", "weights", "terminal_weight", "terminal_target", "payload", "passive"),
@@ -152,6 +153,7 @@ class Problem:
         self._keep: List[Any] = []  # C buffers the problem points to
         self._pb = ffi.new("poe_opt_problem *") if HAVE_OPTIMIZER else None
         self._dmodel: Optional[Any] = None
+        self.integrated = False  # passive joints integrated (set by _fill)
         self._settings = self._fill(spec)
 
     # ------------------------------------------------------------ loading
@@ -283,6 +285,21 @@ class Problem:
             pb.q_start[j], pb.q_end[j] = q0[j], q1[j]
         for i in self._names("trajectory", "locked", g("trajectory", "locked", [])):
             pb.locked[i] = 1
+        mode = g("trajectory", "passive", "integrate")
+        if mode not in ("integrate", "constrain"):
+            raise ProblemError(f"{self._where('trajectory', 'passive')}: {mode!r}, expected "
+                               "'integrate' or 'constrain'")
+        self.integrated = mode == "integrate" and any(self.passive)
+        pb.passive_integrate = int(self.integrated)
+        if self.integrated:
+            step = self._number("trajectory", "integration_step",
+                                g("trajectory", "integration_step", 0.005))
+            if step <= 0:
+                raise ProblemError(f"{self._where('trajectory', 'integration_step')}: must be "
+                                   "positive")
+            pb.flight_steps = max(1, int(math.ceil(
+                self._number("trajectory", "duration", g("trajectory", "duration", 1.0)) / step
+                - 1e-9)))
         pb.rest_start = int(bool(g("trajectory", "rest_start", True)))
         pb.rest_end = int(bool(g("trajectory", "rest_end", True)))
         for table, given, value in (("start", pb.start_velocity_set, pb.start_velocity),
@@ -503,10 +520,13 @@ class Problem:
         T, mass = ffi.new("double *"), ffi.new("double *")
         lib.poe_opt_decode(self._pb, ffi.from_buffer(_DOUBLES, x), ffi.from_buffer(_DOUBLES, P),
                            T, mass)
-        samples = max(200, int(math.ceil(rate * T[0])) + 1)
-        t = np.linspace(0.0, T[0], samples)
-        q, qd, qdd = BSpline(self.degree, P, T[0]).sample(t)
-        tau = self.torque(q, qd, qdd, mass[0])
+        if self.integrated:
+            t, q, qd, qdd, tau = self._flight_samples(x)
+        else:
+            samples = max(200, int(math.ceil(rate * T[0])) + 1)
+            t = np.linspace(0.0, T[0], samples)
+            q, qd, qdd = BSpline(self.degree, P, T[0]).sample(t)
+            tau = self.torque(q, qd, qdd, mass[0])
         return Result(t=t, q=q, qd=qd, qdd=qdd, tau=tau, joint_names=self.model.joint_names,
                       control_points=P, degree=self.degree, duration=float(T[0]),
                       payload=float(mass[0]), cost=res.cost, initial_cost=res.initial_cost,
@@ -514,6 +534,18 @@ class Problem:
                       status=ffi.string(res.status_name).decode(), status_code=res.status,
                       iterations=res.iterations, solve_time=res.solve_time,
                       violation=res.violation, history=history, problem=self.source)
+
+    def _flight_samples(self, x: Array) -> Tuple[Array, ...]:
+        """The integrated motion at the integration grid (poe_opt_flight_samples)."""
+        rows, n = self._pb.flight_steps + 1, self.model.nq
+        t, out = np.empty(rows), [np.empty((rows, n)) for _ in range(4)]
+        count = ffi.new("int *")
+        st = lib.poe_opt_flight_samples(self._pb, ffi.from_buffer(_DOUBLES, x), rows, count,
+                                        ffi.from_buffer(_DOUBLES, t),
+                                        *[ffi.from_buffer(_DOUBLES, a) for a in out])
+        if st != lib.POE_OK:
+            raise_status(st, f"{self.source}: integrating the passive joints")
+        return (t, *out)
 
     @property
     def passive(self) -> Tuple[bool, ...]:
@@ -561,10 +593,21 @@ class Problem:
         model = self.loaded_model(result.payload)
         spline = result.spline()
         T = result.duration
-        steps = max(1, int(math.ceil(T / dt)))
+        if self.integrated:
+            # the plan is known at its grid: step a divisor of its spacing,
+            # torques between samples by cubic Hermite interpolation
+            sub = max(1, int(math.ceil((result.t[1] - result.t[0]) / dt - 1e-9)))
+            steps = sub * (result.t.size - 1)
+        else:
+            steps = max(1, int(math.ceil(T / dt)))
         h = T / steps
         th = np.linspace(0.0, T, 2 * steps + 1)  # every half step
-        tau_plan = self.torque(*spline.sample(th), payload=result.payload)
+        if self.integrated:
+            tau_plan = _hermite(result.t, result.tau, th)
+            q, qd = result.q[0], result.qd[0]
+        else:
+            tau_plan = self.torque(*spline.sample(th), payload=result.payload)
+            q, qd = spline.sample(0.0)[:2]
         tau_plan[:, np.array(self.passive, dtype=bool)] = 0.0
         pb = self._pb
         arm = self._settings.drives["armature"] if pb is not None and pb.drives else None
@@ -576,7 +619,6 @@ class Problem:
                 self._drive_terms(qd, np.zeros_like(q))
             return np.linalg.solve(model.mass_matrix(q) + np.diag(arm), rhs)
 
-        q, qd = spline.sample(0.0)[:2]
         qs, qds = [q], [qd]
         for k in range(steps):
             t0, tm, t1 = tau_plan[2 * k], tau_plan[2 * k + 1], tau_plan[2 * k + 2]
@@ -595,10 +637,27 @@ class Problem:
         simulated joint paths from the planned ones, per joint [rad or m],
         and the deviation at T."""
         t, q, _ = self.simulate(result, dt)
-        plan = result.spline().sample(t)[0]
+        if self.integrated:  # compare at the plan's grid
+            pick = np.round(np.interp(result.t, t, np.arange(t.size))).astype(int)
+            q, plan = q[pick], result.q
+            t = result.t
+        else:
+            plan = result.spline().sample(t)[0]
         dev = np.abs(q - plan)
         return {"t": t, "q": q, "max_deviation": dev.max(axis=0), "final_deviation": dev[-1],
                 "joint_names": self.model.joint_names}
+
+
+def _hermite(t: Array, y: Array, ts: Array) -> Array:
+    """y (N, n) sampled at t, at the times ts: cubic Hermite interpolation
+    with slopes by central differences (one-sided at the ends)."""
+    dy = np.gradient(y, t, axis=0)
+    k = np.clip(np.searchsorted(t, ts, side="right") - 1, 0, t.size - 2)
+    h = (t[k + 1] - t[k])[:, None]
+    s = ((ts - t[k]) / (t[k + 1] - t[k]))[:, None]
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    return h00 * y[k] + h10 * h * dy[k] + h01 * y[k + 1] + h11 * h * dy[k + 1]
 
 
 if HAVE_OPTIMIZER:

@@ -84,9 +84,9 @@ def _run_solve(args: argparse.Namespace) -> int:
               f"   max constraint violation {result.violation:.2e}\n"
               f"  wrote {args.output} ({result.t.size} samples at {args.rate:g} Hz)\n")
     if args.verify:
-        v = problem.verify(result)
-        out.write("forward simulation (RK4, 1 ms, planned torques on the actuated joints, zero "
-                  "on the passive ones), deviation from the plan:\n")
+        v = problem.verify(result, args.verify_step)
+        out.write(f"forward simulation (RK4, {args.verify_step * 1e3:g} ms, planned torques on the "
+                  "actuated joints, zero on the passive ones), deviation from the plan:\n")
         for name, passive, worst, last in zip(v["joint_names"], problem.passive, v["max_deviation"],
                                               v["final_deviation"]):
             out.write(f"  {name:>16s}{' (passive)' if passive else '          '}  max "
