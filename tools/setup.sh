@@ -30,5 +30,5 @@ fi
 # ffmpeg with libx264 (H.264 video, which browsers play), matplotlib.
 PIP_BREAK_SYSTEM_PACKAGES=1 python3 -m pip install --quiet --disable-pip-version-check \
     --root-user-action=ignore "cffi>=1.15" "numpy>=1.22" "setuptools>=64" wheel pytest \
-    pin==4.1.0 example-robot-data==6.0.0 \
+    casadi==3.8.2 pin==4.1.0 example-robot-data==6.0.0 \
     "opencv-python-headless>=4.6,<6" "matplotlib>=3.5" "imageio-ffmpeg>=0.4.9"
