@@ -21,7 +21,8 @@ from ._errors import ModelError, status_string
 from ._model import Model
 from ._problem import Problem, ProblemError, Result
 from ._spline import BSpline, effort
+from . import dataset, primitives, sweep  # noqa: E402 - sweeps and primitives (issue 8/8)
 
 __all__ = ["BSpline", "Model", "ModelError", "Problem", "ProblemError", "Result", "effort",
-           "examples", "status_string", "__version__"]
+           "examples", "status_string", "dataset", "primitives", "sweep", "__version__"]
 __version__ = "0.1.0"

@@ -38,7 +38,7 @@ _SCHEMA: Dict[str, Tuple[str, ...]] = {
     "payload": ("link", "mass", "bounds", "shape", "size", "offset"),
     "drives": ("armature", "viscous", "coulomb", "coulomb_speed"),
     "cartesian": ("link", "point", "position", "rpy", "axes", "rotation_axes", "at"),
-    "initial": ("control_points",),
+    "initial": ("control_points", "primitives", "weights"),
     "solver": ("tol", "max_iter", "max_time", "print_level", "gradient", "quadrature_points",
                "derivative_test", "lbfgs_history", "ipopt"),
 }
@@ -154,6 +154,7 @@ class Problem:
         self._pb = ffi.new("poe_opt_problem *") if HAVE_OPTIMIZER else None
         self._dmodel: Optional[Any] = None
         self.integrated = False  # passive joints integrated (set by _fill)
+        self.initial_control_points: Optional[Array] = None  # of [initial] (set by _fill)
         self._settings = self._fill(spec)
 
     # ------------------------------------------------------------ loading
@@ -194,6 +195,10 @@ class Problem:
         except (KeyError, TypeError):
             raise ProblemError(f"{source}: [model] urdf is required") from None
         model = Model.from_urdf(Path(base) / urdf)
+        init = spec.get("initial")
+        if isinstance(init, Mapping) and isinstance(init.get("primitives"), str):
+            spec = {**spec, "initial": {**init, "primitives": str(Path(base) /
+                                                                  init["primitives"])}}
         if "gravity" in spec["model"]:
             model.gravity = spec["model"]["gravity"]
         return cls(model, spec, source)
@@ -450,9 +455,24 @@ class Problem:
         return sum(1 << "xyz".index(c) for c in set(text))
 
     def _fill_initial(self, init: Mapping[str, Any]) -> None:
-        """[initial] control_points (m, n): the trajectory variables they give."""
+        """[initial] control_points (m, n), or the blend of [initial]
+        primitives (poe.primitives): the trajectory variables they give."""
         pb, n, m = self._pb, self.model.nq, self.control_points
-        P = np.asarray(init.get("control_points"), dtype=np.float64)
+        if "primitives" in init:
+            if "control_points" in init:
+                raise ProblemError(f"{self._where('initial', 'primitives')}: give "
+                                   "control_points or primitives, not both")
+            from .primitives import initial_control_points
+            try:
+                P = initial_control_points(self, init)
+            except ValueError as e:
+                raise ProblemError(str(e)) from None
+        elif "weights" in init:
+            raise ProblemError(f"{self._where('initial', 'weights')}: weights of what? "
+                               "needs primitives")
+        else:
+            P = np.asarray(init.get("control_points"), dtype=np.float64)
+        self.initial_control_points = P
         if P.shape != (m, n):
             raise ProblemError(f"{self._where('initial', 'control_points')}: shape {P.shape}, "
                                f"expected ({m}, {n}) (control_points x joints)")

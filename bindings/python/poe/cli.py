@@ -5,6 +5,8 @@
     poe render RESULT.npz -o motion.mp4 [--strip motion.png] [--view VIEW] [--fps FPS]
                [--compare OTHER.npz|initial] [--trail [LINK]] [--model MODEL.urdf]
     poe plot RESULT.npz -o plots.png [--model MODEL.urdf]
+    poe sweep SWEEP.toml -o DATASET/ [--workers N | --scheduler ADDRESS] [--no-warm-start]
+    poe primitives DATASET/ -k K [-o FILE.npz] [--holdout F] [--evaluate N]
 
 Each subcommand is a function that adds its parser (`_add_<name>`) and one
 that runs it; add new ones to COMMANDS. Errors in the input (a bad URDF, a
@@ -17,6 +19,7 @@ import re
 import sys
 from typing import Callable, Dict, Optional, Sequence, Tuple
 
+from ._cli_sweep import add_primitives, add_sweep
 from ._errors import ModelError
 from ._export import c_identifier
 from ._model import Model
@@ -209,7 +212,8 @@ def _add_plot(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> Run
     return _run_plot
 
 
-COMMANDS: Tuple[Callable[..., Runner], ...] = (_add_export_c, _add_solve, _add_render, _add_plot)
+COMMANDS: Tuple[Callable[..., Runner], ...] = (_add_export_c, _add_solve, _add_render, _add_plot,
+                                               add_sweep, add_primitives)
 
 
 def parser() -> Tuple[argparse.ArgumentParser, Dict[str, Runner]]:

@@ -206,7 +206,7 @@ def initial_motion(problem_path: PathLike, rate: float = 200.0) -> Motion:
     traj = spec.get("trajectory", {})
     m, r = problem.control_points, (problem.degree + 1) // 2
     if "initial" in spec:
-        P = np.asarray(spec["initial"]["control_points"], dtype=np.float64)
+        P = problem.initial_control_points  # given, or a primitive blend
     else:  # as poe_trajectory_straight_line: a (b) rows tied to the start (end)
         a = r if traj.get("rest_start", True) else 1
         b = r if traj.get("rest_end", True) else 1

@@ -1,0 +1,207 @@
+#!/usr/bin/env python3
+"""Sweeps (issue 8/8): cases per second of `poe sweep`, and what warm starts save.
+
+The 200-case weightlifter sweep data/sweeps/weightlifter_payload.toml (20 payloads
+of 0-40 kg added to the barbell x 10 durations of 1-2.5 s; the paper's 40 kg lift
+in 1.5 s is among its neighbours) is solved into fresh data sets:
+
+  cold, 1 and 2 workers    every case from the straight line (--no-warm-start),
+                           the local process pool (spawned processes);
+  warm, 1 and 2 workers    each case from the solution of its nearest solved
+                           neighbour in normalized (payload, duration) space;
+  warm, Dask               dask.distributed LocalCluster, 2 worker processes of 1
+                           thread (skipped without dask).
+
+Cases per second = cases / wall time of run_sweep (pool start-up included, data
+set writes included). Iterations: Ipopt's, per case. "Same optimum": the warm
+case's cost within 1e-6 (relative) of the cold one.
+
+Then motion primitives (poe.primitives): K principal components of the
+converged control points of the warm 2-worker data set, 80 % of the cases to
+fit, the other 20 % held out; every held-out case solved from the straight line,
+from the primitive blend ([initial] primitives, weights fitted on payload and
+duration) and from its nearest training case.
+
+    python3 bench/sweep.py [--out BODY.md] [--quick] [-k K]
+
+--out writes the RESULTS.md section body (bench/Makefile hands it to results.py).
+Needs the poe package (built by `make -C bench sweep`) and pyarrow; without
+pyarrow it says so and exits 0. --quick: a 4 x 3 sweep, for a smoke test.
+"""
+from __future__ import annotations
+
+import os
+
+for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import argparse  # noqa: E402
+import platform  # noqa: E402
+import statistics  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any, Dict, List, Optional  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+SWEEP = ROOT / "data" / "sweeps" / "weightlifter_payload.toml"
+
+
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def run(label: str, sweep: Any, out: Path, **kw: Any) -> Dict[str, Any]:
+    import poe
+    from poe.sweep import run_sweep
+
+    t0 = time.perf_counter()
+    s = run_sweep(sweep, out, **kw)
+    wall = time.perf_counter() - t0
+    ds = poe.dataset.load(out)
+    it = ds["iterations"][ds.success]
+    row = {"label": label, "cases": s.solved, "wall": wall, "rate": s.solved / wall,
+           "converged": int(ds.success.sum()), "mean_it": float(it.mean()),
+           "median_it": float(np.median(it)), "cost": ds["cost"],
+           "solve": float(np.nansum(ds["solve_time"])), "warm": list(ds["warm_start"]),
+           "iterations": ds["iterations"]}
+    print(f"bench: {label:>22s}: {s.solved} cases in {wall:6.1f} s = {row['rate']:5.2f} "
+          f"cases/s, {row['converged']} converged, mean {row['mean_it']:.1f} iterations",
+          flush=True)
+    return row
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", type=Path, help="write the RESULTS.md section body here")
+    ap.add_argument("--quick", action="store_true", help="a 4 x 3 sweep (smoke test)")
+    ap.add_argument("-k", type=int, default=4, help="primitives (default 4)")
+    args = ap.parse_args()
+    try:
+        import pyarrow  # noqa: F401
+    except ImportError:
+        print("bench: sweep skipped: needs pyarrow (pip install pyarrow; tools/setup.sh)")
+        return 0
+    import poe
+    from poe.sweep import Sweep
+
+    sweep = Sweep.from_toml(SWEEP)
+    if args.quick:
+        sweep.cases = [c for c in sweep.cases if c["payload.mass"] in
+                       {sweep.cases[0]["payload.mass"], 40.0}][:12]
+    n = len(sweep.cases)
+    rows: List[Dict[str, Any]] = []
+    with tempfile.TemporaryDirectory(prefix="poe-bench-sweep-") as tmp:
+        base = Path(tmp)
+        for warm in (False, True):
+            for w in (1, 2):
+                label = f"{'warm' if warm else 'cold'}, {w} worker{'s' if w > 1 else ''}"
+                rows.append(run(label, sweep, base / f"{w}-{warm}", workers=w, warm_start=warm))
+        dask_row: Optional[Dict[str, Any]] = None
+        try:
+            import distributed
+        except ImportError:
+            distributed = None
+            print("bench: no dask.distributed: the Dask row is skipped")
+        if distributed is not None:
+            with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                          dashboard_address=None, silence_logs=40) as cluster:
+                dask_row = run("warm, Dask, 2 workers", sweep, base / "dask",
+                               scheduler=cluster.scheduler_address, warm_start=True)
+            rows.append(dask_row)
+
+        cold = rows[0]
+        for r in rows:
+            r["same"] = int(np.sum(np.abs(r["cost"] - cold["cost"]) <= 1e-6 * np.abs(
+                cold["cost"])))
+            r["lower"] = int(np.sum(r["cost"] < cold["cost"] * (1 - 1e-6)))
+
+        data = base / "2-True"
+        prim, train, held = poe.primitives.fit(data, args.k, holdout=0.2, seed=0)
+        prim_file = data / "primitives.npz"
+        prim.save(prim_file)
+        print(f"bench: {prim.k} primitives from {len(train)} cases, explained "
+              f"{', '.join(f'{100 * e:.1f}' for e in prim.explained)} %; evaluating "
+              f"{len(held)} held-out cases", flush=True)
+        t0 = time.perf_counter()
+        report = poe.primitives.evaluate(data, prim_file, held, train)
+        eval_time = time.perf_counter() - t0
+        print(f"bench: held out: cold {report['cold']['mean_iterations']:.1f}, primitives "
+              f"{report['primitives']['mean_iterations']:.1f}, nearest "
+              f"{report['neighbour']['mean_iterations']:.1f} mean iterations ({eval_time:.0f} s)")
+
+    r1c, r2c, r1w, r2w = rows[:4]
+    lines = [
+        f"`bench/sweep.py` on {cpu_model()}, {os.cpu_count()} cores (not pinned: the workers "
+        f"need both), Python {platform.python_version()}. The sweep: "
+        f"`data/sweeps/weightlifter_payload.toml`, {n} cases of the paper's weightlifter "
+        "(payload 0-40 kg added to the 40 kg barbell, 20 values, x duration 1-2.5 s, "
+        "10 values; cubic, 9 control points, tol 1e-8). Cases per second: the cases over "
+        "the wall time of `run_sweep` (pool start-up and data set writes included), one run "
+        "each.",
+        "",
+        "| run | wall [s] | cases/s | speed-up | converged | mean (median) iterations | "
+        "same optimum as cold |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        ref = r1c if r["label"].startswith("cold") else r1w
+        same = f"{r['same']}/{n}" + (f" ({r['lower']} lower)" if r["lower"] else "")
+        lines.append(f"| {r['label']} | {r['wall']:.1f} | {r['rate']:.2f} | "
+                     f"{ref['wall'] / r['wall']:.2f}x | {r['converged']}/{n} | "
+                     f"{r['mean_it']:.1f} ({r['median_it']:.0f}) | {same} |")
+    cut = 1 - r2w["mean_it"] / r2c["mean_it"]
+    neighbours = r2w["warm"].count("neighbour")
+    lines += [
+        "",
+        f"- **Scaling**: 2 workers solve {r2c['rate'] / r1c['rate']:.2f}x (cold) and "
+        f"{r2w['rate'] / r1w['rate']:.2f}x (warm) the cases per second of 1 worker on this "
+        "2-core machine.",
+        f"- **Warm starts**: {neighbours} of {n} cases started from a solved neighbour (the "
+        f"others are seeds); mean iterations {r2c['mean_it']:.1f} -> {r2w['mean_it']:.1f} "
+        f"({100 * cut:.0f} % fewer), and {r2w['rate'] / r2c['rate']:.2f}x the cases per "
+        "second with 2 workers "
+        f"({r1w['rate'] / r1c['rate']:.2f}x with 1).",
+    ]
+    if dask_row is not None:
+        lines.append(f"- **Dask** (LocalCluster, 2 processes): {dask_row['rate']:.2f} cases/s, "
+                     f"{dask_row['rate'] / r2w['rate']:.2f}x the local pool's.")
+    c, p, nb = report["cold"], report["primitives"], report["neighbour"]
+    m = report["count"]
+    expl = ", ".join(f"{100 * e:.1f}" for e in prim.explained)
+    lines += [
+        "",
+        f"**Motion primitives** (`poe primitives`, K = {prim.k}: {expl} % of the variance of "
+        f"the control points about the start-goal line; weights a degree-{prim.poly} "
+        f"polynomial of payload and duration fitted on {len(train)} cases). The {m} held-out "
+        "cases, solved three ways:",
+        "",
+        "| start | mean (median) iterations | fewer than cold | converged | same optimum as "
+        "cold |",
+        "|---|---:|---:|---:|---:|",
+        f"| straight line (cold) | {c['mean_iterations']:.1f} ({c['median_iterations']:.0f}) "
+        f"| | {c['converged']}/{m} | |",
+        f"| primitive blend | {p['mean_iterations']:.1f} ({p['median_iterations']:.0f}) | "
+        f"{100 * p['cut']:.0f} % | {p['converged']}/{m} | {p['same_cost']}/{m} |",
+        f"| nearest training case | {nb['mean_iterations']:.1f} "
+        f"({nb['median_iterations']:.0f}) | {100 * nb['cut']:.0f} % | {nb['converged']}/{m} | "
+        f"{nb['same_cost']}/{m} |",
+    ]
+    body = "\n".join(lines) + "\n"
+    print(body)
+    if args.out is not None:
+        args.out.write_text(body)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
