@@ -8,6 +8,7 @@
 #   make -C bench count    instruction counts only (callgrind)
 #   make -C bench profile MODEL=talos ALGO=crba LIB=poe
 #                          callgrind profile of one function, annotated per function and line
+#   make -C bench sweep    poe sweep: cases/s with 1 and 2 workers, warm starts, primitives
 #   make -C bench POE_OPT=-O3
 #                          poe built with OPT=-O3 instead of the top-level default (its own
 #                          build directories; prints the table, leaves RESULTS.md alone)
@@ -67,7 +68,7 @@ endif
 MISSING += $(if $(shell command -v cmake 2>/dev/null),,cmake)
 MISSING := $(strip $(MISSING))
 
-.PHONY: all harness check time count results profile poe effort solve clean
+.PHONY: all harness check time count results profile poe effort solve sweep clean
 .DEFAULT_GOAL := all
 
 # Always delegated: the top-level Makefile knows when libpoe is out of date.
@@ -99,14 +100,28 @@ solve:
 	@if [ -s $(DIR)/solve.md ] && [ -z "$(POE_OPT)" ]; then \
 	    $(PYTHON) results.py RESULTS.md "Motion optimization (issue 4/8)" $(DIR)/solve.md; fi
 
+# Sweeps (issue 8/8): the 200-case weightlifter payload x duration sweep with 1 and
+# 2 workers, with and without warm starts, on Dask, and motion primitives on
+# held-out cases (bench/sweep.py; needs pyarrow, and dask for its row). Not
+# pinned: the workers need every core. About 4 minutes on 2 cores.
+sweep:
+	@mkdir -p $(DIR) && rm -f $(DIR)/sweep.md
+	@$(PYTHON) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation \
+	    --upgrade --target $(SOLVE_PY) $(ROOT)/bindings/python > $(DIR)/python-build.log 2>&1 \
+	  || { cat $(DIR)/python-build.log; exit 1; }
+	@echo "bench: sweeps and primitives ($$(nproc) cores, not pinned)"
+	@PYTHONPATH=$(abspath $(SOLVE_PY)) $(PYTHON) sweep.py --out $(DIR)/sweep.md
+	@if [ -s $(DIR)/sweep.md ] && [ -z "$(POE_OPT)" ]; then \
+	    $(PYTHON) results.py RESULTS.md "Sweeps (issue 8/8)" $(DIR)/sweep.md; fi
+
 ifneq ($(MISSING),)
-all: effort solve
+all: effort solve sweep
 harness check time count results profile:
 	@echo "bench: skipped, missing: $(MISSING)."
 	@echo "bench: install with: pip install pin cmeel-eigen cmeel-urdfdom-headers (and apt-get install cmake valgrind)"
 else
 
-all: results effort solve
+all: results effort solve sweep
 
 
 $(HARNESS_DIR)/CMakeCache.txt: CMakeLists.txt | poe

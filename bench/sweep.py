@@ -37,6 +37,7 @@ for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import platform  # noqa: E402
+import resource  # noqa: E402
 import statistics  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
@@ -60,23 +61,56 @@ def cpu_model() -> str:
     return platform.processor() or "unknown CPU"
 
 
-def run(label: str, sweep: Any, out: Path, **kw: Any) -> Dict[str, Any]:
+def busy_seconds() -> float:
+    """CPU seconds the whole machine has been busy (all cores, /proc/stat)."""
+    try:
+        f = [float(x) for x in Path("/proc/stat").read_text().split("\n")[0].split()[1:]]
+    except (OSError, ValueError, IndexError):
+        return float("nan")
+    idle = f[3] + (f[4] if len(f) > 4 else 0.0)
+    return (sum(f[:8]) - idle) / os.sysconf("SC_CLK_TCK")
+
+
+def own_seconds() -> float:
+    """CPU seconds of this process and its reaped children (the pool's workers)."""
+    a, b = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return a.ru_utime + a.ru_stime + b.ru_utime + b.ru_stime
+
+
+class Load:
+    """The CPU the rest of the machine took while a run ran: busy core-seconds
+    less our own (ours include the pool's workers once they are reaped)."""
+
+    def __enter__(self) -> "Load":
+        self.t, self.busy, self.own = time.perf_counter(), busy_seconds(), own_seconds()
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.wall = time.perf_counter() - self.t
+        self.ours = own_seconds() - self.own
+        self.others = max(0.0, busy_seconds() - self.busy - self.ours) / self.wall
+
+
+def run(label: str, sweep: Any, out: Path, cluster: Any = None, **kw: Any) -> Dict[str, Any]:
     import poe
     from poe.sweep import run_sweep
 
-    t0 = time.perf_counter()
-    s = run_sweep(sweep, out, **kw)
-    wall = time.perf_counter() - t0
+    with Load() as load:
+        t0 = time.perf_counter()
+        s = run_sweep(sweep, out, **kw)
+        wall = time.perf_counter() - t0
+        if cluster is not None:  # reap the Dask workers, so that their CPU counts as ours
+            cluster.close()
     ds = poe.dataset.load(out)
     it = ds["iterations"][ds.success]
     row = {"label": label, "cases": s.solved, "wall": wall, "rate": s.solved / wall,
            "converged": int(ds.success.sum()), "mean_it": float(it.mean()),
            "median_it": float(np.median(it)), "cost": ds["cost"],
            "solve": float(np.nansum(ds["solve_time"])), "warm": list(ds["warm_start"]),
-           "iterations": ds["iterations"]}
+           "iterations": ds["iterations"], "cpu": load.ours, "others": load.others}
     print(f"bench: {label:>22s}: {s.solved} cases in {wall:6.1f} s = {row['rate']:5.2f} "
-          f"cases/s, {row['converged']} converged, mean {row['mean_it']:.1f} iterations",
-          flush=True)
+          f"cases/s, {row['converged']} converged, mean {row['mean_it']:.1f} iterations, "
+          f"{load.ours:.1f} CPU s; other processes took {load.others:.2f} cores", flush=True)
     return row
 
 
@@ -115,7 +149,7 @@ def main() -> int:
         if distributed is not None:
             with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                           dashboard_address=None, silence_logs=40) as cluster:
-                dask_row = run("warm, Dask, 2 workers", sweep, base / "dask",
+                dask_row = run("warm, Dask, 2 workers", sweep, base / "dask", cluster,
                                scheduler=cluster.scheduler_address, warm_start=True)
             rows.append(dask_row)
 
@@ -147,17 +181,20 @@ def main() -> int:
         "(payload 0-40 kg added to the 40 kg barbell, 20 values, x duration 1-2.5 s, "
         "10 values; cubic, 9 control points, tol 1e-8). Cases per second: the cases over "
         "the wall time of `run_sweep` (pool start-up and data set writes included), one run "
-        "each.",
+        "each. CPU: the seconds of this process and its workers; other load: the cores the "
+        "rest of the machine kept busy meanwhile (from /proc/stat), which the workers could "
+        "not have.",
         "",
-        "| run | wall [s] | cases/s | speed-up | converged | mean (median) iterations | "
-        "same optimum as cold |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        "| run | wall [s] | cases/s | speed-up | CPU [s] | other load [cores] | converged | "
+        "mean (median) iterations | same optimum as cold |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         ref = r1c if r["label"].startswith("cold") else r1w
         same = f"{r['same']}/{n}" + (f" ({r['lower']} lower)" if r["lower"] else "")
         lines.append(f"| {r['label']} | {r['wall']:.1f} | {r['rate']:.2f} | "
-                     f"{ref['wall'] / r['wall']:.2f}x | {r['converged']}/{n} | "
+                     f"{ref['wall'] / r['wall']:.2f}x | {r['cpu']:.1f} | {r['others']:.2f} | "
+                     f"{r['converged']}/{n} | "
                      f"{r['mean_it']:.1f} ({r['median_it']:.0f}) | {same} |")
     cut = 1 - r2w["mean_it"] / r2c["mean_it"]
     neighbours = r2w["warm"].count("neighbour")

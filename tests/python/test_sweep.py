@@ -389,3 +389,11 @@ def test_cli_primitives_saves_iterations_on_held_out_cases(prim_data: Path) -> N
     assert ev["primitives"]["converged"] == 6 and ev["neighbour"]["converged"] == 6
     assert ev["primitives"]["mean_iterations"] < ev["cold"]["mean_iterations"]
     assert (prim_data / "primitives.npz").exists()
+
+
+@pytest.mark.parametrize("module", ["poe.sweep", "poe.primitives"])
+def test_docstring_examples(module: str) -> None:
+    import doctest
+    import importlib
+    result = doctest.testmod(importlib.import_module(module))
+    assert result.failed == 0 and result.attempted > 0, f"doctest failures in {module}"

@@ -1081,6 +1081,11 @@ def run_sweep(sweep: Union[Sweep, PathLike], out: PathLike, *, workers: Optional
     `progress(row, done, total)` is called after each case. Ctrl-C (or
     SIGTERM in `poe sweep`) stops it: the cases written so far stay, and
     running it again goes on from there (summary.interrupted)."""
+    try:
+        import pyarrow  # noqa: F401 - collect() needs it: fail before solving
+    except ImportError:
+        raise SweepError("poe sweep needs pyarrow for the data set: pip install pyarrow") \
+            from None
     sweep = sweep if isinstance(sweep, Sweep) else Sweep.from_toml(sweep)
     out = Path(out)
     store = _Store(out, sweep)
