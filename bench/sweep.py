@@ -158,6 +158,9 @@ def main() -> int:
             r["same"] = int(np.sum(np.abs(r["cost"] - cold["cost"]) <= 1e-6 * np.abs(
                 cold["cost"])))
             r["lower"] = int(np.sum(r["cost"] < cold["cost"] * (1 - 1e-6)))
+            rel = (r["cost"] - cold["cost"]) / np.abs(cold["cost"])
+            r["higher"] = int(np.sum(rel > 1e-6))
+            r["worst"] = float(rel.max())
 
         data = base / "2-True"
         prim, train, held = poe.primitives.fit(data, args.k, holdout=0.2, seed=0)
@@ -185,15 +188,19 @@ def main() -> int:
         "rest of the machine kept busy meanwhile (from /proc/stat), which the workers could "
         "not have.",
         "",
-        "| run | wall [s] | cases/s | speed-up | CPU [s] | other load [cores] | converged | "
-        "mean (median) iterations | same optimum as cold |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| run | wall [s] | cases/s | speed-up | CPU [s] | cases per CPU s | other load "
+        "[cores] | converged | mean (median) iterations | same optimum as cold |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         ref = r1c if r["label"].startswith("cold") else r1w
-        same = f"{r['same']}/{n}" + (f" ({r['lower']} lower)" if r["lower"] else "")
+        other = [f"{r['lower']} lower"] if r["lower"] else []
+        if r["higher"]:
+            other.append(f"{r['higher']} higher, by up to {100 * r['worst']:.1f} %")
+        same = f"{r['same']}/{n}" + (f" ({'; '.join(other)})" if other else "")
         lines.append(f"| {r['label']} | {r['wall']:.1f} | {r['rate']:.2f} | "
-                     f"{ref['wall'] / r['wall']:.2f}x | {r['cpu']:.1f} | {r['others']:.2f} | "
+                     f"{ref['wall'] / r['wall']:.2f}x | {r['cpu']:.1f} | "
+                     f"{r['cases'] / r['cpu']:.2f} | {r['others']:.2f} | "
                      f"{r['converged']}/{n} | "
                      f"{r['mean_it']:.1f} ({r['median_it']:.0f}) | {same} |")
     cut = 1 - r2w["mean_it"] / r2c["mean_it"]
@@ -202,7 +209,14 @@ def main() -> int:
         "",
         f"- **Scaling**: 2 workers solve {r2c['rate'] / r1c['rate']:.2f}x (cold) and "
         f"{r2w['rate'] / r1w['rate']:.2f}x (warm) the cases per second of 1 worker on this "
-        "2-core machine.",
+        f"2-core machine, while other processes kept {min(r['others'] for r in rows):.1f} to "
+        f"{max(r['others'] for r in rows):.1f} of its cores busy"
+        + (" (a shared machine: the second worker often waited for a core)"
+           if max(r["others"] for r in rows) > 0.3 else "")
+        + f". Cold cases per CPU second: {r1c['cases'] / r1c['cpu']:.2f} with 1 worker, "
+        f"{r2c['cases'] / r2c['cpu']:.2f} with 2"
+        + (" (the same work: on idle cores 2 workers would come near twice the rate)."
+           if abs(r2c["cpu"] / r1c["cpu"] - 1) < 0.15 else "."),
         f"- **Warm starts**: {neighbours} of {n} cases started from a solved neighbour (the "
         f"others are seeds); mean iterations {r2c['mean_it']:.1f} -> {r2w['mean_it']:.1f} "
         f"({100 * cut:.0f} % fewer), and {r2w['rate'] / r2c['rate']:.2f}x the cases per "
@@ -210,8 +224,11 @@ def main() -> int:
         f"({r1w['rate'] / r1c['rate']:.2f}x with 1).",
     ]
     if dask_row is not None:
+        extra = (dask_row["cpu"] - r2w["cpu"]) / n
         lines.append(f"- **Dask** (LocalCluster, 2 processes): {dask_row['rate']:.2f} cases/s, "
-                     f"{dask_row['rate'] / r2w['rate']:.2f}x the local pool's.")
+                     f"{dask_row['rate'] / r2w['rate']:.2f}x the local pool's; its scheduler, "
+                     f"nannies and workers cost {1e3 * extra:.0f} ms more CPU per case, "
+                     "worth it for the machines of a cluster, not on one.")
     c, p, nb = report["cold"], report["primitives"], report["neighbour"]
     m = report["count"]
     expl = ", ".join(f"{100 * e:.1f}" for e in prim.explained)

@@ -861,9 +861,18 @@ class _Dask:
             raise SweepError(f"the Dask workers cannot run poe: {type(e).__name__}: {e}") \
                 from None
 
+    _threads, _asked = 1, -1e9
+
     @property
     def capacity(self) -> int:
-        return max(1, sum(self.client.nthreads().values()))
+        """Cases in flight: two per worker thread of the cluster, one running
+        and one waiting, which hides the round trip to the scheduler (the
+        thread count is asked again every few seconds: workers may come and
+        go)."""
+        if time.monotonic() - self._asked > 5.0:
+            self._threads = max(1, sum(self.client.nthreads().values()))
+            self._asked = time.monotonic()
+        return 2 * self._threads
 
     def submit(self, task: Dict[str, Any]) -> Any:
         return self.client.submit(_solve_case, task, pure=False,
