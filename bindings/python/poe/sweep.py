@@ -744,6 +744,10 @@ class _Scheduler:
         closer = d < self.best_d
         self.best_d[closer], self.best[closer] = d[closer], i
 
+    def has_warm(self) -> bool:
+        """Whether a pending case has a converged neighbour."""
+        return self.warm and bool(np.isfinite(self.best_d[self.pending]).any())
+
     def started(self, i: int) -> None:
         self.started_d = np.minimum(self.started_d, self._dist(i))
 
@@ -792,6 +796,8 @@ class _Pool:
         from concurrent.futures import ProcessPoolExecutor
         self.pool = ProcessPoolExecutor(self.workers, multiprocessing.get_context("spawn"),
                                         initializer=_worker_init)
+
+    queued = 0  # the pool's own queue hides the hand-over
 
     @property
     def capacity(self) -> int:
@@ -865,14 +871,19 @@ class _Dask:
 
     @property
     def capacity(self) -> int:
-        """Cases in flight: two per worker thread of the cluster, one running
-        and one waiting, which hides the round trip to the scheduler (the
-        thread count is asked again every few seconds: workers may come and
-        go)."""
+        """Worker threads of the cluster (asked again every few seconds:
+        workers may come and go)."""
         if time.monotonic() - self._asked > 5.0:
             self._threads = max(1, sum(self.client.nthreads().values()))
             self._asked = time.monotonic()
-        return 2 * self._threads
+        return self._threads
+
+    @property
+    def queued(self) -> int:
+        """Warm-started cases sent beyond the threads, one per thread: a
+        thread finds its next case waiting (the round trip to the scheduler
+        hidden)."""
+        return self.capacity
 
     def submit(self, task: Dict[str, Any]) -> Any:
         return self.client.submit(_solve_case, task, pure=False,
@@ -1156,7 +1167,9 @@ def run_sweep(sweep: Union[Sweep, PathLike], out: PathLike, *, workers: Optional
                 backend.restart()
                 broken = False
             cap = 1 if suspects else backend.capacity
-            while not broken and len(inflight) < cap and (suspects or sched):
+            while not broken and (suspects or sched) and (
+                    len(inflight) < cap or (not suspects and sched.has_warm() and
+                                            len(inflight) < cap + backend.queued)):
                 isolated = bool(suspects)
                 i = suspects.pop(0) if isolated else sched.next()
                 inflight[backend.submit(task(i))] = (i, isolated)
