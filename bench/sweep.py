@@ -13,7 +13,9 @@ in 1.5 s is among its neighbours) is solved into fresh data sets:
                            thread (skipped without dask).
 
 Cases per second = cases / wall time of run_sweep (pool start-up included, data
-set writes included). Iterations: Ipopt's, per case. "Same optimum": the warm
+set writes included), the fastest of --repeat runs (default 2) taken in alternating
+order: the machine may be shared, and each run also records the CPU the rest of
+the machine took meanwhile (/proc/stat less our own). Iterations: Ipopt's, per case. "Same optimum": the warm
 case's cost within 1e-6 (relative) of the cold one.
 
 Then motion primitives (poe.primitives): K principal components of the
@@ -22,7 +24,7 @@ fit, the other 20 % held out; every held-out case solved from the straight line,
 from the primitive blend ([initial] primitives, weights fitted on payload and
 duration) and from its nearest training case.
 
-    python3 bench/sweep.py [--out BODY.md] [--quick] [-k K]
+    python3 bench/sweep.py [--out BODY.md] [--quick] [-k K] [--repeat R]
 
 --out writes the RESULTS.md section body (bench/Makefile hands it to results.py).
 Needs the poe package (built by `make -C bench sweep`) and pyarrow; without
@@ -119,6 +121,8 @@ def main() -> int:
     ap.add_argument("--out", type=Path, help="write the RESULTS.md section body here")
     ap.add_argument("--quick", action="store_true", help="a 4 x 3 sweep (smoke test)")
     ap.add_argument("-k", type=int, default=4, help="primitives (default 4)")
+    ap.add_argument("--repeat", type=int, default=2,
+                    help="runs of each configuration, the fastest kept (default 2)")
     args = ap.parse_args()
     try:
         import pyarrow  # noqa: F401
@@ -133,25 +137,34 @@ def main() -> int:
         sweep.cases = [c for c in sweep.cases if c["payload.mass"] in
                        {sweep.cases[0]["payload.mass"], 40.0}][:12]
     n = len(sweep.cases)
-    rows: List[Dict[str, Any]] = []
+    try:
+        import distributed
+    except ImportError:
+        distributed = None
+        print("bench: no dask.distributed: the Dask row is skipped")
+    configs = [(f"{'warm' if warm else 'cold'}, {w} worker{'s' if w > 1 else ''}",
+                {"workers": w, "warm_start": warm}) for warm in (False, True) for w in (1, 2)]
+    if distributed is not None:
+        configs.append(("warm, Dask, 2 workers", {"dask": True, "warm_start": True}))
+    best: Dict[str, Dict[str, Any]] = {}
     with tempfile.TemporaryDirectory(prefix="poe-bench-sweep-") as tmp:
         base = Path(tmp)
-        for warm in (False, True):
-            for w in (1, 2):
-                label = f"{'warm' if warm else 'cold'}, {w} worker{'s' if w > 1 else ''}"
-                rows.append(run(label, sweep, base / f"{w}-{warm}", workers=w, warm_start=warm))
-        dask_row: Optional[Dict[str, Any]] = None
-        try:
-            import distributed
-        except ImportError:
-            distributed = None
-            print("bench: no dask.distributed: the Dask row is skipped")
-        if distributed is not None:
-            with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                          dashboard_address=None, silence_logs=40) as cluster:
-                dask_row = run("warm, Dask, 2 workers", sweep, base / "dask", cluster,
-                               scheduler=cluster.scheduler_address, warm_start=True)
-            rows.append(dask_row)
+        for rep in range(args.repeat):  # alternate the order; keep each one's fastest run
+            for k, (label, kw) in enumerate(configs if rep % 2 == 0 else configs[::-1]):
+                out = base / f"run-{rep}-{k}"
+                if kw.get("dask"):
+                    with distributed.LocalCluster(n_workers=2, threads_per_worker=1,
+                                                  processes=True, dashboard_address=None,
+                                                  silence_logs=40) as cluster:
+                        row = run(label, sweep, out, cluster, scheduler=cluster.scheduler_address,
+                                  warm_start=True)
+                else:
+                    row = run(label, sweep, out, **kw)
+                row["dir"] = out
+                if label not in best or row["wall"] < best[label]["wall"]:
+                    best[label] = row
+        rows = [best[label] for label, _ in configs]
+        dask_row: Optional[Dict[str, Any]] = rows[4] if len(rows) > 4 else None
 
         cold = rows[0]
         for r in rows:
@@ -162,7 +175,7 @@ def main() -> int:
             r["higher"] = int(np.sum(rel > 1e-6))
             r["worst"] = float(rel.max())
 
-        data = base / "2-True"
+        data = rows[3]["dir"]  # warm, 2 workers
         prim, train, held = poe.primitives.fit(data, args.k, holdout=0.2, seed=0)
         prim_file = data / "primitives.npz"
         prim.save(prim_file)
@@ -183,8 +196,8 @@ def main() -> int:
         f"`data/sweeps/weightlifter_payload.toml`, {n} cases of the paper's weightlifter "
         "(payload 0-40 kg added to the 40 kg barbell, 20 values, x duration 1-2.5 s, "
         "10 values; cubic, 9 control points, tol 1e-8). Cases per second: the cases over "
-        "the wall time of `run_sweep` (pool start-up and data set writes included), one run "
-        "each. CPU: the seconds of this process and its workers; other load: the cores the "
+        "the wall time of `run_sweep` (pool start-up and data set writes included), the "
+        f"fastest of {args.repeat} runs, in alternating order. CPU: the seconds of this process and its workers; other load: the cores the "
         "rest of the machine kept busy meanwhile (from /proc/stat), which the workers could "
         "not have.",
         "",
