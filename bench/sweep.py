@@ -209,7 +209,7 @@ def main() -> int:
         ref = r1c if r["label"].startswith("cold") else r1w
         other = [f"{r['lower']} lower"] if r["lower"] else []
         if r["higher"]:
-            other.append(f"{r['higher']} higher, by up to {100 * r['worst']:.1f} %")
+            other.append(f"{r['higher']} higher, by up to {100 * r['worst']:.2g} %")
         same = f"{r['same']}/{n}" + (f" ({'; '.join(other)})" if other else "")
         lines.append(f"| {r['label']} | {r['wall']:.1f} | {r['rate']:.2f} | "
                      f"{ref['wall'] / r['wall']:.2f}x | {r['cpu']:.1f} | "
@@ -232,8 +232,9 @@ def main() -> int:
            if abs(r2c["cpu"] / r1c["cpu"] - 1) < 0.15 else "."),
         f"- **Warm starts**: {neighbours} of {n} cases started from a solved neighbour (the "
         f"others are seeds); mean iterations {r2c['mean_it']:.1f} -> {r2w['mean_it']:.1f} "
-        f"({100 * cut:.0f} % fewer), and {r2w['rate'] / r2c['rate']:.2f}x the cases per "
-        "second with 2 workers "
+        f"({100 * cut:.0f} % fewer), {r2c['cpu'] / r2w['cpu']:.2f}x less CPU per case "
+        f"({r1c['cpu'] / r1w['cpu']:.2f}x with 1 worker), and "
+        f"{r2w['rate'] / r2c['rate']:.2f}x the cases per second with 2 workers "
         f"({r1w['rate'] / r1c['rate']:.2f}x with 1).",
     ]
     if dask_row is not None:

@@ -397,3 +397,11 @@ def test_docstring_examples(module: str) -> None:
     import importlib
     result = doctest.testmod(importlib.import_module(module))
     assert result.failed == 0 and result.attempted > 0, f"doctest failures in {module}"
+
+
+def test_the_shipped_sweeps_load() -> None:
+    s = Sweep.from_toml(ROOT / "data" / "sweeps" / "weightlifter_payload.toml")
+    assert len(s.cases) == 200 and s.keys == ("payload.mass", "trajectory.duration")
+    spec = s.case(199)
+    assert spec["payload"] == {"link": "barbell", "shape": "point", "mass": 40.0}
+    assert spec["trajectory"]["duration"] == 2.5 and spec["solver"]["max_iter"] == 500
