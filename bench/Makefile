@@ -103,7 +103,7 @@ solve:
 # Sweeps (issue 8/8): the 200-case weightlifter payload x duration sweep with 1 and
 # 2 workers, with and without warm starts, on Dask, and motion primitives on
 # held-out cases (bench/sweep.py; needs pyarrow, and dask for its row). Not
-# pinned: the workers need every core. About 4 minutes on 2 cores.
+# pinned: the workers need every core. About 7 minutes on 2 cores.
 sweep:
 	@mkdir -p $(DIR) && rm -f $(DIR)/sweep.md
 	@$(PYTHON) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation \

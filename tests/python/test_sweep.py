@@ -310,8 +310,8 @@ def test_dask_local_cluster(base: Path) -> None:
                   cluster.scheduler_address, timeout=180)
         assert out.returncode == 0, out.stdout + out.stderr
         assert "on the Dask scheduler tcp://" in out.stdout
-        pids = set(cluster.scheduler.workers and
-                   distributed.Client(cluster).run(os.getpid).values())
+        with distributed.Client(cluster) as client:
+            pids = set(client.run(os.getpid).values())
     ds = poe.dataset.load(base / "ds")
     assert len(ds) == 9 and ds.success.all() and list(ds["warm_start"]).count("neighbour") >= 7
     ran = {int(w.split(":")[1]) for w in ds["worker"]}
