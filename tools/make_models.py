@@ -59,6 +59,16 @@ humanoid.urdf
     peak torques human-like [E]: shoulder 120, elbow 80, wrist 20, waist 250,
     neck 30 N m. Zero angles: upright, arms hanging.
 
+camel.urdf
+    The rising camel (Bobrow et al. 2001, section 3.2): two planar 3R arms
+    on the floor, 1.6 m apart (arm A on the left), links of 0.7, 0.7 and 0.2 m
+    (shoulder to elbow, elbow to wrist, wrist to hand) weighing 8, 6 and 2 kg
+    as uniform rods [E], lift a 55 kg object (the paper's mass; a solid box
+    0.8 x 0.3 x 0.3 m [E]). The object is fixed to arm A's hand (frame
+    "object", at its centre); arm B's hand ("b_hand") holds its right end
+    ("object_grasp_b"): the loop that a problem's [closed_chain] closes.
+    Zero angles: both arms straight up.
+
 Usage: python3 tools/make_models.py [OUTDIR]   (default data/models)
 """
 from __future__ import annotations
@@ -136,6 +146,33 @@ def weightlifter() -> ET.Element:
     m, half = 40.0, 0.655
     inertial(bar, m, (0, 0, 0), m * half**2 / 3, 0.02 * m * 0.025**2, m * half**2 / 3)
     joint(robot, "grip", "fixed", "forearms_hands", "barbell", (0, 0, -0.363))
+    return robot
+
+
+def camel() -> ET.Element:
+    robot = ET.Element("robot", name="camel")
+    ET.SubElement(robot, "link", name="floor")
+    rods = [(0.7, 8.0), (0.7, 6.0), (0.2, 2.0)]  # length, mass
+    for side, x in (("a", -0.8), ("b", 0.8)):
+        parent, at = "floor", (x, 0.0, 0.0)
+        for k, (name, (length, mass)) in enumerate(zip(("shoulder", "elbow", "wrist"), rods)):
+            link = f"{side}{k + 1}"
+            body = ET.SubElement(robot, "link", name=link)
+            rod = mass * length**2 / 12
+            inertial(body, mass, (0, 0, length / 2), rod, rod, mass * 0.03**2 / 2)
+            joint(robot, f"{side}_{name}", "revolute", parent, link, at, axis=(0, 1, 0),
+                  limit=(-3.1, 3.1, 6.0, 2000.0))
+            parent, at = link, (0.0, 0.0, length)
+        ET.SubElement(robot, "link", name=f"{side}_hand")
+        joint(robot, f"{side}_hand_point", "fixed", parent, f"{side}_hand", at)
+    box = ET.SubElement(robot, "link", name="object")
+    m, (a, b, c) = 55.0, (0.8, 0.3, 0.3)
+    inertial(box, m, (0, 0, 0), m * (b * b + c * c) / 12, m * (a * a + c * c) / 12,
+             m * (a * a + b * b) / 12)
+    # the object's centre 0.4 m to the right of arm A's hand
+    joint(robot, "a_holds_object", "fixed", "a_hand", "object", (0.4, 0.0, 0.0))
+    ET.SubElement(robot, "link", name="object_grasp_b")
+    joint(robot, "object_right_end", "fixed", "object", "object_grasp_b", (0.4, 0.0, 0.0))
     return robot
 
 
@@ -287,6 +324,9 @@ def main() -> None:
     write(weightlifter(), out / "weightlifter.urdf",
           "Planar 5R weightlifter, 80 kg, 1.78 m (de Leva 1996 via ../shared/MODEL-DATA.md), "
           "40 kg barbell.")
+    write(camel(), out / "camel.urdf",
+          "The rising camel: two planar 3R arms and a 55 kg object, a closed chain cut at arm "
+          "B's hand (see tools/make_models.py).")
     write(humanoid(), out / "humanoid.urdf",
           "Humanoid upper body, 18 DOF (2 waist, 2 neck, 2 x 7 arms); de Leva segments at "
           "80 kg, 1.78 m (see tools/make_models.py).")

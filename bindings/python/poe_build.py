@@ -465,6 +465,11 @@ typedef struct poe_cartesian {
     int link; poe_real point[3]; poe_transform target; int position_axes; int rotation_axes;
     int at_end;
 } poe_cartesian;
+typedef struct poe_closed_chain {
+    int active; int arm_a[3]; int arm_b[3]; poe_transform object; poe_transform grasp_b;
+    poe_transform end_b; int elbow_a; int elbow_b; poe_real start[3]; poe_real goal[3];
+    poe_real elbow_margin; int no_wrench;
+} poe_closed_chain;
 typedef struct poe_opt_problem {
     const poe_model *model;
     int degree; int control_points; int free_start; int free_end;
@@ -476,7 +481,7 @@ typedef struct poe_opt_problem {
     poe_real duration; poe_real duration_min; poe_real duration_max;
     poe_real effort_weight; poe_real weight[...]; int quadrature_points;
     poe_real terminal_weight[...]; poe_real terminal_target[...]; poe_real passive_weight;
-    int passive_integrate; int flight_steps;
+    int passive_integrate; int flight_steps; poe_closed_chain closed;
     int position_limits; int velocity_limits; int torque_limits; int check_points;
     int ncartesian; poe_cartesian cartesian[...];
     int payload_link; poe_inertia payload_unit;
@@ -507,6 +512,15 @@ poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real
 poe_status poe_opt_flight_samples(const poe_opt_problem *pb, const poe_real *x, int max,
                                   int *count, poe_real *t, poe_real *q, poe_real *qd,
                                   poe_real *qdd, poe_real *tau);
+poe_status poe_opt_closed_samples(const poe_opt_problem *pb, const poe_real *x, int N,
+                                  const poe_real *t, poe_real *q, poe_real *qd, poe_real *qdd,
+                                  poe_real *tau, poe_real *wrench);
+typedef struct poe_nlp poe_nlp;
+poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *st, const char **why);
+void poe_nlp_destroy(poe_nlp *nlp);
+int poe_nlp_num_variables(const poe_nlp *nlp);
+poe_status poe_nlp_initial(const poe_nlp *nlp, double *x);
+poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
 extern "Python" int poepy_progress(void *user, int iter, double cost, double violation);
 """
 

@@ -42,6 +42,34 @@ typedef struct poe_cartesian {
     int           at_end;       /* 0: at t = 0 (needs a free start), 1: at t = T (free end) */
 } poe_cartesian;
 
+/* A closed chain of two planar 3R arms holding one object (libpoe/opt/
+ * closed.c; docs/closed_chains.md). All six joints turn about y and the
+ * motion is in the x-z plane. The object is fixed to arm A's last link; the
+ * loop is cut where arm B holds it. The variables are the object's path, a
+ * rest-to-rest B-spline of its planar pose (x, z, angle about y): both
+ * arms follow it by closed-form inverse kinematics, so the loop is closed
+ * at every instant. The wrench (force x, force z, moment about y, in the
+ * base frame) arm B applies to the object at the cut — the internal force
+ * that the over-actuated pair leaves free — is a B-spline on the same
+ * basis, optimized exactly for each path (the torques are linear in it: a
+ * linear least-squares problem). Reach rows keep both elbows away from
+ * stretched and folded at the effort's quadrature nodes. */
+typedef struct poe_closed_chain {
+    int           active;
+    int           arm_a[3], arm_b[3]; /* joint indices: shoulder, elbow, wrist (a chain) */
+    poe_transform object;  /* the object's frame in arm A's last link frame */
+    poe_transform grasp_b; /* where arm B holds the object, in the object frame */
+    poe_transform end_b;   /* the frame of arm B's last link that is held there */
+    int           elbow_a, elbow_b; /* inverse kinematics branch: the sign of the
+                                       elbow's relative angle (+1 or -1) */
+    poe_real      start[3], goal[3]; /* the object's pose (x, z, angle) at 0 and T */
+    poe_real      elbow_margin; /* keep both elbows this far [rad] from stretched and
+                                   folded (at the effort's quadrature nodes); 0: 0.1 */
+    int           no_wrench;    /* 1: arm B applies no wrench to the object, arm A carries
+                                   it alone (the internal force's starting guess in the
+                                   paper); 0: the best internal wrench for the path */
+} poe_closed_chain;
+
 typedef struct poe_opt_problem {
     const poe_model *model;     /* validated; gravity, limits and passive flags come from it */
     /* trajectory */
@@ -76,6 +104,9 @@ typedef struct poe_opt_problem {
                                    Needs a fixed duration and start, no drives, velocity or
                                    torque limits or Cartesian constraints */
     int            flight_steps;   /* RK4 steps over [0, T]; 0: T / 5 ms */
+    poe_closed_chain closed;       /* a closed chain (then the trajectory's degree, control
+                                   points and duration are the object path's, and only the
+                                   effort and the duration's value are used) */
     /* constraints */
     int            position_limits, velocity_limits, torque_limits;
     int            check_points;   /* K >= 2 */
@@ -159,6 +190,12 @@ poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real
 poe_status poe_opt_flight_samples(const poe_opt_problem *pb, const poe_real *x, int max,
                                   int *count, poe_real *t, poe_real *q, poe_real *qd,
                                   poe_real *qdd, poe_real *tau);
+
+/* With a closed chain: the motion of a solution x at N times t (within
+ * [0, T]): q, qd, qdd, tau (N x n each) and the internal wrench (N x 3). */
+poe_status poe_opt_closed_samples(const poe_opt_problem *pb, const poe_real *x, int N,
+                                  const poe_real *t, poe_real *q, poe_real *qd, poe_real *qdd,
+                                  poe_real *tau, poe_real *wrench);
 
 /* The NLP behind poe_opt_solve, for tests and other solvers: an evaluator
  * that owns its scratch (allocated). */

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "poe/opt.h"
+#include "closed.h"
 #include "flight.h"
 
 #define INF 1e20 /* Ipopt's infinity is 1e19 */
@@ -35,6 +36,7 @@ struct poe_nlp {
     int *first;             /* check time k: first nonzero basis function, and its basis */
     poe_real *B;            /* (K) x 3 x (p + 1), derivatives in s */
     poe_real *P, *G, *Gp, *xr;
+    poe_closed *closed;     /* with pb.closed.active: the closed chain's NLP */
     poe_flight flight;      /* with pb.passive_integrate */
     double *fwork, *dqT;    /* its scratch, and dq(T)/dx (n x nxt) */
 };
@@ -115,7 +117,16 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
         return *why = "quadrature_points out of range", POE_ERR_SIZE;
     if (pb->check_points < 2 || pb->check_points > 100000)
         return *why = "check_points must be at least 2", POE_ERR_SIZE;
+    if (pb->closed.active &&
+        (duration_free(pb) || pb->free_start || pb->free_end || pb->payload_link >= 0 ||
+         pb->drives || pb->velocity_limits || pb->torque_limits || pb->ncartesian ||
+         pb->passive_integrate || !pb->rest_start || !pb->rest_end))
+        return *why = "a closed chain supports a fixed duration and the effort only (no free "
+                      "ends or duration, payload, drives, limits rows, Cartesian constraints)",
+               POE_ERR_ARGUMENT;
     for (j = 0; j < n; ++j) {
+        if (pb->closed.active)
+            break; /* its joints follow the object: start, end and limits do not apply */
         if (!isfinite(pb->q_start[j]) || !isfinite(pb->q_end[j]) || !isfinite(pb->weight[j]) ||
             !isfinite(pb->terminal_weight[j]) || !isfinite(pb->terminal_target[j]))
             return *why = "non-finite start, end, weight or terminal target", POE_ERR_NONFINITE;
@@ -186,7 +197,13 @@ static poe_status init_trajectory(const poe_opt_problem *pb, poe_trajectory *tr)
 int poe_opt_num_variables(const poe_opt_problem *pb)
 {
     poe_trajectory tr;
-    if (poe_opt_check(pb, NULL) != POE_OK || init_trajectory(pb, &tr) != POE_OK)
+    if (poe_opt_check(pb, NULL) != POE_OK)
+        return -1;
+    if (pb->closed.active) /* the object's path (3 curves) */
+        return poe_trajectory_init(&tr, pb->degree, pb->control_points, 3, 0, 0) != POE_OK
+                   ? -1
+                   : poe_trajectory_num_variables(&tr);
+    if (init_trajectory(pb, &tr) != POE_OK)
         return -1;
     return poe_trajectory_num_variables(&tr) + duration_free(pb) + (pb->payload_link >= 0);
 }
@@ -306,8 +323,36 @@ void poe_nlp_destroy(poe_nlp *nlp)
     free(nlp->Gp);
     free(nlp->fwork);
     free(nlp->dqT);
+    poe_closed_destroy(nlp->closed);
     free(nlp->xr);
     free(nlp);
+}
+
+/* A closed chain's NLP: closed.c's variables and its reach rows (dense). */
+static poe_nlp *create_closed(poe_nlp *nlp, poe_status *status, const char **why)
+{
+    int r, i, nv;
+    if (!(nlp->closed = poe_closed_create(&nlp->pb, status, why))) {
+        poe_nlp_destroy(nlp);
+        return NULL;
+    }
+    nlp->nx = nlp->nxt = poe_closed_num_variables(nlp->closed);
+    nlp->ixT = nlp->ixm = -1;
+    nlp->ng = poe_closed_num_constraints(nlp->closed);
+    nv = nlp->nx;
+    nlp->nnz = nlp->ng * nv;
+    nlp->col = malloc(sizeof(int) * (size_t)(nlp->nnz ? nlp->nnz : 1));
+    nlp->jrow = malloc(sizeof(int) * (size_t)(nlp->nnz ? nlp->nnz : 1));
+    nlp->dense = malloc(sizeof(double) * (size_t)(nlp->ng ? nlp->ng : 1));
+    if (!nlp->col || !nlp->jrow || !nlp->dense) {
+        poe_nlp_destroy(nlp);
+        return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
+    }
+    for (r = 0; r < nlp->ng; ++r)
+        for (i = 0; i < nv; ++i)
+            nlp->jrow[r * nv + i] = r, nlp->col[r * nv + i] = i;
+    *status = POE_OK;
+    return nlp;
 }
 
 poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *status, const char **why)
@@ -327,6 +372,8 @@ poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *status, const cha
         return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
     nlp->pb = *pb;
     nlp->model = *pb->model;
+    if (pb->closed.active) /* its own variables and rows */
+        return create_closed(nlp, status, why);
     init_trajectory(pb, &nlp->tr);
     nlp->nxt = poe_trajectory_num_variables(&nlp->tr);
     nlp->nx = nlp->nxt;
@@ -422,6 +469,12 @@ poe_status poe_nlp_bounds(const poe_nlp *nlp, double *xl, double *xu, double *gl
     if (!nlp || !xl || !xu || (nlp->ng && (!gl || !gu)))
         return POE_ERR_NULL;
     pb = &nlp->pb;
+    if (nlp->closed) {
+        for (j = 0; j < nlp->nx; ++j)
+            xl[j] = -INF, xu[j] = INF;
+        poe_closed_bounds(nlp->closed, gl, gu);
+        return POE_OK;
+    }
     for (j = 0; j < pb->model->n; ++j) {
         lo[j] = pb->position_limits ? pb->model->lower[j] : -INFINITY;
         hi[j] = pb->position_limits ? pb->model->upper[j] : INFINITY;
@@ -450,6 +503,10 @@ poe_status poe_nlp_initial(const poe_nlp *nlp, double *x)
     if (!nlp || !x)
         return POE_ERR_NULL;
     pb = &nlp->pb;
+    if (nlp->closed) {
+        poe_closed_initial(nlp->closed, x);
+        return POE_OK;
+    }
     if (pb->initial) {
         for (j = 0; j < nlp->nxt; ++j)
             nlp->xr[j] = pb->initial[j];
@@ -518,6 +575,17 @@ poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real
         return st;
     if (!x)
         return POE_ERR_NULL;
+    if (pb->closed.active) { /* P: the object's path (m x 3) */
+        if (duration)
+            *duration = pb->duration;
+        if (payload)
+            *payload = 0;
+        if (!P)
+            return POE_OK;
+        if ((st = poe_trajectory_init(&tr, pb->degree, pb->control_points, 3, 0, 0)) != POE_OK)
+            return st;
+        return poe_trajectory_control_points(&tr, x, pb->closed.start, pb->closed.goal, P);
+    }
     init_trajectory(pb, &tr);
     nxt = poe_trajectory_num_variables(&tr);
     if (P && (st = poe_trajectory_control_points(&tr, x, pb->q_start, pb->q_end, P)) != POE_OK)
@@ -536,6 +604,8 @@ poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J)
     poe_status st;
     if (!nlp || !x || !J)
         return POE_ERR_NULL;
+    if (nlp->closed)
+        return poe_closed_effort(nlp->closed, x, J, NULL);
     if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
         return st;
     if (nlp->pb.passive_integrate) {
@@ -576,6 +646,31 @@ static poe_status flight_cost(poe_nlp *nlp, poe_real T, double *f, double *grad)
                 grad[c] += pb->terminal_weight[j] * e * nlp->dqT[(size_t)j * nx + c];
     }
     return isfinite(*f) ? POE_OK : POE_ERR_NONFINITE;
+}
+
+poe_status poe_opt_closed_samples(const poe_opt_problem *pb, const poe_real *x, int count,
+                                  const poe_real *t, poe_real *q, poe_real *qd, poe_real *qdd,
+                                  poe_real *tau, poe_real *wrench)
+{
+    poe_status st;
+    poe_nlp *nlp;
+    double *xd;
+    int k;
+    if (!pb || !x || !t || !q || !qd || !qdd || !tau || !wrench)
+        return POE_ERR_NULL;
+    if (!pb->closed.active || count < 0)
+        return POE_ERR_ARGUMENT;
+    if (!(nlp = poe_nlp_create(pb, &st, NULL)))
+        return st;
+    xd = malloc(sizeof(double) * (size_t)nlp->nx);
+    st = xd ? POE_OK : POE_ERR_SIZE;
+    for (k = 0; st == POE_OK && k < nlp->nx; ++k)
+        xd[k] = (double)x[k];
+    if (st == POE_OK)
+        st = poe_closed_samples(nlp->closed, xd, count, t, q, qd, qdd, tau, wrench);
+    free(xd);
+    poe_nlp_destroy(nlp);
+    return st;
 }
 
 poe_status poe_opt_flight_samples(const poe_opt_problem *pb, const poe_real *x, int max,
@@ -625,6 +720,14 @@ poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad)
         return POE_ERR_NULL;
     pb = &nlp->pb;
     n = pb->model->n;
+    if (nlp->closed) {
+        if ((st = poe_closed_effort(nlp->closed, x, f, grad)) != POE_OK)
+            return st;
+        *f *= pb->effort_weight;
+        for (j = 0; grad && j < nlp->nx; ++j)
+            grad[j] *= pb->effort_weight;
+        return POE_OK;
+    }
     if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
         return st;
     if (pb->passive_integrate)
@@ -708,6 +811,10 @@ poe_status poe_nlp_constraints(poe_nlp *nlp, const double *x, double *g)
     int r, k = -1, c = -1;
     if (!nlp || !x || (nlp->ng && !g))
         return POE_ERR_NULL;
+    if (nlp->ng == 0)
+        return POE_OK;
+    if (nlp->closed)
+        return poe_closed_constraints(nlp->closed, x, g);
     if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
         return st;
     for (r = 0; r < nlp->ng; ++r) {
@@ -869,6 +976,10 @@ poe_status poe_nlp_jacobian(poe_nlp *nlp, const double *x, double *values)
     int r, z, k = -1, c = -1;
     if (!nlp || !x || (nlp->nnz && !values))
         return POE_ERR_NULL;
+    if (nlp->ng == 0)
+        return POE_OK;
+    if (nlp->closed) /* the layout of create_closed */
+        return poe_closed_jacobian(nlp->closed, x, nlp->dense, values);
     if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
         return st;
     L = malloc(sizeof *L);

@@ -292,7 +292,9 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
         }
     if (poe_nlp_cost(nlp, xd, &f, NULL) != POE_OK ||
         poe_nlp_effort(nlp, xd, &res->initial_effort) != POE_OK) {
-        *why = "the cost cannot be evaluated at the initial guess";
+        *why = pb->closed.active ? "the cost cannot be evaluated at the initial guess: the "
+                                   "object's straight line leaves an arm's reach"
+                                 : "the cost cannot be evaluated at the initial guess";
         st = POE_ERR_NONFINITE;
         goto done;
     }

@@ -297,6 +297,166 @@ static void solve_flight(void)
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "flight with velocity limits");
 }
 
+/* The rising camel's geometry (data/models/camel.urdf): two planar 3R arms
+ * 1.6 m apart, a 55 kg object fixed to arm A's hand, held by arm B's. */
+static const poe_transform hand = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)0.2}};
+
+static void camel(poe_model *m)
+{
+    const poe_real y[3] = {0, 1, 0};
+    const double L[3] = {0.7, 0.7, 0.2}, mass[3] = {8, 6, 2};
+    const poe_real Ib[6] = {(poe_real)(55.0 * 0.18 / 12), 0, 0, (poe_real)(55.0 * 0.73 / 12), 0,
+                            (poe_real)(55.0 * 0.73 / 12)};
+    const poe_transform obj = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {(poe_real)0.4, 0, 0}};
+    poe_builder b;
+    poe_inertia G;
+    int side, k, body;
+    poe_builder_init(&b, m, NULL);
+    for (side = 0; side < 2; ++side) {
+        body = 0;
+        for (k = 0; k < 3; ++k) {
+            const poe_real rod = (poe_real)(mass[k] * L[k] * L[k] / 12);
+            const poe_real Ic[6] = {rod, 0, 0, rod, 0, (poe_real)(mass[k] * 0.00045)};
+            const poe_transform c = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)(L[k] / 2)}};
+            poe_transform M = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, 0}};
+            if (k == 0)
+                M.p[0] = side ? (poe_real)0.8 : (poe_real)-0.8;
+            else
+                M.p[2] = (poe_real)L[k - 1];
+            poe_inertia_from_com((poe_real)mass[k], &c, Ic, &G);
+            poe_builder_add(&b, body, POE_JOINT_REVOLUTE, &M, y, &G, &body);
+        }
+        if (side == 0) { /* the object at the hand's point + 0.4 m in x */
+            poe_transform at;
+            poe_se3_mul(&hand, &obj, &at);
+            poe_inertia_from_com(55, NULL, Ib, &G);
+            poe_builder_add(&b, body, POE_JOINT_FIXED, &at, NULL, &G, NULL);
+        }
+    }
+    check_status(poe_builder_finish(&b), POE_OK, "camel");
+}
+
+static void camel_problem(const poe_model *m, poe_opt_problem *pb)
+{
+    const poe_transform end = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {(poe_real)0.4, 0, 0}};
+    poe_closed_chain *c = &pb->closed;
+    int k;
+    poe_opt_problem_defaults(pb, m);
+    pb->control_points = 8;
+    pb->duration = 2;
+    c->active = 1;
+    for (k = 0; k < 3; ++k)
+        c->arm_a[k] = k, c->arm_b[k] = 3 + k;
+    poe_se3_mul(&hand, &end, &c->object); /* the object's centre on a3 */
+    c->grasp_b = end;                      /* its right end, 0.4 m further */
+    c->end_b = hand;
+    c->elbow_a = 1, c->elbow_b = -1;
+    c->start[0] = 0, c->start[1] = (poe_real)0.3, c->start[2] = 0;
+    c->goal[0] = 0, c->goal[1] = (poe_real)1.45, c->goal[2] = 0;
+}
+
+/* The effort of the initial guess (the object's straight line) with arm A
+ * carrying the object alone (no internal wrench) or with the best one. */
+static double camel_initial_effort(const poe_opt_problem *pb0, int no_wrench)
+{
+    poe_opt_problem pb = *pb0;
+    poe_status st;
+    poe_nlp *nlp;
+    double x[64], J = -1;
+    pb.closed.no_wrench = no_wrench;
+    nlp = poe_nlp_create(&pb, &st, NULL);
+    check_status(st, POE_OK, "camel NLP");
+    if (!nlp)
+        return J;
+    check_status(poe_nlp_initial(nlp, x), POE_OK, "camel initial");
+    check_status(poe_nlp_effort(nlp, x, &J), POE_OK, "camel initial effort");
+    poe_nlp_destroy(nlp);
+    return J;
+}
+
+/* A closed chain that cannot be: each gives its status and a reason. */
+static void camel_errors(const poe_model *m, const poe_opt_problem *good)
+{
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result res;
+    poe_status st;
+    const char *why = NULL;
+    static poe_real x[64];
+    poe_nlp *nlp;
+    pb = *good, pb.closed.elbow_a = 0;
+    nlp = poe_nlp_create(&pb, &st, &why);
+    check_true(!nlp && st == POE_ERR_ARGUMENT && why, "camel: elbow 0 rejected");
+    pb = *good, pb.closed.arm_b[2] = 9;
+    nlp = poe_nlp_create(&pb, &st, &why);
+    check_true(!nlp && st == POE_ERR_SIZE, "camel: a joint the model lacks rejected");
+    pb = *good, pb.closed.arm_a[1] = 2, pb.closed.arm_a[2] = 1;
+    nlp = poe_nlp_create(&pb, &st, &why);
+    check_true(!nlp && st == POE_ERR_PARENT, "camel: an arm that is not a chain rejected");
+    pb = *good, pb.closed.start[2] = (poe_real)NAN;
+    nlp = poe_nlp_create(&pb, &st, &why);
+    check_true(!nlp && st == POE_ERR_NONFINITE, "camel: NaN pose rejected");
+    pb = *good, pb.velocity_limits = 1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "camel with velocity rows");
+    pb = *good, pb.closed.goal[1] = 3; /* out of both arms' reach */
+    poe_opt_options_defaults(&o);
+    st = poe_opt_solve(&pb, &o, x, &res, &why);
+    check_true(st != POE_OK && why, "camel: an unreachable goal is an error (%s)",
+               why ? why : "no reason");
+    (void)m;
+}
+
+/* Closed chain: the exact gradient, a solve that cuts the effort of the
+ * straight line (internal force zero, as the paper starts) by 10x, the loop
+ * closed at every sample (forward kinematics puts arm B's hand on the
+ * object's end), and the elbows inside their margin. */
+static void solve_camel(void)
+{
+    static poe_model m;
+    static poe_data d;
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result res;
+    const char *why;
+    static poe_real x[512], t[401], q[401 * 6], qd[401 * 6], qdd[401 * 6], tau[401 * 6], w[401 * 3];
+    double gap = 0, J0, cmax = -1;
+    int k, j;
+    camel(&m);
+    camel_problem(&m, &pb);
+    check_derivatives("closed chain", &pb);
+    poe_opt_options_defaults(&o);
+    check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve the camel");
+    check_true(res.status == 0 || res.status == 1, "camel: Ipopt status %s", res.status_name);
+    printf("camel: %s in %d iterations, %.3f s; effort %.6g -> %.6g\n", res.status_name,
+           res.iterations, res.solve_time, res.initial_effort, res.effort);
+    J0 = camel_initial_effort(&pb, 1);
+    check_true(fabs(res.initial_effort - camel_initial_effort(&pb, 0)) <=
+                   1e-9 * res.initial_effort,
+               "camel: the initial effort is the straight line's with its best wrench");
+    printf("camel: straight line without internal force %.6g, with the best %.6g\n", J0,
+           res.initial_effort);
+    check_true(res.initial_effort < J0, "camel: the best wrench lowers the effort");
+    check_true(res.effort < 0.1 * J0, "camel: effort %.4g vs the straight line's %.4g",
+               res.effort, J0);
+    for (k = 0; k <= 400; ++k)
+        t[k] = pb.duration * (poe_real)k / 400;
+    check_status(poe_opt_closed_samples(&pb, x, 401, t, q, qd, qdd, tau, w), POE_OK,
+                 "camel samples");
+    for (k = 0; k <= 400; ++k) {
+        poe_transform Pa, Pb;
+        poe_forward_kinematics(&m, &d, q + 6 * k);
+        poe_se3_mul(&d.X[2], &pb.closed.object, &Pa);
+        poe_se3_mul(&Pa, &pb.closed.grasp_b, &Pa); /* the object's right end */
+        poe_se3_mul(&d.X[5], &pb.closed.end_b, &Pb); /* arm B's hand */
+        for (j = 0; j < 3; ++j)
+            gap = fmax(gap, fabs((double)(Pa.p[j] - Pb.p[j])));
+        cmax = fmax(cmax, fmax(fabs(cos((double)q[6 * k + 1])), fabs(cos((double)q[6 * k + 4]))));
+    }
+    check_true(gap < 1e-9, "camel: the loop is closed to %.3g m on a dense grid", gap);
+    check_true(cmax < cos(0.1) + 1e-3, "camel: elbows within the margin (|cos| %.5f)", cmax);
+    camel_errors(&m, &pb);
+}
+
 /* A throw: the arm leaves at a given speed (not at rest at T). */
 static void solve_throw(void)
 {
@@ -359,6 +519,7 @@ int main(void)
     solve_locked();
     solve_throw();
     solve_flight();
+    solve_camel();
     check_errors();
     solve_2r();
     return check_summary("test_nlp");

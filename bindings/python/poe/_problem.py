@@ -39,6 +39,8 @@ _SCHEMA: Dict[str, Tuple[str, ...]] = {
     "drives": ("armature", "viscous", "coulomb", "coulomb_speed"),
     "cartesian": ("link", "point", "position", "rpy", "axes", "rotation_axes", "at"),
     "initial": ("control_points",),
+    "closed_chain": ("arm_a", "arm_b", "object", "grasp_b", "hand_b", "elbow_a", "elbow_b",
+                     "start", "goal", "elbow_margin", "internal_wrench"),
     "solver": ("tol", "max_iter", "max_time", "print_level", "gradient", "quadrature_points",
                "derivative_test", "lbfgs_history", "ipopt"),
 }
@@ -60,7 +62,12 @@ class Result:
     cost and initial_cost (the full objective), effort and initial_effort
     (J alone); status (Ipopt's return status, named), iterations,
     solve_time [s], violation (max constraint violation); history: the
-    (iteration, cost, violation) of every iteration."""
+    (iteration, cost, violation) of every iteration.
+
+    With a [closed_chain], control_points (m, 3) and spline() are the
+    object's path (x, z, angle about y), and wrench (N, 3) is the internal
+    wrench arm B applies to the object (force x, force z [N], moment about y
+    [N m], in the base frame); it is empty otherwise."""
 
     t: Array
     q: Array
@@ -83,6 +90,7 @@ class Result:
     violation: float
     history: Array = field(default_factory=lambda: np.zeros((0, 3)))
     problem: str = ""
+    wrench: Array = field(default_factory=lambda: np.zeros((0, 3)))
 
     @property
     def success(self) -> bool:
@@ -103,7 +111,7 @@ class Result:
                  initial_effort=self.initial_effort, status=self.status,
                  status_code=self.status_code, iterations=self.iterations,
                  solve_time=self.solve_time, violation=self.violation, history=self.history,
-                 problem=self.problem)
+                 problem=self.problem, wrench=self.wrench)
 
     @classmethod
     def load(cls, path: PathLike) -> "Result":
@@ -120,7 +128,8 @@ class Result:
                    status=scalar("status", str), status_code=scalar("status_code", int),
                    iterations=scalar("iterations", int), solve_time=scalar("solve_time", float),
                    violation=scalar("violation", float), history=get["history"],
-                   problem=scalar("problem", str))
+                   problem=scalar("problem", str),
+                   wrench=get.get("wrench", np.zeros((0, 3))))
 
 
 def _box_unit_inertia(size: Sequence[float]) -> Array:
@@ -154,6 +163,7 @@ class Problem:
         self._pb = ffi.new("poe_opt_problem *") if HAVE_OPTIMIZER else None
         self._dmodel: Optional[Any] = None
         self.integrated = False  # passive joints integrated (set by _fill)
+        self.closed = False  # a [closed_chain] (set by _fill)
         self._settings = self._fill(spec)
 
     # ------------------------------------------------------------ loading
@@ -344,6 +354,8 @@ class Problem:
             pb.coulomb_eps = self._number("drives", "coulomb_speed",
                                           g("drives", "coulomb_speed", 0.05))
         self._fill_cartesian(spec.get("cartesian", []))
+        if "closed_chain" in spec:
+            self._fill_closed(spec["closed_chain"])
         if "initial" in spec:
             self._fill_initial(spec["initial"])
         why = ffi.new("char **")
@@ -435,6 +447,66 @@ class Problem:
             k.at_end = int(at == "end")
         pb.ncartesian = len(items)
 
+    def _fill_closed(self, c: Mapping[str, Any]) -> None:
+        """[closed_chain]: two planar 3R arms holding one object (docs/closed_chains.md)."""
+        k = self._pb.closed
+        where = lambda key: self._where("closed_chain", key)  # noqa: E731
+        for key in ("arm_a", "arm_b", "object", "grasp_b", "hand_b", "start", "goal"):
+            if key not in c:
+                raise ProblemError(f"{where(key)}: required")
+        arms = {}
+        for key in ("arm_a", "arm_b"):
+            joints = self._names("closed_chain", key, c[key])
+            if len(joints) != 3:
+                raise ProblemError(f"{where(key)}: {len(joints)} joints, expected 3 (shoulder, "
+                                   "elbow, wrist)")
+            arms[key] = joints
+            for i, j in enumerate(joints):
+                getattr(k, key)[i] = j
+
+        def frame(key: str, carrier: int) -> Array:
+            """URDF link c[key] as a 4x4 in the frame of joint `carrier`'s link."""
+            link, T = self._link("closed_chain", c[key])
+            if link != carrier:
+                raise ProblemError(f"{where(key)}: '{c[key]}' is not fixed to the link of "
+                                   f"joint '{self.model.joint_names[carrier]}'")
+            H = np.eye(4)
+            H[:3, :3] = [[T.R[i][j] for j in range(3)] for i in range(3)]
+            H[:3, 3] = [T.p[i] for i in range(3)]
+            return H
+
+        def store(T: Any, H: Array) -> None:
+            for i in range(3):
+                for j in range(3):
+                    T.R[i][j] = float(H[i, j])
+                T.p[i] = float(H[i, 3])
+
+        obj = frame("object", arms["arm_a"][2])
+        store(k.object, obj)
+        store(k.grasp_b, np.linalg.solve(obj, frame("grasp_b", arms["arm_a"][2])))
+        store(k.end_b, frame("hand_b", arms["arm_b"][2]))
+        for key in ("elbow_a", "elbow_b"):
+            v = c.get(key, 1)
+            if v not in (1, -1) or isinstance(v, bool):
+                raise ProblemError(f"{where(key)}: {v!r}, expected 1 or -1")
+            setattr(k, key, int(v))
+        for key in ("start", "goal"):
+            pose = c[key]
+            if not isinstance(pose, list) or len(pose) != 3:
+                raise ProblemError(f"{where(key)}: expected [x, z, angle]")
+            for i, v in enumerate(pose):
+                getattr(k, key)[i] = self._number("closed_chain", key, v)
+        k.elbow_margin = self._number("closed_chain", "elbow_margin", c.get("elbow_margin", 0.1))
+        if not 0 < k.elbow_margin < math.pi / 2:
+            raise ProblemError(f"{where('elbow_margin')}: must be in (0, pi/2) rad")
+        wrench = c.get("internal_wrench", "best")
+        if wrench not in ("best", "none"):
+            raise ProblemError(f"{where('internal_wrench')}: {wrench!r}, expected 'best' or "
+                               "'none'")
+        k.no_wrench = int(wrench == "none")
+        k.active = 1
+        self.closed = True
+
     def _link(self, table: str, name: Any) -> Tuple[int, Any]:
         """The carrying link and the offset of URDF link `name`."""
         try:
@@ -514,26 +586,85 @@ class Problem:
             raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status {st})")
         return self._result(x, res, np.array(history).reshape(-1, 3), rate)
 
+    def initial_effort(self, internal_wrench: Optional[str] = None) -> float:
+        """The effort J of the initial guess (without solving). For a closed
+        chain, `internal_wrench` "best" or "none" overrides the problem's
+        (the straight line with arm A carrying the object alone is the
+        paper's starting point)."""
+        if internal_wrench is not None and (not self.closed or
+                                            internal_wrench not in ("best", "none")):
+            raise ValueError("internal_wrench: 'best' or 'none', for a closed chain only")
+        kept = self._pb.closed.no_wrench if self._pb is not None else 0
+        if internal_wrench is not None:
+            self._pb.closed.no_wrench = int(internal_wrench == "none")
+        try:
+            nlp, x = self._initial_point()
+        finally:
+            if self._pb is not None:
+                self._pb.closed.no_wrench = kept
+        J = ffi.new("double *")
+        code = lib.poe_nlp_effort(nlp, ffi.from_buffer(_DOUBLES, x), J)
+        lib.poe_nlp_destroy(nlp)
+        if code != lib.POE_OK:
+            raise_status(code, f"{self.source}: the effort of the initial guess")
+        return float(J[0])
+
     def _result(self, x: Array, res: Any, history: Array, rate: float) -> Result:
+        P, T, mass, t, q, qd, qdd, tau, wrench = self._samples(x, rate)
+        return Result(t=t, q=q, qd=qd, qdd=qdd, tau=tau, joint_names=self.model.joint_names,
+                      control_points=P, degree=self.degree, duration=T, payload=mass,
+                      cost=res.cost, initial_cost=res.initial_cost, effort=res.effort,
+                      initial_effort=res.initial_effort,
+                      status=ffi.string(res.status_name).decode(), status_code=res.status,
+                      iterations=res.iterations, solve_time=res.solve_time,
+                      violation=res.violation, history=history, problem=self.source,
+                      wrench=wrench)
+
+    def _samples(self, x: Array, rate: float) -> Tuple[Any, ...]:
+        """The motion of the variables x: control points, T, payload mass, and
+        t, q, qd, qdd, tau, wrench sampled at `rate` Hz (at least 200
+        samples; the integration grid for integrated passive joints)."""
         m, n = self.control_points, self.model.nq
-        P = np.zeros((m, n))
-        T, mass = ffi.new("double *"), ffi.new("double *")
+        P = np.zeros((m, 3 if self.closed else n))
+        wrench = np.zeros((0, 3))
+        Tp, mp = ffi.new("double *"), ffi.new("double *")
         lib.poe_opt_decode(self._pb, ffi.from_buffer(_DOUBLES, x), ffi.from_buffer(_DOUBLES, P),
-                           T, mass)
+                           Tp, mp)
+        T, mass = float(Tp[0]), float(mp[0])
         if self.integrated:
             t, q, qd, qdd, tau = self._flight_samples(x)
         else:
-            samples = max(200, int(math.ceil(rate * T[0])) + 1)
-            t = np.linspace(0.0, T[0], samples)
-            q, qd, qdd = BSpline(self.degree, P, T[0]).sample(t)
-            tau = self.torque(q, qd, qdd, mass[0])
-        return Result(t=t, q=q, qd=qd, qdd=qdd, tau=tau, joint_names=self.model.joint_names,
-                      control_points=P, degree=self.degree, duration=float(T[0]),
-                      payload=float(mass[0]), cost=res.cost, initial_cost=res.initial_cost,
-                      effort=res.effort, initial_effort=res.initial_effort,
-                      status=ffi.string(res.status_name).decode(), status_code=res.status,
-                      iterations=res.iterations, solve_time=res.solve_time,
-                      violation=res.violation, history=history, problem=self.source)
+            t = np.linspace(0.0, T, max(200, int(math.ceil(rate * T)) + 1))
+            if self.closed:
+                q, qd, qdd, tau, wrench = self._closed_samples(x, t)
+            else:
+                q, qd, qdd = BSpline(self.degree, P, T).sample(t)
+                tau = self.torque(q, qd, qdd, mass)
+        return P, T, mass, t, q, qd, qdd, tau, wrench
+
+    def initial_samples(self, rate: float = 200.0) -> Dict[str, Any]:
+        """The initial guess the optimizer starts from, sampled like a
+        result: a dict with control_points, duration, payload, t, q, qd, qdd,
+        tau and wrench (see Result)."""
+        nlp, x = self._initial_point()
+        lib.poe_nlp_destroy(nlp)
+        keys = ("control_points", "duration", "payload", "t", "q", "qd", "qdd", "tau", "wrench")
+        return dict(zip(keys, self._samples(x, rate)))
+
+    def _initial_point(self) -> Tuple[Any, Array]:
+        """A poe_nlp of the problem (the caller destroys it) and its initial
+        guess."""
+        if self._pb is None:
+            raise RuntimeError("poe was built without Ipopt: install coinor-libipopt-dev and "
+                               "pkg-config, then reinstall the package")
+        st, why = ffi.new("poe_status *"), ffi.new("char **")
+        nlp = lib.poe_nlp_create(self._pb, st, ffi.cast("const char **", why))
+        if nlp == ffi.NULL:
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status "
+                               f"{st[0]})")
+        x = np.zeros(lib.poe_nlp_num_variables(nlp))
+        lib.poe_nlp_initial(nlp, ffi.from_buffer(_DOUBLES, x))
+        return nlp, x
 
     def _flight_samples(self, x: Array) -> Tuple[Array, ...]:
         """The integrated motion at the integration grid (poe_opt_flight_samples)."""
@@ -546,6 +677,18 @@ class Problem:
         if st != lib.POE_OK:
             raise_status(st, f"{self.source}: integrating the passive joints")
         return (t, *out)
+
+    def _closed_samples(self, x: Array, t: Array) -> Tuple[Array, ...]:
+        """The closed chain's motion at t (poe_opt_closed_samples): q, qd,
+        qdd, tau (N, n) and the internal wrench (N, 3)."""
+        N, n = t.size, self.model.nq
+        out = [np.empty((N, n)) for _ in range(4)] + [np.empty((N, 3))]
+        st = lib.poe_opt_closed_samples(self._pb, ffi.from_buffer(_DOUBLES, x), N,
+                                        ffi.from_buffer(_DOUBLES, t),
+                                        *[ffi.from_buffer(_DOUBLES, a) for a in out])
+        if st != lib.POE_OK:
+            raise_status(st, f"{self.source}: sampling the closed chain")
+        return tuple(out)
 
     @property
     def passive(self) -> Tuple[bool, ...]:
@@ -589,7 +732,11 @@ class Problem:
         qd(0)), the planned torques on the actuated joints and zero torque on
         the passive ones. Forward dynamics by ABA, or, with drives, by the
         mass matrix with the armature added and the friction moved to the
-        torque side. Returns the step times t and the simulated q, qd."""
+        torque side. Returns the step times t and the simulated q, qd.
+        Not for closed chains (their loop needs constrained dynamics)."""
+        if self.closed:
+            raise ProblemError(f"{self.source}: a closed chain cannot be replayed open loop "
+                               "(simulate and verify are for open chains)")
         model = self.loaded_model(result.payload)
         spline = result.spline()
         T = result.duration

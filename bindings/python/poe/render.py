@@ -192,35 +192,17 @@ def _passive(spec: Dict[str, Any]) -> Tuple[str, ...]:
 
 
 def initial_motion(problem_path: PathLike, rate: float = 200.0) -> Motion:
-    """The initial guess of a problem file, sampled like a result: its
-    [initial] control points, or else the straight line from start to goal
-    that the optimizer starts from (the control points not tied to an end
-    evenly between them), over the initial duration, with the initial
-    payload mass. The torques are those of Problem.torque (payload and
-    drives included), so its effort is the result's initial_effort."""
+    """The initial guess of a problem file, sampled like a result
+    (Problem.initial_samples: the optimizer's own starting point, its
+    [initial] control points or else the straight line from start to goal),
+    so its effort is the result's initial_effort."""
     from ._problem import Problem
-    from ._spline import BSpline
 
     problem = Problem.from_toml(problem_path)
-    spec = problem.spec
-    traj = spec.get("trajectory", {})
-    m, r = problem.control_points, (problem.degree + 1) // 2
-    if "initial" in spec:
-        P = np.asarray(spec["initial"]["control_points"], dtype=np.float64)
-    else:  # as poe_trajectory_straight_line: a (b) rows tied to the start (end)
-        a = r if traj.get("rest_start", True) else 1
-        b = r if traj.get("rest_end", True) else 1
-        k = np.clip(np.arange(m) - a + 1, 0, m - a - b + 1)
-        f = (k / (m - a - b + 1))[:, None]
-        P = problem.q_start[None, :] + f * (problem.q_end - problem.q_start)[None, :]
-    T = float(traj.get("duration", 1.0))
-    mass = float(spec.get("payload", {}).get("mass", 0.0)) if "payload" in spec else 0.0
-    t = np.linspace(0.0, T, max(200, int(math.ceil(rate * T)) + 1))
-    q, qd, qdd = BSpline(problem.degree, P, T).sample(t)
-    tau = problem.torque(q, qd, qdd, mass)
-    return Motion(t=t, q=q, tau=tau, joint_names=problem.model.joint_names, payload=mass,
-                  problem=os.fspath(problem_path), label="initial guess",
-                  source=os.fspath(problem_path), passive=_passive(spec))
+    s = problem.initial_samples(rate)
+    return Motion(t=s["t"], q=s["q"], tau=s["tau"], joint_names=problem.model.joint_names,
+                  payload=s["payload"], problem=os.fspath(problem_path), label="initial guess",
+                  source=os.fspath(problem_path), passive=_passive(problem.spec))
 
 
 # ------------------------------------------------------------------ figures
