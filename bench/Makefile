@@ -67,7 +67,7 @@ endif
 MISSING += $(if $(shell command -v cmake 2>/dev/null),,cmake)
 MISSING := $(strip $(MISSING))
 
-.PHONY: all harness check time count results profile poe effort solve clean
+.PHONY: all harness check time count results profile poe effort python solve examples clean
 .DEFAULT_GOAL := all
 
 # Always delegated: the top-level Makefile knows when libpoe is out of date.
@@ -85,28 +85,40 @@ effort: $(EFFORT)
 	@cat $(DIR)/effort.md
 	@$(if $(POE_OPT),true,$(PYTHON) results.py RESULTS.md "Effort and its exact gradient (issue 3/8)" $(DIR)/effort.md)
 
-# Motion optimization against CasADi + Ipopt (issue 4/8): poe's Python package
-# built into $(DIR)/python, then bench/solve.py (needs casadi; without it, it says
-# so and the section is left alone). About 2 minutes.
+# poe's Python package built into $(DIR)/python, for solve and examples.
 SOLVE_PY := $(DIR)/python
-solve:
-	@mkdir -p $(DIR) && rm -f $(DIR)/solve.md
+python:
+	@mkdir -p $(DIR)
 	@$(PYTHON) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation \
 	    --upgrade --target $(SOLVE_PY) $(ROOT)/bindings/python > $(DIR)/python-build.log 2>&1 \
 	  || { cat $(DIR)/python-build.log; exit 1; }
+
+# Motion optimization against CasADi + Ipopt (issue 4/8): bench/solve.py (needs
+# casadi; without it, it says so and the section is left alone). About 2 minutes.
+solve: python
+	@rm -f $(DIR)/solve.md
 	@echo "bench: motion optimization vs CasADi ($(if $(TASKSET),$(TASKSET),not pinned))"
 	@PYTHONPATH=$(abspath $(SOLVE_PY)) $(TASKSET) $(PYTHON) solve.py --out $(DIR)/solve.md
 	@if [ -s $(DIR)/solve.md ] && [ -z "$(POE_OPT)" ]; then \
 	    $(PYTHON) results.py RESULTS.md "Motion optimization (issue 4/8)" $(DIR)/solve.md; fi
 
+# The paper's examples at full size (issues 4/8, 5/8): bench/examples.py on every
+# problem file, in the package that `solve` builds. About 2 minutes.
+examples: python
+	@rm -f $(DIR)/examples.md
+	@echo "bench: the paper's examples at full size"
+	@PYTHONPATH=$(abspath $(SOLVE_PY)) $(TASKSET) $(PYTHON) examples.py --out $(DIR)/examples.md
+	@if [ -s $(DIR)/examples.md ] && [ -z "$(POE_OPT)" ]; then \
+	    $(PYTHON) results.py RESULTS.md "The paper's examples (issues 4/8, 5/8)" $(DIR)/examples.md; fi
+
 ifneq ($(MISSING),)
-all: effort solve
+all: effort solve examples
 harness check time count results profile:
 	@echo "bench: skipped, missing: $(MISSING)."
 	@echo "bench: install with: pip install pin cmeel-eigen cmeel-urdfdom-headers (and apt-get install cmake valgrind)"
 else
 
-all: results effort solve
+all: results effort solve examples
 
 
 $(HARNESS_DIR)/CMakeCache.txt: CMakeLists.txt | poe
