@@ -25,10 +25,11 @@ fi
 # The Python front end (bindings/python) and its tests (tests/python): cffi and
 # numpy to build and run it, setuptools and wheel for make test's offline build
 # (pip install --no-build-isolation), pytest, and the independent reference,
-# Pinocchio with example-robot-data. poe render and poe plot (make demo):
+# Pinocchio with example-robot-data; CasADi and SciPy as the other references
+# of the tests (the optimizer, B-splines). poe render and poe plot (make demo):
 # OpenCV (headless) to draw and write MPEG-4 video, imageio-ffmpeg for its
 # ffmpeg with libx264 (H.264 video, which browsers play), matplotlib.
 PIP_BREAK_SYSTEM_PACKAGES=1 python3 -m pip install --quiet --disable-pip-version-check \
     --root-user-action=ignore "cffi>=1.15" "numpy>=1.22" "setuptools>=64" wheel pytest \
-    casadi==3.8.2 pin==4.1.0 example-robot-data==6.0.0 \
+    casadi==3.8.2 "scipy>=1.10" pin==4.1.0 example-robot-data==6.0.0 \
     "opencv-python-headless>=4.6,<6" "matplotlib>=3.5" "imageio-ffmpeg>=0.4.9"
