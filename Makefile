@@ -77,14 +77,14 @@ $(BUILD)/tests/opt_%: tests/opt/%.c tests/check.h tests/models.h $(OPT_LIBS) $(B
 $(BUILD)/tests/%: tests/%.c tests/check.h tests/golden.h tests/models.h $(BUILD)/libpoe.a | $(BUILD)/tests
 	$(CC) $(CPPFLAGS_POE) -Itests $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
 
+# The C suite: the test programs and the checks of the cross and install builds.
+C_SUITE = $(CTESTS) $(OPT_TESTS) tests/check_cross.sh tests/check_install.sh
 test-c: $(CTESTS) $(OPT_TESTS)
-	@sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) tests/check_cross.sh tests/check_install.sh
+	@sh tests/run_tests.sh $(C_SUITE)
 
-# make test: the C tests (the list of test-c; keep the two in step), then the
-# Python tests, in one sum.
+# make test: the C suite, then the Python tests, in one sum.
 test: $(CTESTS) $(OPT_TESTS) $(BUILD)/libpoe.a
-	@$(PYTEST_ENV) sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) tests/check_cross.sh \
-	  tests/check_install.sh tests/python/run.sh
+	@$(PYTEST_ENV) sh tests/run_tests.sh $(C_SUITE) tests/python/run.sh
 
 # The Python front end (bindings/python) built into $(BUILD)/python and tested
 # by pytest against Pinocchio (tests/python/run.sh). It is double only and is
