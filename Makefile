@@ -7,6 +7,7 @@
 #   make FLOAT=1 test    the same with poe_real = float
 #   make CC=clang test   with clang
 #   make sanitize        C tests under AddressSanitizer + UBSan (clang)
+#   make fuzz            each fuzz target for FUZZ_SECONDS (default 10) s (tests/fuzz)
 #   make cross           the core for Cortex-M4F (float) and Cortex-M7 (double)
 #   make bench           benchmarks (bench/RESULTS.md)
 #   make demo            solve and draw the example problems into out/ (tools/demo.py)
@@ -49,8 +50,13 @@ OPT_SRC := $(wildcard libpoe/opt/*.c)
 OPT_OBJ := $(OPT_SRC:libpoe/opt/%.c=$(BUILD)/opt/%.o)
 OPT_LIBS := $(if $(HAVE_IPOPT),$(BUILD)/libpoe_opt.a $(BUILD)/libpoe_opt.so)
 OPT_TESTS := $(if $(HAVE_IPOPT),$(patsubst tests/opt/%.c,$(BUILD)/tests/opt_%,$(wildcard tests/opt/test_*.c)))
+# The fuzz targets (tests/fuzz) built as plain programs that replay the kept
+# inputs: the corpus and the regressions of crashes found and fixed.
+FUZZ_TARGETS := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
+FUZZ_REPLAY := $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz_%)
 
-.PHONY: all test test-c test-py check golden sanitize cross bench demo demo-run install clean
+.PHONY: all test test-c test-py check golden sanitize cross bench demo demo-run install clean \
+        fuzz fuzz-build fuzz-merge
 all: $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(OPT_LIBS)
 
 $(BUILD)/obj/%.o: libpoe/%.c $(HDR) | $(BUILD)/obj
@@ -77,14 +83,20 @@ $(BUILD)/tests/opt_%: tests/opt/%.c tests/check.h tests/models.h $(OPT_LIBS) $(B
 $(BUILD)/tests/%: tests/%.c tests/check.h tests/golden.h tests/models.h $(BUILD)/libpoe.a | $(BUILD)/tests
 	$(CC) $(CPPFLAGS_POE) -Itests $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
 
-test-c: $(CTESTS) $(OPT_TESTS)
-	@sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) tests/check_cross.sh tests/check_install.sh
+$(BUILD)/tests/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a | $(BUILD)/tests
+	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) -D_POSIX_C_SOURCE=200809L -DFUZZ_REPLAY \
+	  -DFUZZ_NAME='"fuzz_$*"' -DFUZZ_DIRS='"tests/fuzz/corpus/$* tests/fuzz/regressions/$*"' \
+	  $< $(BUILD)/libpoe.a -lm -o $@
+
+test-c: $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY)
+	@sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) tests/check_cross.sh \
+	  tests/check_install.sh
 
 # make test: the C tests (the list of test-c; keep the two in step), then the
 # Python tests, in one sum.
-test: $(CTESTS) $(OPT_TESTS) $(BUILD)/libpoe.a
-	@$(PYTEST_ENV) sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) tests/check_cross.sh \
-	  tests/check_install.sh tests/python/run.sh
+test: $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(BUILD)/libpoe.a
+	@$(PYTEST_ENV) sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) \
+	  tests/check_cross.sh tests/check_install.sh tests/python/run.sh
 
 # The Python front end (bindings/python) built into $(BUILD)/python and tested
 # by pytest against Pinocchio (tests/python/run.sh). It is double only and is
@@ -112,6 +124,33 @@ sanitize:
 	$(MAKE) BUILD=build/sanitize CC=clang \
 	  EXTRA_CFLAGS="-g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
 	  test-c
+
+# Fuzzing (tests/fuzz/README.md): libFuzzer targets for the builder and
+# validation (and every algorithm on the model) and for B-splines and
+# trajectories, built with clang, ASan and UBSan into build/fuzz(-float),
+# and the URDF loader's harness (atheris, or a seeded mutation loop). Each
+# runs FUZZ_SECONDS seconds from the corpus tests/fuzz/corpus/NAME (new
+# inputs go to build/fuzz/corpus/NAME); a crash is saved as
+# build/fuzz/crash-NAME-*. The summary ends "N passed, N failed".
+# make fuzz-merge folds the new inputs into the committed corpus.
+FUZZ_SECONDS ?= 10
+FUZZ_BUILD := build/fuzz$(if $(filter 1,$(FLOAT)),-float)
+FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+fuzz: fuzz-build
+	@$(PYTEST_ENV) BUILD=build/cc-double PYTEST=1 sh tests/python/run.sh --build-only
+	@sh tests/fuzz/run.sh $(FUZZ_BUILD) build/cc-double/python $(FUZZ_SECONDS) $(FUZZ_TARGETS) urdf
+
+fuzz-build:
+	@$(MAKE) --no-print-directory BUILD=$(FUZZ_BUILD) CC=clang OPT=-O1 \
+	  EXTRA_CFLAGS="-g -fsanitize=fuzzer-no-link $(FUZZ_SAN)" \
+	  $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/fuzz/fuzz_%)
+
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) -fsanitize=fuzzer $< $(BUILD)/libpoe.a -lm -o $@
+
+fuzz-merge: fuzz-build
+	@sh tests/fuzz/run.sh --merge $(FUZZ_BUILD) build/cc-double/python 0 $(FUZZ_TARGETS) urdf
 
 # Cross builds for Cortex-M (../shared/NOTES-toolchain.md): float on an M4F,
 # double on an M7. tests/check_cross.sh checks what the objects reference.

@@ -86,6 +86,7 @@ poe_status poe_aba_fext(const poe_model *m, poe_data *d, const poe_real *q, cons
         return POE_ERR_NONFINITE;
     for (k = 0; k < 3; ++k)
         a0[3 + k] = -m->gravity[k];
+    d->linearized = 0; /* d->Ic below: an earlier linearization is void */
 
     /* Pass 1: twists, velocity-product accelerations c_i, and the isolated
      * bodies' inertias and bias wrenches pA_i = V_i x* G_i V_i - fext_i. */
@@ -99,21 +100,35 @@ poe_status poe_aba_fext(const poe_model *m, poe_data *d, const poe_real *q, cons
         twist_ad(d->V[i], Sqd, d->c[i]);
         v6_add(Sqd, d->V[i]);
         poe_inertia_matrix(&m->G[i], d->IA[i]);
+        d->Ic[i] = m->G[i];
         inertia_apply(&m->G[i], d->V[i], GV);
         wrench_cross(d->V[i], GV, d->pA[i]);
         if (fext)
             for (k = 0; k < 6; ++k)
                 d->pA[i][k] -= fext[6 * i + k];
     }
-    /* Pass 2: articulated inertias, leaves to base. */
+    /* Pass 2: articulated inertias, leaves to base. Beside them, the
+     * composite inertias Ic_i of the subtrees in link frames: the pivot
+     * D_i = S_i^T IA_i S_i is a Schur complement of the mass matrix, and
+     * one below POE_TOL_SINGULAR times its diagonal entry
+     * M_ii = S_i^T Ic_i S_i is rounding noise (a singular or numerically
+     * singular mass matrix: joints that move the same bodies the same way),
+     * which would give accelerations without a correct digit. */
     for (i = m->n - 1; i >= 0; --i) {
         const int p = m->parent[i];
         const poe_real *S = m->S[i];
-        poe_real D;
+        poe_real D, Mii, IcS[6];
         m6_apply(d->IA[i], S, d->U[i]);
         D = v6_dot(S, d->U[i]);
-        if (!(D > 0))
-            return isfinite(D) ? POE_ERR_SINGULAR : POE_ERR_NONFINITE;
+        inertia_apply(&d->Ic[i], S, IcS);
+        Mii = v6_dot(S, IcS);
+        if (!(D > POE_TOL_SINGULAR(m->n) * Mii) || !(D > 0))
+            return isfinite(D) && isfinite(Mii) ? POE_ERR_SINGULAR : POE_ERR_NONFINITE;
+        if (p >= 0) {
+            poe_inertia Icp;
+            inertia_transform(&d->T[i], &d->Ic[i], &Icp);
+            inertia_add_to(&Icp, &d->Ic[p]);
+        }
         d->Dinv[i] = 1 / D;
         d->u[i] = tau[i] - v6_dot(S, d->pA[i]);
         if (p >= 0) {

@@ -17,9 +17,12 @@ poe_status poe_bspline_check(const poe_bspline *b)
     if (!all_finite(b->knots, b->m + b->degree + 1))
         return POE_ERR_NONFINITE;
     for (k = 1; k < b->m + b->degree + 1; ++k) {
-        if (b->knots[k] < b->knots[k - 1])
+        /* a span is empty or of a normal size: the basis divides by it,
+         * and by subnormal differences loses every digit (and overflows) */
+        const poe_real h = b->knots[k] - b->knots[k - 1];
+        if (h < 0 || (h != 0 && !isnormal(h)))
             return POE_ERR_KNOTS;
-        run = b->knots[k] == b->knots[k - 1] ? run + 1 : 1;
+        run = h == 0 ? run + 1 : 1;
         if (run > b->degree + 1)
             return POE_ERR_KNOTS;
     }
@@ -59,7 +62,9 @@ poe_status poe_bspline_uniform(poe_bspline *b, int degree, int m, poe_real t0, p
     }
     for (k = 1; k < m - degree; ++k) /* interior knots, m - p - 1 of them */
         b->knots[degree + k] = t0 + (t1 - t0) * (poe_real)k / (poe_real)(m - degree);
-    return POE_OK;
+    /* a domain too wide (t1 - t0 overflows) or too narrow (interior knots
+     * that round together) gives no valid basis */
+    return poe_bspline_check(b);
 }
 
 poe_status poe_bspline_domain(const poe_bspline *b, poe_real *t0, poe_real *t1)
@@ -181,7 +186,8 @@ poe_status poe_bspline_basis(const poe_bspline *b, poe_real t, int nderiv, int *
         for (r = 0; r <= b->degree; ++r)
             B[k * (b->degree + 1) + r] = 0;
     *first = span - b->degree;
-    return POE_OK;
+    /* derivatives grow as 1 / span^k: short spans can overflow them */
+    return all_finite(B, (nderiv + 1) * (b->degree + 1)) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_bspline_eval(const poe_bspline *b, const poe_real *P, int n, poe_real t,
@@ -199,6 +205,8 @@ poe_status poe_bspline_eval(const poe_bspline *b, const poe_real *P, int n, poe_
     nd = qddd ? 3 : (qdd ? 2 : (qd ? 1 : 0));
     if ((st = poe_bspline_basis(b, t, nd, &first, B)) != POE_OK)
         return st;
+    if (!all_finite(P, b->m * n)) /* all of P, not only the points in use at t */
+        return POE_ERR_NONFINITE;
     for (k = 0; k <= nd; ++k) {
         const poe_real *Bk = B + k * (b->degree + 1);
         if (!out[k])

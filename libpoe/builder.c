@@ -82,10 +82,14 @@ poe_status poe_builder_add(poe_builder *b, int parent, poe_joint_type type,
         return POE_ERR_SIZE;
     if (!tf_finite(M))
         return POE_ERR_NONFINITE;
+    if (!poe_transform_is_rigid(M))
+        return POE_ERR_TRANSFORM;
     if (G && (st = poe_inertia_check(G)) != POE_OK)
         return st;
     up = b->link[parent];
     tf_mul(&b->offset[parent], M, &F); /* the new frame in the carrying link's frame */
+    if (!tf_finite(&F)) /* offsets far out, chained */
+        return POE_ERR_NONFINITE;
     nb = b->nbodies;
     if (type == POE_JOINT_FIXED) {
         b->link[nb] = up;

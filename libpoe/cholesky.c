@@ -4,7 +4,7 @@
 
 poe_status poe_cholesky(int n, poe_real *A)
 {
-    poe_real dmax = 0, tol;
+    const poe_real tol = POE_TOL_SINGULAR(n);
     int i, j, k;
     if (!A)
         return POE_ERR_NULL;
@@ -12,16 +12,14 @@ poe_status poe_cholesky(int n, poe_real *A)
         return POE_ERR_SIZE;
     if (!all_finite(A, n * n))
         return POE_ERR_NONFINITE;
-    for (i = 0; i < n; ++i)
-        dmax = FMAX(dmax, A[i * n + i]);
-    tol = n * POE_EPS * dmax;
     for (i = 0; i < n; ++i) {
         for (j = 0; j <= i; ++j) {
             poe_real s = A[i * n + j];
             for (k = 0; k < j; ++k)
                 s -= A[i * n + k] * A[j * n + k];
             if (i == j) {
-                if (!(s > tol))
+                /* the pivot against its own diagonal entry (lie.h) */
+                if (!(s > tol * A[i * n + i]) || !(s > 0))
                     return POE_ERR_SINGULAR;
                 A[i * n + i] = SQRT(s);
             } else {
@@ -39,6 +37,11 @@ poe_status poe_cholesky_solve(int n, const poe_real *L, poe_real *b)
         return POE_ERR_NULL;
     if (n < 1 || n > POE_MAX_JOINTS)
         return POE_ERR_SIZE;
+    for (i = 0; i < n; ++i) /* the lower triangle of L (an infinite pivot would give 0) */
+        if (!all_finite(L + i * n, i + 1))
+            return POE_ERR_NONFINITE;
+    if (!all_finite(b, n))
+        return POE_ERR_NONFINITE;
     for (i = 0; i < n; ++i) { /* L y = b */
         poe_real s = b[i];
         for (k = 0; k < i; ++k)

@@ -58,6 +58,8 @@ poe_status poe_inertia_com(const poe_inertia *G, poe_real c[3], poe_real Ic[6])
     int k;
     if (!G || !c || !Ic)
         return POE_ERR_NULL;
+    if (!inertia_finite(G))
+        return POE_ERR_NONFINITE;
     if (!(G->m > 0)) {
         c[0] = c[1] = c[2] = 0;
         for (k = 0; k < 6; ++k)
@@ -69,7 +71,8 @@ poe_status poe_inertia_com(const poe_inertia *G, poe_real c[3], poe_real Ic[6])
     for (k = 0; k < 6; ++k)
         Ic[k] = G->I[k];
     sym_cross_cross(c, c, -G->m / 2, Ic); /* I_c = I_o + m [c][c] */
-    return POE_OK;
+    /* h / m overflows for a speck of mass far from the origin */
+    return all_finite(c, 3) && all_finite(Ic, 6) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 /* Positive semidefiniteness of a packed symmetric 3x3 A, to a tolerance
@@ -106,7 +109,8 @@ poe_status poe_inertia_check(const poe_inertia *G)
                 return POE_ERR_INERTIA;
         return G->h[0] == 0 && G->h[1] == 0 && G->h[2] == 0 ? POE_OK : POE_ERR_INERTIA;
     }
-    poe_inertia_com(G, c, Ic);
+    if (poe_inertia_com(G, c, Ic) != POE_OK)
+        return POE_ERR_INERTIA;
     /* Ic comes from I_o by a subtraction that loses digits when the centre
      * of mass is far from the origin: the scale includes m |c|^2. */
     for (k = 0; k < 6; ++k)
@@ -145,5 +149,5 @@ poe_status poe_inertia_matrix(const poe_inertia *G, poe_real out[36])
     for (i = 0; i < 3; ++i)
         for (j = 0; j < 3; ++j)
             out[6 * (j + 3) + i] = out[6 * i + j + 3];
-    return POE_OK;
+    return inertia_finite(G) ? POE_OK : POE_ERR_NONFINITE; /* out is written either way */
 }

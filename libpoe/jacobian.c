@@ -45,5 +45,5 @@ poe_status poe_jacobian(const poe_model *m, poe_data *d, const poe_real *q, int 
         for (r = 0; r < 6; ++r)
             J[r * n + j] = col[r];
     }
-    return POE_OK;
+    return all_finite(J, 6 * n) ? POE_OK : POE_ERR_NONFINITE;
 }

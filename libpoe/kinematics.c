@@ -16,5 +16,9 @@ poe_status poe_forward_kinematics(const poe_model *m, poe_data *d, const poe_rea
     d->linearized = 0; /* s changes: an earlier linearization is void */
     for (i = 0; i < m->n; ++i)
         joint_pose(m, d, i, q[i]);
+    /* far-out positions (a prismatic joint at 1e300 m) overflow */
+    for (i = 0; i < m->n; ++i)
+        if (!tf_finite(&d->X[i]) || !all_finite(d->s[i], 6))
+            return POE_ERR_NONFINITE;
     return POE_OK;
 }

@@ -38,6 +38,16 @@
 #define POE_TOL_UNIT 1e-9
 #endif
 
+/* A pivot of the mass matrix (Cholesky, ABA) at most this fraction of its
+ * diagonal entry is rounding noise: the matrix is singular to working
+ * precision, and a solve with it would return accelerations without a
+ * correct digit. n is the number of joints. (Measured: two joints on one
+ * axis with a massless link between them leave pivots of up to 150 eps
+ * times the diagonal in the CRBA matrix and 92 eps in ABA, where they are
+ * 0 in exact arithmetic; a ZYZ wrist at q2 from gimbal lock has
+ * 2 q2^2.) */
+#define POE_TOL_SINGULAR(n) ((poe_real)(100 * (n)) * POE_EPS)
+
 /* Index of (r, c) in a packed symmetric 3x3 (xx, xy, xz, yy, yz, zz). */
 static const int SYM[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
 
@@ -413,6 +423,10 @@ static inline poe_status model_check_topology(const poe_model *m)
             return POE_ERR_PARENT;
     return POE_OK;
 }
+
+/* 1 if T's rotation is orthonormal with det +1, to POE_TOL_UNIT, as
+ * poe_model_validate requires of every M_i (model.c). */
+int poe_transform_is_rigid(const poe_transform *T);
 
 /* Internal functions without the argument checks of the public ones, for
  * callers that checked once (poe_effort). */

@@ -2,8 +2,8 @@
 #include "poe/inertia.h"
 #include "lie.h"
 
-/* R orthonormal with det +1, to POE_TOL_UNIT. */
-static int is_rigid(const poe_transform *T)
+/* R orthonormal with det +1, to POE_TOL_UNIT (lie.h). */
+int poe_transform_is_rigid(const poe_transform *T)
 {
     const poe_real(*R)[3] = T->R;
     int i, j;
@@ -34,7 +34,7 @@ static poe_status check_joint(const poe_model *m, int i)
         return POE_ERR_PARENT;
     if (!tf_finite(&m->M[i]) || !all_finite(m->S[i], 6))
         return POE_ERR_NONFINITE;
-    if (!is_rigid(&m->M[i]))
+    if (!poe_transform_is_rigid(&m->M[i]))
         return POE_ERR_TRANSFORM;
     if (!is_unit_screw(m->S[i]))
         return POE_ERR_AXIS;

@@ -33,6 +33,10 @@ static const poe_real coef_F[NTERMS] = { /* (2 t - 3 sin t + t cos t) / (2 t^5) 
     -1.0 / 217945728000.0, 1.0 / 50812489728000.0, -1.0 / 15205637551104000.0,
     1.0 / 5676771352412160000.0};
 
+/* Results are checked too: finite inputs near the limits of poe_real can
+ * overflow. */
+#define FINITE_OR_ERR(x, count) (all_finite((x), (count)) ? POE_OK : POE_ERR_NONFINITE)
+
 static poe_real series(const poe_real c[NTERMS], poe_real x)
 {
     poe_real r = c[NTERMS - 1];
@@ -125,7 +129,7 @@ poe_status poe_transform_to_matrix(const poe_transform *T, poe_real H[16])
     }
     H[12] = H[13] = H[14] = 0;
     H[15] = 1;
-    return POE_OK;
+    return tf_finite(T) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_transform_from_matrix(const poe_real H[16], poe_transform *T)
@@ -157,7 +161,7 @@ poe_status poe_so3_exp(const poe_real w[3], poe_real R[9])
     wc[0] = w[0], wc[1] = w[1], wc[2] = w[2];
     k = exp_coefs(norm3(wc));
     skew_poly(wc, 1, k.A, k.B, R);
-    return POE_OK;
+    return FINITE_OR_ERR(R, 9); /* |w|^2 overflows for |w| > 1e154 */
 }
 
 /* theta = atan2(|s|, (tr R - 1)/2) with s = vee(R - R^T)/2 = sin(theta) n
@@ -196,12 +200,18 @@ static void so3_log(const poe_real R[9], poe_real w[3])
 
 poe_status poe_so3_log(const poe_real R[9], poe_real w[3])
 {
+    poe_transform T;
+    int i;
     if (!R || !w)
         return POE_ERR_NULL;
     if (!all_finite(R, 9))
         return POE_ERR_NONFINITE;
+    for (i = 0; i < 9; ++i)
+        T.R[i / 3][i % 3] = R[i];
+    if (!poe_transform_is_rigid(&T)) /* no logarithm (-1 has none: NaN) */
+        return POE_ERR_TRANSFORM;
     so3_log(R, w);
-    return POE_OK;
+    return FINITE_OR_ERR(w, 3);
 }
 
 poe_status poe_so3_left_jacobian(const poe_real w[3], poe_real J[9])
@@ -215,7 +225,7 @@ poe_status poe_so3_left_jacobian(const poe_real w[3], poe_real J[9])
     wc[0] = w[0], wc[1] = w[1], wc[2] = w[2];
     k = exp_coefs(norm3(wc));
     skew_poly(wc, 1, k.B, k.C, J);
-    return POE_OK;
+    return FINITE_OR_ERR(J, 9);
 }
 
 poe_status poe_so3_left_jacobian_inv(const poe_real w[3], poe_real Jinv[9])
@@ -227,7 +237,7 @@ poe_status poe_so3_left_jacobian_inv(const poe_real w[3], poe_real Jinv[9])
         return POE_ERR_NONFINITE;
     wc[0] = w[0], wc[1] = w[1], wc[2] = w[2];
     skew_poly(wc, 1, (poe_real)-0.5, coef_Dt(norm3(wc)), Jinv);
-    return POE_OK;
+    return FINITE_OR_ERR(Jinv, 9); /* it has poles at |w| = 2 pi k */
 }
 
 /* exp([xi]) = [exp([w])  J_l(w) v; 0 1] */
@@ -253,7 +263,7 @@ poe_status poe_se3_exp(const poe_real S[6], poe_real theta, poe_transform *T)
         T->R[i][2] = R[3 * i + 2];
         T->p[i] = Jl[3 * i] * v[0] + Jl[3 * i + 1] * v[1] + Jl[3 * i + 2] * v[2];
     }
-    return POE_OK;
+    return tf_finite(T) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_se3_log(const poe_transform *T, poe_real xi[6])
@@ -264,6 +274,8 @@ poe_status poe_se3_log(const poe_transform *T, poe_real xi[6])
         return POE_ERR_NULL;
     if (!tf_finite(T))
         return POE_ERR_NONFINITE;
+    if (!poe_transform_is_rigid(T))
+        return POE_ERR_TRANSFORM;
     for (i = 0; i < 9; ++i)
         R[i] = T->R[i / 3][i % 3];
     so3_log(R, w);
@@ -272,7 +284,7 @@ poe_status poe_se3_log(const poe_transform *T, poe_real xi[6])
         xi[i] = w[i];
         xi[i + 3] = Jinv[3 * i] * T->p[0] + Jinv[3 * i + 1] * T->p[1] + Jinv[3 * i + 2] * T->p[2];
     }
-    return POE_OK;
+    return FINITE_OR_ERR(xi, 6);
 }
 
 poe_status poe_se3_mul(const poe_transform *A, const poe_transform *B, poe_transform *AB)
@@ -284,7 +296,7 @@ poe_status poe_se3_mul(const poe_transform *A, const poe_transform *B, poe_trans
         return POE_ERR_NONFINITE;
     tf_mul(A, B, &C);
     *AB = C;
-    return POE_OK;
+    return tf_finite(&C) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_se3_inv(const poe_transform *T, poe_transform *Tinv)
@@ -302,7 +314,7 @@ poe_status poe_se3_inv(const poe_transform *T, poe_transform *Tinv)
     for (i = 0; i < 3; ++i)
         C.p[i] = -C.p[i];
     *Tinv = C;
-    return POE_OK;
+    return tf_finite(&C) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 /* The maps below compute into a temporary so that out may alias an input. */
@@ -328,7 +340,7 @@ poe_status poe_se3_Ad(const poe_transform *T, const poe_real V[6], poe_real out[
         return s;
     twist_Ad(T, V, r);
     v6_copy(r, out);
-    return POE_OK;
+    return FINITE_OR_ERR(out, 6);
 }
 
 poe_status poe_se3_Ad_inv(const poe_transform *T, const poe_real V[6], poe_real out[6])
@@ -339,7 +351,7 @@ poe_status poe_se3_Ad_inv(const poe_transform *T, const poe_real V[6], poe_real 
         return s;
     twist_Ad_inv(T, V, r);
     v6_copy(r, out);
-    return POE_OK;
+    return FINITE_OR_ERR(out, 6);
 }
 
 poe_status poe_se3_Ad_dual(const poe_transform *T, const poe_real F[6], poe_real out[6])
@@ -350,7 +362,7 @@ poe_status poe_se3_Ad_dual(const poe_transform *T, const poe_real F[6], poe_real
         return s;
     wrench_to_child(T, F, r);
     v6_copy(r, out);
-    return POE_OK;
+    return FINITE_OR_ERR(out, 6);
 }
 
 poe_status poe_se3_ad(const poe_real V[6], const poe_real X[6], poe_real out[6])
@@ -361,7 +373,7 @@ poe_status poe_se3_ad(const poe_real V[6], const poe_real X[6], poe_real out[6])
         return s;
     twist_ad(V, X, r);
     v6_copy(r, out);
-    return POE_OK;
+    return FINITE_OR_ERR(out, 6);
 }
 
 poe_status poe_se3_ad_dual(const poe_real V[6], const poe_real F[6], poe_real out[6])
@@ -374,7 +386,7 @@ poe_status poe_se3_ad_dual(const poe_real V[6], const poe_real F[6], poe_real ou
     wrench_cross(V, F, r); /* ad*_V F = -(V x* F) */
     for (k = 0; k < 6; ++k)
         out[k] = -r[k];
-    return POE_OK;
+    return FINITE_OR_ERR(out, 6);
 }
 
 /* Writes the 3x3 block B at row r0, column c0 of the 6x6 A. */
@@ -411,7 +423,7 @@ poe_status poe_se3_Ad_matrix(const poe_transform *T, poe_real A[36])
     skew(T->p, P);
     mat3_mul(P, R, PR);
     block_lower(R, PR, A);
-    return POE_OK;
+    return FINITE_OR_ERR(A, 36);
 }
 
 /* ad_V = [[w] 0; [v] [w]] */
@@ -425,7 +437,7 @@ poe_status poe_se3_ad_matrix(const poe_real V[6], poe_real A[36])
     skew(V, W);
     skew(V + 3, U);
     block_lower(W, U, A);
-    return POE_OK;
+    return FINITE_OR_ERR(A, 36);
 }
 
 /* Q(w, v) of Barfoot eq. 7.86c, the coupling block of the SE(3) left
@@ -482,7 +494,7 @@ poe_status poe_se3_left_jacobian(const poe_real xi[6], poe_real J[36])
     skew_poly(w, 1, k.B, k.C, Jw);
     se3_Q(w, v, Q);
     block_lower(Jw, Q, J);
-    return POE_OK;
+    return FINITE_OR_ERR(J, 36);
 }
 
 /* J_l^-1 = [J^-1 0; -J^-1 Q J^-1  J^-1] */
@@ -503,5 +515,5 @@ poe_status poe_se3_left_jacobian_inv(const poe_real xi[6], poe_real Jinv[36])
     for (i = 0; i < 9; ++i)
         T2[i] = -T2[i];
     block_lower(Ji, T2, Jinv);
-    return POE_OK;
+    return FINITE_OR_ERR(Jinv, 36);
 }

@@ -123,6 +123,8 @@ poe_status poe_trajectory_variables(const poe_trajectory *tr, const poe_real *P,
     if (!P || !x)
         return POE_ERR_NULL;
     n = tr->n;
+    if (!all_finite(P, tr->basis.m * n)) /* the rows of fixed ends too */
+        return POE_ERR_NONFINITE;
     for (i = 0; i < tr->basis.m; ++i) {
         const int s = source_row(tr, i);
         if (s >= 0)
@@ -154,7 +156,8 @@ poe_status poe_trajectory_straight_line(const poe_trajectory *tr, const poe_real
             for (j = 0; j < n; ++j)
                 x[s * n + j] = q0[j] + f * (q1[j] - q0[j]);
     }
-    return POE_OK;
+    /* q1 - q0 overflows for ends near the limits of poe_real */
+    return all_finite(x, poe_trajectory_num_variables(tr)) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_trajectory_gradient(const poe_trajectory *tr, const poe_real *dP, poe_real *dx)
@@ -166,6 +169,8 @@ poe_status poe_trajectory_gradient(const poe_trajectory *tr, const poe_real *dP,
     if (!dP || !dx)
         return POE_ERR_NULL;
     n = tr->n;
+    if (!all_finite(dP, tr->basis.m * n)) /* the rows of fixed ends too */
+        return POE_ERR_NONFINITE;
     nx = poe_trajectory_num_variables(tr);
     for (i = 0; i < nx; ++i)
         dx[i] = 0;
@@ -236,7 +241,11 @@ poe_status poe_trajectory_eval(const poe_trajectory *tr, const poe_real *P, poe_
         if (qddd)
             qddd[j] /= T * T * T;
     }
-    return POE_OK;
+    /* a short T overflows the derivatives (and T * T can underflow) */
+    return (!qd || all_finite(qd, tr->n)) && (!qdd || all_finite(qdd, tr->n)) &&
+                   (!qddd || all_finite(qddd, tr->n))
+               ? POE_OK
+               : POE_ERR_NONFINITE;
 }
 
 poe_status poe_trajectory_eval_dT(const poe_trajectory *tr, const poe_real *P, poe_real T,
@@ -255,5 +264,5 @@ poe_status poe_trajectory_eval_dT(const poe_trajectory *tr, const poe_real *P, p
         dqd_dT[j] = -qd[j] / T;
         dqdd_dT[j] = -2 * qdd[j] / T;
     }
-    return POE_OK;
+    return all_finite(dqd_dT, tr->n) && all_finite(dqdd_dT, tr->n) ? POE_OK : POE_ERR_NONFINITE;
 }

@@ -6,7 +6,13 @@
 
 /* qdd = M(q)^-1 (tau - C(q, qd) qd - g(q)): the accelerations that the
  * torques tau produce. POE_ERR_SINGULAR if an articulated inertia about a
- * joint axis is not positive (a massless end of a chain). */
+ * joint axis, S_i^T IA_i S_i, is not above 100 n eps times the composite
+ * one, S_i^T Ic_i S_i (the diagonal entry M_ii): M(q) is singular to working
+ * precision, as with a massless end of a chain, two joints on one axis with
+ * only massless links between them, or a ZYZ wrist of three joints with
+ * massless inner links within about 2e-7 rad (double; 4e-3 rad in float)
+ * of gimbal lock. Uses d->Ic as scratch (which voids a linearization by
+ * poe_rnea_linearize). */
 poe_status poe_aba(const poe_model *m, poe_data *d, const poe_real *q, const poe_real *qd,
                    const poe_real *tau, poe_real *qdd);
 

@@ -29,8 +29,9 @@ typedef struct poe_bspline {
 poe_status poe_bspline_uniform(poe_bspline *b, int degree, int m, poe_real t0, poe_real t1);
 
 /* The basis of any knot vector (m + degree + 1 values): non-decreasing,
- * finite, no knot repeated more than degree + 1 times, and a domain
- * knots[degree] < knots[m] (else POE_ERR_KNOTS). */
+ * finite, no knot repeated more than degree + 1 times, no nonzero
+ * difference of neighbours below the smallest normal number (DBL_MIN or
+ * FLT_MIN), and a domain knots[degree] < knots[m] (else POE_ERR_KNOTS). */
 poe_status poe_bspline_init(poe_bspline *b, int degree, int m, const poe_real *knots);
 
 /* Checks a basis however it was made (e.g. a static initializer). */
@@ -43,7 +44,8 @@ poe_status poe_bspline_domain(const poe_bspline *b, poe_real *t0, poe_real *t1);
  * nderiv (0..3): *first receives the index of the first nonzero function,
  * and B[k * (p + 1) + r] = d^k B_{first + r} / dt^k (t) for k = 0..nderiv,
  * r = 0..p (B holds (nderiv + 1)(p + 1) values). t outside the domain gives
- * POE_ERR_ARGUMENT. Derivatives above the degree are zero. */
+ * POE_ERR_ARGUMENT. Derivatives above the degree are zero. Derivatives grow
+ * as 1 / span^k: one that overflows gives POE_ERR_NONFINITE. */
 poe_status poe_bspline_basis(const poe_bspline *b, poe_real t, int nderiv, int *first,
                              poe_real *B);
 

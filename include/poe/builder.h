@@ -37,7 +37,10 @@ poe_status poe_builder_init(poe_builder *b, poe_model *model, const poe_real gra
  * joints, may then be NULL) is the rotation axis through its origin or the
  * direction of translation. G (NULL for massless) is the body's inertia in
  * its own frame. Limits are +-infinity until poe_builder_set_limits(). The
- * new body's index goes to *body (may be NULL). */
+ * new body's index goes to *body (may be NULL). M must be rigid
+ * (POE_ERR_TRANSFORM), as poe_model_validate() requires of the joints' M,
+ * and the new frame finite (POE_ERR_NONFINITE); on any error the builder
+ * is left as it was. */
 poe_status poe_builder_add(poe_builder *b, int parent, poe_joint_type type,
                            const poe_transform *M, const poe_real axis[3],
                            const poe_inertia *G, int *body);

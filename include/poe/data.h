@@ -40,7 +40,7 @@ typedef struct poe_data {
     poe_real hl[POE_N][6];      /* its momentum Il_i v_i */
     poe_real h[POE_N][6];       /* momentum of the subtree of i */
     poe_real f[POE_N][6];       /* wrench on the subtree of i, base frame */
-    poe_inertia Ic[POE_N];      /* composite inertia of the subtree of i, base frame */
+    poe_inertia Ic[POE_N];      /* composite inertia of the subtree of i, base frame (ABA: frame i) */
     poe_real Bw[POE_N][6];      /* d/dt Ic: its angular block, packed symmetric (see rnea_derivatives.c) */
     poe_real dv[POE_N][6];      /* c_i = v_{parent} x s_i */
     poe_real da[POE_N][6];      /* g_i = v_{parent} x c_i + a_{parent} x s_i */

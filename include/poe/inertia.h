@@ -1,4 +1,6 @@
-/* poe/inertia.h - spatial inertias: construction, change of frame, checks. */
+/* poe/inertia.h - spatial inertias: construction, change of frame, checks.
+ * Every function returns POE_ERR_NULL for a NULL pointer and
+ * POE_ERR_NONFINITE for NaN or Inf in an input or a result. */
 #ifndef POE_INERTIA_H
 #define POE_INERTIA_H
 
@@ -35,7 +37,8 @@ poe_status poe_inertia_com(const poe_inertia *G, poe_real c[3], poe_real Ic[6]);
  * parameter identification", RA-L 2017). */
 poe_status poe_inertia_check(const poe_inertia *G);
 
-/* The 6x6 matrix of G on (w, v) twists, row-major. */
+/* The 6x6 matrix of G on (w, v) twists, row-major (written even when G is
+ * not finite, with POE_ERR_NONFINITE). */
 poe_status poe_inertia_matrix(const poe_inertia *G, poe_real out[36]);
 
 #endif

@@ -12,7 +12,8 @@
  *   transposes: Ad*_T = (Ad_T)^T, ad*_V = (ad_V)^T (paper, Figure 1).
  *
  * Every function returns POE_ERR_NULL for a NULL pointer and
- * POE_ERR_NONFINITE for NaN or Inf in an input; outputs may alias inputs. */
+ * POE_ERR_NONFINITE for NaN or Inf in an input or a result (finite inputs
+ * near the limits of poe_real can overflow); outputs may alias inputs. */
 #ifndef POE_SE3_H
 #define POE_SE3_H
 
@@ -31,7 +32,9 @@ poe_status poe_transform_from_matrix(const poe_real H[16], poe_transform *T);
 
 /* R = exp([w]) (Rodrigues); |w| is the angle [rad]. */
 poe_status poe_so3_exp(const poe_real w[3], poe_real R[9]);
-/* w = log(R) with |w| in [0, pi]; accurate near 0 and near pi. */
+/* w = log(R) with |w| in [0, pi]; accurate near 0 and near pi (at pi,
+ * where -w is a logarithm too, either may come). R must be a rotation, to
+ * the tolerance of poe_model_validate() (else POE_ERR_TRANSFORM). */
 poe_status poe_so3_log(const poe_real R[9], poe_real w[3]);
 /* Left Jacobian of SO(3): exp([w + dw]) = exp([J_l(w) dw]) exp([w]) + O(dw^2). */
 poe_status poe_so3_left_jacobian(const poe_real w[3], poe_real J[9]);
@@ -40,7 +43,8 @@ poe_status poe_so3_left_jacobian_inv(const poe_real w[3], poe_real Jinv[9]);
 /* T = exp([S] theta): the screw motion of S (any twist, unit or not) for
  * the amount theta. */
 poe_status poe_se3_exp(const poe_real S[6], poe_real theta, poe_transform *T);
-/* xi = log(T), the twist with exp([xi]) = T and |xi_w| in [0, pi]. */
+/* xi = log(T), the twist with exp([xi]) = T and |xi_w| in [0, pi]; T's
+ * rotation as for poe_so3_log. */
 poe_status poe_se3_log(const poe_transform *T, poe_real xi[6]);
 poe_status poe_se3_mul(const poe_transform *A, const poe_transform *B, poe_transform *AB);
 poe_status poe_se3_inv(const poe_transform *T, poe_transform *Tinv);
