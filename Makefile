@@ -8,7 +8,10 @@
 #   make CC=clang test   with clang
 #   make sanitize        C tests under AddressSanitizer + UBSan (clang)
 #   make fuzz            each fuzz target for FUZZ_SECONDS (default 10) s (tests/fuzz)
-#   make cross           the core for Cortex-M4F (float) and Cortex-M7 (double)
+#   make cross           the core for Cortex-M4F (float) and Cortex-M7 (double), and the
+#                        servo loop firmware (examples/servo_loop.c) for the M4F
+#   make servo-count     instructions per servo tick on the host (callgrind)
+#   make servo-model     regenerate examples/servo/puma762.h (poe export-c)
 #   make bench           benchmarks (bench/RESULTS.md)
 #   make demo            solve and draw the example problems into out/ (tools/demo.py)
 #   make install PREFIX=/usr/local DESTDIR=
@@ -56,7 +59,7 @@ FUZZ_TARGETS := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c)
 FUZZ_REPLAY := $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz_%)
 
 .PHONY: all test test-c test-py check golden sanitize cross bench demo demo-run install clean \
-        fuzz fuzz-build fuzz-merge
+        fuzz fuzz-build fuzz-merge servo-count servo-model
 all: $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(OPT_LIBS)
 
 $(BUILD)/obj/%.o: libpoe/%.c $(HDR) | $(BUILD)/obj
@@ -88,15 +91,21 @@ $(BUILD)/tests/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a |
 	  -DFUZZ_NAME='"fuzz_$*"' -DFUZZ_DIRS='"tests/fuzz/corpus/$* tests/fuzz/regressions/$*"' \
 	  $< $(BUILD)/libpoe.a -lm -o $@
 
-test-c: $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY)
-	@sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) tests/check_cross.sh \
-	  tests/check_install.sh
+# The servo loop example closes the loop around a simulated arm and checks
+# that it tracks (examples/servo_loop.c).
+SERVO := $(BUILD)/examples/servo_loop
+$(SERVO): examples/servo/puma762.h
+
+test-c: $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(SERVO)
+	@sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(SERVO) tests/check_cross.sh \
+	  tests/check_servo_firmware.sh tests/check_install.sh
 
 # make test: the C tests (the list of test-c; keep the two in step), then the
 # Python tests, in one sum.
-test: $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(BUILD)/libpoe.a
-	@$(PYTEST_ENV) sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) \
-	  tests/check_cross.sh tests/check_install.sh tests/python/run.sh
+test: $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(SERVO) $(BUILD)/libpoe.a
+	@$(PYTEST_ENV) sh tests/run_tests.sh $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(SERVO) \
+	  tests/check_cross.sh tests/check_servo_firmware.sh tests/check_install.sh \
+	  tests/python/run.sh
 
 # The Python front end (bindings/python) built into $(BUILD)/python and tested
 # by pytest against Pinocchio (tests/python/run.sh). It is double only and is
@@ -162,6 +171,32 @@ cross:
 	  EXTRA_CFLAGS="$(CROSS_M4F) -fno-math-errno" build/cross-m4f/libpoe.a
 	$(MAKE) BUILD=build/cross-m7 CC=$(CROSS_CC) FLOAT=0 \
 	  EXTRA_CFLAGS="$(CROSS_M7) -fno-math-errno" build/cross-m7/libpoe.a
+	$(MAKE) BUILD=build/cross-m4f-servo CC=$(CROSS_CC) FLOAT=1 MAX_JOINTS=6 \
+	  EXTRA_CFLAGS="$(CROSS_M4F) -fno-math-errno -ffunction-sections -fdata-sections" \
+	  build/cross-m4f-servo/servo_loop.elf
+
+# The servo loop as Cortex-M4F firmware: its own start-up code and memory
+# map (examples/servo/), newlib-nano's libc and libm, no heap; the map file
+# servo_loop.map shows what was linked (tests/check_servo_firmware.sh).
+SERVO_FW_DEPS := examples/servo_loop.c examples/servo/puma762.h examples/servo/startup_m4f.c \
+                 examples/servo/m4f.ld
+$(BUILD)/servo_loop.elf: $(SERVO_FW_DEPS) $(BUILD)/libpoe.a
+	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) -Wdouble-promotion -DSERVO_FIRMWARE \
+	  -c examples/servo_loop.c -o $(BUILD)/servo_loop.o
+	$(CC) -std=c99 -Wall -Wextra -Werror $(OPT) $(EXTRA_CFLAGS) \
+	  -c examples/servo/startup_m4f.c -o $(BUILD)/startup_m4f.o
+	$(CC) $(EXTRA_CFLAGS) -nostartfiles --specs=nano.specs -T examples/servo/m4f.ld \
+	  -Wl,--gc-sections -Wl,-Map=$(BUILD)/servo_loop.map $(BUILD)/startup_m4f.o \
+	  $(BUILD)/servo_loop.o $(BUILD)/libpoe.a -lm -o $@
+
+servo-count: $(SERVO)
+	@sh tools/servo_count.sh $(BUILD)
+
+# The servo's model from the paper's Puma 762 (needs the Python package).
+servo-model: $(BUILD)/libpoe.a
+	@$(PYTEST_ENV) PYTEST=1 sh tests/python/run.sh --build-only
+	PYTHONPATH=$(BUILD)/python python3 -m poe export-c data/models/puma762.urdf --name puma762 \
+	  -o examples/servo/puma762.h
 
 # make demo: checks what it needs (tools/demo.py --check) and, if something is
 # missing, runs tools/setup.sh (as root; otherwise says so and stops); then,
