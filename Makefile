@@ -3,11 +3,14 @@
 #   make                 libpoe.a and libpoe.so in build/cc-double/ (build/cc-float/ with FLOAT=1)
 #   make test            C tests, then the Python tests; ends "N passed, N failed"
 #   make test-py         the Python tests only (bindings/python against Pinocchio)
-#   make check           test in double and float, with gcc and clang, and sanitize
+#   make check           test in double and float, with gcc and clang, sanitize, fuzz
+#                        (10 s a target), memcheck and test-py-asan (tests/check_all.sh)
 #   make FLOAT=1 test    the same with poe_real = float
 #   make CC=clang test   with clang
 #   make sanitize        C tests under AddressSanitizer + UBSan (clang)
 #   make fuzz            each fuzz target for FUZZ_SECONDS (default 10) s (tests/fuzz)
+#   make memcheck        C tests under valgrind memcheck
+#   make test-py-asan    the Python tests with the extension built with AddressSanitizer
 #   make cross           the core for Cortex-M4F (float) and Cortex-M7 (double), and the
 #                        servo loop firmware (examples/servo_loop.c) for the M4F
 #   make servo-count     instructions per servo tick on the host (callgrind)
@@ -59,7 +62,7 @@ FUZZ_TARGETS := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c)
 FUZZ_REPLAY := $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz_%)
 
 .PHONY: all test test-c test-py check golden sanitize cross bench demo demo-run install clean \
-        fuzz fuzz-build fuzz-merge servo-count servo-model
+        fuzz fuzz-build fuzz-merge memcheck memcheck-run test-py-asan servo-count servo-model
 all: $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(OPT_LIBS)
 
 $(BUILD)/obj/%.o: libpoe/%.c $(HDR) | $(BUILD)/obj
@@ -119,6 +122,25 @@ test-py: $(BUILD)/libpoe.a
 
 check:
 	@sh tests/check_all.sh
+
+# The Python tests once more, with the extension (the core and the glue)
+# built with AddressSanitizer by the interpreter's compiler (gcc), whose
+# runtime LD_PRELOAD puts first (with libstdc++, so that it can intercept
+# the C++ exceptions of other extensions, matplotlib's); leaks are not
+# checked (the interpreter's own). In build/asan-py; its C test programs
+# (test_export_c) compile the core from source, uninstrumented. The CasADi
+# comparisons are left out: CasADi loads its plugins with RTLD_DEEPBIND,
+# which the sanitizer runtime cannot run. setuptools keeps its objects in
+# bindings/python/build and bindings/python/libpoe and reuses them whatever
+# the flags: the instrumented ones are removed before and after.
+ASAN_PY_FLAGS := -g -fsanitize=address -fno-omit-frame-pointer
+test-py-asan:
+	@rm -rf bindings/python/build bindings/python/libpoe; \
+	CFLAGS="$(ASAN_PY_FLAGS)" LDFLAGS="-fsanitize=address" BUILD=build/asan-py PYTEST=1 \
+	  PYTEST_PRELOAD="$$($${PYCC:-gcc} -print-file-name=libasan.so) $$($${PYCC:-gcc} -print-file-name=libstdc++.so.6)" \
+	  PYTEST_ARGS="--ignore=tests/python/test_casadi.py" \
+	  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 sh tests/run_tests.sh tests/python/run.sh; \
+	rc=$$?; rm -rf bindings/python/build bindings/python/libpoe; exit $$rc
 
 # Regenerate the golden data (needs Pinocchio, PyPI pin): the reference
 # dynamics, then the optimized motions of the paper's examples. Commit the
@@ -188,6 +210,13 @@ $(BUILD)/servo_loop.elf: $(SERVO_FW_DEPS) $(BUILD)/libpoe.a
 	$(CC) $(EXTRA_CFLAGS) -nostartfiles --specs=nano.specs -T examples/servo/m4f.ld \
 	  -Wl,--gc-sections -Wl,-Map=$(BUILD)/servo_loop.map $(BUILD)/startup_m4f.o \
 	  $(BUILD)/servo_loop.o $(BUILD)/libpoe.a -lm -o $@
+
+# Valgrind memcheck over the C test programs, built with -g in their own
+# directory (tests/memcheck.sh; suppressions in tests/memcheck.supp).
+memcheck:
+	@$(MAKE) --no-print-directory BUILD=build/memcheck EXTRA_CFLAGS=-g memcheck-run
+memcheck-run: $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(SERVO)
+	@sh tests/memcheck.sh $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(SERVO)
 
 servo-count: $(SERVO)
 	@sh tools/servo_count.sh $(BUILD)

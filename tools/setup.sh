@@ -28,7 +28,8 @@ fi
 # Pinocchio with example-robot-data. poe render and poe plot (make demo):
 # OpenCV (headless) to draw and write MPEG-4 video, imageio-ffmpeg for its
 # ffmpeg with libx264 (H.264 video, which browsers play), matplotlib.
+# make fuzz: atheris (libFuzzer for Python) for the URDF loader's harness.
 PIP_BREAK_SYSTEM_PACKAGES=1 python3 -m pip install --quiet --disable-pip-version-check \
     --root-user-action=ignore "cffi>=1.15" "numpy>=1.22" "setuptools>=64" wheel pytest \
     casadi==3.8.2 pin==4.1.0 example-robot-data==6.0.0 \
-    "opencv-python-headless>=4.6,<6" "matplotlib>=3.5" "imageio-ffmpeg>=0.4.9"
+    "opencv-python-headless>=4.6,<6" "matplotlib>=3.5" "imageio-ffmpeg>=0.4.9" atheris==3.0.0

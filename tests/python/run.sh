@@ -9,6 +9,8 @@
 #   PYTEST_WHY    why it is skipped
 #   MAX_JOINTS    POE_MAX_JOINTS of the build, passed to the package build
 #   PYTHON        the interpreter (default python3)
+#   PYTEST_PRELOAD  LD_PRELOAD for pytest only (make test-py-asan: libasan)
+#   PYTEST_ARGS   more pytest arguments (make test-py-asan: --ignore=...)
 set -u
 BUILD=${BUILD:-build/cc-double}
 PYTHON=${PYTHON:-python3}
@@ -30,8 +32,9 @@ fi
 [ "${1:-}" = --build-only ] && exit 0
 xml="$BUILD/pytest.xml"
 rm -f "$xml"
-PYTHONPATH="$out" POE_TESTS_REQUIRE_PIN=1 POE_LIBPOE_A="$BUILD/libpoe.a" \
-    "$PYTHON" -m pytest -q -p no:cacheprovider --junitxml="$xml" tests/python
+env ${PYTEST_PRELOAD:+LD_PRELOAD="$PYTEST_PRELOAD"} PYTHONPATH="$out" POE_TESTS_REQUIRE_PIN=1 \
+    POE_LIBPOE_A="$BUILD/libpoe.a" "$PYTHON" -m pytest -q -p no:cacheprovider --junitxml="$xml" \
+    ${PYTEST_ARGS:-} tests/python
 rc=$?
 counts=$("$PYTHON" - "$xml" <<'EOF'
 import sys, xml.etree.ElementTree as ET

@@ -1,0 +1,34 @@
+#!/bin/sh
+# Runs each test program under valgrind memcheck (make memcheck): a test
+# passes if valgrind reports no error (invalid reads or writes, uses of
+# uninitialized values, bad frees, definite leaks) and the program's own
+# checks pass. Ends with "N passed, N failed" (one per program).
+#   sh tests/memcheck.sh PROGRAM...
+if ! command -v valgrind >/dev/null 2>&1; then
+    echo "memcheck: 0 passed, 0 failed, skipped (valgrind not installed)"
+    exit 0
+fi
+passed=0
+failed=0
+for t in "$@"; do
+    log=$t.memcheck.log
+    start=$(date +%s)
+    valgrind --tool=memcheck --error-exitcode=99 --leak-check=full \
+        --errors-for-leak-kinds=definite --show-leak-kinds=definite \
+        --suppressions=tests/memcheck.supp --log-file="$log" "$t" >"$t.memcheck.out" 2>&1
+    rc=$?
+    took=$(($(date +%s) - start))
+    errors=$(sed -n 's/.*ERROR SUMMARY: \([0-9]*\) errors.*/\1/p' "$log" | tail -n 1)
+    summary=$(grep -E '[0-9]+ passed, [0-9]+ failed' "$t.memcheck.out" | tail -n 1)
+    if [ "$rc" -eq 0 ] && [ "${errors:-1}" -eq 0 ]; then
+        echo "memcheck: $(basename "$t"): 0 errors ($summary; ${took} s)"
+        passed=$((passed + 1))
+    else
+        grep -E '^==[0-9]+== (Invalid|Conditional|Use of|Mismatched|[0-9,]+ bytes in)' "$log" |
+            head -n 10
+        echo "FAIL: memcheck: $(basename "$t"): ${errors:-?} errors, exit $rc (log $log)"
+        failed=$((failed + 1))
+    fi
+done
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
