@@ -3,11 +3,18 @@
 #   make                 libpoe.a and libpoe.so in build/cc-double/ (build/cc-float/ with FLOAT=1)
 #   make test            C tests, then the Python tests; ends "N passed, N failed"
 #   make test-py         the Python tests only (bindings/python against Pinocchio)
-#   make check           test in double and float, with gcc and clang, and sanitize
+#   make check           test in double and float, with gcc and clang, sanitize, fuzz
+#                        (10 s a target), memcheck and test-py-asan (tests/check_all.sh)
 #   make FLOAT=1 test    the same with poe_real = float
 #   make CC=clang test   with clang
 #   make sanitize        C tests under AddressSanitizer + UBSan (clang)
-#   make cross           the core for Cortex-M4F (float) and Cortex-M7 (double)
+#   make fuzz            each fuzz target for FUZZ_SECONDS (default 10) s (tests/fuzz)
+#   make memcheck        C tests under valgrind memcheck
+#   make test-py-asan    the Python tests with the extension built with AddressSanitizer
+#   make cross           the core for Cortex-M4F (float) and Cortex-M7 (double), and the
+#                        servo loop firmware (examples/servo_loop.c) for the M4F
+#   make servo-count     instructions per servo tick on the host (callgrind)
+#   make servo-model     regenerate examples/servo/puma762.h (poe export-c)
 #   make bench           benchmarks (bench/RESULTS.md)
 #   make demo            solve and draw the example problems into out/ (tools/demo.py)
 #   make install PREFIX=/usr/local DESTDIR=
@@ -49,8 +56,13 @@ OPT_SRC := $(wildcard libpoe/opt/*.c)
 OPT_OBJ := $(OPT_SRC:libpoe/opt/%.c=$(BUILD)/opt/%.o)
 OPT_LIBS := $(if $(HAVE_IPOPT),$(BUILD)/libpoe_opt.a $(BUILD)/libpoe_opt.so)
 OPT_TESTS := $(if $(HAVE_IPOPT),$(patsubst tests/opt/%.c,$(BUILD)/tests/opt_%,$(wildcard tests/opt/test_*.c)))
+# The fuzz targets (tests/fuzz) built as plain programs that replay the kept
+# inputs: the corpus and the regressions of crashes found and fixed.
+FUZZ_TARGETS := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
+FUZZ_REPLAY := $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz_%)
 
-.PHONY: all test test-c test-py check golden sanitize cross bench demo demo-run install clean
+.PHONY: all test test-c test-py check golden sanitize cross bench demo demo-run install clean \
+        fuzz fuzz-build fuzz-merge memcheck memcheck-run test-py-asan servo-count servo-model
 all: $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(OPT_LIBS)
 
 $(BUILD)/obj/%.o: libpoe/%.c $(HDR) | $(BUILD)/obj
@@ -77,13 +89,25 @@ $(BUILD)/tests/opt_%: tests/opt/%.c tests/check.h tests/models.h $(OPT_LIBS) $(B
 $(BUILD)/tests/%: tests/%.c tests/check.h tests/golden.h tests/models.h $(BUILD)/libpoe.a | $(BUILD)/tests
 	$(CC) $(CPPFLAGS_POE) -Itests $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
 
-# The C suite: the test programs and the checks of the cross and install builds.
-C_SUITE = $(CTESTS) $(OPT_TESTS) tests/check_cross.sh tests/check_install.sh
-test-c: $(CTESTS) $(OPT_TESTS)
+$(BUILD)/tests/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a | $(BUILD)/tests
+	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) -D_POSIX_C_SOURCE=200809L -DFUZZ_REPLAY \
+	  -DFUZZ_NAME='"fuzz_$*"' -DFUZZ_DIRS='"tests/fuzz/corpus/$* tests/fuzz/regressions/$*"' \
+	  $< $(BUILD)/libpoe.a -lm -o $@
+
+# The servo loop example closes the loop around a simulated arm and checks
+# that it tracks (examples/servo_loop.c).
+SERVO := $(BUILD)/examples/servo_loop
+$(SERVO): examples/servo/puma762.h
+
+# The C suite: the test programs, the fuzz replays, the servo loop, and the
+# checks of the cross, firmware and install builds.
+C_PROGRAMS = $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(SERVO)
+C_SUITE = $(C_PROGRAMS) tests/check_cross.sh tests/check_servo_firmware.sh tests/check_install.sh
+test-c: $(C_PROGRAMS)
 	@sh tests/run_tests.sh $(C_SUITE)
 
 # make test: the C suite, then the Python tests, in one sum.
-test: $(CTESTS) $(OPT_TESTS) $(BUILD)/libpoe.a
+test: $(C_PROGRAMS) $(BUILD)/libpoe.a
 	@$(PYTEST_ENV) sh tests/run_tests.sh $(C_SUITE) tests/python/run.sh
 
 # The Python front end (bindings/python) built into $(BUILD)/python and tested
@@ -99,6 +123,25 @@ test-py: $(BUILD)/libpoe.a
 check:
 	@sh tests/check_all.sh
 
+# The Python tests once more, with the extension (the core and the glue)
+# built with AddressSanitizer by the interpreter's compiler (gcc), whose
+# runtime LD_PRELOAD puts first (with libstdc++, so that it can intercept
+# the C++ exceptions of other extensions, matplotlib's); leaks are not
+# checked (the interpreter's own). In build/asan-py; its C test programs
+# (test_export_c) compile the core from source, uninstrumented. The CasADi
+# comparisons are left out: CasADi loads its plugins with RTLD_DEEPBIND,
+# which the sanitizer runtime cannot run. setuptools keeps its objects in
+# bindings/python/build and bindings/python/libpoe and reuses them whatever
+# the flags: the instrumented ones are removed before and after.
+ASAN_PY_FLAGS := -g -fsanitize=address -fno-omit-frame-pointer
+test-py-asan:
+	@rm -rf bindings/python/build bindings/python/libpoe; \
+	CFLAGS="$(ASAN_PY_FLAGS)" LDFLAGS="-fsanitize=address" BUILD=build/asan-py PYTEST=1 \
+	  PYTEST_PRELOAD="$$($${PYCC:-gcc} -print-file-name=libasan.so) $$($${PYCC:-gcc} -print-file-name=libstdc++.so.6)" \
+	  PYTEST_ARGS="--ignore=tests/python/test_casadi.py" \
+	  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 sh tests/run_tests.sh tests/python/run.sh; \
+	rc=$$?; rm -rf bindings/python/build bindings/python/libpoe; exit $$rc
+
 # Regenerate the golden data (needs Pinocchio, PyPI pin): the reference
 # dynamics, then the optimized motions of the paper's examples. Commit the
 # result with the reason in the commit message.
@@ -113,6 +156,33 @@ sanitize:
 	  EXTRA_CFLAGS="-g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
 	  test-c
 
+# Fuzzing (tests/fuzz/README.md): libFuzzer targets for the builder and
+# validation (and every algorithm on the model) and for B-splines and
+# trajectories, built with clang, ASan and UBSan into build/fuzz(-float),
+# and the URDF loader's harness (atheris, or a seeded mutation loop). Each
+# runs FUZZ_SECONDS seconds from the corpus tests/fuzz/corpus/NAME (new
+# inputs go to build/fuzz/corpus/NAME); a crash is saved as
+# build/fuzz/crash-NAME-*. The summary ends "N passed, N failed".
+# make fuzz-merge folds the new inputs into the committed corpus.
+FUZZ_SECONDS ?= 10
+FUZZ_BUILD := build/fuzz$(if $(filter 1,$(FLOAT)),-float)
+FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+fuzz: fuzz-build
+	@$(PYTEST_ENV) BUILD=build/cc-double PYTEST=1 sh tests/python/run.sh --build-only
+	@sh tests/fuzz/run.sh $(FUZZ_BUILD) build/cc-double/python $(FUZZ_SECONDS) $(FUZZ_TARGETS) urdf
+
+fuzz-build:
+	@$(MAKE) --no-print-directory BUILD=$(FUZZ_BUILD) CC=clang OPT=-O1 \
+	  EXTRA_CFLAGS="-g -fsanitize=fuzzer-no-link $(FUZZ_SAN)" \
+	  $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/fuzz/fuzz_%)
+
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) -fsanitize=fuzzer $< $(BUILD)/libpoe.a -lm -o $@
+
+fuzz-merge: fuzz-build
+	@sh tests/fuzz/run.sh --merge $(FUZZ_BUILD) build/cc-double/python 0 $(FUZZ_TARGETS) urdf
+
 # Cross builds for Cortex-M (../shared/NOTES-toolchain.md): float on an M4F,
 # double on an M7. tests/check_cross.sh checks what the objects reference.
 CROSS_CC ?= arm-none-eabi-gcc
@@ -123,6 +193,39 @@ cross:
 	  EXTRA_CFLAGS="$(CROSS_M4F) -fno-math-errno" build/cross-m4f/libpoe.a
 	$(MAKE) BUILD=build/cross-m7 CC=$(CROSS_CC) FLOAT=0 \
 	  EXTRA_CFLAGS="$(CROSS_M7) -fno-math-errno" build/cross-m7/libpoe.a
+	$(MAKE) BUILD=build/cross-m4f-servo CC=$(CROSS_CC) FLOAT=1 MAX_JOINTS=6 \
+	  EXTRA_CFLAGS="$(CROSS_M4F) -fno-math-errno -ffunction-sections -fdata-sections" \
+	  build/cross-m4f-servo/servo_loop.elf
+
+# The servo loop as Cortex-M4F firmware: its own start-up code and memory
+# map (examples/servo/), newlib-nano's libc and libm, no heap; the map file
+# servo_loop.map shows what was linked (tests/check_servo_firmware.sh).
+SERVO_FW_DEPS := examples/servo_loop.c examples/servo/puma762.h examples/servo/startup_m4f.c \
+                 examples/servo/m4f.ld
+$(BUILD)/servo_loop.elf: $(SERVO_FW_DEPS) $(BUILD)/libpoe.a
+	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) -Wdouble-promotion -DSERVO_FIRMWARE \
+	  -c examples/servo_loop.c -o $(BUILD)/servo_loop.o
+	$(CC) -std=c99 -Wall -Wextra -Werror $(OPT) $(EXTRA_CFLAGS) \
+	  -c examples/servo/startup_m4f.c -o $(BUILD)/startup_m4f.o
+	$(CC) $(EXTRA_CFLAGS) -nostartfiles --specs=nano.specs -T examples/servo/m4f.ld \
+	  -Wl,--gc-sections -Wl,-Map=$(BUILD)/servo_loop.map $(BUILD)/startup_m4f.o \
+	  $(BUILD)/servo_loop.o $(BUILD)/libpoe.a -lm -o $@
+
+# Valgrind memcheck over the C test programs, built with -g in their own
+# directory (tests/memcheck.sh; suppressions in tests/memcheck.supp).
+memcheck:
+	@$(MAKE) --no-print-directory BUILD=build/memcheck EXTRA_CFLAGS=-g memcheck-run
+memcheck-run: $(C_PROGRAMS)
+	@sh tests/memcheck.sh $(C_PROGRAMS)
+
+servo-count: $(SERVO)
+	@sh tools/servo_count.sh $(BUILD)
+
+# The servo's model from the paper's Puma 762 (needs the Python package).
+servo-model: $(BUILD)/libpoe.a
+	@$(PYTEST_ENV) PYTEST=1 sh tests/python/run.sh --build-only
+	PYTHONPATH=$(BUILD)/python python3 -m poe export-c data/models/puma762.urdf --name puma762 \
+	  -o examples/servo/puma762.h
 
 # make demo: checks what it needs (tools/demo.py --check) and, if something is
 # missing, runs tools/setup.sh (as root; otherwise says so and stops); then,
