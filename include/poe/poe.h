@@ -16,6 +16,7 @@
 #include "poe/data.h"
 #include "poe/kinematics.h"
 #include "poe/rnea.h"
+#include "poe/rnea_lanes.h"
 #include "poe/rnea_derivatives.h"
 #include "poe/crba.h"
 #include "poe/aba.h"
