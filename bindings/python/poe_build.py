@@ -111,6 +111,8 @@ typedef struct poepy_lock { ...; } poepy_lock;
 int poepy_lock_init(poepy_lock *l);
 void poepy_lock_destroy(poepy_lock *l);
 void poepy_set_gravity(poepy_lock *l, poe_model *m, const double g[3]);
+int poepy_set_threads(int threads);
+const char *poepy_batch_kernel(void);
 
 long long poepy_rnea(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
                      const double *qd, const double *qdd, double *tau);
@@ -139,6 +141,8 @@ poe_status poepy_effort(poepy_lock *l, const poe_model *m, poe_data *d, const po
 GLUE = r"""
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
+#include <stdlib.h>
 #include <string.h>
 #include "poe/poe.h"
 
@@ -147,11 +151,31 @@ GLUE = r"""
 #endif
 
 /* cffi releases the GIL during every call, so threads sharing one Model
- * would share its poe_data: each call holds the Model's mutex. */
-typedef struct poepy_lock { pthread_mutex_t mutex; } poepy_lock;
+ * would share its poe_data: each call holds the Model's mutex. The mutex
+ * also guards the Model's scratch for the batch form of inverse_dynamics
+ * (poe_rnea_lanes), allocated at its first use: one per thread of a batch
+ * (see rnea_batch). */
+#define POEPY_THREADS 2
+typedef struct poepy_lock {
+    pthread_mutex_t mutex;
+    poe_lanes_data *lanes[POEPY_THREADS];
+} poepy_lock;
 
-int poepy_lock_init(poepy_lock *l) { return pthread_mutex_init(&l->mutex, NULL); }
-void poepy_lock_destroy(poepy_lock *l) { pthread_mutex_destroy(&l->mutex); }
+int poepy_lock_init(poepy_lock *l)
+{
+    int t;
+    for (t = 0; t < POEPY_THREADS; ++t)
+        l->lanes[t] = NULL;
+    return pthread_mutex_init(&l->mutex, NULL);
+}
+
+void poepy_lock_destroy(poepy_lock *l)
+{
+    int t;
+    for (t = 0; t < POEPY_THREADS; ++t)
+        free(l->lanes[t]);
+    pthread_mutex_destroy(&l->mutex);
+}
 
 void poepy_set_gravity(poepy_lock *l, poe_model *m, const double g[3])
 {
@@ -188,7 +212,8 @@ static long long poepy_check_row(const double *const *in, int na, int count, int
 
 #define POEPY_FAIL(st, r) poepy_code((st), -1, (r), -1)
 
-static long long rnea_rows(const poe_model *m, poe_data *d, int N, const double *q,
+/* Rows r0..N-1, one poe_rnea each. */
+static long long rnea_rows(const poe_model *m, poe_data *d, int r0, int N, const double *q,
                            const double *qd, const double *qdd, double *tau)
 {
     const int n = m->n;
@@ -196,7 +221,7 @@ static long long rnea_rows(const poe_model *m, poe_data *d, int N, const double 
     long long e;
     int r;
     in[0] = q; in[1] = qd; in[2] = qdd;
-    for (r = 0; r < N; ++r) {
+    for (r = r0; r < N; ++r) {
         const size_t o = (size_t)r * n;
         poe_status st;
         if ((e = poepy_check_row(in, 3, n, r)) != 0)
@@ -205,6 +230,151 @@ static long long rnea_rows(const poe_model *m, poe_data *d, int N, const double 
             return POEPY_FAIL(st, r);
     }
     return 0;
+}
+
+/* The batch form of rnea_rows: POE_LANES rows per poe_rnea_lanes call,
+ * which checks its inputs and results itself. It runs in the build of
+ * libpoe/rnea_lanes.c for AVX2 and FMA (poe_lanes_avx2.c, x86-64 only) when
+ * the CPU has both, else in the default build (SSE2 on x86-64); and, for
+ * POEPY_THREAD_ROWS rows or more, on two threads if poepy_batch_threads
+ * says so, each on its half of the rows with its own scratch. A failing
+ * pass (a non-finite input or result) is redone by rnea_rows from its first
+ * row on, so that the failure code is rnea_rows' own: the first bad row. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(POEPY_NO_AVX2)
+#define POEPY_AVX2 1 /* as poe_lanes_avx2.c */
+#endif
+typedef poe_status (*poepy_lanes_fn)(const poe_model *, poe_lanes_data *, int, const double *,
+                                     const double *, const double *, double *);
+#if POEPY_AVX2
+poe_status poepy_rnea_lanes_avx2(const poe_model *m, poe_lanes_data *d, int count,
+                                 const double *q, const double *qd, const double *qdd,
+                                 double *tau);
+#endif
+
+static poepy_lanes_fn poepy_lanes_kernel(void)
+{
+#if POEPY_AVX2
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
+        return poepy_rnea_lanes_avx2;
+#endif
+    return poe_rnea_lanes;
+}
+
+/* Threads of a batch (poepy_set_threads): 1 = the calling thread only, 2 =
+ * two when the process may use two CPUs, 0 (the default) = two when, in
+ * addition, the load average says that a CPU is free (as libgomp's
+ * OMP_DYNAMIC does): on a busy machine the second thread only waits for a
+ * CPU, and the batch takes longer than on one thread. */
+static int poepy_threads = 0;
+
+int poepy_set_threads(int threads)
+{
+    poepy_threads = threads < 0 ? 0 : threads > POEPY_THREADS ? POEPY_THREADS : threads;
+    return poepy_threads;
+}
+
+/* Which build of poe_rnea_lanes the batches run here, for reports. */
+const char *poepy_batch_kernel(void)
+{
+    return poepy_lanes_kernel() == poe_rnea_lanes ? "baseline (the core's flags)" : "AVX2 + FMA";
+}
+
+#define POEPY_THREAD_ROWS 2048
+
+/* The CPUs this process may run on (1 if unknown). */
+static int poepy_cpus(void)
+{
+#ifdef CPU_COUNT
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) == 0)
+        return CPU_COUNT(&set);
+#endif
+    return 1;
+}
+
+/* 2 if a batch should run on two threads now (see poepy_threads). */
+static int poepy_batch_threads(void)
+{
+    const int cpus = poepy_threads == 1 ? 1 : poepy_cpus();
+    double load;
+    if (cpus < 2)
+        return 1;
+    if (poepy_threads == 2)
+        return 2;
+#if defined(__linux__) || defined(__APPLE__)
+    if (getloadavg(&load, 1) == 1 && load < cpus - 0.5) /* this thread, and a CPU to spare */
+        return 2;
+#else
+    (void)load;
+#endif
+    return 1;
+}
+
+typedef struct poepy_lanes_job {
+    poepy_lanes_fn f;
+    const poe_model *m;
+    poe_lanes_data *ld;
+    int r0, r1, n;
+    const double *q, *qd, *qdd;
+    double *tau;
+    int failed; /* first row of the first failing pass, or -1 */
+} poepy_lanes_job;
+
+static void *poepy_lanes_run(void *arg)
+{
+    poepy_lanes_job *j = (poepy_lanes_job *)arg;
+    int r;
+    j->failed = -1;
+    for (r = j->r0; r < j->r1; r += POE_LANES) {
+        const int c = j->r1 - r < POE_LANES ? j->r1 - r : POE_LANES;
+        const size_t o = (size_t)r * j->n;
+        if (j->f(j->m, j->ld, c, j->q + o, j->qd + o, j->qdd + o, j->tau + o) != POE_OK) {
+            j->failed = r;
+            break;
+        }
+    }
+    return NULL;
+}
+
+static poe_lanes_data *poepy_scratch(poepy_lock *l, int t)
+{
+    if (!l->lanes[t])
+        l->lanes[t] = (poe_lanes_data *)malloc(sizeof(poe_lanes_data));
+    return l->lanes[t];
+}
+
+static long long rnea_batch(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                            const double *q, const double *qd, const double *qdd, double *tau)
+{
+    poepy_lanes_job job[POEPY_THREADS];
+    pthread_t worker;
+    int t, h, threads = 1, failed = -1;
+    if (N < 2 || !poepy_scratch(l, 0))
+        return rnea_rows(m, d, 0, N, q, qd, qdd, tau);
+    if (N >= POEPY_THREAD_ROWS && poepy_batch_threads() == 2 && poepy_scratch(l, 1))
+        threads = 2;
+    h = threads == 2 ? (N / 2 + POE_LANES - 1) / POE_LANES * POE_LANES : N;
+    for (t = 0; t < threads; ++t) { /* thread 0 (this one): rows [0, h); thread 1: [h, N) */
+        job[t].f = poepy_lanes_kernel();
+        job[t].m = m;
+        job[t].ld = l->lanes[t];
+        job[t].r0 = t == 0 ? 0 : h;
+        job[t].r1 = t == 0 ? h : N;
+        job[t].n = m->n;
+        job[t].q = q, job[t].qd = qd, job[t].qdd = qdd, job[t].tau = tau;
+    }
+    if (threads == 2 && pthread_create(&worker, NULL, poepy_lanes_run, &job[1]) != 0) {
+        job[0].r1 = N; /* no thread: all rows here */
+        threads = 1;
+    }
+    poepy_lanes_run(&job[0]);
+    if (threads == 2)
+        pthread_join(worker, NULL);
+    for (t = threads - 1; t >= 0; --t)
+        if (job[t].failed >= 0)
+            failed = job[t].failed;
+    return failed < 0 ? 0 : rnea_rows(m, d, failed, N, q, qd, qdd, tau);
 }
 
 static long long gravity_rows(const poe_model *m, poe_data *d, int N, const double *q,
@@ -366,7 +536,7 @@ static long long jacobian_rows(const poe_model *m, poe_data *d, int N, const dou
 long long poepy_rnea(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
                      const double *qd, const double *qdd, double *tau)
 {
-    POEPY_LOCKED(l, rnea_rows(m, d, N, q, qd, qdd, tau));
+    POEPY_LOCKED(l, rnea_batch(l, m, d, N, q, qd, qdd, tau));
 }
 
 long long poepy_gravity_torque(poepy_lock *l, const poe_model *m, poe_data *d, int N,
@@ -560,6 +730,13 @@ if _MAX_JOINTS and not _MAX_JOINTS.isdigit():
     raise RuntimeError(f"POE_MAX_JOINTS={_MAX_JOINTS!r} is not a number")
 
 _sources = sorted(glob.glob(os.path.join(LIBPOE, "*.c")))
+# libpoe/rnea_lanes.c once more, for AVX2 and FMA (x86-64; the glue picks
+# the build the CPU runs), and 8 states per pass, which suits both builds.
+# POE_NO_AVX2=1 in the environment of the build leaves the second one out.
+_sources.append(os.path.join(HERE, "poe_lanes_avx2.c"))
+_defines = [("POE_LANES", "8")]
+if os.environ.get("POE_NO_AVX2"):
+    _defines.append(("POEPY_NO_AVX2", "1"))
 _ipopt = _IPOPT or {"include_dirs": [], "extra_compile_args": [], "libraries": [],
                     "library_dirs": [], "extra_link_args": []}
 if _IPOPT:
@@ -573,8 +750,8 @@ ffibuilder.set_source(
     sources=[_rel(p) for p in _sources],
     include_dirs=[_rel(INCLUDE), _rel(LIBPOE)] + _ipopt["include_dirs"],
     depends=[_rel(p) for p in sorted(glob.glob(os.path.join(INCLUDE, "poe", "*.h")))
-             + [os.path.join(LIBPOE, "lie.h")]],
-    define_macros=[("POE_MAX_JOINTS", _MAX_JOINTS)] if _MAX_JOINTS else [],
+             + [os.path.join(LIBPOE, "lie.h"), os.path.join(LIBPOE, "rnea_lanes.c")]],
+    define_macros=([("POE_MAX_JOINTS", _MAX_JOINTS)] if _MAX_JOINTS else []) + _defines,
     extra_compile_args=["-O3"] + _ipopt["extra_compile_args"],  # -O3 as the Makefile's core
     libraries=["m", "pthread"] + _ipopt["libraries"],
     library_dirs=_ipopt["library_dirs"],

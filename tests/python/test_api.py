@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import poe
+from conftest import assert_close
 from urdfgen import random_urdf
 
 
@@ -45,6 +46,11 @@ def test_batch_equals_loop(tree: poe.Model, k: int) -> None:
     if isinstance(batch, tuple):
         for j, part in enumerate(batch):
             np.testing.assert_array_equal(part, np.stack([s[j] for s in single]))
+    elif k == 0:
+        # inverse_dynamics' batch form runs the data-parallel RNEA (poe_rnea_lanes, with its
+        # own sine and cosine and, on AVX2, fused multiply-adds): equal to rounding
+        # (test_batch.py has more); the others run the single call's C on every row.
+        assert_close(batch, np.stack(single), "inverse_dynamics: batch vs loop", tol=1e-13)
     else:
         np.testing.assert_array_equal(batch, np.stack(single))
 

@@ -1,0 +1,119 @@
+"""The batch form of inverse_dynamics: (N, n) states run through the
+data-parallel RNEA (poe_rnea_lanes, 8 states per pass; the AVX2 build where
+the CPU has it; two threads for large N when two CPUs are there). Against
+Pinocchio state by state, against single calls for every N around the pass
+size and the thread split, with angles beyond the range of its vectorized
+sine, the same with one thread and with two, and the failure reports (the
+first bad row, as the row-by-row loop gives it)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import poe
+from poe._poe_cffi import lib
+from conftest import PinRef, assert_close, pin_from_urdf, pin_from_urdf_string
+from urdfgen import for_pinocchio, random_urdf
+
+# Single calls and the batch differ by rounding only.
+TOL_LOOP = 1e-13
+
+
+@pytest.fixture(scope="module")
+def tree() -> poe.Model:
+    return poe.Model.from_urdf_string(random_urdf(31, 23))
+
+
+def states(n: int, N: int, seed: int, scale: float = 3.0):
+    rng = np.random.default_rng(seed)
+    return [rng.uniform(-scale, scale, (N, n)) for _ in range(3)]
+
+
+def loop(model: poe.Model, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+    return np.array([model.inverse_dynamics(q[i], qd[i], qdd[i]) for i in range(len(q))])
+
+
+@pytest.mark.parametrize("path", ["ur_description/urdf/ur5_robot.urdf",
+                                  "panda_description/urdf/panda.urdf",
+                                  "talos_data/robots/talos_reduced.urdf"])
+def test_batch_matches_pinocchio(robots: Path, path: str) -> None:
+    urdf = robots / path
+    model = poe.Model.from_urdf(urdf)
+    ref = PinRef(model, pin_from_urdf(urdf))
+    q, qd, qdd = states(model.nq, 4099, 1)
+    tau = model.inverse_dynamics(q, qd, qdd)
+    want = np.array([ref.back(ref.pin.rnea(ref.model, ref.data, ref.q(q[i]), ref.v(qd[i]),
+                                           ref.v(qdd[i]))) for i in range(len(q))])
+    assert_close(tau, want, f"{model.name}: batch of {len(q)} vs pin.rnea")
+
+
+def test_random_tree_batch_matches_pinocchio() -> None:
+    text = random_urdf(32, 30)  # prismatic joints, general axes
+    model = poe.Model.from_urdf_string(text)
+    ref = PinRef(model, pin_from_urdf_string(for_pinocchio(text)))
+    q, qd, qdd = states(model.nq, 301, 2)
+    want = np.array([ref.back(ref.pin.rnea(ref.model, ref.data, ref.q(q[i]), ref.v(qd[i]),
+                                           ref.v(qdd[i]))) for i in range(len(q))])
+    assert_close(model.inverse_dynamics(q, qd, qdd), want, "random tree: batch vs pin.rnea")
+
+
+@pytest.mark.parametrize("N", [1, 2, 7, 8, 9, 16, 17, 2047, 2048, 2049, 4099])
+def test_batch_equals_single_calls(tree: poe.Model, N: int) -> None:
+    q, qd, qdd = states(tree.nq, N, N)
+    assert_close(tree.inverse_dynamics(q, qd, qdd), loop(tree, q, qd, qdd),
+                 f"batch of {N} vs single calls", tol=TOL_LOOP)
+
+
+def test_large_angles(tree: poe.Model) -> None:
+    """|q| up to 1e5 (the vectorized sine's range reduction) and beyond 2^20
+    (libm's sine, lane by lane), mixed in the passes."""
+    rev = [i for i, t in enumerate(tree.joint_types) if t != "prismatic"]
+    q, qd, qdd = states(tree.nq, 40, 3)
+    q[::3, rev] *= 3e4
+    q[1::5, rev[0]] = 3e6
+    q[7, rev[2]] = -1e300
+    assert_close(tree.inverse_dynamics(q, qd, qdd), loop(tree, q, qd, qdd),
+                 "large angles: batch vs single calls", tol=TOL_LOOP)
+
+
+def test_one_thread_equals_two(tree: poe.Model) -> None:
+    q, qd, qdd = states(tree.nq, 5000, 4)
+    lib.poepy_set_threads(2)
+    try:
+        two = tree.inverse_dynamics(q, qd, qdd)
+        lib.poepy_set_threads(1)
+        one = tree.inverse_dynamics(q, qd, qdd)
+    finally:
+        lib.poepy_set_threads(0)
+    np.testing.assert_array_equal(one, two)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_first_bad_row_is_reported(tree: poe.Model, threads: int) -> None:
+    N, n = 5000, tree.nq
+    lib.poepy_set_threads(threads)
+    try:
+        q, qd, qdd = states(n, N, 5)
+        qd[4001, 3] = np.nan  # in the second thread's half
+        with pytest.raises(ValueError, match=r"inverse_dynamics: qd\[4001\]\[3\] is not finite"):
+            tree.inverse_dynamics(q, qd, qdd)
+        qdd[4003, 0] = np.inf  # the same pass, a later row: the first one is reported
+        with pytest.raises(ValueError, match=r"qd\[4001\]\[3\] is not finite"):
+            tree.inverse_dynamics(q, qd, qdd)
+        q[2500, 1] = 1e200  # an overflow, in an earlier row
+        qd[2500, 1] = 1e200
+        with pytest.raises(ValueError, match=r"the result is not finite at row 2500"):
+            tree.inverse_dynamics(q, qd, qdd)
+        q[9, n - 1] = -np.inf  # the first thread's first passes
+        with pytest.raises(ValueError, match=r"q\[9\]\[%d\] is not finite" % (n - 1)):
+            tree.inverse_dynamics(q, qd, qdd)
+    finally:
+        lib.poepy_set_threads(0)
+
+
+def test_set_threads_clamps() -> None:
+    assert lib.poepy_set_threads(-1) == 0
+    assert lib.poepy_set_threads(99) == 2
+    assert lib.poepy_set_threads(0) == 0  # the default: automatic
