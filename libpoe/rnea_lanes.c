@@ -98,15 +98,21 @@ static inline void lanes_turn(const poe_transform *restrict M, poe_real wk,
                               const poe_real *restrict sq, const poe_real *restrict cq, int k,
                               int a, int b, lanes *restrict R, lanes *restrict p)
 {
+    poe_real mk[3], ma[3], mb[3], pm[3]; /* out of the loop: the stores cannot alias them */
     int i, l;
+    for (i = 0; i < 3; ++i) {
+        mk[i] = M->R[i][k];
+        ma[i] = M->R[i][a];
+        mb[i] = M->R[i][b];
+        pm[i] = M->p[i];
+    }
     for (l = 0; l < L; ++l) {
         const poe_real c = cq[l], s = wk * sq[l];
         for (i = 0; i < 3; ++i) {
-            const poe_real ma = M->R[i][a], mb = M->R[i][b];
-            R[3 * i + k][l] = M->R[i][k];
-            R[3 * i + a][l] = c * ma + s * mb;
-            R[3 * i + b][l] = c * mb - s * ma;
-            p[i][l] = M->p[i];
+            R[3 * i + k][l] = mk[i];
+            R[3 * i + a][l] = c * ma[i] + s * mb[i];
+            R[3 * i + b][l] = c * mb[i] - s * ma[i];
+            p[i][l] = pm[i];
         }
     }
 }
@@ -123,11 +129,13 @@ static void lanes_joint_transform(const poe_transform *restrict M, const poe_rea
     if (kind == KIND_PRISMATIC) { /* R = R_M, p = p_M + R_M v q */
         for (i = 0; i < 3; ++i) {
             const poe_real Rv = M->R[i][0] * v[0] + M->R[i][1] * v[1] + M->R[i][2] * v[2];
-            for (j = 0; j < 3; ++j)
-                for (l = 0; l < L; ++l)
-                    R[3 * i + j][l] = M->R[i][j];
-            for (l = 0; l < L; ++l)
-                p[i][l] = M->p[i] + Rv * q[l];
+            const poe_real r0 = M->R[i][0], r1 = M->R[i][1], r2 = M->R[i][2], pi = M->p[i];
+            for (l = 0; l < L; ++l) {
+                R[3 * i][l] = r0;
+                R[3 * i + 1][l] = r1;
+                R[3 * i + 2][l] = r2;
+                p[i][l] = pi + Rv * q[l];
+            }
         }
         return;
     }
@@ -141,9 +149,14 @@ static void lanes_joint_transform(const poe_transform *restrict M, const poe_rea
     {
         /* screw_exp, then T = M E (tf_mul) */
         const poe_real ww = v3_dot(w, w);
-        poe_real wv[3], wwv[3];
+        poe_real wv[3], wwv[3], MR[3][3], Mp[3]; /* M out of the loop, as in lanes_turn */
         v3_cross(w, v, wv);
         v3_cross(w, wv, wwv);
+        for (i = 0; i < 3; ++i) {
+            for (j = 0; j < 3; ++j)
+                MR[i][j] = M->R[i][j];
+            Mp[i] = M->p[i];
+        }
         for (l = 0; l < L; ++l) {
             const poe_real s = sq[l], c1 = 1 - cq[l], ql = q[l], qs = ql - s;
             poe_real E[3][3], Ep[3];
@@ -159,11 +172,11 @@ static void lanes_joint_transform(const poe_transform *restrict M, const poe_rea
             for (i = 0; i < 3; ++i)
                 Ep[i] = ql * v[i] + c1 * wv[i] + qs * wwv[i];
             for (i = 0; i < 3; ++i) {
-                const poe_real a0 = M->R[i][0], a1 = M->R[i][1], a2 = M->R[i][2];
+                const poe_real a0 = MR[i][0], a1 = MR[i][1], a2 = MR[i][2];
                 R[3 * i][l] = a0 * E[0][0] + a1 * E[1][0] + a2 * E[2][0];
                 R[3 * i + 1][l] = a0 * E[0][1] + a1 * E[1][1] + a2 * E[2][1];
                 R[3 * i + 2][l] = a0 * E[0][2] + a1 * E[1][2] + a2 * E[2][2];
-                p[i][l] = a0 * Ep[0] + a1 * Ep[1] + a2 * Ep[2] + M->p[i];
+                p[i][l] = a0 * Ep[0] + a1 * Ep[1] + a2 * Ep[2] + Mp[i];
             }
         }
     }
