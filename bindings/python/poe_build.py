@@ -112,6 +112,7 @@ int poepy_lock_init(poepy_lock *l);
 void poepy_lock_destroy(poepy_lock *l);
 void poepy_set_gravity(poepy_lock *l, poe_model *m, const double g[3]);
 int poepy_set_threads(int threads);
+int poepy_set_batch_isa(int cap);
 const char *poepy_batch_kernel(void);
 
 long long poepy_rnea(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
@@ -233,32 +234,73 @@ static long long rnea_rows(const poe_model *m, poe_data *d, int r0, int N, const
 }
 
 /* The batch form of rnea_rows: POE_LANES rows per poe_rnea_lanes call,
- * which checks its inputs and results itself. It runs in the build of
- * libpoe/rnea_lanes.c for AVX2 and FMA (poe_lanes_avx2.c, x86-64 only) when
- * the CPU has both, else in the default build (SSE2 on x86-64); and, for
+ * which checks its inputs and results itself. It runs in the best build of
+ * libpoe/rnea_lanes.c the CPU can run (poepy_isa: for AVX-512 or AVX2 + FMA
+ * on x86-64, poe_lanes_avx512.c and poe_lanes_avx2.c; else the core's own,
+ * SSE2 on x86-64); and, for
  * POEPY_THREAD_ROWS rows or more, on two threads if poepy_batch_threads
  * says so, each on its half of the rows with its own scratch. A failing
  * pass (a non-finite input or result) is redone by rnea_rows from its first
  * row on, so that the failure code is rnea_rows' own: the first bad row. */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(POEPY_NO_AVX2)
-#define POEPY_AVX2 1 /* as poe_lanes_avx2.c */
+#define POEPY_X86 1 /* as poe_lanes_avx2.c and poe_lanes_avx512.c */
 #endif
 typedef poe_status (*poepy_lanes_fn)(const poe_model *, poe_lanes_data *, int, const double *,
                                      const double *, const double *, double *);
-#if POEPY_AVX2
+#if POEPY_X86
 poe_status poepy_rnea_lanes_avx2(const poe_model *m, poe_lanes_data *d, int count,
                                  const double *q, const double *qd, const double *qdd,
                                  double *tau);
+poe_status poepy_rnea_lanes_avx512(const poe_model *m, poe_lanes_data *d, int count,
+                                   const double *q, const double *qd, const double *qdd,
+                                   double *tau);
 #endif
+
+/* The builds of poe_rnea_lanes: 0 the core's (baseline flags), 1 AVX2 +
+ * FMA, 2 AVX-512 (F, VL, DQ); batches run the best the CPU has, up to the
+ * cap of poepy_set_batch_isa (for tests and benchmarks; -1: poe_rnea row by
+ * row, as before poe_rnea_lanes). */
+static int poepy_isa_cap = 2;
+
+static int poepy_isa(void)
+{
+    int isa = 0;
+#if POEPY_X86
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
+        isa = 1;
+        if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+            __builtin_cpu_supports("avx512dq"))
+            isa = 2;
+    }
+#endif
+    return isa < poepy_isa_cap ? isa : poepy_isa_cap;
+}
 
 static poepy_lanes_fn poepy_lanes_kernel(void)
 {
-#if POEPY_AVX2
-    __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
-        return poepy_rnea_lanes_avx2;
+    switch (poepy_isa()) {
+#if POEPY_X86
+    case 2: return poepy_rnea_lanes_avx512;
+    case 1: return poepy_rnea_lanes_avx2;
 #endif
-    return poe_rnea_lanes;
+    default: return poe_rnea_lanes;
+    }
+}
+
+/* Caps the build (-1..2 as poepy_isa_cap); returns the one batches now run. */
+int poepy_set_batch_isa(int cap)
+{
+    poepy_isa_cap = cap < -1 ? -1 : cap > 2 ? 2 : cap;
+    return poepy_isa();
+}
+
+/* The name of the build batches run now, for reports. */
+const char *poepy_batch_kernel(void)
+{
+    static const char *const name[4] = {"row by row (poe_rnea)", "baseline (the core's flags)",
+                                        "AVX2 + FMA", "AVX-512"};
+    return name[poepy_isa() + 1];
 }
 
 /* Threads of a batch (poepy_set_threads): 1 = the calling thread only, 2 =
@@ -272,12 +314,6 @@ int poepy_set_threads(int threads)
 {
     poepy_threads = threads < 0 ? 0 : threads > POEPY_THREADS ? POEPY_THREADS : threads;
     return poepy_threads;
-}
-
-/* Which build of poe_rnea_lanes the batches run here, for reports. */
-const char *poepy_batch_kernel(void)
-{
-    return poepy_lanes_kernel() == poe_rnea_lanes ? "baseline (the core's flags)" : "AVX2 + FMA";
 }
 
 #define POEPY_THREAD_ROWS 2048
@@ -350,7 +386,7 @@ static long long rnea_batch(poepy_lock *l, const poe_model *m, poe_data *d, int 
     poepy_lanes_job job[POEPY_THREADS];
     pthread_t worker;
     int t, h, threads = 1, failed = -1;
-    if (N < 2 || !poepy_scratch(l, 0))
+    if (N < 2 || poepy_isa_cap < 0 || !poepy_scratch(l, 0))
         return rnea_rows(m, d, 0, N, q, qd, qdd, tau);
     if (N >= POEPY_THREAD_ROWS && poepy_batch_threads() == 2 && poepy_scratch(l, 1))
         threads = 2;
@@ -730,10 +766,11 @@ if _MAX_JOINTS and not _MAX_JOINTS.isdigit():
     raise RuntimeError(f"POE_MAX_JOINTS={_MAX_JOINTS!r} is not a number")
 
 _sources = sorted(glob.glob(os.path.join(LIBPOE, "*.c")))
-# libpoe/rnea_lanes.c once more, for AVX2 and FMA (x86-64; the glue picks
-# the build the CPU runs), and 8 states per pass, which suits both builds.
-# POE_NO_AVX2=1 in the environment of the build leaves the second one out.
-_sources.append(os.path.join(HERE, "poe_lanes_avx2.c"))
+# libpoe/rnea_lanes.c twice more, for AVX2 + FMA and for AVX-512 (x86-64
+# with gcc or clang; the glue picks the build the CPU runs), 8 states per
+# pass in all three. POE_NO_AVX2=1 in the environment of the build leaves
+# the two out.
+_sources += [os.path.join(HERE, "poe_lanes_avx2.c"), os.path.join(HERE, "poe_lanes_avx512.c")]
 _defines = [("POE_LANES", "8")]
 if os.environ.get("POE_NO_AVX2"):
     _defines.append(("POEPY_NO_AVX2", "1"))

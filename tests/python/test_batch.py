@@ -1,10 +1,11 @@
 """The batch form of inverse_dynamics: (N, n) states run through the
-data-parallel RNEA (poe_rnea_lanes, 8 states per pass; the AVX2 build where
-the CPU has it; two threads for large N when two CPUs are there). Against
-Pinocchio state by state, against single calls for every N around the pass
-size and the thread split, with angles beyond the range of its vectorized
-sine, the same with one thread and with two, and the failure reports (the
-first bad row, as the row-by-row loop gives it)."""
+data-parallel RNEA (poe_rnea_lanes, 8 states per pass, in the best of its
+builds the CPU runs: the core's, AVX2 + FMA, AVX-512; two threads for large
+N when two CPUs are free). In every build this CPU has: against Pinocchio
+state by state, against single calls for every N around the pass size and
+the thread split, with angles beyond the range of its vectorized sine, and
+the failure reports (the first bad row, as the row-by-row loop gives it);
+and one thread against two."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -13,7 +14,7 @@ import numpy as np
 import pytest
 
 import poe
-from poe._poe_cffi import lib
+from poe._poe_cffi import ffi, lib
 from conftest import PinRef, assert_close, pin_from_urdf, pin_from_urdf_string
 from urdfgen import for_pinocchio, random_urdf
 
@@ -24,6 +25,22 @@ TOL_LOOP = 1e-13
 @pytest.fixture(scope="module")
 def tree() -> poe.Model:
     return poe.Model.from_urdf_string(random_urdf(31, 23))
+
+
+ISA = ["baseline", "avx2", "avx512"]
+
+
+@pytest.fixture(params=range(len(ISA)), ids=ISA)
+def isa(request: pytest.FixtureRequest):
+    """Batches of the test in one build of poe_rnea_lanes (skipped if the CPU
+    cannot run it); the best again afterwards."""
+    got = lib.poepy_set_batch_isa(request.param)
+    try:
+        if got != request.param:
+            pytest.skip(f"this CPU does not run the {ISA[request.param]} build")
+        yield request.param
+    finally:
+        lib.poepy_set_batch_isa(2)
 
 
 def states(n: int, N: int, seed: int, scale: float = 3.0):
@@ -38,7 +55,7 @@ def loop(model: poe.Model, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np
 @pytest.mark.parametrize("path", ["ur_description/urdf/ur5_robot.urdf",
                                   "panda_description/urdf/panda.urdf",
                                   "talos_data/robots/talos_reduced.urdf"])
-def test_batch_matches_pinocchio(robots: Path, path: str) -> None:
+def test_batch_matches_pinocchio(robots: Path, path: str, isa: int) -> None:
     urdf = robots / path
     model = poe.Model.from_urdf(urdf)
     ref = PinRef(model, pin_from_urdf(urdf))
@@ -49,7 +66,7 @@ def test_batch_matches_pinocchio(robots: Path, path: str) -> None:
     assert_close(tau, want, f"{model.name}: batch of {len(q)} vs pin.rnea")
 
 
-def test_random_tree_batch_matches_pinocchio() -> None:
+def test_random_tree_batch_matches_pinocchio(isa: int) -> None:
     text = random_urdf(32, 30)  # prismatic joints, general axes
     model = poe.Model.from_urdf_string(text)
     ref = PinRef(model, pin_from_urdf_string(for_pinocchio(text)))
@@ -60,13 +77,13 @@ def test_random_tree_batch_matches_pinocchio() -> None:
 
 
 @pytest.mark.parametrize("N", [1, 2, 7, 8, 9, 16, 17, 2047, 2048, 2049, 4099])
-def test_batch_equals_single_calls(tree: poe.Model, N: int) -> None:
+def test_batch_equals_single_calls(tree: poe.Model, N: int, isa: int) -> None:
     q, qd, qdd = states(tree.nq, N, N)
     assert_close(tree.inverse_dynamics(q, qd, qdd), loop(tree, q, qd, qdd),
                  f"batch of {N} vs single calls", tol=TOL_LOOP)
 
 
-def test_large_angles(tree: poe.Model) -> None:
+def test_large_angles(tree: poe.Model, isa: int) -> None:
     """|q| up to 1e5 (the vectorized sine's range reduction) and beyond 2^20
     (libm's sine, lane by lane), mixed in the passes."""
     rev = [i for i, t in enumerate(tree.joint_types) if t != "prismatic"]
@@ -91,7 +108,7 @@ def test_one_thread_equals_two(tree: poe.Model) -> None:
 
 
 @pytest.mark.parametrize("threads", [1, 2])
-def test_first_bad_row_is_reported(tree: poe.Model, threads: int) -> None:
+def test_first_bad_row_is_reported(tree: poe.Model, threads: int, isa: int) -> None:
     N, n = 5000, tree.nq
     lib.poepy_set_threads(threads)
     try:
@@ -111,6 +128,28 @@ def test_first_bad_row_is_reported(tree: poe.Model, threads: int) -> None:
             tree.inverse_dynamics(q, qd, qdd)
     finally:
         lib.poepy_set_threads(0)
+
+
+def test_row_by_row_equals_single_calls(tree: poe.Model) -> None:
+    """poepy_set_batch_isa(-1): the loop of poe_rnea calls (as before
+    poe_rnea_lanes), for benchmarks: bit for bit the single calls."""
+    q, qd, qdd = states(tree.nq, 50, 6)
+    try:
+        assert lib.poepy_set_batch_isa(-1) == -1
+        rows = tree.inverse_dynamics(q, qd, qdd)
+    finally:
+        lib.poepy_set_batch_isa(2)
+    np.testing.assert_array_equal(rows, loop(tree, q, qd, qdd))
+
+
+def test_kernel_names() -> None:
+    names = {lib.poepy_set_batch_isa(k): ffi.string(lib.poepy_batch_kernel()).decode()
+             for k in range(-1, len(ISA))}
+    lib.poepy_set_batch_isa(2)
+    assert names[-1] == "row by row (poe_rnea)"
+    assert names[0] == "baseline (the core's flags)"
+    assert names.get(1, "AVX2 + FMA") == "AVX2 + FMA"
+    assert names.get(2, "AVX-512") == "AVX-512"
 
 
 def test_set_threads_clamps() -> None:
