@@ -8,6 +8,8 @@
 #   make -C bench count    instruction counts only (callgrind)
 #   make -C bench profile MODEL=talos ALGO=crba LIB=poe
 #                          callgrind profile of one function, annotated per function and line
+#   make -C bench overhead
+#                          the Python front end: inverse_dynamics vs pin.rnea, batch vs loop
 #   make -C bench POE_OPT=-O3
 #                          poe built with OPT=-O3 instead of the top-level default (its own
 #                          build directories; prints the table, leaves RESULTS.md alone)
@@ -67,7 +69,7 @@ endif
 MISSING += $(if $(shell command -v cmake 2>/dev/null),,cmake)
 MISSING := $(strip $(MISSING))
 
-.PHONY: all harness check time count results profile poe effort python solve examples clean
+.PHONY: all harness check time count results profile poe effort python solve examples overhead clean
 .DEFAULT_GOAL := all
 
 # Always delegated: the top-level Makefile knows when libpoe is out of date.
@@ -111,14 +113,25 @@ examples: python
 	@if [ -s $(DIR)/examples.md ] && [ -z "$(POE_OPT)" ]; then \
 	    $(PYTHON) results.py RESULTS.md "The paper's examples (issues 4/8, 5/8)" $(DIR)/examples.md; fi
 
+# The Python front end (issue 2/8): inverse_dynamics' per-call overhead against
+# pin.rnea and its batch form against a loop of single calls (python_overhead.py,
+# in the package that `python` builds; it pins itself to the last core). Needs
+# pin and example-robot-data, not cmake; without pin it says so. About 10 s.
+overhead: python
+	@echo "bench: Python front end, inverse_dynamics against pin.rnea and the batch form"
+	@if $(PYTHON) -c "import pinocchio" 2>/dev/null; then \
+	    PYTHONPATH=$(abspath $(SOLVE_PY)) $(PYTHON) python_overhead.py \
+	        $(if $(POE_OPT),,--results RESULTS.md); \
+	else echo "bench: overhead skipped, missing: the PyPI package pin"; fi
+
 ifneq ($(MISSING),)
-all: effort solve examples
+all: effort solve examples overhead
 harness check time count results profile:
 	@echo "bench: skipped, missing: $(MISSING)."
 	@echo "bench: install with: pip install pin cmeel-eigen cmeel-urdfdom-headers (and apt-get install cmake valgrind)"
 else
 
-all: results effort solve examples
+all: results effort solve examples overhead
 
 
 $(HARNESS_DIR)/CMakeCache.txt: CMakeLists.txt | poe

@@ -12,9 +12,11 @@ Measures, side by side in one process, on the UR5 of example-robot-data
    over the same rows, `for i in range(N): tau[i] = model.inverse_dynamics(
    Q[i], Qd[i], Qdd[i])` (target: batch >= 20x faster per state). The loop
    over pre-split rows (a list of (6,) arrays, no indexing) and Pinocchio's
-   loop are shown too.
+   loop are shown too;
+3. the same batch on two threads against one, unpinned (the glue splits
+   batches of 2048 states or more when the process may use two CPUs).
 
-Method: pinned to the last core (os.sched_setaffinity); each measurement is
+Method: pinned to the last core (os.sched_setaffinity; unpinned for 3.); each measurement is
 a batch of calls (~2 ms for single calls, one whole pass for the 10,000
 states), batches of the two contenders alternate (and which goes first), so
 that both see the same machine noise; times are medians over batches, and a
@@ -77,6 +79,13 @@ def pin_core() -> str:
     return f"pinned to CPU {cpu}"
 
 
+def load() -> str:
+    try:
+        return "load average %.2f %.2f %.2f" % os.getloadavg()
+    except OSError:  # pragma: no cover
+        return "load average unknown"
+
+
 def per_call(f: Callable[[], object], calls: int) -> float:
     """Mean time of one call of f [s] over `calls` calls."""
     t0 = time.perf_counter()
@@ -112,6 +121,9 @@ def calibrate(f: Callable[[], object], target: float = 2e-3) -> int:
 
 def measure(batches: int) -> dict:
     poe, pin = _imports()
+    from poe._poe_cffi import lib
+    cpus = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else set()
+    load_before = load()
     where = pin_core()
     urdf = ur5_path()
     model = poe.Model.from_urdf(urdf)
@@ -171,12 +183,59 @@ def measure(batches: int) -> dict:
     t_loop, t_batch, r_loop = duel(poe_loop, poe_batch, loops)
     t_rows, _, r_rows = duel(poe_rows, poe_batch, loops)
     t_pin_loop, _, r_pin_loop = duel(pin_loop, poe_batch, loops)
+
+    # The batch in each build of poe_rnea_lanes this CPU runs, and row by row
+    # (poe_rnea per state: the batch before poe_rnea_lanes), against the default.
+    builds = []
+    if hasattr(lib, "poepy_set_batch_isa"):
+        best = lib.poepy_set_batch_isa(2)
+        for k in range(-1, best + 1):
+            lib.poepy_set_batch_isa(k)
+            name = ffi_string(lib.poepy_batch_kernel())
+
+            def in_build(k: int = k) -> float:
+                lib.poepy_set_batch_isa(k)
+                return poe_batch()
+
+            def in_best() -> float:
+                lib.poepy_set_batch_isa(2)
+                return poe_batch()
+
+            t_k, _, r_k = duel(in_build, in_best, loops)
+            builds.append((name, t_k, r_k))
+        lib.poepy_set_batch_isa(2)
+
+    # The batch on two threads against one, unpinned (pinned, the glue keeps
+    # to one thread: a second would share the core).
+    threads = None
+    if hasattr(lib, "poepy_set_threads") and len(cpus) > 1:
+        os.sched_setaffinity(0, cpus)
+
+        def batch_on(k: int) -> Callable[[], float]:
+            def run() -> float:
+                lib.poepy_set_threads(k)
+                return poe_batch()
+            return run
+
+        try:
+            t_two, t_one, r_threads = duel(batch_on(2), batch_on(1), loops)
+        finally:
+            lib.poepy_set_threads(0)  # the default: two threads when a CPU is free
+        threads = dict(t_two=t_two, t_one=t_one, r_threads=r_threads, cpus=len(cpus))
+    kernel = (ffi_string(lib.poepy_batch_kernel()) if hasattr(lib, "poepy_batch_kernel")
+              else "poe_rnea row by row")
     return dict(
         where=where, calls=calls, batches=batches, loops=loops, err=err,
         t_poe=t_poe, t_pin=t_pin, r_single=r_single, t_batch=t_batch, t_loop=t_loop,
         r_loop=r_loop, t_rows=t_rows, r_rows=r_rows, t_pin_loop=t_pin_loop,
         r_pin_loop=r_pin_loop, pin_version=pin.__version__, numpy=np.__version__,
-        poe_version=poe.__version__)
+        poe_version=poe.__version__, threads=threads, kernel=kernel, load=load_before,
+        builds=builds)
+
+
+def ffi_string(p: object) -> str:
+    from poe._poe_cffi import ffi
+    return ffi.string(p).decode()
 
 
 def section(r: dict) -> str:
@@ -206,29 +265,51 @@ def section(r: dict) -> str:
          f"{r['t_pin_loop'] * us:.2f} µs / state",
          f"loop / poe batch = {r['r_pin_loop']:.1f}", ""),
     ]
+    th = r["threads"]
+    if th:
+        rows.append((f"batch on 2 threads, not pinned ({th['cpus']} CPUs; 1 thread: "
+                     f"{th['t_one'] * us:.3f} µs / state)", f"{th['t_two'] * us:.3f} µs / state",
+                     f"1 thread / 2 threads = {1 / th['r_threads']:.2f}", ""))
     table = "\n".join("| " + " | ".join(row) + " |" for row in rows)
+    build_rows = [("batch of 10,000 states (UR5), one thread, pinned", "time",
+                   "/ default build", "Python loop / this"), ("---", "---:", "---:", "---:")]
+    for name, t, ratio in r["builds"]:
+        build_rows.append((name, f"{t * us:.3f} µs / state", f"{ratio:.2f}",
+                           f"{r['t_loop'] / t:.1f}"))
+    builds = ("\n\nThe batch form in each build this CPU runs (the default is the last), and row by\n"
+              "row as before `poe_rnea_lanes` (`poepy_set_batch_isa`; the same alternating method;\n"
+              "the last column is a ratio of medians, the Python loop's above over this time):\n\n"
+              + "\n".join("| " + " | ".join(row) + " |" for row in build_rows)
+              if r["builds"] else "")
     return f"""{SECTION}
 
 Generated by `python3 bench/python_overhead.py --results bench/RESULTS.md` on {stamp};
 rerun it to refresh this section (it rewrites the section, numbers and all).
 
-{table}
+{table}{builds}
 
 Times are medians over batches; ratios the medians of the ratios of neighbouring
 batches, the two contenders alternating (single calls: {r['batches']} batches of
 {r['calls']} calls; 10,000 states: {r['loops']} passes each). Before timing, the batch
 result agrees with Pinocchio's to {r['err']:.1e} relative.
 
-What bounds the ratios: a single call is ~{r['t_poe'] * us:.1f} µs, of which the C RNEA
-is about the batch's per-state time ({r['t_batch'] * us:.2f} µs) and the rest Python:
-four `ffi.from_buffer` (three inputs and the output), the shape and dtype checks, the
-output allocation and the cffi call. The batch form costs the C RNEA alone, so
-loop / batch is at most (Python overhead + C time) / C time. The two targets pull
-against each other: a single call within 2x of `pin.rnea` (at most
-{2 * r['t_pin'] * us:.1f} µs here) and a loop of such calls 20x slower per state than the
-batch need a C RNEA of at most {2 * r['t_pin'] * us / 20:.2f} µs for the UR5; against the
-loop measured here, {r['t_loop'] * us / 20:.2f} µs per state, which is
-{r['t_batch'] / (r['t_loop'] / 20):.1f}x faster than poe's C RNEA today.
+What the times are made of: a single call is ~{r['t_poe'] * us:.1f} µs, nearly all of
+it Python (four `ffi.from_buffer`, the shape and dtype checks, the output allocation,
+the cffi call) around one C `poe_rnea` (~0.4 µs on this arm, see "Core dynamics vs
+Pinocchio"). The batch form runs `poe_rnea_lanes` (libpoe/rnea_lanes.c): the same
+recursions on 8 states per pass, stored side by side so that the compiler vectorizes
+every step, with a vectorized sine and cosine; the glue copies each pass's states in
+and out and redoes a failing pass row by row, for the error report. The extension
+carries two more builds of that file, for AVX2 + FMA and for AVX-512, and picks the best
+the CPU runs (the core's own flags stay those of any x86-64); here it ran the
+{r['kernel']} build.
+Batches of 2048 states or more are split over two threads when the process may use
+two CPUs and the load average says one is free: in the pinned rows above it may not,
+so they are one core's times; the last row is the same batch unpinned, two threads
+forced against one, on a machine whose other users set how much the second thread gets
+({r['load']} before the run). The loop's
+per-state time is a single call's plus the row indexing `Q[i]` and the copy into
+`tau[i]`, so loop / batch is about (Python overhead + C RNEA) / (batch time per state).
 
 Setup: {platform.machine()}, {os.cpu_count()} cores, {platform.platform()}; {r['where']};
 Python {platform.python_version()}, numpy {r['numpy']}, cffi {cffi_version}, poe
