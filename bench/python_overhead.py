@@ -13,8 +13,9 @@ Measures, side by side in one process, on the UR5 of example-robot-data
    Q[i], Qd[i], Qdd[i])` (target: batch >= 20x faster per state). The loop
    over pre-split rows (a list of (6,) arrays, no indexing) and Pinocchio's
    loop are shown too;
-3. the same batch on two threads against one, unpinned (the glue splits
-   batches of 2048 states or more when the process may use two CPUs).
+3. the same batch on two threads against one, unpinned (the glue shares
+   batches of 512 states or more with a helper thread when the process may
+   use two CPUs).
 
 Method: pinned to the last core (os.sched_setaffinity; unpinned for 3.); each measurement is
 a batch of calls (~2 ms for single calls, one whole pass for the 10,000
@@ -220,7 +221,7 @@ def measure(batches: int) -> dict:
         try:
             t_two, t_one, r_threads = duel(batch_on(2), batch_on(1), loops)
         finally:
-            lib.poepy_set_threads(0)  # the default: two threads when a CPU is free
+            lib.poepy_set_threads(2)  # the default
         threads = dict(t_two=t_two, t_one=t_one, r_threads=r_threads, cpus=len(cpus))
     kernel = (ffi_string(lib.poepy_batch_kernel()) if hasattr(lib, "poepy_batch_kernel")
               else "poe_rnea row by row")
@@ -303,10 +304,12 @@ and out and redoes a failing pass row by row, for the error report. The extensio
 carries two more builds of that file, for AVX2 + FMA and for AVX-512, and picks the best
 the CPU runs (the core's own flags stay those of any x86-64); here it ran the
 {r['kernel']} build.
-Batches of 2048 states or more are split over two threads when the process may use
-two CPUs and the load average says one is free: in the pinned rows above it may not,
-so they are one core's times; the last row is the same batch unpinned, two threads
-forced against one, on a machine whose other users set how much the second thread gets
+Batches of 512 states or more are shared, 128 rows at a time, with a helper thread (one
+per process) when the process may use two CPUs; the caller takes rows until none are
+left and waits only for rows the helper is running, so a helper that gets no CPU costs
+a wake-up, not the batch. In the pinned rows above the process may use one CPU, so they
+are one core's times; the last row is the same batch unpinned, with the helper against
+without, on a machine whose other users set how much of a second CPU there is
 ({r['load']} before the run). The loop's
 per-state time is a single call's plus the row indexing `Q[i]` and the copy into
 `tau[i]`, so loop / batch is about (Python overhead + C RNEA) / (batch time per state).

@@ -143,6 +143,7 @@ GLUE = r"""
 #include <math.h>
 #include <pthread.h>
 #include <sched.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include "poe/poe.h"
@@ -154,27 +155,21 @@ GLUE = r"""
 /* cffi releases the GIL during every call, so threads sharing one Model
  * would share its poe_data: each call holds the Model's mutex. The mutex
  * also guards the Model's scratch for the batch form of inverse_dynamics
- * (poe_rnea_lanes), allocated at its first use: one per thread of a batch
- * (see rnea_batch). */
-#define POEPY_THREADS 2
+ * (poe_rnea_lanes), allocated at its first use (see rnea_batch). */
 typedef struct poepy_lock {
     pthread_mutex_t mutex;
-    poe_lanes_data *lanes[POEPY_THREADS];
+    poe_lanes_data *lanes;
 } poepy_lock;
 
 int poepy_lock_init(poepy_lock *l)
 {
-    int t;
-    for (t = 0; t < POEPY_THREADS; ++t)
-        l->lanes[t] = NULL;
+    l->lanes = NULL;
     return pthread_mutex_init(&l->mutex, NULL);
 }
 
 void poepy_lock_destroy(poepy_lock *l)
 {
-    int t;
-    for (t = 0; t < POEPY_THREADS; ++t)
-        free(l->lanes[t]);
+    free(l->lanes);
     pthread_mutex_destroy(&l->mutex);
 }
 
@@ -237,11 +232,10 @@ static long long rnea_rows(const poe_model *m, poe_data *d, int r0, int N, const
  * which checks its inputs and results itself. It runs in the best build of
  * libpoe/rnea_lanes.c the CPU can run (poepy_isa: for AVX-512 or AVX2 + FMA
  * on x86-64, poe_lanes_avx512.c and poe_lanes_avx2.c; else the core's own,
- * SSE2 on x86-64); and, for
- * POEPY_THREAD_ROWS rows or more, on two threads if poepy_batch_threads
- * says so, each on its half of the rows with its own scratch. A failing
- * pass (a non-finite input or result) is redone by rnea_rows from its first
- * row on, so that the failure code is rnea_rows' own: the first bad row. */
+ * SSE2 on x86-64), shared with a helper thread when large (rnea_batch). A
+ * failing pass (a non-finite input or result) is redone by rnea_rows from
+ * its first row on, so that the failure code is rnea_rows' own: the first
+ * bad row. */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(POEPY_NO_AVX2)
 #define POEPY_X86 1 /* as poe_lanes_avx2.c and poe_lanes_avx512.c */
 #endif
@@ -303,21 +297,6 @@ const char *poepy_batch_kernel(void)
     return name[poepy_isa() + 1];
 }
 
-/* Threads of a batch (poepy_set_threads): 1 = the calling thread only, 2 =
- * two when the process may use two CPUs, 0 (the default) = two when, in
- * addition, the load average says that a CPU is free (as libgomp's
- * OMP_DYNAMIC does): on a busy machine the second thread only waits for a
- * CPU, and the batch takes longer than on one thread. */
-static int poepy_threads = 0;
-
-int poepy_set_threads(int threads)
-{
-    poepy_threads = threads < 0 ? 0 : threads > POEPY_THREADS ? POEPY_THREADS : threads;
-    return poepy_threads;
-}
-
-#define POEPY_THREAD_ROWS 2048
-
 /* The CPUs this process may run on (1 if unknown). */
 static int poepy_cpus(void)
 {
@@ -329,88 +308,180 @@ static int poepy_cpus(void)
     return 1;
 }
 
-/* 2 if a batch should run on two threads now (see poepy_threads). */
-static int poepy_batch_threads(void)
+/* A batch of rnea_batch, and how far its rows are taken. */
+typedef struct poepy_share {
+    poepy_lanes_fn f;
+    const poe_model *m;
+    int n, N;
+    const double *q, *qd, *qdd;
+    double *tau;
+    int next;   /* the first row not claimed yet */
+    int failed; /* the first row of the first failing pass found, or N */
+} poepy_share;
+
+/* Rows [r0, r1) of s in passes of POE_LANES; the first row of the first
+ * failing pass, or -1. */
+static int poepy_run(const poepy_share *s, poe_lanes_data *ld, int r0, int r1)
 {
-    const int cpus = poepy_threads == 1 ? 1 : poepy_cpus();
-    double load;
-    if (cpus < 2)
-        return 1;
-    if (poepy_threads == 2)
-        return 2;
-#if defined(__linux__) || defined(__APPLE__)
-    if (getloadavg(&load, 1) == 1 && load < cpus - 0.5) /* this thread, and a CPU to spare */
-        return 2;
-#else
-    (void)load;
-#endif
+    int r;
+    for (r = r0; r < r1; r += POE_LANES) {
+        const int c = r1 - r < POE_LANES ? r1 - r : POE_LANES;
+        const size_t o = (size_t)r * s->n;
+        if (s->f(s->m, ld, c, s->q + o, s->qd + o, s->qdd + o, s->tau + o) != POE_OK)
+            return r;
+    }
+    return -1;
+}
+
+/* A batch of POEPY_SHARE_ROWS rows or more is shared with a helper thread:
+ * one per process, started at the first such batch, waiting for work the
+ * rest of the time. The batch is offered in chunks of POEPY_CHUNK rows that
+ * either thread claims under poepy_pool.mu, each with its own scratch; the
+ * caller takes chunks until none are left, withdraws the offer, and waits
+ * only for a chunk the helper is running. So a helper that gets no CPU (a
+ * busy machine) costs nothing but a wake-up: the caller does the work. One
+ * batch is on offer at a time (others run on their own thread), and
+ * poepy_set_threads(1) keeps every batch on its caller's thread. */
+#define POEPY_SHARE_ROWS 512
+#define POEPY_CHUNK 128
+
+static struct {
+    pthread_mutex_t mu;
+    pthread_cond_t wake, idle;
+    poepy_share *offer; /* the batch on offer, or NULL */
+    int busy;           /* the helper runs a chunk of it */
+    int state;          /* 0: no helper yet; 1: running; -1: could not start one */
+    poe_lanes_data *scratch;
+} poepy_pool = {PTHREAD_MUTEX_INITIALIZER, PTHREAD_COND_INITIALIZER, PTHREAD_COND_INITIALIZER,
+                NULL, 0, 0, NULL};
+
+static int poepy_threads = 2; /* 1: no helper (poepy_set_threads) */
+
+/* 1: batches on their caller's thread only; 2 (the default): shared with the
+ * helper when the process may use two CPUs. Returns the setting. */
+int poepy_set_threads(int threads)
+{
+    poepy_threads = threads < 2 ? 1 : 2;
+    return poepy_threads;
+}
+
+/* Under poepy_pool.mu: rows [r0, r1) of s to run, or 0 if none are left. */
+static int poepy_claim(poepy_share *s, int *r0, int *r1)
+{
+    if (s->next >= s->N || s->failed < s->N)
+        return 0;
+    *r0 = s->next;
+    *r1 = s->N - s->next < POEPY_CHUNK ? s->N : s->next + POEPY_CHUNK;
+    s->next = *r1;
     return 1;
 }
 
-typedef struct poepy_lanes_job {
-    poepy_lanes_fn f;
-    const poe_model *m;
-    poe_lanes_data *ld;
-    int r0, r1, n;
-    const double *q, *qd, *qdd;
-    double *tau;
-    int failed; /* first row of the first failing pass, or -1 */
-} poepy_lanes_job;
-
-static void *poepy_lanes_run(void *arg)
+static void *poepy_helper(void *arg)
 {
-    poepy_lanes_job *j = (poepy_lanes_job *)arg;
-    int r;
-    j->failed = -1;
-    for (r = j->r0; r < j->r1; r += POE_LANES) {
-        const int c = j->r1 - r < POE_LANES ? j->r1 - r : POE_LANES;
-        const size_t o = (size_t)r * j->n;
-        if (j->f(j->m, j->ld, c, j->q + o, j->qd + o, j->qdd + o, j->tau + o) != POE_OK) {
-            j->failed = r;
-            break;
-        }
+    (void)arg;
+    pthread_mutex_lock(&poepy_pool.mu);
+    for (;;) {
+        poepy_share *s;
+        int r0, r1, bad;
+        while (!poepy_pool.offer || !poepy_claim(poepy_pool.offer, &r0, &r1))
+            pthread_cond_wait(&poepy_pool.wake, &poepy_pool.mu);
+        s = poepy_pool.offer;
+        poepy_pool.busy = 1;
+        pthread_mutex_unlock(&poepy_pool.mu);
+        bad = poepy_run(s, poepy_pool.scratch, r0, r1);
+        pthread_mutex_lock(&poepy_pool.mu);
+        if (bad >= 0 && bad < s->failed)
+            s->failed = bad;
+        poepy_pool.busy = 0;
+        pthread_cond_signal(&poepy_pool.idle);
     }
     return NULL;
 }
 
-static poe_lanes_data *poepy_scratch(poepy_lock *l, int t)
+/* fork() copies this thread only: the child starts without a helper. */
+static void poepy_fork_prepare(void) { pthread_mutex_lock(&poepy_pool.mu); }
+static void poepy_fork_parent(void) { pthread_mutex_unlock(&poepy_pool.mu); }
+static void poepy_fork_child(void)
 {
-    if (!l->lanes[t])
-        l->lanes[t] = (poe_lanes_data *)malloc(sizeof(poe_lanes_data));
-    return l->lanes[t];
+    poepy_pool.offer = NULL;
+    poepy_pool.busy = 0;
+    poepy_pool.state = 0;
+    pthread_mutex_unlock(&poepy_pool.mu);
+}
+
+/* Under poepy_pool.mu: 1 if the helper runs (starting it if need be). */
+static int poepy_helper_ready(void)
+{
+    pthread_attr_t attr;
+    pthread_t t;
+    if (poepy_pool.state == 0) {
+        poepy_pool.state = -1;
+        if (!poepy_pool.scratch)
+            poepy_pool.scratch = (poe_lanes_data *)malloc(sizeof(poe_lanes_data));
+        if (poepy_pool.scratch && pthread_attr_init(&attr) == 0) {
+            static int atfork;
+            if (!atfork)
+                atfork = pthread_atfork(poepy_fork_prepare, poepy_fork_parent,
+                                        poepy_fork_child) == 0;
+            sigset_t all, old; /* signals stay with the interpreter's threads */
+            sigfillset(&all);
+            pthread_attr_setdetachstate(&attr, PTHREAD_CREATE_DETACHED);
+            pthread_sigmask(SIG_SETMASK, &all, &old);
+            if (atfork && pthread_create(&t, &attr, poepy_helper, NULL) == 0)
+                poepy_pool.state = 1;
+            pthread_sigmask(SIG_SETMASK, &old, NULL);
+            pthread_attr_destroy(&attr);
+        }
+    }
+    return poepy_pool.state == 1;
 }
 
 static long long rnea_batch(poepy_lock *l, const poe_model *m, poe_data *d, int N,
                             const double *q, const double *qd, const double *qdd, double *tau)
 {
-    poepy_lanes_job job[POEPY_THREADS];
-    pthread_t worker;
-    int t, h, threads = 1, failed = -1;
-    if (N < 2 || poepy_isa_cap < 0 || !poepy_scratch(l, 0))
+    poepy_share s;
+    int r0, r1, bad, shared = 0;
+    if (N < 2 || poepy_isa_cap < 0 || (!l->lanes && !(l->lanes = malloc(sizeof *l->lanes))))
         return rnea_rows(m, d, 0, N, q, qd, qdd, tau);
-    if (N >= POEPY_THREAD_ROWS && poepy_batch_threads() == 2 && poepy_scratch(l, 1))
-        threads = 2;
-    h = threads == 2 ? (N / 2 + POE_LANES - 1) / POE_LANES * POE_LANES : N;
-    for (t = 0; t < threads; ++t) { /* thread 0 (this one): rows [0, h); thread 1: [h, N) */
-        job[t].f = poepy_lanes_kernel();
-        job[t].m = m;
-        job[t].ld = l->lanes[t];
-        job[t].r0 = t == 0 ? 0 : h;
-        job[t].r1 = t == 0 ? h : N;
-        job[t].n = m->n;
-        job[t].q = q, job[t].qd = qd, job[t].qdd = qdd, job[t].tau = tau;
+    s.f = poepy_lanes_kernel();
+    s.m = m;
+    s.n = m->n;
+    s.N = N;
+    s.q = q, s.qd = qd, s.qdd = qdd, s.tau = tau;
+    s.next = 0;
+    s.failed = N;
+    if (N >= POEPY_SHARE_ROWS && poepy_threads > 1 && poepy_cpus() > 1) {
+        pthread_mutex_lock(&poepy_pool.mu);
+        if (!poepy_pool.offer && poepy_helper_ready()) {
+            poepy_pool.offer = &s;
+            shared = 1;
+            pthread_cond_signal(&poepy_pool.wake);
+        }
+        pthread_mutex_unlock(&poepy_pool.mu);
     }
-    if (threads == 2 && pthread_create(&worker, NULL, poepy_lanes_run, &job[1]) != 0) {
-        job[0].r1 = N; /* no thread: all rows here */
-        threads = 1;
+    if (!shared) {
+        bad = poepy_run(&s, l->lanes, 0, N);
+        s.failed = bad < 0 ? N : bad;
+    } else {
+        for (;;) {
+            pthread_mutex_lock(&poepy_pool.mu);
+            if (!poepy_claim(&s, &r0, &r1)) {
+                poepy_pool.offer = NULL; /* the helper takes no more of s... */
+                while (poepy_pool.busy)  /* ...and finishes what it took */
+                    pthread_cond_wait(&poepy_pool.idle, &poepy_pool.mu);
+                pthread_mutex_unlock(&poepy_pool.mu);
+                break;
+            }
+            pthread_mutex_unlock(&poepy_pool.mu);
+            if ((bad = poepy_run(&s, l->lanes, r0, r1)) >= 0) {
+                pthread_mutex_lock(&poepy_pool.mu);
+                if (bad < s.failed)
+                    s.failed = bad;
+                pthread_mutex_unlock(&poepy_pool.mu);
+            }
+        }
     }
-    poepy_lanes_run(&job[0]);
-    if (threads == 2)
-        pthread_join(worker, NULL);
-    for (t = threads - 1; t >= 0; --t)
-        if (job[t].failed >= 0)
-            failed = job[t].failed;
-    return failed < 0 ? 0 : rnea_rows(m, d, failed, N, q, qd, qdd, tau);
+    return s.failed >= N ? 0 : rnea_rows(m, d, s.failed, N, q, qd, qdd, tau);
 }
 
 static long long gravity_rows(const poe_model *m, poe_data *d, int N, const double *q,

@@ -1,13 +1,17 @@
 """The batch form of inverse_dynamics: (N, n) states run through the
 data-parallel RNEA (poe_rnea_lanes, 8 states per pass, in the best of its
-builds the CPU runs: the core's, AVX2 + FMA, AVX-512; two threads for large
-N when two CPUs are free). In every build this CPU has: against Pinocchio
-state by state, against single calls for every N around the pass size and
-the thread split, with angles beyond the range of its vectorized sine, and
-the failure reports (the first bad row, as the row-by-row loop gives it);
-and one thread against two."""
+builds the CPU runs: the core's, AVX2 + FMA, AVX-512; shared with a helper
+thread from 512 states on when the process may use two CPUs). In every
+build this CPU has: against Pinocchio state by state, against single calls
+for every N around the pass size and the helper's chunks, with angles
+beyond the range of its vectorized sine, and the failure reports (the
+first bad row, as the row-by-row loop gives it); one thread against two,
+concurrent batches, and a batch after fork."""
 from __future__ import annotations
 
+import os
+import signal
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -76,7 +80,7 @@ def test_random_tree_batch_matches_pinocchio(isa: int) -> None:
     assert_close(model.inverse_dynamics(q, qd, qdd), want, "random tree: batch vs pin.rnea")
 
 
-@pytest.mark.parametrize("N", [1, 2, 7, 8, 9, 16, 17, 2047, 2048, 2049, 4099])
+@pytest.mark.parametrize("N", [1, 2, 7, 8, 9, 16, 17, 127, 129, 511, 512, 513, 4099])
 def test_batch_equals_single_calls(tree: poe.Model, N: int, isa: int) -> None:
     q, qd, qdd = states(tree.nq, N, N)
     assert_close(tree.inverse_dynamics(q, qd, qdd), loop(tree, q, qd, qdd),
@@ -103,7 +107,7 @@ def test_one_thread_equals_two(tree: poe.Model) -> None:
         lib.poepy_set_threads(1)
         one = tree.inverse_dynamics(q, qd, qdd)
     finally:
-        lib.poepy_set_threads(0)
+        lib.poepy_set_threads(2)
     np.testing.assert_array_equal(one, two)
 
 
@@ -127,7 +131,7 @@ def test_first_bad_row_is_reported(tree: poe.Model, threads: int, isa: int) -> N
         with pytest.raises(ValueError, match=r"q\[9\]\[%d\] is not finite" % (n - 1)):
             tree.inverse_dynamics(q, qd, qdd)
     finally:
-        lib.poepy_set_threads(0)
+        lib.poepy_set_threads(2)
 
 
 def test_row_by_row_equals_single_calls(tree: poe.Model) -> None:
@@ -153,6 +157,53 @@ def test_kernel_names() -> None:
 
 
 def test_set_threads_clamps() -> None:
-    assert lib.poepy_set_threads(-1) == 0
+    assert lib.poepy_set_threads(-1) == 1
     assert lib.poepy_set_threads(99) == 2
-    assert lib.poepy_set_threads(0) == 0  # the default: automatic
+    assert lib.poepy_set_threads(2) == 2  # the default
+
+
+def test_concurrent_batches(tree: poe.Model) -> None:
+    """Python threads running batches at once, on copies and on one shared
+    Model: one batch at a time is shared with the helper thread, the others
+    run alone; every result is the same, bit for bit."""
+    q, qd, qdd = states(tree.nq, 3000, 7)
+    want = tree.inverse_dynamics(q, qd, qdd)
+    models = [tree.copy() for _ in range(3)] + [tree, tree]
+    errors: list = []
+
+    def work(model: poe.Model) -> None:
+        try:
+            for _ in range(15):
+                if not np.array_equal(model.inverse_dynamics(q, qd, qdd), want):
+                    errors.append("a different result")
+        except Exception as e:  # pragma: no cover - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=work, args=(m,)) for m in models]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(60)
+    assert not any(t.is_alive() for t in threads), "a batch did not finish"
+    assert not errors, errors
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork")
+def test_batch_after_fork(tree: poe.Model) -> None:
+    """A child forked after batches (the helper thread started) runs its own."""
+    q, qd, qdd = states(tree.nq, 3000, 8)
+    want = tree.inverse_dynamics(q, qd, qdd)
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: answer within 30 s, then leave without cleaning up
+        try:
+            signal.alarm(30)
+            ok = all(np.array_equal(tree.inverse_dynamics(q, qd, qdd), want) for _ in range(5))
+            os.write(w, b"1" if ok else b"0")
+        finally:
+            os._exit(0)
+    os.close(w)
+    got = os.read(r, 1)
+    os.close(r)
+    os.waitpid(pid, 0)
+    assert got == b"1", "the child's batches failed or hung"
