@@ -209,7 +209,7 @@ static long long poepy_check_row(const double *const *in, int na, int count, int
 #define POEPY_FAIL(st, r) poepy_code((st), -1, (r), -1)
 
 /* Rows r0..N-1, one poe_rnea each. */
-static long long rnea_rows(const poe_model *m, poe_data *d, int r0, int N, const double *q,
+static inline long long rnea_rows(const poe_model *m, poe_data *d, int r0, int N, const double *q,
                            const double *qd, const double *qdd, double *tau)
 {
     const int n = m->n;
@@ -441,7 +441,7 @@ static long long rnea_batch(poepy_lock *l, const poe_model *m, poe_data *d, int 
 {
     poepy_share s;
     int r0, r1, bad, shared = 0;
-    if (N < 2 || poepy_isa_cap < 0 || (!l->lanes && !(l->lanes = malloc(sizeof *l->lanes))))
+    if (poepy_isa_cap < 0 || (!l->lanes && !(l->lanes = malloc(sizeof *l->lanes))))
         return rnea_rows(m, d, 0, N, q, qd, qdd, tau);
     s.f = poepy_lanes_kernel();
     s.m = m;
@@ -643,6 +643,8 @@ static long long jacobian_rows(const poe_model *m, poe_data *d, int N, const dou
 long long poepy_rnea(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
                      const double *qd, const double *qdd, double *tau)
 {
+    if (N < 2) /* one state (or none): the loop of poe_rnea */
+        POEPY_LOCKED(l, rnea_rows(m, d, 0, N, q, qd, qdd, tau));
     POEPY_LOCKED(l, rnea_batch(l, m, d, N, q, qd, qdd, tau));
 }
 
