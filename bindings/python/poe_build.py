@@ -111,6 +111,9 @@ typedef struct poepy_lock { ...; } poepy_lock;
 int poepy_lock_init(poepy_lock *l);
 void poepy_lock_destroy(poepy_lock *l);
 void poepy_set_gravity(poepy_lock *l, poe_model *m, const double g[3]);
+int poepy_set_threads(int threads);
+int poepy_set_batch_isa(int cap);
+const char *poepy_batch_kernel(void);
 
 long long poepy_rnea(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
                      const double *qd, const double *qdd, double *tau);
@@ -139,6 +142,9 @@ poe_status poepy_effort(poepy_lock *l, const poe_model *m, poe_data *d, const po
 GLUE = r"""
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
+#include <signal.h>
+#include <stdlib.h>
 #include <string.h>
 #include "poe/poe.h"
 
@@ -147,11 +153,25 @@ GLUE = r"""
 #endif
 
 /* cffi releases the GIL during every call, so threads sharing one Model
- * would share its poe_data: each call holds the Model's mutex. */
-typedef struct poepy_lock { pthread_mutex_t mutex; } poepy_lock;
+ * would share its poe_data: each call holds the Model's mutex. The mutex
+ * also guards the Model's scratch for the batch form of inverse_dynamics
+ * (poe_rnea_lanes), allocated at its first use (see rnea_batch). */
+typedef struct poepy_lock {
+    pthread_mutex_t mutex;
+    poe_lanes_data *lanes;
+} poepy_lock;
 
-int poepy_lock_init(poepy_lock *l) { return pthread_mutex_init(&l->mutex, NULL); }
-void poepy_lock_destroy(poepy_lock *l) { pthread_mutex_destroy(&l->mutex); }
+int poepy_lock_init(poepy_lock *l)
+{
+    l->lanes = NULL;
+    return pthread_mutex_init(&l->mutex, NULL);
+}
+
+void poepy_lock_destroy(poepy_lock *l)
+{
+    free(l->lanes);
+    pthread_mutex_destroy(&l->mutex);
+}
 
 void poepy_set_gravity(poepy_lock *l, poe_model *m, const double g[3])
 {
@@ -188,7 +208,8 @@ static long long poepy_check_row(const double *const *in, int na, int count, int
 
 #define POEPY_FAIL(st, r) poepy_code((st), -1, (r), -1)
 
-static long long rnea_rows(const poe_model *m, poe_data *d, int N, const double *q,
+/* Rows r0..N-1, one poe_rnea each. */
+static inline long long rnea_rows(const poe_model *m, poe_data *d, int r0, int N, const double *q,
                            const double *qd, const double *qdd, double *tau)
 {
     const int n = m->n;
@@ -196,7 +217,7 @@ static long long rnea_rows(const poe_model *m, poe_data *d, int N, const double 
     long long e;
     int r;
     in[0] = q; in[1] = qd; in[2] = qdd;
-    for (r = 0; r < N; ++r) {
+    for (r = r0; r < N; ++r) {
         const size_t o = (size_t)r * n;
         poe_status st;
         if ((e = poepy_check_row(in, 3, n, r)) != 0)
@@ -205,6 +226,262 @@ static long long rnea_rows(const poe_model *m, poe_data *d, int N, const double 
             return POEPY_FAIL(st, r);
     }
     return 0;
+}
+
+/* The batch form of rnea_rows: POE_LANES rows per poe_rnea_lanes call,
+ * which checks its inputs and results itself. It runs in the best build of
+ * libpoe/rnea_lanes.c the CPU can run (poepy_isa: for AVX-512 or AVX2 + FMA
+ * on x86-64, poe_lanes_avx512.c and poe_lanes_avx2.c; else the core's own,
+ * SSE2 on x86-64), shared with a helper thread when large (rnea_batch). A
+ * failing pass (a non-finite input or result) is redone by rnea_rows from
+ * its first row on, so that the failure code is rnea_rows' own: the first
+ * bad row. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(POEPY_NO_AVX2)
+#define POEPY_X86 1 /* as poe_lanes_avx2.c and poe_lanes_avx512.c */
+#endif
+typedef poe_status (*poepy_lanes_fn)(const poe_model *, poe_lanes_data *, int, const double *,
+                                     const double *, const double *, double *);
+#if POEPY_X86
+poe_status poepy_rnea_lanes_avx2(const poe_model *m, poe_lanes_data *d, int count,
+                                 const double *q, const double *qd, const double *qdd,
+                                 double *tau);
+poe_status poepy_rnea_lanes_avx512(const poe_model *m, poe_lanes_data *d, int count,
+                                   const double *q, const double *qd, const double *qdd,
+                                   double *tau);
+#endif
+
+/* The builds of poe_rnea_lanes: 0 the core's (baseline flags), 1 AVX2 +
+ * FMA, 2 AVX-512 (F, VL, DQ); batches run the best the CPU has, up to the
+ * cap of poepy_set_batch_isa (for tests and benchmarks; -1: poe_rnea row by
+ * row, as before poe_rnea_lanes). */
+static int poepy_isa_cap = 2;
+
+static int poepy_isa(void)
+{
+    int isa = 0;
+#if POEPY_X86
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
+        isa = 1;
+        if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+            __builtin_cpu_supports("avx512dq"))
+            isa = 2;
+    }
+#endif
+    return isa < poepy_isa_cap ? isa : poepy_isa_cap;
+}
+
+static poepy_lanes_fn poepy_lanes_kernel(void)
+{
+    switch (poepy_isa()) {
+#if POEPY_X86
+    case 2: return poepy_rnea_lanes_avx512;
+    case 1: return poepy_rnea_lanes_avx2;
+#endif
+    default: return poe_rnea_lanes;
+    }
+}
+
+/* Caps the build (-1..2 as poepy_isa_cap); returns the one batches now run. */
+int poepy_set_batch_isa(int cap)
+{
+    poepy_isa_cap = cap < -1 ? -1 : cap > 2 ? 2 : cap;
+    return poepy_isa();
+}
+
+/* The name of the build batches run now, for reports. */
+const char *poepy_batch_kernel(void)
+{
+    static const char *const name[4] = {"row by row (poe_rnea)", "baseline (the core's flags)",
+                                        "AVX2 + FMA", "AVX-512"};
+    return name[poepy_isa() + 1];
+}
+
+/* The CPUs this process may run on (1 if unknown). */
+static int poepy_cpus(void)
+{
+#ifdef CPU_COUNT
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) == 0)
+        return CPU_COUNT(&set);
+#endif
+    return 1;
+}
+
+/* A batch of rnea_batch, and how far its rows are taken. */
+typedef struct poepy_share {
+    poepy_lanes_fn f;
+    const poe_model *m;
+    int n, N;
+    const double *q, *qd, *qdd;
+    double *tau;
+    int next;   /* the first row not claimed yet */
+    int failed; /* the first row of the first failing pass found, or N */
+} poepy_share;
+
+/* Rows [r0, r1) of s in passes of POE_LANES; the first row of the first
+ * failing pass, or -1. */
+static int poepy_run(const poepy_share *s, poe_lanes_data *ld, int r0, int r1)
+{
+    int r;
+    for (r = r0; r < r1; r += POE_LANES) {
+        const int c = r1 - r < POE_LANES ? r1 - r : POE_LANES;
+        const size_t o = (size_t)r * s->n;
+        if (s->f(s->m, ld, c, s->q + o, s->qd + o, s->qdd + o, s->tau + o) != POE_OK)
+            return r;
+    }
+    return -1;
+}
+
+/* A batch of POEPY_SHARE_ROWS rows or more is shared with a helper thread:
+ * one per process, started at the first such batch, waiting for work the
+ * rest of the time. The batch is offered in chunks of POEPY_CHUNK rows that
+ * either thread claims under poepy_pool.mu, each with its own scratch; the
+ * caller takes chunks until none are left, withdraws the offer, and waits
+ * only for a chunk the helper is running. So a helper that gets no CPU (a
+ * busy machine) costs nothing but a wake-up: the caller does the work. One
+ * batch is on offer at a time (others run on their own thread), and
+ * poepy_set_threads(1) keeps every batch on its caller's thread. */
+#define POEPY_SHARE_ROWS 512
+#define POEPY_CHUNK 128
+
+static struct {
+    pthread_mutex_t mu;
+    pthread_cond_t wake, idle;
+    poepy_share *offer; /* the batch on offer, or NULL */
+    int busy;           /* the helper runs a chunk of it */
+    int state;          /* 0: no helper yet; 1: running; -1: could not start one */
+    poe_lanes_data *scratch;
+} poepy_pool = {PTHREAD_MUTEX_INITIALIZER, PTHREAD_COND_INITIALIZER, PTHREAD_COND_INITIALIZER,
+                NULL, 0, 0, NULL};
+
+static int poepy_threads = 2; /* 1: no helper (poepy_set_threads) */
+
+/* 1: batches on their caller's thread only; 2 (the default): shared with the
+ * helper when the process may use two CPUs. Returns the setting. */
+int poepy_set_threads(int threads)
+{
+    poepy_threads = threads < 2 ? 1 : 2;
+    return poepy_threads;
+}
+
+/* Under poepy_pool.mu: rows [r0, r1) of s to run, or 0 if none are left. */
+static int poepy_claim(poepy_share *s, int *r0, int *r1)
+{
+    if (s->next >= s->N || s->failed < s->N)
+        return 0;
+    *r0 = s->next;
+    *r1 = s->N - s->next < POEPY_CHUNK ? s->N : s->next + POEPY_CHUNK;
+    s->next = *r1;
+    return 1;
+}
+
+static void *poepy_helper(void *arg)
+{
+    (void)arg;
+    pthread_mutex_lock(&poepy_pool.mu);
+    for (;;) {
+        poepy_share *s;
+        int r0, r1, bad;
+        while (!poepy_pool.offer || !poepy_claim(poepy_pool.offer, &r0, &r1))
+            pthread_cond_wait(&poepy_pool.wake, &poepy_pool.mu);
+        s = poepy_pool.offer;
+        poepy_pool.busy = 1;
+        pthread_mutex_unlock(&poepy_pool.mu);
+        bad = poepy_run(s, poepy_pool.scratch, r0, r1);
+        pthread_mutex_lock(&poepy_pool.mu);
+        if (bad >= 0 && bad < s->failed)
+            s->failed = bad;
+        poepy_pool.busy = 0;
+        pthread_cond_signal(&poepy_pool.idle);
+    }
+    return NULL;
+}
+
+/* fork() copies this thread only: the child starts without a helper. */
+static void poepy_fork_prepare(void) { pthread_mutex_lock(&poepy_pool.mu); }
+static void poepy_fork_parent(void) { pthread_mutex_unlock(&poepy_pool.mu); }
+static void poepy_fork_child(void)
+{
+    poepy_pool.offer = NULL;
+    poepy_pool.busy = 0;
+    poepy_pool.state = 0;
+    pthread_mutex_unlock(&poepy_pool.mu);
+}
+
+/* Under poepy_pool.mu: 1 if the helper runs (starting it if need be). */
+static int poepy_helper_ready(void)
+{
+    pthread_attr_t attr;
+    pthread_t t;
+    if (poepy_pool.state == 0) {
+        poepy_pool.state = -1;
+        if (!poepy_pool.scratch)
+            poepy_pool.scratch = (poe_lanes_data *)malloc(sizeof(poe_lanes_data));
+        if (poepy_pool.scratch && pthread_attr_init(&attr) == 0) {
+            static int atfork;
+            if (!atfork)
+                atfork = pthread_atfork(poepy_fork_prepare, poepy_fork_parent,
+                                        poepy_fork_child) == 0;
+            sigset_t all, old; /* signals stay with the interpreter's threads */
+            sigfillset(&all);
+            pthread_attr_setdetachstate(&attr, PTHREAD_CREATE_DETACHED);
+            pthread_sigmask(SIG_SETMASK, &all, &old);
+            if (atfork && pthread_create(&t, &attr, poepy_helper, NULL) == 0)
+                poepy_pool.state = 1;
+            pthread_sigmask(SIG_SETMASK, &old, NULL);
+            pthread_attr_destroy(&attr);
+        }
+    }
+    return poepy_pool.state == 1;
+}
+
+static long long rnea_batch(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                            const double *q, const double *qd, const double *qdd, double *tau)
+{
+    poepy_share s;
+    int r0, r1, bad, shared = 0;
+    if (poepy_isa_cap < 0 || (!l->lanes && !(l->lanes = malloc(sizeof *l->lanes))))
+        return rnea_rows(m, d, 0, N, q, qd, qdd, tau);
+    s.f = poepy_lanes_kernel();
+    s.m = m;
+    s.n = m->n;
+    s.N = N;
+    s.q = q, s.qd = qd, s.qdd = qdd, s.tau = tau;
+    s.next = 0;
+    s.failed = N;
+    if (N >= POEPY_SHARE_ROWS && poepy_threads > 1 && poepy_cpus() > 1) {
+        pthread_mutex_lock(&poepy_pool.mu);
+        if (!poepy_pool.offer && poepy_helper_ready()) {
+            poepy_pool.offer = &s;
+            shared = 1;
+            pthread_cond_signal(&poepy_pool.wake);
+        }
+        pthread_mutex_unlock(&poepy_pool.mu);
+    }
+    if (!shared) {
+        bad = poepy_run(&s, l->lanes, 0, N);
+        s.failed = bad < 0 ? N : bad;
+    } else {
+        for (;;) {
+            pthread_mutex_lock(&poepy_pool.mu);
+            if (!poepy_claim(&s, &r0, &r1)) {
+                poepy_pool.offer = NULL; /* the helper takes no more of s... */
+                while (poepy_pool.busy)  /* ...and finishes what it took */
+                    pthread_cond_wait(&poepy_pool.idle, &poepy_pool.mu);
+                pthread_mutex_unlock(&poepy_pool.mu);
+                break;
+            }
+            pthread_mutex_unlock(&poepy_pool.mu);
+            if ((bad = poepy_run(&s, l->lanes, r0, r1)) >= 0) {
+                pthread_mutex_lock(&poepy_pool.mu);
+                if (bad < s.failed)
+                    s.failed = bad;
+                pthread_mutex_unlock(&poepy_pool.mu);
+            }
+        }
+    }
+    return s.failed >= N ? 0 : rnea_rows(m, d, s.failed, N, q, qd, qdd, tau);
 }
 
 static long long gravity_rows(const poe_model *m, poe_data *d, int N, const double *q,
@@ -366,7 +643,9 @@ static long long jacobian_rows(const poe_model *m, poe_data *d, int N, const dou
 long long poepy_rnea(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
                      const double *qd, const double *qdd, double *tau)
 {
-    POEPY_LOCKED(l, rnea_rows(m, d, N, q, qd, qdd, tau));
+    if (N < 2) /* one state (or none): the loop of poe_rnea */
+        POEPY_LOCKED(l, rnea_rows(m, d, 0, N, q, qd, qdd, tau));
+    POEPY_LOCKED(l, rnea_batch(l, m, d, N, q, qd, qdd, tau));
 }
 
 long long poepy_gravity_torque(poepy_lock *l, const poe_model *m, poe_data *d, int N,
@@ -560,6 +839,14 @@ if _MAX_JOINTS and not _MAX_JOINTS.isdigit():
     raise RuntimeError(f"POE_MAX_JOINTS={_MAX_JOINTS!r} is not a number")
 
 _sources = sorted(glob.glob(os.path.join(LIBPOE, "*.c")))
+# libpoe/rnea_lanes.c twice more, for AVX2 + FMA and for AVX-512 (x86-64
+# with gcc or clang; the glue picks the build the CPU runs), 8 states per
+# pass in all three. POE_NO_AVX2=1 in the environment of the build leaves
+# the two out.
+_sources += [os.path.join(HERE, "poe_lanes_avx2.c"), os.path.join(HERE, "poe_lanes_avx512.c")]
+_defines = [("POE_LANES", "8")]
+if os.environ.get("POE_NO_AVX2"):
+    _defines.append(("POEPY_NO_AVX2", "1"))
 _ipopt = _IPOPT or {"include_dirs": [], "extra_compile_args": [], "libraries": [],
                     "library_dirs": [], "extra_link_args": []}
 if _IPOPT:
@@ -573,8 +860,8 @@ ffibuilder.set_source(
     sources=[_rel(p) for p in _sources],
     include_dirs=[_rel(INCLUDE), _rel(LIBPOE)] + _ipopt["include_dirs"],
     depends=[_rel(p) for p in sorted(glob.glob(os.path.join(INCLUDE, "poe", "*.h")))
-             + [os.path.join(LIBPOE, "lie.h")]],
-    define_macros=[("POE_MAX_JOINTS", _MAX_JOINTS)] if _MAX_JOINTS else [],
+             + [os.path.join(LIBPOE, "lie.h"), os.path.join(LIBPOE, "rnea_lanes.c")]],
+    define_macros=([("POE_MAX_JOINTS", _MAX_JOINTS)] if _MAX_JOINTS else []) + _defines,
     extra_compile_args=["-O3"] + _ipopt["extra_compile_args"],  # -O3 as the Makefile's core
     libraries=["m", "pthread"] + _ipopt["libraries"],
     library_dirs=_ipopt["library_dirs"],
