@@ -490,11 +490,15 @@ typedef struct poe_opt_options {
     int derivative_test; int lbfgs_history; const char *ipopt;
     int (*progress)(void *user, int iter, double cost, double violation);
     void *user;
+    int hessian;
 } poe_opt_options;
+#define POE_HESSIAN_AUTO ...
+#define POE_HESSIAN_LIMITED_MEMORY ...
+#define POE_HESSIAN_GAUSS_NEWTON ...
 typedef struct poe_opt_result {
     int status; const char *status_name; double cost; double initial_cost; double effort;
     double initial_effort; double violation; int iterations; double solve_time;
-    double duration; double payload;
+    double duration; double payload; int hessian;
 } poe_opt_result;
 poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m);
 poe_status poe_opt_options_defaults(poe_opt_options *o);

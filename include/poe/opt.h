@@ -109,7 +109,14 @@ typedef struct poe_opt_options {
     /* called at each iteration; return 0 to stop (status User_Requested_Stop) */
     int  (*progress)(void *user, int iter, double cost, double violation);
     void  *user;
+    int    hessian;           /* POE_HESSIAN_AUTO (0, the default): limited memory;
+                                 POE_HESSIAN_LIMITED_MEMORY; POE_HESSIAN_GAUSS_NEWTON
+                                 (poe_nlp_hessian_values) */
 } poe_opt_options;
+
+#define POE_HESSIAN_AUTO           0
+#define POE_HESSIAN_LIMITED_MEMORY 1
+#define POE_HESSIAN_GAUSS_NEWTON   2
 
 typedef struct poe_opt_result {
     int         status;        /* Ipopt's ApplicationReturnStatus */
@@ -120,6 +127,7 @@ typedef struct poe_opt_result {
     int         iterations;
     double      solve_time;    /* wall clock [s] */
     double      duration, payload;
+    int         hessian;       /* the Hessian used: POE_HESSIAN_LIMITED_MEMORY or _GAUSS_NEWTON */
 } poe_opt_result;
 
 /* Options: tol 1e-8, 3000 iterations, 600 s, silent, exact derivatives,
@@ -177,5 +185,31 @@ poe_status poe_nlp_jacobian_structure(const poe_nlp *nlp, int *row, int *col);
 poe_status poe_nlp_jacobian(poe_nlp *nlp, const double *x, double *values);
 /* the effort J alone at x */
 poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
+
+/* A Hessian of the Lagrangian L = obj_factor f + sum_r lambda_r g_r for
+ * Ipopt (libpoe/opt/hessian.c): the effort terms J and Jp are nonlinear
+ * least squares, integral 1/2 |R(t)|^2 with R = (weights) tau, and enter by
+ * their Gauss-Newton matrix integral (dR/dx)^T (dR/dx) dt (the residual
+ * curvature sum R . d2R/dx2 is left out); the terminal cost Phi exactly;
+ * the velocity rows exactly (they are linear in the control points, and
+ * bilinear in them and 1/T when the duration is free). Torque, passive and
+ * Cartesian rows are nonlinear and their curvature is left out: for such a
+ * problem the matrix is not the Hessian of the Lagrangian, which
+ * poe_nlp_hessian_complete tells. Not for integrated passive joints
+ * (POE_ERR_ARGUMENT). The lower triangle, as sparse (row, col) pairs with
+ * row >= col; the band of the B-spline basis: control points less than
+ * degree + 1 apart, and T and the payload mass with everything. */
+typedef struct poe_nlp_hessian poe_nlp_hessian;
+poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, poe_status *st, const char **why);
+void       poe_nlp_hessian_destroy(poe_nlp_hessian *h);
+int        poe_nlp_hessian_nonzeros(const poe_nlp_hessian *h);
+poe_status poe_nlp_hessian_structure(const poe_nlp_hessian *h, int *row, int *col);
+/* lambda (one per constraint row) may be NULL when there are none or
+ * obj_factor alone is wanted */
+poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double obj_factor,
+                                  const double *lambda, double *values);
+/* 1 when the matrix above has the whole curvature of the constraints (no
+ * rows but velocity rows) and the effort's is all it approximates. */
+int        poe_nlp_hessian_complete(const poe_nlp *nlp);
 
 #endif

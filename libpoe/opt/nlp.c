@@ -902,3 +902,36 @@ poe_status poe_nlp_jacobian(poe_nlp *nlp, const double *x, double *values)
             st = POE_ERR_NONFINITE;
     return st;
 }
+
+/* ---- for the Hessian (nlp_view.h) ------------------------------------- */
+
+#include "nlp_view.h"
+
+void poe_nlp_view_of(poe_nlp *nlp, poe_nlp_view *v)
+{
+    v->pb = &nlp->pb;
+    v->model = &nlp->model;
+    v->tr = &nlp->tr;
+    v->cfg = &nlp->cfg;
+    v->d = &nlp->d;
+    v->P = nlp->P;
+    v->T = nlp->pb.duration, v->mass = nlp->pb.payload_mass;
+    v->nxt = nlp->nxt, v->ixT = nlp->ixT, v->ixm = nlp->ixm, v->nx = nlp->nx, v->ng = nlp->ng;
+}
+
+poe_status poe_nlp_view_at(poe_nlp *nlp, const double *x, poe_nlp_view *v)
+{
+    poe_real T, mass;
+    const poe_status st = unpack(nlp, x, &T, &mass);
+    poe_nlp_view_of(nlp, v);
+    v->T = T, v->mass = mass;
+    return st;
+}
+
+int poe_nlp_row_is_velocity(const poe_nlp *nlp, int r, int *joint, int *check)
+{
+    if (r < 0 || r >= nlp->ng || nlp->rows[r].kind != ROW_VELOCITY)
+        return 0;
+    *joint = nlp->rows[r].joint, *check = nlp->rows[r].index;
+    return 1;
+}

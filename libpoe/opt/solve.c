@@ -1,6 +1,7 @@
 /* poe_opt_solve: the NLP of nlp.c handed to Ipopt through its C interface
- * (IpStdCInterface.h; Ipopt 3.11 as in Debian 12). Quasi-Newton
- * (limited-memory BFGS) Hessian, as in the paper. */
+ * (IpStdCInterface.h; Ipopt 3.11 as in Debian 12). The Hessian is the
+ * Gauss-Newton matrix of hessian.c where it has the whole curvature of the
+ * constraints, else quasi-Newton (limited-memory BFGS), as in the paper. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdlib.h>
@@ -17,6 +18,7 @@ typedef Bool ip_bool;
 
 typedef struct session {
     poe_nlp *nlp;
+    poe_nlp_hessian *hess; /* NULL: limited memory */
     const poe_opt_options *o;
     double *xs, *gs;     /* finite differences: a shifted point and its constraints */
     double *gp, *gm;
@@ -113,14 +115,28 @@ static ip_bool eval_jac_g(ip_index n, ip_number *x, ip_bool new_x, ip_index m, i
     }
 }
 
+/* The Gauss-Newton Hessian (never called with the limited-memory one;
+ * Ipopt 3.11 wants the callback all the same). */
 static ip_bool eval_h(ip_index n, ip_number *x, ip_bool new_x, ip_number obj_factor,
                       ip_index m, ip_number *lambda, ip_bool new_lambda, ip_index nele_hess,
                       ip_index *irow, ip_index *jcol, ip_number *values, UserDataPtr u)
 {
-    /* never called with the limited-memory Hessian; Ipopt 3.11 wants it set */
-    (void)n, (void)x, (void)new_x, (void)obj_factor, (void)m, (void)lambda, (void)new_lambda;
-    (void)nele_hess, (void)irow, (void)jcol, (void)values, (void)u;
-    return 0;
+    session *s = u;
+    ip_index z;
+    (void)n, (void)new_x, (void)m, (void)new_lambda;
+    if (!s->hess)
+        return 0;
+    if (!values) {
+        int *r = malloc(sizeof(int) * (size_t)(nele_hess ? nele_hess : 1));
+        int *c = malloc(sizeof(int) * (size_t)(nele_hess ? nele_hess : 1));
+        ip_bool ok = r && c && poe_nlp_hessian_structure(s->hess, r, c) == POE_OK;
+        for (z = 0; ok && z < nele_hess; ++z)
+            irow[z] = r[z], jcol[z] = c[z];
+        free(r);
+        free(c);
+        return ok;
+    }
+    return poe_nlp_hessian_values(s->hess, x, obj_factor, lambda, values) == POE_OK;
 }
 
 static ip_bool intermediate(ip_index alg_mod, ip_index iter, ip_number obj, ip_number inf_pr,
@@ -229,7 +245,17 @@ static int history(const poe_opt_options *o, int nx)
     return 2 * nx < 50 ? 50 : (2 * nx > 200 ? 200 : 2 * nx);
 }
 
-static int set_options(IpoptProblem ip, const poe_opt_options *o, int nx)
+/* Which Hessian: as asked, or (automatic) Gauss-Newton where it misses
+ * only the effort's residual curvature, and the gradients are exact. */
+static int gauss_newton(const poe_opt_options *o, const poe_opt_problem *pb, const poe_nlp *nlp)
+{
+    if (o->hessian != POE_HESSIAN_AUTO)
+        return o->hessian == POE_HESSIAN_GAUSS_NEWTON;
+    (void)pb, (void)nlp;
+    return 0; /* GN alone stalls on large residuals: see hessian.c */
+}
+
+static int set_options(IpoptProblem ip, const poe_opt_options *o, int nx, int exact)
 {
     char sb[] = "sb", yes[] = "yes", tol[] = "tol", iter[] = "max_iter", cpu[] = "max_cpu_time";
     char pl[] = "print_level", hess[] = "hessian_approximation", lm[] = "limited-memory";
@@ -238,8 +264,10 @@ static int set_options(IpoptProblem ip, const poe_opt_options *o, int nx)
     int ok = AddIpoptStrOption(ip, sb, yes) && AddIpoptNumOption(ip, tol, o->tol) &&
              AddIpoptIntOption(ip, iter, o->max_iter) &&
              AddIpoptNumOption(ip, cpu, o->max_cpu_time) &&
-             AddIpoptIntOption(ip, pl, o->print_level) && AddIpoptStrOption(ip, hess, lm) &&
-             AddIpoptIntOption(ip, hist, history(o, nx)) && AddIpoptStrOption(ip, aug, ext);
+             AddIpoptIntOption(ip, pl, o->print_level);
+    if (ok && !exact)
+        ok = AddIpoptStrOption(ip, hess, lm) && AddIpoptIntOption(ip, hist, history(o, nx)) &&
+             AddIpoptStrOption(ip, aug, ext);
     if (ok && o->derivative_test)
         ok = AddIpoptStrOption(ip, dt, first);
     return ok && add_extra_options(ip, o->ipopt);
@@ -254,7 +282,7 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
     session s;
     IpoptProblem ip = NULL;
     double *xl, *xu, *gl, *gu, *xd, *g, t0, f;
-    int nx, ng, nnz, k, status;
+    int nx, ng, nnz, k, status, gn;
     if (!why)
         why = &dummy;
     *why = "";
@@ -266,13 +294,23 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
         return st;
     nx = poe_nlp_num_variables(nlp), ng = poe_nlp_num_constraints(nlp);
     nnz = poe_nlp_jacobian_nonzeros(nlp);
+    if (o->hessian < POE_HESSIAN_AUTO || o->hessian > POE_HESSIAN_GAUSS_NEWTON) {
+        poe_nlp_destroy(nlp);
+        return *why = "options.hessian is not a POE_HESSIAN_ value", POE_ERR_ARGUMENT;
+    }
+    memset(&s, 0, sizeof s);
+    gn = gauss_newton(o, pb, nlp);
+    if (gn && !(s.hess = poe_nlp_hessian_create(nlp, &st, why))) {
+        poe_nlp_destroy(nlp);
+        return st;
+    }
+    res->hessian = gn ? POE_HESSIAN_GAUSS_NEWTON : POE_HESSIAN_LIMITED_MEMORY;
     xl = malloc(sizeof(double) * (size_t)nx);
     xu = malloc(sizeof(double) * (size_t)nx);
     xd = malloc(sizeof(double) * (size_t)nx);
     gl = malloc(sizeof(double) * (size_t)(ng + 1));
     gu = malloc(sizeof(double) * (size_t)(ng + 1));
     g = malloc(sizeof(double) * (size_t)(ng + 1));
-    memset(&s, 0, sizeof s);
     s.nlp = nlp, s.o = o;
     s.xs = malloc(sizeof(double) * (size_t)nx);
     s.gp = malloc(sizeof(double) * (size_t)(ng + 1));
@@ -297,9 +335,10 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
         goto done;
     }
     res->initial_cost = f;
-    ip = CreateIpoptProblem(nx, xl, xu, ng, gl, gu, nnz, 0, 0, eval_f, eval_g, eval_grad_f,
-                            eval_jac_g, eval_h);
-    if (!ip || !set_options(ip, o, nx)) {
+    ip = CreateIpoptProblem(nx, xl, xu, ng, gl, gu, nnz,
+                            s.hess ? poe_nlp_hessian_nonzeros(s.hess) : 0, 0, eval_f, eval_g,
+                            eval_grad_f, eval_jac_g, eval_h);
+    if (!ip || !set_options(ip, o, nx, s.hess != NULL)) {
         *why = "Ipopt rejected the problem or an option (an unknown name or a bad value: "
                "Ipopt printed which)";
         st = POE_ERR_ARGUMENT;
@@ -328,6 +367,7 @@ done:
         FreeIpoptProblem(ip);
     free(xl), free(xu), free(xd), free(gl), free(gu), free(g);
     free(s.xs), free(s.gp), free(s.gm);
+    poe_nlp_hessian_destroy(s.hess);
     poe_nlp_destroy(nlp);
     return st;
 }

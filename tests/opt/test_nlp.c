@@ -8,6 +8,7 @@
 #include "poe/opt.h"
 #include "../check.h"
 #include "../models.h"
+#include "../../libpoe/opt/nlp_view.h" /* poe_nlp_row_is_velocity */
 
 static void check_derivatives(const char *name, const poe_opt_problem *pb)
 {
@@ -87,6 +88,205 @@ static void check_derivatives(const char *name, const poe_opt_problem *pb)
     poe_nlp_destroy(nlp);
 }
 
+/* The residuals R_k,j = sqrt(dt_k omega_j^2) tau_j(t_k) of the effort at x,
+ * computed here from the public pieces (poe_opt_decode, the trajectory,
+ * RNEA with the payload added to its link, the drive terms) on the
+ * quadrature of poe/effort.h; sum 1/2 R^2 = effort_weight J +
+ * passive_weight Jp. Returns their number. */
+static int residuals(const poe_opt_problem *pb, const double *x, int nx, double *R)
+{
+    static poe_model lm;
+    static poe_data d;
+    poe_real xr[512], P[POE_MAX_CONTROL_POINTS * 8], T, mass, q[8], qd[8], qdd[8], tau[8];
+    const poe_real *gx, *gw;
+    poe_trajectory tr;
+    poe_actuators act;
+    int span, k, j, count = 0;
+    for (k = 0; k < nx; ++k)
+        xr[k] = (poe_real)x[k];
+    poe_opt_decode(pb, xr, P, &T, &mass);
+    lm = *pb->model;
+    if (pb->payload_link >= 0) {
+        poe_inertia G = pb->payload_unit;
+        G.m *= mass;
+        for (k = 0; k < 3; ++k)
+            G.h[k] *= mass;
+        for (k = 0; k < 6; ++k)
+            G.I[k] *= mass;
+        poe_inertia_add(&pb->model->G[pb->payload_link], &G, &lm.G[pb->payload_link]);
+    }
+    act.armature = pb->armature, act.viscous = pb->viscous, act.coulomb = pb->coulomb;
+    act.eps = pb->coulomb_eps;
+    poe_trajectory_init(&tr, pb->degree, pb->control_points, lm.n, pb->free_start,
+                        pb->free_end);
+    poe_gauss_legendre(pb->quadrature_points, &gx, &gw);
+    for (span = pb->degree; span < pb->control_points; ++span) {
+        const double u0 = (double)tr.basis.knots[span], u1 = (double)tr.basis.knots[span + 1];
+        if (!(u1 > u0))
+            continue;
+        for (k = 0; k < pb->quadrature_points; ++k) {
+            const double u = (u0 + u1) / 2 + (u1 - u0) / 2 * (double)gx[k];
+            const double dt = (u1 - u0) / 2 * (double)gw[k] * (double)T;
+            poe_trajectory_eval(&tr, P, T, (poe_real)(u * (double)T), q, qd, qdd, NULL);
+            poe_rnea(&lm, &d, q, qd, qdd, tau);
+            if (pb->drives)
+                poe_actuator_torque(&act, lm.n, qd, qdd, tau);
+            for (j = 0; j < lm.n; ++j) {
+                const double w2 = lm.passive[j] ? (double)pb->passive_weight
+                                                : (double)(pb->effort_weight * pb->weight[j] *
+                                                           pb->weight[j]);
+                R[count++] = sqrt(dt * w2) * (double)tau[j];
+            }
+        }
+    }
+    return count;
+}
+
+/* The Gauss-Newton Hessian (hessian.c) against J_R^T J_R with J_R the
+ * central differences of the residuals above, plus Phi's diagonal; the
+ * velocity rows' curvature against central differences of the exact
+ * Jacobian's lambda^T J; and the structure against both. */
+static void check_hessian(const char *name, const poe_opt_problem *pb)
+{
+    poe_status st;
+    const char *why;
+    poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
+    poe_nlp_hessian *h = nlp ? poe_nlp_hessian_create(nlp, &st, &why) : NULL;
+    int nx, ng, nnz, nh, nr, k, z, a, b, r, jn, kc, *row, *col, *hr, *hc, *in;
+    double *x, *xs, *R, *Rp, *Rm, *JR, *H, *Hv, *fd, *lambda, *Jp, *Jm, *gp, *gm, f, sr = 0;
+    double worst = 0, scale = 0, outside = 0;
+    check_true(h != NULL, "%s: Hessian: %s (%s)", name, why, poe_status_string(st));
+    if (!h) {
+        poe_nlp_destroy(nlp);
+        return;
+    }
+    nx = poe_nlp_num_variables(nlp), ng = poe_nlp_num_constraints(nlp);
+    nnz = poe_nlp_jacobian_nonzeros(nlp), nh = poe_nlp_hessian_nonzeros(h);
+    x = calloc((size_t)nx, sizeof *x), xs = calloc((size_t)nx, sizeof *x);
+    R = calloc(20000, sizeof *R), Rp = calloc(20000, sizeof *R), Rm = calloc(20000, sizeof *R);
+    JR = calloc((size_t)nx * 20000, sizeof *R);
+    H = calloc((size_t)(nx * nx), sizeof *H), fd = calloc((size_t)(nx * nx), sizeof *H);
+    Hv = calloc((size_t)nh + 1, sizeof *H), lambda = calloc((size_t)ng + 1, sizeof *H);
+    Jp = calloc((size_t)nnz + 1, sizeof *H), Jm = calloc((size_t)nnz + 1, sizeof *H);
+    gp = calloc((size_t)nx, sizeof *H), gm = calloc((size_t)nx, sizeof *H);
+    row = calloc((size_t)nnz + 1, sizeof *row), col = calloc((size_t)nnz + 1, sizeof *row);
+    hr = calloc((size_t)nh + 1, sizeof *row), hc = calloc((size_t)nh + 1, sizeof *row);
+    in = calloc((size_t)(nx * nx), sizeof *in);
+    poe_nlp_initial(nlp, x);
+    {
+        rng g = {91};
+        for (k = 0; k < nx; ++k)
+            x[k] += 0.05 * rng_uniform(&g);
+        for (r = 0; r < ng; ++r)
+            lambda[r] = poe_nlp_row_is_velocity(nlp, r, &jn, &kc) ? rng_uniform(&g) : 0;
+    }
+    poe_nlp_hessian_structure(h, hr, hc);
+    for (z = 0; z < nh; ++z) {
+        check_true(hr[z] >= hc[z] && hc[z] >= 0 && hr[z] < nx && !in[hr[z] * nx + hc[z]],
+                   "%s: Hessian entry %d (%d, %d) in the lower triangle, once", name, z, hr[z],
+                   hc[z]);
+        in[hr[z] * nx + hc[z]] = 1;
+    }
+    /* the effort's Gauss-Newton matrix and Phi */
+    nr = residuals(pb, x, nx, R);
+    {
+        double phi = 0, J;
+        poe_real P[POE_MAX_CONTROL_POINTS * 8], xr[512], mass;
+        const int n = pb->model->n, last = pb->control_points - 1;
+        for (k = 0; k < nx; ++k)
+            xr[k] = (poe_real)x[k];
+        poe_opt_decode(pb, xr, P, NULL, &mass);
+        for (k = 0; k < n; ++k) {
+            const double e = (double)(P[last * n + k] - pb->terminal_target[k]);
+            phi += (double)pb->terminal_weight[k] * e * e / 2;
+        }
+        for (k = 0; k < nr; ++k)
+            sr += R[k] * R[k] / 2;
+        poe_nlp_cost(nlp, x, &f, NULL);
+        J = f - phi + (double)(pb->payload_weight * mass);
+        check_true(fabs(sr - J) <= 1e-9 * fabs(J), "%s: the residuals' 1/2 |R|^2 %.12g = "
+                   "the effort terms of the cost %.12g", name, sr, J);
+    }
+    for (k = 0; k < nx; ++k) {
+        const double hh = 1e-6 * (1 + fabs(x[k]));
+        memcpy(xs, x, sizeof(double) * (size_t)nx);
+        xs[k] += hh;
+        residuals(pb, xs, nx, Rp);
+        xs[k] -= 2 * hh;
+        residuals(pb, xs, nx, Rm);
+        for (r = 0; r < nr; ++r)
+            JR[(size_t)r * nx + k] = (Rp[r] - Rm[r]) / (2 * hh);
+    }
+    for (a = 0; a < nx; ++a)
+        for (b = 0; b <= a; ++b) {
+            double s = 0;
+            for (r = 0; r < nr; ++r)
+                s += JR[(size_t)r * nx + a] * JR[(size_t)r * nx + b];
+            fd[a * nx + b] = s;
+        }
+    {
+        poe_trajectory tr;
+        poe_trajectory_init(&tr, pb->degree, pb->control_points, pb->model->n, pb->free_start,
+                            pb->free_end);
+        poe_trajectory_set_rest(&tr, pb->rest_start, pb->rest_end);
+        for (k = 0; k < pb->model->n; ++k) {
+            const int c = poe_trajectory_variable_index(&tr, pb->control_points - 1, k);
+            if (c >= 0)
+                fd[c * nx + c] += (double)pb->terminal_weight[k];
+        }
+    }
+    check_status(poe_nlp_hessian_values(h, x, 1, NULL, Hv), POE_OK, "Hessian values");
+    for (z = 0; z < nh; ++z)
+        H[hr[z] * nx + hc[z]] = Hv[z];
+    for (a = 0; a < nx; ++a)
+        for (b = 0; b <= a; ++b) {
+            scale = fmax(scale, fabs(fd[a * nx + b]));
+            worst = fmax(worst, fabs(fd[a * nx + b] - H[a * nx + b]));
+            if (!in[a * nx + b])
+                outside = fmax(outside, fabs(fd[a * nx + b]));
+        }
+    check_true(worst <= 1e-6 * scale && outside <= 1e-9 * scale,
+               "%s: Gauss-Newton Hessian (%d x %d, %d nonzeros) vs J_R^T J_R by central "
+               "differences: %.3g of %.3g, %.3g outside the structure", name, nx, nx, nh,
+               worst, scale, outside);
+    /* the velocity rows: d/dx (lambda^T J) */
+    poe_nlp_jacobian_structure(nlp, row, col);
+    memset(fd, 0, sizeof(double) * (size_t)(nx * nx));
+    for (k = 0; k < nx; ++k) {
+        const double hh = 1e-6 * (1 + fabs(x[k]));
+        memcpy(xs, x, sizeof(double) * (size_t)nx);
+        xs[k] += hh;
+        poe_nlp_jacobian(nlp, xs, Jp);
+        xs[k] -= 2 * hh;
+        poe_nlp_jacobian(nlp, xs, Jm);
+        memset(gp, 0, sizeof(double) * (size_t)nx);
+        for (z = 0; z < nnz; ++z)
+            gp[col[z]] += lambda[row[z]] * (Jp[z] - Jm[z]) / (2 * hh);
+        for (a = k; a < nx; ++a)
+            fd[a * nx + k] = gp[a];
+    }
+    check_status(poe_nlp_hessian_values(h, x, 0, lambda, Hv), POE_OK, "Hessian values");
+    memset(H, 0, sizeof(double) * (size_t)(nx * nx));
+    for (z = 0; z < nh; ++z)
+        H[hr[z] * nx + hc[z]] = Hv[z];
+    worst = scale = outside = 0;
+    for (a = 0; a < nx; ++a)
+        for (b = 0; b <= a; ++b) {
+            scale = fmax(scale, fabs(fd[a * nx + b]));
+            worst = fmax(worst, fabs(fd[a * nx + b] - H[a * nx + b]));
+            if (!in[a * nx + b])
+                outside = fmax(outside, fabs(fd[a * nx + b]));
+        }
+    check_true(worst <= 1e-6 * (1 + scale) && outside <= 1e-9 * (1 + scale),
+               "%s: velocity rows' curvature vs central differences of lambda^T J: %.3g of "
+               "%.3g, %.3g outside the structure", name, worst, scale, outside);
+    free(x), free(xs), free(R), free(Rp), free(Rm), free(JR), free(H), free(fd), free(Hv);
+    free(lambda), free(Jp), free(Jm), free(gp), free(gm), free(row), free(col), free(hr);
+    free(hc), free(in);
+    poe_nlp_hessian_destroy(h);
+    poe_nlp_destroy(nlp);
+}
+
 static void all_features(void)
 {
     static poe_model m;
@@ -133,12 +333,16 @@ static void all_features(void)
     pb.start_velocity_set[0] = pb.start_velocity_set[3] = 1;
     pb.start_velocity[0] = (poe_real)0.3, pb.start_velocity[3] = (poe_real)-0.2;
     check_derivatives("Puma-like, every feature", &pb);
+    check_hessian("Puma-like, every feature", &pb);
     pb.rest_start = 1, pb.start_velocity_set[0] = pb.start_velocity_set[3] = 0;
     pb.duration_min = pb.duration_max = pb.duration; /* fixed T, fixed ends */
     pb.free_start = pb.free_end = 0;
     pb.ncartesian = 0;
     pb.degree = 3;
     check_derivatives("Puma-like, fixed ends and duration", &pb);
+    check_hessian("Puma-like, fixed ends and duration", &pb);
+    pb.free_end = 1, pb.rest_end = 0; /* a moving free end */
+    check_hessian("Puma-like, a free end in motion", &pb);
 }
 
 static void check_errors(void)

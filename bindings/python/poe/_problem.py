@@ -24,6 +24,8 @@ Array = NDArray[np.float64]
 PathLike = Union[str, "os.PathLike[str]"]
 _DOUBLES = ffi.typeof("double[]")
 HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
+# [solver] hessian: the POE_HESSIAN_ values of poe/opt.h
+_HESSIANS = {"auto": 0, "limited-memory": 1, "gauss-newton": 2}
 
 # Every key a problem file may hold, by table: anything else is a typo.
 _SCHEMA: Dict[str, Tuple[str, ...]] = {
@@ -40,7 +42,7 @@ _SCHEMA: Dict[str, Tuple[str, ...]] = {
     "cartesian": ("link", "point", "position", "rpy", "axes", "rotation_axes", "at"),
     "initial": ("control_points",),
     "solver": ("tol", "max_iter", "max_time", "print_level", "gradient", "quadrature_points",
-               "derivative_test", "lbfgs_history", "ipopt"),
+               "derivative_test", "lbfgs_history", "hessian", "ipopt"),
 }
 
 
@@ -255,13 +257,18 @@ class Problem:
         if gradient not in ("exact", "finite-difference"):
             raise ProblemError(f"{self._where('solver', 'gradient')}: {gradient!r}, expected "
                                "'exact' or 'finite-difference'")
+        hessian = solver.get("hessian", "auto")
+        if hessian not in _HESSIANS:
+            raise ProblemError(f"{self._where('solver', 'hessian')}: {hessian!r}, expected "
+                               "'auto', 'gauss-newton' or 'limited-memory'")
         options = {"tol": float(solver.get("tol", 1e-8)),
                    "max_iter": int(solver.get("max_iter", 3000)),
                    "max_cpu_time": float(solver.get("max_time", 600)),
                    "print_level": int(solver.get("print_level", 0)),
                    "finite_differences": int(gradient == "finite-difference"),
                    "derivative_test": int(bool(solver.get("derivative_test", False))),
-                   "lbfgs_history": int(solver.get("lbfgs_history", 0))}
+                   "lbfgs_history": int(solver.get("lbfgs_history", 0)),
+                   "hessian": _HESSIANS[hessian]}
         extra = solver.get("ipopt", {})
         if not isinstance(extra, Mapping):
             raise ProblemError(f"{self._where('solver', 'ipopt')}: expected a table of Ipopt "

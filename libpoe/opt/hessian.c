@@ -1,0 +1,373 @@
+/* The Gauss-Newton Hessian of the trajectory NLP (poe/opt.h,
+ * poe_nlp_hessian_values).
+ *
+ * The effort is a nonlinear least squares. With the quadrature of
+ * poe_effort (Gauss-Legendre nodes u_k on each knot span, weights c_k with
+ * dt = c_k, c_k proportional to T),
+ *
+ *   effort_weight J + passive_weight Jp = sum_k 1/2 |R_k|^2,
+ *   R_k,j = sqrt(c_k) omega_j tau_j(u_k),
+ *   omega_j^2 = effort_weight w_j^2 (actuated), passive_weight (passive),
+ *
+ * and its Hessian is sum_k (dR_k/dx)^T dR_k/dx + sum_k R_k . d2R_k/dx2
+ * (Nocedal & Wright, Numerical Optimization, 2nd ed., eq. 10.5). The first
+ * sum, the Gauss-Newton matrix, needs only first derivatives, and is
+ * positive semidefinite; the second is left out. With A_k = dtau/dx at
+ * node k,
+ *
+ *   dtau/dp_(i,l) = dtau/dq_l B_i + dtau/dqd_l B_i' / T + dtau/dqdd_l B_i'' / T^2
+ *
+ * (paper, eq. 8: the RNEA derivatives and the drive terms' diagonal, B' the
+ * derivative in s), dtau/dm = tau_unit (RNEA of the payload's unit inertia),
+ * and for the duration, since R_k carries sqrt(c_k) ~ sqrt(T) and qd, qdd
+ * scale as 1/T, 1/T^2 at fixed s,
+ *
+ *   dR_k/dT = sqrt(c_k) omega (dtau/dT + tau / (2 T)),
+ *   dtau/dT = -(dtau/dqd qd + 2 dtau/dqdd qdd) / T.
+ *
+ * The variables map to control points by selection (repeated ends share a
+ * variable), so H_x = E^T H_P E: local entries are summed into the variable
+ * pairs they map to. Node k touches the p + 1 control points of its span,
+ * which gives the band of the structure.
+ *
+ * The rest is exact: Phi = 1/2 sum tw_j (q_j(T) - target_j)^2 on the last
+ * control point gives tw_j on its diagonal; a velocity row qd_j(t_k) =
+ * sum_i B_i'(s_k) p_ij / T is linear in P, and with a free duration
+ * d2/dp_ij dT = -B_i' / T^2, d2/dT^2 = 2 qd_j / T^2. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "poe/opt.h"
+#include "nlp_view.h"
+
+#define NJ POE_MAX_JOINTS
+
+struct poe_nlp_hessian {
+    poe_nlp *nlp;
+    int n, p, m, nx, nxt, ixT, ixm, nnz, nc; /* nc: columns of one span's local matrix */
+    int *start;     /* column c's entries begin at start[c] (nx + 1 values) */
+    int *hi;        /* the last trajectory row of column c < nxt */
+    int *var;       /* the variable of control point (i, j), m x n; -1: fixed */
+    double *H;      /* one span's local matrix, nc x nc */
+    double *A;      /* dR/d(local variables) at a node, n x nc */
+    poe_real *dq, *dqd, *dqdd; /* n x n each */
+};
+
+/* Rows of column c that are trajectory variables. */
+static int trajectory_rows(const poe_nlp_hessian *h, int c)
+{
+    return c < h->nxt ? h->hi[c] - c + 1 : 0;
+}
+
+/* Where entry (r, c) of the lower triangle (r >= c, both coupled) is. */
+static int position(const poe_nlp_hessian *h, int r, int c)
+{
+    if (r < c) {
+        const int t = r;
+        r = c, c = t;
+    }
+    if (r < h->nxt)
+        return h->start[c] + r - c;
+    if (r == h->ixT)
+        return h->start[c] + trajectory_rows(h, c);
+    return h->start[c] + trajectory_rows(h, c) + (h->ixT >= c);
+}
+
+int poe_nlp_hessian_complete(const poe_nlp *nlp)
+{
+    const int ng = poe_nlp_num_constraints(nlp);
+    int r, j, k;
+    for (r = 0; r < ng; ++r)
+        if (!poe_nlp_row_is_velocity(nlp, r, &j, &k))
+            return 0;
+    return nlp != NULL;
+}
+
+void poe_nlp_hessian_destroy(poe_nlp_hessian *h)
+{
+    if (!h)
+        return;
+    free(h->start), free(h->hi), free(h->var);
+    free(h->H), free(h->A), free(h->dq), free(h->dqd), free(h->dqdd);
+    free(h);
+}
+
+poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, poe_status *status, const char **why)
+{
+    const char *dummy;
+    poe_status st;
+    poe_nlp_view v;
+    poe_nlp_hessian *h;
+    int *cpmin, *cpmax, i, j, c, s, rows;
+    if (!why)
+        why = &dummy;
+    if (!status)
+        status = &st;
+    *why = "";
+    if (!nlp)
+        return *why = "no NLP", *status = POE_ERR_NULL, NULL;
+    poe_nlp_view_of(nlp, &v);
+    if (v.pb->passive_integrate)
+        return *why = "the Gauss-Newton Hessian does not cover integrated passive joints",
+               *status = POE_ERR_ARGUMENT, NULL;
+    if (!(h = calloc(1, sizeof *h)))
+        return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
+    h->nlp = nlp;
+    h->n = v.tr->n, h->p = v.tr->basis.degree, h->m = v.tr->basis.m;
+    h->nx = v.nx, h->nxt = v.nxt, h->ixT = v.ixT, h->ixm = v.ixm;
+    h->nc = (h->p + 1) * h->n + (h->ixT >= 0) + (h->ixm >= 0);
+    rows = h->nxt / h->n; /* rows of x that are control points */
+    h->start = malloc(sizeof(int) * (size_t)(h->nx + 1));
+    h->hi = malloc(sizeof(int) * (size_t)(h->nxt + 1));
+    h->var = malloc(sizeof(int) * (size_t)(h->m * h->n));
+    h->H = malloc(sizeof(double) * (size_t)(h->nc * h->nc));
+    h->A = malloc(sizeof(double) * (size_t)(h->n * h->nc));
+    h->dq = malloc(sizeof(poe_real) * (size_t)(h->n * h->n));
+    h->dqd = malloc(sizeof(poe_real) * (size_t)(h->n * h->n));
+    h->dqdd = malloc(sizeof(poe_real) * (size_t)(h->n * h->n));
+    cpmin = malloc(sizeof(int) * (size_t)(rows + 1));
+    cpmax = malloc(sizeof(int) * (size_t)(rows + 1));
+    if (!h->start || !h->hi || !h->var || !h->H || !h->A || !h->dq || !h->dqd || !h->dqdd ||
+        !cpmin || !cpmax) {
+        free(cpmin), free(cpmax);
+        poe_nlp_hessian_destroy(h);
+        return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
+    }
+    /* the control points each row of x stands for: a range, since the
+     * variable order follows the control points */
+    for (s = 0; s < rows; ++s)
+        cpmin[s] = h->m, cpmax[s] = -1;
+    for (i = 0; i < h->m; ++i)
+        for (j = 0; j < h->n; ++j) {
+            c = h->var[i * h->n + j] = poe_trajectory_variable_index(v.tr, i, j);
+            if (c >= 0) {
+                s = c / h->n;
+                cpmin[s] = cpmin[s] < i ? cpmin[s] : i;
+                cpmax[s] = cpmax[s] > i ? cpmax[s] : i;
+            }
+        }
+    /* column c couples with the rows whose control points are within p of
+     * its own (they share a span), then with T and the mass */
+    for (c = 0, h->nnz = 0; c < h->nx; ++c) {
+        if (c < h->nxt) {
+            int last = c / h->n;
+            while (last + 1 < rows && cpmin[last + 1] <= cpmax[c / h->n] + h->p)
+                ++last;
+            h->hi[c] = (last + 1) * h->n - 1;
+        }
+        h->start[c] = h->nnz;
+        h->nnz += trajectory_rows(h, c) + (h->ixT >= c) + (h->ixm >= c);
+    }
+    h->start[h->nx] = h->nnz;
+    free(cpmin), free(cpmax);
+    *status = POE_OK;
+    return h;
+}
+
+int poe_nlp_hessian_nonzeros(const poe_nlp_hessian *h)
+{
+    return h ? h->nnz : 0;
+}
+
+poe_status poe_nlp_hessian_structure(const poe_nlp_hessian *h, int *row, int *col)
+{
+    int c, r, z = 0;
+    if (!h || !row || !col)
+        return POE_ERR_NULL;
+    for (c = 0; c < h->nx; ++c) {
+        for (r = c; r < c + trajectory_rows(h, c); ++r)
+            row[z] = r, col[z++] = c;
+        if (h->ixT >= c)
+            row[z] = h->ixT, col[z++] = c;
+        if (h->ixm >= c)
+            row[z] = h->ixm, col[z++] = c;
+    }
+    return POE_OK;
+}
+
+/* The variable of local column a of the span starting at control point
+ * first: (r, l) = (a / n, a % n), then T, then the mass. */
+static int local_variable(const poe_nlp_hessian *h, int first, int a)
+{
+    const int np = (h->p + 1) * h->n;
+    if (a < np)
+        return h->var[(first + a / h->n) * h->n + a % h->n];
+    return a == np && h->ixT >= 0 ? h->ixT : h->ixm;
+}
+
+/* Adds scale times the local matrix into values: H_x = E^T H_local E. */
+static void scatter(const poe_nlp_hessian *h, int first, double scale, double *values)
+{
+    int a, b;
+    for (a = 0; a < h->nc; ++a) {
+        const int va = local_variable(h, first, a);
+        if (va < 0)
+            continue;
+        for (b = 0; b < h->nc; ++b) {
+            const int vb = local_variable(h, first, b);
+            if (vb >= 0 && vb <= va)
+                values[position(h, va, vb)] += scale * h->H[a * h->nc + b];
+        }
+    }
+}
+
+/* One node: A = dR/d(local variables) / sqrt(c) at (q, qd, qdd), rows
+ * scaled by omega_j (the linearization is left in v->d). */
+static poe_status node_jacobian(poe_nlp_hessian *h, const poe_nlp_view *v, const poe_real *B,
+                                const poe_real *q, const poe_real *qd, const poe_real *qdd)
+{
+    const poe_opt_problem *pb = v->pb;
+    const poe_effort_config *cfg = v->cfg;
+    const int n = h->n, p = h->p, nc = h->nc, np = (p + 1) * n;
+    poe_real tau[NJ], tau_m[NJ], a1[NJ], a2[NJ];
+    poe_status st;
+    int j, l, r;
+    if ((st = poe_rnea_linearize(v->model, v->d, q, qd, qdd, cfg->fext, tau)) != POE_OK ||
+        (st = poe_rnea_linearization_matrices(v->model, v->d, h->dq, h->dqd, h->dqdd)) != POE_OK)
+        return st;
+    if (cfg->actuators) { /* the drive terms: diagonal in qd and qdd */
+        if ((st = poe_actuator_torque(cfg->actuators, n, qd, qdd, tau)) != POE_OK ||
+            (st = poe_actuator_derivatives(cfg->actuators, n, qd, a1, a2)) != POE_OK)
+            return st;
+        for (j = 0; j < n; ++j)
+            h->dqd[j * n + j] += a1[j], h->dqdd[j * n + j] += a2[j];
+    }
+    if (h->ixm >= 0 && (st = poe_rnea(cfg->dmodel, v->d, q, qd, qdd, tau_m)) != POE_OK)
+        return st;
+    for (j = 0; j < n; ++j) {
+        const poe_real w = cfg->weight ? cfg->weight[j] : 1;
+        const double omega = sqrt(v->model->passive[j] ? pb->passive_weight
+                                                        : pb->effort_weight * w * w);
+        double *row = h->A + j * nc;
+        const poe_real *gq = h->dq + j * n, *gqd = h->dqd + j * n, *gqdd = h->dqdd + j * n;
+        /* dtau_j/dp_(first + r, l) */
+        for (r = 0; r <= p; ++r)
+            for (l = 0; l < n; ++l)
+                row[r * n + l] = omega * (double)(gq[l] * B[r] + gqd[l] * B[p + 1 + r] +
+                                                  gqdd[l] * B[2 * (p + 1) + r]);
+        if (h->ixT >= 0) { /* dtau_j/dT + tau_j / (2 T) */
+            poe_real s = 0;
+            for (l = 0; l < n; ++l)
+                s -= gqd[l] * qd[l] + 2 * gqdd[l] * qdd[l];
+            row[np] = omega * (double)((s + tau[j] / 2) / v->T);
+        }
+        if (h->ixm >= 0)
+            row[nc - 1] = omega * (double)tau_m[j];
+    }
+    return POE_OK;
+}
+
+/* The effort's Gauss-Newton matrix, times scale, into values: the
+ * quadrature of poe_effort, one local matrix per knot span. */
+static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double scale,
+                              double *values)
+{
+    const poe_bspline *b = &v->tr->basis;
+    const int n = h->n, p = h->p, nc = h->nc;
+    const poe_real *gx, *gw, T = v->T;
+    const poe_real L = b->knots[b->m] - b->knots[p], f1 = L / T, f2 = f1 * f1;
+    poe_real B[3 * (POE_MAX_DEGREE + 1)], q[NJ], qd[NJ], qdd[NJ];
+    poe_status st;
+    int span, k, j, r, a, c, first;
+    if ((st = poe_gauss_legendre(v->cfg->points, &gx, &gw)) != POE_OK)
+        return st;
+    for (span = p; span < b->m; ++span) {
+        const poe_real u0 = b->knots[span], u1 = b->knots[span + 1];
+        if (!(u1 > u0))
+            continue;
+        memset(h->H, 0, sizeof(double) * (size_t)(nc * nc));
+        first = span - p;
+        for (k = 0; k < v->cfg->points; ++k) {
+            const poe_real u = (u0 + u1) / 2 + (u1 - u0) / 2 * gx[k];
+            const double w = (double)((u1 - u0) / 2 * gw[k] * T / L); /* dt of the node */
+            int f;
+            if ((st = poe_bspline_basis(b, u, 2, &f, B)) != POE_OK)
+                return st;
+            if (f != first)
+                return POE_ERR_KNOTS; /* a Gauss node is inside its span */
+            for (r = 0; r <= p; ++r) /* derivatives in t */
+                B[p + 1 + r] *= f1, B[2 * (p + 1) + r] *= f2;
+            for (j = 0; j < n; ++j) {
+                poe_real s0 = 0, s1 = 0, s2 = 0;
+                for (r = 0; r <= p; ++r) {
+                    const poe_real x = v->P[(first + r) * n + j];
+                    s0 += B[r] * x, s1 += B[p + 1 + r] * x, s2 += B[2 * (p + 1) + r] * x;
+                }
+                q[j] = s0, qd[j] = s1, qdd[j] = s2;
+            }
+            if ((st = node_jacobian(h, v, B, q, qd, qdd)) != POE_OK)
+                return st;
+            /* H += w A^T A (the lower triangle, mirrored below) */
+            for (a = 0; a < nc; ++a)
+                for (c = 0; c <= a; ++c) {
+                    double s = 0;
+                    for (j = 0; j < n; ++j)
+                        s += h->A[j * nc + a] * h->A[j * nc + c];
+                    h->H[a * nc + c] += w * s;
+                }
+        }
+        for (a = 0; a < nc; ++a)
+            for (c = a + 1; c < nc; ++c)
+                h->H[a * nc + c] = h->H[c * nc + a];
+        scatter(h, first, scale, values);
+    }
+    return POE_OK;
+}
+
+/* The velocity rows' curvature with a free duration, times lambda. */
+static poe_status velocity_part(poe_nlp_hessian *h, const poe_nlp_view *v,
+                                const double *lambda, double *values)
+{
+    const int n = h->n, p = h->p, K = v->pb->check_points;
+    const poe_real T = v->T;
+    poe_real B[2 * (POE_MAX_DEGREE + 1)];
+    poe_status st;
+    int r, j, k, f, i;
+    if (h->ixT < 0 || !lambda)
+        return POE_OK;
+    for (r = 0; r < v->ng; ++r) {
+        double qd = 0;
+        if (lambda[r] == 0 || !poe_nlp_row_is_velocity(h->nlp, r, &j, &k))
+            continue;
+        if ((st = poe_bspline_basis(&v->tr->basis, (poe_real)k / (poe_real)(K - 1), 1, &f,
+                                    B)) != POE_OK)
+            return st;
+        for (i = 0; i <= p; ++i) {
+            const int c = h->var[(f + i) * n + j];
+            qd += (double)(B[p + 1 + i] * v->P[(f + i) * n + j] / T);
+            if (c >= 0) /* d2 qd / dp dT = -B' / T^2 */
+                values[position(h, h->ixT, c)] -= lambda[r] * (double)(B[p + 1 + i] / (T * T));
+        }
+        values[position(h, h->ixT, h->ixT)] += lambda[r] * 2 * qd / (double)(T * T);
+    }
+    return POE_OK;
+}
+
+poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double obj_factor,
+                                  const double *lambda, double *values)
+{
+    poe_nlp_view v;
+    poe_status st;
+    int j, z;
+    if (!h || !x || !values)
+        return POE_ERR_NULL;
+    if ((st = poe_nlp_view_at(h->nlp, x, &v)) != POE_OK)
+        return st;
+    for (z = 0; z < h->nnz; ++z)
+        values[z] = 0;
+    if (obj_factor != 0) {
+        if ((st = effort_part(h, &v, obj_factor, values)) != POE_OK)
+            return st;
+        for (j = 0; j < h->n; ++j) { /* Phi: on the last control point */
+            const int c = h->var[(h->m - 1) * h->n + j];
+            if (c >= 0)
+                values[position(h, c, c)] += obj_factor * v.pb->terminal_weight[j];
+        }
+    }
+    if ((st = velocity_part(h, &v, lambda, values)) != POE_OK)
+        return st;
+    for (z = 0; z < h->nnz; ++z)
+        if (!isfinite(values[z]))
+            return POE_ERR_NONFINITE;
+    return POE_OK;
+}
