@@ -109,14 +109,17 @@ typedef struct poe_opt_options {
     /* called at each iteration; return 0 to stop (status User_Requested_Stop) */
     int  (*progress)(void *user, int iter, double cost, double violation);
     void  *user;
-    int    hessian;           /* POE_HESSIAN_AUTO (0, the default): limited memory;
-                                 POE_HESSIAN_LIMITED_MEMORY; POE_HESSIAN_GAUSS_NEWTON
-                                 (poe_nlp_hessian_values) */
+    int    hessian;           /* POE_HESSIAN_AUTO (0, the default): NEWTON where
+                                 poe_nlp_hessian_complete (velocity rows at most), the
+                                 gradients exact and no passive joint integrated; else
+                                 LIMITED_MEMORY. GAUSS_NEWTON and NEWTON elsewhere leave
+                                 the constraints' curvature out (poe_nlp_hessian_values) */
 } poe_opt_options;
 
 #define POE_HESSIAN_AUTO           0
-#define POE_HESSIAN_LIMITED_MEMORY 1
-#define POE_HESSIAN_GAUSS_NEWTON   2
+#define POE_HESSIAN_LIMITED_MEMORY 1 /* quasi-Newton (L-BFGS), the paper's method */
+#define POE_HESSIAN_GAUSS_NEWTON   2 /* the effort's J_R^T J_R */
+#define POE_HESSIAN_NEWTON         3 /* the effort's whole Hessian */
 
 typedef struct poe_opt_result {
     int         status;        /* Ipopt's ApplicationReturnStatus */
@@ -189,8 +192,10 @@ poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
 /* A Hessian of the Lagrangian L = obj_factor f + sum_r lambda_r g_r for
  * Ipopt (libpoe/opt/hessian.c): the effort terms J and Jp are nonlinear
  * least squares, integral 1/2 |R(t)|^2 with R = (weights) tau, and enter by
- * their Gauss-Newton matrix integral (dR/dx)^T (dR/dx) dt (the residual
- * curvature sum R . d2R/dx2 is left out); the terminal cost Phi exactly;
+ * their Gauss-Newton matrix integral (dR/dx)^T (dR/dx) dt, plus with
+ * second_order the residual curvature integral R . d2R/dx2 dt (by forward
+ * differences of the exact RNEA vector-Jacobian product at each quadrature
+ * node, so to about 1e-8 relative); the terminal cost Phi exactly;
  * the velocity rows exactly (they are linear in the control points, and
  * bilinear in them and 1/T when the duration is free). Torque, passive and
  * Cartesian rows are nonlinear and their curvature is left out: for such a
@@ -200,7 +205,8 @@ poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
  * row >= col; the band of the B-spline basis: control points less than
  * degree + 1 apart, and T and the payload mass with everything. */
 typedef struct poe_nlp_hessian poe_nlp_hessian;
-poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, poe_status *st, const char **why);
+poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, int second_order, poe_status *st,
+                                        const char **why);
 void       poe_nlp_hessian_destroy(poe_nlp_hessian *h);
 int        poe_nlp_hessian_nonzeros(const poe_nlp_hessian *h);
 poe_status poe_nlp_hessian_structure(const poe_nlp_hessian *h, int *row, int *col);

@@ -30,6 +30,25 @@
  * pairs they map to. Node k touches the p + 1 control points of its span,
  * which gives the band of the structure.
  *
+ * With second_order (poe_nlp_hessian_create), the node's whole Hessian
+ * instead. With g = omega^2 tau frozen, phi = g . tau(y(z), m) at the node's
+ * state y = (q, qd, qdd) and local variables z = (P, T, m), and c = c' T,
+ *
+ *   d2/dz2 (c/2 |omega tau|^2) = c (A^T A + d2phi/dz2)
+ *                               + c' (e_T dphi/dz^T + dphi/dz e_T^T),
+ *   d2phi/dz2 = y_z^T K y_z + sum_i dphi/dy_i d2y_i/dz2 + (m with y_z^T K_m, symmetric),
+ *
+ * A = omega dtau/dz (without the T-column term of the residual form above),
+ * K = d2phi/dy2 by forward differences of the exact vector-Jacobian product
+ * g^T dtau/dy (poe_rnea_linearization_vjp plus the drive terms) along the
+ * 2n directions q_l and qd_l (tau is linear in qdd, so d2phi/dqdd2 = 0; the
+ * q-qdd and qd-qdd blocks come from the gqdd part of those differences),
+ * K_m = g^T dtau_unit/dy exactly (RNEA is linear in the inertia), and the
+ * curvature of the time scaling: d2qd/dp dT = -B'/T^2 (in the t-scaled
+ * basis, -B1/T), d2qd/dT2 = 2 qd/T^2, d2qdd/dp dT = -2 B2/T,
+ * d2qdd/dT2 = 6 qdd/T^2. That is the effort's Hessian up to the O(h)
+ * error of the differences (about 1e-8 relative): Newton's method.
+ *
  * The rest is exact: Phi = 1/2 sum tw_j (q_j(T) - target_j)^2 on the last
  * control point gives tw_j on its diagonal; a velocity row qd_j(t_k) =
  * sum_i B_i'(s_k) p_ij / T is linear in P, and with a free duration
@@ -44,6 +63,7 @@
 
 struct poe_nlp_hessian {
     poe_nlp *nlp;
+    int second_order;
     int n, p, m, nx, nxt, ixT, ixm, nnz, nc; /* nc: columns of one span's local matrix */
     int *start;     /* column c's entries begin at start[c] (nx + 1 values) */
     int *hi;        /* the last trajectory row of column c < nxt */
@@ -51,6 +71,9 @@ struct poe_nlp_hessian {
     double *H;      /* one span's local matrix, nc x nc */
     double *A;      /* dR/d(local variables) at a node, n x nc */
     poe_real *dq, *dqd, *dqdd; /* n x n each */
+    poe_real tau[NJ];          /* at the node: the torques, */
+    double omega[NJ];          /* their weights in R, */
+    double *K, *KY, *Y;        /* d2phi/dy2 (3n x 3n), K y_z (3n x nc), d2phi/dz2 (nc x nc) */
 };
 
 /* Rows of column c that are trajectory variables. */
@@ -89,10 +112,12 @@ void poe_nlp_hessian_destroy(poe_nlp_hessian *h)
         return;
     free(h->start), free(h->hi), free(h->var);
     free(h->H), free(h->A), free(h->dq), free(h->dqd), free(h->dqdd);
+    free(h->K), free(h->KY), free(h->Y);
     free(h);
 }
 
-poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, poe_status *status, const char **why)
+poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, int second_order, poe_status *status,
+                                        const char **why)
 {
     const char *dummy;
     poe_status st;
@@ -113,6 +138,7 @@ poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, poe_status *status, const 
     if (!(h = calloc(1, sizeof *h)))
         return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
     h->nlp = nlp;
+    h->second_order = second_order != 0;
     h->n = v.tr->n, h->p = v.tr->basis.degree, h->m = v.tr->basis.m;
     h->nx = v.nx, h->nxt = v.nxt, h->ixT = v.ixT, h->ixm = v.ixm;
     h->nc = (h->p + 1) * h->n + (h->ixT >= 0) + (h->ixm >= 0);
@@ -125,10 +151,13 @@ poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, poe_status *status, const 
     h->dq = malloc(sizeof(poe_real) * (size_t)(h->n * h->n));
     h->dqd = malloc(sizeof(poe_real) * (size_t)(h->n * h->n));
     h->dqdd = malloc(sizeof(poe_real) * (size_t)(h->n * h->n));
+    h->K = malloc(sizeof(double) * (size_t)(9 * h->n * h->n));
+    h->KY = malloc(sizeof(double) * (size_t)(3 * h->n * h->nc));
+    h->Y = malloc(sizeof(double) * (size_t)(h->nc * h->nc));
     cpmin = malloc(sizeof(int) * (size_t)(rows + 1));
     cpmax = malloc(sizeof(int) * (size_t)(rows + 1));
     if (!h->start || !h->hi || !h->var || !h->H || !h->A || !h->dq || !h->dqd || !h->dqdd ||
-        !cpmin || !cpmax) {
+        !h->K || !h->KY || !h->Y || !cpmin || !cpmax) {
         free(cpmin), free(cpmax);
         poe_nlp_hessian_destroy(h);
         return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
@@ -211,8 +240,8 @@ static void scatter(const poe_nlp_hessian *h, int first, double scale, double *v
     }
 }
 
-/* One node: A = dR/d(local variables) / sqrt(c) at (q, qd, qdd), rows
- * scaled by omega_j (the linearization is left in v->d). */
+/* One node: A = omega dtau/d(local variables) at (q, qd, qdd), and the
+ * torques and weights into h->tau, h->omega. */
 static poe_status node_jacobian(poe_nlp_hessian *h, const poe_nlp_view *v, const poe_real *B,
                                 const poe_real *q, const poe_real *qd, const poe_real *qdd)
 {
@@ -236,8 +265,8 @@ static poe_status node_jacobian(poe_nlp_hessian *h, const poe_nlp_view *v, const
         return st;
     for (j = 0; j < n; ++j) {
         const poe_real w = cfg->weight ? cfg->weight[j] : 1;
-        const double omega = sqrt(v->model->passive[j] ? pb->passive_weight
-                                                        : pb->effort_weight * w * w);
+        const double omega = h->omega[j] =
+            sqrt(v->model->passive[j] ? pb->passive_weight : pb->effort_weight * w * w);
         double *row = h->A + j * nc;
         const poe_real *gq = h->dq + j * n, *gqd = h->dqd + j * n, *gqdd = h->dqdd + j * n;
         /* dtau_j/dp_(first + r, l) */
@@ -245,11 +274,12 @@ static poe_status node_jacobian(poe_nlp_hessian *h, const poe_nlp_view *v, const
             for (l = 0; l < n; ++l)
                 row[r * n + l] = omega * (double)(gq[l] * B[r] + gqd[l] * B[p + 1 + r] +
                                                   gqdd[l] * B[2 * (p + 1) + r]);
-        if (h->ixT >= 0) { /* dtau_j/dT + tau_j / (2 T) */
+        h->tau[j] = tau[j];
+        if (h->ixT >= 0) { /* dtau_j/dT */
             poe_real s = 0;
             for (l = 0; l < n; ++l)
                 s -= gqd[l] * qd[l] + 2 * gqdd[l] * qdd[l];
-            row[np] = omega * (double)((s + tau[j] / 2) / v->T);
+            row[np] = omega * (double)(s / v->T);
         }
         if (h->ixm >= 0)
             row[nc - 1] = omega * (double)tau_m[j];
@@ -257,13 +287,137 @@ static poe_status node_jacobian(poe_nlp_hessian *h, const poe_nlp_view *v, const
     return POE_OK;
 }
 
-/* The effort's Gauss-Newton matrix, times scale, into values: the
- * quadrature of poe_effort, one local matrix per knot span. */
+/* out = g^T dtau/dy (3n values: q, qd, qdd parts) at y for the model
+ * (the drive terms too when drives is set). */
+static poe_status vjp(const poe_nlp_view *v, const poe_model *model, const poe_real *q,
+                      const poe_real *qd, const poe_real *qdd, const poe_real *g, int drives,
+                      poe_real *out)
+{
+    const int n = model->n;
+    poe_real a1[NJ], a2[NJ];
+    poe_status st;
+    int j;
+    if ((st = poe_rnea_linearize(model, v->d, q, qd, qdd, v->cfg->fext, NULL)) != POE_OK ||
+        (st = poe_rnea_linearization_vjp(model, v->d, g, out, out + n, out + 2 * n)) != POE_OK)
+        return st;
+    if (drives && v->cfg->actuators) {
+        if ((st = poe_actuator_derivatives(v->cfg->actuators, n, qd, a1, a2)) != POE_OK)
+            return st;
+        for (j = 0; j < n; ++j)
+            out[n + j] += g[j] * a1[j], out[2 * n + j] += g[j] * a2[j];
+    }
+    return POE_OK;
+}
+
+/* d2phi/dz2 of one node into h->Y (see the top of the file); h->A, h->tau
+ * and h->omega hold the node's first derivatives. */
+static poe_status node_curvature(poe_nlp_hessian *h, const poe_nlp_view *v, const poe_real *B,
+                                 const poe_real *q, const poe_real *qd, const poe_real *qdd)
+{
+    const int n = h->n, p = h->p, nc = h->nc, np = (p + 1) * n, n3 = 3 * n;
+    const double T = (double)v->T;
+    poe_real g[NJ], v0[3 * NJ], v1[3 * NJ], y[2][NJ], um[3 * NJ];
+    double *K = h->K, *KY = h->KY, *Y = h->Y;
+    poe_status st;
+    int a, b, j, l, r, dir;
+    for (j = 0; j < n; ++j)
+        g[j] = (poe_real)(h->omega[j] * h->omega[j]) * h->tau[j];
+    if ((st = vjp(v, v->model, q, qd, qdd, g, 1, v0)) != POE_OK)
+        return st;
+    /* K: columns q_l, qd_l by forward differences of the product */
+    memset(K, 0, sizeof(double) * (size_t)(n3 * n3));
+    for (dir = 0; dir < 2 * n; ++dir) {
+        const int kind = dir / n;
+        poe_real hh;
+        l = dir % n;
+        memcpy(y[0], q, sizeof(poe_real) * (size_t)n);
+        memcpy(y[1], qd, sizeof(poe_real) * (size_t)n);
+        hh = (poe_real)1.5e-8 * (1 + (poe_real)fabs((double)y[kind][l]));
+        y[kind][l] += hh;
+        hh = y[kind][l] - (kind ? qd[l] : q[l]); /* the step as represented */
+        if ((st = vjp(v, v->model, y[0], y[1], qdd, g, 1, v1)) != POE_OK)
+            return st;
+        for (a = 0; a < n3; ++a)
+            K[a * n3 + dir] = (double)((v1[a] - v0[a]) / hh);
+    }
+    /* symmetric: the (q, qd) block averaged with its transpose, the qdd
+     * columns from the qdd rows, d2phi/dqdd2 = 0 */
+    for (a = 0; a < 2 * n; ++a)
+        for (b = 0; b < a; ++b)
+            K[a * n3 + b] = K[b * n3 + a] = (K[a * n3 + b] + K[b * n3 + a]) / 2;
+    for (a = 2 * n; a < n3; ++a)
+        for (b = 0; b < 2 * n; ++b)
+            K[b * n3 + a] = K[a * n3 + b];
+    /* KY = K y_z: column (r, l) is B0_r e_q_l + B1_r e_qd_l + B2_r e_qdd_l,
+     * the T column (0, -qd / T, -2 qdd / T) */
+    for (a = 0; a < n3; ++a) {
+        const double *Ka = K + a * n3;
+        double *row = KY + a * nc;
+        for (r = 0; r <= p; ++r)
+            for (l = 0; l < n; ++l)
+                row[r * n + l] = Ka[l] * (double)B[r] + Ka[n + l] * (double)B[p + 1 + r] +
+                                 Ka[2 * n + l] * (double)B[2 * (p + 1) + r];
+        for (b = np; b < nc; ++b)
+            row[b] = 0;
+        if (h->ixT >= 0)
+            for (l = 0; l < n; ++l)
+                row[np] -= (Ka[n + l] * (double)qd[l] + 2 * Ka[2 * n + l] * (double)qdd[l]) / T;
+    }
+    /* Y = y_z^T K y_z */
+    for (b = 0; b < nc; ++b) {
+        for (r = 0; r <= p; ++r)
+            for (l = 0; l < n; ++l)
+                Y[(r * n + l) * nc + b] = (double)B[r] * KY[l * nc + b] +
+                                          (double)B[p + 1 + r] * KY[(n + l) * nc + b] +
+                                          (double)B[2 * (p + 1) + r] * KY[(2 * n + l) * nc + b];
+        for (a = np; a < nc; ++a)
+            Y[a * nc + b] = 0;
+        if (h->ixT >= 0)
+            for (l = 0; l < n; ++l)
+                Y[np * nc + b] -= ((double)qd[l] * KY[(n + l) * nc + b] +
+                                   2 * (double)qdd[l] * KY[(2 * n + l) * nc + b]) / T;
+    }
+    if (h->ixT >= 0) { /* the curvature of the time scaling */
+        double tt = 0;
+        for (r = 0; r <= p; ++r)
+            for (l = 0; l < n; ++l) {
+                const double e = -((double)v0[n + l] * (double)B[p + 1 + r] +
+                                   2 * (double)v0[2 * n + l] * (double)B[2 * (p + 1) + r]) / T;
+                Y[(r * n + l) * nc + np] += e, Y[np * nc + r * n + l] += e;
+            }
+        for (l = 0; l < n; ++l)
+            tt += (2 * (double)v0[n + l] * (double)qd[l] +
+                   6 * (double)v0[2 * n + l] * (double)qdd[l]) / (T * T);
+        Y[np * nc + np] += tt;
+    }
+    if (h->ixm >= 0) { /* d2phi/dm dz = (g^T dtau_unit/dy) y_z */
+        const int im = nc - 1;
+        if ((st = vjp(v, v->cfg->dmodel, q, qd, qdd, g, 0, um)) != POE_OK)
+            return st;
+        for (r = 0; r <= p; ++r)
+            for (l = 0; l < n; ++l) {
+                const double e = (double)(um[l] * B[r] + um[n + l] * B[p + 1 + r] +
+                                          um[2 * n + l] * B[2 * (p + 1) + r]);
+                Y[im * nc + r * n + l] = Y[(r * n + l) * nc + im] = e;
+            }
+        if (h->ixT >= 0) {
+            double e = 0;
+            for (l = 0; l < n; ++l)
+                e -= (double)(um[n + l] * qd[l] + 2 * um[2 * n + l] * qdd[l]) / T;
+            Y[im * nc + np] = Y[np * nc + im] = e;
+        }
+        Y[im * nc + im] = 0;
+    }
+    return POE_OK;
+}
+
+/* The effort's Gauss-Newton matrix (or whole Hessian), times scale, into
+ * values: the quadrature of poe_effort, one local matrix per knot span. */
 static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double scale,
                               double *values)
 {
     const poe_bspline *b = &v->tr->basis;
-    const int n = h->n, p = h->p, nc = h->nc;
+    const int n = h->n, p = h->p, nc = h->nc, np = (p + 1) * n;
     const poe_real *gx, *gw, T = v->T;
     const poe_real L = b->knots[b->m] - b->knots[p], f1 = L / T, f2 = f1 * f1;
     poe_real B[3 * (POE_MAX_DEGREE + 1)], q[NJ], qd[NJ], qdd[NJ];
@@ -297,14 +451,39 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
             }
             if ((st = node_jacobian(h, v, B, q, qd, qdd)) != POE_OK)
                 return st;
+            if (!h->second_order && h->ixT >= 0) /* dR/dT = sqrt(c) omega (dtau/dT + tau/2T) */
+                for (j = 0; j < n; ++j)
+                    h->A[j * nc + np] += h->omega[j] * (double)(h->tau[j] / (2 * T));
             /* H += w A^T A (the lower triangle, mirrored below) */
-            for (a = 0; a < nc; ++a)
-                for (c = 0; c <= a; ++c) {
-                    double s = 0;
-                    for (j = 0; j < n; ++j)
-                        s += h->A[j * nc + a] * h->A[j * nc + c];
-                    h->H[a * nc + c] += w * s;
+            for (j = 0; j < n; ++j) {
+                const double *Aj = h->A + j * nc;
+                for (a = 0; a < nc; ++a) {
+                    const double t = w * Aj[a];
+                    double *Ha = h->H + a * nc;
+                    for (c = 0; c <= a; ++c)
+                        Ha[c] += t * Aj[c];
                 }
+            }
+            if (h->second_order) {
+                if ((st = node_curvature(h, v, B, q, qd, qdd)) != POE_OK)
+                    return st;
+                for (a = 0; a < nc; ++a)
+                    for (c = 0; c <= a; ++c)
+                        h->H[a * nc + c] += w * h->Y[a * nc + c];
+                if (h->ixT >= 0) /* c' (e_T dphi/dz^T + dphi/dz e_T^T), c' = c / T */
+                    for (a = 0; a < nc; ++a) {
+                        double d = 0;
+                        for (j = 0; j < n; ++j)
+                            d += h->omega[j] * (double)h->tau[j] * h->A[j * nc + a];
+                        d *= w / (double)T;
+                        if (a < np)
+                            h->H[np * nc + a] += d;
+                        else if (a == np)
+                            h->H[np * nc + np] += 2 * d;
+                        else
+                            h->H[a * nc + np] += d;
+                    }
+            }
         }
         for (a = 0; a < nc; ++a)
             for (c = a + 1; c < nc; ++c)

@@ -1,7 +1,7 @@
 /* poe_opt_solve: the NLP of nlp.c handed to Ipopt through its C interface
- * (IpStdCInterface.h; Ipopt 3.11 as in Debian 12). The Hessian is the
- * Gauss-Newton matrix of hessian.c where it has the whole curvature of the
- * constraints, else quasi-Newton (limited-memory BFGS), as in the paper. */
+ * (IpStdCInterface.h; Ipopt 3.11 as in Debian 12). The Hessian is that of
+ * hessian.c (Newton's) where it has the whole curvature of the constraints,
+ * else quasi-Newton (limited-memory BFGS), as in the paper. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdlib.h>
@@ -115,7 +115,7 @@ static ip_bool eval_jac_g(ip_index n, ip_number *x, ip_bool new_x, ip_index m, i
     }
 }
 
-/* The Gauss-Newton Hessian (never called with the limited-memory one;
+/* The Hessian of hessian.c (never called with the limited-memory one;
  * Ipopt 3.11 wants the callback all the same). */
 static ip_bool eval_h(ip_index n, ip_number *x, ip_bool new_x, ip_number obj_factor,
                       ip_index m, ip_number *lambda, ip_bool new_lambda, ip_index nele_hess,
@@ -245,14 +245,18 @@ static int history(const poe_opt_options *o, int nx)
     return 2 * nx < 50 ? 50 : (2 * nx > 200 ? 200 : 2 * nx);
 }
 
-/* Which Hessian: as asked, or (automatic) Gauss-Newton where it misses
- * only the effort's residual curvature, and the gradients are exact. */
-static int gauss_newton(const poe_opt_options *o, const poe_opt_problem *pb, const poe_nlp *nlp)
+/* Which Hessian: as asked, or (automatic) Newton's where hessian.c has
+ * the whole curvature of the Lagrangian (no torque, passive or Cartesian
+ * rows) and the gradients are exact, else limited memory. Gauss-Newton
+ * alone is not a default: on these large-residual problems it converges
+ * linearly, or stalls (tests/opt/test_nlp.c, the throw). */
+static int which_hessian(const poe_opt_options *o, const poe_opt_problem *pb, const poe_nlp *nlp)
 {
     if (o->hessian != POE_HESSIAN_AUTO)
-        return o->hessian == POE_HESSIAN_GAUSS_NEWTON;
-    (void)pb, (void)nlp;
-    return 0; /* GN alone stalls on large residuals: see hessian.c */
+        return o->hessian;
+    return !o->finite_differences && !pb->passive_integrate && poe_nlp_hessian_complete(nlp)
+               ? POE_HESSIAN_NEWTON
+               : POE_HESSIAN_LIMITED_MEMORY;
 }
 
 static int set_options(IpoptProblem ip, const poe_opt_options *o, int nx, int exact)
@@ -282,7 +286,7 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
     session s;
     IpoptProblem ip = NULL;
     double *xl, *xu, *gl, *gu, *xd, *g, t0, f;
-    int nx, ng, nnz, k, status, gn;
+    int nx, ng, nnz, k, status, hessian;
     if (!why)
         why = &dummy;
     *why = "";
@@ -294,17 +298,18 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
         return st;
     nx = poe_nlp_num_variables(nlp), ng = poe_nlp_num_constraints(nlp);
     nnz = poe_nlp_jacobian_nonzeros(nlp);
-    if (o->hessian < POE_HESSIAN_AUTO || o->hessian > POE_HESSIAN_GAUSS_NEWTON) {
+    if (o->hessian < POE_HESSIAN_AUTO || o->hessian > POE_HESSIAN_NEWTON) {
         poe_nlp_destroy(nlp);
         return *why = "options.hessian is not a POE_HESSIAN_ value", POE_ERR_ARGUMENT;
     }
     memset(&s, 0, sizeof s);
-    gn = gauss_newton(o, pb, nlp);
-    if (gn && !(s.hess = poe_nlp_hessian_create(nlp, &st, why))) {
+    hessian = which_hessian(o, pb, nlp);
+    if (hessian != POE_HESSIAN_LIMITED_MEMORY &&
+        !(s.hess = poe_nlp_hessian_create(nlp, hessian == POE_HESSIAN_NEWTON, &st, why))) {
         poe_nlp_destroy(nlp);
         return st;
     }
-    res->hessian = gn ? POE_HESSIAN_GAUSS_NEWTON : POE_HESSIAN_LIMITED_MEMORY;
+    res->hessian = hessian;
     xl = malloc(sizeof(double) * (size_t)nx);
     xu = malloc(sizeof(double) * (size_t)nx);
     xd = malloc(sizeof(double) * (size_t)nx);

@@ -151,7 +151,7 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
     poe_status st;
     const char *why;
     poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
-    poe_nlp_hessian *h = nlp ? poe_nlp_hessian_create(nlp, &st, &why) : NULL;
+    poe_nlp_hessian *h = nlp ? poe_nlp_hessian_create(nlp, 0, &st, &why) : NULL;
     int nx, ng, nnz, nh, nr, k, z, a, b, r, jn, kc, *row, *col, *hr, *hc, *in;
     double *x, *xs, *R, *Rp, *Rm, *JR, *H, *Hv, *fd, *lambda, *Jp, *Jm, *gp, *gm, f, sr = 0;
     double worst = 0, scale = 0, outside = 0;
@@ -279,6 +279,40 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
         }
     check_true(worst <= 1e-6 * (1 + scale) && outside <= 1e-9 * (1 + scale),
                "%s: velocity rows' curvature vs central differences of lambda^T J: %.3g of "
+               "%.3g, %.3g outside the structure", name, worst, scale, outside);
+    /* Newton's: the whole Hessian of the cost, against central differences
+     * of its exact gradient (the residual curvature comes from forward
+     * differences inside, about 1e-8 relative) */
+    poe_nlp_hessian_destroy(h);
+    h = poe_nlp_hessian_create(nlp, 1, &st, &why);
+    check_true(h != NULL && poe_nlp_hessian_nonzeros(h) == nh, "%s: second-order Hessian: %s",
+               name, why);
+    for (k = 0; h && k < nx; ++k) {
+        const double hh = 1e-5 * (1 + fabs(x[k]));
+        memcpy(xs, x, sizeof(double) * (size_t)nx);
+        xs[k] += hh;
+        poe_nlp_cost(nlp, xs, &f, gp);
+        xs[k] -= 2 * hh;
+        poe_nlp_cost(nlp, xs, &f, gm);
+        for (a = 0; a < nx; ++a)
+            fd[a * nx + k] = (gp[a] - gm[a]) / (2 * hh);
+    }
+    if (h)
+        check_status(poe_nlp_hessian_values(h, x, 1, NULL, Hv), POE_OK, "Hessian values");
+    memset(H, 0, sizeof(double) * (size_t)(nx * nx));
+    for (z = 0; h && z < nh; ++z)
+        H[hr[z] * nx + hc[z]] = Hv[z];
+    worst = scale = outside = 0;
+    for (a = 0; a < nx; ++a)
+        for (b = 0; b <= a; ++b) {
+            const double e = (fd[a * nx + b] + fd[b * nx + a]) / 2;
+            scale = fmax(scale, fabs(e));
+            worst = fmax(worst, fabs(e - H[a * nx + b]));
+            if (!in[a * nx + b])
+                outside = fmax(outside, fabs(e));
+        }
+    check_true(worst <= 1e-5 * scale && outside <= 1e-7 * scale,
+               "%s: Newton Hessian vs central differences of the exact gradient: %.3g of "
                "%.3g, %.3g outside the structure", name, worst, scale, outside);
     free(x), free(xs), free(R), free(Rp), free(Rm), free(JR), free(H), free(fd), free(Hv);
     free(lambda), free(Jp), free(Jm), free(gp), free(gm), free(row), free(col), free(hr);
@@ -557,8 +591,71 @@ static void solve_locked(void)
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "a locked joint that moves");
 }
 
+/* The Hessians reach the same optimum: a planar 3R arm with a free
+ * duration, a payload to carry and velocity limits (rows whose curvature the
+ * Newton Hessian has exactly), solved with L-BFGS, Gauss-Newton and Newton;
+ * the automatic choice is Newton's here and L-BFGS with torque rows. */
+static void solve_hessians(void)
+{
+    static poe_model m;
+    static const char *names[] = {"auto", "L-BFGS", "Gauss-Newton", "Newton"};
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result res[4];
+    const char *why;
+    poe_real x[4][64];
+    int h, k;
+    planar_chain(3, &m);
+    for (k = 0; k < 3; ++k)
+        m.velocity[k] = 2;
+    poe_opt_problem_defaults(&pb, &m);
+    pb.q_end[0] = -1, pb.q_end[1] = (poe_real)0.8, pb.q_end[2] = (poe_real)0.5;
+    pb.duration = (poe_real)1.5, pb.duration_min = (poe_real)0.5, pb.duration_max = 4;
+    pb.velocity_limits = 1;
+    pb.check_points = 20;
+    {
+        const poe_real Ic[6] = {(poe_real)0.001, 0, 0, (poe_real)0.001, 0, (poe_real)0.001};
+        const poe_transform at = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {(poe_real)0.3, 0, 0}};
+        poe_inertia_from_com(1, &at, Ic, &pb.payload_unit);
+    }
+    pb.payload_link = 2;
+    pb.payload_mass = 2, pb.payload_min = 0, pb.payload_max = 5, pb.payload_weight = 5;
+    pb.control_points = 7;
+    poe_opt_options_defaults(&o);
+    o.tol = 1e-10;
+    for (h = 0; h < 4; ++h) {
+        o.hessian = h;
+        check_status(poe_opt_solve(&pb, &o, x[h], &res[h], &why), POE_OK, names[h]);
+        printf("3R, free duration, %s: %s in %d iterations, %.3f s; cost %.12g, T = %.6g\n",
+               names[h], res[h].status_name, res[h].iterations, res[h].solve_time, res[h].cost,
+               res[h].duration);
+    }
+    check_true(res[0].hessian == POE_HESSIAN_NEWTON, "auto picks Newton's Hessian (%d)",
+               res[0].hessian);
+    for (h = 0; h < 4; ++h)
+        if (h != POE_HESSIAN_GAUSS_NEWTON) /* it may stop at the acceptable level */
+            check_true(res[h].status == 0, "3R, %s: Ipopt status %s", names[h],
+                       res[h].status_name);
+    for (h = 0; h < 4; ++h) {
+        double dx = 0;
+        for (k = 0; k < poe_opt_num_variables(&pb); ++k)
+            dx = fmax(dx, fabs((double)(x[h][k] - x[1][k])));
+        check_true(fabs(res[h].cost - res[1].cost) <= 1e-8 * fabs(res[1].cost) && dx < 1e-3,
+                   "3R, %s: cost %.12g and variables (%.2g apart) as L-BFGS's %.12g",
+                   names[h], res[h].cost, dx, res[1].cost);
+    }
+    pb.torque_limits = 1;
+    for (k = 0; k < 3; ++k)
+        m.effort[k] = 500;
+    o.hessian = POE_HESSIAN_AUTO;
+    check_status(poe_opt_solve(&pb, &o, x[0], &res[0], &why), POE_OK, "with torque rows");
+    check_true(res[0].hessian == POE_HESSIAN_LIMITED_MEMORY,
+               "with torque rows auto picks L-BFGS (%d)", res[0].hessian);
+}
+
 int main(void)
 {
+    solve_hessians();
     all_features();
     solve_locked();
     solve_throw();

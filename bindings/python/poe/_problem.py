@@ -25,7 +25,7 @@ PathLike = Union[str, "os.PathLike[str]"]
 _DOUBLES = ffi.typeof("double[]")
 HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
 # [solver] hessian: the POE_HESSIAN_ values of poe/opt.h
-_HESSIANS = {"auto": 0, "limited-memory": 1, "gauss-newton": 2}
+_HESSIANS = {"auto": 0, "limited-memory": 1, "gauss-newton": 2, "newton": 3}
 
 # Every key a problem file may hold, by table: anything else is a typo.
 _SCHEMA: Dict[str, Tuple[str, ...]] = {
@@ -260,7 +260,7 @@ class Problem:
         hessian = solver.get("hessian", "auto")
         if hessian not in _HESSIANS:
             raise ProblemError(f"{self._where('solver', 'hessian')}: {hessian!r}, expected "
-                               "'auto', 'gauss-newton' or 'limited-memory'")
+                               "'auto', 'newton', 'gauss-newton' or 'limited-memory'")
         options = {"tol": float(solver.get("tol", 1e-8)),
                    "max_iter": int(solver.get("max_iter", 3000)),
                    "max_cpu_time": float(solver.get("max_time", 600)),
