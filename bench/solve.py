@@ -4,10 +4,15 @@
 For each problem file (data/problems/*.toml), the same B-spline NLP solved by:
 
   poe                      poe.Problem(...).solve(): libpoe's exact gradients and
-                           Jacobians, Ipopt (Debian's 3.11) with the limited-memory
-                           BFGS Hessian, libpoe/opt/solve.c's options;
+                           Jacobians, Ipopt (Debian's 3.11) with poe's default Hessian
+                           ([solver] hessian = "auto": Newton's, libpoe/opt/hessian.c,
+                           where it is the whole Hessian of the Lagrangian, else the
+                           limited-memory BFGS one), libpoe/opt/solve.c's options;
+  poe, L-BFGS              where the default is Newton's: the same with
+                           hessian = "limited-memory" (the method before it);
   poe, finite differences  the same with [solver] gradient = "finite-difference"
-                           (central differences of libpoe's cost and constraints);
+                           (central differences of libpoe's cost and constraints; the
+                           Hessian is then L-BFGS);
   CasADi, L-BFGS           tools/compare_casadi.py's SplineNLP: the same variables,
                            bounds, cost (Gauss-Legendre on each knot span), rows and
                            initial guess, in CasADi SX symbols with this repository's
@@ -66,6 +71,7 @@ SECTION = "Motion optimization (issue 4/8)"
 TARGET_TIME = 0.1    # [s], weightlifter with poe
 TARGET_RATIO = 5.0   # poe at least this much faster than CasADi at equal cost
 EQUAL = 1e-6         # final costs "equal": relative difference below this
+HESSIAN_NAMES = {"newton": "Newton", "gauss-newton": "Gauss-Newton", "limited-memory": "L-BFGS"}
 
 
 @dataclass
@@ -125,9 +131,10 @@ def contenders(name: str, exact: bool) -> Tuple[List[Contender], Dict[str, Any]]
     spec = tomllib.loads(path.read_text())
     out: List[Contender] = []
 
-    def poe_solver(gradient: str) -> Tuple[Callable[[], Run], Any]:
+    def poe_solver(gradient: str, hessian: str = "auto") -> Tuple[Callable[[], Run], Any]:
         s = copy.deepcopy(spec)
         s.setdefault("solver", {})["gradient"] = gradient
+        s["solver"]["hessian"] = hessian
         problem = poe.Problem.from_dict(s, path.parent, str(path))
 
         def go() -> Run:
@@ -138,16 +145,26 @@ def contenders(name: str, exact: bool) -> Tuple[List[Contender], Dict[str, Any]]
             return Run(wall, r.iterations, r.cost, r.status)
         return go, s
 
+    specs = []
     t0 = time.perf_counter()
     go, s_exact = poe_solver("exact")
-    out.append(Contender("poe", "L-BFGS", go, time.perf_counter() - t0))
+    go()
+    default = HESSIAN_NAMES[go.result.hessian]  # type: ignore[attr-defined]
+    out.append(Contender("poe", default, go, time.perf_counter() - t0))
+    specs.append(s_exact)
+    if default != "L-BFGS":
+        t0 = time.perf_counter()
+        go_lb, s_lb = poe_solver("exact", "limited-memory")
+        out.append(Contender("poe", "L-BFGS", go_lb, time.perf_counter() - t0))
+        specs.append(s_lb)
     t0 = time.perf_counter()
     go_fd, s_fd = poe_solver("finite-difference")
     out.append(Contender("poe, finite differences", "L-BFGS", go_fd, time.perf_counter() - t0))
+    specs.append(s_fd)
     t0 = time.perf_counter()
     nlp = cc.SplineNLP(spec, path.parent)
     t_nlp = time.perf_counter() - t0
-    info = {"spec": spec, "nlp": nlp, "path": path, "poe_specs": (s_exact, s_fd)}
+    info = {"spec": spec, "nlp": nlp, "path": path, "poe_specs": specs}
     hessians = ["limited-memory"] + (["exact"] if exact else [])
     for h in hessians:
         t0 = time.perf_counter()
@@ -248,6 +265,19 @@ def ipopt_versions() -> Tuple[str, str]:
         f"{ver} (bundled with CasADi {ca.__version__})"
 
 
+def system_blas() -> str:
+    """The BLAS this process (poe's Ipopt and MUMPS) loaded: the file behind libblas.so.3."""
+    try:
+        maps = open("/proc/self/maps").read()
+    except OSError:
+        return "?"
+    libs = sorted({line.split()[-1] for line in maps.splitlines() if "libblas.so" in line})
+    if not libs:
+        return "?"
+    kind = "OpenBLAS" if any("openblas" in p for p in libs) else "reference BLAS"
+    return f"{kind} ({', '.join(libs)})"
+
+
 def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
     poe_ipopt, ca_ipopt = ipopt_versions()
     cpu = ""
@@ -263,7 +293,11 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
              "(variables, bounds, cost, quadrature, constraint rows, initial guess) for every "
              "solver; `bench/solve.py` has the method, `tools/compare_casadi.py` the CasADi "
              "formulation (its own URDF reader and RNEA in CasADi symbols). Wall time: median "
-             "of the timed runs (solver built and run once before), one core.", ""]
+             "of the timed runs (solver built and run once before), one core. poe's Hessian "
+             "is its default ([solver] hessian = \"auto\"): Newton's where it is the whole "
+             "Hessian of the Lagrangian (bounds and velocity rows only), else L-BFGS "
+             "(docs/problems.md, The Hessian); the poe L-BFGS row beside a Newton one is the "
+             "method before.", ""]
     for b in results:
         lines.append(f"- `{b['name']}.toml`: {describe(b)}")
     lines += ["", "| problem | solver | Hessian | wall [s] | runs | iterations | ms / iter "
@@ -302,7 +336,8 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
     for b in results:
         cs = b["contenders"]
         ca_lb = next(c for c in cs if c.name == "CasADi" and c.hessian == "L-BFGS")
-        pf, pi = (v / max(1, cs[0].last.iterations) for v in cs[0].split)
+        po_lb = next(c for c in cs if c.name == "poe" and c.hessian == "L-BFGS")
+        pf, pi = (v / max(1, po_lb.last.iterations) for v in po_lb.split)
         cf, ci = (v / max(1, ca_lb.last.iterations) for v in ca_lb.split)
         per_iter.append(f"{b['name']}: evaluations {1e3 * pf:.2f} vs {1e3 * cf:.2f} ms "
                         f"({cf / pf:.1f}x), the rest {1e3 * pi:.2f} vs {1e3 * ci:.2f} ms "
@@ -334,7 +369,8 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
               f"- machine: {cpu or platform.processor()}, {os.cpu_count()} cores, "
               f"{platform.platform()}; "
               f"{pinned}",
-              f"- poe's Ipopt: {poe_ipopt}; CasADi's Ipopt: {ca_ipopt}",
+              f"- poe's Ipopt: {poe_ipopt}, BLAS and LAPACK: {system_blas()}; "
+              f"CasADi's Ipopt: {ca_ipopt}",
               f"- Python {platform.python_version()}, numpy {np.__version__}; "
               f"{runs} timed runs per contender (fewer where the table says); "
               f"the whole bench took {elapsed:.0f} s",

@@ -62,7 +62,8 @@ class Result:
     cost and initial_cost (the full objective), effort and initial_effort
     (J alone); status (Ipopt's return status, named), iterations,
     solve_time [s], violation (max constraint violation); history: the
-    (iteration, cost, violation) of every iteration."""
+    (iteration, cost, violation) of every iteration; hessian: the one Ipopt
+    used, "newton", "gauss-newton" or "limited-memory" ([solver] hessian)."""
 
     t: Array
     q: Array
@@ -85,6 +86,7 @@ class Result:
     violation: float
     history: Array = field(default_factory=lambda: np.zeros((0, 3)))
     problem: str = ""
+    hessian: str = ""
 
     @property
     def success(self) -> bool:
@@ -105,7 +107,7 @@ class Result:
                  initial_effort=self.initial_effort, status=self.status,
                  status_code=self.status_code, iterations=self.iterations,
                  solve_time=self.solve_time, violation=self.violation, history=self.history,
-                 problem=self.problem)
+                 problem=self.problem, hessian=self.hessian)
 
     @classmethod
     def load(cls, path: PathLike) -> "Result":
@@ -122,7 +124,8 @@ class Result:
                    status=scalar("status", str), status_code=scalar("status_code", int),
                    iterations=scalar("iterations", int), solve_time=scalar("solve_time", float),
                    violation=scalar("violation", float), history=get["history"],
-                   problem=scalar("problem", str))
+                   problem=scalar("problem", str),
+                   hessian=scalar("hessian", str) if "hessian" in get else "")
 
 
 def _box_unit_inertia(size: Sequence[float]) -> Array:
@@ -540,7 +543,8 @@ class Problem:
                       effort=res.effort, initial_effort=res.initial_effort,
                       status=ffi.string(res.status_name).decode(), status_code=res.status,
                       iterations=res.iterations, solve_time=res.solve_time,
-                      violation=res.violation, history=history, problem=self.source)
+                      violation=res.violation, history=history, problem=self.source,
+                      hessian=next((k for k, v in _HESSIANS.items() if v == res.hessian), ""))
 
     def _flight_samples(self, x: Array) -> Tuple[Array, ...]:
         """The integrated motion at the integration grid (poe_opt_flight_samples)."""
