@@ -395,3 +395,24 @@ poe_status poe_rnea_derivatives(const poe_model *m, poe_data *d, const poe_real 
     return poe_rnea_derivatives_fext(m, d, q, qd, qdd, NULL, NULL, dtau_dq, dtau_dqd,
                                      dtau_dqdd);
 }
+
+poe_status poe_rnea_vjp(const poe_model *m, poe_data *d, const poe_real *q, const poe_real *qd,
+                        const poe_real *qdd, const poe_real *fext, const poe_real *g,
+                        poe_real *tau, poe_real *gq, poe_real *gqd, poe_real *gqdd)
+{
+    poe_status st;
+    int n;
+    if ((st = check_args(m, d, q, qd, qdd, fext)) != POE_OK)
+        return st;
+    if (!g || !gq || !gqd || !gqdd)
+        return POE_ERR_NULL;
+    n = m->n;
+    if (!all_finite(g, n))
+        return POE_ERR_NONFINITE;
+    linearize(m, d, q, qd, qdd, fext, tau, 0); /* no composites: voids a linearization */
+    poe_rnea_vjp_core(m, d, g, gq, gqd, gqdd);
+    return (!tau || all_finite(tau, n)) && all_finite(gq, n) && all_finite(gqd, n) &&
+                   all_finite(gqdd, n)
+               ? POE_OK
+               : POE_ERR_NONFINITE;
+}

@@ -79,6 +79,21 @@ static void check_model(const char *name, const poe_model *m, rng *r, int with_f
             check_near_r(what, gqd, ref[1], n, TOL_ID * 100);
             snprintf(what, sizeof what, "%s: vjp = g^T dtau/dqdd", name);
             check_near_r(what, gqdd, ref[2], n, TOL_ID * 100);
+            { /* in one call, without the composites */
+                poe_real t1[N], a1[N], b1[N], c1[N];
+                check_status(poe_rnea_vjp(m, &data, q, qd, qdd, fext, gw, t1, a1, b1, c1),
+                             POE_OK, "rnea_vjp");
+                snprintf(what, sizeof what, "%s: rnea_vjp tau = rnea", name);
+                check_near_r(what, t1, tau, n, TOL_ID * 10);
+                snprintf(what, sizeof what, "%s: rnea_vjp = g^T dtau/dq, dqd, dqdd", name);
+                check_near_r(what, a1, ref[0], n, TOL_ID * 100);
+                check_near_r(what, b1, ref[1], n, TOL_ID * 100);
+                check_near_r(what, c1, ref[2], n, TOL_ID * 100);
+                check_status(poe_rnea_linearization_vjp(m, &data, gw, gq, gqd, gqdd),
+                             POE_ERR_ARGUMENT, "rnea_vjp leaves no linearization");
+                check_status(poe_rnea_linearize(m, &data, q, qd, qdd, fext, tau2), POE_OK,
+                             "linearize again");
+            }
             poe_jacobian(m, &data, q, 0, NULL, POE_FRAME_WORLD, fd);
             check_status(poe_rnea_linearization_vjp(m, &data, gw, gq, gqd, gqdd), POE_ERR_ARGUMENT,
                          "vjp after another call voids the linearization");

@@ -192,10 +192,12 @@ poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
 /* A Hessian of the Lagrangian L = obj_factor f + sum_r lambda_r g_r for
  * Ipopt (libpoe/opt/hessian.c): the effort terms J and Jp are nonlinear
  * least squares, integral 1/2 |R(t)|^2 with R = (weights) tau, and enter by
- * their Gauss-Newton matrix integral (dR/dx)^T (dR/dx) dt, plus with
- * second_order the residual curvature integral R . d2R/dx2 dt (by forward
- * differences of the exact RNEA vector-Jacobian product at each quadrature
- * node, so to about 1e-8 relative); the terminal cost Phi exactly;
+ * their Gauss-Newton matrix integral (dR/dx)^T (dR/dx) dt (second_order 0),
+ * plus the residual curvature integral R . d2R/dx2 dt (second_order 1:
+ * Newton's; by forward differences of the exact RNEA vector-Jacobian
+ * product at each quadrature node, so to about 1e-8 relative; 2: the same,
+ * but Gauss-Newton's at an x where the whole matrix is not positive
+ * definite, as poe_opt_solve uses it); the terminal cost Phi exactly;
  * the velocity rows exactly (they are linear in the control points, and
  * bilinear in them and 1/T when the duration is free). Torque, passive and
  * Cartesian rows are nonlinear and their curvature is left out: for such a
@@ -217,5 +219,8 @@ poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double ob
 /* 1 when the matrix above has the whole curvature of the constraints (no
  * rows but velocity rows) and the effort's is all it approximates. */
 int        poe_nlp_hessian_complete(const poe_nlp *nlp);
+/* With second_order 2: how many evaluations gave Newton's matrix and how
+ * many Gauss-Newton's. */
+void       poe_nlp_hessian_counts(const poe_nlp_hessian *h, int *newton, int *gauss_newton);
 
 #endif

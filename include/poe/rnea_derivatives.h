@@ -38,4 +38,13 @@ poe_status poe_rnea_linearization_matrices(const poe_model *m, const poe_data *d
 poe_status poe_rnea_linearization_vjp(const poe_model *m, poe_data *d, const poe_real *g,
                                       poe_real *gq, poe_real *gqd, poe_real *gqdd);
 
+/* The products gq = g^T dtau/dq, gqd = g^T dtau/dqd, gqdd = g^T dtau/dqdd
+ * at (q, qd, qdd, fext) in one call, and tau (may be NULL): what
+ * poe_rnea_linearize then poe_rnea_linearization_vjp give, without the
+ * composite inertias only the matrices need (the gradient of a cost on tau
+ * at a new state). d holds no linearization afterwards. */
+poe_status poe_rnea_vjp(const poe_model *m, poe_data *d, const poe_real *q, const poe_real *qd,
+                        const poe_real *qdd, const poe_real *fext, const poe_real *g,
+                        poe_real *tau, poe_real *gq, poe_real *gqd, poe_real *gqdd);
+
 #endif

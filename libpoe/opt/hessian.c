@@ -40,7 +40,7 @@
  *
  * A = omega dtau/dz (without the T-column term of the residual form above),
  * K = d2phi/dy2 by forward differences of the exact vector-Jacobian product
- * g^T dtau/dy (poe_rnea_linearization_vjp plus the drive terms) along the
+ * g^T dtau/dy (poe_rnea_vjp plus the drive terms) along the
  * 2n directions q_l and qd_l (tau is linear in qdd, so d2phi/dqdd2 = 0; the
  * q-qdd and qd-qdd blocks come from the gqdd part of those differences),
  * K_m = g^T dtau_unit/dy exactly (RNEA is linear in the inertia), and the
@@ -48,6 +48,17 @@
  * basis, -B1/T), d2qd/dT2 = 2 qd/T^2, d2qdd/dp dT = -2 B2/T,
  * d2qdd/dT2 = 6 qdd/T^2. That is the effort's Hessian up to the O(h)
  * error of the differences (about 1e-8 relative): Newton's method.
+ * Safeguard (second_order 2): far from a minimum the cost's Hessian is
+ * indefinite, and Ipopt adds delta I until it is not, which shrinks its
+ * steps to gradient steps (the weightlifter's first 9 iterations); so at an
+ * iterate where the cost's Hessian so assembled is not positive definite (a
+ * dense Cholesky over the variables not fixed by their bounds, up to
+ * POE_HESSIAN_CHECK_MAX of them) its Gauss-Newton matrix, positive
+ * semidefinite, stands in for it: Gauss-Newton far from the solution, Newton
+ * near it, where a strict minimum's Hessian is positive definite. A hybrid
+ * of the kind of Fletcher & Xu (Hybrid methods for nonlinear least squares,
+ * IMA J. Numer. Anal. 7, 1987), with positive definiteness as the switch.
+ * The constraints' curvature is added after, unchecked.
  *
  * The rest is exact: Phi = 1/2 sum tw_j (q_j(T) - target_j)^2 on the last
  * control point gives tw_j on its diagonal; a velocity row qd_j(t_k) =
@@ -60,10 +71,11 @@
 #include "nlp_view.h"
 
 #define NJ POE_MAX_JOINTS
+#define POE_HESSIAN_CHECK_MAX 200 /* variables; above, Newton's Hessian unchecked */
 
 struct poe_nlp_hessian {
     poe_nlp *nlp;
-    int second_order;
+    int second_order;          /* 0: Gauss-Newton; 1: Newton; 2: safeguarded Newton */
     int n, p, m, nx, nxt, ixT, ixm, nnz, nc; /* nc: columns of one span's local matrix */
     int *start;     /* column c's entries begin at start[c] (nx + 1 values) */
     int *hi;        /* the last trajectory row of column c < nxt */
@@ -74,6 +86,12 @@ struct poe_nlp_hessian {
     poe_real tau[NJ];          /* at the node: the torques, */
     double omega[NJ];          /* their weights in R, */
     double *K, *KY, *Y;        /* d2phi/dy2 (3n x 3n), K y_z (3n x nc), d2phi/dz2 (nc x nc) */
+    double *dphi;              /* second_order: dphi/dz at a node (nc), */
+    double *HS, *sv, *tv;      /* one span's curvature (nc x nc), the
+                                  curvature's values and the whole Hessian's (nnz each) */
+    double *dense;             /* the positive definiteness check (free x free), or NULL */
+    int *free_index;           /* a variable's index among the free ones, -1: fixed */
+    int nfree, newton, gauss_newton; /* iterates that got each */
 };
 
 /* Rows of column c that are trajectory variables. */
@@ -113,6 +131,7 @@ void poe_nlp_hessian_destroy(poe_nlp_hessian *h)
     free(h->start), free(h->hi), free(h->var);
     free(h->H), free(h->A), free(h->dq), free(h->dqd), free(h->dqdd);
     free(h->K), free(h->KY), free(h->Y);
+    free(h->dphi), free(h->HS), free(h->sv), free(h->tv), free(h->dense), free(h->free_index);
     free(h);
 }
 
@@ -138,7 +157,11 @@ poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, int second_order, poe_stat
     if (!(h = calloc(1, sizeof *h)))
         return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
     h->nlp = nlp;
-    h->second_order = second_order != 0;
+    if (second_order < 0 || second_order > 2) {
+        free(h);
+        return *why = "second_order must be 0, 1 or 2", *status = POE_ERR_ARGUMENT, NULL;
+    }
+    h->second_order = second_order;
     h->n = v.tr->n, h->p = v.tr->basis.degree, h->m = v.tr->basis.m;
     h->nx = v.nx, h->nxt = v.nxt, h->ixT = v.ixT, h->ixm = v.ixm;
     h->nc = (h->p + 1) * h->n + (h->ixT >= 0) + (h->ixm >= 0);
@@ -189,6 +212,30 @@ poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, int second_order, poe_stat
     }
     h->start[h->nx] = h->nnz;
     free(cpmin), free(cpmax);
+    if (h->second_order) {
+        const int ng = poe_nlp_num_constraints(nlp);
+        double *xl = malloc(sizeof(double) * (size_t)h->nx);
+        double *xu = malloc(sizeof(double) * (size_t)h->nx);
+        double *gl = malloc(sizeof(double) * (size_t)(ng + 1));
+        double *gu = malloc(sizeof(double) * (size_t)(ng + 1));
+        h->HS = malloc(sizeof(double) * (size_t)(h->nc * h->nc));
+        h->dphi = malloc(sizeof(double) * (size_t)h->nc);
+        h->sv = malloc(sizeof(double) * (size_t)(h->nnz + 1));
+        h->tv = malloc(sizeof(double) * (size_t)(h->nnz + 1));
+        h->free_index = malloc(sizeof(int) * (size_t)h->nx);
+        if (xl && xu && gl && gu && h->free_index &&
+            poe_nlp_bounds(nlp, xl, xu, gl, gu) == POE_OK)
+            for (c = 0; c < h->nx; ++c)
+                h->free_index[c] = xl[c] < xu[c] ? h->nfree++ : -1;
+        if (h->second_order == 2 && h->nfree <= POE_HESSIAN_CHECK_MAX)
+            h->dense = malloc(sizeof(double) * (size_t)(h->nfree * h->nfree + 1));
+        free(xl), free(xu), free(gl), free(gu);
+        if (!h->HS || !h->dphi || !h->sv || !h->tv || !h->free_index ||
+            (h->second_order == 2 && h->nfree <= POE_HESSIAN_CHECK_MAX && !h->dense)) {
+            poe_nlp_hessian_destroy(h);
+            return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
+        }
+    }
     *status = POE_OK;
     return h;
 }
@@ -224,8 +271,9 @@ static int local_variable(const poe_nlp_hessian *h, int first, int a)
     return a == np && h->ixT >= 0 ? h->ixT : h->ixm;
 }
 
-/* Adds scale times the local matrix into values: H_x = E^T H_local E. */
-static void scatter(const poe_nlp_hessian *h, int first, double scale, double *values)
+/* Adds scale times the local matrix H into values: H_x = E^T H E. */
+static void scatter(const poe_nlp_hessian *h, const double *H, int first, double scale,
+                    double *values)
 {
     int a, b;
     for (a = 0; a < h->nc; ++a) {
@@ -235,7 +283,7 @@ static void scatter(const poe_nlp_hessian *h, int first, double scale, double *v
         for (b = 0; b < h->nc; ++b) {
             const int vb = local_variable(h, first, b);
             if (vb >= 0 && vb <= va)
-                values[position(h, va, vb)] += scale * h->H[a * h->nc + b];
+                values[position(h, va, vb)] += scale * H[a * h->nc + b];
         }
     }
 }
@@ -297,8 +345,8 @@ static poe_status vjp(const poe_nlp_view *v, const poe_model *model, const poe_r
     poe_real a1[NJ], a2[NJ];
     poe_status st;
     int j;
-    if ((st = poe_rnea_linearize(model, v->d, q, qd, qdd, v->cfg->fext, NULL)) != POE_OK ||
-        (st = poe_rnea_linearization_vjp(model, v->d, g, out, out + n, out + 2 * n)) != POE_OK)
+    if ((st = poe_rnea_vjp(model, v->d, q, qd, qdd, v->cfg->fext, g, NULL, out, out + n,
+                           out + 2 * n)) != POE_OK)
         return st;
     if (drives && v->cfg->actuators) {
         if ((st = poe_actuator_derivatives(v->cfg->actuators, n, qd, a1, a2)) != POE_OK)
@@ -411,10 +459,11 @@ static poe_status node_curvature(poe_nlp_hessian *h, const poe_nlp_view *v, cons
     return POE_OK;
 }
 
-/* The effort's Gauss-Newton matrix (or whole Hessian), times scale, into
- * values: the quadrature of poe_effort, one local matrix per knot span. */
+/* The effort's Gauss-Newton matrix, times scale, into values, and with
+ * second_order its residual curvature into svalues: the quadrature of
+ * poe_effort, one local matrix per knot span. */
 static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double scale,
-                              double *values)
+                              double *values, double *svalues)
 {
     const poe_bspline *b = &v->tr->basis;
     const int n = h->n, p = h->p, nc = h->nc, np = (p + 1) * n;
@@ -430,6 +479,8 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
         if (!(u1 > u0))
             continue;
         memset(h->H, 0, sizeof(double) * (size_t)(nc * nc));
+        if (h->second_order)
+            memset(h->HS, 0, sizeof(double) * (size_t)(nc * nc));
         first = span - p;
         for (k = 0; k < v->cfg->points; ++k) {
             const poe_real u = (u0 + u1) / 2 + (u1 - u0) / 2 * gx[k];
@@ -451,7 +502,13 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
             }
             if ((st = node_jacobian(h, v, B, q, qd, qdd)) != POE_OK)
                 return st;
-            if (!h->second_order && h->ixT >= 0) /* dR/dT = sqrt(c) omega (dtau/dT + tau/2T) */
+            if (h->second_order && h->ixT >= 0) /* dphi/dz = A^T (omega tau), before: */
+                for (a = 0; a < nc; ++a) {
+                    h->dphi[a] = 0;
+                    for (j = 0; j < n; ++j)
+                        h->dphi[a] += h->omega[j] * (double)h->tau[j] * h->A[j * nc + a];
+                }
+            if (h->ixT >= 0) /* dR/dT = sqrt(c) omega (dtau/dT + tau / 2T) */
                 for (j = 0; j < n; ++j)
                     h->A[j * nc + np] += h->omega[j] * (double)(h->tau[j] / (2 * T));
             /* H += w A^T A (the lower triangle, mirrored below) */
@@ -469,26 +526,33 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
                     return st;
                 for (a = 0; a < nc; ++a)
                     for (c = 0; c <= a; ++c)
-                        h->H[a * nc + c] += w * h->Y[a * nc + c];
-                if (h->ixT >= 0) /* c' (e_T dphi/dz^T + dphi/dz e_T^T), c' = c / T */
+                        h->HS[a * nc + c] += w * h->Y[a * nc + c];
+                if (h->ixT >= 0) { /* the whole Hessian less the Gauss-Newton matrix */
+                    double rr = 0;
+                    for (j = 0; j < n; ++j)
+                        rr += h->omega[j] * h->omega[j] * (double)(h->tau[j] * h->tau[j]);
                     for (a = 0; a < nc; ++a) {
-                        double d = 0;
-                        for (j = 0; j < n; ++j)
-                            d += h->omega[j] * (double)h->tau[j] * h->A[j * nc + a];
-                        d *= w / (double)T;
+                        const double d = w / (2 * (double)T) * h->dphi[a];
                         if (a < np)
-                            h->H[np * nc + a] += d;
+                            h->HS[np * nc + a] += d;
                         else if (a == np)
-                            h->H[np * nc + np] += 2 * d;
+                            h->HS[np * nc + np] += 2 * d - w * rr / (4 * (double)(T * T));
                         else
-                            h->H[a * nc + np] += d;
+                            h->HS[a * nc + np] += d;
                     }
+                }
             }
         }
         for (a = 0; a < nc; ++a)
             for (c = a + 1; c < nc; ++c)
                 h->H[a * nc + c] = h->H[c * nc + a];
-        scatter(h, first, scale, values);
+        scatter(h, h->H, first, scale, values);
+        if (h->second_order) {
+            for (a = 0; a < nc; ++a)
+                for (c = a + 1; c < nc; ++c)
+                    h->HS[a * nc + c] = h->HS[c * nc + a];
+            scatter(h, h->HS, first, scale, svalues);
+        }
     }
     return POE_OK;
 }
@@ -522,6 +586,41 @@ static poe_status velocity_part(poe_nlp_hessian *h, const poe_nlp_view *v,
     return POE_OK;
 }
 
+/* 1 when the matrix of values is positive definite on the free variables
+ * (Cholesky, Golub & Van Loan 4.2; pivots above 1e-12 of the largest
+ * diagonal entry). */
+static int positive_definite(const poe_nlp_hessian *h, const double *values)
+{
+    const int nf = h->nfree;
+    double *L = h->dense, dmax = 0;
+    int z, c, r, i, j, k;
+    memset(L, 0, sizeof(double) * (size_t)(nf * nf));
+    for (c = 0; c < h->nx; ++c)
+        for (z = h->start[c]; z < h->start[c + 1]; ++z) {
+            r = z - h->start[c] < trajectory_rows(h, c)
+                    ? c + z - h->start[c]
+                    : (z - h->start[c] == trajectory_rows(h, c) && h->ixT >= c ? h->ixT : h->ixm);
+            if (h->free_index[r] >= 0 && h->free_index[c] >= 0)
+                L[h->free_index[r] * nf + h->free_index[c]] = values[z];
+        }
+    for (i = 0; i < nf; ++i)
+        dmax = fmax(dmax, L[i * nf + i]);
+    for (i = 0; i < nf; ++i)
+        for (j = 0; j <= i; ++j) {
+            double s = L[i * nf + j];
+            for (k = 0; k < j; ++k)
+                s -= L[i * nf + k] * L[j * nf + k];
+            if (i == j) {
+                if (!(s > 1e-12 * dmax))
+                    return 0;
+                L[i * nf + i] = sqrt(s);
+            } else {
+                L[i * nf + j] = s / L[j * nf + j];
+            }
+        }
+    return 1;
+}
+
 poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double obj_factor,
                                   const double *lambda, double *values)
 {
@@ -534,13 +633,27 @@ poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double ob
         return st;
     for (z = 0; z < h->nnz; ++z)
         values[z] = 0;
+    if (h->second_order)
+        for (z = 0; z < h->nnz; ++z)
+            h->sv[z] = 0;
     if (obj_factor != 0) {
-        if ((st = effort_part(h, &v, obj_factor, values)) != POE_OK)
+        if ((st = effort_part(h, &v, obj_factor, values, h->sv)) != POE_OK)
             return st;
         for (j = 0; j < h->n; ++j) { /* Phi: on the last control point */
             const int c = h->var[(h->m - 1) * h->n + j];
             if (c >= 0)
                 values[position(h, c, c)] += obj_factor * v.pb->terminal_weight[j];
+        }
+    }
+    if (h->second_order) { /* Newton's where positive definite, else Gauss-Newton's */
+        for (z = 0; z < h->nnz; ++z)
+            h->tv[z] = values[z] + h->sv[z];
+        if (h->second_order == 1 || !h->dense || obj_factor <= 0 ||
+            positive_definite(h, h->tv)) {
+            memcpy(values, h->tv, sizeof(double) * (size_t)h->nnz);
+            ++h->newton;
+        } else {
+            ++h->gauss_newton;
         }
     }
     if ((st = velocity_part(h, &v, lambda, values)) != POE_OK)
@@ -549,4 +662,10 @@ poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double ob
         if (!isfinite(values[z]))
             return POE_ERR_NONFINITE;
     return POE_OK;
+}
+
+void poe_nlp_hessian_counts(const poe_nlp_hessian *h, int *newton, int *gauss_newton)
+{
+    *newton = h ? h->newton : 0;
+    *gauss_newton = h ? h->gauss_newton : 0;
 }

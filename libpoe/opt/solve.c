@@ -259,6 +259,17 @@ static int which_hessian(const poe_opt_options *o, const poe_opt_problem *pb, co
                : POE_HESSIAN_LIMITED_MEMORY;
 }
 
+/* poe_nlp_hessian_create's second_order for a Hessian: Newton's is
+ * safeguarded by Gauss-Newton's (positive definiteness) on bounds alone;
+ * with constraint rows a solution's cost Hessian need not be positive
+ * definite (only on the rows' null space), so it is left to Ipopt's inertia
+ * correction there (the 3R test of tests/opt: 21 iterations so, 28 with the
+ * safeguard, which then never lets Newton's through). */
+static int second_order(int hessian, int ng)
+{
+    return hessian == POE_HESSIAN_GAUSS_NEWTON ? 0 : (ng == 0 ? 2 : 1);
+}
+
 static int set_options(IpoptProblem ip, const poe_opt_options *o, int nx, int exact)
 {
     char sb[] = "sb", yes[] = "yes", tol[] = "tol", iter[] = "max_iter", cpu[] = "max_cpu_time";
@@ -305,7 +316,7 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
     memset(&s, 0, sizeof s);
     hessian = which_hessian(o, pb, nlp);
     if (hessian != POE_HESSIAN_LIMITED_MEMORY &&
-        !(s.hess = poe_nlp_hessian_create(nlp, hessian == POE_HESSIAN_NEWTON, &st, why))) {
+        !(s.hess = poe_nlp_hessian_create(nlp, second_order(hessian, ng), &st, why))) {
         poe_nlp_destroy(nlp);
         return st;
     }

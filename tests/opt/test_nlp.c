@@ -314,6 +314,29 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
     check_true(worst <= 1e-5 * scale && outside <= 1e-7 * scale,
                "%s: Newton Hessian vs central differences of the exact gradient: %.3g of "
                "%.3g, %.3g outside the structure", name, worst, scale, outside);
+    /* safeguarded: Newton's values or Gauss-Newton's, as the counts say */
+    {
+        poe_nlp_hessian *h0 = poe_nlp_hessian_create(nlp, 0, &st, &why);
+        poe_nlp_hessian *h2 = poe_nlp_hessian_create(nlp, 2, &st, &why);
+        double *v0 = calloc((size_t)nh + 1, sizeof *v0), *v2 = calloc((size_t)nh + 1, sizeof *v2);
+        int newton = -1, gauss_newton = -1;
+        double d1 = 0, d0 = 0;
+        check_true(h0 && h2, "%s: Hessians with second_order 0 and 2: %s", name, why);
+        if (h0 && h2 && h) {
+            poe_nlp_hessian_values(h, x, 1, NULL, Hv);
+            poe_nlp_hessian_values(h0, x, 1, NULL, v0);
+            check_status(poe_nlp_hessian_values(h2, x, 1, NULL, v2), POE_OK, "safeguarded");
+            poe_nlp_hessian_counts(h2, &newton, &gauss_newton);
+            for (z = 0; z < nh; ++z)
+                d1 = fmax(d1, fabs(v2[z] - Hv[z])), d0 = fmax(d0, fabs(v2[z] - v0[z]));
+            check_true(newton + gauss_newton == 1 && (newton ? d1 : d0) == 0,
+                       "%s: the safeguarded Hessian is %s's (counts %d, %d; %.3g, %.3g apart)",
+                       name, newton ? "Newton" : "Gauss-Newton", newton, gauss_newton, d1, d0);
+        }
+        free(v0), free(v2);
+        poe_nlp_hessian_destroy(h0);
+        poe_nlp_hessian_destroy(h2);
+    }
     free(x), free(xs), free(R), free(Rp), free(Rm), free(JR), free(H), free(fd), free(Hv);
     free(lambda), free(Jp), free(Jm), free(gp), free(gm), free(row), free(col), free(hr);
     free(hc), free(in);
@@ -632,6 +655,9 @@ static void solve_hessians(void)
     }
     check_true(res[0].hessian == POE_HESSIAN_NEWTON, "auto picks Newton's Hessian (%d)",
                res[0].hessian);
+    check_true(res[3].iterations < res[1].iterations,
+               "3R: Newton's Hessian takes fewer iterations (%d) than L-BFGS (%d)",
+               res[3].iterations, res[1].iterations);
     for (h = 0; h < 4; ++h)
         if (h != POE_HESSIAN_GAUSS_NEWTON) /* it may stop at the acceptable level */
             check_true(res[h].status == 0, "3R, %s: Ipopt status %s", names[h],
