@@ -370,8 +370,13 @@ static poe_status node_curvature(poe_nlp_hessian *h, const poe_nlp_view *v, cons
     int a, b, j, l, r, dir;
     for (j = 0; j < n; ++j)
         g[j] = (poe_real)(h->omega[j] * h->omega[j]) * h->tau[j];
-    if ((st = vjp(v, v->model, q, qd, qdd, g, 1, v0)) != POE_OK)
-        return st;
+    for (l = 0; l < n; ++l) { /* the product at y, from node_jacobian's matrices */
+        poe_real s0 = 0, s1 = 0, s2 = 0;
+        for (j = 0; j < n; ++j)
+            s0 += g[j] * h->dq[j * n + l], s1 += g[j] * h->dqd[j * n + l],
+                s2 += g[j] * h->dqdd[j * n + l];
+        v0[l] = s0, v0[n + l] = s1, v0[2 * n + l] = s2;
+    }
     /* K: columns q_l, qd_l by forward differences of the product */
     memset(K, 0, sizeof(double) * (size_t)(n3 * n3));
     for (dir = 0; dir < 2 * n; ++dir) {
