@@ -9,7 +9,9 @@ For each problem file (data/problems/*.toml), the same B-spline NLP solved by:
                            where it is the whole Hessian of the Lagrangian, else the
                            limited-memory BFGS one), libpoe/opt/solve.c's options;
   poe, L-BFGS              where the default is Newton's: the same with
-                           hessian = "limited-memory" (the method before it);
+                           hessian = "limited-memory" (the method before it), and
+                           with hessian = "gauss-newton" (Newton's without the
+                           residual curvature);
   poe, finite differences  the same with [solver] gradient = "finite-difference"
                            (central differences of libpoe's cost and constraints; the
                            Hessian is then L-BFGS);
@@ -153,10 +155,11 @@ def contenders(name: str, exact: bool) -> Tuple[List[Contender], Dict[str, Any]]
     out.append(Contender("poe", default, go, time.perf_counter() - t0))
     specs.append(s_exact)
     if default != "L-BFGS":
-        t0 = time.perf_counter()
-        go_lb, s_lb = poe_solver("exact", "limited-memory")
-        out.append(Contender("poe", "L-BFGS", go_lb, time.perf_counter() - t0))
-        specs.append(s_lb)
+        for h in ("limited-memory", "gauss-newton"):
+            t0 = time.perf_counter()
+            go_h, s_h = poe_solver("exact", h)
+            out.append(Contender("poe", HESSIAN_NAMES[h], go_h, time.perf_counter() - t0))
+            specs.append(s_h)
     t0 = time.perf_counter()
     go_fd, s_fd = poe_solver("finite-difference")
     out.append(Contender("poe, finite differences", "L-BFGS", go_fd, time.perf_counter() - t0))
@@ -297,7 +300,7 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
              "is its default ([solver] hessian = \"auto\"): Newton's where it is the whole "
              "Hessian of the Lagrangian (bounds and velocity rows only), else L-BFGS "
              "(docs/problems.md, The Hessian); the poe L-BFGS row beside a Newton one is the "
-             "method before.", ""]
+             "method before, the Gauss-Newton row Newton's without the residual curvature.", ""]
     for b in results:
         lines.append(f"- `{b['name']}.toml`: {describe(b)}")
     lines += ["", "| problem | solver | Hessian | wall [s] | runs | iterations | ms / iter "

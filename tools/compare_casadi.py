@@ -6,7 +6,8 @@ two configurations in a fixed time T with the least effort
 J = integral over [0, T] of 1/2 |tau|^2 dt. Three solutions:
 
   poe       poe.Problem (B-spline paths, cubic, m control points; libpoe's
-            RNEA and exact gradients, Ipopt with the L-BFGS Hessian);
+            RNEA and exact gradients, Ipopt with poe's default Hessian:
+            Newton's here, the problem having bounds only);
   spline    CasADi + Ipopt on the same finite-dimensional problem: the
             interior control points of the same clamped uniform cubic
             B-spline as decision variables, the same rest conditions, J by the
@@ -34,8 +35,9 @@ smaller size):
      and poe's is no worse (J_poe <= J_spline (1 + 1e-6));
   2. poe's optimum decreases as m grows toward J*, stays above it, and its
      trajectory approaches the collocation one.
-The iteration columns show the price of the L-BFGS Hessian as m grows (poe
-and CasADi with poe's Ipopt options alike) against the exact Hessian.
+The iteration columns show the price of the L-BFGS Hessian as m grows (CasADi
+with poe's L-BFGS options) against the exact Hessian (CasADi's, and poe's
+Newton Hessian, libpoe/opt/hessian.c).
 
 The library half of this file (URDF reader, RNEA in CasADi symbols, the
 B-spline NLP of a poe problem file) is also what bench/solve.py times.
