@@ -474,7 +474,7 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
     const int n = h->n, p = h->p, nc = h->nc, np = (p + 1) * n;
     const poe_real *gx, *gw, T = v->T;
     const poe_real L = b->knots[b->m] - b->knots[p], f1 = L / T, f2 = f1 * f1;
-    poe_real B[3 * (POE_MAX_DEGREE + 1)], q[NJ], qd[NJ], qdd[NJ];
+    poe_real B[3 * (POE_MAX_DEGREE + 1)], q[NJ] = {0}, qd[NJ] = {0}, qdd[NJ] = {0};
     poe_status st;
     int span, k, j, r, a, c, first;
     if ((st = poe_gauss_legendre(v->cfg->points, &gx, &gw)) != POE_OK)

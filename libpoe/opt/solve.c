@@ -276,6 +276,7 @@ static int set_options(IpoptProblem ip, const poe_opt_options *o, int nx, int ex
     char pl[] = "print_level", hess[] = "hessian_approximation", lm[] = "limited-memory";
     char hist[] = "limited_memory_max_history", aug[] = "limited_memory_aug_solver";
     char ext[] = "extended", dt[] = "derivative_test", first[] = "first-order";
+    char mu[] = "mu_strategy", adaptive[] = "adaptive";
     int ok = AddIpoptStrOption(ip, sb, yes) && AddIpoptNumOption(ip, tol, o->tol) &&
              AddIpoptIntOption(ip, iter, o->max_iter) &&
              AddIpoptNumOption(ip, cpu, o->max_cpu_time) &&
@@ -283,6 +284,12 @@ static int set_options(IpoptProblem ip, const poe_opt_options *o, int nx, int ex
     if (ok && !exact)
         ok = AddIpoptStrOption(ip, hess, lm) && AddIpoptIntOption(ip, hist, history(o, nx)) &&
              AddIpoptStrOption(ip, aug, ext);
+    /* with hessian.c's: the adaptive barrier parameter, Ipopt's choice for the
+     * limited-memory Hessian, not its monotone default for exact ones
+     * (weightlifter 16 -> 11 iterations; the 3R tests of tests/opt as many or
+     * fewer); an [solver] ipopt mu_strategy still overrides it */
+    if (ok && exact)
+        ok = AddIpoptStrOption(ip, mu, adaptive);
     if (ok && o->derivative_test)
         ok = AddIpoptStrOption(ip, dt, first);
     return ok && add_extra_options(ip, o->ipopt);

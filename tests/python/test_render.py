@@ -250,7 +250,11 @@ def test_make_demo_smoke(tmp_path: Path) -> None:
                  "weightlifter_strip.png", "weightlifter_plots.png", "results.md"):
         assert (out / name).stat().st_size > 300, name
     table = (out / "results.md").read_text()
-    assert "| weightlifter | Maximum_Iterations_Exceeded | 15 |" in table, table
+    row = next(line for line in table.splitlines() if line.startswith("| weightlifter |"))
+    status, iterations = (c.strip() for c in row.split("|")[2:4])
+    # at most 15 iterations: stopped there, or converged before (Newton's Hessian: 11)
+    assert (status, iterations) == ("Maximum_Iterations_Exceeded", "15") or \
+        (status == "Solve_Succeeded" and int(iterations) <= 15), table
     assert len(read_video(out / "weightlifter.mp4")) == 46
 
 
