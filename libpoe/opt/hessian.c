@@ -1,5 +1,5 @@
-/* The Gauss-Newton Hessian of the trajectory NLP (poe/opt.h,
- * poe_nlp_hessian_values).
+/* Hessians of the trajectory NLP's Lagrangian (poe/opt.h,
+ * poe_nlp_hessian_values): Gauss-Newton's, and Newton's (safeguarded).
  *
  * The effort is a nonlinear least squares. With the quadrature of
  * poe_effort (Gauss-Legendre nodes u_k on each knot span, weights c_k with

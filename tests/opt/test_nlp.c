@@ -1,8 +1,12 @@
 /* The optimizer's NLP: exact cost gradient and constraint Jacobian against
  * central differences with every feature on (free ends and duration,
  * payload, drives, velocity and torque limits, a passive joint, Cartesian
- * position and orientation constraints); then Ipopt solves a planar 2R
- * problem and the constraints are checked on the result. */
+ * position and orientation constraints); the Hessians of hessian.c against
+ * J_R^T J_R from central differences of independently computed residuals
+ * (Gauss-Newton), central differences of the exact gradient (Newton) and
+ * of lambda^T J (the velocity rows); then Ipopt solves small problems (a 3R
+ * arm with every Hessian, a planar 2R problem whose constraints are checked
+ * on the result, ...). */
 #include <stdlib.h>
 #include <string.h>
 #include "poe/opt.h"
@@ -528,7 +532,7 @@ static void solve_flight(void)
     poe_opt_options o;
     poe_opt_result res;
     const char *why;
-    static poe_real x[512], t[512], q[512 * 5], qd[512 * 5], qdd[512 * 5], tau[512 * 5];
+    static poe_real x[512], x2[512], t[512], q[512 * 5], qd[512 * 5], qdd[512 * 5], tau[512 * 5];
     int count = 0, k, j;
     double worst = 0, scale = 0;
     floating_body(&m);
@@ -537,6 +541,8 @@ static void solve_flight(void)
     poe_opt_options_defaults(&o);
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve the flight");
     check_true(res.status == 0 || res.status == 1, "flight: Ipopt status %s", res.status_name);
+    check_true(res.hessian == POE_HESSIAN_LIMITED_MEMORY, "flight: auto picks L-BFGS (%d)",
+               res.hessian);
     check_true(res.cost < res.initial_cost, "flight: cost %.6g below %.6g", res.cost,
                res.initial_cost);
     check_status(poe_opt_flight_samples(&pb, x, 512, &count, t, q, qd, qdd, tau), POE_OK,
@@ -554,6 +560,13 @@ static void solve_flight(void)
                worst, scale);
     check_true(fabs((double)q[5 * 100 + 2] - 5) < 0.05, "flight: pitch(T) = %g, target 5",
                (double)q[5 * 100 + 2]);
+    o.hessian = POE_HESSIAN_NEWTON;
+    check_status(poe_opt_solve(&pb, &o, x2, &res, &why), POE_ERR_ARGUMENT,
+                 "flight with Newton's Hessian");
+    check_true(strstr(why, "integrated") != NULL, "it says why: %s", why);
+    o.hessian = 7;
+    check_status(poe_opt_solve(&pb, &o, x2, &res, &why), POE_ERR_ARGUMENT,
+                 "options.hessian out of range");
     pb.velocity_limits = 1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "flight with velocity limits");
 }
