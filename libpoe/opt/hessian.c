@@ -365,6 +365,8 @@ static poe_status node_curvature(poe_nlp_hessian *h, const poe_nlp_view *v, cons
     const int n = h->n, p = h->p, nc = h->nc, np = (p + 1) * n, n3 = 3 * n;
     const double T = (double)v->T;
     poe_real g[NJ], v0[3 * NJ], v1[3 * NJ], y[2][NJ], um[3 * NJ];
+    double b0[POE_MAX_DEGREE + 1], b1[POE_MAX_DEGREE + 1], b2[POE_MAX_DEGREE + 1];
+    double yT1[NJ], yT2[NJ]; /* y_z's T column: dqd/dT, dqdd/dT */
     double *K = h->K, *KY = h->KY, *Y = h->Y;
     poe_status st;
     int a, b, j, l, r, dir;
@@ -391,7 +393,7 @@ static poe_status node_curvature(poe_nlp_hessian *h, const poe_nlp_view *v, cons
         if ((st = vjp(v, v->model, y[0], y[1], qdd, g, 1, v1)) != POE_OK)
             return st;
         for (a = 0; a < n3; ++a)
-            K[a * n3 + dir] = (double)((v1[a] - v0[a]) / hh);
+            K[a * n3 + dir] = (double)(v1[a] - v0[a]) / (double)hh;
     }
     /* symmetric: the (q, qd) block averaged with its transpose, the qdd
      * columns from the qdd rows, d2phi/dqdd2 = 0 */
@@ -403,33 +405,41 @@ static poe_status node_curvature(poe_nlp_hessian *h, const poe_nlp_view *v, cons
             K[b * n3 + a] = K[a * n3 + b];
     /* KY = K y_z: column (r, l) is B0_r e_q_l + B1_r e_qd_l + B2_r e_qdd_l,
      * the T column (0, -qd / T, -2 qdd / T) */
+    for (r = 0; r <= p; ++r)
+        b0[r] = (double)B[r], b1[r] = (double)B[p + 1 + r], b2[r] = (double)B[2 * (p + 1) + r];
+    for (l = 0; l < n; ++l)
+        yT1[l] = -(double)qd[l] / T, yT2[l] = -2 * (double)qdd[l] / T;
     for (a = 0; a < n3; ++a) {
-        const double *Ka = K + a * n3;
-        double *row = KY + a * nc;
+        const double *restrict Ka = K + a * n3;
+        double *restrict row = KY + a * nc;
         for (r = 0; r <= p; ++r)
             for (l = 0; l < n; ++l)
-                row[r * n + l] = Ka[l] * (double)B[r] + Ka[n + l] * (double)B[p + 1 + r] +
-                                 Ka[2 * n + l] * (double)B[2 * (p + 1) + r];
+                row[r * n + l] = Ka[l] * b0[r] + Ka[n + l] * b1[r] + Ka[2 * n + l] * b2[r];
         for (b = np; b < nc; ++b)
             row[b] = 0;
         if (h->ixT >= 0)
             for (l = 0; l < n; ++l)
-                row[np] -= (Ka[n + l] * (double)qd[l] + 2 * Ka[2 * n + l] * (double)qdd[l]) / T;
+                row[np] += Ka[n + l] * yT1[l] + Ka[2 * n + l] * yT2[l];
     }
-    /* Y = y_z^T K y_z */
-    for (b = 0; b < nc; ++b) {
-        for (r = 0; r <= p; ++r)
-            for (l = 0; l < n; ++l)
-                Y[(r * n + l) * nc + b] = (double)B[r] * KY[l * nc + b] +
-                                          (double)B[p + 1 + r] * KY[(n + l) * nc + b] +
-                                          (double)B[2 * (p + 1) + r] * KY[(2 * n + l) * nc + b];
-        for (a = np; a < nc; ++a)
+    /* Y = y_z^T K y_z, row (r, l) = B0_r KY_q_l + B1_r KY_qd_l + B2_r KY_qdd_l */
+    for (r = 0; r <= p; ++r)
+        for (l = 0; l < n; ++l) {
+            const double *restrict k0 = KY + l * nc, *restrict k1 = KY + (n + l) * nc;
+            const double *restrict k2 = KY + (2 * n + l) * nc;
+            double *restrict row = Y + (r * n + l) * nc;
+            for (b = 0; b < nc; ++b)
+                row[b] = b0[r] * k0[b] + b1[r] * k1[b] + b2[r] * k2[b];
+        }
+    for (a = np; a < nc; ++a)
+        for (b = 0; b < nc; ++b)
             Y[a * nc + b] = 0;
-        if (h->ixT >= 0)
-            for (l = 0; l < n; ++l)
-                Y[np * nc + b] -= ((double)qd[l] * KY[(n + l) * nc + b] +
-                                   2 * (double)qdd[l] * KY[(2 * n + l) * nc + b]) / T;
-    }
+    if (h->ixT >= 0)
+        for (l = 0; l < n; ++l) {
+            const double *restrict k1 = KY + (n + l) * nc, *restrict k2 = KY + (2 * n + l) * nc;
+            double *restrict row = Y + np * nc;
+            for (b = 0; b < nc; ++b)
+                row[b] += yT1[l] * k1[b] + yT2[l] * k2[b];
+        }
     if (h->ixT >= 0) { /* the curvature of the time scaling */
         double tt = 0;
         for (r = 0; r <= p; ++r)
@@ -518,10 +528,10 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
                     h->A[j * nc + np] += h->omega[j] * (double)(h->tau[j] / (2 * T));
             /* H += w A^T A (the lower triangle, mirrored below) */
             for (j = 0; j < n; ++j) {
-                const double *Aj = h->A + j * nc;
+                const double *restrict Aj = h->A + j * nc;
                 for (a = 0; a < nc; ++a) {
                     const double t = w * Aj[a];
-                    double *Ha = h->H + a * nc;
+                    double *restrict Ha = h->H + a * nc;
                     for (c = 0; c <= a; ++c)
                         Ha[c] += t * Aj[c];
                 }
@@ -529,9 +539,12 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
             if (h->second_order) {
                 if ((st = node_curvature(h, v, B, q, qd, qdd)) != POE_OK)
                     return st;
-                for (a = 0; a < nc; ++a)
+                for (a = 0; a < nc; ++a) {
+                    const double *restrict Ya = h->Y + a * nc;
+                    double *restrict Ha = h->HS + a * nc;
                     for (c = 0; c <= a; ++c)
-                        h->HS[a * nc + c] += w * h->Y[a * nc + c];
+                        Ha[c] += w * Ya[c];
+                }
                 if (h->ixT >= 0) { /* the whole Hessian less the Gauss-Newton matrix */
                     double rr = 0;
                     for (j = 0; j < n; ++j)
