@@ -366,7 +366,7 @@ static poe_status node_curvature(poe_nlp_hessian *h, const poe_nlp_view *v, cons
     const double T = (double)v->T;
     poe_real g[NJ], v0[3 * NJ], v1[3 * NJ], y[2][NJ], um[3 * NJ];
     double b0[POE_MAX_DEGREE + 1], b1[POE_MAX_DEGREE + 1], b2[POE_MAX_DEGREE + 1];
-    double yT1[NJ], yT2[NJ]; /* y_z's T column: dqd/dT, dqdd/dT */
+    double yT1[NJ] = {0}, yT2[NJ] = {0}; /* y_z's T column: dqd/dT, dqdd/dT */
     double *K = h->K, *KY = h->KY, *Y = h->Y;
     poe_status st;
     int a, b, j, l, r, dir;
