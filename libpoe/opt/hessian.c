@@ -55,10 +55,13 @@
  * dense Cholesky over the variables not fixed by their bounds, up to
  * POE_HESSIAN_CHECK_MAX of them) its Gauss-Newton matrix, positive
  * semidefinite, stands in for it: Gauss-Newton far from the solution, Newton
- * near it, where a strict minimum's Hessian is positive definite. A hybrid
- * of the kind of Fletcher & Xu (Hybrid methods for nonlinear least squares,
- * IMA J. Numer. Anal. 7, 1987), with positive definiteness as the switch.
- * The constraints' curvature is added after, unchecked.
+ * near it, where a strict minimum's Hessian is positive definite. And as in
+ * the hybrid of Fletcher & Xu (Hybrid methods for nonlinear least squares,
+ * IMA J. Numer. Anal. 7, 1987), while the cost falls by a fifth or more
+ * from one iterate to the next, Gauss-Newton's matrix is used without
+ * computing the curvature at all (the weightlifter's first iterates, where
+ * the check would reject it anyway). The constraints' curvature is added
+ * after, unchecked.
  *
  * The rest is exact: Phi = 1/2 sum tw_j (q_j(T) - target_j)^2 on the last
  * control point gives tw_j on its diagonal; a velocity row qd_j(t_k) =
@@ -92,6 +95,8 @@ struct poe_nlp_hessian {
     double *dense;             /* the positive definiteness check (free x free), or NULL */
     int *free_index;           /* a variable's index among the free ones, -1: fixed */
     int nfree, newton, gauss_newton; /* iterates that got each */
+    int have_cost;             /* safeguarded: the cost at the last iterate, */
+    double cost;
 };
 
 /* Rows of column c that are trajectory variables. */
@@ -474,8 +479,8 @@ static poe_status node_curvature(poe_nlp_hessian *h, const poe_nlp_view *v, cons
     return POE_OK;
 }
 
-/* The effort's Gauss-Newton matrix, times scale, into values, and with
- * second_order its residual curvature into svalues: the quadrature of
+/* The effort's Gauss-Newton matrix, times scale, into values, and (svalues
+ * not NULL) its residual curvature into svalues: the quadrature of
  * poe_effort, one local matrix per knot span. */
 static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double scale,
                               double *values, double *svalues)
@@ -494,7 +499,7 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
         if (!(u1 > u0))
             continue;
         memset(h->H, 0, sizeof(double) * (size_t)(nc * nc));
-        if (h->second_order)
+        if (svalues)
             memset(h->HS, 0, sizeof(double) * (size_t)(nc * nc));
         first = span - p;
         for (k = 0; k < v->cfg->points; ++k) {
@@ -517,7 +522,7 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
             }
             if ((st = node_jacobian(h, v, B, q, qd, qdd)) != POE_OK)
                 return st;
-            if (h->second_order && h->ixT >= 0) /* dphi/dz = A^T (omega tau), before: */
+            if (svalues && h->ixT >= 0) /* dphi/dz = A^T (omega tau), before: */
                 for (a = 0; a < nc; ++a) {
                     h->dphi[a] = 0;
                     for (j = 0; j < n; ++j)
@@ -536,7 +541,7 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
                         Ha[c] += t * Aj[c];
                 }
             }
-            if (h->second_order) {
+            if (svalues) {
                 if ((st = node_curvature(h, v, B, q, qd, qdd)) != POE_OK)
                     return st;
                 for (a = 0; a < nc; ++a) {
@@ -565,7 +570,7 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
             for (c = a + 1; c < nc; ++c)
                 h->H[a * nc + c] = h->H[c * nc + a];
         scatter(h, h->H, first, scale, values);
-        if (h->second_order) {
+        if (svalues) {
             for (a = 0; a < nc; ++a)
                 for (c = a + 1; c < nc; ++c)
                     h->HS[a * nc + c] = h->HS[c * nc + a];
@@ -644,18 +649,27 @@ poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double ob
 {
     poe_nlp_view v;
     poe_status st;
-    int j, z;
+    int j, z, curvature;
+    double f;
     if (!h || !x || !values)
         return POE_ERR_NULL;
+    curvature = h->second_order != 0;
+    /* Fletcher & Xu's switch: while the cost still falls by a fifth or more
+     * per iterate, Gauss-Newton's step is doing well; Newton's is tried (and
+     * checked) once it does not */
+    if (h->second_order == 2 && poe_nlp_cost(h->nlp, x, &f, NULL) == POE_OK) {
+        curvature = !(h->have_cost && h->cost > 0 && f >= 0 && h->cost - f >= 0.2 * h->cost);
+        h->cost = f, h->have_cost = 1;
+    }
     if ((st = poe_nlp_view_at(h->nlp, x, &v)) != POE_OK)
         return st;
     for (z = 0; z < h->nnz; ++z)
         values[z] = 0;
-    if (h->second_order)
+    if (curvature)
         for (z = 0; z < h->nnz; ++z)
             h->sv[z] = 0;
     if (obj_factor != 0) {
-        if ((st = effort_part(h, &v, obj_factor, values, h->sv)) != POE_OK)
+        if ((st = effort_part(h, &v, obj_factor, values, curvature ? h->sv : NULL)) != POE_OK)
             return st;
         for (j = 0; j < h->n; ++j) { /* Phi: on the last control point */
             const int c = h->var[(h->m - 1) * h->n + j];
@@ -663,7 +677,9 @@ poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double ob
                 values[position(h, c, c)] += obj_factor * v.pb->terminal_weight[j];
         }
     }
-    if (h->second_order) { /* Newton's where positive definite, else Gauss-Newton's */
+    if (!curvature) {
+        ++h->gauss_newton;
+    } else if (h->second_order) { /* Newton's where positive definite, else Gauss-Newton's */
         for (z = 0; z < h->nnz; ++z)
             h->tv[z] = values[z] + h->sv[z];
         if (h->second_order == 1 || !h->dense || obj_factor <= 0 ||
