@@ -31,8 +31,8 @@ contenders' timed runs alternate (and which goes first), and the table shows the
 median wall time of solve() / the solver call. The final costs are compared with
 poe's; CasADi's cost and constraints at poe's solution are compared with what poe
 reports (the two formulations must be the same function). One more run of each
-with Ipopt's statistics (print_level 3 for poe, CasADi's own timers) splits the
-time into function evaluations and the rest (Ipopt itself).
+with timers (Ipopt's print_timing_statistics for poe, wall clock; CasADi's own)
+splits the time into function evaluations and the rest (Ipopt itself).
 
     python3 bench/solve.py [--runs 7] [--out BODY.md] [--quick]
 
@@ -185,17 +185,20 @@ def contenders(name: str, exact: bool) -> Tuple[List[Contender], Dict[str, Any]]
 
 
 def split_poe(spec: Dict[str, Any], path: Path, wall: float) -> Tuple[float, float]:
-    """(function evaluations [CPU s] from Ipopt's statistics, the rest of `wall`)."""
+    """(function evaluations [wall s] from Ipopt's timing statistics, the rest of `wall`).
+    Wall clock, as CasADi's counters: on a shared machine Ipopt's CPU seconds can be
+    half the wall time of the same evaluations."""
     import poe
     s = copy.deepcopy(spec)
     s["solver"]["print_level"] = 3
+    s["solver"].setdefault("ipopt", {})["print_timing_statistics"] = "yes"
     problem = poe.Problem.from_dict(s, path.parent, str(path))
     with captured_stdout() as text:
         problem.solve()
     t = "".join(text)
-    ipopt = re.search(r"Total CPU secs in IPOPT \(w/o function evaluations\)\s*=\s*([0-9.]+)", t)
-    funcs = re.search(r"Total CPU secs in NLP function evaluations\s*=\s*([0-9.]+)", t)
-    if not ipopt or not funcs:
+    funcs = re.search(r"Function Evaluations\.*:\s*[0-9.]+\s*\(sys:\s*[0-9.]+\s*wall:\s*([0-9.]+)\)",
+                      t)
+    if not funcs:
         return float("nan"), float("nan")
     return float(funcs.group(1)), wall - float(funcs.group(1))
 
@@ -325,8 +328,8 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
             if c.name == "CasADi":
                 verdicts.append((b["name"], c.hessian, t / poe_t, same and ok, rel))
     lines += ["", "Where the time goes: the function evaluations (cost, gradient, constraints, "
-              "Jacobian, Hessian) of one run, by Ipopt's statistics for poe (print_level 3, one "
-              "more run) and CasADi's own counters; the rest of the median wall time is Ipopt "
+              "Jacobian, Hessian) of one run, wall clock, by Ipopt's timing statistics for poe "
+              "(print_timing_statistics, one more run) and CasADi's own counters; the rest of the median wall time is Ipopt "
               "itself (linear algebra, MUMPS, bookkeeping) and the callers' overhead:", "",
               "| problem | solver | Hessian | function evaluations [s] | the rest [s] | "
               "evaluations share |", "|---|---|---|---:|---:|---:|"]
