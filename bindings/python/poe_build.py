@@ -348,12 +348,12 @@ static int poepy_run(const poepy_share *s, poe_lanes_data *ld, int r0, int r1)
 static struct {
     pthread_mutex_t mu;
     pthread_cond_t wake, idle;
-    poepy_share *offer; /* the batch on offer, or NULL */
-    int busy;           /* the helper runs a chunk of it */
+    poepy_share *offer;   /* the batch on offer, or NULL */
+    poepy_share *running; /* the batch the helper runs a chunk of, or NULL */
     int state;          /* 0: no helper yet; 1: running; -1: could not start one */
     poe_lanes_data *scratch;
 } poepy_pool = {PTHREAD_MUTEX_INITIALIZER, PTHREAD_COND_INITIALIZER, PTHREAD_COND_INITIALIZER,
-                NULL, 0, 0, NULL};
+                NULL, NULL, 0, NULL};
 
 static int poepy_threads = 2; /* 1: no helper (poepy_set_threads) */
 
@@ -385,15 +385,16 @@ static void *poepy_helper(void *arg)
         int r0, r1, bad;
         while (!poepy_pool.offer || !poepy_claim(poepy_pool.offer, &r0, &r1))
             pthread_cond_wait(&poepy_pool.wake, &poepy_pool.mu);
-        s = poepy_pool.offer;
-        poepy_pool.busy = 1;
+        s = poepy_pool.running = poepy_pool.offer;
         pthread_mutex_unlock(&poepy_pool.mu);
         bad = poepy_run(s, poepy_pool.scratch, r0, r1);
         pthread_mutex_lock(&poepy_pool.mu);
         if (bad >= 0 && bad < s->failed)
             s->failed = bad;
-        poepy_pool.busy = 0;
-        pthread_cond_signal(&poepy_pool.idle);
+        poepy_pool.running = NULL;
+        /* every caller waiting: one waits for this batch, others may have
+         * waited through it (a chunk of an earlier batch) */
+        pthread_cond_broadcast(&poepy_pool.idle);
     }
     return NULL;
 }
@@ -404,7 +405,7 @@ static void poepy_fork_parent(void) { pthread_mutex_unlock(&poepy_pool.mu); }
 static void poepy_fork_child(void)
 {
     poepy_pool.offer = NULL;
-    poepy_pool.busy = 0;
+    poepy_pool.running = NULL;
     poepy_pool.state = 0;
     pthread_mutex_unlock(&poepy_pool.mu);
 }
@@ -467,7 +468,7 @@ static long long rnea_batch(poepy_lock *l, const poe_model *m, poe_data *d, int 
             pthread_mutex_lock(&poepy_pool.mu);
             if (!poepy_claim(&s, &r0, &r1)) {
                 poepy_pool.offer = NULL; /* the helper takes no more of s... */
-                while (poepy_pool.busy)  /* ...and finishes what it took */
+                while (poepy_pool.running == &s) /* ...and finishes what it took */
                     pthread_cond_wait(&poepy_pool.idle, &poepy_pool.mu);
                 pthread_mutex_unlock(&poepy_pool.mu);
                 break;
@@ -774,11 +775,16 @@ typedef struct poe_opt_options {
     int derivative_test; int lbfgs_history; const char *ipopt;
     int (*progress)(void *user, int iter, double cost, double violation);
     void *user;
+    int hessian;
 } poe_opt_options;
+#define POE_HESSIAN_AUTO ...
+#define POE_HESSIAN_LIMITED_MEMORY ...
+#define POE_HESSIAN_GAUSS_NEWTON ...
+#define POE_HESSIAN_NEWTON ...
 typedef struct poe_opt_result {
     int status; const char *status_name; double cost; double initial_cost; double effort;
     double initial_effort; double violation; int iterations; double solve_time;
-    double duration; double payload;
+    double duration; double payload; int hessian;
 } poe_opt_result;
 poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m);
 poe_status poe_opt_options_defaults(poe_opt_options *o);

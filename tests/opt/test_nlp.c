@@ -1,13 +1,18 @@
 /* The optimizer's NLP: exact cost gradient and constraint Jacobian against
  * central differences with every feature on (free ends and duration,
  * payload, drives, velocity and torque limits, a passive joint, Cartesian
- * position and orientation constraints); then Ipopt solves a planar 2R
- * problem and the constraints are checked on the result. */
+ * position and orientation constraints); the Hessians of hessian.c against
+ * J_R^T J_R from central differences of independently computed residuals
+ * (Gauss-Newton), central differences of the exact gradient (Newton) and
+ * of lambda^T J (the velocity rows); then Ipopt solves small problems (a 3R
+ * arm with every Hessian, a planar 2R problem whose constraints are checked
+ * on the result, ...). */
 #include <stdlib.h>
 #include <string.h>
 #include "poe/opt.h"
 #include "../check.h"
 #include "../models.h"
+#include "../../libpoe/opt/nlp_view.h" /* poe_nlp_row_is_velocity */
 
 static void check_derivatives(const char *name, const poe_opt_problem *pb)
 {
@@ -87,6 +92,262 @@ static void check_derivatives(const char *name, const poe_opt_problem *pb)
     poe_nlp_destroy(nlp);
 }
 
+/* The residuals R_k,j = sqrt(dt_k omega_j^2) tau_j(t_k) of the effort at x,
+ * computed here from the public pieces (poe_opt_decode, the trajectory,
+ * RNEA with the payload added to its link, the drive terms) on the
+ * quadrature of poe/effort.h; sum 1/2 R^2 = effort_weight J +
+ * passive_weight Jp. Returns their number. */
+static int residuals(const poe_opt_problem *pb, const double *x, int nx, double *R)
+{
+    static poe_model lm;
+    static poe_data d;
+    poe_real xr[512], P[POE_MAX_CONTROL_POINTS * 8], T, mass, q[8], qd[8], qdd[8], tau[8];
+    const poe_real *gx, *gw;
+    poe_trajectory tr;
+    poe_actuators act;
+    int span, k, j, count = 0;
+    for (k = 0; k < nx; ++k)
+        xr[k] = (poe_real)x[k];
+    poe_opt_decode(pb, xr, P, &T, &mass);
+    lm = *pb->model;
+    if (pb->payload_link >= 0) {
+        poe_inertia G = pb->payload_unit;
+        G.m *= mass;
+        for (k = 0; k < 3; ++k)
+            G.h[k] *= mass;
+        for (k = 0; k < 6; ++k)
+            G.I[k] *= mass;
+        poe_inertia_add(&pb->model->G[pb->payload_link], &G, &lm.G[pb->payload_link]);
+    }
+    act.armature = pb->armature, act.viscous = pb->viscous, act.coulomb = pb->coulomb;
+    act.eps = pb->coulomb_eps;
+    poe_trajectory_init(&tr, pb->degree, pb->control_points, lm.n, pb->free_start,
+                        pb->free_end);
+    poe_gauss_legendre(pb->quadrature_points, &gx, &gw);
+    for (span = pb->degree; span < pb->control_points; ++span) {
+        const double u0 = (double)tr.basis.knots[span], u1 = (double)tr.basis.knots[span + 1];
+        if (!(u1 > u0))
+            continue;
+        for (k = 0; k < pb->quadrature_points; ++k) {
+            const double u = (u0 + u1) / 2 + (u1 - u0) / 2 * (double)gx[k];
+            const double dt = (u1 - u0) / 2 * (double)gw[k] * (double)T;
+            poe_trajectory_eval(&tr, P, T, (poe_real)(u * (double)T), q, qd, qdd, NULL);
+            poe_rnea(&lm, &d, q, qd, qdd, tau);
+            if (pb->drives)
+                poe_actuator_torque(&act, lm.n, qd, qdd, tau);
+            for (j = 0; j < lm.n; ++j) {
+                const double w2 = lm.passive[j] ? (double)pb->passive_weight
+                                                : (double)(pb->effort_weight * pb->weight[j] *
+                                                           pb->weight[j]);
+                R[count++] = sqrt(dt * w2) * (double)tau[j];
+            }
+        }
+    }
+    return count;
+}
+
+/* The Gauss-Newton Hessian (hessian.c) against J_R^T J_R with J_R the
+ * central differences of the residuals above, plus Phi's diagonal; the
+ * velocity rows' curvature against central differences of the exact
+ * Jacobian's lambda^T J; and the structure against both. */
+static void check_hessian(const char *name, const poe_opt_problem *pb)
+{
+    poe_status st;
+    const char *why;
+    poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
+    poe_nlp_hessian *h = nlp ? poe_nlp_hessian_create(nlp, 0, &st, &why) : NULL;
+    int nx, ng, nnz, nh, nr, k, z, a, b, r, jn, kc, *row, *col, *hr, *hc, *in;
+    double *x, *xs, *R, *Rp, *Rm, *JR, *H, *Hv, *fd, *lambda, *Jp, *Jm, *gp, *gm, f, sr = 0;
+    double worst = 0, scale = 0, outside = 0;
+    check_true(h != NULL, "%s: Hessian: %s (%s)", name, why, poe_status_string(st));
+    if (!h) {
+        poe_nlp_destroy(nlp);
+        return;
+    }
+    nx = poe_nlp_num_variables(nlp), ng = poe_nlp_num_constraints(nlp);
+    nnz = poe_nlp_jacobian_nonzeros(nlp), nh = poe_nlp_hessian_nonzeros(h);
+    x = calloc((size_t)nx, sizeof *x), xs = calloc((size_t)nx, sizeof *x);
+    R = calloc(20000, sizeof *R), Rp = calloc(20000, sizeof *R), Rm = calloc(20000, sizeof *R);
+    JR = calloc((size_t)nx * 20000, sizeof *R);
+    H = calloc((size_t)(nx * nx), sizeof *H), fd = calloc((size_t)(nx * nx), sizeof *H);
+    Hv = calloc((size_t)nh + 1, sizeof *H), lambda = calloc((size_t)ng + 1, sizeof *H);
+    Jp = calloc((size_t)nnz + 1, sizeof *H), Jm = calloc((size_t)nnz + 1, sizeof *H);
+    gp = calloc((size_t)nx, sizeof *H), gm = calloc((size_t)nx, sizeof *H);
+    row = calloc((size_t)nnz + 1, sizeof *row), col = calloc((size_t)nnz + 1, sizeof *row);
+    hr = calloc((size_t)nh + 1, sizeof *row), hc = calloc((size_t)nh + 1, sizeof *row);
+    in = calloc((size_t)(nx * nx), sizeof *in);
+    poe_nlp_initial(nlp, x);
+    {
+        rng g = {91};
+        for (k = 0; k < nx; ++k)
+            x[k] += 0.05 * rng_uniform(&g);
+        for (r = 0; r < ng; ++r)
+            lambda[r] = poe_nlp_row_is_velocity(nlp, r, &jn, &kc) ? rng_uniform(&g) : 0;
+    }
+    poe_nlp_hessian_structure(h, hr, hc);
+    for (z = 0; z < nh; ++z) {
+        check_true(hr[z] >= hc[z] && hc[z] >= 0 && hr[z] < nx && !in[hr[z] * nx + hc[z]],
+                   "%s: Hessian entry %d (%d, %d) in the lower triangle, once", name, z, hr[z],
+                   hc[z]);
+        in[hr[z] * nx + hc[z]] = 1;
+    }
+    /* the effort's Gauss-Newton matrix and Phi */
+    nr = residuals(pb, x, nx, R);
+    {
+        double phi = 0, J;
+        poe_real P[POE_MAX_CONTROL_POINTS * 8], xr[512], mass;
+        const int n = pb->model->n, last = pb->control_points - 1;
+        for (k = 0; k < nx; ++k)
+            xr[k] = (poe_real)x[k];
+        poe_opt_decode(pb, xr, P, NULL, &mass);
+        for (k = 0; k < n; ++k) {
+            const double e = (double)(P[last * n + k] - pb->terminal_target[k]);
+            phi += (double)pb->terminal_weight[k] * e * e / 2;
+        }
+        for (k = 0; k < nr; ++k)
+            sr += R[k] * R[k] / 2;
+        poe_nlp_cost(nlp, x, &f, NULL);
+        J = f - phi + (double)(pb->payload_weight * mass);
+        check_true(fabs(sr - J) <= 1e-9 * fabs(J), "%s: the residuals' 1/2 |R|^2 %.12g = "
+                   "the effort terms of the cost %.12g", name, sr, J);
+    }
+    for (k = 0; k < nx; ++k) {
+        const double hh = 1e-6 * (1 + fabs(x[k]));
+        memcpy(xs, x, sizeof(double) * (size_t)nx);
+        xs[k] += hh;
+        residuals(pb, xs, nx, Rp);
+        xs[k] -= 2 * hh;
+        residuals(pb, xs, nx, Rm);
+        for (r = 0; r < nr; ++r)
+            JR[(size_t)r * nx + k] = (Rp[r] - Rm[r]) / (2 * hh);
+    }
+    for (a = 0; a < nx; ++a)
+        for (b = 0; b <= a; ++b) {
+            double s = 0;
+            for (r = 0; r < nr; ++r)
+                s += JR[(size_t)r * nx + a] * JR[(size_t)r * nx + b];
+            fd[a * nx + b] = s;
+        }
+    {
+        poe_trajectory tr;
+        poe_trajectory_init(&tr, pb->degree, pb->control_points, pb->model->n, pb->free_start,
+                            pb->free_end);
+        poe_trajectory_set_rest(&tr, pb->rest_start, pb->rest_end);
+        for (k = 0; k < pb->model->n; ++k) {
+            const int c = poe_trajectory_variable_index(&tr, pb->control_points - 1, k);
+            if (c >= 0)
+                fd[c * nx + c] += (double)pb->terminal_weight[k];
+        }
+    }
+    check_status(poe_nlp_hessian_values(h, x, 1, NULL, Hv), POE_OK, "Hessian values");
+    for (z = 0; z < nh; ++z)
+        H[hr[z] * nx + hc[z]] = Hv[z];
+    for (a = 0; a < nx; ++a)
+        for (b = 0; b <= a; ++b) {
+            scale = fmax(scale, fabs(fd[a * nx + b]));
+            worst = fmax(worst, fabs(fd[a * nx + b] - H[a * nx + b]));
+            if (!in[a * nx + b])
+                outside = fmax(outside, fabs(fd[a * nx + b]));
+        }
+    check_true(worst <= 1e-6 * scale && outside <= 1e-9 * scale,
+               "%s: Gauss-Newton Hessian (%d x %d, %d nonzeros) vs J_R^T J_R by central "
+               "differences: %.3g of %.3g, %.3g outside the structure", name, nx, nx, nh,
+               worst, scale, outside);
+    /* the velocity rows: d/dx (lambda^T J) */
+    poe_nlp_jacobian_structure(nlp, row, col);
+    memset(fd, 0, sizeof(double) * (size_t)(nx * nx));
+    for (k = 0; k < nx; ++k) {
+        const double hh = 1e-6 * (1 + fabs(x[k]));
+        memcpy(xs, x, sizeof(double) * (size_t)nx);
+        xs[k] += hh;
+        poe_nlp_jacobian(nlp, xs, Jp);
+        xs[k] -= 2 * hh;
+        poe_nlp_jacobian(nlp, xs, Jm);
+        memset(gp, 0, sizeof(double) * (size_t)nx);
+        for (z = 0; z < nnz; ++z)
+            gp[col[z]] += lambda[row[z]] * (Jp[z] - Jm[z]) / (2 * hh);
+        for (a = k; a < nx; ++a)
+            fd[a * nx + k] = gp[a];
+    }
+    check_status(poe_nlp_hessian_values(h, x, 0, lambda, Hv), POE_OK, "Hessian values");
+    memset(H, 0, sizeof(double) * (size_t)(nx * nx));
+    for (z = 0; z < nh; ++z)
+        H[hr[z] * nx + hc[z]] = Hv[z];
+    worst = scale = outside = 0;
+    for (a = 0; a < nx; ++a)
+        for (b = 0; b <= a; ++b) {
+            scale = fmax(scale, fabs(fd[a * nx + b]));
+            worst = fmax(worst, fabs(fd[a * nx + b] - H[a * nx + b]));
+            if (!in[a * nx + b])
+                outside = fmax(outside, fabs(fd[a * nx + b]));
+        }
+    check_true(worst <= 1e-6 * (1 + scale) && outside <= 1e-9 * (1 + scale),
+               "%s: velocity rows' curvature vs central differences of lambda^T J: %.3g of "
+               "%.3g, %.3g outside the structure", name, worst, scale, outside);
+    /* Newton's: the whole Hessian of the cost, against central differences
+     * of its exact gradient (the residual curvature comes from forward
+     * differences inside, about 1e-8 relative) */
+    poe_nlp_hessian_destroy(h);
+    h = poe_nlp_hessian_create(nlp, 1, &st, &why);
+    check_true(h != NULL && poe_nlp_hessian_nonzeros(h) == nh, "%s: second-order Hessian: %s",
+               name, why);
+    for (k = 0; h && k < nx; ++k) {
+        const double hh = 1e-5 * (1 + fabs(x[k]));
+        memcpy(xs, x, sizeof(double) * (size_t)nx);
+        xs[k] += hh;
+        poe_nlp_cost(nlp, xs, &f, gp);
+        xs[k] -= 2 * hh;
+        poe_nlp_cost(nlp, xs, &f, gm);
+        for (a = 0; a < nx; ++a)
+            fd[a * nx + k] = (gp[a] - gm[a]) / (2 * hh);
+    }
+    if (h)
+        check_status(poe_nlp_hessian_values(h, x, 1, NULL, Hv), POE_OK, "Hessian values");
+    memset(H, 0, sizeof(double) * (size_t)(nx * nx));
+    for (z = 0; h && z < nh; ++z)
+        H[hr[z] * nx + hc[z]] = Hv[z];
+    worst = scale = outside = 0;
+    for (a = 0; a < nx; ++a)
+        for (b = 0; b <= a; ++b) {
+            const double e = (fd[a * nx + b] + fd[b * nx + a]) / 2;
+            scale = fmax(scale, fabs(e));
+            worst = fmax(worst, fabs(e - H[a * nx + b]));
+            if (!in[a * nx + b])
+                outside = fmax(outside, fabs(e));
+        }
+    check_true(worst <= 1e-5 * scale && outside <= 1e-7 * scale,
+               "%s: Newton Hessian vs central differences of the exact gradient: %.3g of "
+               "%.3g, %.3g outside the structure", name, worst, scale, outside);
+    /* safeguarded: Newton's values or Gauss-Newton's, as the counts say */
+    {
+        poe_nlp_hessian *h0 = poe_nlp_hessian_create(nlp, 0, &st, &why);
+        poe_nlp_hessian *h2 = poe_nlp_hessian_create(nlp, 2, &st, &why);
+        double *v0 = calloc((size_t)nh + 1, sizeof *v0), *v2 = calloc((size_t)nh + 1, sizeof *v2);
+        int newton = -1, gauss_newton = -1;
+        double d1 = 0, d0 = 0;
+        check_true(h0 && h2, "%s: Hessians with second_order 0 and 2: %s", name, why);
+        if (h0 && h2 && h) {
+            poe_nlp_hessian_values(h, x, 1, NULL, Hv);
+            poe_nlp_hessian_values(h0, x, 1, NULL, v0);
+            check_status(poe_nlp_hessian_values(h2, x, 1, NULL, v2), POE_OK, "safeguarded");
+            poe_nlp_hessian_counts(h2, &newton, &gauss_newton);
+            for (z = 0; z < nh; ++z)
+                d1 = fmax(d1, fabs(v2[z] - Hv[z])), d0 = fmax(d0, fabs(v2[z] - v0[z]));
+            check_true(newton + gauss_newton == 1 && (newton ? d1 : d0) == 0,
+                       "%s: the safeguarded Hessian is %s's (counts %d, %d; %.3g, %.3g apart)",
+                       name, newton ? "Newton" : "Gauss-Newton", newton, gauss_newton, d1, d0);
+        }
+        free(v0), free(v2);
+        poe_nlp_hessian_destroy(h0);
+        poe_nlp_hessian_destroy(h2);
+    }
+    free(x), free(xs), free(R), free(Rp), free(Rm), free(JR), free(H), free(fd), free(Hv);
+    free(lambda), free(Jp), free(Jm), free(gp), free(gm), free(row), free(col), free(hr);
+    free(hc), free(in);
+    poe_nlp_hessian_destroy(h);
+    poe_nlp_destroy(nlp);
+}
+
 static void all_features(void)
 {
     static poe_model m;
@@ -133,12 +394,16 @@ static void all_features(void)
     pb.start_velocity_set[0] = pb.start_velocity_set[3] = 1;
     pb.start_velocity[0] = (poe_real)0.3, pb.start_velocity[3] = (poe_real)-0.2;
     check_derivatives("Puma-like, every feature", &pb);
+    check_hessian("Puma-like, every feature", &pb);
     pb.rest_start = 1, pb.start_velocity_set[0] = pb.start_velocity_set[3] = 0;
     pb.duration_min = pb.duration_max = pb.duration; /* fixed T, fixed ends */
     pb.free_start = pb.free_end = 0;
     pb.ncartesian = 0;
     pb.degree = 3;
     check_derivatives("Puma-like, fixed ends and duration", &pb);
+    check_hessian("Puma-like, fixed ends and duration", &pb);
+    pb.free_end = 1, pb.rest_end = 0; /* a moving free end */
+    check_hessian("Puma-like, a free end in motion", &pb);
 }
 
 static void check_errors(void)
@@ -267,15 +532,18 @@ static void solve_flight(void)
     poe_opt_options o;
     poe_opt_result res;
     const char *why;
-    static poe_real x[512], t[512], q[512 * 5], qd[512 * 5], qdd[512 * 5], tau[512 * 5];
+    static poe_real x[512], x2[512], t[512], q[512 * 5], qd[512 * 5], qdd[512 * 5], tau[512 * 5];
     int count = 0, k, j;
     double worst = 0, scale = 0;
     floating_body(&m);
     flight_problem(&m, &pb);
     check_derivatives("integrated passive joints", &pb);
     poe_opt_options_defaults(&o);
+    o.hessian = POE_HESSIAN_AUTO;
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve the flight");
     check_true(res.status == 0 || res.status == 1, "flight: Ipopt status %s", res.status_name);
+    check_true(res.hessian == POE_HESSIAN_LIMITED_MEMORY, "flight: auto picks L-BFGS (%d)",
+               res.hessian);
     check_true(res.cost < res.initial_cost, "flight: cost %.6g below %.6g", res.cost,
                res.initial_cost);
     check_status(poe_opt_flight_samples(&pb, x, 512, &count, t, q, qd, qdd, tau), POE_OK,
@@ -293,6 +561,13 @@ static void solve_flight(void)
                worst, scale);
     check_true(fabs((double)q[5 * 100 + 2] - 5) < 0.05, "flight: pitch(T) = %g, target 5",
                (double)q[5 * 100 + 2]);
+    o.hessian = POE_HESSIAN_NEWTON;
+    check_status(poe_opt_solve(&pb, &o, x2, &res, &why), POE_ERR_ARGUMENT,
+                 "flight with Newton's Hessian");
+    check_true(strstr(why, "integrated") != NULL, "it says why: %s", why);
+    o.hessian = 7;
+    check_status(poe_opt_solve(&pb, &o, x2, &res, &why), POE_ERR_ARGUMENT,
+                 "options.hessian out of range");
     pb.velocity_limits = 1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "flight with velocity limits");
 }
@@ -513,8 +788,74 @@ static void solve_locked(void)
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "a locked joint that moves");
 }
 
+/* The Hessians reach the same optimum: a planar 3R arm with a free
+ * duration, a payload to carry and velocity limits (rows whose curvature the
+ * Newton Hessian has exactly), solved with L-BFGS, Gauss-Newton and Newton;
+ * the automatic choice is Newton's here and L-BFGS with torque rows. */
+static void solve_hessians(void)
+{
+    static poe_model m;
+    static const char *names[] = {"auto", "L-BFGS", "Gauss-Newton", "Newton"};
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result res[4];
+    const char *why;
+    poe_real x[4][64];
+    int h, k;
+    planar_chain(3, &m);
+    for (k = 0; k < 3; ++k)
+        m.velocity[k] = 2;
+    poe_opt_problem_defaults(&pb, &m);
+    pb.q_end[0] = -1, pb.q_end[1] = (poe_real)0.8, pb.q_end[2] = (poe_real)0.5;
+    pb.duration = (poe_real)1.5, pb.duration_min = (poe_real)0.5, pb.duration_max = 4;
+    pb.velocity_limits = 1;
+    pb.check_points = 20;
+    {
+        const poe_real Ic[6] = {(poe_real)0.001, 0, 0, (poe_real)0.001, 0, (poe_real)0.001};
+        const poe_transform at = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {(poe_real)0.3, 0, 0}};
+        poe_inertia_from_com(1, &at, Ic, &pb.payload_unit);
+    }
+    pb.payload_link = 2;
+    pb.payload_mass = 2, pb.payload_min = 0, pb.payload_max = 5, pb.payload_weight = 5;
+    pb.control_points = 7;
+    poe_opt_options_defaults(&o);
+    o.tol = 1e-10;
+    for (h = 0; h < 4; ++h) {
+        o.hessian = h;
+        check_status(poe_opt_solve(&pb, &o, x[h], &res[h], &why), POE_OK, names[h]);
+        printf("3R, free duration, %s: %s in %d iterations, %.3f s; cost %.12g, T = %.6g\n",
+               names[h], res[h].status_name, res[h].iterations, res[h].solve_time, res[h].cost,
+               res[h].duration);
+    }
+    check_true(res[0].hessian == POE_HESSIAN_NEWTON, "auto picks Newton's Hessian (%d)",
+               res[0].hessian);
+    check_true(res[3].iterations < res[1].iterations,
+               "3R: Newton's Hessian takes fewer iterations (%d) than L-BFGS (%d)",
+               res[3].iterations, res[1].iterations);
+    for (h = 0; h < 4; ++h)
+        if (h != POE_HESSIAN_GAUSS_NEWTON) /* it may stop at the acceptable level */
+            check_true(res[h].status == 0, "3R, %s: Ipopt status %s", names[h],
+                       res[h].status_name);
+    for (h = 0; h < 4; ++h) {
+        double dx = 0;
+        for (k = 0; k < poe_opt_num_variables(&pb); ++k)
+            dx = fmax(dx, fabs((double)(x[h][k] - x[1][k])));
+        check_true(fabs(res[h].cost - res[1].cost) <= 1e-8 * fabs(res[1].cost) && dx < 1e-3,
+                   "3R, %s: cost %.12g and variables (%.2g apart) as L-BFGS's %.12g",
+                   names[h], res[h].cost, dx, res[1].cost);
+    }
+    pb.torque_limits = 1;
+    for (k = 0; k < 3; ++k)
+        m.effort[k] = 500;
+    o.hessian = POE_HESSIAN_AUTO;
+    check_status(poe_opt_solve(&pb, &o, x[0], &res[0], &why), POE_OK, "with torque rows");
+    check_true(res[0].hessian == POE_HESSIAN_LIMITED_MEMORY,
+               "with torque rows auto picks L-BFGS (%d)", res[0].hessian);
+}
+
 int main(void)
 {
+    solve_hessians();
     all_features();
     solve_locked();
     solve_throw();

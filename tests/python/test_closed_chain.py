@@ -20,6 +20,7 @@ the samples against poe's at the quadrature nodes 2e-3 x its scale.
 """
 from __future__ import annotations
 
+import tomllib
 from pathlib import Path
 from typing import Any, Tuple
 
@@ -193,3 +194,16 @@ def test_unreachable_goal() -> None:
     spec["closed_chain"]["goal"] = [0.0, 3.0, 0.0]
     with pytest.raises(poe.ProblemError, match="reach"):
         poe.Problem.from_dict(spec, PROBLEM.parent).solve()
+
+
+def test_limited_memory_hessian_and_newton_refused() -> None:
+    """hessian.c's Hessians know the joint control points, not the object's
+    path: a closed chain solves with L-BFGS, and asking for Newton's is an
+    error with the reason, before any iteration."""
+    _, r = solved()
+    assert r.hessian == "limited-memory"
+    spec = tomllib.loads(PROBLEM.read_text())
+    spec.setdefault("solver", {})["hessian"] = "newton"
+    p = poe.Problem.from_dict(spec, PROBLEM.parent, "camel-newton")
+    with pytest.raises(poe.ProblemError, match="closed chains"):
+        p.solve()

@@ -24,6 +24,8 @@ Array = NDArray[np.float64]
 PathLike = Union[str, "os.PathLike[str]"]
 _DOUBLES = ffi.typeof("double[]")
 HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
+# [solver] hessian: the POE_HESSIAN_ values of poe/opt.h
+_HESSIANS = {"auto": 0, "limited-memory": 1, "gauss-newton": 2, "newton": 3}
 
 # Every key a problem file may hold, by table: anything else is a typo.
 _SCHEMA: Dict[str, Tuple[str, ...]] = {
@@ -42,7 +44,7 @@ _SCHEMA: Dict[str, Tuple[str, ...]] = {
     "closed_chain": ("arm_a", "arm_b", "object", "grasp_b", "hand_b", "elbow_a", "elbow_b",
                      "start", "goal", "elbow_margin", "internal_wrench"),
     "solver": ("tol", "max_iter", "max_time", "print_level", "gradient", "quadrature_points",
-               "derivative_test", "lbfgs_history", "ipopt"),
+               "derivative_test", "lbfgs_history", "hessian", "ipopt"),
 }
 
 
@@ -62,7 +64,8 @@ class Result:
     cost and initial_cost (the full objective), effort and initial_effort
     (J alone); status (Ipopt's return status, named), iterations,
     solve_time [s], violation (max constraint violation); history: the
-    (iteration, cost, violation) of every iteration.
+    (iteration, cost, violation) of every iteration; hessian: the one Ipopt
+    used, "newton", "gauss-newton" or "limited-memory" ([solver] hessian).
 
     With a [closed_chain], control_points (m, 3) and spline() are the
     object's path (x, z, angle about y), and wrench (N, 3) is the internal
@@ -91,6 +94,7 @@ class Result:
     history: Array = field(default_factory=lambda: np.zeros((0, 3)))
     problem: str = ""
     wrench: Array = field(default_factory=lambda: np.zeros((0, 3)))
+    hessian: str = ""
 
     @property
     def success(self) -> bool:
@@ -111,7 +115,8 @@ class Result:
                  initial_effort=self.initial_effort, status=self.status,
                  status_code=self.status_code, iterations=self.iterations,
                  solve_time=self.solve_time, violation=self.violation, history=self.history,
-                 problem=self.problem, wrench=self.wrench)
+                 problem=self.problem, wrench=self.wrench,
+                 hessian=self.hessian)
 
     @classmethod
     def load(cls, path: PathLike) -> "Result":
@@ -129,7 +134,8 @@ class Result:
                    iterations=scalar("iterations", int), solve_time=scalar("solve_time", float),
                    violation=scalar("violation", float), history=get["history"],
                    problem=scalar("problem", str),
-                   wrench=get.get("wrench", np.zeros((0, 3))))
+                   wrench=get.get("wrench", np.zeros((0, 3))),
+                   hessian=scalar("hessian", str) if "hessian" in get else "")
 
 
 def _box_unit_inertia(size: Sequence[float]) -> Array:
@@ -270,13 +276,18 @@ class Problem:
         if gradient not in ("exact", "finite-difference"):
             raise ProblemError(f"{self._where('solver', 'gradient')}: {gradient!r}, expected "
                                "'exact' or 'finite-difference'")
+        hessian = solver.get("hessian", "limited-memory")
+        if hessian not in _HESSIANS:
+            raise ProblemError(f"{self._where('solver', 'hessian')}: {hessian!r}, expected "
+                               "'auto', 'newton', 'gauss-newton' or 'limited-memory'")
         options = {"tol": float(solver.get("tol", 1e-8)),
                    "max_iter": int(solver.get("max_iter", 3000)),
                    "max_cpu_time": float(solver.get("max_time", 600)),
                    "print_level": int(solver.get("print_level", 0)),
                    "finite_differences": int(gradient == "finite-difference"),
                    "derivative_test": int(bool(solver.get("derivative_test", False))),
-                   "lbfgs_history": int(solver.get("lbfgs_history", 0))}
+                   "lbfgs_history": int(solver.get("lbfgs_history", 0)),
+                   "hessian": _HESSIANS[hessian]}
         extra = solver.get("ipopt", {})
         if not isinstance(extra, Mapping):
             raise ProblemError(f"{self._where('solver', 'ipopt')}: expected a table of Ipopt "
@@ -638,7 +649,8 @@ class Problem:
                       status=ffi.string(res.status_name).decode(), status_code=res.status,
                       iterations=res.iterations, solve_time=res.solve_time,
                       violation=res.violation, history=history, problem=self.source,
-                      wrench=wrench)
+                      wrench=wrench,
+                      hessian=next((k for k, v in _HESSIANS.items() if v == res.hessian), ""))
 
     def _samples(self, x: Array, rate: float) -> Tuple[Any, ...]:
         """The motion of the variables x: control points, T, payload mass, and
