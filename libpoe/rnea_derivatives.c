@@ -358,21 +358,33 @@ void poe_rnea_vjp_core(const poe_model *m, poe_data *d, const poe_real *g, poe_r
     }
 }
 
+/* The vector-Jacobian product's own arguments: g (n values) and the three
+ * outputs. */
+static poe_status check_vjp_args(int n, const poe_real *g, const poe_real *gq,
+                                 const poe_real *gqd, const poe_real *gqdd)
+{
+    if (!g || !gq || !gqd || !gqdd)
+        return POE_ERR_NULL;
+    return all_finite(g, n) ? POE_OK : POE_ERR_NONFINITE;
+}
+
+/* Its outputs all finite (POE_OK) or not (POE_ERR_NONFINITE). */
+static poe_status vjp_result(int n, const poe_real *gq, const poe_real *gqd,
+                             const poe_real *gqdd)
+{
+    return all_finite(gq, n) && all_finite(gqd, n) && all_finite(gqdd, n) ? POE_OK
+                                                                         : POE_ERR_NONFINITE;
+}
+
 poe_status poe_rnea_linearization_vjp(const poe_model *m, poe_data *d, const poe_real *g,
                                       poe_real *gq, poe_real *gqd, poe_real *gqdd)
 {
     poe_status st;
-    int n;
-    if ((st = check_linearized(m, d)) != POE_OK)
+    if ((st = check_linearized(m, d)) != POE_OK ||
+        (st = check_vjp_args(m->n, g, gq, gqd, gqdd)) != POE_OK)
         return st;
-    if (!g || !gq || !gqd || !gqdd)
-        return POE_ERR_NULL;
-    n = m->n;
-    if (!all_finite(g, n))
-        return POE_ERR_NONFINITE;
     poe_rnea_vjp_core(m, d, g, gq, gqd, gqdd);
-    return all_finite(gq, n) && all_finite(gqd, n) && all_finite(gqdd, n) ? POE_OK
-                                                                         : POE_ERR_NONFINITE;
+    return vjp_result(m->n, gq, gqd, gqdd);
 }
 
 poe_status poe_rnea_derivatives_fext(const poe_model *m, poe_data *d, const poe_real *q,
@@ -401,18 +413,12 @@ poe_status poe_rnea_vjp(const poe_model *m, poe_data *d, const poe_real *q, cons
                         poe_real *tau, poe_real *gq, poe_real *gqd, poe_real *gqdd)
 {
     poe_status st;
-    int n;
-    if ((st = check_args(m, d, q, qd, qdd, fext)) != POE_OK)
+    if ((st = check_args(m, d, q, qd, qdd, fext)) != POE_OK ||
+        (st = check_vjp_args(m->n, g, gq, gqd, gqdd)) != POE_OK)
         return st;
-    if (!g || !gq || !gqd || !gqdd)
-        return POE_ERR_NULL;
-    n = m->n;
-    if (!all_finite(g, n))
-        return POE_ERR_NONFINITE;
     linearize(m, d, q, qd, qdd, fext, tau, 0); /* no composites: voids a linearization */
     poe_rnea_vjp_core(m, d, g, gq, gqd, gqdd);
-    return (!tau || all_finite(tau, n)) && all_finite(gq, n) && all_finite(gqd, n) &&
-                   all_finite(gqdd, n)
-               ? POE_OK
-               : POE_ERR_NONFINITE;
+    if (tau && !all_finite(tau, m->n))
+        return POE_ERR_NONFINITE;
+    return vjp_result(m->n, gq, gqd, gqdd);
 }

@@ -488,8 +488,10 @@ SUPPORTED = {"model": {"urdf", "gravity"},
              "limits": {"position", "velocity", "torque", "check_points"},
              "payload": {"link", "mass", "bounds", "shape", "size", "offset"},
              "drives": {"armature", "viscous", "coulomb", "coulomb_speed"},
+             # hessian is poe's choice of solver, not part of the problem (CasADi's:
+             # make_solver's argument)
              "solver": {"tol", "max_iter", "max_time", "print_level", "gradient",
-                        "quadrature_points", "lbfgs_history"}}
+                        "quadrature_points", "lbfgs_history", "hessian"}}
 
 
 class SplineNLP:

@@ -46,6 +46,17 @@ static void read_knots(fz *f, poe_real *U, int count)
     }
 }
 
+/* o: the outputs of an evaluation, out[r] where bit r of which is set and
+ * NULL elsewhere (q, qd, qdd, qddd), each poisoned with NaN over count
+ * values. */
+static void pick_outputs(unsigned which, int count, poe_real *const out[4], poe_real *o[4])
+{
+    int r;
+    for (r = 0; r < 4; ++r)
+        if ((o[r] = which & (1u << r) ? out[r] : NULL))
+            fz_poison(o[r], count);
+}
+
 static void check_basis(fz *f, const poe_bspline *b)
 {
     poe_real B[4 * (POE_MAX_DEGREE + 1)], t0 = 0, t1 = 1, q[POE_MAX_JOINTS],
@@ -87,13 +98,7 @@ static void check_basis(fz *f, const poe_bspline *b)
             poe_real *o[4];
             if (valid == POE_OK && n >= 1 && n <= POE_MAX_JOINTS)
                 fz_fill(f, P, b->m * n, 2);
-            o[0] = which & 1 ? q : NULL;
-            o[1] = which & 2 ? qd : NULL;
-            o[2] = which & 4 ? qdd : NULL;
-            o[3] = which & 8 ? qddd : NULL;
-            for (r = 0; r < 4; ++r)
-                if (o[r])
-                    fz_poison(o[r], count);
+            pick_outputs(which, count, (poe_real *const[4]){q, qd, qdd, qddd}, o);
             st = poe_bspline_eval(b, P, n, t, o[0], o[1], o[2], o[3]);
             FUZZ_STATUS(st, "poe_bspline_eval");
             for (r = 0; r < 4; ++r)
@@ -207,13 +212,7 @@ static void trajectory(fz *f)
         poe_real *o[4];
         int r;
         t = read_time(f, 0, T);
-        o[0] = which & 1 ? q : NULL;
-        o[1] = which & 2 ? qd : NULL;
-        o[2] = which & 4 ? qdd : NULL;
-        o[3] = which & 8 ? qddd : NULL;
-        for (r = 0; r < 4; ++r)
-            if (o[r])
-                fz_poison(o[r], n);
+        pick_outputs(which, n, (poe_real *const[4]){q, qd, qdd, qddd}, o);
         st = poe_trajectory_eval(&tr, P, T, t, o[0], o[1], o[2], o[3]);
         FUZZ_STATUS(st, "poe_trajectory_eval");
         for (r = 0; r < 4; ++r)
