@@ -52,8 +52,8 @@
  * indefinite, and Ipopt adds delta I until it is not, which shrinks its
  * steps to gradient steps (the weightlifter's first 9 iterations); so at an
  * iterate where the cost's Hessian so assembled is not positive definite (a
- * dense Cholesky over the variables not fixed by their bounds, up to
- * POE_HESSIAN_CHECK_MAX of them) its Gauss-Newton matrix, positive
+ * dense Cholesky over the variables inside their bounds at the iterate,
+ * the reduced Hessian, up to POE_HESSIAN_CHECK_MAX of them) its Gauss-Newton matrix, positive
  * semidefinite, stands in for it: Gauss-Newton far from the solution, Newton
  * near it, where a strict minimum's Hessian is positive definite. And as in
  * the hybrid of Fletcher & Xu (Hybrid methods for nonlinear least squares,
@@ -93,8 +93,9 @@ struct poe_nlp_hessian {
     double *HS, *sv, *tv;      /* one span's curvature (nc x nc), the
                                   curvature's values and the whole Hessian's (nnz each) */
     double *dense;             /* the positive definiteness check (free x free), or NULL */
-    int *free_index;           /* a variable's index among the free ones, -1: fixed */
-    int nfree, newton, gauss_newton; /* iterates that got each */
+    double *xl, *xu;           /* second_order: the variables' bounds */
+    int *free_index;           /* the check's: a variable's index among those checked, or -1 */
+    int nfree, newton, gauss_newton; /* not fixed by their bounds; iterates that got each */
     int have_cost;             /* safeguarded: the cost at the last iterate, */
     double cost;
 };
@@ -137,6 +138,7 @@ void poe_nlp_hessian_destroy(poe_nlp_hessian *h)
     free(h->H), free(h->A), free(h->dq), free(h->dqd), free(h->dqdd);
     free(h->K), free(h->KY), free(h->Y);
     free(h->dphi), free(h->HS), free(h->sv), free(h->tv), free(h->dense), free(h->free_index);
+    free(h->xl), free(h->xu);
     free(h);
 }
 
@@ -222,8 +224,8 @@ poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, int second_order, poe_stat
     free(cpmin), free(cpmax);
     if (h->second_order) {
         const int ng = poe_nlp_num_constraints(nlp);
-        double *xl = malloc(sizeof(double) * (size_t)h->nx);
-        double *xu = malloc(sizeof(double) * (size_t)h->nx);
+        double *xl = h->xl = malloc(sizeof(double) * (size_t)h->nx);
+        double *xu = h->xu = malloc(sizeof(double) * (size_t)h->nx);
         double *gl = malloc(sizeof(double) * (size_t)(ng + 1));
         double *gu = malloc(sizeof(double) * (size_t)(ng + 1));
         h->HS = malloc(sizeof(double) * (size_t)(h->nc * h->nc));
@@ -231,14 +233,18 @@ poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, int second_order, poe_stat
         h->sv = malloc(sizeof(double) * (size_t)(h->nnz + 1));
         h->tv = malloc(sizeof(double) * (size_t)(h->nnz + 1));
         h->free_index = malloc(sizeof(int) * (size_t)h->nx);
-        if (xl && xu && gl && gu && h->free_index &&
-            poe_nlp_bounds(nlp, xl, xu, gl, gu) == POE_OK)
+        poe_status bst = xl && xu && gl && gu ? poe_nlp_bounds(nlp, xl, xu, gl, gu) : POE_OK;
+        if (bst == POE_OK && xl && xu)
             for (c = 0; c < h->nx; ++c)
-                h->free_index[c] = xl[c] < xu[c] ? h->nfree++ : -1;
+                h->nfree += xl[c] < xu[c];
         if (h->second_order == 2 && h->nfree <= POE_HESSIAN_CHECK_MAX)
             h->dense = malloc(sizeof(double) * (size_t)(h->nfree * h->nfree + 1));
-        free(xl), free(xu), free(gl), free(gu);
-        if (!h->HS || !h->dphi || !h->sv || !h->tv || !h->free_index ||
+        free(gl), free(gu);
+        if (bst != POE_OK) {
+            poe_nlp_hessian_destroy(h);
+            return *why = "the NLP's bounds", *status = bst, NULL;
+        }
+        if (!xl || !xu || !h->HS || !h->dphi || !h->sv || !h->tv || !h->free_index ||
             (h->second_order == 2 && h->nfree <= POE_HESSIAN_CHECK_MAX && !h->dense)) {
             poe_nlp_hessian_destroy(h);
             return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
@@ -612,14 +618,28 @@ static poe_status velocity_part(poe_nlp_hessian *h, const poe_nlp_view *v,
     return POE_OK;
 }
 
-/* 1 when the matrix of values is positive definite on the free variables
- * (Cholesky, Golub & Van Loan 4.2; pivots above 1e-12 of the largest
- * diagonal entry). */
-static int positive_definite(const poe_nlp_hessian *h, const double *values)
+/* Variable c at x is at one of its bounds, to within POE_HESSIAN_AT_BOUND
+ * relative: Ipopt's barrier term z / (x - x_bound) then outweighs the cost's
+ * curvature in that direction, so the check leaves it out. */
+#define POE_HESSIAN_AT_BOUND 1e-6
+static int at_bound(const poe_nlp_hessian *h, const double *x, int c)
 {
-    const int nf = h->nfree;
+    const double tol = POE_HESSIAN_AT_BOUND * (1 + fabs(x[c]));
+    return !(h->xl[c] < h->xu[c]) || x[c] - h->xl[c] <= tol || h->xu[c] - x[c] <= tol;
+}
+
+/* 1 when the matrix of values is positive definite on the variables inside
+ * their bounds at x, the reduced Hessian of a problem with bounds (Cholesky,
+ * Golub & Van Loan 4.2; pivots above 1e-12 of the largest diagonal entry).
+ * With the variables at their bounds in the check, the weightlifter's optimum
+ * (seven control points at joint limits) is indefinite and every iterate
+ * near it fell back to Gauss-Newton's matrix, which stalls there. */
+static int positive_definite(poe_nlp_hessian *h, const double *x, const double *values)
+{
     double *L = h->dense, dmax = 0;
-    int z, c, r, i, j, k;
+    int nf = 0, z, c, r, i, j, k;
+    for (c = 0; c < h->nx; ++c)
+        h->free_index[c] = at_bound(h, x, c) ? -1 : nf++;
     memset(L, 0, sizeof(double) * (size_t)(nf * nf));
     for (c = 0; c < h->nx; ++c)
         for (z = h->start[c]; z < h->start[c + 1]; ++z) {
@@ -686,7 +706,7 @@ poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double ob
         for (z = 0; z < h->nnz; ++z)
             h->tv[z] = values[z] + h->sv[z];
         if (h->second_order == 1 || !h->dense || obj_factor <= 0 ||
-            positive_definite(h, h->tv)) {
+            positive_definite(h, x, h->tv)) {
             memcpy(values, h->tv, sizeof(double) * (size_t)h->nnz);
             ++h->newton;
         } else {

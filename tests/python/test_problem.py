@@ -151,3 +151,36 @@ def test_bad_problem(arm: dict, tmp_path: Path, edit: Edit, message: str) -> Non
 def test_every_shipped_problem_loads() -> None:
     for path in sorted(PROBLEMS.glob("*.toml")):
         poe.Problem.from_toml(path)
+
+
+def test_newton_at_active_joint_limits() -> None:
+    """Newton's Hessian (hessian = "auto") where the optimum presses control
+    points against joint limits: the weightlifter with a 2.1 kg point
+    payload and T = 1 s (a corner of data/sweeps/weightlifter_payload.toml),
+    warm started from the 0 kg optimum. The full Hessian is indefinite
+    there, the reduced one (variables inside their bounds) positive
+    definite; the safeguard once checked the full one, fell back to
+    Gauss-Newton's matrix at every iterate and stalled at max_iter. It
+    converges to L-BFGS's optimum, in fewer iterations."""
+    spec = tomllib.loads((PROBLEMS / "weightlifter.toml").read_text())
+    spec["payload"] = {"link": "barbell", "shape": "point", "mass": 0.0}
+    spec["trajectory"]["duration"] = 1.0
+
+    def solve(mass: float, hessian: str, start: Any = None) -> poe.Result:
+        s = copy.deepcopy(spec)
+        s["payload"]["mass"] = mass
+        s["solver"].update(hessian=hessian, max_iter=200)
+        if start is not None:
+            s["initial"] = {"control_points": start.control_points.tolist()}
+        return poe.Problem.from_dict(s, PROBLEMS, "weightlifter-T1").solve()
+
+    newton = solve(2.1, "auto", solve(0.0, "auto"))
+    lbfgs = solve(2.1, "limited-memory", solve(0.0, "limited-memory"))
+    assert newton.hessian == "newton" and lbfgs.hessian == "limited-memory"
+    assert newton.status == lbfgs.status == "Solve_Succeeded", (newton.status, lbfgs.status)
+    assert newton.iterations < lbfgs.iterations, (newton.iterations, lbfgs.iterations)
+    assert newton.cost == pytest.approx(lbfgs.cost, rel=1e-9)
+    model = poe.Model.from_urdf(ROOT / "data" / "models" / "weightlifter.urdf")
+    P = newton.control_points
+    at_limits = np.isclose(P, model.lower, atol=1e-6) | np.isclose(P, model.upper, atol=1e-6)
+    assert at_limits[1:-1].sum() >= 3, P  # the premise: interior control points at limits
