@@ -23,6 +23,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from machine import cpu_name
 from results import rewrite
 
 HEADING = "## Core dynamics vs Pinocchio (issue 1/8)"
@@ -85,16 +86,6 @@ def first_line(cmd: list[str]) -> str:
         return out.splitlines()[0].strip() if out else "?"
     except (OSError, subprocess.SubprocessError):
         return "?"
-
-
-def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "?"
 
 
 def os_name() -> str:

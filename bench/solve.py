@@ -65,6 +65,8 @@ from typing import Any, Callable, Dict, Iterator, List, Optional, Tuple  # noqa:
 
 import numpy as np  # noqa: E402
 
+from machine import cpu_name  # noqa: E402
+
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tools"))
 import compare_casadi as cc  # noqa: E402
@@ -286,12 +288,6 @@ def system_blas() -> str:
 
 def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
     poe_ipopt, ca_ipopt = ipopt_versions()
-    cpu = ""
-    try:
-        cpu = next(l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo")
-                   if l.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
     aff = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else set()
     pinned = f"pinned to core {','.join(map(str, sorted(aff)))}" if len(aff) == 1 else \
         "not pinned"
@@ -372,7 +368,7 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
         lines.append(f"Target: poe {TARGET_RATIO:g}x faster than CasADi ({h} Hessian) on "
                      f"{name}: {ratio:.2f}x, {word}{why}.")
     lines += ["", "Setup:",
-              f"- machine: {cpu or platform.processor()}, {os.cpu_count()} cores, "
+              f"- machine: {cpu_name()}, {os.cpu_count()} cores, "
               f"{platform.platform()}; "
               f"{pinned}",
               f"- poe's Ipopt: {poe_ipopt}, BLAS and LAPACK: {system_blas()}; "

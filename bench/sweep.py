@@ -49,18 +49,10 @@ from typing import Any, Dict, List, Optional  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from machine import cpu_name  # noqa: E402
+
 ROOT = Path(__file__).resolve().parent.parent
 SWEEP = ROOT / "data" / "sweeps" / "weightlifter_payload.toml"
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def busy_seconds() -> float:
@@ -191,7 +183,7 @@ def main() -> int:
 
     r1c, r2c, r1w, r2w = rows[:4]
     lines = [
-        f"`bench/sweep.py` on {cpu_model()}, {os.cpu_count()} cores (not pinned: the workers "
+        f"`bench/sweep.py` on {cpu_name()}, {os.cpu_count()} cores (not pinned: the workers "
         f"need both), Python {platform.python_version()}. The sweep: "
         f"`data/sweeps/weightlifter_payload.toml`, {n} cases of the paper's weightlifter "
         "(payload 0-40 kg added to the 40 kg barbell, 20 values, x duration 1-2.5 s, "
