@@ -146,6 +146,33 @@ static int residuals(const poe_opt_problem *pb, const double *x, int nx, double 
     return count;
 }
 
+/* The Hessian's values Hv (nh entries at (hr, hc), lower triangle) against
+ * the lower triangle of a dense reference fd (nx x nx): the largest
+ * difference, the reference's largest entry, and its largest entry outside
+ * the structure (in: 1 where the structure has an entry). H: nx x nx
+ * scratch. */
+typedef struct hessian_diff {
+    double worst, scale, outside;
+} hessian_diff;
+
+static hessian_diff compare_hessian(int nx, int nh, const int *hr, const int *hc,
+                                    const double *Hv, const int *in, const double *fd, double *H)
+{
+    hessian_diff d = {0, 0, 0};
+    int a, b, z;
+    memset(H, 0, sizeof(double) * (size_t)(nx * nx));
+    for (z = 0; z < nh; ++z)
+        H[hr[z] * nx + hc[z]] = Hv[z];
+    for (a = 0; a < nx; ++a)
+        for (b = 0; b <= a; ++b) {
+            d.scale = fmax(d.scale, fabs(fd[a * nx + b]));
+            d.worst = fmax(d.worst, fabs(fd[a * nx + b] - H[a * nx + b]));
+            if (!in[a * nx + b])
+                d.outside = fmax(d.outside, fabs(fd[a * nx + b]));
+        }
+    return d;
+}
+
 /* The Gauss-Newton Hessian (hessian.c) against J_R^T J_R with J_R the
  * central differences of the residuals above, plus Phi's diagonal; the
  * velocity rows' curvature against central differences of the exact
@@ -158,7 +185,7 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
     poe_nlp_hessian *h = nlp ? poe_nlp_hessian_create(nlp, 0, &st, &why) : NULL;
     int nx, ng, nnz, nh, nr, k, z, a, b, r, jn, kc, *row, *col, *hr, *hc, *in;
     double *x, *xs, *R, *Rp, *Rm, *JR, *H, *Hv, *fd, *lambda, *Jp, *Jm, *gp, *gm, f, sr = 0;
-    double worst = 0, scale = 0, outside = 0;
+    hessian_diff d;
     check_true(h != NULL, "%s: Hessian: %s (%s)", name, why, poe_status_string(st));
     if (!h) {
         poe_nlp_destroy(nlp);
@@ -240,19 +267,11 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
         }
     }
     check_status(poe_nlp_hessian_values(h, x, 1, NULL, Hv), POE_OK, "Hessian values");
-    for (z = 0; z < nh; ++z)
-        H[hr[z] * nx + hc[z]] = Hv[z];
-    for (a = 0; a < nx; ++a)
-        for (b = 0; b <= a; ++b) {
-            scale = fmax(scale, fabs(fd[a * nx + b]));
-            worst = fmax(worst, fabs(fd[a * nx + b] - H[a * nx + b]));
-            if (!in[a * nx + b])
-                outside = fmax(outside, fabs(fd[a * nx + b]));
-        }
-    check_true(worst <= 1e-6 * scale && outside <= 1e-9 * scale,
+    d = compare_hessian(nx, nh, hr, hc, Hv, in, fd, H);
+    check_true(d.worst <= 1e-6 * d.scale && d.outside <= 1e-9 * d.scale,
                "%s: Gauss-Newton Hessian (%d x %d, %d nonzeros) vs J_R^T J_R by central "
                "differences: %.3g of %.3g, %.3g outside the structure", name, nx, nx, nh,
-               worst, scale, outside);
+               d.worst, d.scale, d.outside);
     /* the velocity rows: d/dx (lambda^T J) */
     poe_nlp_jacobian_structure(nlp, row, col);
     memset(fd, 0, sizeof(double) * (size_t)(nx * nx));
@@ -270,20 +289,10 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
             fd[a * nx + k] = gp[a];
     }
     check_status(poe_nlp_hessian_values(h, x, 0, lambda, Hv), POE_OK, "Hessian values");
-    memset(H, 0, sizeof(double) * (size_t)(nx * nx));
-    for (z = 0; z < nh; ++z)
-        H[hr[z] * nx + hc[z]] = Hv[z];
-    worst = scale = outside = 0;
-    for (a = 0; a < nx; ++a)
-        for (b = 0; b <= a; ++b) {
-            scale = fmax(scale, fabs(fd[a * nx + b]));
-            worst = fmax(worst, fabs(fd[a * nx + b] - H[a * nx + b]));
-            if (!in[a * nx + b])
-                outside = fmax(outside, fabs(fd[a * nx + b]));
-        }
-    check_true(worst <= 1e-6 * (1 + scale) && outside <= 1e-9 * (1 + scale),
+    d = compare_hessian(nx, nh, hr, hc, Hv, in, fd, H);
+    check_true(d.worst <= 1e-6 * (1 + d.scale) && d.outside <= 1e-9 * (1 + d.scale),
                "%s: velocity rows' curvature vs central differences of lambda^T J: %.3g of "
-               "%.3g, %.3g outside the structure", name, worst, scale, outside);
+               "%.3g, %.3g outside the structure", name, d.worst, d.scale, d.outside);
     /* Newton's: the whole Hessian of the cost, against central differences
      * of its exact gradient (the residual curvature comes from forward
      * differences inside, about 1e-8 relative) */
@@ -301,23 +310,16 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
         for (a = 0; a < nx; ++a)
             fd[a * nx + k] = (gp[a] - gm[a]) / (2 * hh);
     }
-    if (h)
+    for (a = 0; a < nx; ++a) /* the differences' symmetric part, in the lower triangle */
+        for (b = 0; b < a; ++b)
+            fd[a * nx + b] = (fd[a * nx + b] + fd[b * nx + a]) / 2;
+    if (h) {
         check_status(poe_nlp_hessian_values(h, x, 1, NULL, Hv), POE_OK, "Hessian values");
-    memset(H, 0, sizeof(double) * (size_t)(nx * nx));
-    for (z = 0; h && z < nh; ++z)
-        H[hr[z] * nx + hc[z]] = Hv[z];
-    worst = scale = outside = 0;
-    for (a = 0; a < nx; ++a)
-        for (b = 0; b <= a; ++b) {
-            const double e = (fd[a * nx + b] + fd[b * nx + a]) / 2;
-            scale = fmax(scale, fabs(e));
-            worst = fmax(worst, fabs(e - H[a * nx + b]));
-            if (!in[a * nx + b])
-                outside = fmax(outside, fabs(e));
-        }
-    check_true(worst <= 1e-5 * scale && outside <= 1e-7 * scale,
-               "%s: Newton Hessian vs central differences of the exact gradient: %.3g of "
-               "%.3g, %.3g outside the structure", name, worst, scale, outside);
+        d = compare_hessian(nx, nh, hr, hc, Hv, in, fd, H);
+        check_true(d.worst <= 1e-5 * d.scale && d.outside <= 1e-7 * d.scale,
+                   "%s: Newton Hessian vs central differences of the exact gradient: %.3g of "
+                   "%.3g, %.3g outside the structure", name, d.worst, d.scale, d.outside);
+    }
     /* safeguarded: Newton's values or Gauss-Newton's, as the counts say */
     {
         poe_nlp_hessian *h0 = poe_nlp_hessian_create(nlp, 0, &st, &why);

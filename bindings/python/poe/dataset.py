@@ -10,7 +10,6 @@ columns.
 """
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Tuple, Union
@@ -49,13 +48,10 @@ class Dataset:
             import pyarrow.parquet as pq
         except ImportError:
             raise SweepError("reading a data set needs pyarrow: pip install pyarrow") from None
-        from .sweep import collect
+        from .sweep import collect, read_meta
 
         path = Path(path)
-        try:
-            meta = json.loads((path / "sweep.json").read_text())
-        except (OSError, ValueError) as e:
-            raise SweepError(f"{path}: not a sweep data set (sweep.json: {e})") from None
+        meta = read_meta(path)
         table_path = path / "dataset.parquet"
         rows = list((path / "cases").glob("[0-9]*.json"))
         newest = max((p.stat().st_mtime for p in rows), default=0.0)

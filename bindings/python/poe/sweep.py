@@ -1011,6 +1011,15 @@ class _Store:
         _atomic_write(self.row_path(i), lambda f: f.write(json.dumps(row)), "w")
 
 
+def read_meta(out: PathLike) -> Dict[str, Any]:
+    """DATASET/sweep.json: the sweep and its cases (SweepError if it is
+    missing or not JSON)."""
+    try:
+        return json.loads((Path(out) / "sweep.json").read_text())
+    except (OSError, ValueError) as e:
+        raise SweepError(f"{out}: not a sweep data set (sweep.json: {e})") from None
+
+
 def collect(out: PathLike) -> Path:
     """Rebuilds DATASET/dataset.parquet from the rows in DATASET/cases/ (one
     row per finished case; docs/sweeps.md lists the columns). Returns its
@@ -1021,10 +1030,7 @@ def collect(out: PathLike) -> Path:
     except ImportError:
         raise SweepError("the data set table needs pyarrow: pip install pyarrow") from None
     out = Path(out)
-    try:
-        meta = json.loads((out / "sweep.json").read_text())
-    except (OSError, ValueError) as e:
-        raise SweepError(f"{out}: not a sweep data set (sweep.json: {e})") from None
+    meta = read_meta(out)
     rows = [json.loads(p.read_text()) for p in sorted((out / "cases").glob("[0-9]*.json"))]
     keys = meta["keys"]
     cols: Dict[str, Any] = {"case": pa.array([r["case"] for r in rows], pa.int64())}
