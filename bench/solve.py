@@ -6,8 +6,8 @@ For each problem file (data/problems/*.toml), the same B-spline NLP solved by:
   poe                      poe.Problem(...).solve(): libpoe's exact gradients and
                            Jacobians, Ipopt (Debian's 3.11) with [solver] hessian =
                            "auto" (Newton's, libpoe/opt/hessian.c, where it is the
-                           whole Hessian of the Lagrangian, else the limited-memory
-                           BFGS one), libpoe/opt/solve.c's options;
+                           whole Hessian of the Lagrangian: no Cartesian rows; else
+                           the limited-memory BFGS one), libpoe/opt/solve.c's options;
   poe, L-BFGS              where auto is Newton's: the same with hessian =
                            "limited-memory" (poe's default, the paper's method), and
                            with hessian = "gauss-newton" (Newton's without the
@@ -156,8 +156,9 @@ def contenders(name: str, exact: bool) -> Tuple[List[Contender], Dict[str, Any]]
     default = HESSIAN_NAMES[go.result.hessian]  # type: ignore[attr-defined]
     out.append(Contender("poe", default, go, time.perf_counter() - t0))
     specs.append(s_exact)
-    if default != "L-BFGS":
-        for h in ("limited-memory", "gauss-newton"):
+    if default != "L-BFGS":  # Gauss-Newton's does not converge with torque limits (3000 it.)
+        torque = spec.get("limits", {}).get("torque", False)
+        for h in ("limited-memory",) + (() if torque else ("gauss-newton",)):
             t0 = time.perf_counter()
             go_h, s_h = poe_solver("exact", h)
             out.append(Contender("poe", HESSIAN_NAMES[h], go_h, time.perf_counter() - t0))
@@ -297,9 +298,10 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
              "formulation (its own URDF reader and RNEA in CasADi symbols). Wall time: median "
              "of the timed runs (solver built and run once before), one core. poe's first row "
              "is [solver] hessian = \"auto\": Newton's where it is the whole Hessian of the "
-             "Lagrangian (bounds and velocity rows only), else L-BFGS (docs/problems.md, The "
+             "Lagrangian (no Cartesian rows), else L-BFGS (docs/problems.md, The "
              "Hessian); the poe L-BFGS row beside a Newton one is poe's default (the paper's "
-             "method), the Gauss-Newton row Newton's without the residual curvature.", ""]
+             "method), the Gauss-Newton row Newton's without the residual curvature (not "
+             "with torque limits, where it does not converge).", ""]
     for b in results:
         lines.append(f"- `{b['name']}.toml`: {describe(b)}")
     lines += ["", "| problem | solver | Hessian | wall [s] | runs | iterations | ms / iter "

@@ -142,9 +142,9 @@ typedef struct poe_opt_options {
     void  *user;
     int    hessian;           /* POE_HESSIAN_LIMITED_MEMORY by default (the paper's
                                  method). AUTO: NEWTON where poe_nlp_hessian_complete
-                                 (velocity rows at most), the gradients exact, no passive
+                                 (no Cartesian rows), the gradients exact, no passive
                                  joint integrated and no closed chain; else LIMITED_MEMORY.
-                                 GAUSS_NEWTON and NEWTON elsewhere leave the constraints'
+                                 GAUSS_NEWTON and NEWTON with Cartesian rows leave their
                                  curvature out (poe_nlp_hessian_values) */
 } poe_opt_options;
 
@@ -237,10 +237,11 @@ poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
  * but Gauss-Newton's at an x where the whole matrix is not positive
  * definite, as poe_opt_solve uses it); the terminal cost Phi exactly;
  * the velocity rows exactly (they are linear in the control points, and
- * bilinear in them and 1/T when the duration is free). Torque, passive and
- * Cartesian rows are nonlinear and their curvature is left out: for such a
- * problem the matrix is not the Hessian of the Lagrangian, which
- * poe_nlp_hessian_complete tells. Not for integrated passive joints
+ * bilinear in them and 1/T when the duration is free); the torque and
+ * passive rows as the effort's curvature, by forward differences of the
+ * exact vector-Jacobian product weighted by their multipliers. Cartesian
+ * rows' curvature is left out: with them the matrix is not the Hessian of
+ * the Lagrangian, which poe_nlp_hessian_complete tells. Not for integrated passive joints
  * (POE_ERR_ARGUMENT). The lower triangle, as sparse (row, col) pairs with
  * row >= col; the band of the B-spline basis: control points less than
  * degree + 1 apart, and T and the payload mass with everything. */
@@ -255,7 +256,7 @@ poe_status poe_nlp_hessian_structure(const poe_nlp_hessian *h, int *row, int *co
 poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double obj_factor,
                                   const double *lambda, double *values);
 /* 1 when the matrix above has the whole curvature of the constraints (no
- * rows but velocity rows) and the effort's is all it approximates. */
+ * Cartesian rows) and the effort's is all it approximates. */
 int        poe_nlp_hessian_complete(const poe_nlp *nlp);
 /* With second_order 2: how many evaluations gave Newton's matrix and how
  * many Gauss-Newton's. */

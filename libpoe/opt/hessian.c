@@ -63,10 +63,16 @@
  * the check would reject it anyway). The constraints' curvature is added
  * after, unchecked.
  *
- * The rest is exact: Phi = 1/2 sum tw_j (q_j(T) - target_j)^2 on the last
+ * The rest: Phi = 1/2 sum tw_j (q_j(T) - target_j)^2 on the last
  * control point gives tw_j on its diagonal; a velocity row qd_j(t_k) =
  * sum_i B_i'(s_k) p_ij / T is linear in P, and with a free duration
- * d2/dp_ij dT = -B_i' / T^2, d2/dT^2 = 2 qd_j / T^2. */
+ * d2/dp_ij dT = -B_i' / T^2, d2/dT^2 = 2 qd_j / T^2 (exact). The torque
+ * (and passive) rows of check time t_k, weighted by their multipliers g_j,
+ * are phi = g . tau(y(z), m) at the state of t_k: their curvature is
+ * d2phi/dz2 above, the same forward differences of the exact
+ * vector-Jacobian product with g = lambda in place of omega^2 tau. So with
+ * velocity, torque and passive rows the matrix is the whole Hessian of the
+ * Lagrangian (to about 1e-8); Cartesian rows' curvature is not computed. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -125,7 +131,7 @@ int poe_nlp_hessian_complete(const poe_nlp *nlp)
     const int ng = poe_nlp_num_constraints(nlp);
     int r, j, k;
     for (r = 0; r < ng; ++r)
-        if (!poe_nlp_row_is_velocity(nlp, r, &j, &k))
+        if (poe_nlp_row_kind(nlp, r, &j, &k) > POE_ROW_PASSIVE)
             return 0;
     return nlp != NULL;
 }
@@ -371,21 +377,21 @@ static poe_status vjp(const poe_nlp_view *v, const poe_model *model, const poe_r
     return POE_OK;
 }
 
-/* d2phi/dz2 of one node into h->Y (see the top of the file); h->A, h->tau
- * and h->omega hold the node's first derivatives. */
+/* d2phi/dz2 of phi = g . tau at one node into h->Y (see the top of the
+ * file); h->dq, h->dqd, h->dqdd hold the node's torque derivatives
+ * (node_jacobian). */
 static poe_status node_curvature(poe_nlp_hessian *h, const poe_nlp_view *v, const poe_real *B,
-                                 const poe_real *q, const poe_real *qd, const poe_real *qdd)
+                                 const poe_real *q, const poe_real *qd, const poe_real *qdd,
+                                 const poe_real *g)
 {
     const int n = h->n, p = h->p, nc = h->nc, np = (p + 1) * n, n3 = 3 * n;
     const double T = (double)v->T;
-    poe_real g[NJ], v0[3 * NJ], v1[3 * NJ], y[2][NJ], um[3 * NJ];
+    poe_real v0[3 * NJ], v1[3 * NJ], y[2][NJ], um[3 * NJ];
     double b0[POE_MAX_DEGREE + 1], b1[POE_MAX_DEGREE + 1], b2[POE_MAX_DEGREE + 1];
     double yT1[NJ] = {0}, yT2[NJ] = {0}; /* y_z's T column: dqd/dT, dqdd/dT */
     double *K = h->K, *KY = h->KY, *Y = h->Y;
     poe_status st;
     int a, b, j, l, r, dir;
-    for (j = 0; j < n; ++j)
-        g[j] = (poe_real)(h->omega[j] * h->omega[j]) * h->tau[j];
     for (l = 0; l < n; ++l) { /* the product at y, from node_jacobian's matrices */
         poe_real s0 = 0, s1 = 0, s2 = 0;
         for (j = 0; j < n; ++j)
@@ -551,7 +557,10 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
                 }
             }
             if (svalues) {
-                if ((st = node_curvature(h, v, B, q, qd, qdd)) != POE_OK)
+                poe_real g[NJ]; /* phi = omega^2 tau(frozen) . tau */
+                for (j = 0; j < n; ++j)
+                    g[j] = (poe_real)(h->omega[j] * h->omega[j]) * h->tau[j];
+                if ((st = node_curvature(h, v, B, q, qd, qdd, g)) != POE_OK)
                     return st;
                 for (a = 0; a < nc; ++a) {
                     const double *restrict Ya = h->Y + a * nc;
@@ -589,33 +598,75 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
     return POE_OK;
 }
 
-/* The velocity rows' curvature with a free duration, times lambda. */
-static poe_status velocity_part(poe_nlp_hessian *h, const poe_nlp_view *v,
-                                const double *lambda, double *values)
+/* The torque (and passive) rows of check time k, times their multipliers
+ * g (by joint): d2(g . tau(t_k))/dz2, node_curvature's at the state of t_k. */
+static poe_status torque_rows(poe_nlp_hessian *h, const poe_nlp_view *v, int k,
+                              const poe_real *g, double *values)
 {
-    const int n = h->n, p = h->p, K = v->pb->check_points;
+    const int n = h->n, p = h->p;
     const poe_real T = v->T;
-    poe_real B[2 * (POE_MAX_DEGREE + 1)];
+    poe_real B[3 * (POE_MAX_DEGREE + 1)], q[NJ], qd[NJ], qdd[NJ];
+    const poe_real *Bs;
     poe_status st;
-    int r, j, k, f, i;
-    if (h->ixT < 0 || !lambda)
+    int first, j, r;
+    for (j = 0; j < n && g[j] == 0; ++j)
+        ;
+    if (j == n)
+        return POE_OK;
+    Bs = poe_nlp_check_basis(h->nlp, k, &first);
+    for (r = 0; r <= p; ++r) /* derivatives in t */
+        B[r] = Bs[r], B[p + 1 + r] = Bs[p + 1 + r] / T, B[2 * (p + 1) + r] = Bs[2 * (p + 1) + r] / (T * T);
+    for (j = 0; j < n; ++j) {
+        poe_real s0 = 0, s1 = 0, s2 = 0;
+        for (r = 0; r <= p; ++r) {
+            const poe_real x = v->P[(first + r) * n + j];
+            s0 += B[r] * x, s1 += B[p + 1 + r] * x, s2 += B[2 * (p + 1) + r] * x;
+        }
+        q[j] = s0, qd[j] = s1, qdd[j] = s2;
+    }
+    if ((st = node_jacobian(h, v, B, q, qd, qdd)) != POE_OK ||
+        (st = node_curvature(h, v, B, q, qd, qdd, g)) != POE_OK)
+        return st;
+    scatter(h, h->Y, first, 1, values);
+    return POE_OK;
+}
+
+/* The constraint rows' curvature, times lambda: a velocity row qd_j(t_k)
+ * with a free duration (the top of the file), the torque and passive rows
+ * of a check time together (torque_rows). */
+static poe_status rows_part(poe_nlp_hessian *h, const poe_nlp_view *v, const double *lambda,
+                            double *values)
+{
+    const int n = h->n, p = h->p;
+    const poe_real T = v->T;
+    poe_real g[NJ] = {0};
+    poe_status st;
+    int r, j, k, f, i, kind, pending = -1;
+    if (!lambda)
         return POE_OK;
     for (r = 0; r < v->ng; ++r) {
-        double qd = 0;
-        if (lambda[r] == 0 || !poe_nlp_row_is_velocity(h->nlp, r, &j, &k))
-            continue;
-        if ((st = poe_bspline_basis(&v->tr->basis, (poe_real)k / (poe_real)(K - 1), 1, &f,
-                                    B)) != POE_OK)
-            return st;
-        for (i = 0; i <= p; ++i) {
-            const int c = h->var[(f + i) * n + j];
-            qd += (double)(B[p + 1 + i] * v->P[(f + i) * n + j] / T);
-            if (c >= 0) /* d2 qd / dp dT = -B' / T^2 */
-                values[position(h, h->ixT, c)] -= lambda[r] * (double)(B[p + 1 + i] / (T * T));
+        kind = poe_nlp_row_kind(h->nlp, r, &j, &k);
+        if (kind == POE_ROW_VELOCITY && h->ixT >= 0 && lambda[r] != 0) {
+            const poe_real *B = poe_nlp_check_basis(h->nlp, k, &f);
+            double qd = 0;
+            for (i = 0; i <= p; ++i) {
+                const int c = h->var[(f + i) * n + j];
+                qd += (double)(B[p + 1 + i] * v->P[(f + i) * n + j] / T);
+                if (c >= 0) /* d2 qd / dp dT = -B' / T^2 */
+                    values[position(h, h->ixT, c)] -= lambda[r] * (double)(B[p + 1 + i] / (T * T));
+            }
+            values[position(h, h->ixT, h->ixT)] += lambda[r] * 2 * qd / (double)(T * T);
         }
-        values[position(h, h->ixT, h->ixT)] += lambda[r] * 2 * qd / (double)(T * T);
+        if (kind != POE_ROW_TORQUE && kind != POE_ROW_PASSIVE)
+            continue;
+        if (k != pending) {
+            if (pending >= 0 && (st = torque_rows(h, v, pending, g, values)) != POE_OK)
+                return st;
+            memset(g, 0, sizeof g), pending = k;
+        }
+        g[j] = (poe_real)lambda[r];
     }
-    return POE_OK;
+    return pending >= 0 ? torque_rows(h, v, pending, g, values) : POE_OK;
 }
 
 /* Variable c at x is at one of its bounds, to within POE_HESSIAN_AT_BOUND
@@ -713,7 +764,7 @@ poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double ob
             ++h->gauss_newton;
         }
     }
-    if ((st = velocity_part(h, &v, lambda, values)) != POE_OK)
+    if ((st = rows_part(h, &v, lambda, values)) != POE_OK)
         return st;
     for (z = 0; z < h->nnz; ++z)
         if (!isfinite(values[z]))

@@ -8,11 +8,10 @@
 #include "poe/opt.h"
 #include "closed.h"
 #include "flight.h"
+#include "nlp_view.h"
 
 #define INF 1e20 /* Ipopt's infinity is 1e19 */
 #define N POE_MAX_JOINTS
-
-enum row_kind { ROW_VELOCITY, ROW_TORQUE, ROW_PASSIVE, ROW_POSITION, ROW_ROTATION };
 
 typedef struct row {
     int kind, joint, index; /* index: check time or Cartesian constraint */
@@ -238,30 +237,30 @@ static void enumerate_rows(poe_nlp *nlp)
                 continue; /* integrated: their start is their initial state */
             const poe_real v = end == 1 ? pb->start_velocity[j] : pb->end_velocity[j];
             if (set)
-                add_row(nlp, ROW_VELOCITY, j, k, v, v);
+                add_row(nlp, POE_ROW_VELOCITY, j, k, v, v);
             else if (pb->velocity_limits && !rest && isfinite(m->velocity[j]))
-                add_row(nlp, ROW_VELOCITY, j, k, -m->velocity[j], m->velocity[j]);
+                add_row(nlp, POE_ROW_VELOCITY, j, k, -m->velocity[j], m->velocity[j]);
         }
         if (pb->torque_limits)
             for (j = 0; j < m->n; ++j)
                 if (!m->passive[j] && isfinite(m->effort[j]))
-                    add_row(nlp, ROW_TORQUE, j, k, -m->effort[j], m->effort[j]);
+                    add_row(nlp, POE_ROW_TORQUE, j, k, -m->effort[j], m->effort[j]);
         for (j = 0; j < m->n; ++j)
             if (m->passive[j] && !pb->passive_integrate)
-                add_row(nlp, ROW_PASSIVE, j, k, 0, 0);
+                add_row(nlp, POE_ROW_PASSIVE, j, k, 0, 0);
     }
     for (c = 0; c < pb->ncartesian; ++c)
         for (a = 0; a < 6; ++a)
             if ((a < 3 ? pb->cartesian[c].position_axes : pb->cartesian[c].rotation_axes) &
                 (1 << (a % 3)))
-                add_row(nlp, a < 3 ? ROW_POSITION : ROW_ROTATION, a % 3, c, 0, 0);
+                add_row(nlp, a < 3 ? POE_ROW_POSITION : POE_ROW_ROTATION, a % 3, c, 0, 0);
 }
 
 /* The trajectory row (control point) range a row depends on. */
 static void row_support(const poe_nlp *nlp, const row *r, int *i0, int *i1)
 {
     const int p = nlp->tr.basis.degree, m = nlp->tr.basis.m;
-    if (r->kind == ROW_POSITION || r->kind == ROW_ROTATION) {
+    if (r->kind == POE_ROW_POSITION || r->kind == POE_ROW_ROTATION) {
         *i0 = *i1 = nlp->pb.cartesian[r->index].at_end ? m - 1 : 0;
         return;
     }
@@ -278,7 +277,7 @@ static void enumerate_columns(poe_nlp *nlp, int *mark)
     int r, i, j, i0, i1, k = 0;
     for (r = 0; r < nlp->ng; ++r) {
         const row *rw = &nlp->rows[r];
-        const int one = rw->kind == ROW_VELOCITY;
+        const int one = rw->kind == POE_ROW_VELOCITY;
         if (nlp->start)
             nlp->start[r] = k;
         row_support(nlp, rw, &i0, &i1);
@@ -292,12 +291,12 @@ static void enumerate_columns(poe_nlp *nlp, int *mark)
                     ++k;
                 }
             }
-        if (nlp->ixT >= 0 && rw->kind <= ROW_PASSIVE) {
+        if (nlp->ixT >= 0 && rw->kind <= POE_ROW_PASSIVE) {
             if (nlp->col)
                 nlp->col[k] = nlp->ixT, nlp->jrow[k] = r;
             ++k;
         }
-        if (nlp->ixm >= 0 && (rw->kind == ROW_TORQUE || rw->kind == ROW_PASSIVE)) {
+        if (nlp->ixm >= 0 && (rw->kind == POE_ROW_TORQUE || rw->kind == POE_ROW_PASSIVE)) {
             if (nlp->col)
                 nlp->col[k] = nlp->ixm, nlp->jrow[k] = r;
             ++k;
@@ -820,7 +819,7 @@ poe_status poe_nlp_constraints(poe_nlp *nlp, const double *x, double *g)
         return st;
     for (r = 0; r < nlp->ng; ++r) {
         const row *rw = &nlp->rows[r];
-        if (rw->kind <= ROW_PASSIVE && rw->index != k) { /* a new check time */
+        if (rw->kind <= POE_ROW_PASSIVE && rw->index != k) { /* a new check time */
             k = rw->index;
             state_at(nlp, k, T, q, qd, qdd);
             if ((st = poe_rnea(&nlp->model, &nlp->d, q, qd, qdd, tau)) != POE_OK)
@@ -829,16 +828,16 @@ poe_status poe_nlp_constraints(poe_nlp *nlp, const double *x, double *g)
                 (st = poe_actuator_torque(&nlp->act, nlp->tr.n, qd, qdd, tau)) != POE_OK)
                 return st;
         }
-        if (rw->kind > ROW_PASSIVE && rw->index != c) { /* a new Cartesian constraint */
+        if (rw->kind > POE_ROW_PASSIVE && rw->index != c) { /* a new Cartesian constraint */
             c = rw->index;
             if ((st = cartesian_error(nlp, c, e)) != POE_OK)
                 return st;
         }
         switch (rw->kind) {
-        case ROW_VELOCITY: g[r] = (double)qd[rw->joint]; break;
-        case ROW_TORQUE:
-        case ROW_PASSIVE: g[r] = (double)tau[rw->joint]; break;
-        case ROW_POSITION: g[r] = (double)e[rw->joint]; break;
+        case POE_ROW_VELOCITY: g[r] = (double)qd[rw->joint]; break;
+        case POE_ROW_TORQUE:
+        case POE_ROW_PASSIVE: g[r] = (double)tau[rw->joint]; break;
+        case POE_ROW_POSITION: g[r] = (double)e[rw->joint]; break;
         default: g[r] = (double)e[3 + rw->joint]; break;
         }
         if (!isfinite(g[r]))
@@ -897,9 +896,9 @@ static void row_derivative(poe_nlp *nlp, const row *rw, const lin *L, const poe_
     const int n = nlp->tr.n, p = nlp->tr.basis.degree;
     double *D = nlp->dense;
     int r, l;
-    if (rw->kind == ROW_POSITION || rw->kind == ROW_ROTATION) {
+    if (rw->kind == POE_ROW_POSITION || rw->kind == POE_ROW_ROTATION) {
         const int i = nlp->pb.cartesian[rw->index].at_end ? nlp->tr.basis.m - 1 : 0;
-        const int a = rw->kind == ROW_POSITION ? rw->joint : 3 + rw->joint;
+        const int a = rw->kind == POE_ROW_POSITION ? rw->joint : 3 + rw->joint;
         for (l = 0; l < n; ++l) {
             const int c = poe_trajectory_variable_index(&nlp->tr, i, l);
             if (c >= 0)
@@ -910,7 +909,7 @@ static void row_derivative(poe_nlp *nlp, const row *rw, const lin *L, const poe_
     {
         const poe_real *B = check_basis(nlp, rw->index);
         const int f = nlp->first[rw->index], j = rw->joint;
-        if (rw->kind == ROW_VELOCITY) { /* qd_j = sum B'_r P_rj / T */
+        if (rw->kind == POE_ROW_VELOCITY) { /* qd_j = sum B'_r P_rj / T */
             for (r = 0; r <= p; ++r) {
                 const int c = poe_trajectory_variable_index(&nlp->tr, f + r, j);
                 if (c >= 0)
@@ -989,15 +988,15 @@ poe_status poe_nlp_jacobian(poe_nlp *nlp, const double *x, double *values)
     *L = zero_lin;
     for (r = 0; r < nlp->ng; ++r) {
         const row *rw = &nlp->rows[r];
-        if (rw->kind <= ROW_PASSIVE && rw->index != k) {
+        if (rw->kind <= POE_ROW_PASSIVE && rw->index != k) {
             int torque = 0, rr;
             k = rw->index;
-            for (rr = r; rr < nlp->ng && nlp->rows[rr].index == k && nlp->rows[rr].kind <= ROW_PASSIVE; ++rr)
-                torque |= nlp->rows[rr].kind != ROW_VELOCITY;
+            for (rr = r; rr < nlp->ng && nlp->rows[rr].index == k && nlp->rows[rr].kind <= POE_ROW_PASSIVE; ++rr)
+                torque |= nlp->rows[rr].kind != POE_ROW_VELOCITY;
             if ((st = linearize_at(nlp, k, T, torque, L)) != POE_OK)
                 break;
         }
-        if (rw->kind > ROW_PASSIVE && rw->index != c) {
+        if (rw->kind > POE_ROW_PASSIVE && rw->index != c) {
             c = rw->index;
             if ((st = cartesian_jacobian(nlp, c, Jc)) != POE_OK)
                 break;
@@ -1016,8 +1015,6 @@ poe_status poe_nlp_jacobian(poe_nlp *nlp, const double *x, double *values)
 }
 
 /* ---- for the Hessian (nlp_view.h) ------------------------------------- */
-
-#include "nlp_view.h"
 
 void poe_nlp_view_of(poe_nlp *nlp, poe_nlp_view *v)
 {
@@ -1040,10 +1037,16 @@ poe_status poe_nlp_view_at(poe_nlp *nlp, const double *x, poe_nlp_view *v)
     return st;
 }
 
-int poe_nlp_row_is_velocity(const poe_nlp *nlp, int r, int *joint, int *check)
+int poe_nlp_row_kind(const poe_nlp *nlp, int r, int *joint, int *index)
 {
-    if (r < 0 || r >= nlp->ng || nlp->rows[r].kind != ROW_VELOCITY)
-        return 0;
-    *joint = nlp->rows[r].joint, *check = nlp->rows[r].index;
-    return 1;
+    if (r < 0 || r >= nlp->ng)
+        return -1;
+    *joint = nlp->rows[r].joint, *index = nlp->rows[r].index;
+    return nlp->rows[r].kind;
+}
+
+const poe_real *poe_nlp_check_basis(const poe_nlp *nlp, int k, int *first)
+{
+    *first = nlp->first[k];
+    return check_basis(nlp, k);
 }

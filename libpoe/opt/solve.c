@@ -246,8 +246,8 @@ static int history(const poe_opt_options *o, int nx)
 }
 
 /* Which Hessian: as asked, or (automatic) Newton's where hessian.c has
- * the whole curvature of the Lagrangian (no torque, passive or Cartesian
- * rows) and the gradients are exact, else limited memory. Gauss-Newton
+ * the whole curvature of the Lagrangian (no Cartesian rows) and the
+ * gradients are exact, else limited memory. Gauss-Newton
  * alone is not a default: on these large-residual problems it converges
  * linearly, or stalls (tests/opt/test_nlp.c, the throw). */
 static int which_hessian(const poe_opt_options *o, const poe_opt_problem *pb, const poe_nlp *nlp)

@@ -4,7 +4,7 @@
  * position and orientation constraints); the Hessians of hessian.c against
  * J_R^T J_R from central differences of independently computed residuals
  * (Gauss-Newton), central differences of the exact gradient (Newton) and
- * of lambda^T J (the velocity rows); then Ipopt solves small problems (a 3R
+ * of lambda^T J (the velocity, torque and passive rows); then Ipopt solves small problems (a 3R
  * arm with every Hessian, a planar 2R problem whose constraints are checked
  * on the result, ...). */
 #include <stdlib.h>
@@ -12,7 +12,7 @@
 #include "poe/opt.h"
 #include "../check.h"
 #include "../models.h"
-#include "../../libpoe/opt/nlp_view.h" /* poe_nlp_row_is_velocity */
+#include "../../libpoe/opt/nlp_view.h" /* poe_nlp_row_kind */
 
 static void check_derivatives(const char *name, const poe_opt_problem *pb)
 {
@@ -175,8 +175,9 @@ static hessian_diff compare_hessian(int nx, int nh, const int *hr, const int *hc
 
 /* The Gauss-Newton Hessian (hessian.c) against J_R^T J_R with J_R the
  * central differences of the residuals above, plus Phi's diagonal; the
- * velocity rows' curvature against central differences of the exact
- * Jacobian's lambda^T J; and the structure against both. */
+ * curvature of the velocity, torque and passive rows against central
+ * differences of the exact Jacobian's lambda^T J; and the structure
+ * against both. */
 static void check_hessian(const char *name, const poe_opt_problem *pb)
 {
     poe_status st;
@@ -209,7 +210,7 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
         for (k = 0; k < nx; ++k)
             x[k] += 0.05 * rng_uniform(&g);
         for (r = 0; r < ng; ++r)
-            lambda[r] = poe_nlp_row_is_velocity(nlp, r, &jn, &kc) ? rng_uniform(&g) : 0;
+            lambda[r] = poe_nlp_row_kind(nlp, r, &jn, &kc) <= POE_ROW_PASSIVE ? rng_uniform(&g) : 0;
     }
     poe_nlp_hessian_structure(h, hr, hc);
     for (z = 0; z < nh; ++z) {
@@ -272,7 +273,7 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
                "%s: Gauss-Newton Hessian (%d x %d, %d nonzeros) vs J_R^T J_R by central "
                "differences: %.3g of %.3g, %.3g outside the structure", name, nx, nx, nh,
                d.worst, d.scale, d.outside);
-    /* the velocity rows: d/dx (lambda^T J) */
+    /* the velocity, torque and passive rows: d/dx (lambda^T J) */
     poe_nlp_jacobian_structure(nlp, row, col);
     memset(fd, 0, sizeof(double) * (size_t)(nx * nx));
     for (k = 0; k < nx; ++k) {
@@ -291,7 +292,7 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
     check_status(poe_nlp_hessian_values(h, x, 0, lambda, Hv), POE_OK, "Hessian values");
     d = compare_hessian(nx, nh, hr, hc, Hv, in, fd, H);
     check_true(d.worst <= 1e-6 * (1 + d.scale) && d.outside <= 1e-9 * (1 + d.scale),
-               "%s: velocity rows' curvature vs central differences of lambda^T J: %.3g of "
+               "%s: the rows' curvature vs central differences of lambda^T J: %.3g of "
                "%.3g, %.3g outside the structure", name, d.worst, d.scale, d.outside);
     /* Newton's: the whole Hessian of the cost, against central differences
      * of its exact gradient (the residual curvature comes from forward
@@ -793,7 +794,8 @@ static void solve_locked(void)
 /* The Hessians reach the same optimum: a planar 3R arm with a free
  * duration, a payload to carry and velocity limits (rows whose curvature the
  * Newton Hessian has exactly), solved with L-BFGS, Gauss-Newton and Newton;
- * the automatic choice is Newton's here and L-BFGS with torque rows. */
+ * the automatic choice is Newton's; then with torque limits that hold at
+ * the optimum, Newton's (with the rows' curvature) against L-BFGS. */
 static void solve_hessians(void)
 {
     static poe_model m;
@@ -846,13 +848,41 @@ static void solve_hessians(void)
                    "3R, %s: cost %.12g and variables (%.2g apart) as L-BFGS's %.12g",
                    names[h], res[h].cost, dx, res[1].cost);
     }
+    /* torque limits that hold at the optimum: Newton's has their curvature */
     pb.torque_limits = 1;
     for (k = 0; k < 3; ++k)
-        m.effort[k] = 500;
-    o.hessian = POE_HESSIAN_AUTO;
-    check_status(poe_opt_solve(&pb, &o, x[0], &res[0], &why), POE_OK, "with torque rows");
-    check_true(res[0].hessian == POE_HESSIAN_LIMITED_MEMORY,
-               "with torque rows auto picks L-BFGS (%d)", res[0].hessian);
+        m.effort[k] = 60;
+    for (h = 0; h < 2; ++h) {
+        o.hessian = h;
+        check_status(poe_opt_solve(&pb, &o, x[h], &res[h], &why), POE_OK, names[h]);
+        printf("3R, free duration, torque limits, %s: %s in %d iterations, %.3f s; cost %.12g, "
+               "T = %.6g\n", names[h], res[h].status_name, res[h].iterations,
+               res[h].solve_time, res[h].cost, res[h].duration);
+    }
+    check_true(res[0].hessian == POE_HESSIAN_NEWTON, "with torque rows auto picks Newton's (%d)",
+               res[0].hessian);
+    check_true(res[0].status == 0 && res[1].status == 0 &&
+                   fabs(res[0].cost - res[1].cost) <= 1e-8 * fabs(res[1].cost) &&
+                   res[0].iterations < res[1].iterations,
+               "3R, torque limits: Newton's %s, cost %.12g in %d iterations; L-BFGS %s, %.12g "
+               "in %d", res[0].status_name, res[0].cost, res[0].iterations, res[1].status_name,
+               res[1].cost, res[1].iterations);
+    {
+        poe_status st;
+        poe_nlp *nlp = poe_nlp_create(&pb, &st, &why);
+        const int ng = poe_nlp_num_constraints(nlp), nx = poe_nlp_num_variables(nlp);
+        double g[512], xd[64], tmax = 0;
+        int r, j;
+        for (k = 0; k < nx; ++k)
+            xd[k] = (double)x[0][k];
+        check_status(poe_nlp_constraints(nlp, xd, g), POE_OK, "3R torque rows");
+        for (r = 0; r < ng; ++r)
+            if (poe_nlp_row_kind(nlp, r, &j, &k) == POE_ROW_TORQUE)
+                tmax = fmax(tmax, fabs(g[r]));
+        check_true(fabs(tmax - 60) < 1e-6, "3R: a torque limit is active at the optimum "
+                   "(max |tau| %.9g of 60)", tmax);
+        poe_nlp_destroy(nlp);
+    }
 }
 
 int main(void)

@@ -57,12 +57,15 @@ def test_reproduces_golden(name: str) -> None:
 @pytest.mark.parametrize("name", PROBLEMS)
 def test_solution_rechecked(name: str) -> None:
     """Boundary conditions, limits on a dense grid, the effort by Pinocchio."""
+    path = ROOT / "data" / "problems" / f"{name}.toml"
+    recheck(name, path, tomllib.loads(path.read_text()), poe.Problem.from_toml(path), solve(name))
+
+
+def recheck(name: str, path: Path, spec: dict, problem: poe.Problem, r: poe.Result) -> None:
+    """test_solution_rechecked's checks of the solution r of problem (spec,
+    read from path)."""
     import make_golden_motions as mgm
     import_pinocchio()
-    path = ROOT / "data" / "problems" / f"{name}.toml"
-    spec = tomllib.loads(path.read_text())
-    problem = poe.Problem.from_toml(path)
-    r = solve(name)
     model, names = problem.model, problem.model.joint_names
     spline = r.spline()
     # rest at both ends, fixed ends where they are fixed
@@ -147,3 +150,19 @@ def test_finite_difference_gradients_reach_the_same_optimum() -> None:
     r = poe.Problem.from_dict(spec, ROOT / "data" / "problems").solve()
     exact = solve("weightlifter")
     assert r.success and abs(r.cost - exact.cost) <= 1e-4 * exact.cost, (r.cost, exact.cost)
+
+
+def test_puma_newton_hessian_reaches_the_golden() -> None:
+    """hessian = "auto" on the Puma (torque and velocity limits): Newton's
+    Hessian with the rows' curvature; the L-BFGS golden's optimum in fewer
+    iterations, re-checked as test_solution_rechecked does."""
+    path = ROOT / "data" / "problems" / "puma_6dof.toml"
+    spec = tomllib.loads(path.read_text())
+    spec["solver"]["hessian"] = "auto"
+    problem = poe.Problem.from_dict(spec, path.parent, str(path))
+    r, g = problem.solve(), golden("puma_6dof")
+    assert r.hessian == "newton" and r.status == "Solve_Succeeded", (r.hessian, r.status)
+    assert abs(r.cost - g["cost"]) <= 1e-7 * abs(g["cost"]), (r.cost, g["cost"])
+    assert np.abs(r.control_points - np.array(g["control_points"])).max() <= 1e-3
+    assert r.iterations < solve("puma_6dof").iterations
+    recheck("puma_6dof, Newton", path, spec, problem, r)
