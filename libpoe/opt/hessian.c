@@ -614,8 +614,11 @@ static poe_status torque_rows(poe_nlp_hessian *h, const poe_nlp_view *v, int k,
     if (j == n)
         return POE_OK;
     Bs = poe_nlp_check_basis(h->nlp, k, &first);
-    for (r = 0; r <= p; ++r) /* derivatives in t */
-        B[r] = Bs[r], B[p + 1 + r] = Bs[p + 1 + r] / T, B[2 * (p + 1) + r] = Bs[2 * (p + 1) + r] / (T * T);
+    for (r = 0; r <= p; ++r) { /* derivatives in t */
+        B[r] = Bs[r];
+        B[p + 1 + r] = Bs[p + 1 + r] / T;
+        B[2 * (p + 1) + r] = Bs[2 * (p + 1) + r] / (T * T);
+    }
     for (j = 0; j < n; ++j) {
         poe_real s0 = 0, s1 = 0, s2 = 0;
         for (r = 0; r <= p; ++r) {

@@ -991,7 +991,9 @@ poe_status poe_nlp_jacobian(poe_nlp *nlp, const double *x, double *values)
         if (rw->kind <= POE_ROW_PASSIVE && rw->index != k) {
             int torque = 0, rr;
             k = rw->index;
-            for (rr = r; rr < nlp->ng && nlp->rows[rr].index == k && nlp->rows[rr].kind <= POE_ROW_PASSIVE; ++rr)
+            for (rr = r; rr < nlp->ng && nlp->rows[rr].index == k &&
+                         nlp->rows[rr].kind <= POE_ROW_PASSIVE;
+                 ++rr)
                 torque |= nlp->rows[rr].kind != POE_ROW_VELOCITY;
             if ((st = linearize_at(nlp, k, T, torque, L)) != POE_OK)
                 break;
