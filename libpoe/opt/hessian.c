@@ -308,17 +308,16 @@ static void scatter(const poe_nlp_hessian *h, const double *H, int first, double
     }
 }
 
-/* One node: A = omega dtau/d(local variables) at (q, qd, qdd), and the
- * torques and weights into h->tau, h->omega. */
-static poe_status node_jacobian(poe_nlp_hessian *h, const poe_nlp_view *v, const poe_real *B,
-                                const poe_real *q, const poe_real *qd, const poe_real *qdd)
+/* The torques at (q, qd, qdd) into tau and their derivatives into h->dq,
+ * h->dqd, h->dqdd, the drive terms included. */
+static poe_status node_derivatives(poe_nlp_hessian *h, const poe_nlp_view *v, const poe_real *q,
+                                   const poe_real *qd, const poe_real *qdd, poe_real *tau)
 {
-    const poe_opt_problem *pb = v->pb;
     const poe_effort_config *cfg = v->cfg;
-    const int n = h->n, p = h->p, nc = h->nc, np = (p + 1) * n;
-    poe_real tau[NJ], tau_m[NJ], a1[NJ], a2[NJ];
+    const int n = h->n;
+    poe_real a1[NJ], a2[NJ];
     poe_status st;
-    int j, l, r;
+    int j;
     if ((st = poe_rnea_linearize(v->model, v->d, q, qd, qdd, cfg->fext, tau)) != POE_OK ||
         (st = poe_rnea_linearization_matrices(v->model, v->d, h->dq, h->dqd, h->dqdd)) != POE_OK)
         return st;
@@ -329,6 +328,22 @@ static poe_status node_jacobian(poe_nlp_hessian *h, const poe_nlp_view *v, const
         for (j = 0; j < n; ++j)
             h->dqd[j * n + j] += a1[j], h->dqdd[j * n + j] += a2[j];
     }
+    return POE_OK;
+}
+
+/* One node: A = omega dtau/d(local variables) at (q, qd, qdd), and the
+ * torques and weights into h->tau, h->omega. */
+static poe_status node_jacobian(poe_nlp_hessian *h, const poe_nlp_view *v, const poe_real *B,
+                                const poe_real *q, const poe_real *qd, const poe_real *qdd)
+{
+    const poe_opt_problem *pb = v->pb;
+    const poe_effort_config *cfg = v->cfg;
+    const int n = h->n, p = h->p, nc = h->nc, np = (p + 1) * n;
+    poe_real tau[NJ], tau_m[NJ];
+    poe_status st;
+    int j, l, r;
+    if ((st = node_derivatives(h, v, q, qd, qdd, tau)) != POE_OK)
+        return st;
     if (h->ixm >= 0 && (st = poe_rnea(cfg->dmodel, v->d, q, qd, qdd, tau_m)) != POE_OK)
         return st;
     for (j = 0; j < n; ++j) {
@@ -379,7 +394,7 @@ static poe_status vjp(const poe_nlp_view *v, const poe_model *model, const poe_r
 
 /* d2phi/dz2 of phi = g . tau at one node into h->Y (see the top of the
  * file); h->dq, h->dqd, h->dqdd hold the node's torque derivatives
- * (node_jacobian). */
+ * (node_derivatives). */
 static poe_status node_curvature(poe_nlp_hessian *h, const poe_nlp_view *v, const poe_real *B,
                                  const poe_real *q, const poe_real *qd, const poe_real *qdd,
                                  const poe_real *g)
@@ -605,7 +620,7 @@ static poe_status torque_rows(poe_nlp_hessian *h, const poe_nlp_view *v, int k,
 {
     const int n = h->n, p = h->p;
     const poe_real T = v->T;
-    poe_real B[3 * (POE_MAX_DEGREE + 1)], q[NJ], qd[NJ], qdd[NJ];
+    poe_real B[3 * (POE_MAX_DEGREE + 1)], q[NJ], qd[NJ], qdd[NJ], tau[NJ];
     const poe_real *Bs;
     poe_status st;
     int first, j, r;
@@ -627,7 +642,7 @@ static poe_status torque_rows(poe_nlp_hessian *h, const poe_nlp_view *v, int k,
         }
         q[j] = s0, qd[j] = s1, qdd[j] = s2;
     }
-    if ((st = node_jacobian(h, v, B, q, qd, qdd)) != POE_OK ||
+    if ((st = node_derivatives(h, v, q, qd, qdd, tau)) != POE_OK ||
         (st = node_curvature(h, v, B, q, qd, qdd, g)) != POE_OK)
         return st;
     scatter(h, h->Y, first, 1, values);
