@@ -152,17 +152,24 @@ def test_finite_difference_gradients_reach_the_same_optimum() -> None:
     assert r.success and abs(r.cost - exact.cost) <= 1e-4 * exact.cost, (r.cost, exact.cost)
 
 
-def test_puma_newton_hessian_reaches_the_golden() -> None:
-    """hessian = "auto" on the Puma (torque and velocity limits): Newton's
-    Hessian with the rows' curvature; the L-BFGS golden's optimum in fewer
-    iterations, re-checked as test_solution_rechecked does."""
-    path = ROOT / "data" / "problems" / "puma_6dof.toml"
-    spec = tomllib.loads(path.read_text())
-    spec["solver"]["hessian"] = "auto"
-    problem = poe.Problem.from_dict(spec, path.parent, str(path))
-    r, g = problem.solve(), golden("puma_6dof")
-    assert r.hessian == "newton" and r.status == "Solve_Succeeded", (r.hessian, r.status)
-    assert abs(r.cost - g["cost"]) <= 1e-7 * abs(g["cost"]), (r.cost, g["cost"])
-    assert np.abs(r.control_points - np.array(g["control_points"])).max() <= 1e-3
-    assert r.iterations < solve("puma_6dof").iterations
-    recheck("puma_6dof, Newton", path, spec, problem, r)
+def test_puma_lbfgs_reaches_the_golden_or_a_worse_optimum() -> None:
+    """The paper's method, L-BFGS (the default), on the Puma files, which ask
+    for Newton's Hessian: with all six joints free it reaches the golden's
+    optimum, re-checked as test_solution_rechecked does; with joint 4 alone a
+    local optimum no better than the golden's (48.1 kg against 50.1)."""
+    for name in ("puma_6dof", "puma_1dof"):
+        path = ROOT / "data" / "problems" / f"{name}.toml"
+        spec = tomllib.loads(path.read_text())
+        assert spec["solver"]["hessian"] == "auto"
+        spec["solver"]["hessian"] = "limited-memory"
+        problem = poe.Problem.from_dict(spec, path.parent, str(path))
+        r, g, newton = problem.solve(), golden(name), solve(name)
+        assert newton.hessian == "newton" and r.hessian == "limited-memory"
+        assert r.status == "Solve_Succeeded", (name, r.status)
+        if name == "puma_6dof":
+            assert abs(r.cost - g["cost"]) <= 1e-7 * abs(g["cost"]), (r.cost, g["cost"])
+            assert np.abs(r.control_points - np.array(g["control_points"])).max() <= 1e-3
+            assert newton.iterations < r.iterations, (newton.iterations, r.iterations)
+            recheck(f"{name}, L-BFGS", path, spec, problem, r)
+        else:
+            assert r.cost >= g["cost"] - 1e-7 * abs(g["cost"]), (r.cost, g["cost"])
