@@ -277,7 +277,7 @@ static int set_options(IpoptProblem ip, const poe_opt_options *o, int nx, int ex
     char pl[] = "print_level", hess[] = "hessian_approximation", lm[] = "limited-memory";
     char hist[] = "limited_memory_max_history", aug[] = "limited_memory_aug_solver";
     char ext[] = "extended", dt[] = "derivative_test", first[] = "first-order";
-    char mu[] = "mu_strategy", adaptive[] = "adaptive", order[] = "mumps_pivot_order";
+    char mu[] = "mu_strategy", adaptive[] = "adaptive";
     int ok = AddIpoptStrOption(ip, sb, yes) && AddIpoptNumOption(ip, tol, o->tol) &&
              AddIpoptIntOption(ip, iter, o->max_iter) &&
              AddIpoptNumOption(ip, cpu, o->max_cpu_time) &&
@@ -288,15 +288,9 @@ static int set_options(IpoptProblem ip, const poe_opt_options *o, int nx, int ex
     /* with hessian.c's: the adaptive barrier parameter, Ipopt's choice for the
      * limited-memory Hessian, not its monotone default for exact ones
      * (weightlifter 16 -> 11 iterations; the 3R tests of tests/opt as many or
-     * fewer); and MUMPS with SCOTCH's nested dissection ordering (3), not its
-     * automatic choice: the KKT matrix of the rows' slack and multiplier
-     * pairs around the dense block of the variables factors 1.4x-1.6x faster
-     * so (the six-joint Puma; Newton's solves the Puma lifts 1.4x faster with
-     * six joints free, 2x with one, 3.5x with three), the bounds-only
-     * weightlifter the same. An [solver]
-     * ipopt mu_strategy or mumps_pivot_order still overrides them */
+     * fewer); an [solver] ipopt mu_strategy still overrides it */
     if (ok && exact)
-        ok = AddIpoptStrOption(ip, mu, adaptive) && AddIpoptIntOption(ip, order, 3);
+        ok = AddIpoptStrOption(ip, mu, adaptive);
     if (ok && o->derivative_test)
         ok = AddIpoptStrOption(ip, dt, first);
     return ok && add_extra_options(ip, o->ipopt);
