@@ -308,6 +308,23 @@ static void scatter(const poe_nlp_hessian *h, const double *H, int first, double
     }
 }
 
+/* q, qd, qdd from the control points first .. first + p and their basis B
+ * (B, B', B'' in t, 3 x (p + 1) values). */
+static void span_state(const poe_nlp_hessian *h, const poe_nlp_view *v, const poe_real *B,
+                       int first, poe_real *q, poe_real *qd, poe_real *qdd)
+{
+    const int n = h->n, p = h->p;
+    int j, r;
+    for (j = 0; j < n; ++j) {
+        poe_real s0 = 0, s1 = 0, s2 = 0;
+        for (r = 0; r <= p; ++r) {
+            const poe_real x = v->P[(first + r) * n + j];
+            s0 += B[r] * x, s1 += B[p + 1 + r] * x, s2 += B[2 * (p + 1) + r] * x;
+        }
+        q[j] = s0, qd[j] = s1, qdd[j] = s2;
+    }
+}
+
 /* The torques at (q, qd, qdd) into tau and their derivatives into h->dq,
  * h->dqd, h->dqdd, the drive terms included. */
 static poe_status node_derivatives(poe_nlp_hessian *h, const poe_nlp_view *v, const poe_real *q,
@@ -542,14 +559,7 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
                 return POE_ERR_KNOTS; /* a Gauss node is inside its span */
             for (r = 0; r <= p; ++r) /* derivatives in t */
                 B[p + 1 + r] *= f1, B[2 * (p + 1) + r] *= f2;
-            for (j = 0; j < n; ++j) {
-                poe_real s0 = 0, s1 = 0, s2 = 0;
-                for (r = 0; r <= p; ++r) {
-                    const poe_real x = v->P[(first + r) * n + j];
-                    s0 += B[r] * x, s1 += B[p + 1 + r] * x, s2 += B[2 * (p + 1) + r] * x;
-                }
-                q[j] = s0, qd[j] = s1, qdd[j] = s2;
-            }
+            span_state(h, v, B, first, q, qd, qdd);
             if ((st = node_jacobian(h, v, B, q, qd, qdd)) != POE_OK)
                 return st;
             if (svalues && h->ixT >= 0) /* dphi/dz = A^T (omega tau), before: */
@@ -634,14 +644,7 @@ static poe_status torque_rows(poe_nlp_hessian *h, const poe_nlp_view *v, int k,
         B[p + 1 + r] = Bs[p + 1 + r] / T;
         B[2 * (p + 1) + r] = Bs[2 * (p + 1) + r] / (T * T);
     }
-    for (j = 0; j < n; ++j) {
-        poe_real s0 = 0, s1 = 0, s2 = 0;
-        for (r = 0; r <= p; ++r) {
-            const poe_real x = v->P[(first + r) * n + j];
-            s0 += B[r] * x, s1 += B[p + 1 + r] * x, s2 += B[2 * (p + 1) + r] * x;
-        }
-        q[j] = s0, qd[j] = s1, qdd[j] = s2;
-    }
+    span_state(h, v, B, first, q, qd, qdd);
     if ((st = node_derivatives(h, v, q, qd, qdd, tau)) != POE_OK ||
         (st = node_curvature(h, v, B, q, qd, qdd, g)) != POE_OK)
         return st;
