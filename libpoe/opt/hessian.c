@@ -130,9 +130,11 @@ int poe_nlp_hessian_complete(const poe_nlp *nlp)
 {
     const int ng = poe_nlp_num_constraints(nlp);
     int r, j, k;
-    for (r = 0; r < ng; ++r)
-        if (poe_nlp_row_kind(nlp, r, &j, &k) > POE_ROW_PASSIVE)
+    for (r = 0; r < ng; ++r) {
+        const int kind = poe_nlp_row_kind(nlp, r, &j, &k);
+        if (kind < 0 || kind > POE_ROW_PASSIVE)
             return 0;
+    }
     return nlp != NULL;
 }
 

@@ -1041,7 +1041,7 @@ poe_status poe_nlp_view_at(poe_nlp *nlp, const double *x, poe_nlp_view *v)
 
 int poe_nlp_row_kind(const poe_nlp *nlp, int r, int *joint, int *index)
 {
-    if (r < 0 || r >= nlp->ng)
+    if (!nlp->rows || r < 0 || r >= nlp->ng) /* a closed chain's rows are closed.c's */
         return -1;
     *joint = nlp->rows[r].joint, *index = nlp->rows[r].index;
     return nlp->rows[r].kind;

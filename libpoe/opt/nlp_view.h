@@ -30,8 +30,8 @@ enum poe_nlp_row_kind {
     POE_ROW_POSITION, POE_ROW_ROTATION                /* Cartesian constraint index */
 };
 
-/* Row r's kind (-1 when r is not a row), its joint (or axis) and index
- * (check time or Cartesian constraint). */
+/* Row r's kind (-1 when r is not a row, or a closed chain's), its joint
+ * (or axis) and index (check time or Cartesian constraint). */
 int poe_nlp_row_kind(const poe_nlp *nlp, int r, int *joint, int *index);
 
 /* The basis at check time k: B, B', B'' in s (3 x (p + 1) values) of the

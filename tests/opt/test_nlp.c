@@ -702,6 +702,13 @@ static void solve_camel(void)
     camel(&m);
     camel_problem(&m, &pb);
     check_derivatives("closed chain", &pb);
+    {
+        poe_status st;
+        poe_nlp *nlp = poe_nlp_create(&pb, &st, &why);
+        check_true(nlp && poe_nlp_num_constraints(nlp) > 0 && !poe_nlp_hessian_complete(nlp),
+                   "closed chain: hessian.c's matrix is not its Hessian");
+        poe_nlp_destroy(nlp);
+    }
     poe_opt_options_defaults(&o);
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve the camel");
     check_true(res.status == 0 || res.status == 1, "camel: Ipopt status %s", res.status_name);
