@@ -25,7 +25,7 @@ poe_status poe_nlp_view_at(poe_nlp *nlp, const double *x, poe_nlp_view *v);
 void poe_nlp_view_of(poe_nlp *nlp, poe_nlp_view *v);
 
 /* The kinds of constraint rows, in the order of a check time's rows. */
-enum poe_nlp_row_kind {
+enum {
     POE_ROW_VELOCITY, POE_ROW_TORQUE, POE_ROW_PASSIVE, /* at check time k of t_k = k T / (K - 1) */
     POE_ROW_POSITION, POE_ROW_ROTATION                /* Cartesian constraint index */
 };
