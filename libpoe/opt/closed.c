@@ -29,6 +29,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include "closed.h"
+#include "dense.h"
+#include "node.h"
 
 #define ND 9 /* x, z, theta and their first and second time derivatives */
 #define N POE_MAX_JOINTS
@@ -475,19 +477,14 @@ static void path_state(const poe_closed *c, int first, const poe_real *B, poe_re
                        poe_real *w3)
 {
     const int p = c->path.basis.degree;
-    int k, r;
+    poe_real X[3], V[3], A[3], dW[3], ddW[3];
+    int k;
+    poei_opt_node_state(c->P, 3, p, first, B, T, X, V, A);
+    poei_opt_node_state(c->W, 3, p, first, B, T, w3, dW, ddW);
     for (k = 0; k < 3; ++k) {
-        double v0 = 0, v1 = 0, v2 = 0, w = 0;
-        for (r = 0; r <= p; ++r) {
-            const double x = (double)c->P[(first + r) * 3 + k];
-            v0 += (double)B[r] * x;
-            v1 += (double)B[p + 1 + r] * x / (double)T;
-            v2 += (double)B[2 * (p + 1) + r] * x / ((double)T * T);
-            w += (double)B[r] * (double)c->W[(first + r) * 3 + k];
-        }
-        s[k] = dconst(v0), s[3 + k] = dconst(v1), s[6 + k] = dconst(v2);
+        s[k] = dconst((double)X[k]), s[3 + k] = dconst((double)V[k]);
+        s[6 + k] = dconst((double)A[k]);
         s[k].d[k] = s[3 + k].d[3 + k] = s[6 + k].d[6 + k] = 1;
-        w3[k] = (poe_real)w;
     }
 }
 
@@ -535,39 +532,6 @@ static poe_status evaluate(poe_closed *c, int first, const poe_real *B, poe_real
             ns->dtau_dw[j][1] = side * A->sign[k] * lever.re.v; /* d/dfz */
             ns->dtau_dw[j][2] = side * A->sign[k];
         }
-    }
-    return POE_OK;
-}
-
-/* H x = b for a symmetric positive definite H (row-major M x M, in place:
- * H becomes its Cholesky factor, b the solution). */
-static poe_status cholesky_solve(int M, double *H, double *b)
-{
-    int i, j, k;
-    for (j = 0; j < M; ++j) {
-        double d = H[(size_t)j * M + j];
-        for (k = 0; k < j; ++k)
-            d -= H[(size_t)j * M + k] * H[(size_t)j * M + k];
-        if (!(d > 0))
-            return POE_ERR_SINGULAR;
-        d = sqrt(d);
-        H[(size_t)j * M + j] = d;
-        for (i = j + 1; i < M; ++i) {
-            double e = H[(size_t)i * M + j];
-            for (k = 0; k < j; ++k)
-                e -= H[(size_t)i * M + k] * H[(size_t)j * M + k];
-            H[(size_t)i * M + j] = e / d;
-        }
-    }
-    for (i = 0; i < M; ++i) { /* L y = b */
-        for (k = 0; k < i; ++k)
-            b[i] -= H[(size_t)i * M + k] * b[k];
-        b[i] /= H[(size_t)i * M + i];
-    }
-    for (i = M - 1; i >= 0; --i) { /* L^T x = y */
-        for (k = i + 1; k < M; ++k)
-            b[i] -= H[(size_t)k * M + i] * b[k];
-        b[i] /= H[(size_t)i * M + i];
     }
     return POE_OK;
 }
@@ -631,8 +595,9 @@ static poe_status internal_wrench(poe_closed *c)
             }
         }
     }
-    if ((st = cholesky_solve(M, c->H, c->h)) != POE_OK)
+    if ((st = poei_opt_cholesky(M, c->H, 0)) != POE_OK)
         return st;
+    poei_opt_cholesky_solve(M, c->H, c->h);
     for (i = 0; i < M; ++i)
         c->W[i] = (poe_real)-c->h[i];
     return POE_OK;

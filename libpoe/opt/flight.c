@@ -17,7 +17,9 @@
  *     dqdd_p = -M_pp^-1 G_p,   dtau_a = G_a + M_ap dqdd_p. */
 #include <math.h>
 #include <string.h>
+#include "dense.h"
 #include "flight.h"
+#include "node.h"
 
 #define N POE_MAX_JOINTS
 
@@ -43,54 +45,6 @@ static void split_joints(const poe_model *m, split *s)
             s->slot[j] = s->na, s->a[s->na++] = j;
 }
 
-/* LU with partial pivoting of the k x k matrix A (row-major, in place). */
-static poe_status lu(int k, double *A, int *piv)
-{
-    int i, j, r;
-    for (i = 0; i < k; ++i) {
-        int best = i;
-        for (r = i + 1; r < k; ++r)
-            if (fabs(A[r * k + i]) > fabs(A[best * k + i]))
-                best = r;
-        piv[i] = best;
-        if (best != i)
-            for (j = 0; j < k; ++j) {
-                const double t = A[i * k + j];
-                A[i * k + j] = A[best * k + j], A[best * k + j] = t;
-            }
-        if (!(fabs(A[i * k + i]) > 0))
-            return POE_ERR_SINGULAR;
-        for (r = i + 1; r < k; ++r) {
-            const double f = A[r * k + i] /= A[i * k + i];
-            for (j = i + 1; j < k; ++j)
-                A[r * k + j] -= f * A[i * k + j];
-        }
-    }
-    return POE_OK;
-}
-
-/* Solves A X = B in place for the cols columns of B (k x cols). */
-static void lu_solve(int k, const double *A, const int *piv, double *B, int cols)
-{
-    int i, r, c;
-    for (c = 0; c < cols; ++c) {
-        for (i = 0; i < k; ++i) {
-            if (piv[i] != i) {
-                const double t = B[i * cols + c];
-                B[i * cols + c] = B[piv[i] * cols + c], B[piv[i] * cols + c] = t;
-            }
-        }
-        for (i = 1; i < k; ++i)
-            for (r = 0; r < i; ++r)
-                B[i * cols + c] -= A[i * k + r] * B[r * cols + c];
-        for (i = k - 1; i >= 0; --i) {
-            for (r = i + 1; r < k; ++r)
-                B[i * cols + c] -= A[i * k + r] * B[r * cols + c];
-            B[i * cols + c] /= A[i * k + i];
-        }
-    }
-}
-
 /* One evaluation of F at time t and state z (and, with dz not NULL, of its
  * sensitivity dk = dF/dx given dz/dx); the full state goes to the optional
  * q, qd, qdd, tau. */
@@ -113,21 +67,13 @@ static poe_status stage(const poe_flight *f, const split *sp, const poe_real *P,
     const double s = t / T < 0 ? 0 : (t / T > 1 ? 1 : t / T);
     if ((st = poe_bspline_basis(&f->tr->basis, (poe_real)s, 2, &first, B)) != POE_OK)
         return st;
-    for (j = 0; j < n; ++j) {
+    poei_opt_node_state(P, n, p, first, B, T, q, qd, qdd);
+    for (j = 0; j < n; ++j)
         if (m->passive[j]) {
             q[j] = (poe_real)z[sp->slot[j]];
             qd[j] = (poe_real)z[np + sp->slot[j]];
             qdd[j] = 0;
-            continue;
         }
-        q[j] = qd[j] = qdd[j] = 0;
-        for (r = 0; r <= p; ++r) {
-            const poe_real x = P[(first + r) * n + j];
-            q[j] += B[r] * x;
-            qd[j] += B[p + 1 + r] * x / T;
-            qdd[j] += B[2 * (p + 1) + r] * x / (T * T);
-        }
-    }
     /* qdd_p from M_pp qdd_p = -tau_p(q, qd, (qdd_a, 0)) */
     if (np > 0) {
         if ((st = poe_rnea(m, f->d, q, qd, qdd, tau)) != POE_OK ||
@@ -138,9 +84,9 @@ static poe_status stage(const poe_flight *f, const split *sp, const poe_real *P,
             for (j = 0; j < np; ++j)
                 Mpp[i * np + j] = Mq[sp->p[i] * n + sp->p[j]];
         }
-        if ((st = lu(np, Mpp, piv)) != POE_OK)
+        if ((st = poei_opt_lu(np, Mpp, piv)) != POE_OK)
             return st;
-        lu_solve(np, Mpp, piv, ap, 1);
+        poei_opt_lu_solve(np, Mpp, piv, ap, 1);
         for (i = 0; i < np; ++i)
             qdd[sp->p[i]] = (poe_real)ap[i];
     }
@@ -207,7 +153,7 @@ static poe_status stage(const poe_flight *f, const split *sp, const poe_real *P,
             memcpy(io->dk + (size_t)i * nx, dz + (size_t)(np + i) * nx, sizeof(double) * nx);
         }
         if (np > 0)
-            lu_solve(np, Mpp, piv, io->dk + (size_t)np * nx, nx);
+            poei_opt_lu_solve(np, Mpp, piv, io->dk + (size_t)np * nx, nx);
         /* dc = sum_a w_a^2 tau_a (G_a + M_ap dqdd_p) */
         {
             double *dc = io->dk + (size_t)(2 * np) * nx;

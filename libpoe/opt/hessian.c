@@ -77,7 +77,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include "poe/opt.h"
+#include "dense.h"
 #include "nlp_view.h"
+#include "node.h"
 
 #define NJ POE_MAX_JOINTS
 #define POE_HESSIAN_CHECK_MAX 200 /* variables; above, Newton's Hessian unchecked */
@@ -307,23 +309,6 @@ static void scatter(const poe_nlp_hessian *h, const double *H, int first, double
             if (vb >= 0 && vb <= va)
                 values[position(h, va, vb)] += scale * H[a * h->nc + b];
         }
-    }
-}
-
-/* q, qd, qdd from the control points first .. first + p and their basis B
- * (B, B', B'' in t, 3 x (p + 1) values). */
-static void span_state(const poe_nlp_hessian *h, const poe_nlp_view *v, const poe_real *B,
-                       int first, poe_real *q, poe_real *qd, poe_real *qdd)
-{
-    const int n = h->n, p = h->p;
-    int j, r;
-    for (j = 0; j < n; ++j) {
-        poe_real s0 = 0, s1 = 0, s2 = 0;
-        for (r = 0; r <= p; ++r) {
-            const poe_real x = v->P[(first + r) * n + j];
-            s0 += B[r] * x, s1 += B[p + 1 + r] * x, s2 += B[2 * (p + 1) + r] * x;
-        }
-        q[j] = s0, qd[j] = s1, qdd[j] = s2;
     }
 }
 
@@ -561,7 +546,7 @@ static poe_status effort_part(poe_nlp_hessian *h, const poe_nlp_view *v, double 
                 return POE_ERR_KNOTS; /* a Gauss node is inside its span */
             for (r = 0; r <= p; ++r) /* derivatives in t */
                 B[p + 1 + r] *= f1, B[2 * (p + 1) + r] *= f2;
-            span_state(h, v, B, first, q, qd, qdd);
+            poei_opt_node_state(v->P, n, p, first, B, 1, q, qd, qdd);
             if ((st = node_jacobian(h, v, B, q, qd, qdd)) != POE_OK)
                 return st;
             if (svalues && h->ixT >= 0) /* dphi/dz = A^T (omega tau), before: */
@@ -646,7 +631,7 @@ static poe_status torque_rows(poe_nlp_hessian *h, const poe_nlp_view *v, int k,
         B[p + 1 + r] = Bs[p + 1 + r] / T;
         B[2 * (p + 1) + r] = Bs[2 * (p + 1) + r] / (T * T);
     }
-    span_state(h, v, B, first, q, qd, qdd);
+    poei_opt_node_state(v->P, n, p, first, B, 1, q, qd, qdd);
     if ((st = node_derivatives(h, v, q, qd, qdd, tau)) != POE_OK ||
         (st = node_curvature(h, v, B, q, qd, qdd, g)) != POE_OK)
         return st;
@@ -711,7 +696,7 @@ static int at_bound(const poe_nlp_hessian *h, const double *x, int c)
 static int positive_definite(poe_nlp_hessian *h, const double *x, const double *values)
 {
     double *L = h->dense, dmax = 0;
-    int nf = 0, z, c, r, i, j, k;
+    int nf = 0, z, c, r, i;
     for (c = 0; c < h->nx; ++c)
         h->free_index[c] = at_bound(h, x, c) ? -1 : nf++;
     memset(L, 0, sizeof(double) * (size_t)(nf * nf));
@@ -725,20 +710,7 @@ static int positive_definite(poe_nlp_hessian *h, const double *x, const double *
         }
     for (i = 0; i < nf; ++i)
         dmax = fmax(dmax, L[i * nf + i]);
-    for (i = 0; i < nf; ++i)
-        for (j = 0; j <= i; ++j) {
-            double s = L[i * nf + j];
-            for (k = 0; k < j; ++k)
-                s -= L[i * nf + k] * L[j * nf + k];
-            if (i == j) {
-                if (!(s > 1e-12 * dmax))
-                    return 0;
-                L[i * nf + i] = sqrt(s);
-            } else {
-                L[i * nf + j] = s / L[j * nf + j];
-            }
-        }
-    return 1;
+    return poei_opt_cholesky(nf, L, 1e-12 * dmax) == POE_OK;
 }
 
 poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double obj_factor,

@@ -9,6 +9,7 @@
 #include "closed.h"
 #include "flight.h"
 #include "nlp_view.h"
+#include "node.h"
 
 #define INF 1e20 /* Ipopt's infinity is 1e19 */
 #define N POE_MAX_JOINTS
@@ -766,19 +767,8 @@ poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad)
 static void state_at(const poe_nlp *nlp, int k, poe_real T, poe_real *q, poe_real *qd,
                      poe_real *qdd)
 {
-    const int n = nlp->tr.n, p = nlp->tr.basis.degree, f = nlp->first[k];
-    const poe_real *B = check_basis(nlp, k);
-    int j, r;
-    for (j = 0; j < n; ++j) {
-        poe_real s0 = 0, s1 = 0, s2 = 0;
-        for (r = 0; r <= p; ++r) {
-            const poe_real x = nlp->P[(f + r) * n + j];
-            s0 += B[r] * x;
-            s1 += B[p + 1 + r] * x;
-            s2 += B[2 * (p + 1) + r] * x;
-        }
-        q[j] = s0, qd[j] = s1 / T, qdd[j] = s2 / (T * T);
-    }
+    poei_opt_node_state(nlp->P, nlp->tr.n, nlp->tr.basis.degree, nlp->first[k],
+                        check_basis(nlp, k), T, q, qd, qdd);
 }
 
 /* The position error (point - target) and orientation error
