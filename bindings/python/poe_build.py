@@ -745,13 +745,7 @@ typedef struct poe_cartesian {
     int link; poe_real point[3]; poe_transform target; int position_axes; int rotation_axes;
     int at_end;
 } poe_cartesian;
-typedef struct poe_closed_chain {
-    int active; int arm_a[3]; int arm_b[3]; poe_transform object; poe_transform grasp_b;
-    poe_transform end_b; int elbow_a; int elbow_b; poe_real start[3]; poe_real goal[3];
-    poe_real elbow_margin; int no_wrench;
-} poe_closed_chain;
-typedef struct poe_opt_problem {
-    const poe_model *model;
+typedef struct poe_opt_trajectory {
     int degree; int control_points; int free_start; int free_end;
     poe_real q_start[...]; poe_real q_end[...];
     const poe_real *initial;
@@ -759,15 +753,45 @@ typedef struct poe_opt_problem {
     int rest_start; int rest_end; int start_velocity_set[...]; int end_velocity_set[...];
     poe_real start_velocity[...]; poe_real end_velocity[...];
     poe_real duration; poe_real duration_min; poe_real duration_max;
-    poe_real effort_weight; poe_real weight[...]; int quadrature_points;
-    poe_real terminal_weight[...]; poe_real terminal_target[...]; poe_real passive_weight;
-    int passive_integrate; int flight_steps; poe_closed_chain closed;
-    int position_limits; int velocity_limits; int torque_limits; int check_points;
+    ...;
+} poe_opt_trajectory;
+typedef struct poe_opt_cost {
+    poe_real effort; poe_real weights[...]; int quadrature_points;
+    poe_real terminal_weight[...]; poe_real terminal_target[...]; poe_real passive;
+    poe_real payload;
+    ...;
+} poe_opt_cost;
+typedef struct poe_opt_limits {
+    int position; int velocity; int torque; int check_points;
+    ...;
+} poe_opt_limits;
+typedef struct poe_opt_payload {
+    int link; poe_inertia unit; poe_real mass; poe_real min; poe_real max;
+    ...;
+} poe_opt_payload;
+typedef struct poe_opt_drives {
+    int enabled; poe_real armature[...]; poe_real viscous[...]; poe_real coulomb[...];
+    poe_real coulomb_speed;
+    ...;
+} poe_opt_drives;
+#define POE_PATH_SPLINES ...
+#define POE_PATH_INTEGRATED ...
+#define POE_PATH_CLOSED_CHAIN ...
+typedef struct poe_opt_integrated {
+    int steps;
+    ...;
+} poe_opt_integrated;
+typedef struct poe_closed_chain {
+    int arm_a[3]; int arm_b[3]; poe_transform object; poe_transform grasp_b;
+    poe_transform end_b; int elbow_a; int elbow_b; poe_real start[3]; poe_real goal[3];
+    poe_real elbow_margin; int no_wrench;
+} poe_closed_chain;
+typedef struct poe_opt_problem {
+    const poe_model *model;
+    poe_opt_trajectory trajectory; poe_opt_cost cost; poe_opt_limits limits;
     int ncartesian; poe_cartesian cartesian[...];
-    int payload_link; poe_inertia payload_unit;
-    poe_real payload_mass; poe_real payload_min; poe_real payload_max; poe_real payload_weight;
-    int drives; poe_real armature[...]; poe_real viscous[...]; poe_real coulomb[...];
-    poe_real coulomb_eps;
+    poe_opt_payload payload; poe_opt_drives drives;
+    int path; poe_opt_integrated integrated; poe_closed_chain closed;
     ...;
 } poe_opt_problem;
 typedef struct poe_opt_options {

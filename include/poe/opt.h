@@ -5,7 +5,7 @@
  * interior control points, free end), then the duration T if it is free,
  * then the payload mass if there is a payload. Cost:
  *
- *   effort_weight J(P, T) + passive_weight Jp(P, T) + Phi(q(T)) - payload_weight m_payload
+ *   cost.effort J(P, T) + cost.passive Jp(P, T) + Phi(q(T)) - cost.payload m_payload
  *
  * with J the effort of poe/effort.h (drive terms included when enabled) and
  * Phi = 1/2 sum_j terminal_weight_j (q_j(T) - terminal_target_j)^2.
@@ -18,8 +18,8 @@
  * RNEA derivatives, and dtau/dm = RNEA of the payload's unit inertia.
  *
  * Payload model: a rigid body of fixed shape whose inertia scales with its
- * mass, m * payload_unit (the inertia of 1 kg of it in the link's frame),
- * added to link payload_link; since RNEA is linear in the inertia,
+ * mass, m * payload.unit (the inertia of 1 kg of it in the link's frame),
+ * added to link payload.link; since RNEA is linear in the inertia,
  * tau = tau_0 + m tau_unit, and the mass is one more variable.
  *
  * This library allocates (Ipopt does); the core (libpoe) stays free of it. */
@@ -42,37 +42,8 @@ typedef struct poe_cartesian {
     int           at_end;       /* 0: at t = 0 (needs a free start), 1: at t = T (free end) */
 } poe_cartesian;
 
-/* A closed chain of two planar 3R arms holding one object (libpoe/opt/
- * closed.c; docs/closed_chains.md). All six joints turn about y and the
- * motion is in the x-z plane. The object is fixed to arm A's last link; the
- * loop is cut where arm B holds it. The variables are the object's path, a
- * rest-to-rest B-spline of its planar pose (x, z, angle about y): both
- * arms follow it by closed-form inverse kinematics, so the loop is closed
- * at every instant. The wrench (force x, force z, moment about y, in the
- * base frame) arm B applies to the object at the cut — the internal force
- * that the over-actuated pair leaves free — is a B-spline on the same
- * basis, optimized exactly for each path (the torques are linear in it: a
- * linear least-squares problem). Reach rows keep both elbows away from
- * stretched and folded at the effort's quadrature nodes. */
-typedef struct poe_closed_chain {
-    int           active;
-    int           arm_a[3], arm_b[3]; /* joint indices: shoulder, elbow, wrist (a chain) */
-    poe_transform object;  /* the object's frame in arm A's last link frame */
-    poe_transform grasp_b; /* where arm B holds the object, in the object frame */
-    poe_transform end_b;   /* the frame of arm B's last link that is held there */
-    int           elbow_a, elbow_b; /* inverse kinematics branch: the sign of the
-                                       elbow's relative angle (+1 or -1) */
-    poe_real      start[3], goal[3]; /* the object's pose (x, z, angle) at 0 and T */
-    poe_real      elbow_margin; /* keep both elbows this far [rad] from stretched and
-                                   folded (at the effort's quadrature nodes); 0: 0.1 */
-    int           no_wrench;    /* 1: arm B applies no wrench to the object, arm A carries
-                                   it alone (the internal force's starting guess in the
-                                   paper); 0: the best internal wrench for the path */
-} poe_closed_chain;
-
-typedef struct poe_opt_problem {
-    const poe_model *model;     /* validated; gravity, limits and passive flags come from it */
-    /* trajectory */
+/* The paths: the variables' B-splines, their ends and the duration. */
+typedef struct poe_opt_trajectory {
     int            degree;          /* 3 or 5 */
     int            control_points;  /* per joint, the repeated ends included */
     int            free_start, free_end;
@@ -89,37 +60,100 @@ typedef struct poe_opt_problem {
                                    or m/s]: equality constraints on qd_j(0), qd_j(T) */
     poe_real       duration;    /* T [s], the initial guess when free */
     poe_real       duration_min, duration_max; /* T free within them when min < max */
-    /* cost */
-    poe_real       effort_weight;
-    poe_real       weight[POE_MAX_JOINTS];     /* w_j in J */
-    int            quadrature_points;          /* Gauss-Legendre points per knot span */
-    poe_real       terminal_weight[POE_MAX_JOINTS], terminal_target[POE_MAX_JOINTS];
-    poe_real       passive_weight; /* weight on Jp = integral 1/2 |tau_passive|^2 dt: with
-                                   the zero-torque rows at the check times, it keeps the
-                                   passive torques small between them too */
-    int            passive_integrate; /* 1: the passive joints are not B-splines held to zero
-                                   torque at the check times but integrated (RK4) from their
-                                   start and start_velocity under zero torque: the hybrid
-                                   dynamics (libpoe/opt/flight.c); J is integrated with them.
-                                   Needs a fixed duration and start, no drives, velocity or
-                                   torque limits or Cartesian constraints */
-    int            flight_steps;   /* RK4 steps over [0, T]; 0: T / 5 ms */
-    poe_closed_chain closed;       /* a closed chain (then the trajectory's degree, control
-                                   points and duration are the object path's, and only the
-                                   effort and the duration's value are used) */
-    /* constraints */
-    int            position_limits, velocity_limits, torque_limits;
-    int            check_points;   /* K >= 2 */
-    int            ncartesian;
-    poe_cartesian  cartesian[POE_MAX_CARTESIAN];
-    /* payload */
-    int            payload_link;   /* -1: none */
-    poe_inertia    payload_unit;
-    poe_real       payload_mass, payload_min, payload_max, payload_weight;
-    /* drives: armature and friction (poe/actuator.h) in torques and effort */
-    int            drives;
-    poe_real       armature[POE_MAX_JOINTS], viscous[POE_MAX_JOINTS], coulomb[POE_MAX_JOINTS];
-    poe_real       coulomb_eps;
+} poe_opt_trajectory;
+
+/* The weights of the cost (see the top of the file). */
+typedef struct poe_opt_cost {
+    poe_real effort;                          /* on J */
+    poe_real weights[POE_MAX_JOINTS];         /* w_j inside J */
+    int      quadrature_points;               /* Gauss-Legendre points per knot span */
+    poe_real terminal_weight[POE_MAX_JOINTS], terminal_target[POE_MAX_JOINTS]; /* Phi */
+    poe_real passive;  /* on Jp = integral 1/2 |tau_passive|^2 dt: with the zero-torque rows
+                          at the check times, it keeps the passive torques small between them */
+    poe_real payload;  /* on the payload mass, subtracted [1/kg] */
+} poe_opt_cost;
+
+/* The constraints on joint positions, velocities and torques, from the
+ * model's limits. */
+typedef struct poe_opt_limits {
+    int position, velocity, torque; /* 1: on */
+    int check_points;               /* K >= 2 check times of the velocity and torque rows */
+} poe_opt_limits;
+
+/* A payload of fixed shape and free mass on one link. */
+typedef struct poe_opt_payload {
+    int         link;             /* -1: none */
+    poe_inertia unit;             /* the inertia of 1 kg of it in the link's frame */
+    poe_real    mass, min, max;   /* [kg]: the initial mass and its bounds */
+} poe_opt_payload;
+
+/* Armature and friction (poe/actuator.h) in the torques and the effort. */
+typedef struct poe_opt_drives {
+    int      enabled;
+    poe_real armature[POE_MAX_JOINTS], viscous[POE_MAX_JOINTS], coulomb[POE_MAX_JOINTS];
+    poe_real coulomb_speed;      /* the tanh smoothing speed [rad/s or m/s] */
+} poe_opt_drives;
+
+/* How the variables become the motion (poe_opt_problem.path). */
+#define POE_PATH_SPLINES          0 /* every joint a B-spline (the default) */
+#define POE_PATH_INTEGRATED       1 /* the passive joints integrated (RK4) from their start
+                                       and start_velocity under zero torque, the hybrid
+                                       dynamics (libpoe/opt/flight.c), the actuated ones
+                                       B-splines; J is integrated with them. Needs a fixed
+                                       duration and start, no payload, drives, velocity or
+                                       torque limits or Cartesian constraints */
+#define POE_PATH_CLOSED_CHAIN     2 /* a closed chain (poe_closed_chain): the variables are
+                                       the object's path; the trajectory's degree, control
+                                       points and duration are its, and only the effort's
+                                       weights are used */
+
+/* The settings of POE_PATH_INTEGRATED. */
+typedef struct poe_opt_integrated {
+    int steps;                   /* RK4 steps over [0, T]; 0: T / 5 ms */
+} poe_opt_integrated;
+
+/* The settings of POE_PATH_CLOSED_CHAIN: two planar 3R arms holding one
+ * object (libpoe/opt/closed.c; docs/closed_chains.md). All six joints turn
+ * about y and the motion is in the x-z plane. The object is fixed to arm
+ * A's last link; the loop is cut where arm B holds it. The variables are
+ * the object's path, a rest-to-rest B-spline of its planar pose (x, z,
+ * angle about y): both arms follow it by closed-form inverse kinematics, so
+ * the loop is closed at every instant. The wrench (force x, force z, moment
+ * about y, in the base frame) arm B applies to the object at the cut — the
+ * internal force that the over-actuated pair leaves free — is a B-spline on
+ * the same basis, optimized exactly for each path (the torques are linear
+ * in it: a linear least-squares problem). Reach rows keep both elbows away
+ * from stretched and folded at the effort's quadrature nodes. */
+typedef struct poe_closed_chain {
+    int           arm_a[3], arm_b[3]; /* joint indices: shoulder, elbow, wrist (a chain) */
+    poe_transform object;  /* the object's frame in arm A's last link frame */
+    poe_transform grasp_b; /* where arm B holds the object, in the object frame */
+    poe_transform end_b;   /* the frame of arm B's last link that is held there */
+    int           elbow_a, elbow_b; /* inverse kinematics branch: the sign of the
+                                       elbow's relative angle (+1 or -1) */
+    poe_real      start[3], goal[3]; /* the object's pose (x, z, angle) at 0 and T */
+    poe_real      elbow_margin; /* keep both elbows this far [rad] from stretched and
+                                   folded (at the effort's quadrature nodes); 0: 0.1 */
+    int           no_wrench;    /* 1: arm B applies no wrench to the object, arm A carries
+                                   it alone (the internal force's starting guess in the
+                                   paper); 0: the best internal wrench for the path */
+} poe_closed_chain;
+
+/* The problem: what every parameterization shares, then the
+ * parameterization and its own settings. */
+typedef struct poe_opt_problem {
+    const poe_model   *model;      /* validated; gravity, limits and passive flags come
+                                      from it */
+    poe_opt_trajectory trajectory;
+    poe_opt_cost       cost;
+    poe_opt_limits     limits;
+    int                ncartesian; /* Cartesian constraints at an end */
+    poe_cartesian      cartesian[POE_MAX_CARTESIAN];
+    poe_opt_payload    payload;
+    poe_opt_drives     drives;
+    int                path;       /* POE_PATH_SPLINES, _INTEGRATED or _CLOSED_CHAIN */
+    poe_opt_integrated integrated; /* path == POE_PATH_INTEGRATED */
+    poe_closed_chain   closed;     /* path == POE_PATH_CLOSED_CHAIN */
 } poe_opt_problem;
 
 typedef struct poe_opt_options {
@@ -132,9 +166,8 @@ typedef struct poe_opt_options {
     int    derivative_test;   /* 1: Ipopt's first-order derivative test */
     int    lbfgs_history;     /* pairs kept by the limited-memory quasi-Newton Hessian (the
                                  paper's method); 0 (the default): twice the number of
-                                 variables, at least 50 and at most 200 (fewer than the
-                                 variables left the 72-variable humanoid unconverged after
-                                 2000 iterations; twice as many converges in 146) */
+                                 variables, at least 50 and at most 200 (bench/README.md
+                                 has the measurements behind it) */
     const char *ipopt;        /* NULL, or more Ipopt options: lines "name value" (an integer,
                                  a number or a string, tried in that order) */
     /* called at each iteration; return 0 to stop (status User_Requested_Stop) */
@@ -142,8 +175,8 @@ typedef struct poe_opt_options {
     void  *user;
     int    hessian;           /* POE_HESSIAN_LIMITED_MEMORY by default (the paper's
                                  method). AUTO: NEWTON where poe_nlp_hessian_complete
-                                 (no Cartesian rows), the gradients exact, no passive
-                                 joint integrated and no closed chain; else LIMITED_MEMORY.
+                                 (every joint a B-spline, no Cartesian rows) and the
+                                 gradients exact; else LIMITED_MEMORY.
                                  GAUSS_NEWTON and NEWTON with Cartesian rows leave their
                                  curvature out (poe_nlp_hessian_values) */
 } poe_opt_options;
@@ -162,19 +195,21 @@ typedef struct poe_opt_result {
     int         iterations;
     double      solve_time;    /* wall clock [s] */
     double      duration, payload;
-    int         hessian;       /* the Hessian used: POE_HESSIAN_LIMITED_MEMORY or _GAUSS_NEWTON */
+    int         hessian;       /* the Hessian used: a POE_HESSIAN_ value other than AUTO */
 } poe_opt_result;
-
-/* Options: tol 1e-8, 3000 iterations, 600 s, silent, exact derivatives,
- * automatic history. The low-rank quasi-Newton update is folded into the factored
- * KKT system (Ipopt's limited_memory_aug_solver = extended): one solve per
- * step instead of two per stored pair, about 5x faster per iteration here. */
 
 /* Fills a problem with defaults for model m: cubic, 8 control points, fixed
  * ends at 0, T = 1 s fixed, effort weight 1, w = 1, 8 quadrature points, no
  * terminal cost, position limits on, other limits off, 50 check points, no
- * payload (link -1), no drives, no Cartesian constraints. */
+ * payload (link -1), no drives, no Cartesian constraints, every joint a
+ * B-spline (POE_PATH_SPLINES). */
 poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m);
+
+/* Options: tol 1e-8, 3000 iterations, 600 s, silent, exact derivatives,
+ * the limited-memory Hessian with the automatic history. The low-rank
+ * quasi-Newton update is folded into the factored KKT system (Ipopt's
+ * limited_memory_aug_solver = extended): one solve per step instead of two
+ * per stored pair. */
 poe_status poe_opt_options_defaults(poe_opt_options *o);
 
 /* The number of variables of the problem, -1 if it is invalid. */
@@ -195,7 +230,7 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
 poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real *P,
                           poe_real *duration, poe_real *payload);
 
-/* With passive_integrate: the motion of a solution x at the integration
+/* With POE_PATH_INTEGRATED: the motion of a solution x at the integration
  * grid, t_k = k T / steps for k = 0..steps: t (steps + 1 values), q, qd,
  * qdd, tau ((steps + 1) x n each; tau is 0 on the passive joints up to
  * rounding). *count receives steps + 1; the arrays must hold max rows. */

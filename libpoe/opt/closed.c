@@ -339,7 +339,7 @@ static void follow(ptf k, cdual P, dual th, cdual V, dual om, cdual Acc, dual al
 static int quadrature_nodes(poe_closed *c)
 {
     const poe_bspline *b = &c->path.basis;
-    const int p = b->degree, Q = c->pb.quadrature_points, n = c->model.n;
+    const int p = b->degree, Q = c->pb.cost.quadrature_points, n = c->model.n;
     const poe_real L = b->knots[b->m] - b->knots[p];
     const poe_real *gx, *gw;
     int span, k, count = 0;
@@ -362,7 +362,7 @@ static int quadrature_nodes(poe_closed *c)
             const poe_real u = (u0 + u1) / 2 + (u1 - u0) / 2 * gx[k];
             poe_bspline_basis(b, u, 2, &c->first[c->nodes],
                               c->B + (size_t)c->nodes * 3 * (size_t)(p + 1));
-            c->wq[c->nodes] = (double)((u1 - u0) / 2 * gw[k] * c->pb.duration / L);
+            c->wq[c->nodes] = (double)((u1 - u0) / 2 * gw[k] * c->pb.trajectory.duration / L);
         }
     }
     return 1;
@@ -401,12 +401,12 @@ poe_closed *poe_closed_create(const poe_opt_problem *pb, poe_status *st, const c
     c->a.from_object = pinverse(obj);
     c->b.from_object = pcompose(grasp, pinverse(end));
     c->cut = grasp;
-    if ((*st = poe_trajectory_init(&c->path, pb->degree, pb->control_points, 3, 0, 0)) !=
+    if ((*st = poe_trajectory_init(&c->path, pb->trajectory.degree, pb->trajectory.control_points, 3, 0, 0)) !=
         POE_OK) {
         *why = "bad degree or number of control points";
         goto fail;
     }
-    m = pb->control_points;
+    m = pb->trajectory.control_points;
     c->nx = poe_trajectory_num_variables(&c->path);
     c->P = malloc(sizeof(poe_real) * 3 * (size_t)m);
     c->W = malloc(sizeof(poe_real) * 3 * (size_t)m);
@@ -546,7 +546,7 @@ static poe_status evaluate(poe_closed *c, int first, const poe_real *B, poe_real
  * internal force for the path: exact variable projection. */
 static poe_status internal_wrench(poe_closed *c)
 {
-    const int n = c->model.n, p = c->path.basis.degree, m = c->pb.control_points, M = 3 * m;
+    const int n = c->model.n, p = c->path.basis.degree, m = c->pb.trajectory.control_points, M = 3 * m;
     const int stride = 3 * (p + 1);
     poe_real q[N], qd[N], qdd[N], tau[N];
     node_state ns;
@@ -560,7 +560,7 @@ static poe_status internal_wrench(poe_closed *c)
     for (v = 0; v < c->nodes; ++v) {
         const poe_real *B = c->B + (size_t)v * stride;
         double *t0 = c->tau0 + (size_t)v * n, *D = c->D + (size_t)v * 3 * n, K[3][3], kt[3];
-        if ((st = evaluate(c, c->first[v], B, c->pb.duration, &ns)) != POE_OK)
+        if ((st = evaluate(c, c->first[v], B, c->pb.trajectory.duration, &ns)) != POE_OK)
             return st;
         for (j = 0; j < n; ++j)
             q[j] = (poe_real)ns.q[j].v, qd[j] = (poe_real)ns.qd[j].v,
@@ -573,7 +573,7 @@ static poe_status internal_wrench(poe_closed *c)
             kt[i] = 0;
         }
         for (j = 0; j < n; ++j) {
-            const double w2 = (double)c->pb.weight[j] * (double)c->pb.weight[j];
+            const double w2 = (double)c->pb.cost.weights[j] * (double)c->pb.cost.weights[j];
             t0[j] = (double)tau[j];
             for (i = 0; i < 3; ++i) {
                 D[j * 3 + i] = ns.dtau_dw[j][i];
@@ -617,8 +617,8 @@ static poe_status unpack(poe_closed *c, const double *x)
  * effort is stationary in the wrench there (the envelope theorem). */
 poe_status poe_closed_effort(poe_closed *c, const double *x, double *J, double *grad)
 {
-    const int n = c->model.n, p = c->path.basis.degree, m = c->pb.control_points;
-    const poe_real T = c->pb.duration;
+    const int n = c->model.n, p = c->path.basis.degree, m = c->pb.trajectory.control_points;
+    const poe_real T = c->pb.trajectory.duration;
     poe_real q[N], qd[N], qdd[N], tau[N], g[N], gq[N], gqd[N], gqdd[N];
     poe_status st;
     node_state ns;
@@ -643,7 +643,7 @@ poe_status poe_closed_effort(poe_closed *c, const double *x, double *J, double *
         if (st != POE_OK)
             return st;
         for (j = 0; j < n; ++j) {
-            const double w = (double)c->pb.weight[j];
+            const double w = (double)c->pb.cost.weights[j];
             tau[j] += (poe_real)ns.tau_ext[j].v;
             g[j] = (poe_real)(w * w * (double)tau[j]);
             e += (double)(g[j] * tau[j]) / 2;
@@ -697,7 +697,7 @@ void poe_closed_bounds(const poe_closed *c, double *gl, double *gu)
 /* The rows (g) and, when J is not NULL, their Jacobian (dense, row-major). */
 static poe_status reach(poe_closed *c, const double *x, double *g, double *J)
 {
-    const int p = c->path.basis.degree, m = c->pb.control_points, nv = c->nx;
+    const int p = c->path.basis.degree, m = c->pb.trajectory.control_points, nv = c->nx;
     poe_real w3[3];
     poe_status st;
     int v, r, i, a, row = 0;
@@ -706,7 +706,7 @@ static poe_status reach(poe_closed *c, const double *x, double *g, double *J)
     for (v = 0; v < c->nodes; ++v) {
         const poe_real *B = c->B + (size_t)v * 3 * (p + 1);
         dual s[ND];
-        path_state(c, c->first[v], B, c->pb.duration, s, w3);
+        path_state(c, c->first[v], B, c->pb.trajectory.duration, s, w3);
         for (a = 0; a < 2; ++a, ++row) {
             const arm *A = a ? &c->b : &c->a;
             const cdual r0 = cmul(cexpi(s[2]), cconst(A->from_object.tz, A->from_object.tx));
@@ -744,7 +744,7 @@ poe_status poe_closed_samples(poe_closed *c, const double *x, int count, const p
                               poe_real *wrench)
 {
     const int n = c->model.n;
-    const poe_real T = c->pb.duration;
+    const poe_real T = c->pb.trajectory.duration;
     poe_real B[3 * (POE_MAX_DEGREE + 1)];
     node_state ns;
     poe_status st;

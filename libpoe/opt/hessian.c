@@ -168,10 +168,10 @@ poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, int second_order, poe_stat
     if (!nlp)
         return *why = "no NLP", *status = POE_ERR_NULL, NULL;
     poe_nlp_view_of(nlp, &v);
-    if (v.pb->passive_integrate)
+    if ((v.pb->path == POE_PATH_INTEGRATED))
         return *why = "the Gauss-Newton Hessian does not cover integrated passive joints",
                *status = POE_ERR_ARGUMENT, NULL;
-    if (v.pb->closed.active) /* closed.c's variables are the object's path */
+    if ((v.pb->path == POE_PATH_CLOSED_CHAIN)) /* closed.c's variables are the object's path */
         return *why = "the Gauss-Newton Hessian does not cover closed chains",
                *status = POE_ERR_ARGUMENT, NULL;
     if (!(h = calloc(1, sizeof *h)))
@@ -353,7 +353,7 @@ static poe_status node_jacobian(poe_nlp_hessian *h, const poe_nlp_view *v, const
     for (j = 0; j < n; ++j) {
         const poe_real w = cfg->weight ? cfg->weight[j] : 1;
         const double omega = h->omega[j] =
-            sqrt(v->model->passive[j] ? pb->passive_weight : pb->effort_weight * w * w);
+            sqrt(v->model->passive[j] ? pb->cost.passive : pb->cost.effort * w * w);
         double *row = h->A + j * nc;
         const poe_real *gq = h->dq + j * n, *gqd = h->dqd + j * n, *gqdd = h->dqdd + j * n;
         /* dtau_j/dp_(first + r, l) */
@@ -743,7 +743,7 @@ poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double ob
         for (j = 0; j < h->n; ++j) { /* Phi: on the last control point */
             const int c = h->var[(h->m - 1) * h->n + j];
             if (c >= 0)
-                values[position(h, c, c)] += obj_factor * v.pb->terminal_weight[j];
+                values[position(h, c, c)] += obj_factor * v.pb->cost.terminal_weight[j];
         }
     }
     if (!curvature) {

@@ -36,8 +36,8 @@ struct poe_nlp {
     int *first;             /* check time k: first nonzero basis function, and its basis */
     poe_real *B;            /* (K) x 3 x (p + 1), derivatives in s */
     poe_real *P, *G, *Gp, *xr;
-    poe_closed *closed;     /* with pb.closed.active: the closed chain's NLP */
-    poe_flight flight;      /* with pb.passive_integrate */
+    poe_closed *closed;     /* with (pb.path == POE_PATH_CLOSED_CHAIN): the closed chain's NLP */
+    poe_flight flight;      /* with (pb.path == POE_PATH_INTEGRATED) */
     double *fwork, *dqT;    /* its scratch, and dq(T)/dx (n x nxt) */
 };
 
@@ -55,18 +55,18 @@ poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m)
         return POE_ERR_NULL;
     memset(pb, 0, sizeof *pb);
     pb->model = m;
-    pb->degree = 3;
-    pb->control_points = 8;
-    pb->duration = pb->duration_min = pb->duration_max = 1;
-    pb->effort_weight = 1;
-    pb->quadrature_points = 8;
-    pb->position_limits = 1;
-    pb->check_points = 50;
-    pb->payload_link = -1;
-    pb->coulomb_eps = (poe_real)0.05;
-    pb->rest_start = pb->rest_end = 1;
+    pb->trajectory.degree = 3;
+    pb->trajectory.control_points = 8;
+    pb->trajectory.duration = pb->trajectory.duration_min = pb->trajectory.duration_max = 1;
+    pb->cost.effort = 1;
+    pb->cost.quadrature_points = 8;
+    pb->limits.position = 1;
+    pb->limits.check_points = 50;
+    pb->payload.link = -1;
+    pb->drives.coulomb_speed = (poe_real)0.05;
+    pb->trajectory.rest_start = pb->trajectory.rest_end = 1;
     for (j = 0; j < N; ++j)
-        pb->weight[j] = 1;
+        pb->cost.weights[j] = 1;
     return POE_OK;
 }
 
@@ -84,7 +84,7 @@ poe_status poe_opt_options_defaults(poe_opt_options *o)
 
 static int duration_free(const poe_opt_problem *pb)
 {
-    return pb->duration_min < pb->duration_max;
+    return pb->trajectory.duration_min < pb->trajectory.duration_max;
 }
 
 poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
@@ -100,72 +100,72 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
     if ((st = poe_model_validate(pb->model)) != POE_OK)
         return *why = "the model is not valid (poe_model_validate)", st;
     n = pb->model->n;
-    if (pb->degree != 3 && pb->degree != 5)
+    if (pb->trajectory.degree != 3 && pb->trajectory.degree != 5)
         return *why = "degree must be 3 or 5", POE_ERR_ARGUMENT;
-    if ((pb->rest_start != 0 && pb->rest_start != 1) || (pb->rest_end != 0 && pb->rest_end != 1))
+    if ((pb->trajectory.rest_start != 0 && pb->trajectory.rest_start != 1) || (pb->trajectory.rest_end != 0 && pb->trajectory.rest_end != 1))
         return *why = "rest_start and rest_end must be 0 or 1", POE_ERR_ARGUMENT;
-    if (pb->control_points < pb->degree + 1 || pb->control_points > POE_MAX_CONTROL_POINTS ||
-        pb->control_points < pb->degree + 1 + (pb->degree == 5))
+    if (pb->trajectory.control_points < pb->trajectory.degree + 1 || pb->trajectory.control_points > POE_MAX_CONTROL_POINTS ||
+        pb->trajectory.control_points < pb->trajectory.degree + 1 + (pb->trajectory.degree == 5))
         return *why = "control_points out of range (at least degree + 1, at most POE_MAX_CONTROL_POINTS)",
                POE_ERR_SIZE;
-    if (!(pb->duration > 0) || !isfinite(pb->duration))
+    if (!(pb->trajectory.duration > 0) || !isfinite(pb->trajectory.duration))
         return *why = "duration must be positive", POE_ERR_ARGUMENT;
-    if (duration_free(pb) && (!(pb->duration_min > 0) || !isfinite(pb->duration_max) ||
-                              pb->duration < pb->duration_min || pb->duration > pb->duration_max))
+    if (duration_free(pb) && (!(pb->trajectory.duration_min > 0) || !isfinite(pb->trajectory.duration_max) ||
+                              pb->trajectory.duration < pb->trajectory.duration_min || pb->trajectory.duration > pb->trajectory.duration_max))
         return *why = "duration bounds must be positive and contain the initial duration",
                POE_ERR_ARGUMENT;
-    if (pb->quadrature_points < 1 || pb->quadrature_points > POE_MAX_GAUSS_POINTS)
+    if (pb->cost.quadrature_points < 1 || pb->cost.quadrature_points > POE_MAX_GAUSS_POINTS)
         return *why = "quadrature_points out of range", POE_ERR_SIZE;
-    if (pb->check_points < 2 || pb->check_points > 100000)
+    if (pb->limits.check_points < 2 || pb->limits.check_points > 100000)
         return *why = "check_points must be at least 2", POE_ERR_SIZE;
-    if (pb->closed.active &&
-        (duration_free(pb) || pb->free_start || pb->free_end || pb->payload_link >= 0 ||
-         pb->drives || pb->velocity_limits || pb->torque_limits || pb->ncartesian ||
-         pb->passive_integrate || !pb->rest_start || !pb->rest_end))
+    if ((pb->path == POE_PATH_CLOSED_CHAIN) &&
+        (duration_free(pb) || pb->trajectory.free_start || pb->trajectory.free_end || pb->payload.link >= 0 ||
+         pb->drives.enabled || pb->limits.velocity || pb->limits.torque || pb->ncartesian ||
+         (pb->path == POE_PATH_INTEGRATED) || !pb->trajectory.rest_start || !pb->trajectory.rest_end))
         return *why = "a closed chain supports a fixed duration and the effort only (no free "
                       "ends or duration, payload, drives, limits rows, Cartesian constraints)",
                POE_ERR_ARGUMENT;
     for (j = 0; j < n; ++j) {
-        if (pb->closed.active)
+        if ((pb->path == POE_PATH_CLOSED_CHAIN))
             break; /* its joints follow the object: start, end and limits do not apply */
-        if (!isfinite(pb->q_start[j]) || !isfinite(pb->q_end[j]) || !isfinite(pb->weight[j]) ||
-            !isfinite(pb->terminal_weight[j]) || !isfinite(pb->terminal_target[j]))
+        if (!isfinite(pb->trajectory.q_start[j]) || !isfinite(pb->trajectory.q_end[j]) || !isfinite(pb->cost.weights[j]) ||
+            !isfinite(pb->cost.terminal_weight[j]) || !isfinite(pb->cost.terminal_target[j]))
             return *why = "non-finite start, end, weight or terminal target", POE_ERR_NONFINITE;
-        if (pb->position_limits &&
-            (pb->q_start[j] < pb->model->lower[j] || pb->q_start[j] > pb->model->upper[j]))
+        if (pb->limits.position &&
+            (pb->trajectory.q_start[j] < pb->model->lower[j] || pb->trajectory.q_start[j] > pb->model->upper[j]))
             return *why = "the start configuration is outside the joint limits", POE_ERR_LIMITS;
-        if (pb->position_limits &&
-            (pb->q_end[j] < pb->model->lower[j] || pb->q_end[j] > pb->model->upper[j]))
+        if (pb->limits.position &&
+            (pb->trajectory.q_end[j] < pb->model->lower[j] || pb->trajectory.q_end[j] > pb->model->upper[j]))
             return *why = "the end configuration is outside the joint limits", POE_ERR_LIMITS;
-        if (pb->locked[j] != 0 && pb->locked[j] != 1)
+        if (pb->trajectory.locked[j] != 0 && pb->trajectory.locked[j] != 1)
             return *why = "locked flags must be 0 or 1", POE_ERR_ARGUMENT;
-        if (pb->locked[j] && pb->q_end[j] != pb->q_start[j])
+        if (pb->trajectory.locked[j] && pb->trajectory.q_end[j] != pb->trajectory.q_start[j])
             return *why = "a locked joint must end where it starts", POE_ERR_ARGUMENT;
-        if ((pb->start_velocity_set[j] && pb->rest_start) ||
-            (pb->end_velocity_set[j] && pb->rest_end))
+        if ((pb->trajectory.start_velocity_set[j] && pb->trajectory.rest_start) ||
+            (pb->trajectory.end_velocity_set[j] && pb->trajectory.rest_end))
             return *why = "a velocity is given at an end that is at rest", POE_ERR_ARGUMENT;
-        if (!isfinite(pb->start_velocity[j]) || !isfinite(pb->end_velocity[j]))
+        if (!isfinite(pb->trajectory.start_velocity[j]) || !isfinite(pb->trajectory.end_velocity[j]))
             return *why = "non-finite boundary velocity", POE_ERR_NONFINITE;
     }
-    if (pb->payload_link >= n || pb->payload_link < -1)
+    if (pb->payload.link >= n || pb->payload.link < -1)
         return *why = "payload_link is not a link of the model", POE_ERR_SIZE;
-    if (pb->payload_link >= 0) {
-        if ((st = poe_inertia_check(&pb->payload_unit)) != POE_OK || !(pb->payload_unit.m > 0))
+    if (pb->payload.link >= 0) {
+        if ((st = poe_inertia_check(&pb->payload.unit)) != POE_OK || !(pb->payload.unit.m > 0))
             return *why = "the payload's unit inertia is not physical", POE_ERR_INERTIA;
-        if (!(pb->payload_min >= 0) || !(pb->payload_min <= pb->payload_max) ||
-            !isfinite(pb->payload_max) || pb->payload_mass < pb->payload_min ||
-            pb->payload_mass > pb->payload_max)
+        if (!(pb->payload.min >= 0) || !(pb->payload.min <= pb->payload.max) ||
+            !isfinite(pb->payload.max) || pb->payload.mass < pb->payload.min ||
+            pb->payload.mass > pb->payload.max)
             return *why = "payload bounds must satisfy 0 <= min <= mass <= max", POE_ERR_LIMITS;
     }
-    if (!isfinite(pb->passive_weight) || pb->passive_weight < 0)
-        return *why = "passive_weight must be finite and >= 0", POE_ERR_ARGUMENT;
-    if (pb->drives && pb->coulomb_eps <= 0)
-        return *why = "coulomb_eps must be positive", POE_ERR_ARGUMENT;
-    if (pb->passive_integrate != 0 && pb->passive_integrate != 1)
-        return *why = "passive_integrate must be 0 or 1", POE_ERR_ARGUMENT;
-    if (pb->passive_integrate &&
-        (duration_free(pb) || pb->free_start || pb->drives || pb->velocity_limits ||
-         pb->torque_limits || pb->ncartesian || pb->flight_steps < 0))
+    if (!isfinite(pb->cost.passive) || pb->cost.passive < 0)
+        return *why = "the passive weight (cost.passive) must be finite and >= 0", POE_ERR_ARGUMENT;
+    if (pb->drives.enabled && pb->drives.coulomb_speed <= 0)
+        return *why = "the drives' coulomb_speed must be positive", POE_ERR_ARGUMENT;
+    if (pb->path < POE_PATH_SPLINES || pb->path > POE_PATH_CLOSED_CHAIN)
+        return *why = "path must be POE_PATH_SPLINES, _INTEGRATED or _CLOSED_CHAIN", POE_ERR_ARGUMENT;
+    if ((pb->path == POE_PATH_INTEGRATED) &&
+        (duration_free(pb) || pb->trajectory.free_start || pb->drives.enabled || pb->limits.velocity ||
+         pb->limits.torque || pb->ncartesian || pb->integrated.steps < 0))
         return *why = "integrated passive joints need a fixed duration and start, and no "
                       "drives, velocity or torque limits or Cartesian constraints",
                POE_ERR_ARGUMENT;
@@ -176,7 +176,7 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
         if (k->link < 0 || k->link >= n)
             return *why = "a Cartesian constraint names a link the model does not have",
                    POE_ERR_SIZE;
-        if (k->at_end ? !pb->free_end : !pb->free_start)
+        if (k->at_end ? !pb->trajectory.free_end : !pb->trajectory.free_start)
             return *why = "a Cartesian constraint at an end needs that end to be free",
                    POE_ERR_ARGUMENT;
         if (k->position_axes < 0 || k->position_axes > 7 || k->rotation_axes < 0 ||
@@ -190,9 +190,9 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
 /* The trajectory of a checked problem. */
 static poe_status init_trajectory(const poe_opt_problem *pb, poe_trajectory *tr)
 {
-    const poe_status st = poe_trajectory_init(tr, pb->degree, pb->control_points,
-                                              pb->model->n, pb->free_start, pb->free_end);
-    return st != POE_OK ? st : poe_trajectory_set_rest(tr, pb->rest_start, pb->rest_end);
+    const poe_status st = poe_trajectory_init(tr, pb->trajectory.degree, pb->trajectory.control_points,
+                                              pb->model->n, pb->trajectory.free_start, pb->trajectory.free_end);
+    return st != POE_OK ? st : poe_trajectory_set_rest(tr, pb->trajectory.rest_start, pb->trajectory.rest_end);
 }
 
 int poe_opt_num_variables(const poe_opt_problem *pb)
@@ -200,13 +200,13 @@ int poe_opt_num_variables(const poe_opt_problem *pb)
     poe_trajectory tr;
     if (poe_opt_check(pb, NULL) != POE_OK)
         return -1;
-    if (pb->closed.active) /* the object's path (3 curves) */
-        return poe_trajectory_init(&tr, pb->degree, pb->control_points, 3, 0, 0) != POE_OK
+    if ((pb->path == POE_PATH_CLOSED_CHAIN)) /* the object's path (3 curves) */
+        return poe_trajectory_init(&tr, pb->trajectory.degree, pb->trajectory.control_points, 3, 0, 0) != POE_OK
                    ? -1
                    : poe_trajectory_num_variables(&tr);
     if (init_trajectory(pb, &tr) != POE_OK)
         return -1;
-    return poe_trajectory_num_variables(&tr) + duration_free(pb) + (pb->payload_link >= 0);
+    return poe_trajectory_num_variables(&tr) + duration_free(pb) + (pb->payload.link >= 0);
 }
 
 static void add_row(poe_nlp *nlp, int kind, int joint, int index, double lo, double hi)
@@ -224,30 +224,30 @@ static void enumerate_rows(poe_nlp *nlp)
 {
     const poe_opt_problem *pb = &nlp->pb;
     const poe_model *m = pb->model;
-    const int K = pb->check_points;
+    const int K = pb->limits.check_points;
     int k, j, c, a;
     nlp->ng = 0;
     for (k = 0; k < K; ++k) {
         /* at an end: the given velocity, else the limit unless at rest */
         const int end = k == 0 ? 1 : (k == K - 1 ? 2 : 0);
-        const int rest = end == 1 ? pb->rest_start : (end == 2 ? pb->rest_end : 0);
+        const int rest = end == 1 ? pb->trajectory.rest_start : (end == 2 ? pb->trajectory.rest_end : 0);
         for (j = 0; j < m->n; ++j) {
-            const int set = end == 1 ? pb->start_velocity_set[j]
-                                     : (end == 2 ? pb->end_velocity_set[j] : 0);
-            if (pb->passive_integrate && m->passive[j])
+            const int set = end == 1 ? pb->trajectory.start_velocity_set[j]
+                                     : (end == 2 ? pb->trajectory.end_velocity_set[j] : 0);
+            if ((pb->path == POE_PATH_INTEGRATED) && m->passive[j])
                 continue; /* integrated: their start is their initial state */
-            const poe_real v = end == 1 ? pb->start_velocity[j] : pb->end_velocity[j];
+            const poe_real v = end == 1 ? pb->trajectory.start_velocity[j] : pb->trajectory.end_velocity[j];
             if (set)
                 add_row(nlp, POE_ROW_VELOCITY, j, k, v, v);
-            else if (pb->velocity_limits && !rest && isfinite(m->velocity[j]))
+            else if (pb->limits.velocity && !rest && isfinite(m->velocity[j]))
                 add_row(nlp, POE_ROW_VELOCITY, j, k, -m->velocity[j], m->velocity[j]);
         }
-        if (pb->torque_limits)
+        if (pb->limits.torque)
             for (j = 0; j < m->n; ++j)
                 if (!m->passive[j] && isfinite(m->effort[j]))
                     add_row(nlp, POE_ROW_TORQUE, j, k, -m->effort[j], m->effort[j]);
         for (j = 0; j < m->n; ++j)
-            if (m->passive[j] && !pb->passive_integrate)
+            if (m->passive[j] && !(pb->path == POE_PATH_INTEGRATED))
                 add_row(nlp, POE_ROW_PASSIVE, j, k, 0, 0);
     }
     for (c = 0; c < pb->ncartesian; ++c)
@@ -373,35 +373,35 @@ poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *status, const cha
         return *why = "out of memory", *status = POE_ERR_SIZE, NULL;
     nlp->pb = *pb;
     nlp->model = *pb->model;
-    if (pb->closed.active) /* its own variables and rows */
+    if ((pb->path == POE_PATH_CLOSED_CHAIN)) /* its own variables and rows */
         return create_closed(nlp, status, why);
     init_trajectory(pb, &nlp->tr);
     nlp->nxt = poe_trajectory_num_variables(&nlp->tr);
     nlp->nx = nlp->nxt;
     nlp->ixT = duration_free(pb) ? nlp->nx++ : -1;
-    nlp->ixm = pb->payload_link >= 0 ? nlp->nx++ : -1;
-    if (pb->payload_link >= 0) {
-        nlp->link0 = pb->model->G[pb->payload_link];
+    nlp->ixm = pb->payload.link >= 0 ? nlp->nx++ : -1;
+    if (pb->payload.link >= 0) {
+        nlp->link0 = pb->model->G[pb->payload.link];
         nlp->unit = *pb->model;
         memset(nlp->unit.G, 0, sizeof nlp->unit.G);
-        nlp->unit.G[pb->payload_link] = pb->payload_unit;
+        nlp->unit.G[pb->payload.link] = pb->payload.unit;
     }
-    nlp->act.armature = pb->armature;
-    nlp->act.viscous = pb->viscous;
-    nlp->act.coulomb = pb->coulomb;
-    nlp->act.eps = pb->coulomb_eps;
-    nlp->cfg.points = pb->quadrature_points;
-    nlp->cfg.weight = nlp->pb.weight;
-    nlp->cfg.actuators = pb->drives ? &nlp->act : NULL;
-    nlp->cfg.dmodel = pb->payload_link >= 0 ? &nlp->unit : NULL;
+    nlp->act.armature = pb->drives.armature;
+    nlp->act.viscous = pb->drives.viscous;
+    nlp->act.coulomb = pb->drives.coulomb;
+    nlp->act.eps = pb->drives.coulomb_speed;
+    nlp->cfg.points = pb->cost.quadrature_points;
+    nlp->cfg.weight = nlp->pb.cost.weights;
+    nlp->cfg.actuators = pb->drives.enabled ? &nlp->act : NULL;
+    nlp->cfg.dmodel = pb->payload.link >= 0 ? &nlp->unit : NULL;
 
-    K = pb->check_points;
-    p1 = pb->degree + 1;
+    K = pb->limits.check_points;
+    p1 = pb->trajectory.degree + 1;
     nlp->first = malloc(sizeof(int) * (size_t)K);
     nlp->B = malloc(sizeof(poe_real) * (size_t)K * 3 * (size_t)p1);
-    nlp->P = malloc(sizeof(poe_real) * (size_t)pb->control_points * (size_t)pb->model->n);
-    nlp->G = malloc(sizeof(poe_real) * (size_t)pb->control_points * (size_t)pb->model->n);
-    nlp->Gp = malloc(sizeof(poe_real) * (size_t)pb->control_points * (size_t)pb->model->n);
+    nlp->P = malloc(sizeof(poe_real) * (size_t)pb->trajectory.control_points * (size_t)pb->model->n);
+    nlp->G = malloc(sizeof(poe_real) * (size_t)pb->trajectory.control_points * (size_t)pb->model->n);
+    nlp->Gp = malloc(sizeof(poe_real) * (size_t)pb->trajectory.control_points * (size_t)pb->model->n);
     nlp->xr = malloc(sizeof(poe_real) * (size_t)nlp->nx);
     nlp->dense = calloc((size_t)nlp->nx, sizeof(double));
     mark = calloc((size_t)nlp->nx, sizeof(int));
@@ -435,16 +435,16 @@ poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *status, const cha
     }
     enumerate_columns(nlp, mark);
     free(mark);
-    if (pb->passive_integrate) {
+    if ((pb->path == POE_PATH_INTEGRATED)) {
         poe_flight *f = &nlp->flight;
         f->m = &nlp->model;
         f->tr = &nlp->tr;
         f->d = &nlp->d;
-        f->weight = nlp->pb.weight;
-        f->q0 = nlp->pb.q_start;
-        f->qd0 = nlp->pb.start_velocity;
-        f->steps = pb->flight_steps > 0 ? pb->flight_steps
-                                        : (int)ceil((double)pb->duration / 0.005 - 1e-9);
+        f->weight = nlp->pb.cost.weights;
+        f->q0 = nlp->pb.trajectory.q_start;
+        f->qd0 = nlp->pb.trajectory.start_velocity;
+        f->steps = pb->integrated.steps > 0 ? pb->integrated.steps
+                                        : (int)ceil((double)pb->trajectory.duration / 0.005 - 1e-9);
         f->nx = nlp->nxt;
         nlp->fwork = malloc(sizeof(double) * poe_flight_work_size(pb->model->n, nlp->nxt));
         nlp->dqT = malloc(sizeof(double) * (size_t)pb->model->n * (size_t)(nlp->nxt + 1));
@@ -477,21 +477,21 @@ poe_status poe_nlp_bounds(const poe_nlp *nlp, double *xl, double *xu, double *gl
         return POE_OK;
     }
     for (j = 0; j < pb->model->n; ++j) {
-        lo[j] = pb->position_limits ? pb->model->lower[j] : -INFINITY;
-        hi[j] = pb->position_limits ? pb->model->upper[j] : INFINITY;
+        lo[j] = pb->limits.position ? pb->model->lower[j] : -INFINITY;
+        hi[j] = pb->limits.position ? pb->model->upper[j] : INFINITY;
     }
     for (j = 0; j < pb->model->n; ++j)
-        if (pb->locked[j] || (pb->passive_integrate && pb->model->passive[j]))
-            lo[j] = hi[j] = pb->q_start[j]; /* integrated joints: their splines are unused */
+        if (pb->trajectory.locked[j] || ((pb->path == POE_PATH_INTEGRATED) && pb->model->passive[j]))
+            lo[j] = hi[j] = pb->trajectory.q_start[j]; /* integrated joints: their splines are unused */
     poe_trajectory_bounds(&nlp->tr, lo, hi, nlp->xr, nlp->G);
     for (j = 0; j < nlp->nxt; ++j) {
         xl[j] = isfinite(nlp->xr[j]) ? (double)nlp->xr[j] : -INF;
         xu[j] = isfinite(nlp->G[j]) ? (double)nlp->G[j] : INF;
     }
     if (nlp->ixT >= 0)
-        xl[nlp->ixT] = pb->duration_min, xu[nlp->ixT] = pb->duration_max;
+        xl[nlp->ixT] = pb->trajectory.duration_min, xu[nlp->ixT] = pb->trajectory.duration_max;
     if (nlp->ixm >= 0)
-        xl[nlp->ixm] = pb->payload_min, xu[nlp->ixm] = pb->payload_max;
+        xl[nlp->ixm] = pb->payload.min, xu[nlp->ixm] = pb->payload.max;
     for (r = 0; r < nlp->ng; ++r)
         gl[r] = nlp->rows[r].lo, gu[r] = nlp->rows[r].hi;
     return POE_OK;
@@ -508,27 +508,27 @@ poe_status poe_nlp_initial(const poe_nlp *nlp, double *x)
         poe_closed_initial(nlp->closed, x);
         return POE_OK;
     }
-    if (pb->initial) {
+    if (pb->trajectory.initial) {
         for (j = 0; j < nlp->nxt; ++j)
-            nlp->xr[j] = pb->initial[j];
+            nlp->xr[j] = pb->trajectory.initial[j];
     } else {
-        poe_trajectory_straight_line(&nlp->tr, pb->q_start, pb->q_end, nlp->xr);
+        poe_trajectory_straight_line(&nlp->tr, pb->trajectory.q_start, pb->trajectory.q_end, nlp->xr);
     }
     for (j = 0; j < nlp->nxt; ++j)
         x[j] = (double)nlp->xr[j];
-    if (pb->passive_integrate) { /* the unused splines of integrated joints: at their bound */
+    if ((pb->path == POE_PATH_INTEGRATED)) { /* the unused splines of integrated joints: at their bound */
         int i, k;
         for (i = 0; i < nlp->tr.basis.m; ++i)
             for (k = 0; k < pb->model->n; ++k) {
                 const int c = poe_trajectory_variable_index(&nlp->tr, i, k);
                 if (c >= 0 && pb->model->passive[k])
-                    x[c] = (double)pb->q_start[k];
+                    x[c] = (double)pb->trajectory.q_start[k];
             }
     }
     if (nlp->ixT >= 0)
-        x[nlp->ixT] = pb->duration;
+        x[nlp->ixT] = pb->trajectory.duration;
     if (nlp->ixm >= 0)
-        x[nlp->ixm] = pb->payload_mass;
+        x[nlp->ixm] = pb->payload.mass;
     return POE_OK;
 }
 
@@ -546,22 +546,22 @@ static poe_status unpack(poe_nlp *nlp, const double *x, poe_real *T, poe_real *m
             return POE_ERR_NONFINITE;
     for (j = 0; j < nlp->nxt; ++j)
         nlp->xr[j] = (poe_real)x[j];
-    if ((st = poe_trajectory_control_points(&nlp->tr, nlp->xr, pb->q_start, pb->q_end,
+    if ((st = poe_trajectory_control_points(&nlp->tr, nlp->xr, pb->trajectory.q_start, pb->trajectory.q_end,
                                             nlp->P)) != POE_OK)
         return st;
-    *T = nlp->ixT >= 0 ? (poe_real)x[nlp->ixT] : pb->duration;
+    *T = nlp->ixT >= 0 ? (poe_real)x[nlp->ixT] : pb->trajectory.duration;
     *mass = nlp->ixm >= 0 ? (poe_real)x[nlp->ixm] : 0;
     if (!(*T > 0))
         return POE_ERR_ARGUMENT;
     if (nlp->ixm >= 0) {
-        poe_inertia G = pb->payload_unit;
+        poe_inertia G = pb->payload.unit;
         int k;
         G.m *= *mass;
         for (k = 0; k < 3; ++k)
             G.h[k] *= *mass;
         for (k = 0; k < 6; ++k)
             G.I[k] *= *mass;
-        poe_inertia_add(&nlp->link0, &G, &nlp->model.G[pb->payload_link]);
+        poe_inertia_add(&nlp->link0, &G, &nlp->model.G[pb->payload.link]);
     }
     return POE_OK;
 }
@@ -576,25 +576,25 @@ poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real
         return st;
     if (!x)
         return POE_ERR_NULL;
-    if (pb->closed.active) { /* P: the object's path (m x 3) */
+    if ((pb->path == POE_PATH_CLOSED_CHAIN)) { /* P: the object's path (m x 3) */
         if (duration)
-            *duration = pb->duration;
+            *duration = pb->trajectory.duration;
         if (payload)
             *payload = 0;
         if (!P)
             return POE_OK;
-        if ((st = poe_trajectory_init(&tr, pb->degree, pb->control_points, 3, 0, 0)) != POE_OK)
+        if ((st = poe_trajectory_init(&tr, pb->trajectory.degree, pb->trajectory.control_points, 3, 0, 0)) != POE_OK)
             return st;
         return poe_trajectory_control_points(&tr, x, pb->closed.start, pb->closed.goal, P);
     }
     init_trajectory(pb, &tr);
     nxt = poe_trajectory_num_variables(&tr);
-    if (P && (st = poe_trajectory_control_points(&tr, x, pb->q_start, pb->q_end, P)) != POE_OK)
+    if (P && (st = poe_trajectory_control_points(&tr, x, pb->trajectory.q_start, pb->trajectory.q_end, P)) != POE_OK)
         return st;
     if (duration)
-        *duration = duration_free(pb) ? x[nxt] : pb->duration;
+        *duration = duration_free(pb) ? x[nxt] : pb->trajectory.duration;
     if (payload)
-        *payload = pb->payload_link >= 0 ? x[nxt + duration_free(pb)] : 0;
+        *payload = pb->payload.link >= 0 ? x[nxt + duration_free(pb)] : 0;
     return POE_OK;
 }
 
@@ -609,7 +609,7 @@ poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J)
         return poe_closed_effort(nlp->closed, x, J, NULL);
     if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
         return st;
-    if (nlp->pb.passive_integrate) {
+    if ((nlp->pb.path == POE_PATH_INTEGRATED)) {
         poe_real Jf, qT[N];
         if ((st = poe_flight_run(&nlp->flight, nlp->P, T, &Jf, qT, NULL, NULL, NULL)) != POE_OK)
             return st;
@@ -635,16 +635,16 @@ static poe_status flight_cost(poe_nlp *nlp, poe_real T, double *f, double *grad)
     if ((st = poe_flight_run(&nlp->flight, nlp->P, T, &J, qT, grad, grad ? nlp->dqT : NULL,
                              NULL)) != POE_OK)
         return st;
-    *f = pb->effort_weight * (double)J;
+    *f = pb->cost.effort * (double)J;
     if (grad)
         for (c = 0; c < nx; ++c)
-            grad[c] *= pb->effort_weight;
+            grad[c] *= pb->cost.effort;
     for (j = 0; j < n; ++j) {
-        const double e = (double)(qT[j] - pb->terminal_target[j]);
-        *f += pb->terminal_weight[j] * e * e / 2;
-        if (grad && pb->terminal_weight[j] != 0)
+        const double e = (double)(qT[j] - pb->cost.terminal_target[j]);
+        *f += pb->cost.terminal_weight[j] * e * e / 2;
+        if (grad && pb->cost.terminal_weight[j] != 0)
             for (c = 0; c < nx; ++c)
-                grad[c] += pb->terminal_weight[j] * e * nlp->dqT[(size_t)j * nx + c];
+                grad[c] += pb->cost.terminal_weight[j] * e * nlp->dqT[(size_t)j * nx + c];
     }
     return isfinite(*f) ? POE_OK : POE_ERR_NONFINITE;
 }
@@ -659,7 +659,7 @@ poe_status poe_opt_closed_samples(const poe_opt_problem *pb, const poe_real *x, 
     int k;
     if (!pb || !x || !t || !q || !qd || !qdd || !tau || !wrench)
         return POE_ERR_NULL;
-    if (!pb->closed.active || count < 0)
+    if (!(pb->path == POE_PATH_CLOSED_CHAIN) || count < 0)
         return POE_ERR_ARGUMENT;
     if (!(nlp = poe_nlp_create(pb, &st, NULL)))
         return st;
@@ -686,7 +686,7 @@ poe_status poe_opt_flight_samples(const poe_opt_problem *pb, const poe_real *x, 
     int k, nx;
     if (!pb || !x || !count || !t || !q || !qd || !qdd || !tau)
         return POE_ERR_NULL;
-    if (!pb->passive_integrate)
+    if (!(pb->path == POE_PATH_INTEGRATED))
         return POE_ERR_ARGUMENT;
     if (!(nlp = poe_nlp_create(pb, &st, NULL)))
         return st;
@@ -724,42 +724,42 @@ poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad)
     if (nlp->closed) {
         if ((st = poe_closed_effort(nlp->closed, x, f, grad)) != POE_OK)
             return st;
-        *f *= pb->effort_weight;
+        *f *= pb->cost.effort;
         for (j = 0; grad && j < nlp->nx; ++j)
-            grad[j] *= pb->effort_weight;
+            grad[j] *= pb->cost.effort;
         return POE_OK;
     }
     if ((st = unpack(nlp, x, &T, &mass)) != POE_OK)
         return st;
-    if (pb->passive_integrate)
+    if ((pb->path == POE_PATH_INTEGRATED))
         return flight_cost(nlp, T, f, grad);
     if ((st = poe_effort(&nlp->model, &nlp->d, &nlp->tr.basis, nlp->P, T, &nlp->cfg, &v,
                          grad ? nlp->G : NULL,
-                         grad && pb->passive_weight != 0 ? nlp->Gp : NULL)) != POE_OK)
+                         grad && pb->cost.passive != 0 ? nlp->Gp : NULL)) != POE_OK)
         return st;
     for (j = 0; j < n; ++j) { /* Phi on q(T), the last control point */
-        const poe_real e = nlp->P[last * n + j] - pb->terminal_target[j];
-        phi += pb->terminal_weight[j] * e * e / 2;
+        const poe_real e = nlp->P[last * n + j] - pb->cost.terminal_target[j];
+        phi += pb->cost.terminal_weight[j] * e * e / 2;
     }
-    *f = (double)(pb->effort_weight * v.J + pb->passive_weight * v.Jp + phi -
-                  pb->payload_weight * mass);
+    *f = (double)(pb->cost.effort * v.J + pb->cost.passive * v.Jp + phi -
+                  pb->cost.payload * mass);
     if (!grad)
         return isfinite(*f) ? POE_OK : POE_ERR_NONFINITE;
     for (j = 0; j < nlp->tr.basis.m * n; ++j)
-        nlp->G[j] = pb->effort_weight * nlp->G[j] +
-                    (pb->passive_weight != 0 ? pb->passive_weight * nlp->Gp[j] : 0);
+        nlp->G[j] = pb->cost.effort * nlp->G[j] +
+                    (pb->cost.passive != 0 ? pb->cost.passive * nlp->Gp[j] : 0);
     for (j = 0; j < n; ++j)
         nlp->G[last * n + j] +=
-            pb->terminal_weight[j] * (nlp->P[last * n + j] - pb->terminal_target[j]);
+            pb->cost.terminal_weight[j] * (nlp->P[last * n + j] - pb->cost.terminal_target[j]);
     if ((st = poe_trajectory_gradient(&nlp->tr, nlp->G, nlp->xr)) != POE_OK)
         return st;
     for (j = 0; j < nlp->nxt; ++j)
         grad[j] = (double)nlp->xr[j];
     if (nlp->ixT >= 0)
-        grad[nlp->ixT] = (double)(pb->effort_weight * v.dJ_dT + pb->passive_weight * v.dJp_dT);
+        grad[nlp->ixT] = (double)(pb->cost.effort * v.dJ_dT + pb->cost.passive * v.dJp_dT);
     if (nlp->ixm >= 0)
-        grad[nlp->ixm] = (double)(pb->effort_weight * v.dJ_dparam +
-                                  pb->passive_weight * v.dJp_dparam - pb->payload_weight);
+        grad[nlp->ixm] = (double)(pb->cost.effort * v.dJ_dparam +
+                                  pb->cost.passive * v.dJp_dparam - pb->cost.payload);
     return isfinite(*f) ? POE_OK : POE_ERR_NONFINITE;
 }
 
@@ -1016,7 +1016,7 @@ void poe_nlp_view_of(poe_nlp *nlp, poe_nlp_view *v)
     v->cfg = &nlp->cfg;
     v->d = &nlp->d;
     v->P = nlp->P;
-    v->T = nlp->pb.duration, v->mass = nlp->pb.payload_mass;
+    v->T = nlp->pb.trajectory.duration, v->mass = nlp->pb.payload.mass;
     v->nxt = nlp->nxt, v->ixT = nlp->ixT, v->ixm = nlp->ixm, v->nx = nlp->nx, v->ng = nlp->ng;
 }
 

@@ -254,7 +254,7 @@ static int which_hessian(const poe_opt_options *o, const poe_opt_problem *pb, co
 {
     if (o->hessian != POE_HESSIAN_AUTO)
         return o->hessian;
-    return !o->finite_differences && !pb->passive_integrate && !pb->closed.active &&
+    return !o->finite_differences && !(pb->path == POE_PATH_INTEGRATED) && !(pb->path == POE_PATH_CLOSED_CHAIN) &&
                    poe_nlp_hessian_complete(nlp)
                ? POE_HESSIAN_NEWTON
                : POE_HESSIAN_LIMITED_MEMORY;
@@ -354,7 +354,7 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
         }
     if (poe_nlp_cost(nlp, xd, &f, NULL) != POE_OK ||
         poe_nlp_effort(nlp, xd, &res->initial_effort) != POE_OK) {
-        *why = pb->closed.active ? "the cost cannot be evaluated at the initial guess: the "
+        *why = (pb->path == POE_PATH_CLOSED_CHAIN) ? "the cost cannot be evaluated at the initial guess: the "
                                    "object's straight line leaves an arm's reach"
                                  : "the cost cannot be evaluated at the initial guess";
         st = POE_ERR_NONFINITE;

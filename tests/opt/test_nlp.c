@@ -110,35 +110,35 @@ static int residuals(const poe_opt_problem *pb, const double *x, int nx, double 
         xr[k] = (poe_real)x[k];
     poe_opt_decode(pb, xr, P, &T, &mass);
     lm = *pb->model;
-    if (pb->payload_link >= 0) {
-        poe_inertia G = pb->payload_unit;
+    if (pb->payload.link >= 0) {
+        poe_inertia G = pb->payload.unit;
         G.m *= mass;
         for (k = 0; k < 3; ++k)
             G.h[k] *= mass;
         for (k = 0; k < 6; ++k)
             G.I[k] *= mass;
-        poe_inertia_add(&pb->model->G[pb->payload_link], &G, &lm.G[pb->payload_link]);
+        poe_inertia_add(&pb->model->G[pb->payload.link], &G, &lm.G[pb->payload.link]);
     }
-    act.armature = pb->armature, act.viscous = pb->viscous, act.coulomb = pb->coulomb;
-    act.eps = pb->coulomb_eps;
-    poe_trajectory_init(&tr, pb->degree, pb->control_points, lm.n, pb->free_start,
-                        pb->free_end);
-    poe_gauss_legendre(pb->quadrature_points, &gx, &gw);
-    for (span = pb->degree; span < pb->control_points; ++span) {
+    act.armature = pb->drives.armature, act.viscous = pb->drives.viscous, act.coulomb = pb->drives.coulomb;
+    act.eps = pb->drives.coulomb_speed;
+    poe_trajectory_init(&tr, pb->trajectory.degree, pb->trajectory.control_points, lm.n, pb->trajectory.free_start,
+                        pb->trajectory.free_end);
+    poe_gauss_legendre(pb->cost.quadrature_points, &gx, &gw);
+    for (span = pb->trajectory.degree; span < pb->trajectory.control_points; ++span) {
         const double u0 = (double)tr.basis.knots[span], u1 = (double)tr.basis.knots[span + 1];
         if (!(u1 > u0))
             continue;
-        for (k = 0; k < pb->quadrature_points; ++k) {
+        for (k = 0; k < pb->cost.quadrature_points; ++k) {
             const double u = (u0 + u1) / 2 + (u1 - u0) / 2 * (double)gx[k];
             const double dt = (u1 - u0) / 2 * (double)gw[k] * (double)T;
             poe_trajectory_eval(&tr, P, T, (poe_real)(u * (double)T), q, qd, qdd, NULL);
             poe_rnea(&lm, &d, q, qd, qdd, tau);
-            if (pb->drives)
+            if (pb->drives.enabled)
                 poe_actuator_torque(&act, lm.n, qd, qdd, tau);
             for (j = 0; j < lm.n; ++j) {
-                const double w2 = lm.passive[j] ? (double)pb->passive_weight
-                                                : (double)(pb->effort_weight * pb->weight[j] *
-                                                           pb->weight[j]);
+                const double w2 = lm.passive[j] ? (double)pb->cost.passive
+                                                : (double)(pb->cost.effort * pb->cost.weights[j] *
+                                                           pb->cost.weights[j]);
                 R[count++] = sqrt(dt * w2) * (double)tau[j];
             }
         }
@@ -224,18 +224,18 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
     {
         double phi = 0, J;
         poe_real P[POE_MAX_CONTROL_POINTS * 8], xr[512], mass;
-        const int n = pb->model->n, last = pb->control_points - 1;
+        const int n = pb->model->n, last = pb->trajectory.control_points - 1;
         for (k = 0; k < nx; ++k)
             xr[k] = (poe_real)x[k];
         poe_opt_decode(pb, xr, P, NULL, &mass);
         for (k = 0; k < n; ++k) {
-            const double e = (double)(P[last * n + k] - pb->terminal_target[k]);
-            phi += (double)pb->terminal_weight[k] * e * e / 2;
+            const double e = (double)(P[last * n + k] - pb->cost.terminal_target[k]);
+            phi += (double)pb->cost.terminal_weight[k] * e * e / 2;
         }
         for (k = 0; k < nr; ++k)
             sr += R[k] * R[k] / 2;
         poe_nlp_cost(nlp, x, &f, NULL);
-        J = f - phi + (double)(pb->payload_weight * mass);
+        J = f - phi + (double)(pb->cost.payload * mass);
         check_true(fabs(sr - J) <= 1e-9 * fabs(J), "%s: the residuals' 1/2 |R|^2 %.12g = "
                    "the effort terms of the cost %.12g", name, sr, J);
     }
@@ -258,13 +258,13 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
         }
     {
         poe_trajectory tr;
-        poe_trajectory_init(&tr, pb->degree, pb->control_points, pb->model->n, pb->free_start,
-                            pb->free_end);
-        poe_trajectory_set_rest(&tr, pb->rest_start, pb->rest_end);
+        poe_trajectory_init(&tr, pb->trajectory.degree, pb->trajectory.control_points, pb->model->n, pb->trajectory.free_start,
+                            pb->trajectory.free_end);
+        poe_trajectory_set_rest(&tr, pb->trajectory.rest_start, pb->trajectory.rest_end);
         for (k = 0; k < pb->model->n; ++k) {
-            const int c = poe_trajectory_variable_index(&tr, pb->control_points - 1, k);
+            const int c = poe_trajectory_variable_index(&tr, pb->trajectory.control_points - 1, k);
             if (c >= 0)
-                fd[c * nx + c] += (double)pb->terminal_weight[k];
+                fd[c * nx + c] += (double)pb->cost.terminal_weight[k];
         }
     }
     check_status(poe_nlp_hessian_values(h, x, 1, NULL, Hv), POE_OK, "Hessian values");
@@ -364,27 +364,27 @@ static void all_features(void)
     }
     m.passive[4] = 1;
     poe_opt_problem_defaults(&pb, &m);
-    pb.passive_weight = (poe_real)0.7;
-    pb.degree = 5;
-    pb.control_points = 9;
-    pb.free_start = pb.free_end = 1;
-    rng_fill(&r, pb.q_start, m.n, 1.0);
-    rng_fill(&r, pb.q_end, m.n, 1.0);
-    pb.duration = (poe_real)1.5, pb.duration_min = (poe_real)0.5, pb.duration_max = 5;
-    pb.terminal_weight[2] = 10, pb.terminal_target[2] = 1;
-    pb.velocity_limits = pb.torque_limits = 1;
-    pb.check_points = 12;
-    pb.payload_link = 5;
+    pb.cost.passive = (poe_real)0.7;
+    pb.trajectory.degree = 5;
+    pb.trajectory.control_points = 9;
+    pb.trajectory.free_start = pb.trajectory.free_end = 1;
+    rng_fill(&r, pb.trajectory.q_start, m.n, 1.0);
+    rng_fill(&r, pb.trajectory.q_end, m.n, 1.0);
+    pb.trajectory.duration = (poe_real)1.5, pb.trajectory.duration_min = (poe_real)0.5, pb.trajectory.duration_max = 5;
+    pb.cost.terminal_weight[2] = 10, pb.cost.terminal_target[2] = 1;
+    pb.limits.velocity = pb.limits.torque = 1;
+    pb.limits.check_points = 12;
+    pb.payload.link = 5;
     {
         const poe_real Ic[6] = {(poe_real)0.01, 0, 0, (poe_real)0.01, 0, (poe_real)0.02};
         const poe_transform at = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)0.25}};
-        poe_inertia_from_com(1, &at, Ic, &pb.payload_unit);
+        poe_inertia_from_com(1, &at, Ic, &pb.payload.unit);
     }
-    pb.payload_mass = 3, pb.payload_min = 0, pb.payload_max = 50, pb.payload_weight = 2;
-    pb.drives = 1;
+    pb.payload.mass = 3, pb.payload.min = 0, pb.payload.max = 50, pb.cost.payload = 2;
+    pb.drives.enabled = 1;
     for (j = 0; j < m.n; ++j)
-        pb.armature[j] = (poe_real)0.3, pb.viscous[j] = 2, pb.coulomb[j] = 1;
-    pb.coulomb_eps = (poe_real)0.3;
+        pb.drives.armature[j] = (poe_real)0.3, pb.drives.viscous[j] = 2, pb.drives.coulomb[j] = 1;
+    pb.drives.coulomb_speed = (poe_real)0.3;
     pb.ncartesian = 2;
     pb.cartesian[0].link = 5, pb.cartesian[0].at_end = 0;
     pb.cartesian[0].position_axes = 7, pb.cartesian[0].rotation_axes = 7;
@@ -393,19 +393,19 @@ static void all_features(void)
     pb.cartesian[1].link = 3, pb.cartesian[1].at_end = 1;
     pb.cartesian[1].position_axes = 5, pb.cartesian[1].rotation_axes = 2; /* x, z; about y */
     tf_from_axis_angle(&r, 1.0, (const double[3]){0.1, -0.3, 0.5}, &pb.cartesian[1].target);
-    pb.rest_start = 0; /* moving at t = 0, two velocities given */
-    pb.start_velocity_set[0] = pb.start_velocity_set[3] = 1;
-    pb.start_velocity[0] = (poe_real)0.3, pb.start_velocity[3] = (poe_real)-0.2;
+    pb.trajectory.rest_start = 0; /* moving at t = 0, two velocities given */
+    pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 1;
+    pb.trajectory.start_velocity[0] = (poe_real)0.3, pb.trajectory.start_velocity[3] = (poe_real)-0.2;
     check_derivatives("Puma-like, every feature", &pb);
     check_hessian("Puma-like, every feature", &pb);
-    pb.rest_start = 1, pb.start_velocity_set[0] = pb.start_velocity_set[3] = 0;
-    pb.duration_min = pb.duration_max = pb.duration; /* fixed T, fixed ends */
-    pb.free_start = pb.free_end = 0;
+    pb.trajectory.rest_start = 1, pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 0;
+    pb.trajectory.duration_min = pb.trajectory.duration_max = pb.trajectory.duration; /* fixed T, fixed ends */
+    pb.trajectory.free_start = pb.trajectory.free_end = 0;
     pb.ncartesian = 0;
-    pb.degree = 3;
+    pb.trajectory.degree = 3;
     check_derivatives("Puma-like, fixed ends and duration", &pb);
     check_hessian("Puma-like, fixed ends and duration", &pb);
-    pb.free_end = 1, pb.rest_end = 0; /* a moving free end */
+    pb.trajectory.free_end = 1, pb.trajectory.rest_end = 0; /* a moving free end */
     check_hessian("Puma-like, a free end in motion", &pb);
 }
 
@@ -421,25 +421,25 @@ static void check_errors(void)
     m.lower[0] = -1, m.upper[0] = 1;
     poe_opt_options_defaults(&o);
     poe_opt_problem_defaults(&pb, &m);
-    pb.q_start[0] = 2;
+    pb.trajectory.q_start[0] = 2;
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_ERR_LIMITS, "start outside limits");
     check_true(why && strstr(why, "start") != NULL, "message names the start: %s", why);
-    pb.q_start[0] = 0;
-    pb.duration_min = 2, pb.duration_max = 1;
+    pb.trajectory.q_start[0] = 0;
+    pb.trajectory.duration_min = 2, pb.trajectory.duration_max = 1;
     check_status(poe_opt_check(&pb, &why), POE_OK, "min > max: fixed duration");
-    pb.duration_min = (poe_real)0.5, pb.duration_max = 3, pb.duration = 4;
+    pb.trajectory.duration_min = (poe_real)0.5, pb.trajectory.duration_max = 3, pb.trajectory.duration = 4;
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_ERR_ARGUMENT,
                  "initial duration outside its bounds");
-    pb.duration = 1;
-    pb.payload_link = 1, pb.payload_min = 5, pb.payload_max = 1;
-    pb.payload_unit.m = 1;
+    pb.trajectory.duration = 1;
+    pb.payload.link = 1, pb.payload.min = 5, pb.payload.max = 1;
+    pb.payload.unit.m = 1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_LIMITS, "infeasible payload bounds");
-    pb.payload_link = -1;
+    pb.payload.link = -1;
     pb.ncartesian = 1, pb.cartesian[0].link = 1, pb.cartesian[0].position_axes = 7;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "Cartesian at a fixed end");
-    pb.free_start = 1, pb.cartesian[0].position_axes = 0;
+    pb.trajectory.free_start = 1, pb.cartesian[0].position_axes = 0;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "Cartesian with no axes");
-    pb.free_start = 0;
+    pb.trajectory.free_start = 0;
     pb.ncartesian = 0;
     m.G[0].m = -1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_INERTIA, "bad model");
@@ -461,10 +461,10 @@ static void solve_2r(void)
     m.velocity[0] = m.velocity[1] = 3;
     m.effort[0] = m.effort[1] = 60;
     poe_opt_problem_defaults(&pb, &m);
-    pb.q_end[0] = (poe_real)-1.5;
-    pb.q_end[1] = 1;
-    pb.duration = (poe_real)1.5;
-    pb.velocity_limits = pb.torque_limits = 1;
+    pb.trajectory.q_end[0] = (poe_real)-1.5;
+    pb.trajectory.q_end[1] = 1;
+    pb.trajectory.duration = (poe_real)1.5;
+    pb.limits.velocity = pb.limits.torque = 1;
     poe_opt_options_defaults(&o);
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve 2R");
     check_true(res.status == 0, "2R: Ipopt status %s", res.status_name);
@@ -473,9 +473,9 @@ static void solve_2r(void)
     printf("2R swing-up: %s in %d iterations, %.3f s; cost %.6g -> %.6g\n", res.status_name,
            res.iterations, res.solve_time, res.initial_cost, res.cost);
     poe_opt_decode(&pb, x, P, NULL, NULL);
-    poe_trajectory_init(&tr, pb.degree, pb.control_points, 2, 0, 0);
+    poe_trajectory_init(&tr, pb.trajectory.degree, pb.trajectory.control_points, 2, 0, 0);
     for (k = 0; k <= 1000; ++k) { /* limits on a grid 20x denser than the check points */
-        poe_trajectory_eval(&tr, P, pb.duration, pb.duration * (poe_real)k / 1000, q, qd, qdd, NULL);
+        poe_trajectory_eval(&tr, P, pb.trajectory.duration, pb.trajectory.duration * (poe_real)k / 1000, q, qd, qdd, NULL);
         poe_rnea(&m, &d, q, qd, qdd, tau);
         ok &= fabs((double)qd[0]) <= 3 * 1.01 && fabs((double)qd[1]) <= 3 * 1.01;
         ok &= fabs((double)tau[0]) <= 60 * 1.01 && fabs((double)tau[1]) <= 60 * 1.01;
@@ -513,16 +513,16 @@ static void floating_body(poe_model *m)
 static void flight_problem(const poe_model *m, poe_opt_problem *pb)
 {
     poe_opt_problem_defaults(pb, m);
-    pb->passive_integrate = 1;
-    pb->control_points = 12;
-    pb->duration = 1;
-    pb->rest_start = 0, pb->rest_end = 0, pb->free_end = 1;
-    pb->start_velocity_set[3] = pb->start_velocity_set[4] = 1; /* actuated start at rest */
-    pb->start_velocity[0] = 1, pb->start_velocity[1] = 4, pb->start_velocity[2] = 3;
-    pb->q_end[2] = 5, pb->q_end[1] = -1;
-    pb->terminal_weight[2] = 1e4, pb->terminal_target[2] = 5;
-    pb->terminal_weight[3] = pb->terminal_weight[4] = 100;
-    pb->flight_steps = 100;
+    pb->path = POE_PATH_INTEGRATED;
+    pb->trajectory.control_points = 12;
+    pb->trajectory.duration = 1;
+    pb->trajectory.rest_start = 0, pb->trajectory.rest_end = 0, pb->trajectory.free_end = 1;
+    pb->trajectory.start_velocity_set[3] = pb->trajectory.start_velocity_set[4] = 1; /* actuated start at rest */
+    pb->trajectory.start_velocity[0] = 1, pb->trajectory.start_velocity[1] = 4, pb->trajectory.start_velocity[2] = 3;
+    pb->trajectory.q_end[2] = 5, pb->trajectory.q_end[1] = -1;
+    pb->cost.terminal_weight[2] = 1e4, pb->cost.terminal_target[2] = 5;
+    pb->cost.terminal_weight[3] = pb->cost.terminal_weight[4] = 100;
+    pb->integrated.steps = 100;
 }
 
 /* Integrated passive joints: exact gradient, and torques that vanish at
@@ -571,7 +571,7 @@ static void solve_flight(void)
     o.hessian = 7;
     check_status(poe_opt_solve(&pb, &o, x2, &res, &why), POE_ERR_ARGUMENT,
                  "options.hessian out of range");
-    pb.velocity_limits = 1;
+    pb.limits.velocity = 1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "flight with velocity limits");
 }
 
@@ -620,9 +620,9 @@ static void camel_problem(const poe_model *m, poe_opt_problem *pb)
     poe_closed_chain *c = &pb->closed;
     int k;
     poe_opt_problem_defaults(pb, m);
-    pb->control_points = 8;
-    pb->duration = 2;
-    c->active = 1;
+    pb->trajectory.control_points = 8;
+    pb->trajectory.duration = 2;
+    pb->path = POE_PATH_CLOSED_CHAIN;
     for (k = 0; k < 3; ++k)
         c->arm_a[k] = k, c->arm_b[k] = 3 + k;
     poe_se3_mul(&hand, &end, &c->object); /* the object's centre on a3 */
@@ -674,7 +674,7 @@ static void camel_errors(const poe_model *m, const poe_opt_problem *good)
     pb = *good, pb.closed.start[2] = (poe_real)NAN;
     nlp = poe_nlp_create(&pb, &st, &why);
     check_true(!nlp && st == POE_ERR_NONFINITE, "camel: NaN pose rejected");
-    pb = *good, pb.velocity_limits = 1;
+    pb = *good, pb.limits.velocity = 1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "camel with velocity rows");
     pb = *good, pb.closed.goal[1] = 3; /* out of both arms' reach */
     poe_opt_options_defaults(&o);
@@ -724,7 +724,7 @@ static void solve_camel(void)
     check_true(res.effort < 0.1 * J0, "camel: effort %.4g vs the straight line's %.4g",
                res.effort, J0);
     for (k = 0; k <= 400; ++k)
-        t[k] = pb.duration * (poe_real)k / 400;
+        t[k] = pb.trajectory.duration * (poe_real)k / 400;
     check_status(poe_opt_closed_samples(&pb, x, 401, t, q, qd, qdd, tau, w), POE_OK,
                  "camel samples");
     for (k = 0; k <= 400; ++k) {
@@ -754,21 +754,21 @@ static void solve_throw(void)
     poe_trajectory tr;
     planar_chain(2, &m);
     poe_opt_problem_defaults(&pb, &m);
-    pb.q_end[0] = -1, pb.q_end[1] = (poe_real)0.5;
-    pb.rest_end = 0;
-    pb.end_velocity_set[0] = pb.end_velocity_set[1] = 1;
-    pb.end_velocity[0] = -2, pb.end_velocity[1] = 1;
+    pb.trajectory.q_end[0] = -1, pb.trajectory.q_end[1] = (poe_real)0.5;
+    pb.trajectory.rest_end = 0;
+    pb.trajectory.end_velocity_set[0] = pb.trajectory.end_velocity_set[1] = 1;
+    pb.trajectory.end_velocity[0] = -2, pb.trajectory.end_velocity[1] = 1;
     poe_opt_options_defaults(&o);
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve a throw");
     check_true(res.status == 0, "throw: Ipopt status %s", res.status_name);
     poe_opt_decode(&pb, x, P, NULL, NULL);
-    poe_trajectory_init(&tr, pb.degree, pb.control_points, 2, 0, 0);
+    poe_trajectory_init(&tr, pb.trajectory.degree, pb.trajectory.control_points, 2, 0, 0);
     poe_trajectory_set_rest(&tr, 1, 0);
-    poe_trajectory_eval(&tr, P, pb.duration, pb.duration, q, qd, NULL, NULL);
+    poe_trajectory_eval(&tr, P, pb.trajectory.duration, pb.trajectory.duration, q, qd, NULL, NULL);
     check_true(fabs((double)qd[0] + 2) < 1e-7 && fabs((double)qd[1] - 1) < 1e-7,
                "throw: qd(T) = (%g, %g), want (-2, 1)", (double)qd[0], (double)qd[1]);
     check_true(fabs((double)q[0] + 1) < 1e-12, "throw: q(T) is the goal");
-    pb.rest_end = 1;
+    pb.trajectory.rest_end = 1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "a velocity at an end at rest");
 }
 
@@ -784,17 +784,17 @@ static void solve_locked(void)
     int i, still = 1;
     planar_chain(3, &m);
     poe_opt_problem_defaults(&pb, &m);
-    pb.q_start[1] = pb.q_end[1] = (poe_real)0.4;
-    pb.q_end[0] = 1, pb.q_end[2] = -1;
-    pb.locked[1] = 1;
+    pb.trajectory.q_start[1] = pb.trajectory.q_end[1] = (poe_real)0.4;
+    pb.trajectory.q_end[0] = 1, pb.trajectory.q_end[2] = -1;
+    pb.trajectory.locked[1] = 1;
     poe_opt_options_defaults(&o);
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve with a locked joint");
     check_true(res.status == 0, "locked: Ipopt status %s", res.status_name);
     poe_opt_decode(&pb, x, P, NULL, NULL);
-    for (i = 0; i < pb.control_points; ++i)
+    for (i = 0; i < pb.trajectory.control_points; ++i)
         still &= P[i * 3 + 1] == (poe_real)0.4;
     check_true(still, "the locked joint's control points stay at its start");
-    pb.q_end[1] = 0;
+    pb.trajectory.q_end[1] = 0;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "a locked joint that moves");
 }
 
@@ -817,18 +817,18 @@ static void solve_hessians(void)
     for (k = 0; k < 3; ++k)
         m.velocity[k] = 2;
     poe_opt_problem_defaults(&pb, &m);
-    pb.q_end[0] = -1, pb.q_end[1] = (poe_real)0.8, pb.q_end[2] = (poe_real)0.5;
-    pb.duration = (poe_real)1.5, pb.duration_min = (poe_real)0.5, pb.duration_max = 4;
-    pb.velocity_limits = 1;
-    pb.check_points = 20;
+    pb.trajectory.q_end[0] = -1, pb.trajectory.q_end[1] = (poe_real)0.8, pb.trajectory.q_end[2] = (poe_real)0.5;
+    pb.trajectory.duration = (poe_real)1.5, pb.trajectory.duration_min = (poe_real)0.5, pb.trajectory.duration_max = 4;
+    pb.limits.velocity = 1;
+    pb.limits.check_points = 20;
     {
         const poe_real Ic[6] = {(poe_real)0.001, 0, 0, (poe_real)0.001, 0, (poe_real)0.001};
         const poe_transform at = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {(poe_real)0.3, 0, 0}};
-        poe_inertia_from_com(1, &at, Ic, &pb.payload_unit);
+        poe_inertia_from_com(1, &at, Ic, &pb.payload.unit);
     }
-    pb.payload_link = 2;
-    pb.payload_mass = 2, pb.payload_min = 0, pb.payload_max = 5, pb.payload_weight = 5;
-    pb.control_points = 7;
+    pb.payload.link = 2;
+    pb.payload.mass = 2, pb.payload.min = 0, pb.payload.max = 5, pb.cost.payload = 5;
+    pb.trajectory.control_points = 7;
     poe_opt_options_defaults(&o);
     o.tol = 1e-10;
     for (h = 0; h < 4; ++h) {
@@ -856,7 +856,7 @@ static void solve_hessians(void)
                    names[h], res[h].cost, dx, res[1].cost);
     }
     /* torque limits that hold at the optimum: Newton's has their curvature */
-    pb.torque_limits = 1;
+    pb.limits.torque = 1;
     for (k = 0; k < 3; ++k)
         m.effort[k] = 60;
     for (h = 0; h < 2; ++h) {

@@ -304,32 +304,33 @@ class Problem:
         st = lib.poe_opt_problem_defaults(pb, model._m)
         if st != lib.POE_OK:  # pragma: no cover
             raise_status(st, "poe_opt_problem_defaults")
-        pb.degree, pb.control_points = self.degree, self.control_points
-        pb.free_start = int(bool(g("trajectory", "free_start", False)))
-        pb.free_end = int(bool(g("trajectory", "free_end", False)))
+        pb.trajectory.degree, pb.trajectory.control_points = self.degree, self.control_points
+        pb.trajectory.free_start = int(bool(g("trajectory", "free_start", False)))
+        pb.trajectory.free_end = int(bool(g("trajectory", "free_end", False)))
         for j in range(n):
-            pb.q_start[j], pb.q_end[j] = q0[j], q1[j]
+            pb.trajectory.q_start[j], pb.trajectory.q_end[j] = q0[j], q1[j]
         for i in self._names("trajectory", "locked", g("trajectory", "locked", [])):
-            pb.locked[i] = 1
+            pb.trajectory.locked[i] = 1
         mode = g("trajectory", "passive", "integrate")
         if mode not in ("integrate", "constrain"):
             raise ProblemError(f"{self._where('trajectory', 'passive')}: {mode!r}, expected "
                                "'integrate' or 'constrain'")
         self.integrated = mode == "integrate" and any(self.passive)
-        pb.passive_integrate = int(self.integrated)
+        pb.path = lib.POE_PATH_INTEGRATED if self.integrated else lib.POE_PATH_SPLINES
         if self.integrated:
             step = self._number("trajectory", "integration_step",
                                 g("trajectory", "integration_step", 0.005))
             if step <= 0:
                 raise ProblemError(f"{self._where('trajectory', 'integration_step')}: must be "
                                    "positive")
-            pb.flight_steps = max(1, int(math.ceil(
+            pb.integrated.steps = max(1, int(math.ceil(
                 self._number("trajectory", "duration", g("trajectory", "duration", 1.0)) / step
                 - 1e-9)))
-        pb.rest_start = int(bool(g("trajectory", "rest_start", True)))
-        pb.rest_end = int(bool(g("trajectory", "rest_end", True)))
-        for table, given, value in (("start", pb.start_velocity_set, pb.start_velocity),
-                                    ("goal", pb.end_velocity_set, pb.end_velocity)):
+        pb.trajectory.rest_start = int(bool(g("trajectory", "rest_start", True)))
+        pb.trajectory.rest_end = int(bool(g("trajectory", "rest_end", True)))
+        tr = pb.trajectory
+        for table, given, value in (("start", tr.start_velocity_set, tr.start_velocity),
+                                    ("goal", tr.end_velocity_set, tr.end_velocity)):
             qd = spec.get(table, {}).get("qd")
             if qd is None:
                 continue
@@ -339,35 +340,36 @@ class Problem:
                 j = model.joint_names.index(name)
                 given[j], value[j] = 1, v[j]
         T = self._number("trajectory", "duration", g("trajectory", "duration", 1.0))
-        pb.duration = pb.duration_min = pb.duration_max = T
+        pb.trajectory.duration = pb.trajectory.duration_min = pb.trajectory.duration_max = T
         bounds = g("trajectory", "duration_bounds", None)
         if bounds is not None:
             if not isinstance(bounds, list) or len(bounds) != 2:
                 raise ProblemError(f"{self._where('trajectory', 'duration_bounds')}: expected "
                                    "[min, max]")
-            pb.duration_min, pb.duration_max = (self._number("trajectory", "duration_bounds", b)
+            tr.duration_min, tr.duration_max = (self._number("trajectory", "duration_bounds", b)
                                                 for b in bounds)
-        pb.effort_weight = self._number("cost", "effort", g("cost", "effort", 1.0))
-        pb.passive_weight = self._number("cost", "passive", g("cost", "passive", 0.0))
+        pb.cost.effort = self._number("cost", "effort", g("cost", "effort", 1.0))
+        pb.cost.passive = self._number("cost", "passive", g("cost", "passive", 0.0))
         w = self._joints("cost", "weights", g("cost", "weights", 1.0), 1.0)
         tw = self._joints("cost", "terminal_weight", g("cost", "terminal_weight", 0.0), 0.0)
         tt = self._joints("cost", "terminal_target", g("cost", "terminal_target", list(q1)), 0.0)
         for j in range(n):
-            pb.weight[j], pb.terminal_weight[j], pb.terminal_target[j] = w[j], tw[j], tt[j]
-        pb.quadrature_points = int(solver.get("quadrature_points", 8))
-        pb.position_limits = int(bool(g("limits", "position", True)))
-        pb.velocity_limits = int(bool(g("limits", "velocity", False)))
-        pb.torque_limits = int(bool(g("limits", "torque", False)))
-        pb.check_points = int(g("limits", "check_points", 50))
+            pb.cost.weights[j], pb.cost.terminal_weight[j] = w[j], tw[j]
+            pb.cost.terminal_target[j] = tt[j]
+        pb.cost.quadrature_points = int(solver.get("quadrature_points", 8))
+        pb.limits.position = int(bool(g("limits", "position", True)))
+        pb.limits.velocity = int(bool(g("limits", "velocity", False)))
+        pb.limits.torque = int(bool(g("limits", "torque", False)))
+        pb.limits.check_points = int(g("limits", "check_points", 50))
         self._fill_payload(spec.get("payload"))
-        pb.payload_weight = self._number("cost", "payload", g("cost", "payload", 0.0))
+        pb.cost.payload = self._number("cost", "payload", g("cost", "payload", 0.0))
         if "drives" in spec:
-            pb.drives = 1
+            pb.drives.enabled = 1
             for j in range(n):
-                pb.armature[j] = drives["armature"][j]
-                pb.viscous[j] = drives["viscous"][j]
-                pb.coulomb[j] = drives["coulomb"][j]
-            pb.coulomb_eps = self._number("drives", "coulomb_speed",
+                pb.drives.armature[j] = drives["armature"][j]
+                pb.drives.viscous[j] = drives["viscous"][j]
+                pb.drives.coulomb[j] = drives["coulomb"][j]
+            pb.drives.coulomb_speed = self._number("drives", "coulomb_speed",
                                           g("drives", "coulomb_speed", 0.05))
         self._fill_cartesian(spec.get("cartesian", []))
         if "closed_chain" in spec:
@@ -412,14 +414,14 @@ class Problem:
                 com.R[i][j] = offset.R[i][j]
             com.p[i] = offset.p[i] + sum(offset.R[i][j] * float(off[j]) for j in range(3))
         st = lib.poe_inertia_from_com(1.0, com, ffi.new("double[6]", list(Ic)),
-                                      ffi.addressof(pb, "payload_unit"))
+                                      ffi.addressof(pb.payload, "unit"))
         if st != lib.POE_OK:
             raise_status(st, self._where("payload", "shape"))
-        pb.payload_link = link
-        pb.payload_mass = self._number("payload", "mass", p.get("mass", 0.0))
-        lo, hi = p.get("bounds", [pb.payload_mass, pb.payload_mass])
-        pb.payload_min = self._number("payload", "bounds", lo)
-        pb.payload_max = self._number("payload", "bounds", hi)
+        pb.payload.link = link
+        pb.payload.mass = self._number("payload", "mass", p.get("mass", 0.0))
+        lo, hi = p.get("bounds", [pb.payload.mass, pb.payload.mass])
+        pb.payload.min = self._number("payload", "bounds", lo)
+        pb.payload.max = self._number("payload", "bounds", hi)
 
     def _fill_cartesian(self, items: Any) -> None:
         pb = self._pb
@@ -520,7 +522,7 @@ class Problem:
             raise ProblemError(f"{where('internal_wrench')}: {wrench!r}, expected 'best' or "
                                "'none'")
         k.no_wrench = int(wrench == "none")
-        k.active = 1
+        self._pb.path = lib.POE_PATH_CLOSED_CHAIN
         self.closed = True
 
     def _link(self, table: str, name: Any) -> Tuple[int, Any]:
@@ -560,28 +562,29 @@ class Problem:
             raise ProblemError(f"{self._where('initial', 'control_points')}: shape {P.shape}, "
                                f"expected ({m}, {n}) (control_points x joints)")
         r = (self.degree + 1) // 2
-        a, b = (r if pb.rest_start else 1), (r if pb.rest_end else 1)
+        a, b = (r if pb.trajectory.rest_start else 1), (r if pb.trajectory.rest_end else 1)
         start, end = P[0], P[-1]
         if not (np.allclose(P[:a], start) and np.allclose(P[m - b:], end)):
             raise ProblemError(f"{self._where('initial', 'control_points')}: the first {a} and "
                                f"the last {b} rows must repeat (rest at an end at rest)")
-        rows = ([start] if pb.free_start else []) + list(P[a:m - b]) + ([end] if pb.free_end
+        tr = pb.trajectory
+        rows = ([start] if tr.free_start else []) + list(P[a:m - b]) + ([end] if tr.free_end
                                                                         else [])
-        if not pb.free_start and not np.allclose(start, self.q_start):
+        if not pb.trajectory.free_start and not np.allclose(start, self.q_start):
             raise ProblemError(f"{self._where('initial', 'control_points')}: the first row "
                                "differs from [start] q, which is fixed")
-        if not pb.free_end and not np.allclose(end, self.q_end):
+        if not pb.trajectory.free_end and not np.allclose(end, self.q_end):
             raise ProblemError(f"{self._where('initial', 'control_points')}: the last row "
                                "differs from [goal] q, which is fixed")
-        if pb.free_start:
+        if pb.trajectory.free_start:
             for j in range(n):
-                pb.q_start[j] = start[j]
-        if pb.free_end:
+                pb.trajectory.q_start[j] = start[j]
+        if pb.trajectory.free_end:
             for j in range(n):
-                pb.q_end[j] = end[j]
+                pb.trajectory.q_end[j] = end[j]
         x = ffi.new("double[]", [float(v) for row in rows for v in row])
         self._keep.append(x)
-        pb.initial = x
+        pb.trajectory.initial = x
 
     # ------------------------------------------------------------ solving
 
@@ -700,7 +703,7 @@ class Problem:
 
     def _flight_samples(self, x: Array) -> Tuple[Array, ...]:
         """The integrated motion at the integration grid (poe_opt_flight_samples)."""
-        rows, n = self._pb.flight_steps + 1, self.model.nq
+        rows, n = self._pb.integrated.steps + 1, self.model.nq
         t, out = np.empty(rows), [np.empty((rows, n)) for _ in range(4)]
         count = ffi.new("int *")
         st = lib.poe_opt_flight_samples(self._pb, ffi.from_buffer(_DOUBLES, x), rows, count,
@@ -731,10 +734,10 @@ class Problem:
         """The model with a payload of the given mass [kg] on its link (the
         model itself when there is none)."""
         pb = self._pb
-        if pb is None or pb.payload_link < 0 or payload == 0:
+        if pb is None or pb.payload.link < 0 or payload == 0:
             return self.model
         model = self.model.copy()
-        G, U = model._m.G[pb.payload_link], pb.payload_unit
+        G, U = model._m.G[pb.payload.link], pb.payload.unit
         G.m += payload * U.m
         for k in range(3):
             G.h[k] += payload * U.h[k]
@@ -745,11 +748,11 @@ class Problem:
     def _drive_terms(self, qd: Array, qdd: Array) -> Array:
         """armature qdd + viscous qd + coulomb tanh(qd / eps), or 0."""
         pb = self._pb
-        if pb is None or not pb.drives:
+        if pb is None or not pb.drives.enabled:
             return np.zeros_like(qd)
         d = self._settings.drives
         return d["armature"] * qdd + d["viscous"] * qd + \
-            d["coulomb"] * np.tanh(qd / pb.coulomb_eps)
+            d["coulomb"] * np.tanh(qd / pb.drives.coulomb_speed)
 
     def torque(self, q: Array, qd: Array, qdd: Array, payload: float = 0.0) -> Array:
         """The drive torques of the problem along sampled states (N, n): RNEA
@@ -789,7 +792,7 @@ class Problem:
             q, qd = spline.sample(0.0)[:2]
         tau_plan[:, np.array(self.passive, dtype=bool)] = 0.0
         pb = self._pb
-        arm = self._settings.drives["armature"] if pb is not None and pb.drives else None
+        arm = self._settings.drives["armature"] if pb is not None and pb.drives.enabled else None
 
         def accel(q: Array, qd: Array, tau: Array) -> Array:
             if arm is None:
