@@ -8,7 +8,7 @@
 #include <string.h>
 #include <time.h>
 #include "IpStdCInterface.h"
-#include "poe/opt.h"
+#include "nlp.h"
 
 /* Ipopt 3.14 renamed these types (ipnumber, ipindex, bool); this is the one
  * place that would change. */
@@ -20,9 +20,10 @@ typedef struct session {
     poe_nlp *nlp;
     poe_nlp_hessian *hess; /* NULL: limited memory */
     const poe_opt_options *o;
-    double *xs, *gs;     /* finite differences: a shifted point and its constraints */
-    double *gp, *gm;
-    int iterations;
+    int nx, ng, iterations;
+    double *xl, *xu, *gl, *gu; /* the bounds */
+    double *x, *g;             /* the iterate and its rows */
+    double *xs, *gp, *gm;      /* finite differences: a shifted point and its rows */
 } session;
 
 static double now(void)
@@ -39,7 +40,8 @@ static double fd_step(double x)
 
 static ip_bool eval_f(ip_index n, ip_number *x, ip_bool new_x, ip_number *f, UserDataPtr u)
 {
-    (void)n, (void)new_x;
+    (void)n;
+    (void)new_x;
     return poe_nlp_cost(((session *)u)->nlp, x, f, NULL) == POE_OK;
 }
 
@@ -71,7 +73,9 @@ static ip_bool eval_grad_f(ip_index n, ip_number *x, ip_bool new_x, ip_number *g
 static ip_bool eval_g(ip_index n, ip_number *x, ip_bool new_x, ip_index m, ip_number *g,
                       UserDataPtr u)
 {
-    (void)n, (void)new_x, (void)m;
+    (void)n;
+    (void)new_x;
+    (void)m;
     return poe_nlp_constraints(((session *)u)->nlp, x, g) == POE_OK;
 }
 
@@ -80,13 +84,16 @@ static ip_bool eval_jac_g(ip_index n, ip_number *x, ip_bool new_x, ip_index m, i
 {
     session *s = u;
     ip_index k, z;
-    (void)new_x, (void)m;
+    (void)new_x;
+    (void)m;
     if (!values) { /* the structure */
         int *r = malloc(sizeof(int) * (size_t)(nele ? nele : 1));
         int *c = malloc(sizeof(int) * (size_t)(nele ? nele : 1));
         ip_bool ok = r && c && poe_nlp_jacobian_structure(s->nlp, r, c) == POE_OK;
-        for (z = 0; ok && z < nele; ++z)
-            irow[z] = r[z], jcol[z] = c[z];
+        for (z = 0; ok && z < nele; ++z) {
+            irow[z] = r[z];
+            jcol[z] = c[z];
+        }
         free(r);
         free(c);
         return ok;
@@ -123,15 +130,20 @@ static ip_bool eval_h(ip_index n, ip_number *x, ip_bool new_x, ip_number obj_fac
 {
     session *s = u;
     ip_index z;
-    (void)n, (void)new_x, (void)m, (void)new_lambda;
+    (void)n;
+    (void)new_x;
+    (void)m;
+    (void)new_lambda;
     if (!s->hess)
         return 0;
     if (!values) {
         int *r = malloc(sizeof(int) * (size_t)(nele_hess ? nele_hess : 1));
         int *c = malloc(sizeof(int) * (size_t)(nele_hess ? nele_hess : 1));
         ip_bool ok = r && c && poe_nlp_hessian_structure(s->hess, r, c) == POE_OK;
-        for (z = 0; ok && z < nele_hess; ++z)
-            irow[z] = r[z], jcol[z] = c[z];
+        for (z = 0; ok && z < nele_hess; ++z) {
+            irow[z] = r[z];
+            jcol[z] = c[z];
+        }
         free(r);
         free(c);
         return ok;
@@ -145,8 +157,14 @@ static ip_bool intermediate(ip_index alg_mod, ip_index iter, ip_number obj, ip_n
                             ip_index ls_trials, UserDataPtr u)
 {
     session *s = u;
-    (void)alg_mod, (void)inf_du, (void)mu, (void)d_norm, (void)regularization;
-    (void)alpha_du, (void)alpha_pr, (void)ls_trials;
+    (void)alg_mod;
+    (void)inf_du;
+    (void)mu;
+    (void)d_norm;
+    (void)regularization;
+    (void)alpha_du;
+    (void)alpha_pr;
+    (void)ls_trials;
     s->iterations = iter;
     return s->o->progress ? s->o->progress(s->o->user, iter, obj, inf_pr) != 0 : 1;
 }
@@ -246,18 +264,16 @@ static int history(const poe_opt_options *o, int nx)
 }
 
 /* Which Hessian: as asked, or (automatic) Newton's where hessian.c has
- * the whole curvature of the Lagrangian (no Cartesian rows) and the
+ * the whole curvature of the Lagrangian (poe_nlp_hessian_complete) and the
  * gradients are exact, else limited memory. Gauss-Newton
  * alone is not a default: on these large-residual problems it converges
  * linearly, or stalls (tests/opt/test_nlp.c, the throw). */
-static int which_hessian(const poe_opt_options *o, const poe_opt_problem *pb, const poe_nlp *nlp)
+static int which_hessian(const poe_opt_options *o, const poe_nlp *nlp)
 {
     if (o->hessian != POE_HESSIAN_AUTO)
         return o->hessian;
-    return !o->finite_differences && !(pb->path == POE_PATH_INTEGRATED) && !(pb->path == POE_PATH_CLOSED_CHAIN) &&
-                   poe_nlp_hessian_complete(nlp)
-               ? POE_HESSIAN_NEWTON
-               : POE_HESSIAN_LIMITED_MEMORY;
+    return !o->finite_differences && poe_nlp_hessian_complete(nlp) ? POE_HESSIAN_NEWTON
+                                                                    : POE_HESSIAN_LIMITED_MEMORY;
 }
 
 /* poe_nlp_hessian_create's second_order for a Hessian: Newton's is
@@ -296,104 +312,146 @@ static int set_options(IpoptProblem ip, const poe_opt_options *o, int nx, int ex
     return ok && add_extra_options(ip, o->ipopt);
 }
 
+poe_status poe_opt_options_defaults(poe_opt_options *o)
+{
+    if (!o)
+        return POE_ERR_NULL;
+    memset(o, 0, sizeof *o);
+    o->tol = 1e-8;
+    o->max_iter = 3000;
+    o->max_cpu_time = 600;
+    o->hessian = POE_HESSIAN_LIMITED_MEMORY; /* the paper's quasi-Newton method */
+    return POE_OK;
+}
+
+static void session_close(session *s)
+{
+    free(s->xl);
+    free(s->xu);
+    free(s->gl);
+    free(s->gu);
+    free(s->x);
+    free(s->g);
+    free(s->xs);
+    free(s->gp);
+    free(s->gm);
+    poe_nlp_hessian_destroy(s->hess);
+    poe_nlp_destroy(s->nlp);
+}
+
+/* The NLP, its Hessian and the buffers of a solve. */
+static poe_status session_open(session *s, const poe_opt_problem *pb, const poe_opt_options *o,
+                               poe_opt_result *res, const char **why)
+{
+    poe_status st;
+    size_t nx, ng;
+    memset(s, 0, sizeof *s);
+    s->o = o;
+    if (!(s->nlp = poe_nlp_create(pb, &st, why)))
+        return st;
+    s->nx = poe_nlp_num_variables(s->nlp);
+    s->ng = poe_nlp_num_constraints(s->nlp);
+    if (o->hessian < POE_HESSIAN_AUTO || o->hessian > POE_HESSIAN_NEWTON)
+        return poei_opt_refuse(why, "options.hessian is not a POE_HESSIAN_ value",
+                               POE_ERR_ARGUMENT);
+    res->hessian = which_hessian(o, s->nlp);
+    if (res->hessian != POE_HESSIAN_LIMITED_MEMORY &&
+        !(s->hess = poe_nlp_hessian_create(s->nlp, second_order(res->hessian, s->ng), &st, why)))
+        return st;
+    nx = (size_t)s->nx;
+    ng = (size_t)s->ng + 1;
+    s->xl = malloc(sizeof(double) * nx);
+    s->xu = malloc(sizeof(double) * nx);
+    s->x = malloc(sizeof(double) * nx);
+    s->xs = malloc(sizeof(double) * nx);
+    s->gl = malloc(sizeof(double) * ng);
+    s->gu = malloc(sizeof(double) * ng);
+    s->g = malloc(sizeof(double) * ng);
+    s->gp = malloc(sizeof(double) * ng);
+    s->gm = malloc(sizeof(double) * ng);
+    if (!s->xl || !s->xu || !s->x || !s->xs || !s->gl || !s->gu || !s->g || !s->gp || !s->gm)
+        return poei_opt_refuse(why, "out of memory", POE_ERR_SIZE);
+    return POE_OK;
+}
+
+/* The bounds and the initial guess, inside them, and its cost and effort. */
+static poe_status start(session *s, poe_opt_result *res, const char **why)
+{
+    const char *hint = poei_opt_nlp_initial_hint(s->nlp);
+    double f;
+    int k;
+    poe_nlp_bounds(s->nlp, s->xl, s->xu, s->gl, s->gu);
+    poe_nlp_initial(s->nlp, s->x);
+    for (k = 0; k < s->nx; ++k)
+        if (s->x[k] < s->xl[k] - 1e-12 || s->x[k] > s->xu[k] + 1e-12)
+            return poei_opt_refuse(why, "the initial guess is outside the bounds (joint limits, "
+                                        "duration or payload)", POE_ERR_LIMITS);
+    if (poe_nlp_cost(s->nlp, s->x, &f, NULL) != POE_OK ||
+        poe_nlp_effort(s->nlp, s->x, &res->initial_effort) != POE_OK) {
+        *why = hint ? hint : "the cost cannot be evaluated at the initial guess";
+        return POE_ERR_NONFINITE;
+    }
+    res->initial_cost = f;
+    return POE_OK;
+}
+
+/* Ipopt from the initial guess, and what it ends on. */
+static poe_status run(session *s, poe_opt_result *res, const char **why)
+{
+    IpoptProblem ip;
+    opt_view v;
+    double t0, f;
+    int status;
+    ip = CreateIpoptProblem(s->nx, s->xl, s->xu, s->ng, s->gl, s->gu,
+                            poe_nlp_jacobian_nonzeros(s->nlp),
+                            s->hess ? poe_nlp_hessian_nonzeros(s->hess) : 0, 0, eval_f, eval_g,
+                            eval_grad_f, eval_jac_g, eval_h);
+    if (!ip || !set_options(ip, s->o, s->nx, s->hess != NULL)) {
+        if (ip)
+            FreeIpoptProblem(ip);
+        return poei_opt_refuse(why, "Ipopt rejected the problem or an option (an unknown name "
+                                    "or a bad value: Ipopt printed which)", POE_ERR_ARGUMENT);
+    }
+    SetIntermediateCallback(ip, intermediate);
+    t0 = now();
+    status = IpoptSolve(ip, s->x, s->ng ? s->g : NULL, &f, NULL, NULL, NULL, s);
+    res->solve_time = now() - t0;
+    FreeIpoptProblem(ip);
+    res->status = status;
+    res->status_name = status_name(status);
+    res->iterations = s->iterations;
+    if (poe_nlp_cost(s->nlp, s->x, &res->cost, NULL) != POE_OK)
+        res->cost = f;
+    poe_nlp_effort(s->nlp, s->x, &res->effort);
+    res->violation = violation(s->nlp, s->x, s->xl, s->xu, s->gl, s->gu, s->g);
+    if (poei_opt_nlp_view(s->nlp, s->x, &v) == POE_OK) {
+        res->duration = v.T;
+        res->payload = v.mass;
+    }
+    return POE_OK;
+}
+
 poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, poe_real *x,
                          poe_opt_result *res, const char **why)
 {
     const char *dummy;
     poe_status st;
-    poe_nlp *nlp;
     session s;
-    IpoptProblem ip = NULL;
-    double *xl, *xu, *gl, *gu, *xd, *g, t0, f;
-    int nx, ng, nnz, k, status, hessian;
+    int k;
     if (!why)
         why = &dummy;
     *why = "";
     if (!o || !x || !res)
-        return *why = "options, x or result missing", POE_ERR_NULL;
+        return poei_opt_refuse(why, "options, x or result missing", POE_ERR_NULL);
     memset(res, 0, sizeof *res);
     res->status_name = "Not_Started";
-    if (!(nlp = poe_nlp_create(pb, &st, why)))
-        return st;
-    nx = poe_nlp_num_variables(nlp), ng = poe_nlp_num_constraints(nlp);
-    nnz = poe_nlp_jacobian_nonzeros(nlp);
-    if (o->hessian < POE_HESSIAN_AUTO || o->hessian > POE_HESSIAN_NEWTON) {
-        poe_nlp_destroy(nlp);
-        return *why = "options.hessian is not a POE_HESSIAN_ value", POE_ERR_ARGUMENT;
-    }
-    memset(&s, 0, sizeof s);
-    hessian = which_hessian(o, pb, nlp);
-    if (hessian != POE_HESSIAN_LIMITED_MEMORY &&
-        !(s.hess = poe_nlp_hessian_create(nlp, second_order(hessian, ng), &st, why))) {
-        poe_nlp_destroy(nlp);
-        return st;
-    }
-    res->hessian = hessian;
-    xl = malloc(sizeof(double) * (size_t)nx);
-    xu = malloc(sizeof(double) * (size_t)nx);
-    xd = malloc(sizeof(double) * (size_t)nx);
-    gl = malloc(sizeof(double) * (size_t)(ng + 1));
-    gu = malloc(sizeof(double) * (size_t)(ng + 1));
-    g = malloc(sizeof(double) * (size_t)(ng + 1));
-    s.nlp = nlp, s.o = o;
-    s.xs = malloc(sizeof(double) * (size_t)nx);
-    s.gp = malloc(sizeof(double) * (size_t)(ng + 1));
-    s.gm = malloc(sizeof(double) * (size_t)(ng + 1));
-    st = POE_OK;
-    if (!xl || !xu || !xd || !gl || !gu || !g || !s.xs || !s.gp || !s.gm) {
-        *why = "out of memory", st = POE_ERR_SIZE;
-        goto done;
-    }
-    poe_nlp_bounds(nlp, xl, xu, gl, gu);
-    poe_nlp_initial(nlp, xd);
-    for (k = 0; k < nx; ++k)
-        if (xd[k] < xl[k] - 1e-12 || xd[k] > xu[k] + 1e-12) {
-            *why = "the initial guess is outside the bounds (joint limits, duration or payload)";
-            st = POE_ERR_LIMITS;
-            goto done;
-        }
-    if (poe_nlp_cost(nlp, xd, &f, NULL) != POE_OK ||
-        poe_nlp_effort(nlp, xd, &res->initial_effort) != POE_OK) {
-        *why = (pb->path == POE_PATH_CLOSED_CHAIN) ? "the cost cannot be evaluated at the initial guess: the "
-                                   "object's straight line leaves an arm's reach"
-                                 : "the cost cannot be evaluated at the initial guess";
-        st = POE_ERR_NONFINITE;
-        goto done;
-    }
-    res->initial_cost = f;
-    ip = CreateIpoptProblem(nx, xl, xu, ng, gl, gu, nnz,
-                            s.hess ? poe_nlp_hessian_nonzeros(s.hess) : 0, 0, eval_f, eval_g,
-                            eval_grad_f, eval_jac_g, eval_h);
-    if (!ip || !set_options(ip, o, nx, s.hess != NULL)) {
-        *why = "Ipopt rejected the problem or an option (an unknown name or a bad value: "
-               "Ipopt printed which)";
-        st = POE_ERR_ARGUMENT;
-        goto done;
-    }
-    SetIntermediateCallback(ip, intermediate);
-    t0 = now();
-    status = IpoptSolve(ip, xd, ng ? g : NULL, &f, NULL, NULL, NULL, &s);
-    res->solve_time = now() - t0;
-    res->status = status;
-    res->status_name = status_name(status);
-    res->iterations = s.iterations;
-    if (poe_nlp_cost(nlp, xd, &res->cost, NULL) != POE_OK)
-        res->cost = f;
-    poe_nlp_effort(nlp, xd, &res->effort);
-    res->violation = violation(nlp, xd, xl, xu, gl, gu, g);
-    for (k = 0; k < nx; ++k)
-        x[k] = (poe_real)xd[k];
-    {
-        poe_real T, m;
-        poe_opt_decode(pb, x, NULL, &T, &m);
-        res->duration = T, res->payload = m;
-    }
-done:
-    if (ip)
-        FreeIpoptProblem(ip);
-    free(xl), free(xu), free(xd), free(gl), free(gu), free(g);
-    free(s.xs), free(s.gp), free(s.gm);
-    poe_nlp_hessian_destroy(s.hess);
-    poe_nlp_destroy(nlp);
+    st = session_open(&s, pb, o, res, why);
+    if (st == POE_OK)
+        st = start(&s, res, why);
+    if (st == POE_OK)
+        st = run(&s, res, why);
+    for (k = 0; st == POE_OK && k < s.nx; ++k)
+        x[k] = (poe_real)s.x[k];
+    session_close(&s);
     return st;
 }

@@ -12,7 +12,7 @@
 #include "poe/opt.h"
 #include "../check.h"
 #include "../models.h"
-#include "../../libpoe/opt/nlp_view.h" /* poe_nlp_row_kind */
+#include "../../libpoe/opt/nlp.h" /* the NLP's terms */
 
 static void check_derivatives(const char *name, const poe_opt_problem *pb)
 {
@@ -184,7 +184,7 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
     const char *why;
     poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
     poe_nlp_hessian *h = nlp ? poe_nlp_hessian_create(nlp, 0, &st, &why) : NULL;
-    int nx, ng, nnz, nh, nr, k, z, a, b, r, jn, kc, *row, *col, *hr, *hc, *in;
+    int nx, ng, nnz, nh, nr, k, z, a, b, r, jn, *row, *col, *hr, *hc, *in;
     double *x, *xs, *R, *Rp, *Rm, *JR, *H, *Hv, *fd, *lambda, *Jp, *Jm, *gp, *gm, f, sr = 0;
     hessian_diff d;
     check_true(h != NULL, "%s: Hessian: %s (%s)", name, why, poe_status_string(st));
@@ -210,7 +210,9 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
         for (k = 0; k < nx; ++k)
             x[k] += 0.05 * rng_uniform(&g);
         for (r = 0; r < ng; ++r)
-            lambda[r] = poe_nlp_row_kind(nlp, r, &jn, &kc) <= POE_ROW_PASSIVE ? rng_uniform(&g) : 0;
+            lambda[r] = poei_opt_nlp_row(nlp, r, &jn)->ops->curvature == OPT_CURVATURE_EXACT
+                            ? rng_uniform(&g)
+                            : 0;
     }
     poe_nlp_hessian_structure(h, hr, hc);
     for (z = 0; z < nh; ++z) {
@@ -884,7 +886,7 @@ static void solve_hessians(void)
             xd[k] = (double)x[0][k];
         check_status(poe_nlp_constraints(nlp, xd, g), POE_OK, "3R torque rows");
         for (r = 0; r < ng; ++r)
-            if (poe_nlp_row_kind(nlp, r, &j, &k) == POE_ROW_TORQUE)
+            if (strcmp(poei_opt_nlp_row(nlp, r, &j)->ops->name, "torque rows") == 0)
                 tmax = fmax(tmax, fabs(g[r]));
         check_true(fabs(tmax - 60) < 1e-6, "3R: a torque limit is active at the optimum "
                    "(max |tau| %.9g of 60)", tmax);

@@ -1,0 +1,226 @@
+/* nlp.h - the parts of the motion NLP (internal to libpoe_opt).
+ *
+ * A poe_nlp (nlp.c) is a path parameterization and a table of terms, both
+ * chosen once by poe_nlp_create from the problem:
+ *
+ * - The path (opt_path_ops) maps the variables x to the motion, bounds and
+ *   initializes its variables, and pulls gradients with respect to the
+ *   control points back to x: every joint a B-spline (path_splines.c), the
+ *   passive joints integrated (flight.c), or a closed chain's object path
+ *   (closed.c).
+ * - Each term (opt_term_ops, one term_*.c file each) owns what it adds to
+ *   the NLP: variables (the duration, the payload mass) with their bounds
+ *   and initial values, a cost and its gradient, rows with their bounds,
+ *   their Jacobian columns and values, and its part of the Hessian of the
+ *   Lagrangian (hessian.c). The path lists its terms in order.
+ *
+ * Rows are path rows, each at a time along the motion (a fraction s = t / T
+ * of the duration, from the term's own list of evaluation times), or point
+ * rows (row_time NULL). The NLP numbers the path rows of all terms by time,
+ * those at one time in the table's order, so that the Jacobian stays banded
+ * (the rows at t touch the control points of t's knot span); the point rows
+ * follow, term by term. A new cost or row kind is one file and one line in
+ * a path's table (docs/adding_a_term.md).
+ *
+ * Internal names: types opt_*, functions and tables poei_opt_*. */
+#ifndef POE_OPT_NLP_H
+#define POE_OPT_NLP_H
+
+#include "poe/opt.h"
+
+#define OPT_INF 1e20 /* an infinite bound for Ipopt, whose infinity is 1e19 */
+
+/* *why = reason, and st: for a function that refuses its input. */
+static inline poe_status poei_opt_refuse(const char **why, const char *reason, poe_status st)
+{
+    *why = reason;
+    return st;
+}
+
+/* The NLP at an iterate: what terms read. Pointers into the NLP, valid
+ * until its next evaluation. */
+typedef struct opt_view {
+    const poe_opt_problem   *pb;
+    const poe_model         *model; /* with the payload at the iterate's mass */
+    const poe_effort_config *cfg;   /* the torque model: quadrature points, weights w,
+                                       drives, dtau/dm (the payload's unit inertia) */
+    poe_data                *d;     /* scratch */
+    const poe_trajectory    *tr;    /* the path's B-splines (a closed chain's: the object's) */
+    const int               *var;   /* var[i n + j]: the variable of control point i of
+                                       curve j, -1 when fixed (m x n) */
+    const int               *spline;/* spline[j]: joint j follows its B-spline (model n) */
+    const poe_real          *P;     /* the control points at the iterate (m x n) */
+    const double            *x;     /* the iterate */
+    poe_real                 T;     /* the duration */
+    poe_real                 mass;  /* the payload mass, 0 without */
+    int                      nx;    /* variables */
+    int                      nxt;   /* the path's: the first nxt */
+    int                      ixT, ixm; /* the duration's and the mass's, -1 when fixed */
+    double                  *dense; /* nx doubles of scratch, 0 between uses */
+} opt_view;
+
+/* What a term's create may change: the view (v->nx counts the variables so
+ * far), the NLP's copy of the model and the torque model; and the path's
+ * state, for the terms of one path. */
+typedef struct opt_build {
+    const poe_opt_problem *pb;
+    opt_view              *v;
+    poe_model             *model;
+    poe_effort_config     *cfg;
+    void                  *path;
+} opt_build;
+
+/* A new variable at the end of x; its index. */
+int poei_opt_add_variable(opt_build *b);
+
+/* The columns of one row, being listed by a term. */
+typedef struct opt_columns {
+    int *col, count;  /* col may be NULL: count only */
+    int *mark, stamp; /* mark[c] == stamp: c is listed (nx ints) */
+} opt_columns;
+
+/* Adds column c to the row unless c < 0 or it is listed already. */
+void poei_opt_column(opt_columns *c, int col);
+
+/* A term's Jacobian structure, by its own rows: row r has the columns
+ * col[start[r]] .. col[start[r + 1] - 1], in the order of its values. */
+typedef struct opt_structure {
+    const int *start, *col;
+} opt_structure;
+
+/* Moves row r's values out of v->dense into values (in the structure's
+ * order, from start[r]) and clears them there. */
+void poei_opt_gather(const opt_view *v, const opt_structure *s, int r, double *values);
+
+/* Evaluation times of a term's rows: fractions s of the duration with the
+ * basis there (derivatives in s), computed once. */
+typedef struct opt_points {
+    int       count;
+    poe_real *s;     /* count values in [0, 1] */
+    int      *first; /* the first control point of each one's span */
+    poe_real *B;     /* count x 3 (p + 1): B, B', B'' */
+} opt_points;
+
+/* The K check times s_k = k / (K - 1) of the problem's limits. */
+poe_status poei_opt_check_times(opt_points *pt, const poe_bspline *b, int K);
+void poei_opt_points_free(opt_points *pt);
+const poe_real *poei_opt_point_basis(const opt_points *pt, const poe_bspline *b, int k);
+
+typedef poe_nlp_hessian opt_hessian; /* hessian.c */
+
+/* Where entry (r, c) of the Hessian's lower triangle is in its values. */
+int poei_opt_hessian_position(const opt_hessian *h, int r, int c);
+
+/* Adds scale H into values, H (nc x nc) the local matrix of a node on the
+ * span whose first control point is first: its columns are control points
+ * first .. first + p by joint, then T and the mass where they are
+ * variables (poei_opt_local_columns). */
+void poei_opt_hessian_scatter(const opt_hessian *h, const double *H, int first, double scale,
+                              double *values);
+int poei_opt_local_columns(const opt_view *v);
+
+/* How much of a term's curvature poe_nlp_hessian_values has. */
+enum {
+    OPT_CURVATURE_NONE,     /* none: the term is linear in x */
+    OPT_CURVATURE_EXACT,    /* its Hessian ops give it */
+    OPT_CURVATURE_LEFT_OUT  /* not computed: the matrix is then not the Lagrangian's Hessian */
+};
+
+/* One cost or row kind. Every function may be NULL where the term has
+ * nothing of the kind; self is what create made (may be NULL). */
+typedef struct opt_term_ops {
+    const char *name;
+    int (*applies)(const poe_opt_problem *pb); /* part of pb's NLP */
+    poe_status (*create)(opt_build *b, void **self, const char **why);
+    void (*destroy)(void *self);
+    /* its variables: narrows xl, xu (nx each; any variable's), sets its own
+     * initial values, reads them from x into the view */
+    void (*bounds)(const void *self, const opt_view *v, double *xl, double *xu);
+    void (*initial)(const void *self, const opt_view *v, double *x);
+    poe_status (*unpack)(void *self, const double *x, opt_view *v);
+    /* adds its cost to *f and, with gP not NULL, its gradient: with respect
+     * to the control points to gP (m x n; the path pulls it back to x) and
+     * to the other variables to grad */
+    poe_status (*cost)(void *self, const opt_view *v, double *f, poe_real *gP, double *grad);
+    /* its part of the effort J (poe_nlp_effort) */
+    poe_status (*effort)(void *self, const opt_view *v, double *J);
+    /* rows: their number, times (path rows, in increasing order), bounds,
+     * columns, values and Jacobian values (all by the term's rows) */
+    int (*rows)(const void *self);
+    poe_real (*row_time)(const void *self, int r);
+    void (*row_bounds)(const void *self, double *gl, double *gu);
+    void (*row_columns)(const void *self, const opt_view *v, int r, opt_columns *c);
+    poe_status (*constraints)(void *self, const opt_view *v, double *g);
+    poe_status (*jacobian)(void *self, const opt_view *v, const opt_structure *s,
+                           double *values);
+    /* the Hessian: a cost's, scale times it, into values, and with second
+     * not NULL its least-squares residual curvature into second (hessian.c
+     * checks the sum); a row's, lambda times it, into values: called for
+     * every row in the NLP's order, then rows_done once */
+    int curvature;
+    poe_status (*cost_hessian)(void *self, const opt_view *v, const opt_hessian *h,
+                               double scale, double *values, double *second);
+    poe_status (*row_hessian)(void *self, const opt_view *v, const opt_hessian *h, int r,
+                              double lambda, double *values);
+    poe_status (*rows_done)(void *self, const opt_view *v, const opt_hessian *h,
+                            double *values);
+} opt_term_ops;
+
+/* A term of an NLP. */
+typedef struct opt_term {
+    const opt_term_ops *ops;
+    void               *self;
+    int                 rows, row_offset; /* its rows in the NLP's internal order */
+    int                 nz_offset;        /* and its Jacobian values */
+    opt_structure       jac;
+} opt_term;
+
+/* A path parameterization. */
+typedef struct opt_path_ops {
+    const char *name;
+    poe_status (*check)(const poe_opt_problem *pb, const char **why); /* what it refuses */
+    const opt_term_ops *const *terms; /* its NLP's terms, in order, NULL-terminated */
+    poe_status (*create)(opt_build *b, void **self, const char **why); /* adds its variables */
+    void (*destroy)(void *self);
+    void (*bounds)(const void *self, double *xl, double *xu); /* its variables' */
+    void (*initial)(const void *self, double *x);
+    poe_status (*unpack)(void *self, const double *x, opt_view *v); /* the motion at x */
+    void (*pullback)(void *self, const poe_real *gP, double *grad); /* adds to grad */
+    const char *no_hessian;   /* NULL: hessian.c covers it; else why not */
+    const char *initial_hint; /* the message when the cost fails at the initial guess, or
+                                 NULL for the general one */
+} opt_path_ops;
+
+extern const opt_path_ops poei_opt_path_splines, poei_opt_path_integrated,
+    poei_opt_path_closed_chain;
+extern const opt_term_ops poei_opt_effort, poei_opt_terminal, poei_opt_payload,
+    poei_opt_duration, poei_opt_joint_limits, poei_opt_velocity_rows, poei_opt_torque_rows,
+    poei_opt_passive_rows, poei_opt_cartesian_rows;
+
+/* The path of problem pb. */
+const opt_path_ops *poei_opt_path_of(const poe_opt_problem *pb);
+
+/* The checks of every joint's ends, weights and boundary velocities
+ * (problem.c), for the paths whose joints have them. */
+poe_status poei_opt_check_joints(const poe_opt_problem *pb, const char **why);
+
+/* The NLP's parts (nlp.c): the view at x (unpacked) or without an iterate,
+ * its terms, the term and local index of row r, and its path's state. */
+poe_status poei_opt_nlp_view(poe_nlp *nlp, const double *x, opt_view *v);
+void poei_opt_nlp_view_of(poe_nlp *nlp, opt_view *v);
+const opt_term *poei_opt_nlp_terms(const poe_nlp *nlp, int *count);
+const opt_term *poei_opt_nlp_row(const poe_nlp *nlp, int r, int *local);
+void *poei_opt_nlp_path(const poe_nlp *nlp, const opt_path_ops *ops); /* NULL: not ops */
+const char *poei_opt_nlp_initial_hint(const poe_nlp *nlp);
+const char *poei_opt_nlp_no_hessian(const poe_nlp *nlp);
+
+/* The joint B-splines (path_splines.c), which the integrated path shares. */
+typedef struct opt_splines opt_splines;
+poe_status poei_opt_splines_create(opt_build *b, opt_splines **s, const char **why);
+void poei_opt_splines_destroy(void *s);
+void poei_opt_splines_bounds(const void *s, double *xl, double *xu);
+void poei_opt_splines_initial(const void *s, double *x);
+poe_status poei_opt_splines_unpack(void *s, const double *x, opt_view *v);
+void poei_opt_splines_fix(opt_splines *s, int j); /* joint j held at its start */
+
+#endif

@@ -1,0 +1,206 @@
+/* The problem (poe/opt.h): its defaults, its checks, and the two questions
+ * answered from a problem alone (its number of variables, a solution's
+ * trajectory). The checks common to every path are here; each path checks
+ * what it refuses (opt_path_ops.check). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "nlp.h"
+
+poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m)
+{
+    poe_opt_trajectory *t;
+    int j;
+    if (!pb || !m)
+        return POE_ERR_NULL;
+    memset(pb, 0, sizeof *pb);
+    pb->model = m;
+    t = &pb->trajectory;
+    t->degree = 3;
+    t->control_points = 8;
+    t->duration = t->duration_min = t->duration_max = 1;
+    t->rest_start = t->rest_end = 1;
+    pb->cost.effort = 1;
+    pb->cost.quadrature_points = 8;
+    for (j = 0; j < POE_MAX_JOINTS; ++j)
+        pb->cost.weights[j] = 1;
+    pb->limits.position = 1;
+    pb->limits.check_points = 50;
+    pb->payload.link = -1;
+    pb->drives.coulomb_speed = (poe_real)0.05;
+    pb->path = POE_PATH_SPLINES;
+    return POE_OK;
+}
+
+const opt_path_ops *poei_opt_path_of(const poe_opt_problem *pb)
+{
+    static const opt_path_ops *const paths[] = {&poei_opt_path_splines, &poei_opt_path_integrated,
+                                                &poei_opt_path_closed_chain};
+    return paths[pb->path];
+}
+
+/* The B-spline basis, the duration and the quadrature. */
+static poe_status check_shape(const poe_opt_problem *pb, const char **why)
+{
+    const poe_opt_trajectory *t = &pb->trajectory;
+    if (t->degree != 3 && t->degree != 5)
+        return poei_opt_refuse(why, "degree must be 3 or 5", POE_ERR_ARGUMENT);
+    if ((t->rest_start != 0 && t->rest_start != 1) || (t->rest_end != 0 && t->rest_end != 1))
+        return poei_opt_refuse(why, "rest_start and rest_end must be 0 or 1", POE_ERR_ARGUMENT);
+    if (t->control_points < t->degree + 1 || t->control_points > POE_MAX_CONTROL_POINTS ||
+        t->control_points < t->degree + 1 + (t->degree == 5))
+        return poei_opt_refuse(why, "control_points out of range (at least degree + 1, at most "
+                                    "POE_MAX_CONTROL_POINTS)", POE_ERR_SIZE);
+    if (!(t->duration > 0) || !isfinite(t->duration))
+        return poei_opt_refuse(why, "duration must be positive", POE_ERR_ARGUMENT);
+    if (t->duration_min < t->duration_max &&
+        (!(t->duration_min > 0) || !isfinite(t->duration_max) || t->duration < t->duration_min ||
+         t->duration > t->duration_max))
+        return poei_opt_refuse(why, "duration bounds must be positive and contain the initial "
+                                    "duration", POE_ERR_ARGUMENT);
+    if (pb->cost.quadrature_points < 1 || pb->cost.quadrature_points > POE_MAX_GAUSS_POINTS)
+        return poei_opt_refuse(why, "quadrature_points out of range", POE_ERR_SIZE);
+    if (pb->limits.check_points < 2 || pb->limits.check_points > 100000)
+        return poei_opt_refuse(why, "check_points must be at least 2", POE_ERR_SIZE);
+    return POE_OK;
+}
+
+/* Joint j's ends, weights and boundary velocities. */
+static poe_status check_joint(const poe_opt_problem *pb, int j, const char **why)
+{
+    const poe_opt_trajectory *t = &pb->trajectory;
+    const poe_model *m = pb->model;
+    if (!isfinite(t->q_start[j]) || !isfinite(t->q_end[j]) || !isfinite(pb->cost.weights[j]) ||
+        !isfinite(pb->cost.terminal_weight[j]) || !isfinite(pb->cost.terminal_target[j]))
+        return poei_opt_refuse(why, "non-finite start, end, weight or terminal target",
+                               POE_ERR_NONFINITE);
+    if (pb->limits.position && (t->q_start[j] < m->lower[j] || t->q_start[j] > m->upper[j]))
+        return poei_opt_refuse(why, "the start configuration is outside the joint limits",
+                               POE_ERR_LIMITS);
+    if (pb->limits.position && (t->q_end[j] < m->lower[j] || t->q_end[j] > m->upper[j]))
+        return poei_opt_refuse(why, "the end configuration is outside the joint limits",
+                               POE_ERR_LIMITS);
+    if (t->locked[j] != 0 && t->locked[j] != 1)
+        return poei_opt_refuse(why, "locked flags must be 0 or 1", POE_ERR_ARGUMENT);
+    if (t->locked[j] && t->q_end[j] != t->q_start[j])
+        return poei_opt_refuse(why, "a locked joint must end where it starts", POE_ERR_ARGUMENT);
+    if ((t->start_velocity_set[j] && t->rest_start) || (t->end_velocity_set[j] && t->rest_end))
+        return poei_opt_refuse(why, "a velocity is given at an end that is at rest",
+                               POE_ERR_ARGUMENT);
+    if (!isfinite(t->start_velocity[j]) || !isfinite(t->end_velocity[j]))
+        return poei_opt_refuse(why, "non-finite boundary velocity", POE_ERR_NONFINITE);
+    return POE_OK;
+}
+
+poe_status poei_opt_check_joints(const poe_opt_problem *pb, const char **why)
+{
+    poe_status st = POE_OK;
+    int j;
+    for (j = 0; j < pb->model->n && st == POE_OK; ++j)
+        st = check_joint(pb, j, why);
+    return st;
+}
+
+/* The payload, the passive weight and the drives. */
+static poe_status check_payload(const poe_opt_problem *pb, const char **why)
+{
+    const poe_opt_payload *p = &pb->payload;
+    if (p->link >= pb->model->n || p->link < -1)
+        return poei_opt_refuse(why, "payload.link is not a link of the model", POE_ERR_SIZE);
+    if (p->link >= 0 && (poe_inertia_check(&p->unit) != POE_OK || !(p->unit.m > 0)))
+        return poei_opt_refuse(why, "the payload's unit inertia is not physical",
+                               POE_ERR_INERTIA);
+    if (p->link >= 0 && (!(p->min >= 0) || !(p->min <= p->max) || !isfinite(p->max) ||
+                         p->mass < p->min || p->mass > p->max))
+        return poei_opt_refuse(why, "payload bounds must satisfy 0 <= min <= mass <= max",
+                               POE_ERR_LIMITS);
+    if (!isfinite(pb->cost.passive) || pb->cost.passive < 0)
+        return poei_opt_refuse(why, "the passive weight (cost.passive) must be finite and >= 0",
+                               POE_ERR_ARGUMENT);
+    if (pb->drives.enabled && pb->drives.coulomb_speed <= 0)
+        return poei_opt_refuse(why, "the drives' coulomb_speed must be positive",
+                               POE_ERR_ARGUMENT);
+    return POE_OK;
+}
+
+static poe_status check_cartesian(const poe_opt_problem *pb, const char **why)
+{
+    int c;
+    if (pb->ncartesian < 0 || pb->ncartesian > POE_MAX_CARTESIAN)
+        return poei_opt_refuse(why, "too many Cartesian constraints", POE_ERR_SIZE);
+    for (c = 0; c < pb->ncartesian; ++c) {
+        const poe_cartesian *k = &pb->cartesian[c];
+        if (k->link < 0 || k->link >= pb->model->n)
+            return poei_opt_refuse(why, "a Cartesian constraint names a link the model does "
+                                        "not have", POE_ERR_SIZE);
+        if (k->at_end ? !pb->trajectory.free_end : !pb->trajectory.free_start)
+            return poei_opt_refuse(why, "a Cartesian constraint at an end needs that end to be "
+                                        "free", POE_ERR_ARGUMENT);
+        if (k->position_axes < 0 || k->position_axes > 7 || k->rotation_axes < 0 ||
+            k->rotation_axes > 7 || (k->position_axes == 0 && k->rotation_axes == 0))
+            return poei_opt_refuse(why, "a Cartesian constraint's axes must be bit masks 0..7, "
+                                        "not both 0", POE_ERR_ARGUMENT);
+    }
+    return POE_OK;
+}
+
+poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
+{
+    const char *dummy;
+    poe_status st;
+    if (!why)
+        why = &dummy;
+    *why = "";
+    if (!pb || !pb->model)
+        return poei_opt_refuse(why, "no problem or no model", POE_ERR_NULL);
+    if ((st = poe_model_validate(pb->model)) != POE_OK)
+        return poei_opt_refuse(why, "the model is not valid (poe_model_validate)", st);
+    if (pb->path < POE_PATH_SPLINES || pb->path > POE_PATH_CLOSED_CHAIN)
+        return poei_opt_refuse(why, "path must be POE_PATH_SPLINES, _INTEGRATED or "
+                                    "_CLOSED_CHAIN", POE_ERR_ARGUMENT);
+    if ((st = check_shape(pb, why)) != POE_OK ||
+        (st = poei_opt_path_of(pb)->check(pb, why)) != POE_OK ||
+        (st = check_payload(pb, why)) != POE_OK || (st = check_cartesian(pb, why)) != POE_OK)
+        return st;
+    return POE_OK;
+}
+
+int poe_opt_num_variables(const poe_opt_problem *pb)
+{
+    poe_nlp *nlp = poe_nlp_create(pb, NULL, NULL);
+    const int nx = nlp ? poe_nlp_num_variables(nlp) : -1;
+    poe_nlp_destroy(nlp);
+    return nx;
+}
+
+poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real *P,
+                          poe_real *duration, poe_real *payload)
+{
+    poe_status st;
+    poe_nlp *nlp;
+    opt_view v;
+    double *xd;
+    int k, nx;
+    if ((st = poe_opt_check(pb, NULL)) != POE_OK)
+        return st;
+    if (!x)
+        return POE_ERR_NULL;
+    if (!(nlp = poe_nlp_create(pb, &st, NULL)))
+        return st;
+    nx = poe_nlp_num_variables(nlp);
+    xd = malloc(sizeof(double) * (size_t)nx);
+    st = xd ? POE_OK : POE_ERR_SIZE;
+    for (k = 0; st == POE_OK && k < nx; ++k)
+        xd[k] = (double)x[k];
+    if (st == POE_OK)
+        st = poei_opt_nlp_view(nlp, xd, &v);
+    if (st == POE_OK && P)
+        memcpy(P, v.P, sizeof(poe_real) * (size_t)(v.tr->basis.m * v.tr->n));
+    if (st == POE_OK && duration)
+        *duration = v.T;
+    if (st == POE_OK && payload)
+        *payload = v.mass;
+    free(xd);
+    poe_nlp_destroy(nlp);
+    return st;
+}

@@ -1,0 +1,42 @@
+/* Passive joints held to zero torque at the check times, tau_j(t_k) = 0
+ * for every passive joint of the model, when they are B-splines (with
+ * POE_PATH_INTEGRATED they are integrated instead, flight.c). With the
+ * cost's passive weight on Jp the torques stay small between the check
+ * times too. The rows' machinery is torque_rows.c's. */
+#include "torque_rows.h"
+
+static int applies(const poe_opt_problem *pb)
+{
+    int j;
+    for (j = 0; j < pb->model->n; ++j)
+        if (pb->model->passive[j])
+            return 1;
+    return 0;
+}
+
+static int passive(const poe_opt_problem *pb, int j, double *lo, double *hi)
+{
+    *lo = *hi = 0;
+    return pb->model->passive[j];
+}
+
+static poe_status create(opt_build *b, void **self, const char **why)
+{
+    return poei_opt_torque_rows_create(b, passive, self, why);
+}
+
+const opt_term_ops poei_opt_passive_rows = {
+    .name = "passive rows",
+    .applies = applies,
+    .create = create,
+    .destroy = poei_opt_torque_rows_destroy,
+    .rows = poei_opt_torque_rows_count,
+    .row_time = poei_opt_torque_rows_time,
+    .row_bounds = poei_opt_torque_rows_bounds,
+    .row_columns = poei_opt_torque_rows_columns,
+    .constraints = poei_opt_torque_rows_values,
+    .jacobian = poei_opt_torque_rows_jacobian,
+    .curvature = OPT_CURVATURE_EXACT,
+    .row_hessian = poei_opt_torque_rows_hessian,
+    .rows_done = poei_opt_torque_rows_done,
+};

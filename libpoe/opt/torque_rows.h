@@ -1,0 +1,28 @@
+/* torque_rows.h - rows on the joint torques tau_j(t_k) at the check times
+ * (internal to libpoe_opt): the machinery that the torque limits
+ * (term_torque_rows.c) and the passive joints' zero torque
+ * (term_passive_rows.c) share; each of those picks its joints and bounds. */
+#ifndef POE_OPT_TORQUE_ROWS_H
+#define POE_OPT_TORQUE_ROWS_H
+
+#include "nlp.h"
+
+/* 1 when joint j of pb has a row, with its bounds. */
+typedef int (*opt_torque_row_rule)(const poe_opt_problem *pb, int j, double *lo, double *hi);
+
+poe_status poei_opt_torque_rows_create(opt_build *b, opt_torque_row_rule rule, void **self,
+                                       const char **why);
+void poei_opt_torque_rows_destroy(void *self);
+int poei_opt_torque_rows_count(const void *self);
+poe_real poei_opt_torque_rows_time(const void *self, int r);
+void poei_opt_torque_rows_bounds(const void *self, double *gl, double *gu);
+void poei_opt_torque_rows_columns(const void *self, const opt_view *v, int r, opt_columns *c);
+poe_status poei_opt_torque_rows_values(void *self, const opt_view *v, double *g);
+poe_status poei_opt_torque_rows_jacobian(void *self, const opt_view *v, const opt_structure *s,
+                                         double *values);
+poe_status poei_opt_torque_rows_hessian(void *self, const opt_view *v, const opt_hessian *h,
+                                        int r, double lambda, double *values);
+poe_status poei_opt_torque_rows_done(void *self, const opt_view *v, const opt_hessian *h,
+                                     double *values);
+
+#endif
