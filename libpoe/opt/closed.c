@@ -78,27 +78,28 @@ static int quadrature_nodes(closed_chain *c)
         const poe_real u0 = b->knots[span], u1 = b->knots[span + 1];
         if (!(u1 > u0))
             continue;
-        for (k = 0; k < Q; ++k, ++c->nodes) {
+        for (k = 0; k < Q; ++k) {
             const poe_real u = (u0 + u1) / 2 + (u1 - u0) / 2 * gx[k];
             poe_bspline_basis(b, u, 2, &c->first[c->nodes],
                               c->B + (size_t)c->nodes * 3 * (size_t)(p + 1));
             c->wq[c->nodes] = (double)((u1 - u0) / 2 * gw[k] * c->pb.trajectory.duration / L);
+            ++c->nodes;
         }
     }
     return 1;
 }
 
-/* The arms' geometry and the object's frames, checked. */
-static poe_status geometry(closed_chain *c, const char **why)
+/* The arms a, b and the cut of pb's closed chain, checked. */
+static poe_status geometry(const poe_opt_problem *pb, arm *a, arm *b, ptf *cut, const char **why)
 {
-    const poe_closed_chain *cc = &c->pb.closed;
+    const poe_closed_chain *cc = &pb->closed;
     ptf obj, grasp, end;
     poe_status st;
     int k;
-    if ((st = poei_opt_arm_geometry(&c->model, cc->arm_a, cc->elbow_a, &c->a, why)) != POE_OK ||
-        (st = poei_opt_arm_geometry(&c->model, cc->arm_b, cc->elbow_b, &c->b, why)) != POE_OK)
+    if ((st = poei_opt_arm_geometry(pb->model, cc->arm_a, cc->elbow_a, a, why)) != POE_OK ||
+        (st = poei_opt_arm_geometry(pb->model, cc->arm_b, cc->elbow_b, b, why)) != POE_OK)
         return st;
-    if (c->model.n != 6)
+    if (pb->model->n != 6)
         return poei_opt_refuse(why, "a closed chain's model has exactly the six joints of its "
                                     "two arms", POE_ERR_SIZE);
     if (!poei_opt_planar(&cc->object, &obj) || !poei_opt_planar(&cc->grasp_b, &grasp) ||
@@ -108,9 +109,9 @@ static poe_status geometry(closed_chain *c, const char **why)
     for (k = 0; k < 3; ++k)
         if (!isfinite(cc->start[k]) || !isfinite(cc->goal[k]))
             return poei_opt_refuse(why, "non-finite object pose", POE_ERR_NONFINITE);
-    c->a.from_object = poei_opt_pinverse(obj);
-    c->b.from_object = poei_opt_pcompose(grasp, poei_opt_pinverse(end));
-    c->cut = grasp;
+    a->from_object = poei_opt_pinverse(obj);
+    b->from_object = poei_opt_pcompose(grasp, poei_opt_pinverse(end));
+    *cut = grasp;
     return POE_OK;
 }
 
@@ -126,7 +127,7 @@ static poe_status create(opt_build *b, void **self, const char **why)
         return poei_opt_refuse(why, "out of memory", POE_ERR_SIZE);
     c->pb = *pb;
     c->model = *pb->model;
-    if ((st = geometry(c, why)) != POE_OK)
+    if ((st = geometry(pb, &c->a, &c->b, &c->cut, why)) != POE_OK)
         return st;
     if ((st = poe_trajectory_init(&c->path, pb->trajectory.degree, pb->trajectory.control_points,
                                   3, 0, 0)) != POE_OK)
@@ -450,15 +451,16 @@ static poe_status reach(closed_chain *c, const double *x, double *g, double *J)
     const int p = c->path.basis.degree, m = c->pb.trajectory.control_points, nv = c->nx;
     poe_real w3[3];
     poe_status st;
-    int v, r, i, a, row = 0;
+    int v, r, i, a, row;
     if ((st = unpack_path(c, x)) != POE_OK)
         return st;
     for (v = 0; v < c->nodes; ++v) {
         const poe_real *B = c->B + (size_t)v * 3 * (p + 1);
         dual s[ND];
         path_state(c, c->first[v], B, c->pb.trajectory.duration, s, w3);
-        for (a = 0; a < 2; ++a, ++row) {
+        for (a = 0; a < 2; ++a) {
             const arm *A = a ? &c->b : &c->a;
+            row = 2 * v + a;
             const cdual r0 = cmul(cexpi(s[2]), cconst(A->from_object.tz, A->from_object.tx));
             const dual C = poei_opt_arm_cosine(A, cadd(cmake(s[1], s[0]), r0));
             g[row] = C.v;
@@ -512,16 +514,20 @@ static poe_status samples(closed_chain *c, const double *x, int count, const poe
 
 /* ---- the path and its terms ------------------------------------------- */
 
+/* What the closed chain refuses, and its geometry. */
 static poe_status check(const poe_opt_problem *pb, const char **why)
 {
     const poe_opt_trajectory *t = &pb->trajectory;
+    arm a, b;
+    ptf cut;
     if (t->duration_min < t->duration_max || t->free_start || t->free_end ||
         pb->payload.link >= 0 || pb->drives.enabled || pb->limits.velocity || pb->limits.torque ||
         pb->ncartesian || !t->rest_start || !t->rest_end)
         return poei_opt_refuse(why, "a closed chain supports a fixed duration and the effort "
                                     "only (no free ends or duration, payload, drives, limits "
                                     "rows, Cartesian constraints)", POE_ERR_ARGUMENT);
-    return POE_OK; /* its joints follow the object: their start, end and limits do not apply */
+    /* its joints follow the object: their start, end and limits do not apply */
+    return geometry(pb, &a, &b, &cut, why);
 }
 
 static void bounds(const void *self, double *xl, double *xu)

@@ -104,7 +104,8 @@ static inline dual datan2(dual y, dual x)
 static inline cdual cmake(dual re, dual im)
 {
     cdual c;
-    c.re = re, c.im = im;
+    c.re = re;
+    c.im = im;
     return c;
 }
 

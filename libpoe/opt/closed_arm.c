@@ -17,7 +17,8 @@ int poei_opt_planar(const poe_transform *T, ptf *out)
         fabs(T->R[1][0]) > tol || fabs(T->R[1][2]) > tol || fabs(T->R[2][1]) > tol ||
         fabs(T->R[2][2] - c) > tol || fabs(T->R[2][0] + s) > tol)
         return 0;
-    out->tz = T->p[2], out->tx = T->p[0];
+    out->tz = T->p[2];
+    out->tx = T->p[0];
     out->phi = atan2(s, c);
     return 1;
 }
@@ -48,29 +49,28 @@ poe_status poei_opt_arm_geometry(const poe_model *m, const int *joints, int elbo
     int k;
     for (k = 0; k < 3; ++k) {
         const int j = joints[k];
-        const poe_real *S = m->S[j];
+        const poe_real *S;
         if (j < 0 || j >= m->n)
-            return *why = "a closed-chain arm names a joint the model does not have",
-                   POE_ERR_SIZE;
+            return poei_opt_refuse(why, "a closed-chain arm names a joint the model does not "
+                                        "have", POE_ERR_SIZE);
+        S = m->S[j];
         if (m->parent[j] != (k ? joints[k - 1] : -1))
-            return *why = "a closed-chain arm must be a chain from the base: shoulder, elbow, "
-                          "wrist",
-                   POE_ERR_PARENT;
+            return poei_opt_refuse(why, "a closed-chain arm must be a chain from the base: "
+                                        "shoulder, elbow, wrist", POE_ERR_PARENT);
         if (S[0] != 0 || S[2] != 0 || fabs(fabs(S[1]) - 1) > 1e-12 || S[3] != 0 || S[4] != 0 ||
             S[5] != 0 || !poei_opt_planar(&m->M[j], &A->M[k]))
-            return *why = "closed-chain arms must be planar: joints about y through their "
-                          "origins, frames in the x-z plane",
-                   POE_ERR_AXIS;
+            return poei_opt_refuse(why, "closed-chain arms must be planar: joints about y "
+                                        "through their origins, frames in the x-z plane",
+                                   POE_ERR_AXIS);
         A->sign[k] = S[1];
         A->joint[k] = j;
     }
     if (A->M[1].tz * A->M[1].tz + A->M[1].tx * A->M[1].tx == 0 ||
         A->M[2].tz * A->M[2].tz + A->M[2].tx * A->M[2].tx == 0)
-        return *why = "a closed-chain arm's links must have a length (elbow and wrist away "
-                      "from the joint before)",
-               POE_ERR_TRANSFORM;
+        return poei_opt_refuse(why, "a closed-chain arm's links must have a length (elbow and "
+                                    "wrist away from the joint before)", POE_ERR_TRANSFORM);
     if (elbow != 1 && elbow != -1)
-        return *why = "elbow_a and elbow_b must be +1 or -1", POE_ERR_ARGUMENT;
+        return poei_opt_refuse(why, "elbow_a and elbow_b must be +1 or -1", POE_ERR_ARGUMENT);
     A->elbow = elbow;
     return POE_OK;
 }

@@ -148,7 +148,8 @@ static poe_status band(poe_nlp_hessian *h)
                 cpmin[s] = cpmin[s] < i ? cpmin[s] : i;
                 cpmax[s] = cpmax[s] > i ? cpmax[s] : i;
             }
-    for (c = 0, h->nnz = 0; c < h->nx; ++c) {
+    h->nnz = 0;
+    for (c = 0; c < h->nx; ++c) {
         if (c < h->nxt) {
             int last = c / h->n;
             while (last + 1 < rows && cpmin[last + 1] <= cpmax[c / h->n] + h->p)
@@ -255,9 +256,9 @@ poe_status poe_nlp_hessian_structure(const poe_nlp_hessian *h, int *row, int *co
     if (!h || !row || !col)
         return POE_ERR_NULL;
     for (c = 0; c < h->nx; ++c) {
-        for (r = c; r < c + trajectory_rows(h, c); ++r, ++z) {
+        for (r = c; r < c + trajectory_rows(h, c); ++r) {
             row[z] = r;
-            col[z] = c;
+            col[z++] = c;
         }
         if (h->ixT >= c) {
             row[z] = h->ixT;
@@ -325,10 +326,10 @@ static int at_bound(const poe_nlp_hessian *h, const double *x, int c)
 /* 1 when the matrix of values is positive definite on the variables inside
  * their bounds at x, the reduced Hessian of a problem with bounds (a
  * Cholesky factorization; pivots above 1e-12 of the largest diagonal
- * entry). With the variables at their bounds in the check, the
- * weightlifter's optimum (seven control points at joint limits) is
- * indefinite and every iterate near it fell back to Gauss-Newton's matrix,
- * which stalls there. */
+ * entry). The variables at their bounds are left out: at an optimum with
+ * control points at their joint limits the whole matrix may be indefinite
+ * where the reduced one is not, and Gauss-Newton's matrix, standing in
+ * near the optimum, stalls there. */
 static int positive_definite(poe_nlp_hessian *h, const double *x, const double *values)
 {
     double *L = h->dense, dmax = 0;

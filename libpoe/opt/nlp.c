@@ -160,7 +160,7 @@ static int compare_rows(const void *a, const void *b)
 static poe_status layout_rows(poe_nlp *nlp)
 {
     row_key *key;
-    int t, r, i = 0;
+    int t, r, i;
     for (t = 0; t < nlp->nterms; ++t) {
         opt_term *tm = &nlp->term[t];
         tm->rows = tm->ops->rows ? tm->ops->rows(tm->self) : 0;
@@ -178,8 +178,9 @@ static poe_status layout_rows(poe_nlp *nlp)
         return POE_ERR_SIZE;
     }
     for (t = 0; t < nlp->nterms; ++t)
-        for (r = 0; r < nlp->term[t].rows; ++r, ++i) {
+        for (r = 0; r < nlp->term[t].rows; ++r) {
             const opt_term_ops *ops = nlp->term[t].ops;
+            i = nlp->term[t].row_offset + r;
             key[i].point = ops->row_time == NULL;
             key[i].s = ops->row_time ? ops->row_time(nlp->term[t].self, r) : 0;
             key[i].term = t;
@@ -200,14 +201,15 @@ static poe_status layout_rows(poe_nlp *nlp)
 static void list_columns(poe_nlp *nlp, int *mark)
 {
     opt_columns c;
-    int t, r, i = 0;
+    int t, r, i;
     c.col = nlp->jcol;
     c.count = 0;
     c.mark = mark;
     for (t = 0; t < nlp->nterms; ++t) {
         opt_term *tm = &nlp->term[t];
         tm->nz_offset = c.count;
-        for (r = 0; r < tm->rows; ++r, ++i) {
+        for (r = 0; r < tm->rows; ++r) {
+            i = tm->row_offset + r;
             nlp->jstart[i] = c.count;
             c.stamp = i + 1;
             tm->ops->row_columns(tm->self, &nlp->v, r, &c);
@@ -215,7 +217,7 @@ static void list_columns(poe_nlp *nlp, int *mark)
         tm->jac.start = nlp->jstart + tm->row_offset;
         tm->jac.col = nlp->jcol;
     }
-    nlp->jstart[i] = c.count;
+    nlp->jstart[nlp->ng] = c.count;
     nlp->nnz = c.count;
 }
 
@@ -243,10 +245,10 @@ static poe_status layout_jacobian(poe_nlp *nlp)
     for (r = 0; r < nlp->ng; ++r) {
         const opt_term *tm = &nlp->term[nlp->row_term[r]];
         const int i = tm->row_offset + nlp->row_local[r];
-        for (z = nlp->jstart[i]; z < nlp->jstart[i + 1]; ++z, ++k) {
+        for (z = nlp->jstart[i]; z < nlp->jstart[i + 1]; ++z) {
             nlp->nz_of[z] = k;
             nlp->jrow_out[k] = r;
-            nlp->jcol_out[k] = nlp->jcol[z];
+            nlp->jcol_out[k++] = nlp->jcol[z];
         }
     }
     return POE_OK;
@@ -352,12 +354,12 @@ static poe_status unpack(poe_nlp *nlp, const double *x)
     return POE_OK;
 }
 
-poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad)
+/* The cost of terms t0 .. t1 - 1 and (grad not NULL) its gradient. */
+static poe_status cost_of(poe_nlp *nlp, int t0, int t1, const double *x, double *f,
+                          double *grad)
 {
     poe_status st;
     int t, j;
-    if (!nlp || !x || !f)
-        return POE_ERR_NULL;
     if ((st = unpack(nlp, x)) != POE_OK)
         return st;
     *f = 0;
@@ -366,7 +368,7 @@ poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad)
         for (j = 0; j < nlp->v.tr->basis.m * nlp->v.tr->n; ++j)
             nlp->gP[j] = 0;
     }
-    for (t = 0; t < nlp->nterms; ++t) {
+    for (t = t0; t < t1; ++t) {
         const opt_term *tm = &nlp->term[t];
         if (tm->ops->cost &&
             (st = tm->ops->cost(tm->self, &nlp->v, f, grad ? nlp->gP : NULL, grad)) != POE_OK)
@@ -375,6 +377,18 @@ poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad)
     if (grad && nlp->path->pullback)
         nlp->path->pullback(nlp->path_self, nlp->gP, grad);
     return isfinite(*f) ? POE_OK : POE_ERR_NONFINITE;
+}
+
+poe_status poe_nlp_cost(poe_nlp *nlp, const double *x, double *f, double *grad)
+{
+    if (!nlp || !x || !f)
+        return POE_ERR_NULL;
+    return cost_of(nlp, 0, nlp->nterms, x, f, grad);
+}
+
+poe_status poei_opt_nlp_term_cost(poe_nlp *nlp, int t, const double *x, double *f, double *grad)
+{
+    return cost_of(nlp, t, t + 1, x, f, grad);
 }
 
 poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J)

@@ -209,6 +209,8 @@ poe_status poei_opt_check_joints(const poe_opt_problem *pb, const char **why);
 poe_status poei_opt_nlp_view(poe_nlp *nlp, const double *x, opt_view *v);
 void poei_opt_nlp_view_of(poe_nlp *nlp, opt_view *v);
 const opt_term *poei_opt_nlp_terms(const poe_nlp *nlp, int *count);
+poe_status poei_opt_nlp_term_cost(poe_nlp *nlp, int t, const double *x, double *f,
+                                  double *grad); /* term t's alone, as poe_nlp_cost */
 const opt_term *poei_opt_nlp_row(const poe_nlp *nlp, int r, int *local);
 void *poei_opt_nlp_path(const poe_nlp *nlp, const opt_path_ops *ops); /* NULL: not ops */
 const char *poei_opt_nlp_initial_hint(const poe_nlp *nlp);

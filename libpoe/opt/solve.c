@@ -280,8 +280,8 @@ static int which_hessian(const poe_opt_options *o, const poe_nlp *nlp)
  * safeguarded by Gauss-Newton's (positive definiteness) on bounds alone;
  * with constraint rows a solution's cost Hessian need not be positive
  * definite (only on the rows' null space), so it is left to Ipopt's inertia
- * correction there (the 3R test of tests/opt: 21 iterations so, 28 with the
- * safeguard, which then never lets Newton's through). */
+ * correction there: the safeguard would reject Newton's matrix at every
+ * iterate (bench/README.md). */
 static int second_order(int hessian, int ng)
 {
     return hessian == POE_HESSIAN_GAUSS_NEWTON ? 0 : (ng == 0 ? 2 : 1);
@@ -302,9 +302,9 @@ static int set_options(IpoptProblem ip, const poe_opt_options *o, int nx, int ex
         ok = AddIpoptStrOption(ip, hess, lm) && AddIpoptIntOption(ip, hist, history(o, nx)) &&
              AddIpoptStrOption(ip, aug, ext);
     /* with hessian.c's: the adaptive barrier parameter, Ipopt's choice for the
-     * limited-memory Hessian, not its monotone default for exact ones
-     * (weightlifter 16 -> 11 iterations; the 3R tests of tests/opt as many or
-     * fewer); an [solver] ipopt mu_strategy still overrides it */
+     * limited-memory Hessian, not its monotone default for exact ones (fewer
+     * iterations, bench/README.md); an [solver] ipopt mu_strategy still
+     * overrides it */
     if (ok && exact)
         ok = AddIpoptStrOption(ip, mu, adaptive);
     if (ok && o->derivative_test)

@@ -92,6 +92,111 @@ static void check_derivatives(const char *name, const poe_opt_problem *pb)
     poe_nlp_destroy(nlp);
 }
 
+/* The interface term by term (libpoe/opt/nlp.h): each cost term's gradient
+ * against central differences of that term's cost alone, each row term's
+ * Jacobian block (its rows of the NLP's Jacobian) against central
+ * differences of the constraints, and the row order: the path rows by
+ * time, then the point rows. */
+static void check_terms(const char *name, const poe_opt_problem *pb)
+{
+    poe_status st;
+    const char *why;
+    poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
+    const opt_term *term;
+    int nx, ng, nnz, nterms, t, k, z, r, local, point_rows = 0;
+    double *x, *xs, *grad, *gp, *gm, *J, *Jfd, f, fp, fm, last = -1;
+    int *row, *col;
+    check_true(nlp != NULL, "%s: create: %s", name, why);
+    if (!nlp)
+        return;
+    nx = poe_nlp_num_variables(nlp);
+    ng = poe_nlp_num_constraints(nlp);
+    nnz = poe_nlp_jacobian_nonzeros(nlp);
+    term = poei_opt_nlp_terms(nlp, &nterms);
+    x = calloc((size_t)nx, sizeof *x);
+    xs = calloc((size_t)nx, sizeof *x);
+    grad = calloc((size_t)nx, sizeof *x);
+    gp = calloc((size_t)ng + 1, sizeof *x);
+    gm = calloc((size_t)ng + 1, sizeof *x);
+    J = calloc((size_t)nnz + 1, sizeof *x);
+    Jfd = calloc((size_t)nnz + 1, sizeof *x);
+    row = calloc((size_t)nnz + 1, sizeof *row);
+    col = calloc((size_t)nnz + 1, sizeof *col);
+    poe_nlp_initial(nlp, x);
+    {
+        rng rg = {78};
+        for (k = 0; k < nx; ++k)
+            x[k] += 0.05 * rng_uniform(&rg);
+    }
+    for (t = 0; t < nterms; ++t) { /* each cost alone */
+        double worst = 0, scale = 0;
+        if (!term[t].ops->cost)
+            continue;
+        check_status(poei_opt_nlp_term_cost(nlp, t, x, &f, grad), POE_OK, term[t].ops->name);
+        for (k = 0; k < nx; ++k) {
+            const double h = 1e-6 * (1 + fabs(x[k]));
+            memcpy(xs, x, sizeof(double) * (size_t)nx);
+            xs[k] += h;
+            poei_opt_nlp_term_cost(nlp, t, xs, &fp, NULL);
+            xs[k] -= 2 * h;
+            poei_opt_nlp_term_cost(nlp, t, xs, &fm, NULL);
+            scale = fmax(scale, fabs((fp - fm) / (2 * h)));
+            worst = fmax(worst, fabs((fp - fm) / (2 * h) - grad[k]));
+        }
+        check_true(worst <= 1e-6 * fmax(scale, 1e-6), "%s: %s: gradient vs central differences "
+                   "of the term's cost alone: %.3g of %.3g", name, term[t].ops->name, worst,
+                   scale);
+    }
+    check_status(poe_nlp_jacobian(nlp, x, J), POE_OK, "jacobian");
+    poe_nlp_jacobian_structure(nlp, row, col);
+    for (k = 0; k < nx; ++k) {
+        const double h = 1e-6 * (1 + fabs(x[k]));
+        memcpy(xs, x, sizeof(double) * (size_t)nx);
+        xs[k] += h;
+        poe_nlp_constraints(nlp, xs, gp);
+        xs[k] -= 2 * h;
+        poe_nlp_constraints(nlp, xs, gm);
+        for (z = 0; z < nnz; ++z)
+            if (col[z] == k)
+                Jfd[z] = (gp[row[z]] - gm[row[z]]) / (2 * h);
+    }
+    for (t = 0; t < nterms; ++t) { /* each row term's block */
+        double worst = 0;
+        int entries = 0;
+        if (!term[t].rows)
+            continue;
+        for (z = 0; z < nnz; ++z)
+            if (poei_opt_nlp_row(nlp, row[z], &local) == &term[t]) {
+                worst = fmax(worst, fabs(Jfd[z] - J[z]) / (1 + fabs(Jfd[z])));
+                ++entries;
+            }
+        check_true(entries > 0 && worst <= 1e-6, "%s: %s: Jacobian block (%d rows, %d entries) "
+                   "vs central differences: %.3g", name, term[t].ops->name, term[t].rows, entries,
+                   worst);
+    }
+    for (r = 0; r < ng; ++r) { /* path rows by time, then point rows */
+        const opt_term *tm = poei_opt_nlp_row(nlp, r, &local);
+        if (!tm->ops->row_time) {
+            ++point_rows;
+            continue;
+        }
+        check_true(point_rows == 0 && tm->ops->row_time(tm->self, local) >= last,
+                   "%s: row %d (%s) in time order after the path rows before it", name, r,
+                   tm->ops->name);
+        last = tm->ops->row_time(tm->self, local);
+    }
+    free(x);
+    free(xs);
+    free(grad);
+    free(gp);
+    free(gm);
+    free(J);
+    free(Jfd);
+    free(row);
+    free(col);
+    poe_nlp_destroy(nlp);
+}
+
 /* The residuals R_k,j = sqrt(dt_k omega_j^2) tau_j(t_k) of the effort at x,
  * computed here from the public pieces (poe_opt_decode, the trajectory,
  * RNEA with the payload added to its link, the drive terms) on the
@@ -399,6 +504,7 @@ static void all_features(void)
     pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 1;
     pb.trajectory.start_velocity[0] = (poe_real)0.3, pb.trajectory.start_velocity[3] = (poe_real)-0.2;
     check_derivatives("Puma-like, every feature", &pb);
+    check_terms("Puma-like, every feature", &pb);
     check_hessian("Puma-like, every feature", &pb);
     pb.trajectory.rest_start = 1, pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 0;
     pb.trajectory.duration_min = pb.trajectory.duration_max = pb.trajectory.duration; /* fixed T, fixed ends */
@@ -406,6 +512,7 @@ static void all_features(void)
     pb.ncartesian = 0;
     pb.trajectory.degree = 3;
     check_derivatives("Puma-like, fixed ends and duration", &pb);
+    check_terms("Puma-like, fixed ends and duration", &pb);
     check_hessian("Puma-like, fixed ends and duration", &pb);
     pb.trajectory.free_end = 1, pb.trajectory.rest_end = 0; /* a moving free end */
     check_hessian("Puma-like, a free end in motion", &pb);
@@ -543,6 +650,7 @@ static void solve_flight(void)
     floating_body(&m);
     flight_problem(&m, &pb);
     check_derivatives("integrated passive joints", &pb);
+    check_terms("integrated passive joints", &pb);
     poe_opt_options_defaults(&o);
     o.hessian = POE_HESSIAN_AUTO;
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve the flight");
@@ -704,6 +812,7 @@ static void solve_camel(void)
     camel(&m);
     camel_problem(&m, &pb);
     check_derivatives("closed chain", &pb);
+    check_terms("closed chain", &pb);
     {
         poe_status st;
         poe_nlp *nlp = poe_nlp_create(&pb, &st, &why);
