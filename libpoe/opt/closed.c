@@ -643,19 +643,13 @@ poe_status poe_opt_closed_samples(const poe_opt_problem *pb, const poe_real *x, 
 {
     poe_status st;
     poe_nlp *nlp;
+    opt_view v;
     double *xd;
-    int k, nx;
     if (!pb || !x || !t || !q || !qd || !qdd || !tau || !wrench)
         return POE_ERR_NULL;
     if (pb->path != POE_PATH_CLOSED_CHAIN || count < 0)
         return POE_ERR_ARGUMENT;
-    if (!(nlp = poe_nlp_create(pb, &st, NULL)))
-        return st;
-    nx = poe_nlp_num_variables(nlp);
-    xd = malloc(sizeof(double) * (size_t)(nx + 1));
-    st = xd ? POE_OK : POE_ERR_SIZE;
-    for (k = 0; st == POE_OK && k < nx; ++k)
-        xd[k] = (double)x[k];
+    st = poei_opt_nlp_solution(pb, x, &nlp, &xd, &v);
     if (st == POE_OK)
         st = samples(poei_opt_nlp_path(nlp, &poei_opt_path_closed_chain), xd, count, t, q, qd, qdd,
                      tau, wrench);

@@ -521,22 +521,17 @@ poe_status poe_opt_flight_samples(const poe_opt_problem *pb, const poe_real *x, 
     integrated *in;
     opt_view v;
     double *xd;
-    int k, nx;
+    int k;
     if (!pb || !x || !count || !t || !q || !qd || !qdd || !tau)
         return POE_ERR_NULL;
     if (pb->path != POE_PATH_INTEGRATED)
         return POE_ERR_ARGUMENT;
-    if (!(nlp = poe_nlp_create(pb, &st, NULL)))
-        return st;
-    in = poei_opt_nlp_path(nlp, &poei_opt_path_integrated);
-    nx = poe_nlp_num_variables(nlp);
-    *count = in->f.steps + 1;
-    xd = malloc(sizeof(double) * (size_t)nx);
-    st = !xd ? POE_ERR_SIZE : (max < *count ? POE_ERR_SIZE : POE_OK);
-    for (k = 0; st == POE_OK && k < nx; ++k)
-        xd[k] = (double)x[k];
-    if (st == POE_OK)
-        st = poei_opt_nlp_view(nlp, xd, &v);
+    st = poei_opt_nlp_solution(pb, x, &nlp, &xd, &v);
+    if (st == POE_OK) {
+        in = poei_opt_nlp_path(nlp, &poei_opt_path_integrated);
+        *count = in->f.steps + 1;
+        st = max < *count ? POE_ERR_SIZE : POE_OK;
+    }
     if (st == POE_OK) {
         smp.q = q;
         smp.qd = qd;

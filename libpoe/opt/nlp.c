@@ -474,6 +474,21 @@ poe_status poei_opt_nlp_view(poe_nlp *nlp, const double *x, opt_view *v)
     return st;
 }
 
+poe_status poei_opt_nlp_solution(const poe_opt_problem *pb, const poe_real *x, poe_nlp **nlp,
+                                 double **xd, opt_view *v)
+{
+    poe_status st;
+    int k;
+    *xd = NULL;
+    if (!(*nlp = poe_nlp_create(pb, &st, NULL)))
+        return st;
+    if (!(*xd = malloc(sizeof(double) * (size_t)((*nlp)->v.nx + 1))))
+        return POE_ERR_SIZE;
+    for (k = 0; k < (*nlp)->v.nx; ++k)
+        (*xd)[k] = (double)x[k];
+    return poei_opt_nlp_view(*nlp, *xd, v);
+}
+
 const opt_term *poei_opt_nlp_terms(const poe_nlp *nlp, int *count)
 {
     *count = nlp->nterms;

@@ -208,6 +208,11 @@ poe_status poei_opt_check_joints(const poe_opt_problem *pb, const char **why);
  * its terms, the term and local index of row r, and its path's state. */
 poe_status poei_opt_nlp_view(poe_nlp *nlp, const double *x, opt_view *v);
 void poei_opt_nlp_view_of(poe_nlp *nlp, opt_view *v);
+/* The NLP of pb (*nlp, NULL when it cannot be made) at a solution x of
+ * poe_opt_solve (*xd: x in double, allocated; NULL on failure); the caller
+ * destroys both whatever the status. */
+poe_status poei_opt_nlp_solution(const poe_opt_problem *pb, const poe_real *x, poe_nlp **nlp,
+                                 double **xd, opt_view *v);
 const opt_term *poei_opt_nlp_terms(const poe_nlp *nlp, int *count);
 poe_status poei_opt_nlp_term_cost(poe_nlp *nlp, int t, const double *x, double *f,
                                   double *grad); /* term t's alone, as poe_nlp_cost */

@@ -180,20 +180,11 @@ poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real
     poe_nlp *nlp;
     opt_view v;
     double *xd;
-    int k, nx;
     if ((st = poe_opt_check(pb, NULL)) != POE_OK)
         return st;
     if (!x)
         return POE_ERR_NULL;
-    if (!(nlp = poe_nlp_create(pb, &st, NULL)))
-        return st;
-    nx = poe_nlp_num_variables(nlp);
-    xd = malloc(sizeof(double) * (size_t)nx);
-    st = xd ? POE_OK : POE_ERR_SIZE;
-    for (k = 0; st == POE_OK && k < nx; ++k)
-        xd[k] = (double)x[k];
-    if (st == POE_OK)
-        st = poei_opt_nlp_view(nlp, xd, &v);
+    st = poei_opt_nlp_solution(pb, x, &nlp, &xd, &v);
     if (st == POE_OK && P)
         memcpy(P, v.P, sizeof(poe_real) * (size_t)(v.tr->basis.m * v.tr->n));
     if (st == POE_OK && duration)

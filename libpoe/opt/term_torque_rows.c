@@ -24,18 +24,4 @@ static poe_status create(opt_build *b, void **self, const char **why)
     return poei_opt_torque_rows_create(b, limited, self, why);
 }
 
-const opt_term_ops poei_opt_torque_rows = {
-    .name = "torque rows",
-    .applies = applies,
-    .create = create,
-    .destroy = poei_opt_torque_rows_destroy,
-    .rows = poei_opt_torque_rows_count,
-    .row_time = poei_opt_torque_rows_time,
-    .row_bounds = poei_opt_torque_rows_bounds,
-    .row_columns = poei_opt_torque_rows_columns,
-    .constraints = poei_opt_torque_rows_values,
-    .jacobian = poei_opt_torque_rows_jacobian,
-    .curvature = OPT_CURVATURE_EXACT,
-    .row_hessian = poei_opt_torque_rows_hessian,
-    .rows_done = poei_opt_torque_rows_done,
-};
+const opt_term_ops poei_opt_torque_rows = POEI_OPT_TORQUE_ROWS("torque rows", applies, create);

@@ -25,4 +25,16 @@ poe_status poei_opt_torque_rows_hessian(void *self, const opt_view *v, const opt
 poe_status poei_opt_torque_rows_done(void *self, const opt_view *v, const opt_hessian *h,
                                      double *values);
 
+/* The table of operations of a torque-row term named label, with its own
+ * applies and create (which calls poei_opt_torque_rows_create). */
+#define POEI_OPT_TORQUE_ROWS(label, applies_fn, create_fn)                                        \
+    {                                                                                            \
+        .name = label, .applies = applies_fn, .create = create_fn,                               \
+        .destroy = poei_opt_torque_rows_destroy, .rows = poei_opt_torque_rows_count,             \
+        .row_time = poei_opt_torque_rows_time, .row_bounds = poei_opt_torque_rows_bounds,        \
+        .row_columns = poei_opt_torque_rows_columns, .constraints = poei_opt_torque_rows_values, \
+        .jacobian = poei_opt_torque_rows_jacobian, .curvature = OPT_CURVATURE_EXACT,             \
+        .row_hessian = poei_opt_torque_rows_hessian, .rows_done = poei_opt_torque_rows_done      \
+    }
+
 #endif

@@ -1,7 +1,8 @@
 /* The optimizer's NLP: exact cost gradient and constraint Jacobian against
  * central differences with every feature on (free ends and duration,
  * payload, drives, velocity and torque limits, a passive joint, Cartesian
- * position and orientation constraints); the Hessians of hessian.c against
+ * position and orientation constraints), the whole and term by term (each
+ * cost term's gradient, each row term's Jacobian block); the Hessians of hessian.c against
  * J_R^T J_R from central differences of independently computed residuals
  * (Gauss-Newton), central differences of the exact gradient (Newton) and
  * of lambda^T J (the velocity, torque and passive rows); then Ipopt solves small problems (a 3R
@@ -14,168 +15,102 @@
 #include "../models.h"
 #include "../../libpoe/opt/nlp.h" /* the NLP's terms */
 
-static void check_derivatives(const char *name, const poe_opt_problem *pb)
+/* An NLP's derivatives at a point away from its initial guess: x, and
+ * the Jacobian's exact values, its structure and its central differences. */
+typedef struct probe {
+    poe_nlp *nlp;
+    int nx, ng, nnz, *row, *col;
+    double *x, *xs, *gp, *gm, *J, *Jfd;
+} probe;
+
+static double fd_step(double x)
 {
-    poe_status st;
-    const char *why;
-    poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
-    int nx, ng, nnz, k, z;
-    double *x, *xs, *grad, *fd, *g, *gp, *gm, *J, *Jfd, f, fp, fm, scale = 0, worst = 0;
-    int *row, *col;
-    check_true(nlp != NULL, "%s: create: %s (%s)", name, why, poe_status_string(st));
-    if (!nlp)
-        return;
-    nx = poe_nlp_num_variables(nlp), ng = poe_nlp_num_constraints(nlp);
-    nnz = poe_nlp_jacobian_nonzeros(nlp);
-    x = calloc((size_t)nx, sizeof *x), xs = calloc((size_t)nx, sizeof *x);
-    grad = calloc((size_t)nx, sizeof *x), fd = calloc((size_t)nx, sizeof *x);
-    g = calloc((size_t)ng + 1, sizeof *x), gp = calloc((size_t)ng + 1, sizeof *x);
-    gm = calloc((size_t)ng + 1, sizeof *x);
-    J = calloc((size_t)nnz + 1, sizeof *x), Jfd = calloc((size_t)nnz + 1, sizeof *x);
-    row = calloc((size_t)nnz + 1, sizeof *row), col = calloc((size_t)nnz + 1, sizeof *col);
-    poe_nlp_initial(nlp, x);
-    {
-        rng r = {77};
-        for (k = 0; k < nx; ++k) /* away from the straight line */
-            x[k] += 0.05 * rng_uniform(&r);
-    }
-    check_status(poe_nlp_cost(nlp, x, &f, grad), POE_OK, "cost");
-    for (k = 0; k < nx; ++k) {
-        const double h = 1e-6 * (1 + fabs(x[k]));
-        memcpy(xs, x, sizeof(double) * (size_t)nx);
-        xs[k] += h;
-        poe_nlp_cost(nlp, xs, &fp, NULL);
-        xs[k] -= 2 * h;
-        poe_nlp_cost(nlp, xs, &fm, NULL);
-        fd[k] = (fp - fm) / (2 * h);
-        scale = fmax(scale, fabs(fd[k]));
-        worst = fmax(worst, fabs(fd[k] - grad[k]));
-    }
-    check_true(worst <= 1e-6 * scale, "%s: cost gradient vs central differences: %.3g of %.3g",
-               name, worst, scale);
-    check_status(poe_nlp_constraints(nlp, x, g), POE_OK, "constraints");
-    check_status(poe_nlp_jacobian(nlp, x, J), POE_OK, "jacobian");
-    poe_nlp_jacobian_structure(nlp, row, col);
-    for (k = 0; k < nx; ++k) {
-        const double h = 1e-6 * (1 + fabs(x[k]));
-        memcpy(xs, x, sizeof(double) * (size_t)nx);
-        xs[k] += h;
-        poe_nlp_constraints(nlp, xs, gp);
-        xs[k] -= 2 * h;
-        poe_nlp_constraints(nlp, xs, gm);
-        for (z = 0; z < nnz; ++z)
-            if (col[z] == k)
-                Jfd[z] = (gp[row[z]] - gm[row[z]]) / (2 * h);
-        /* nothing outside the structure may change */
-        {
-            int rr, in;
-            for (rr = 0; rr < ng; ++rr) {
-                const double d = (gp[rr] - gm[rr]) / (2 * h);
-                if (fabs(d) < 1e-7)
-                    continue;
-                for (in = 0, z = 0; z < nnz; ++z)
-                    in |= row[z] == rr && col[z] == k;
-                check_true(in, "%s: row %d depends on variable %d outside the structure", name,
-                           rr, k);
-            }
-        }
-    }
-    scale = 0, worst = 0;
-    for (z = 0; z < nnz; ++z) {
-        scale = fmax(scale, fabs(Jfd[z]));
-        worst = fmax(worst, fabs(Jfd[z] - J[z]) / (1 + fabs(Jfd[z])));
-    }
-    check_true(worst <= 1e-6, "%s: constraint Jacobian (%d rows, %d nonzeros) vs central "
-               "differences: %.3g", name, ng, nnz, worst);
-    free(x), free(xs), free(grad), free(fd), free(g), free(gp), free(gm), free(J), free(Jfd);
-    free(row), free(col);
-    poe_nlp_destroy(nlp);
+    return 1e-6 * (1 + fabs(x));
 }
 
-/* The interface term by term (libpoe/opt/nlp.h): each cost term's gradient
- * against central differences of that term's cost alone, each row term's
- * Jacobian block (its rows of the NLP's Jacobian) against central
- * differences of the constraints, and the row order: the path rows by
- * time, then the point rows. */
-static void check_terms(const char *name, const poe_opt_problem *pb)
+/* The cost of term t (t < 0: the whole cost) at x, and its gradient. */
+static double cost_at(probe *p, int t, const double *x, double *grad)
 {
-    poe_status st;
-    const char *why;
-    poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
-    const opt_term *term;
-    int nx, ng, nnz, nterms, t, k, z, r, local, point_rows = 0;
-    double *x, *xs, *grad, *gp, *gm, *J, *Jfd, f, fp, fm, last = -1;
-    int *row, *col;
-    check_true(nlp != NULL, "%s: create: %s", name, why);
-    if (!nlp)
-        return;
-    nx = poe_nlp_num_variables(nlp);
-    ng = poe_nlp_num_constraints(nlp);
-    nnz = poe_nlp_jacobian_nonzeros(nlp);
-    term = poei_opt_nlp_terms(nlp, &nterms);
-    x = calloc((size_t)nx, sizeof *x);
-    xs = calloc((size_t)nx, sizeof *x);
-    grad = calloc((size_t)nx, sizeof *x);
-    gp = calloc((size_t)ng + 1, sizeof *x);
-    gm = calloc((size_t)ng + 1, sizeof *x);
-    J = calloc((size_t)nnz + 1, sizeof *x);
-    Jfd = calloc((size_t)nnz + 1, sizeof *x);
-    row = calloc((size_t)nnz + 1, sizeof *row);
-    col = calloc((size_t)nnz + 1, sizeof *col);
-    poe_nlp_initial(nlp, x);
-    {
-        rng rg = {78};
-        for (k = 0; k < nx; ++k)
-            x[k] += 0.05 * rng_uniform(&rg);
+    double f = 0;
+    if (t < 0)
+        check_status(poe_nlp_cost(p->nlp, x, &f, grad), POE_OK, "cost");
+    else
+        check_status(poei_opt_nlp_term_cost(p->nlp, t, x, &f, grad), POE_OK, "term cost");
+    return f;
+}
+
+/* The gradient of term t's cost (t < 0: the whole cost) against central
+ * differences. */
+static void check_gradient(probe *p, const char *name, int t, const char *what)
+{
+    double *grad = calloc((size_t)p->nx, sizeof *grad), scale = 0, worst = 0;
+    int k;
+    cost_at(p, t, p->x, grad);
+    for (k = 0; k < p->nx; ++k) {
+        const double h = fd_step(p->x[k]);
+        double fd;
+        memcpy(p->xs, p->x, sizeof(double) * (size_t)p->nx);
+        p->xs[k] += h;
+        fd = cost_at(p, t, p->xs, NULL);
+        p->xs[k] -= 2 * h;
+        fd = (fd - cost_at(p, t, p->xs, NULL)) / (2 * h);
+        scale = fmax(scale, fabs(fd));
+        worst = fmax(worst, fabs(fd - grad[k]));
     }
-    for (t = 0; t < nterms; ++t) { /* each cost alone */
-        double worst = 0, scale = 0;
-        if (!term[t].ops->cost)
-            continue;
-        check_status(poei_opt_nlp_term_cost(nlp, t, x, &f, grad), POE_OK, term[t].ops->name);
-        for (k = 0; k < nx; ++k) {
-            const double h = 1e-6 * (1 + fabs(x[k]));
-            memcpy(xs, x, sizeof(double) * (size_t)nx);
-            xs[k] += h;
-            poei_opt_nlp_term_cost(nlp, t, xs, &fp, NULL);
-            xs[k] -= 2 * h;
-            poei_opt_nlp_term_cost(nlp, t, xs, &fm, NULL);
-            scale = fmax(scale, fabs((fp - fm) / (2 * h)));
-            worst = fmax(worst, fabs((fp - fm) / (2 * h) - grad[k]));
+    check_true(worst <= 1e-6 * fmax(scale, 1e-6), "%s: %s gradient vs central differences: "
+               "%.3g of %.3g", name, what, worst, scale);
+    free(grad);
+}
+
+/* p->Jfd by central differences of the constraints, and no row depending
+ * on a variable outside the structure. */
+static void jacobian_differences(probe *p, const char *name)
+{
+    int k, z, r;
+    for (k = 0; k < p->nx; ++k) {
+        const double h = fd_step(p->x[k]);
+        memcpy(p->xs, p->x, sizeof(double) * (size_t)p->nx);
+        p->xs[k] += h;
+        poe_nlp_constraints(p->nlp, p->xs, p->gp);
+        p->xs[k] -= 2 * h;
+        poe_nlp_constraints(p->nlp, p->xs, p->gm);
+        for (z = 0; z < p->nnz; ++z)
+            if (p->col[z] == k)
+                p->Jfd[z] = (p->gp[p->row[z]] - p->gm[p->row[z]]) / (2 * h);
+        for (r = 0; r < p->ng; ++r) {
+            int in = 0;
+            if (fabs(p->gp[r] - p->gm[r]) / (2 * h) < 1e-7)
+                continue;
+            for (z = 0; z < p->nnz; ++z)
+                in |= p->row[z] == r && p->col[z] == k;
+            check_true(in, "%s: row %d depends on variable %d outside the structure", name, r, k);
         }
-        check_true(worst <= 1e-6 * fmax(scale, 1e-6), "%s: %s: gradient vs central differences "
-                   "of the term's cost alone: %.3g of %.3g", name, term[t].ops->name, worst,
-                   scale);
     }
-    check_status(poe_nlp_jacobian(nlp, x, J), POE_OK, "jacobian");
-    poe_nlp_jacobian_structure(nlp, row, col);
-    for (k = 0; k < nx; ++k) {
-        const double h = 1e-6 * (1 + fabs(x[k]));
-        memcpy(xs, x, sizeof(double) * (size_t)nx);
-        xs[k] += h;
-        poe_nlp_constraints(nlp, xs, gp);
-        xs[k] -= 2 * h;
-        poe_nlp_constraints(nlp, xs, gm);
-        for (z = 0; z < nnz; ++z)
-            if (col[z] == k)
-                Jfd[z] = (gp[row[z]] - gm[row[z]]) / (2 * h);
-    }
-    for (t = 0; t < nterms; ++t) { /* each row term's block */
-        double worst = 0;
-        int entries = 0;
-        if (!term[t].rows)
-            continue;
-        for (z = 0; z < nnz; ++z)
-            if (poei_opt_nlp_row(nlp, row[z], &local) == &term[t]) {
-                worst = fmax(worst, fabs(Jfd[z] - J[z]) / (1 + fabs(Jfd[z])));
-                ++entries;
-            }
-        check_true(entries > 0 && worst <= 1e-6, "%s: %s: Jacobian block (%d rows, %d entries) "
-                   "vs central differences: %.3g", name, term[t].ops->name, term[t].rows, entries,
-                   worst);
-    }
-    for (r = 0; r < ng; ++r) { /* path rows by time, then point rows */
-        const opt_term *tm = poei_opt_nlp_row(nlp, r, &local);
+}
+
+/* The Jacobian entries of the rows of term (NULL: every row) against
+ * their differences. */
+static void check_block(const probe *p, const char *name, const opt_term *term)
+{
+    double worst = 0;
+    int z, local, entries = 0;
+    for (z = 0; z < p->nnz; ++z)
+        if (!term || poei_opt_nlp_row(p->nlp, p->row[z], &local) == term) {
+            worst = fmax(worst, fabs(p->Jfd[z] - p->J[z]) / (1 + fabs(p->Jfd[z])));
+            ++entries;
+        }
+    check_true(worst <= 1e-6 && (!term || entries > 0), "%s: %s Jacobian (%d rows, %d entries) "
+               "vs central differences: %.3g", name, term ? term->ops->name : "the whole",
+               term ? term->rows : p->ng, entries, worst);
+}
+
+/* The path rows come by time, then the point rows. */
+static void check_row_order(const probe *p, const char *name)
+{
+    double last = -1;
+    int r, local, point_rows = 0;
+    for (r = 0; r < p->ng; ++r) {
+        const opt_term *tm = poei_opt_nlp_row(p->nlp, r, &local);
         if (!tm->ops->row_time) {
             ++point_rows;
             continue;
@@ -185,23 +120,69 @@ static void check_terms(const char *name, const poe_opt_problem *pb)
                    tm->ops->name);
         last = tm->ops->row_time(tm->self, local);
     }
-    free(x);
-    free(xs);
-    free(grad);
-    free(gp);
-    free(gm);
-    free(J);
-    free(Jfd);
-    free(row);
-    free(col);
-    poe_nlp_destroy(nlp);
+}
+
+/* The exact cost gradient and constraint Jacobian against central
+ * differences, the whole and term by term (libpoe/opt/nlp.h): each cost
+ * term's gradient against differences of its cost alone, each row term's
+ * Jacobian block (its rows); and the row order. */
+static void check_derivatives(const char *name, const poe_opt_problem *pb)
+{
+    poe_status st;
+    const char *why;
+    const opt_term *term;
+    probe p;
+    int k, t, nterms;
+    rng r = {77};
+    memset(&p, 0, sizeof p);
+    p.nlp = poe_nlp_create(pb, &st, &why);
+    check_true(p.nlp != NULL, "%s: create: %s (%s)", name, why, poe_status_string(st));
+    if (!p.nlp)
+        return;
+    p.nx = poe_nlp_num_variables(p.nlp);
+    p.ng = poe_nlp_num_constraints(p.nlp);
+    p.nnz = poe_nlp_jacobian_nonzeros(p.nlp);
+    p.x = calloc((size_t)p.nx, sizeof(double));
+    p.xs = calloc((size_t)p.nx, sizeof(double));
+    p.gp = calloc((size_t)p.ng + 1, sizeof(double));
+    p.gm = calloc((size_t)p.ng + 1, sizeof(double));
+    p.J = calloc((size_t)p.nnz + 1, sizeof(double));
+    p.Jfd = calloc((size_t)p.nnz + 1, sizeof(double));
+    p.row = calloc((size_t)p.nnz + 1, sizeof(int));
+    p.col = calloc((size_t)p.nnz + 1, sizeof(int));
+    poe_nlp_initial(p.nlp, p.x);
+    for (k = 0; k < p.nx; ++k) /* away from the straight line */
+        p.x[k] += 0.05 * rng_uniform(&r);
+    check_gradient(&p, name, -1, "cost");
+    term = poei_opt_nlp_terms(p.nlp, &nterms);
+    for (t = 0; t < nterms; ++t)
+        if (term[t].ops->cost)
+            check_gradient(&p, name, t, term[t].ops->name);
+    check_status(poe_nlp_constraints(p.nlp, p.x, p.gp), POE_OK, "constraints");
+    check_status(poe_nlp_jacobian(p.nlp, p.x, p.J), POE_OK, "jacobian");
+    poe_nlp_jacobian_structure(p.nlp, p.row, p.col);
+    jacobian_differences(&p, name);
+    check_block(&p, name, NULL);
+    for (t = 0; t < nterms; ++t)
+        if (term[t].rows)
+            check_block(&p, name, &term[t]);
+    check_row_order(&p, name);
+    free(p.x);
+    free(p.xs);
+    free(p.gp);
+    free(p.gm);
+    free(p.J);
+    free(p.Jfd);
+    free(p.row);
+    free(p.col);
+    poe_nlp_destroy(p.nlp);
 }
 
 /* The residuals R_k,j = sqrt(dt_k omega_j^2) tau_j(t_k) of the effort at x,
  * computed here from the public pieces (poe_opt_decode, the trajectory,
  * RNEA with the payload added to its link, the drive terms) on the
- * quadrature of poe/effort.h; sum 1/2 R^2 = effort_weight J +
- * passive_weight Jp. Returns their number. */
+ * quadrature of poe/effort.h; sum 1/2 R^2 = cost.effort J +
+ * cost.passive Jp. Returns their number. */
 static int residuals(const poe_opt_problem *pb, const double *x, int nx, double *R)
 {
     static poe_model lm;
@@ -504,7 +485,6 @@ static void all_features(void)
     pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 1;
     pb.trajectory.start_velocity[0] = (poe_real)0.3, pb.trajectory.start_velocity[3] = (poe_real)-0.2;
     check_derivatives("Puma-like, every feature", &pb);
-    check_terms("Puma-like, every feature", &pb);
     check_hessian("Puma-like, every feature", &pb);
     pb.trajectory.rest_start = 1, pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 0;
     pb.trajectory.duration_min = pb.trajectory.duration_max = pb.trajectory.duration; /* fixed T, fixed ends */
@@ -512,7 +492,6 @@ static void all_features(void)
     pb.ncartesian = 0;
     pb.trajectory.degree = 3;
     check_derivatives("Puma-like, fixed ends and duration", &pb);
-    check_terms("Puma-like, fixed ends and duration", &pb);
     check_hessian("Puma-like, fixed ends and duration", &pb);
     pb.trajectory.free_end = 1, pb.trajectory.rest_end = 0; /* a moving free end */
     check_hessian("Puma-like, a free end in motion", &pb);
@@ -650,7 +629,6 @@ static void solve_flight(void)
     floating_body(&m);
     flight_problem(&m, &pb);
     check_derivatives("integrated passive joints", &pb);
-    check_terms("integrated passive joints", &pb);
     poe_opt_options_defaults(&o);
     o.hessian = POE_HESSIAN_AUTO;
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve the flight");
@@ -812,7 +790,6 @@ static void solve_camel(void)
     camel(&m);
     camel_problem(&m, &pb);
     check_derivatives("closed chain", &pb);
-    check_terms("closed chain", &pb);
     {
         poe_status st;
         poe_nlp *nlp = poe_nlp_create(&pb, &st, &why);
