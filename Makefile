@@ -76,7 +76,7 @@ $(BUILD)/libpoe.so: $(PIC)
 $(BUILD)/obj $(BUILD)/pic $(BUILD)/tests $(BUILD)/opt:
 	mkdir -p $@
 
-$(BUILD)/opt/%.o: libpoe/opt/%.c $(HDR) include/poe/opt.h | $(BUILD)/opt
+$(BUILD)/opt/%.o: libpoe/opt/%.c $(HDR) include/poe/opt.h $(wildcard libpoe/opt/*.h) | $(BUILD)/opt
 	$(CC) $(CPPFLAGS_POE) $(IPOPT_CFLAGS) $(CFLAGS_POE) -fPIC -c $< -o $@
 $(BUILD)/libpoe_opt.a: $(OPT_OBJ)
 	rm -f $@ && ar rcs $@ $^

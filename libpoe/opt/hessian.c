@@ -53,7 +53,7 @@ static int trajectory_rows(const poe_nlp_hessian *h, int c)
     return c < h->nxt ? h->hi[c] - c + 1 : 0;
 }
 
-int poei_opt_hessian_position(const opt_hessian *h, int r, int c)
+static int position(const poe_nlp_hessian *h, int r, int c)
 {
     if (r < c) {
         const int t = r;
@@ -65,6 +65,11 @@ int poei_opt_hessian_position(const opt_hessian *h, int r, int c)
     if (r == h->ixT)
         return h->start[c] + trajectory_rows(h, c);
     return h->start[c] + trajectory_rows(h, c) + (h->ixT >= c);
+}
+
+int poei_opt_hessian_position(const opt_hessian *h, int r, int c)
+{
+    return position(h, r, c);
 }
 
 /* The variable of local column a of the span starting at control point
@@ -89,7 +94,7 @@ void poei_opt_hessian_scatter(const opt_hessian *h, const double *H, int first, 
         for (b = 0; b < nc; ++b) {
             const int vb = local_variable(h, first, b);
             if (vb >= 0 && vb <= va)
-                values[poei_opt_hessian_position(h, va, vb)] += scale * H[a * nc + b];
+                values[position(h, va, vb)] += scale * H[a * nc + b];
         }
     }
 }

@@ -52,11 +52,6 @@ void poei_opt_gather(const opt_view *v, const opt_structure *s, int r, double *v
     }
 }
 
-int poei_opt_local_columns(const opt_view *v)
-{
-    return (v->tr->basis.degree + 1) * v->tr->n + (v->ixT >= 0) + (v->ixm >= 0);
-}
-
 /* ---- set-up ---------------------------------------------------------- */
 
 void poe_nlp_destroy(poe_nlp *nlp)

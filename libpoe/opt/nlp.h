@@ -117,7 +117,10 @@ int poei_opt_hessian_position(const opt_hessian *h, int r, int c);
  * variables (poei_opt_local_columns). */
 void poei_opt_hessian_scatter(const opt_hessian *h, const double *H, int first, double scale,
                               double *values);
-int poei_opt_local_columns(const opt_view *v);
+static inline int poei_opt_local_columns(const opt_view *v)
+{
+    return (v->tr->basis.degree + 1) * v->tr->n + (v->ixT >= 0) + (v->ixm >= 0);
+}
 
 /* How much of a term's curvature poe_nlp_hessian_values has. */
 enum {
