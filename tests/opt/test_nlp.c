@@ -661,6 +661,11 @@ static void solve_flight(void)
                  "options.hessian out of range");
     pb.limits.velocity = 1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "flight with velocity limits");
+    pb.limits.velocity = 0;
+    pb.payload.link = 4;
+    pb.payload.unit.m = 1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "flight with a payload");
+    check_true(strstr(why, "payload") != NULL, "it says why: %s", why);
 }
 
 /* The rising camel's geometry (data/models/camel.urdf): two planar 3R arms
