@@ -8,11 +8,13 @@
  *   control points back to x: every joint a B-spline (path_splines.c), the
  *   passive joints integrated (flight.c), or a closed chain's object path
  *   (closed.c).
- * - Each term (opt_term_ops, one term_*.c file each) owns what it adds to
- *   the NLP: variables (the duration, the payload mass) with their bounds
- *   and initial values, a cost and its gradient, rows with their bounds,
- *   their Jacobian columns and values, and its part of the Hessian of the
- *   Lagrangian (hessian.c). The path lists its terms in order.
+ * - Each term (opt_term_ops) owns what it adds to the NLP: variables (the
+ *   duration, the payload mass) with their bounds and initial values, a
+ *   cost and its gradient, rows with their bounds, their Jacobian columns
+ *   and values, and its part of the Hessian of the Lagrangian (hessian.c).
+ *   The path lists its terms in order: the joint B-splines' each in a
+ *   term_*.c file; flight.c and closed.c hold their own paths' costs and
+ *   rows, and share the others.
  *
  * Rows are path rows, each at a time along the motion (a fraction s = t / T
  * of the duration, from the term's own list of evaluation times), or point
