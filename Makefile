@@ -48,7 +48,7 @@ IPOPT_CFLAGS := $(if $(HAVE_IPOPT),$(shell pkg-config --cflags ipopt))
 IPOPT_LIBS   := $(if $(HAVE_IPOPT),$(shell pkg-config --libs ipopt))
 
 SRC   := $(wildcard libpoe/*.c)
-HDR   := $(wildcard include/poe/*.h) libpoe/lie.h
+HDR   := $(wildcard include/poe/*.h) libpoe/lie.h libpoe/internal.h
 OBJ   := $(SRC:libpoe/%.c=$(BUILD)/obj/%.o)
 PIC   := $(SRC:libpoe/%.c=$(BUILD)/pic/%.o)
 CTESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(wildcard tests/test_*.c))

@@ -4,6 +4,7 @@
  * with X^T. Gravity enters as the base acceleration (0, -g). */
 #include "poe/aba.h"
 #include "poe/inertia.h"
+#include "internal.h"
 #include "lie.h"
 
 /* 3x3 blocks below are row-major poe_real[9]. */
@@ -77,13 +78,8 @@ poe_status poe_aba_fext(const poe_model *m, poe_data *d, const poe_real *q, cons
     poe_real a0[6] = {0, 0, 0, 0, 0, 0};
     poe_status st;
     int i, k, r;
-    if (!m || !d || !q || !qd || !tau || !qdd)
-        return POE_ERR_NULL;
-    if ((st = model_check_topology(m)) != POE_OK)
+    if ((st = poei_check_dynamics(m, d, q, qd, tau, fext, qdd)) != POE_OK)
         return st;
-    if (!all_finite(q, m->n) || !all_finite(qd, m->n) || !all_finite(tau, m->n) ||
-        (fext && !all_finite(fext, 6 * m->n)))
-        return POE_ERR_NONFINITE;
     for (k = 0; k < 3; ++k)
         a0[3 + k] = -m->gravity[k];
     d->linearized = 0; /* d->Ic below: an earlier linearization is void */
@@ -110,7 +106,7 @@ poe_status poe_aba_fext(const poe_model *m, poe_data *d, const poe_real *q, cons
     /* Pass 2: articulated inertias, leaves to base. Beside them, the
      * composite inertias Ic_i of the subtrees in link frames: the pivot
      * D_i = S_i^T IA_i S_i is a Schur complement of the mass matrix, and
-     * one below POE_TOL_SINGULAR times its diagonal entry
+     * one below POEI_TOL_SINGULAR times its diagonal entry
      * M_ii = S_i^T Ic_i S_i is rounding noise (a singular or numerically
      * singular mass matrix: joints that move the same bodies the same way),
      * which would give accelerations without a correct digit. */
@@ -122,7 +118,7 @@ poe_status poe_aba_fext(const poe_model *m, poe_data *d, const poe_real *q, cons
         D = v6_dot(S, d->U[i]);
         inertia_apply(&d->Ic[i], S, IcS);
         Mii = v6_dot(S, IcS);
-        if (!(D > POE_TOL_SINGULAR(m->n) * Mii) || !(D > 0))
+        if (!(D > POEI_TOL_SINGULAR(m->n) * Mii) || !(D > 0))
             return isfinite(D) && isfinite(Mii) ? POE_ERR_SINGULAR : POE_ERR_NONFINITE;
         if (p >= 0) {
             poe_inertia Icp;
@@ -155,7 +151,7 @@ poe_status poe_aba_fext(const poe_model *m, poe_data *d, const poe_real *q, cons
         for (k = 0; k < 6; ++k)
             A[k] += m->S[i][k] * qdd[i];
     }
-    return all_finite(qdd, m->n) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(qdd, m->n) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_aba(const poe_model *m, poe_data *d, const poe_real *q, const poe_real *qd,

@@ -1,5 +1,6 @@
 /* Armature and smoothed friction of the joint drives. */
 #include "poe/actuator.h"
+#include "internal.h"
 #include "lie.h"
 
 static poe_status check(const poe_actuators *a, int n, const poe_real *qd)
@@ -8,8 +9,8 @@ static poe_status check(const poe_actuators *a, int n, const poe_real *qd)
         return POE_ERR_NULL;
     if (n < 1 || n > POE_MAX_JOINTS)
         return POE_ERR_SIZE;
-    if (!all_finite(qd, n) || (a->armature && !all_finite(a->armature, n)) ||
-        (a->viscous && !all_finite(a->viscous, n)) || (a->coulomb && !all_finite(a->coulomb, n)))
+    if (!poei_all_finite(qd, n) || (a->armature && !poei_all_finite(a->armature, n)) ||
+        (a->viscous && !poei_all_finite(a->viscous, n)) || (a->coulomb && !poei_all_finite(a->coulomb, n)))
         return POE_ERR_NONFINITE;
     return a->coulomb && !(a->eps > 0) ? POE_ERR_ARGUMENT : POE_OK;
 }
@@ -31,7 +32,7 @@ poe_status poe_actuator_torque(const poe_actuators *a, int n, const poe_real *qd
         if (a->coulomb)
             tau[j] += a->coulomb[j] * TANH(qd[j] / a->eps);
     }
-    return all_finite(tau, n) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(tau, n) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_actuator_derivatives(const poe_actuators *a, int n, const poe_real *qd,

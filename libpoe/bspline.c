@@ -2,7 +2,7 @@
  * recursion: Piegl & Tiller, "The NURBS Book" (2nd ed.), algorithms A2.1
  * (FindSpan) and A2.3 (DersBasisFuns). */
 #include "poe/bspline.h"
-#include "lie.h"
+#include "internal.h"
 
 #define P1 (POE_MAX_DEGREE + 1)
 
@@ -14,7 +14,7 @@ poe_status poe_bspline_check(const poe_bspline *b)
     if (b->degree < 1 || b->degree > POE_MAX_DEGREE || b->m < b->degree + 1 ||
         b->m > POE_MAX_CONTROL_POINTS)
         return POE_ERR_SIZE;
-    if (!all_finite(b->knots, b->m + b->degree + 1))
+    if (!poei_all_finite(b->knots, b->m + b->degree + 1))
         return POE_ERR_NONFINITE;
     for (k = 1; k < b->m + b->degree + 1; ++k) {
         /* a span is empty or of a normal size: the basis divides by it,
@@ -106,7 +106,7 @@ static int find_span(const poe_bspline *b, poe_real t)
  * knot differences (lower part); the derivative recursion divides by those
  * differences, which vanish only where the corresponding term does (a
  * repeated knot), so a zero difference contributes zero. */
-void poe_bspline_span_ders(const poe_bspline *b, int i, poe_real t, int nd, poe_real *B)
+void poei_bspline_span_ders(const poe_bspline *b, int i, poe_real t, int nd, poe_real *B)
 {
     const int p = b->degree;
     const poe_real *U = b->knots;
@@ -181,13 +181,13 @@ poe_status poe_bspline_basis(const poe_bspline *b, poe_real t, int nderiv, int *
         return POE_ERR_ARGUMENT;
     span = find_span(b, t);
     nd = nderiv < b->degree ? nderiv : b->degree;
-    poe_bspline_span_ders(b, span, t, nd, B);
+    poei_bspline_span_ders(b, span, t, nd, B);
     for (k = nd + 1; k <= nderiv; ++k) /* above the degree */
         for (r = 0; r <= b->degree; ++r)
             B[k * (b->degree + 1) + r] = 0;
     *first = span - b->degree;
     /* derivatives grow as 1 / span^k: short spans can overflow them */
-    return all_finite(B, (nderiv + 1) * (b->degree + 1)) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(B, (nderiv + 1) * (b->degree + 1)) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_bspline_eval(const poe_bspline *b, const poe_real *P, int n, poe_real t,
@@ -205,7 +205,7 @@ poe_status poe_bspline_eval(const poe_bspline *b, const poe_real *P, int n, poe_
     nd = qddd ? 3 : (qdd ? 2 : (qd ? 1 : 0));
     if ((st = poe_bspline_basis(b, t, nd, &first, B)) != POE_OK)
         return st;
-    if (!all_finite(P, b->m * n)) /* all of P, not only the points in use at t */
+    if (!poei_all_finite(P, b->m * n)) /* all of P, not only the points in use at t */
         return POE_ERR_NONFINITE;
     for (k = 0; k <= nd; ++k) {
         const poe_real *Bk = B + k * (b->degree + 1);
@@ -219,7 +219,7 @@ poe_status poe_bspline_eval(const poe_bspline *b, const poe_real *P, int n, poe_
         }
     }
     for (k = 0; k <= nd; ++k)
-        if (out[k] && !all_finite(out[k], n))
+        if (out[k] && !poei_all_finite(out[k], n))
             return POE_ERR_NONFINITE;
     return POE_OK;
 }

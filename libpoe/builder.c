@@ -1,6 +1,7 @@
 /* Run-time model construction with fixed joints folded into their parents. */
 #include "poe/builder.h"
 #include "poe/inertia.h"
+#include "internal.h"
 #include "lie.h"
 
 poe_status poe_builder_init(poe_builder *b, poe_model *model, const poe_real gravity[3])
@@ -8,7 +9,7 @@ poe_status poe_builder_init(poe_builder *b, poe_model *model, const poe_real gra
     int k;
     if (!b || !model)
         return POE_ERR_NULL;
-    if (gravity && !all_finite(gravity, 3))
+    if (gravity && !poei_all_finite(gravity, 3))
         return POE_ERR_NONFINITE;
     model->n = 0;
     for (k = 0; k < 3; ++k)
@@ -38,9 +39,9 @@ static poe_status add_link(poe_builder *b, int up, const poe_transform *F, poe_j
     int k;
     if (!axis)
         return POE_ERR_NULL;
-    if (!all_finite(axis, 3))
+    if (!poei_all_finite(axis, 3))
         return POE_ERR_NONFINITE;
-    if (FABS(nn - 1) > POE_TOL_UNIT)
+    if (FABS(nn - 1) > POEI_TOL_UNIT)
         return POE_ERR_AXIS;
     if (i >= POE_MAX_JOINTS)
         return POE_ERR_SIZE;
@@ -80,15 +81,15 @@ poe_status poe_builder_add(poe_builder *b, int parent, poe_joint_type type,
         return POE_ERR_ARGUMENT;
     if (b->nbodies >= POE_MAX_BODIES)
         return POE_ERR_SIZE;
-    if (!tf_finite(M))
+    if (!poei_transform_finite(M))
         return POE_ERR_NONFINITE;
-    if (!poe_transform_is_rigid(M))
+    if (!poei_transform_is_rigid(M))
         return POE_ERR_TRANSFORM;
     if (G && (st = poe_inertia_check(G)) != POE_OK)
         return st;
     up = b->link[parent];
     tf_mul(&b->offset[parent], M, &F); /* the new frame in the carrying link's frame */
-    if (!tf_finite(&F)) /* offsets far out, chained */
+    if (!poei_transform_finite(&F)) /* offsets far out, chained */
         return POE_ERR_NONFINITE;
     nb = b->nbodies;
     if (type == POE_JOINT_FIXED) {

@@ -1,16 +1,17 @@
 /* Cholesky-Banachiewicz factorization, row by row (Golub & Van Loan 4.2). */
 #include "poe/cholesky.h"
+#include "internal.h"
 #include "lie.h"
 
 poe_status poe_cholesky(int n, poe_real *A)
 {
-    const poe_real tol = POE_TOL_SINGULAR(n);
+    const poe_real tol = POEI_TOL_SINGULAR(n);
     int i, j, k;
     if (!A)
         return POE_ERR_NULL;
     if (n < 1 || n > POE_MAX_JOINTS)
         return POE_ERR_SIZE;
-    if (!all_finite(A, n * n))
+    if (!poei_all_finite(A, n * n))
         return POE_ERR_NONFINITE;
     for (i = 0; i < n; ++i) {
         for (j = 0; j <= i; ++j) {
@@ -18,7 +19,7 @@ poe_status poe_cholesky(int n, poe_real *A)
             for (k = 0; k < j; ++k)
                 s -= A[i * n + k] * A[j * n + k];
             if (i == j) {
-                /* the pivot against its own diagonal entry (lie.h) */
+                /* the pivot against its own diagonal entry (internal.h) */
                 if (!(s > tol * A[i * n + i]) || !(s > 0))
                     return POE_ERR_SINGULAR;
                 A[i * n + i] = SQRT(s);
@@ -38,9 +39,9 @@ poe_status poe_cholesky_solve(int n, const poe_real *L, poe_real *b)
     if (n < 1 || n > POE_MAX_JOINTS)
         return POE_ERR_SIZE;
     for (i = 0; i < n; ++i) /* the lower triangle of L (an infinite pivot would give 0) */
-        if (!all_finite(L + i * n, i + 1))
+        if (!poei_all_finite(L + i * n, i + 1))
             return POE_ERR_NONFINITE;
-    if (!all_finite(b, n))
+    if (!poei_all_finite(b, n))
         return POE_ERR_NONFINITE;
     for (i = 0; i < n; ++i) { /* L y = b */
         poe_real s = b[i];
@@ -54,5 +55,5 @@ poe_status poe_cholesky_solve(int n, const poe_real *L, poe_real *b)
             s -= L[k * n + i] * b[k];
         b[i] = s / L[i * n + i];
     }
-    return all_finite(b, n) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(b, n) ? POE_OK : POE_ERR_NONFINITE;
 }

@@ -1,7 +1,7 @@
 /* The effort integral and its gradient by Gauss-Legendre quadrature. */
 #include "poe/effort.h"
 #include "poe/rnea.h"
-#include "lie.h"
+#include "internal.h"
 
 #define P1 (POE_MAX_DEGREE + 1)
 
@@ -10,19 +10,19 @@ static poe_status check_args(const poe_model *m, const poe_data *d, const poe_bs
                              const poe_effort_value *out)
 {
     poe_status st;
-    if (!m || !d || !b || !P || !cfg || !out)
+    if (!b || !P || !cfg || !out)
         return POE_ERR_NULL;
-    if ((st = model_check_topology(m)) != POE_OK)
+    if ((st = poei_check_model(m, d)) != POE_OK)
         return st;
     if ((st = poe_bspline_check(b)) != POE_OK)
         return st;
     if (cfg->points < 1 || cfg->points > POE_MAX_GAUSS_POINTS)
         return POE_ERR_SIZE;
-    if (!isfinite(T) || !all_finite(P, b->m * m->n) ||
-        (cfg->weight && !all_finite(cfg->weight, m->n)) ||
-        (cfg->fext && !all_finite(cfg->fext, 6 * m->n)))
+    if (!isfinite(T) || !poei_all_finite(P, b->m * m->n) ||
+        (cfg->weight && !poei_all_finite(cfg->weight, m->n)) ||
+        (cfg->fext && !poei_all_finite(cfg->fext, 6 * m->n)))
         return POE_ERR_NONFINITE;
-    if (cfg->dmodel && (st = model_check_topology(cfg->dmodel)) != POE_OK)
+    if (cfg->dmodel && (st = poei_check_topology(cfg->dmodel)) != POE_OK)
         return st;
     if (cfg->dmodel && cfg->dmodel->n != m->n)
         return POE_ERR_SIZE;
@@ -37,7 +37,7 @@ static void span_taylor(const poe_bspline *b, int span, poe_real um, poe_real *C
     const int p = b->degree;
     poe_real f = 1;
     int k, r;
-    poe_bspline_span_ders(b, span, um, p, C);
+    poei_bspline_span_ders(b, span, um, p, C);
     for (k = 2; k <= p; ++k) {
         f *= (poe_real)k;
         for (r = 0; r <= p; ++r)
@@ -106,7 +106,7 @@ static void add_form(const poe_model *m, poe_data *d, const node *nd, const poe_
     f->value += nd->c * e;
     if (!G)
         return;
-    poe_rnea_vjp_core(m, d, g, gq, gqd, gqdd);
+    poei_rnea_vjp_core(m, d, g, gq, gqd, gqdd);
     if (nd->act_dqd)
         for (j = 0; j < nd->n; ++j) { /* the drive terms are diagonal */
             gqd[j] += g[j] * nd->act_dqd[j];
@@ -174,7 +174,7 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
             /* unchecked: the arguments were checked above, and a non-finite
              * tau shows in J */
             if (grad)
-                poe_rnea_linearize_core(m, d, q, qd, qdd, cfg->fext, tau);
+                poei_rnea_linearize_core(m, d, q, qd, qdd, cfg->fext, tau);
             else if ((st = poe_rnea_fext(m, d, q, qd, qdd, cfg->fext, tau)) != POE_OK)
                 return st;
             if (cfg->actuators &&
@@ -208,8 +208,8 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
     out->dJp_dparam = fp.rate_param;
     return isfinite(out->J) && isfinite(out->Jp) && isfinite(out->dJ_dT) &&
                    isfinite(out->dJp_dT) && isfinite(out->dJ_dparam) &&
-                   (!dJ_dP || all_finite(dJ_dP, b->m * n)) &&
-                   (!dJp_dP || all_finite(dJp_dP, b->m * n))
+                   (!dJ_dP || poei_all_finite(dJ_dP, b->m * n)) &&
+                   (!dJp_dP || poei_all_finite(dJp_dP, b->m * n))
                ? POE_OK
                : POE_ERR_NONFINITE;
 }

@@ -3,7 +3,7 @@
 #include "poe/cholesky.h"
 #include "poe/crba.h"
 #include "poe/rnea.h"
-#include "lie.h"
+#include "internal.h"
 
 poe_status poe_forward_dynamics_crba(const poe_model *m, poe_data *d, const poe_real *q,
                                      const poe_real *qd, const poe_real *tau,
@@ -12,12 +12,9 @@ poe_status poe_forward_dynamics_crba(const poe_model *m, poe_data *d, const poe_
     const poe_real zero[POE_MAX_JOINTS] = {0};
     poe_status st;
     int i;
-    if (!m || !d || !q || !qd || !tau || !qdd)
-        return POE_ERR_NULL;
-    if ((st = poe_rnea_fext(m, d, q, qd, zero, fext, d->b)) != POE_OK)
+    if ((st = poei_check_dynamics(m, d, q, qd, tau, fext, qdd)) != POE_OK ||
+        (st = poe_rnea_fext(m, d, q, qd, zero, fext, d->b)) != POE_OK)
         return st;
-    if (!all_finite(tau, m->n))
-        return POE_ERR_NONFINITE;
     if ((st = poe_crba(m, d, q, d->Mq)) != POE_OK)
         return st;
     if ((st = poe_cholesky(m->n, d->Mq)) != POE_OK)

@@ -1,10 +1,11 @@
 /* Spatial inertias as ten parameters (m, h, I about the frame origin). */
 #include "poe/inertia.h"
+#include "internal.h"
 #include "lie.h"
 
 static int inertia_finite(const poe_inertia *G)
 {
-    return isfinite(G->m) && all_finite(G->h, 3) && all_finite(G->I, 6);
+    return isfinite(G->m) && poei_all_finite(G->h, 3) && poei_all_finite(G->I, 6);
 }
 
 poe_status poe_inertia_from_com(poe_real m, const poe_transform *com, const poe_real Ic[6],
@@ -18,7 +19,7 @@ poe_status poe_inertia_from_com(poe_real m, const poe_transform *com, const poe_
     C.h[0] = C.h[1] = C.h[2] = 0;
     for (k = 0; k < 6; ++k)
         C.I[k] = Ic[k];
-    if (!inertia_finite(&C) || (com && !tf_finite(com)))
+    if (!inertia_finite(&C) || (com && !poei_transform_finite(com)))
         return POE_ERR_NONFINITE;
     /* The body in its centre-of-mass frame has h = 0; moving it to the link
      * frame is a change of frame (which is the parallel axis theorem). */
@@ -35,7 +36,7 @@ poe_status poe_inertia_transform(const poe_transform *T, const poe_inertia *G,
     poe_inertia r;
     if (!T || !G || !out)
         return POE_ERR_NULL;
-    if (!tf_finite(T) || !inertia_finite(G))
+    if (!poei_transform_finite(T) || !inertia_finite(G))
         return POE_ERR_NONFINITE;
     inertia_transform(T, G, &r);
     *out = r;
@@ -72,7 +73,7 @@ poe_status poe_inertia_com(const poe_inertia *G, poe_real c[3], poe_real Ic[6])
         Ic[k] = G->I[k];
     sym_cross_cross(c, c, -G->m / 2, Ic); /* I_c = I_o + m [c][c] */
     /* h / m overflows for a speck of mass far from the origin */
-    return all_finite(c, 3) && all_finite(Ic, 6) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(c, 3) && poei_all_finite(Ic, 6) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 /* Positive semidefiniteness of a packed symmetric 3x3 A, to a tolerance
@@ -81,7 +82,7 @@ poe_status poe_inertia_com(const poe_inertia *G, poe_real c[3], poe_real Ic[6])
  * the leading ones). */
 static int psd3(const poe_real A[6], poe_real s)
 {
-    const poe_real tol = 64 * POE_EPS;
+    const poe_real tol = 64 * POEI_EPS;
     const poe_real xx = A[0], xy = A[1], xz = A[2], yy = A[3], yz = A[4], zz = A[5];
     const poe_real det = xx * (yy * zz - yz * yz) - xy * (xy * zz - yz * xz) +
                          xz * (xy * yz - yy * xz);

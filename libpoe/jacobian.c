@@ -1,5 +1,6 @@
 /* Jacobians of a point on a link, from the base-frame joint screws. */
 #include "poe/kinematics.h"
+#include "internal.h"
 #include "lie.h"
 
 poe_status poe_jacobian(const poe_model *m, poe_data *d, const poe_real *q, int link,
@@ -18,7 +19,7 @@ poe_status poe_jacobian(const poe_model *m, poe_data *d, const poe_real *q, int 
         return st;
     if (link < 0 || link >= n)
         return POE_ERR_SIZE;
-    if (point && !all_finite(point, 3))
+    if (point && !poei_all_finite(point, 3))
         return POE_ERR_NONFINITE;
     /* F = T_{0,i} Trans(point): the frame whose twist the body Jacobian gives */
     F = d->X[link];
@@ -45,5 +46,5 @@ poe_status poe_jacobian(const poe_model *m, poe_data *d, const poe_real *q, int 
         for (r = 0; r < 6; ++r)
             J[r * n + j] = col[r];
     }
-    return all_finite(J, 6 * n) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(J, 6 * n) ? POE_OK : POE_ERR_NONFINITE;
 }

@@ -1,15 +1,13 @@
-/* lie.h - internal inline kernels on R^3, SO(3), SE(3) and spatial vectors,
- * and the few internal functions that files of libpoe share (at the end).
- * Not installed. Outputs never alias inputs (the restrict qualifiers say
- * so to the compiler, which can then keep operands in registers).
+/* lie.h - internal inline kernels on R^3, SO(3), SE(3) and spatial vectors
+ * (the tolerances, checks and shared functions are in internal.h). Not
+ * installed. Outputs never alias inputs (the restrict qualifiers say so to
+ * the compiler, which can then keep operands in registers).
  * Twists are (w, v), wrenches (n, f); see poe/se3.h for the conventions. */
-#ifndef POE_LIE_H
-#define POE_LIE_H
+#ifndef POEI_LIE_H
+#define POEI_LIE_H
 
-#include <float.h>
 #include <math.h>
 #include <stddef.h>
-#include "poe/bspline.h"
 #include "poe/config.h"
 #include "poe/data.h"
 #include "poe/model.h"
@@ -24,8 +22,6 @@
 #define FMAX(x, y) fmaxf(x, y)
 #define ATAN2(y, x) atan2f(y, x)
 #define TANH(x) tanhf(x)
-#define POE_EPS FLT_EPSILON
-#define POE_TOL_UNIT 1e-5f /* |axis| - 1, R^T R - 1 */
 #else
 #define SIN(x) sin(x)
 #define COS(x) cos(x)
@@ -34,19 +30,7 @@
 #define FMAX(x, y) fmax(x, y)
 #define ATAN2(y, x) atan2(y, x)
 #define TANH(x) tanh(x)
-#define POE_EPS DBL_EPSILON
-#define POE_TOL_UNIT 1e-9
 #endif
-
-/* A pivot of the mass matrix (Cholesky, ABA) at most this fraction of its
- * diagonal entry is rounding noise: the matrix is singular to working
- * precision, and a solve with it would return accelerations without a
- * correct digit. n is the number of joints. (Measured: two joints on one
- * axis with a massless link between them leave pivots of up to 150 eps
- * times the diagonal in the CRBA matrix and 92 eps in ABA, where they are
- * 0 in exact arithmetic; a ZYZ wrist at q2 from gimbal lock has
- * 2 q2^2.) */
-#define POE_TOL_SINGULAR(n) ((poe_real)(100 * (n)) * POE_EPS)
 
 /* Index of (r, c) in a packed symmetric 3x3 (xx, xy, xz, yy, yz, zz). */
 static const int SYM[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
@@ -115,16 +99,6 @@ static inline void tf_mul(const poe_transform *restrict A, const poe_transform *
         C->R[i][2] = a0 * b[0][2] + a1 * b[1][2] + a2 * b[2][2];
         C->p[i] = a0 * B->p[0] + a1 * B->p[1] + a2 * B->p[2] + A->p[i];
     }
-}
-
-static inline int tf_finite(const poe_transform *T)
-{
-    int i;
-    for (i = 0; i < 3; ++i)
-        if (!isfinite(T->R[i][0]) || !isfinite(T->R[i][1]) || !isfinite(T->R[i][2]) ||
-            !isfinite(T->p[i]))
-            return 0;
-    return 1;
 }
 
 /* T = exp([S] q), given s = sin q and c = cos q, for a unit screw S = (w, v),
@@ -398,53 +372,5 @@ static inline void v6_add(const poe_real a[6], poe_real out[6])
     for (k = 0; k < 6; ++k)
         out[k] += a[k];
 }
-
-/* 1 if no entry is NaN or Inf. A NaN or Inf makes the sum NaN or Inf; the
- * sum of finite entries is finite unless it overflows, which only entries
- * near DBL_MAX / count can make it do: such arrays are refused too. */
-static inline int all_finite(const poe_real *x, int count)
-{
-    poe_real s = 0;
-    int k;
-    for (k = 0; k < count; ++k)
-        s += x[k];
-    return isfinite(s);
-}
-
-/* The checks every algorithm makes on entry: the sizes and the tree, cheap
- * enough for each call (the numbers are poe_model_validate()'s job). */
-static inline poe_status model_check_topology(const poe_model *m)
-{
-    int i;
-    if (m->n < 1 || m->n > POE_MAX_JOINTS)
-        return POE_ERR_SIZE;
-    for (i = 0; i < m->n; ++i)
-        if (m->parent[i] < -1 || m->parent[i] >= i)
-            return POE_ERR_PARENT;
-    return POE_OK;
-}
-
-/* 1 if T's rotation is orthonormal with det +1, to POE_TOL_UNIT, as
- * poe_model_validate requires of every M_i (model.c). */
-int poe_transform_is_rigid(const poe_transform *T);
-
-/* Internal functions without the argument checks of the public ones, for
- * callers that checked once (poe_effort). */
-
-/* The nonzero basis functions of knot span i (b->degree <= i < b->m) and
- * their derivatives up to order nd <= b->degree at t in that span, laid out
- * as by poe_bspline_basis (bspline.c). */
-void poe_bspline_span_ders(const poe_bspline *b, int i, poe_real t, int nd, poe_real *B);
-
-/* poe_rnea_linearize without the composites that only the matrices use:
- * enough for poe_rnea_vjp_core, not a linearization for the public
- * functions (it voids one). tau may be NULL (rnea_derivatives.c). */
-void poe_rnea_linearize_core(const poe_model *m, poe_data *d, const poe_real *q,
-                             const poe_real *qd, const poe_real *qdd, const poe_real *fext,
-                             poe_real *tau);
-
-/* poe_rnea_linearization_vjp after either linearization. */
-void poe_rnea_vjp_core(const poe_model *m, poe_data *d, const poe_real *g, poe_real *gq,
-                       poe_real *gqd, poe_real *gqdd);
 
 #endif

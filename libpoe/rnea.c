@@ -5,22 +5,8 @@
  * from Vd_0 = 0. T_{i,i-1} there is T_{parent,i}^-1 here: the recursions
  * apply Ad_{T^-1} without forming the inverse. */
 #include "poe/rnea.h"
+#include "internal.h"
 #include "lie.h"
-
-static poe_status check_args(const poe_model *m, const poe_data *d, const poe_real *q,
-                             const poe_real *qd, const poe_real *qdd, const poe_real *fext,
-                             const poe_real *tau)
-{
-    poe_status st;
-    if (!m || !d || !q || !qd || !qdd || !tau)
-        return POE_ERR_NULL;
-    if ((st = model_check_topology(m)) != POE_OK)
-        return st;
-    if (!all_finite(q, m->n) || !all_finite(qd, m->n) || !all_finite(qdd, m->n) ||
-        (fext && !all_finite(fext, 6 * m->n)))
-        return POE_ERR_NONFINITE;
-    return POE_OK;
-}
 
 poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
                          const poe_real *qd, const poe_real *qdd, const poe_real *fext,
@@ -30,7 +16,7 @@ poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
     poe_real Vd0[6], GV[6];
     poe_status st;
     int i, k;
-    if ((st = check_args(m, d, q, qd, qdd, fext, tau)) != POE_OK)
+    if ((st = poei_check_dynamics(m, d, q, qd, qdd, fext, tau)) != POE_OK)
         return st;
     Vd0[0] = Vd0[1] = Vd0[2] = 0;
     for (k = 0; k < 3; ++k)
@@ -75,7 +61,7 @@ poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
             v6_add(Wp, d->W[p]);
         }
     }
-    return all_finite(tau, m->n) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(tau, m->n) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_rnea(const poe_model *m, poe_data *d, const poe_real *q, const poe_real *qd,

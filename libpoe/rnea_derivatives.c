@@ -59,6 +59,7 @@
  * symmetric S, its moment part is
  *   (tr(Io) 1 - 2 Io)(w x sw) + 2 (u x (sw x c) + p x su). */
 #include "poe/rnea_derivatives.h"
+#include "internal.h"
 #include "lie.h"
 
 /* dI/dt = v x* I - I v x for I = (m, h, Io), v = (w, u), a symmetric
@@ -92,20 +93,6 @@ static void inertia_rate(const poe_inertia *restrict G, const poe_real *restrict
 /* The mark of a linearization of a model of n joints in d->linearized: a
  * cookie, so that uninitialized scratch is not mistaken for one. */
 #define LINEARIZED(m) (0x4c494e00 | (m)->n)
-
-static poe_status check_args(const poe_model *m, const poe_data *d, const poe_real *q,
-                             const poe_real *qd, const poe_real *qdd, const poe_real *fext)
-{
-    poe_status st;
-    if (!m || !d || !q || !qd || !qdd)
-        return POE_ERR_NULL;
-    if ((st = model_check_topology(m)) != POE_OK)
-        return st;
-    if (!all_finite(q, m->n) || !all_finite(qd, m->n) || !all_finite(qdd, m->n) ||
-        (fext && !all_finite(fext, 6 * m->n)))
-        return POE_ERR_NONFINITE;
-    return POE_OK;
-}
 
 /* The motion of link i from its parent's twist vp and acceleration ap:
  * c = vp x s, v = vp + s qd, a = ap + s qdd + c qd, g = vp x c + ap x s. */
@@ -195,7 +182,7 @@ static void linearize(const poe_model *m, poe_data *d, const poe_real *q, const 
     }
 }
 
-void poe_rnea_linearize_core(const poe_model *m, poe_data *d, const poe_real *q,
+void poei_rnea_linearize_core(const poe_model *m, poe_data *d, const poe_real *q,
                              const poe_real *qd, const poe_real *qdd, const poe_real *fext,
                              poe_real *tau)
 {
@@ -207,10 +194,10 @@ poe_status poe_rnea_linearize(const poe_model *m, poe_data *d, const poe_real *q
                               poe_real *tau)
 {
     poe_status st;
-    if ((st = check_args(m, d, q, qd, qdd, fext)) != POE_OK)
+    if ((st = poei_check_dynamics(m, d, q, qd, qdd, fext, qdd)) != POE_OK)
         return st;
     linearize(m, d, q, qd, qdd, fext, tau, 1);
-    if (tau && !all_finite(tau, m->n))
+    if (tau && !poei_all_finite(tau, m->n))
         return POE_ERR_NONFINITE;
     d->linearized = LINEARIZED(m);
     return POE_OK;
@@ -219,9 +206,7 @@ poe_status poe_rnea_linearize(const poe_model *m, poe_data *d, const poe_real *q
 static poe_status check_linearized(const poe_model *m, const poe_data *d)
 {
     poe_status st;
-    if (!m || !d)
-        return POE_ERR_NULL;
-    if ((st = model_check_topology(m)) != POE_OK)
+    if ((st = poei_check_model(m, d)) != POE_OK)
         return st;
     return d->linearized == LINEARIZED(m) ? POE_OK : POE_ERR_ARGUMENT;
 }
@@ -294,7 +279,7 @@ poe_status poe_rnea_linearization_matrices(const poe_model *m, const poe_data *d
             }
         }
     }
-    return all_finite(dq, n * n) && all_finite(dqd, n * n) && all_finite(dqdd, n * n)
+    return poei_all_finite(dq, n * n) && poei_all_finite(dqd, n * n) && poei_all_finite(dqdd, n * n)
                ? POE_OK
                : POE_ERR_NONFINITE;
 }
@@ -332,7 +317,7 @@ static poe_real path_sum(const poe_real *restrict sp, const poe_real *restrict s
     return v6_dot(t, W);
 }
 
-void poe_rnea_vjp_core(const poe_model *m, poe_data *d, const poe_real *g, poe_real *gq,
+void poei_rnea_vjp_core(const poe_model *m, poe_data *d, const poe_real *g, poe_real *gq,
                        poe_real *gqd, poe_real *gqdd)
 {
     const poe_real zero[6] = {0, 0, 0, 0, 0, 0};
@@ -365,14 +350,14 @@ static poe_status check_vjp_args(int n, const poe_real *g, const poe_real *gq,
 {
     if (!g || !gq || !gqd || !gqdd)
         return POE_ERR_NULL;
-    return all_finite(g, n) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(g, n) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 /* Its outputs all finite (POE_OK) or not (POE_ERR_NONFINITE). */
 static poe_status vjp_result(int n, const poe_real *gq, const poe_real *gqd,
                              const poe_real *gqdd)
 {
-    return all_finite(gq, n) && all_finite(gqd, n) && all_finite(gqdd, n) ? POE_OK
+    return poei_all_finite(gq, n) && poei_all_finite(gqd, n) && poei_all_finite(gqdd, n) ? POE_OK
                                                                          : POE_ERR_NONFINITE;
 }
 
@@ -383,7 +368,7 @@ poe_status poe_rnea_linearization_vjp(const poe_model *m, poe_data *d, const poe
     if ((st = check_linearized(m, d)) != POE_OK ||
         (st = check_vjp_args(m->n, g, gq, gqd, gqdd)) != POE_OK)
         return st;
-    poe_rnea_vjp_core(m, d, g, gq, gqd, gqdd);
+    poei_rnea_vjp_core(m, d, g, gq, gqd, gqdd);
     return vjp_result(m->n, gq, gqd, gqdd);
 }
 
@@ -413,12 +398,12 @@ poe_status poe_rnea_vjp(const poe_model *m, poe_data *d, const poe_real *q, cons
                         poe_real *tau, poe_real *gq, poe_real *gqd, poe_real *gqdd)
 {
     poe_status st;
-    if ((st = check_args(m, d, q, qd, qdd, fext)) != POE_OK ||
+    if ((st = poei_check_dynamics(m, d, q, qd, qdd, fext, qdd)) != POE_OK ||
         (st = check_vjp_args(m->n, g, gq, gqd, gqdd)) != POE_OK)
         return st;
     linearize(m, d, q, qd, qdd, fext, tau, 0); /* no composites: voids a linearization */
-    poe_rnea_vjp_core(m, d, g, gq, gqd, gqdd);
-    if (tau && !all_finite(tau, m->n))
+    poei_rnea_vjp_core(m, d, g, gq, gqd, gqdd);
+    if (tau && !poei_all_finite(tau, m->n))
         return POE_ERR_NONFINITE;
     return vjp_result(m->n, gq, gqd, gqdd);
 }

@@ -6,6 +6,7 @@
  * to rounding; where the compiler contracts a * b + c into a fused
  * multiply-add they can differ in the last bits. */
 #include "poe/rnea_lanes.h"
+#include "internal.h"
 #include "lie.h"
 
 #define L POE_LANES
@@ -314,7 +315,7 @@ poe_status poe_rnea_lanes(const poe_model *m, poe_lanes_data *d, int count, cons
     int n, i, k, l, far = 0;
     if (!m || !d || !q || !qd || !qdd || !tau)
         return POE_ERR_NULL;
-    if ((st = model_check_topology(m)) != POE_OK)
+    if ((st = poei_check_topology(m)) != POE_OK)
         return st;
     if (count < 1 || count > L)
         return POE_ERR_SIZE;

@@ -4,6 +4,7 @@
  * are evaluated by their Taylor series for angles under 1 rad, where the
  * closed forms lose digits to cancellation. */
 #include "poe/se3.h"
+#include "internal.h"
 #include "lie.h"
 
 #define SERIES_BELOW 1 /* rad */
@@ -35,7 +36,7 @@ static const poe_real coef_F[NTERMS] = { /* (2 t - 3 sin t + t cos t) / (2 t^5) 
 
 /* Results are checked too: finite inputs near the limits of poe_real can
  * overflow. */
-#define FINITE_OR_ERR(x, count) (all_finite((x), (count)) ? POE_OK : POE_ERR_NONFINITE)
+#define FINITE_OR_ERR(x, count) (poei_all_finite((x), (count)) ? POE_OK : POE_ERR_NONFINITE)
 
 static poe_real series(const poe_real c[NTERMS], poe_real x)
 {
@@ -129,7 +130,7 @@ poe_status poe_transform_to_matrix(const poe_transform *T, poe_real H[16])
     }
     H[12] = H[13] = H[14] = 0;
     H[15] = 1;
-    return tf_finite(T) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_transform_finite(T) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_transform_from_matrix(const poe_real H[16], poe_transform *T)
@@ -137,7 +138,7 @@ poe_status poe_transform_from_matrix(const poe_real H[16], poe_transform *T)
     int i;
     if (!T || !H)
         return POE_ERR_NULL;
-    if (!all_finite(H, 16))
+    if (!poei_all_finite(H, 16))
         return POE_ERR_NONFINITE;
     if (H[12] != 0 || H[13] != 0 || H[14] != 0 || H[15] != 1)
         return POE_ERR_TRANSFORM;
@@ -156,7 +157,7 @@ poe_status poe_so3_exp(const poe_real w[3], poe_real R[9])
     coefs k;
     if (!w || !R)
         return POE_ERR_NULL;
-    if (!all_finite(w, 3))
+    if (!poei_all_finite(w, 3))
         return POE_ERR_NONFINITE;
     wc[0] = w[0], wc[1] = w[1], wc[2] = w[2];
     k = exp_coefs(norm3(wc));
@@ -204,11 +205,11 @@ poe_status poe_so3_log(const poe_real R[9], poe_real w[3])
     int i;
     if (!R || !w)
         return POE_ERR_NULL;
-    if (!all_finite(R, 9))
+    if (!poei_all_finite(R, 9))
         return POE_ERR_NONFINITE;
     for (i = 0; i < 9; ++i)
         T.R[i / 3][i % 3] = R[i];
-    if (!poe_transform_is_rigid(&T)) /* no logarithm (-1 has none: NaN) */
+    if (!poei_transform_is_rigid(&T)) /* no logarithm (-1 has none: NaN) */
         return POE_ERR_TRANSFORM;
     so3_log(R, w);
     return FINITE_OR_ERR(w, 3);
@@ -220,7 +221,7 @@ poe_status poe_so3_left_jacobian(const poe_real w[3], poe_real J[9])
     coefs k;
     if (!w || !J)
         return POE_ERR_NULL;
-    if (!all_finite(w, 3))
+    if (!poei_all_finite(w, 3))
         return POE_ERR_NONFINITE;
     wc[0] = w[0], wc[1] = w[1], wc[2] = w[2];
     k = exp_coefs(norm3(wc));
@@ -233,7 +234,7 @@ poe_status poe_so3_left_jacobian_inv(const poe_real w[3], poe_real Jinv[9])
     poe_real wc[3];
     if (!w || !Jinv)
         return POE_ERR_NULL;
-    if (!all_finite(w, 3))
+    if (!poei_all_finite(w, 3))
         return POE_ERR_NONFINITE;
     wc[0] = w[0], wc[1] = w[1], wc[2] = w[2];
     skew_poly(wc, 1, (poe_real)-0.5, coef_Dt(norm3(wc)), Jinv);
@@ -248,7 +249,7 @@ poe_status poe_se3_exp(const poe_real S[6], poe_real theta, poe_transform *T)
     int i;
     if (!S || !T)
         return POE_ERR_NULL;
-    if (!all_finite(S, 6) || !isfinite(theta))
+    if (!poei_all_finite(S, 6) || !isfinite(theta))
         return POE_ERR_NONFINITE;
     for (i = 0; i < 3; ++i) {
         w[i] = S[i] * theta;
@@ -263,7 +264,7 @@ poe_status poe_se3_exp(const poe_real S[6], poe_real theta, poe_transform *T)
         T->R[i][2] = R[3 * i + 2];
         T->p[i] = Jl[3 * i] * v[0] + Jl[3 * i + 1] * v[1] + Jl[3 * i + 2] * v[2];
     }
-    return tf_finite(T) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_transform_finite(T) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_se3_log(const poe_transform *T, poe_real xi[6])
@@ -272,9 +273,9 @@ poe_status poe_se3_log(const poe_transform *T, poe_real xi[6])
     int i;
     if (!T || !xi)
         return POE_ERR_NULL;
-    if (!tf_finite(T))
+    if (!poei_transform_finite(T))
         return POE_ERR_NONFINITE;
-    if (!poe_transform_is_rigid(T))
+    if (!poei_transform_is_rigid(T))
         return POE_ERR_TRANSFORM;
     for (i = 0; i < 9; ++i)
         R[i] = T->R[i / 3][i % 3];
@@ -292,11 +293,11 @@ poe_status poe_se3_mul(const poe_transform *A, const poe_transform *B, poe_trans
     poe_transform C;
     if (!A || !B || !AB)
         return POE_ERR_NULL;
-    if (!tf_finite(A) || !tf_finite(B))
+    if (!poei_transform_finite(A) || !poei_transform_finite(B))
         return POE_ERR_NONFINITE;
     tf_mul(A, B, &C);
     *AB = C;
-    return tf_finite(&C) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_transform_finite(&C) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_se3_inv(const poe_transform *T, poe_transform *Tinv)
@@ -305,7 +306,7 @@ poe_status poe_se3_inv(const poe_transform *T, poe_transform *Tinv)
     int i, j;
     if (!T || !Tinv)
         return POE_ERR_NULL;
-    if (!tf_finite(T))
+    if (!poei_transform_finite(T))
         return POE_ERR_NONFINITE;
     for (i = 0; i < 3; ++i)
         for (j = 0; j < 3; ++j)
@@ -314,7 +315,7 @@ poe_status poe_se3_inv(const poe_transform *T, poe_transform *Tinv)
     for (i = 0; i < 3; ++i)
         C.p[i] = -C.p[i];
     *Tinv = C;
-    return tf_finite(&C) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_transform_finite(&C) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 /* The maps below compute into a temporary so that out may alias an input. */
@@ -322,14 +323,14 @@ static poe_status check_tf_vec(const poe_transform *T, const poe_real X[6], cons
 {
     if (!T || !X || !out)
         return POE_ERR_NULL;
-    return tf_finite(T) && all_finite(X, 6) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_transform_finite(T) && poei_all_finite(X, 6) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 static poe_status check_vec_vec(const poe_real V[6], const poe_real X[6], const poe_real *out)
 {
     if (!V || !X || !out)
         return POE_ERR_NULL;
-    return all_finite(V, 6) && all_finite(X, 6) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(V, 6) && poei_all_finite(X, 6) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_se3_Ad(const poe_transform *T, const poe_real V[6], poe_real out[6])
@@ -416,7 +417,7 @@ poe_status poe_se3_Ad_matrix(const poe_transform *T, poe_real A[36])
     int i;
     if (!T || !A)
         return POE_ERR_NULL;
-    if (!tf_finite(T))
+    if (!poei_transform_finite(T))
         return POE_ERR_NONFINITE;
     for (i = 0; i < 9; ++i)
         R[i] = T->R[i / 3][i % 3];
@@ -432,7 +433,7 @@ poe_status poe_se3_ad_matrix(const poe_real V[6], poe_real A[36])
     poe_real W[9], U[9];
     if (!V || !A)
         return POE_ERR_NULL;
-    if (!all_finite(V, 6))
+    if (!poei_all_finite(V, 6))
         return POE_ERR_NONFINITE;
     skew(V, W);
     skew(V + 3, U);
@@ -486,7 +487,7 @@ poe_status poe_se3_left_jacobian(const poe_real xi[6], poe_real J[36])
     int i;
     if (!xi || !J)
         return POE_ERR_NULL;
-    if (!all_finite(xi, 6))
+    if (!poei_all_finite(xi, 6))
         return POE_ERR_NONFINITE;
     for (i = 0; i < 3; ++i)
         w[i] = xi[i], v[i] = xi[i + 3];
@@ -504,7 +505,7 @@ poe_status poe_se3_left_jacobian_inv(const poe_real xi[6], poe_real Jinv[36])
     int i;
     if (!xi || !Jinv)
         return POE_ERR_NULL;
-    if (!all_finite(xi, 6))
+    if (!poei_all_finite(xi, 6))
         return POE_ERR_NONFINITE;
     for (i = 0; i < 3; ++i)
         w[i] = xi[i], v[i] = xi[i + 3];

@@ -1,7 +1,7 @@
 /* Rest-to-rest B-spline trajectories: the map between variables and
  * control points, bounds, and time scaling. */
 #include "poe/trajectory.h"
-#include "lie.h"
+#include "internal.h"
 
 poe_status poe_trajectory_init(poe_trajectory *tr, int degree, int m, int n, int free_start,
                                int free_end)
@@ -102,8 +102,8 @@ poe_status poe_trajectory_control_points(const poe_trajectory *tr, const poe_rea
     if (!x || !P || (!tr->free_start && !q0) || (!tr->free_end && !q1))
         return POE_ERR_NULL;
     n = tr->n;
-    if (!all_finite(x, poe_trajectory_num_variables(tr)) ||
-        (!tr->free_start && !all_finite(q0, n)) || (!tr->free_end && !all_finite(q1, n)))
+    if (!poei_all_finite(x, poe_trajectory_num_variables(tr)) ||
+        (!tr->free_start && !poei_all_finite(q0, n)) || (!tr->free_end && !poei_all_finite(q1, n)))
         return POE_ERR_NONFINITE;
     for (i = 0; i < tr->basis.m; ++i) {
         const int s = source_row(tr, i);
@@ -123,7 +123,7 @@ poe_status poe_trajectory_variables(const poe_trajectory *tr, const poe_real *P,
     if (!P || !x)
         return POE_ERR_NULL;
     n = tr->n;
-    if (!all_finite(P, tr->basis.m * n)) /* the rows of fixed ends too */
+    if (!poei_all_finite(P, tr->basis.m * n)) /* the rows of fixed ends too */
         return POE_ERR_NONFINITE;
     for (i = 0; i < tr->basis.m; ++i) {
         const int s = source_row(tr, i);
@@ -131,7 +131,7 @@ poe_status poe_trajectory_variables(const poe_trajectory *tr, const poe_real *P,
             for (j = 0; j < n; ++j)
                 x[s * n + j] = P[i * n + j];
     }
-    return all_finite(x, poe_trajectory_num_variables(tr)) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(x, poe_trajectory_num_variables(tr)) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_trajectory_straight_line(const poe_trajectory *tr, const poe_real *q0,
@@ -144,7 +144,7 @@ poe_status poe_trajectory_straight_line(const poe_trajectory *tr, const poe_real
     if (!q0 || !q1 || !x)
         return POE_ERR_NULL;
     n = tr->n, m = tr->basis.m, a = lead(tr), b = tail(tr);
-    if (!all_finite(q0, n) || !all_finite(q1, n))
+    if (!poei_all_finite(q0, n) || !poei_all_finite(q1, n))
         return POE_ERR_NONFINITE;
     for (i = 0; i < m; ++i) {
         /* the rows tied to the start at q0, those tied to the end at q1,
@@ -157,7 +157,7 @@ poe_status poe_trajectory_straight_line(const poe_trajectory *tr, const poe_real
                 x[s * n + j] = q0[j] + f * (q1[j] - q0[j]);
     }
     /* q1 - q0 overflows for ends near the limits of poe_real */
-    return all_finite(x, poe_trajectory_num_variables(tr)) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(x, poe_trajectory_num_variables(tr)) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_trajectory_gradient(const poe_trajectory *tr, const poe_real *dP, poe_real *dx)
@@ -169,7 +169,7 @@ poe_status poe_trajectory_gradient(const poe_trajectory *tr, const poe_real *dP,
     if (!dP || !dx)
         return POE_ERR_NULL;
     n = tr->n;
-    if (!all_finite(dP, tr->basis.m * n)) /* the rows of fixed ends too */
+    if (!poei_all_finite(dP, tr->basis.m * n)) /* the rows of fixed ends too */
         return POE_ERR_NONFINITE;
     nx = poe_trajectory_num_variables(tr);
     for (i = 0; i < nx; ++i)
@@ -180,7 +180,7 @@ poe_status poe_trajectory_gradient(const poe_trajectory *tr, const poe_real *dP,
             for (j = 0; j < n; ++j)
                 dx[s * n + j] += dP[i * n + j];
     }
-    return all_finite(dx, nx) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(dx, nx) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 poe_status poe_trajectory_bounds(const poe_trajectory *tr, const poe_real *lower,
@@ -242,8 +242,8 @@ poe_status poe_trajectory_eval(const poe_trajectory *tr, const poe_real *P, poe_
             qddd[j] /= T * T * T;
     }
     /* a short T overflows the derivatives (and T * T can underflow) */
-    return (!qd || all_finite(qd, tr->n)) && (!qdd || all_finite(qdd, tr->n)) &&
-                   (!qddd || all_finite(qddd, tr->n))
+    return (!qd || poei_all_finite(qd, tr->n)) && (!qdd || poei_all_finite(qdd, tr->n)) &&
+                   (!qddd || poei_all_finite(qddd, tr->n))
                ? POE_OK
                : POE_ERR_NONFINITE;
 }
@@ -264,5 +264,5 @@ poe_status poe_trajectory_eval_dT(const poe_trajectory *tr, const poe_real *P, p
         dqd_dT[j] = -qd[j] / T;
         dqdd_dT[j] = -2 * qdd[j] / T;
     }
-    return all_finite(dqd_dT, tr->n) && all_finite(dqdd_dT, tr->n) ? POE_OK : POE_ERR_NONFINITE;
+    return poei_all_finite(dqd_dT, tr->n) && poei_all_finite(dqdd_dT, tr->n) ? POE_OK : POE_ERR_NONFINITE;
 }

@@ -156,7 +156,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (st == POE_OK) {
         st = poe_transform_from_matrix(H, &U);
         FUZZ_STATUS(st, "poe_transform_from_matrix");
-        /* NONFINITE: entries whose sum overflows are refused (lie.h, all_finite) */
+        /* NONFINITE: entries whose sum overflows are refused (internal.h, poei_all_finite) */
         FUZZ_CHECK(st == POE_ERR_NONFINITE || (st == POE_OK && memcmp(&U, &T, sizeof U) == 0),
                    "matrix round trip");
     }
