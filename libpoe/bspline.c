@@ -201,7 +201,10 @@ poe_status poe_bspline_eval(const poe_bspline *b, const poe_real *P, int n, poe_
         return POE_ERR_NULL;
     if (n < 1 || n > POE_MAX_JOINTS)
         return POE_ERR_SIZE;
-    out[0] = q, out[1] = qd, out[2] = qdd, out[3] = qddd;
+    out[0] = q;
+    out[1] = qd;
+    out[2] = qdd;
+    out[3] = qddd;
     nd = qddd ? 3 : (qdd ? 2 : (qd ? 1 : 0));
     if ((st = poe_bspline_basis(b, t, nd, &first, B)) != POE_OK)
         return st;

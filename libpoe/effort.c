@@ -137,7 +137,8 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
     poe_status st;
     if ((st = check_args(m, d, b, P, T, cfg, out)) != POE_OK)
         return st;
-    n = m->n, p = b->degree;
+    n = m->n;
+    p = b->degree;
     poe_gauss_legendre(cfg->points, &gx, &gw);
     for (j = 0; j < n; ++j)
         has_passive |= m->passive[j];
@@ -159,7 +160,8 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
              * so dt = (T / L) du, d/dt = (L / T) d/du */
             const poe_real x = (u1 - u0) / 2 * gx[k];
             const poe_real c = (u1 - u0) / 2 * gw[k] * T / L, f1 = L / T, f2 = f1 * f1;
-            node nd;
+            const node nd = {n, p, first, B, qd, qdd, cfg->actuators ? act_dqd : NULL, act_dqdd,
+                             cfg->dmodel ? tau_param : NULL, c};
             basis_at(C, p, x, f1, f2, B);
             for (j = 0; j < n; ++j) {
                 poe_real s0 = 0, s1 = 0, s2 = 0;
@@ -169,7 +171,9 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
                     s1 += B[p + 1 + r] * x;
                     s2 += B[2 * (p + 1) + r] * x;
                 }
-                q[j] = s0, qd[j] = s1, qdd[j] = s2;
+                q[j] = s0;
+                qd[j] = s1;
+                qdd[j] = s2;
             }
             /* unchecked: the arguments were checked above, and a non-finite
              * tau shows in J */
@@ -192,9 +196,6 @@ poe_status poe_effort(const poe_model *m, poe_data *d, const poe_bspline *b, con
                 g[j] = m->passive[j] ? 0 : w * w * tau[j];
                 gp[j] = m->passive[j] ? tau[j] : 0;
             }
-            nd.n = n, nd.p = p, nd.first = first, nd.B = B, nd.qd = qd, nd.qdd = qdd;
-            nd.act_dqd = cfg->actuators ? act_dqd : NULL, nd.act_dqdd = act_dqdd, nd.c = c;
-            nd.tau_param = cfg->dmodel ? tau_param : NULL;
             add_form(m, d, &nd, g, tau, dJ_dP, &fa);
             if (has_passive)
                 add_form(m, d, &nd, gp, tau, dJp_dP, &fp);

@@ -40,6 +40,13 @@ static inline poe_real v3_dot(const poe_real a[3], const poe_real b[3])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
+static inline void v3_copy(const poe_real a[3], poe_real out[3])
+{
+    out[0] = a[0];
+    out[1] = a[1];
+    out[2] = a[2];
+}
+
 /* out = a x b */
 static inline void v3_cross(const poe_real *restrict a, const poe_real *restrict b,
                             poe_real *restrict out)

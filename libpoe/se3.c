@@ -159,7 +159,7 @@ poe_status poe_so3_exp(const poe_real w[3], poe_real R[9])
         return POE_ERR_NULL;
     if (!poei_all_finite(w, 3))
         return POE_ERR_NONFINITE;
-    wc[0] = w[0], wc[1] = w[1], wc[2] = w[2];
+    v3_copy(w, wc);
     k = exp_coefs(norm3(wc));
     skew_poly(wc, 1, k.A, k.B, R);
     return FINITE_OR_ERR(R, 9); /* |w|^2 overflows for |w| > 1e154 */
@@ -223,7 +223,7 @@ poe_status poe_so3_left_jacobian(const poe_real w[3], poe_real J[9])
         return POE_ERR_NULL;
     if (!poei_all_finite(w, 3))
         return POE_ERR_NONFINITE;
-    wc[0] = w[0], wc[1] = w[1], wc[2] = w[2];
+    v3_copy(w, wc);
     k = exp_coefs(norm3(wc));
     skew_poly(wc, 1, k.B, k.C, J);
     return FINITE_OR_ERR(J, 9);
@@ -236,7 +236,7 @@ poe_status poe_so3_left_jacobian_inv(const poe_real w[3], poe_real Jinv[9])
         return POE_ERR_NULL;
     if (!poei_all_finite(w, 3))
         return POE_ERR_NONFINITE;
-    wc[0] = w[0], wc[1] = w[1], wc[2] = w[2];
+    v3_copy(w, wc);
     skew_poly(wc, 1, (poe_real)-0.5, coef_Dt(norm3(wc)), Jinv);
     return FINITE_OR_ERR(Jinv, 9); /* it has poles at |w| = 2 pi k */
 }
@@ -484,13 +484,12 @@ poe_status poe_se3_left_jacobian(const poe_real xi[6], poe_real J[36])
 {
     poe_real w[3], v[3], Jw[9], Q[9];
     coefs k;
-    int i;
     if (!xi || !J)
         return POE_ERR_NULL;
     if (!poei_all_finite(xi, 6))
         return POE_ERR_NONFINITE;
-    for (i = 0; i < 3; ++i)
-        w[i] = xi[i], v[i] = xi[i + 3];
+    v3_copy(xi, w);
+    v3_copy(xi + 3, v);
     k = exp_coefs(norm3(w));
     skew_poly(w, 1, k.B, k.C, Jw);
     se3_Q(w, v, Q);
@@ -507,8 +506,8 @@ poe_status poe_se3_left_jacobian_inv(const poe_real xi[6], poe_real Jinv[36])
         return POE_ERR_NULL;
     if (!poei_all_finite(xi, 6))
         return POE_ERR_NONFINITE;
-    for (i = 0; i < 3; ++i)
-        w[i] = xi[i], v[i] = xi[i + 3];
+    v3_copy(xi, w);
+    v3_copy(xi + 3, v);
     skew_poly(w, 1, (poe_real)-0.5, coef_Dt(norm3(w)), Ji);
     se3_Q(w, v, Q);
     mat3_mul(Ji, Q, T1);

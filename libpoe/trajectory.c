@@ -143,7 +143,10 @@ poe_status poe_trajectory_straight_line(const poe_trajectory *tr, const poe_real
         return st;
     if (!q0 || !q1 || !x)
         return POE_ERR_NULL;
-    n = tr->n, m = tr->basis.m, a = lead(tr), b = tail(tr);
+    n = tr->n;
+    m = tr->basis.m;
+    a = lead(tr);
+    b = tail(tr);
     if (!poei_all_finite(q0, n) || !poei_all_finite(q1, n))
         return POE_ERR_NONFINITE;
     for (i = 0; i < m; ++i) {
