@@ -99,15 +99,17 @@ $(BUILD)/tests/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a |
 SERVO := $(BUILD)/examples/servo_loop
 $(SERVO): examples/servo/puma762.h
 
-# The C suite: the test programs, the fuzz replays, the servo loop, and the
-# checks of the cross, firmware and install builds.
+# The C suite: the test programs, the fuzz replays, the servo loop, the
+# symbols the libraries export, and the checks of the cross, firmware and
+# install builds.
 C_PROGRAMS = $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(SERVO)
-C_SUITE = $(C_PROGRAMS) tests/check_cross.sh tests/check_servo_firmware.sh tests/check_install.sh
-test-c: $(C_PROGRAMS)
-	@sh tests/run_tests.sh $(C_SUITE)
+C_SUITE = $(C_PROGRAMS) tests/check_exports.sh tests/check_cross.sh tests/check_servo_firmware.sh \
+          tests/check_install.sh
+test-c: $(C_PROGRAMS) $(BUILD)/libpoe.a $(BUILD)/libpoe.so
+	@BUILD=$(BUILD) sh tests/run_tests.sh $(C_SUITE)
 
 # make test: the C suite, then the Python tests, in one sum.
-test: $(C_PROGRAMS) $(BUILD)/libpoe.a
+test: $(C_PROGRAMS) $(BUILD)/libpoe.a $(BUILD)/libpoe.so
 	@$(PYTEST_ENV) sh tests/run_tests.sh $(C_SUITE) tests/python/run.sh
 
 # The Python front end (bindings/python) built into $(BUILD)/python and tested
