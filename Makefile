@@ -185,8 +185,11 @@ $(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a
 fuzz-merge: fuzz-build
 	@sh tests/fuzz/run.sh --merge $(FUZZ_BUILD) build/cc-double/python 0 $(FUZZ_TARGETS) urdf
 
-# Cross builds for Cortex-M (../shared/NOTES-toolchain.md): float on an M4F,
-# double on an M7. tests/check_cross.sh checks what the objects reference.
+# Cross builds for Cortex-M (Debian's gcc-arm-none-eabi and
+# libnewlib-arm-none-eabi): float on an M4F, double on an M7, where doubles
+# are in hardware (on the M4 they are software, __aeabi_d*).
+# -fno-math-errno lets sqrtf be the vsqrt instruction (-ffreestanding would
+# make it a call). tests/check_cross.sh checks what the objects reference.
 CROSS_CC ?= arm-none-eabi-gcc
 CROSS_M4F := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 CROSS_M7  := -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16

@@ -95,7 +95,7 @@ static inline void planar_chain(int n, poe_model *m)
 }
 
 /* A 6R arm of Puma 560 geometry and mass (Corke & Armstrong-Helouvry 1994),
- * joint frames placed by the modified DH parameters of ../shared/MODEL-DATA.md.
+ * joint frames placed by the modified DH parameters of docs/model_data.md.
  * Corke's link-3 moments (0.066, 0.086, 0.0125) violate the triangle
  * inequality (0.066 + 0.0125 < 0.086), so poe refuses them: the smallest is
  * raised to 0.020 here (and the axes are ordered x, z, y). */

@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """Write the URDF models of the paper's robots into data/models/.
 
-Every number comes from ../shared/MODEL-DATA.md, which names its sources;
+Every number comes from docs/model_data.md, which names its sources;
 [P] published, [D] arithmetic on published values, [E] estimate.
 
 weightlifter.urdf
     A planar 5R lifter (ankle, knee, hip, shoulder, elbow; all about the
     medio-lateral y axis, motion in the x-z plane), foot fixed to the
     ground. Segment lengths, masses, centres of mass and inertias: the
-    worked case of MODEL-DATA.md section 2 — de Leva (1996), J Biomech
+    worked case of docs/model_data.md section 2 — de Leva (1996), J Biomech
     29:1223, Table 4 (males) [P], scaled to 80 kg, 1.78 m with left and
     right summed [D]. The inertia about the two axes the table does not give
     is taken equal to the transverse one, the longitudinal one a fifth of it
@@ -34,7 +34,7 @@ puma762.urdf
 diver.urdf
     A planar diver (Bobrow et al. 2001, section 3.4) joined to the world by
     three passive joints: x and z translations and the pitch rotation of the
-    trunk. Four segments of MODEL-DATA.md section 3 [D], with the 80 kg,
+    trunk. Four segments of docs/model_data.md section 3 [D], with the 80 kg,
     1.78 m worked case of section 2: arms (both, straight, shoulder to MET3
     0.366 H = 0.651 m, 9.88 % = 7.90 kg, centre 46.9 % from the shoulder,
     r 27.9 %), trunk+head (hip to shoulder 0.527 m, 40.32 kg, centre
@@ -47,7 +47,7 @@ diver.urdf
 
 humanoid.urdf
     The upper body of a humanoid like KIST's (Bobrow et al. 2001, section
-    3.3; no link data of it were found, MODEL-DATA.md section 4): a fixed
+    3.3; no link data of it were found, docs/model_data.md section 4): a fixed
     pelvis, a 2-DOF waist (pitch, roll) at the omphalion, a 2-DOF neck
     (pitch, yaw) at the cervicale, two 7-DOF arms (shoulder flexion,
     abduction, rotation; elbow; wrist pronation, flexion, deviation). Masses
@@ -119,7 +119,7 @@ def weightlifter() -> ET.Element:
     robot = ET.Element("robot", name="weightlifter")
     ET.SubElement(robot, "link", name="foot")
     # (name, length, mass, com from the first joint, transverse inertia at the
-    # com, direction: +1 up the body, -1 down the arm), MODEL-DATA.md sec. 2
+    # com, direction: +1 up the body, -1 down the arm), docs/model_data.md sec. 2
     segments = [
         ("shanks", 0.450, 6.93, 0.252, 0.085, +1),
         ("thighs", 0.432, 22.66, 0.255, 0.457, +1),
@@ -275,10 +275,10 @@ def diver() -> ET.Element:
 
 def puma762() -> ET.Element:
     robot = ET.Element("robot", name="puma762")
-    s = math.sqrt((0.650 / 0.4318) * (0.600 / 0.4318))  # 1.45, MODEL-DATA.md 1c
+    s = math.sqrt((0.650 / 0.4318) * (0.600 / 0.4318))  # 1.45, docs/model_data.md 1c
     base = ET.SubElement(robot, "link", name="base")
     inertial(base, 1.0, (0, 0, 0), 0.01, 0.01, 0.01)
-    # modified DH (alpha_{i-1}, a_{i-1}, d_i), Riley's Puma 762, MODEL-DATA.md 1
+    # modified DH (alpha_{i-1}, a_{i-1}, d_i), Riley's Puma 762, docs/model_data.md 1
     dh = [(0, 0, 0), (-90, 0, 0), (0, 0.650, 0.190), (-90, 0, 0.600), (90, 0, 0), (-90, 0, 0)]
     # Puma 560 link data (Corke): mass, com (link frame), principal inertias
     m560 = [0.0, 17.4, 4.8, 0.82, 0.34, 0.09]
@@ -322,7 +322,7 @@ def main() -> None:
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "data/models")
     out.mkdir(parents=True, exist_ok=True)
     write(weightlifter(), out / "weightlifter.urdf",
-          "Planar 5R weightlifter, 80 kg, 1.78 m (de Leva 1996 via ../shared/MODEL-DATA.md), "
+          "Planar 5R weightlifter, 80 kg, 1.78 m (de Leva 1996 via docs/model_data.md), "
           "40 kg barbell.")
     write(camel(), out / "camel.urdf",
           "The rising camel: two planar 3R arms and a 55 kg object, a closed chain cut at arm "
@@ -332,7 +332,7 @@ def main() -> None:
           "80 kg, 1.78 m (see tools/make_models.py).")
     write(diver(), out / "diver.urdf",
           "Planar diver on three passive joints (x, z, pitch); segments from "
-          "../shared/MODEL-DATA.md section 3 (see tools/make_models.py).")
+          "docs/model_data.md section 3 (see tools/make_models.py).")
     write(puma762(), out / "puma762.urdf",
           "Puma 762-class arm: Riley's 762 geometry, Puma 560 inertias scaled by 1.45 "
           "(see tools/make_models.py for every source and estimate).")
