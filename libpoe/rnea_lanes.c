@@ -28,7 +28,7 @@ static int joint_kind(const poe_real S[6])
 }
 
 /* sin q and cos q for every lane. In double, a polynomial that the compiler
- * vectorizes (libm's sin and cos are scalar calls, and were half of the
+ * vectorizes (libm's sin and cos are scalar calls, which would take half of the
  * time): q reduced to r in [-pi/4, pi/4] by the nearest multiple n pi/2 of
  * q, in two rounds of pi/2 split in 33-bit parts (exact products for |n| <
  * 2^20), then the kernels of fdlibm (musl's __sin, __cos), whose error is

@@ -101,4 +101,53 @@ static inline void rng_fill(rng *r, poe_real *x, int count, double scale)
         x[k] = (poe_real)(scale * rng_uniform(r));
 }
 
+/* One input of the calls that check_nonfinite poisons: count values at x. */
+typedef struct nonfinite_case {
+    const char *what;
+    poe_real *x;
+    int count;
+    poe_status (*call)(void); /* on the file's inputs, x among them */
+    int flags;
+} nonfinite_case;
+#define NONFINITE_INF_OK 1 /* +-Inf is a value here (a missing limit) */
+#define NONFINITE_LOWER 2  /* a 3x3 of which only the lower triangle is read */
+
+/* NaN, +Inf and -Inf in turn in each value of each case's input, one at a
+ * time, after reset(r) made every input valid again: the call must return
+ * POE_OK on the valid inputs and POE_ERR_NONFINITE on the poisoned ones
+ * (where Inf is a value, accept it or refuse it as POE_ERR_LIMITS, never
+ * turn it into a NaN result). */
+static inline void check_nonfinite(const nonfinite_case *cases, int ncases, void (*reset)(rng *),
+                                   rng *r)
+{
+    const poe_real bad[3] = {(poe_real)NAN, (poe_real)INFINITY, (poe_real)-INFINITY};
+    int c, k, v, tried = 0, wrong = 0;
+    for (c = 0; c < ncases; ++c) {
+        const nonfinite_case *cs = &cases[c];
+        for (k = 0; k < cs->count; ++k)
+            for (v = 0; v < 3 && !(cs->flags & NONFINITE_LOWER && k % 3 > k / 3); ++v) {
+                poe_status st;
+                poe_real keep;
+                reset(r);
+                check_status(cs->call(), POE_OK, cs->what); /* valid as set */
+                keep = cs->x[k];
+                cs->x[k] = bad[v];
+                st = cs->call();
+                ++tried;
+                if (cs->flags & NONFINITE_INF_OK && v > 0) {
+                    check_true(st == POE_OK || st == POE_ERR_LIMITS || st == POE_ERR_NONFINITE,
+                               "%s[%d] = %g: status %s", cs->what, k, (double)bad[v],
+                               poe_status_string(st));
+                } else if (st != POE_ERR_NONFINITE) {
+                    ++wrong;
+                    check_true(0, "%s[%d] = %g: status %s, want %s", cs->what, k,
+                               (double)bad[v], poe_status_string(st),
+                               poe_status_string(POE_ERR_NONFINITE));
+                }
+                cs->x[k] = keep;
+            }
+    }
+    check_true(wrong == 0, "NaN and Inf in %d inputs: %d not refused as non-finite", tried, wrong);
+}
+
 #endif

@@ -5,6 +5,7 @@
 
 #include <stdio.h>
 #include <string.h>
+#include "check.h"
 #include "poe/poe.h"
 
 #define GOLDEN_MAX 8192
@@ -91,6 +92,65 @@ static inline void golden_to_real(const golden_record *r, poe_real *x)
     int k;
     for (k = 0; k < r->count; ++k)
         x[k] = (poe_real)r->v[k];
+}
+
+/* The records of one state, in the order of the file. */
+typedef struct golden_state {
+    golden_record q, qd, qdd, tau, dtau_dq, dtau_dqd, mass, aba_tau, aba_qdd, poses,
+        jacobian_link, jac[3]; /* jac: spatial, body, world */
+} golden_state;
+
+/* Reads the next state into s; 1 on success. */
+static inline int golden_read_state(FILE *f, golden_state *s)
+{
+    return golden_read(f, "q", &s->q) && golden_read(f, "qd", &s->qd) &&
+           golden_read(f, "qdd", &s->qdd) && golden_read(f, "tau", &s->tau) &&
+           golden_read(f, "dtau_dq", &s->dtau_dq) && golden_read(f, "dtau_dqd", &s->dtau_dqd) &&
+           golden_read(f, "mass", &s->mass) && golden_read(f, "aba_tau", &s->aba_tau) &&
+           golden_read(f, "aba_qdd", &s->aba_qdd) && golden_read(f, "poses", &s->poses) &&
+           golden_read(f, "jacobian_link", &s->jacobian_link) &&
+           golden_read(f, "jac_spatial", &s->jac[0]) && golden_read(f, "jac_body", &s->jac[1]) &&
+           golden_read(f, "jac_world", &s->jac[2]);
+}
+
+/* ours against the golden record r of the model `name`, to TOL_GOLDEN. */
+static inline void golden_compare(const char *name, const golden_record *r, const poe_real *ours)
+{
+    char what[128];
+    snprintf(what, sizeof what, "%s %s", name, r->key);
+    check_near(what, ours, r->v, r->count, TOL_GOLDEN);
+}
+
+/* Every state of the golden files in dir (planar5r, ur5, tree17) through
+ * check, after each model loads and validates. */
+static inline void golden_check_all(const char *dir,
+                                    void (*check)(const char *name, const poe_model *m,
+                                                  const golden_state *s))
+{
+    static const char *const names[] = {"planar5r", "ur5", "tree17"};
+    static poe_model m;
+    static golden_state s; /* large: keep off the stack */
+    static golden_record r;
+    char path[512];
+    int i, k, states;
+    for (i = 0; i < 3; ++i) {
+        FILE *f;
+        snprintf(path, sizeof path, "%s/%s.txt", dir, names[i]);
+        f = golden_open_model(path, &m, &r);
+        check_true(f != NULL, "%s: cannot load", path);
+        if (!f)
+            continue;
+        check_status(poe_model_validate(&m), POE_OK, names[i]);
+        states = golden_read(f, "states", &r) ? (int)r.v[0] : 0;
+        for (k = 0; k < states; ++k) {
+            if (!golden_read_state(f, &s)) {
+                check_true(0, "%s: state %d unreadable", path, k);
+                break;
+            }
+            check(names[i], &m, &s);
+        }
+        fclose(f);
+    }
 }
 
 #endif

@@ -1,4 +1,5 @@
-/* models.h - models for the property tests, built with the builder API. */
+/* models.h - models for the property tests, built with the builder API,
+ * and the helpers that several test files share to build or change them. */
 #ifndef POE_TESTS_MODELS_H
 #define POE_TESTS_MODELS_H
 
@@ -39,7 +40,9 @@ static inline void unit3(rng *r, poe_real a[3])
     double n;
     rng_fill(r, a, 3, 1.0);
     n = sqrt((double)(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]));
-    a[0] = (poe_real)(a[0] / n), a[1] = (poe_real)(a[1] / n), a[2] = (poe_real)(a[2] / n);
+    a[0] = (poe_real)(a[0] / n);
+    a[1] = (poe_real)(a[1] / n);
+    a[2] = (poe_real)(a[2] / n);
 }
 
 /* A random tree of n joints: parent[i] drawn among all earlier links (not
@@ -71,7 +74,9 @@ static inline void random_tree(rng *r, int n, poe_model *m)
             v[0] = -(m->S[i][1] * off[2] - m->S[i][2] * off[1]);
             v[1] = -(m->S[i][2] * off[0] - m->S[i][0] * off[2]);
             v[2] = -(m->S[i][0] * off[1] - m->S[i][1] * off[0]);
-            m->S[i][3] = v[0], m->S[i][4] = v[1], m->S[i][5] = v[2];
+            m->S[i][3] = v[0];
+            m->S[i][4] = v[1];
+            m->S[i][5] = v[2];
         }
 }
 
@@ -129,6 +134,202 @@ static inline void puma_like(poe_model *m)
                      "Puma-like joint");
     }
     check_true(m->n == 6, "Puma-like arm has %d joints", m->n);
+}
+
+/* T = (R, p); R NULL: the identity. */
+static inline void tf_set(const poe_real R[9], double x, double y, double z, poe_transform *T)
+{
+    int k;
+    for (k = 0; k < 9; ++k)
+        T->R[k / 3][k % 3] = R ? R[k] : (poe_real)(k % 4 == 0);
+    T->p[0] = (poe_real)x;
+    T->p[1] = (poe_real)y;
+    T->p[2] = (poe_real)z;
+}
+
+/* A body of the given mass with its centre at c and principal moments
+ * a, b, c about it along the frame's axes. */
+static inline void inertia_at(double mass, double cx, double cy, double cz, double a, double b,
+                              double c, poe_inertia *G)
+{
+    poe_transform C;
+    const poe_real Ic[6] = {(poe_real)a, 0, 0, (poe_real)b, 0, (poe_real)c};
+    tf_set(NULL, cx, cy, cz, &C);
+    check_status(poe_inertia_from_com((poe_real)mass, &C, Ic, G), POE_OK, "test inertia");
+}
+
+/* A two-link arm as firmware declares it (the form `poe export-c` emits). */
+static inline const poe_model *two_link(void)
+{
+    static const poe_model arm = {
+        2,
+        {-1, 0},
+        {{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)0.5}},
+         {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {(poe_real)0.4, 0, 0}}},
+        {{0, 1, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0}},
+        {{2, {(poe_real)0.4, 0, 0}, {(poe_real)0.01, 0, 0, (poe_real)0.1, 0, (poe_real)0.1}},
+         {1, {(poe_real)0.2, 0, 0}, {(poe_real)0.005, 0, 0, (poe_real)0.05, 0, (poe_real)0.05}}},
+        {-3, -3},
+        {3, 3},
+        {2, 2},
+        {50, 30},
+        {0, 0},
+        {0, 0, (poe_real)-9.81},
+    };
+    return &arm;
+}
+
+/* A spherical wrist: three revolute joints about z, y, x (or z, y, z) at
+ * one point (M = 1: links of length 0), the inner links massless or not,
+ * the outer one carrying a body off the centre. */
+static inline void spherical_wrist(poe_model *m, int zyz, int massless_inner)
+{
+    const poe_real z[3] = {0, 0, 1}, y[3] = {0, 1, 0}, x[3] = {1, 0, 0};
+    poe_builder b;
+    poe_transform I, base;
+    poe_inertia Gin, Gout;
+    int body = 0;
+    tf_set(NULL, 0, 0, 0, &I);
+    tf_set(NULL, 0.1, -0.2, 0.4, &base);
+    inertia_at(0.3, 0, 0, 0, 1e-3, 2e-3, 2.5e-3, &Gin);
+    inertia_at(2.0, 0.1, 0.05, 0.3, 0.01, 0.02, 0.025, &Gout);
+    poe_builder_init(&b, m, NULL);
+    poe_builder_add(&b, 0, POE_JOINT_REVOLUTE, &base, z, massless_inner ? NULL : &Gin, &body);
+    poe_builder_add(&b, body, POE_JOINT_REVOLUTE, &I, y, massless_inner ? NULL : &Gin, &body);
+    poe_builder_add(&b, body, POE_JOINT_REVOLUTE, &I, zyz ? z : x, &Gout, &body);
+    check_status(poe_builder_finish(&b), POE_OK, "spherical wrist");
+}
+
+/* Five revolute joints: massive, massless (0.3 m long), massive, massless
+ * (zero length), massive. */
+static inline void massless_chain(rng *r, poe_model *m)
+{
+    const poe_real z[3] = {0, 0, 1}, y[3] = {0, 1, 0};
+    poe_real ax[3];
+    poe_builder b;
+    poe_transform M;
+    poe_inertia G;
+    int body = 0, i;
+    poe_builder_init(&b, m, NULL);
+    for (i = 0; i < 5; ++i) {
+        double p[3] = {0.2, 0.1 * (i % 2), 0.3};
+        if (i == 3)
+            p[0] = p[1] = p[2] = 0;
+        tf_from_axis_angle(r, 1.0, p, &M);
+        random_inertia(r, &G);
+        unit3(r, ax);
+        poe_builder_add(&b, body, POE_JOINT_REVOLUTE, &M, i == 0 ? z : (i == 2 ? y : ax),
+                        i % 2 ? NULL : &G, &body);
+    }
+    check_status(poe_builder_finish(&b), POE_OK, "massless intermediate links");
+}
+
+/* Five prismatic joints with general axes in rotated frames, the third
+ * parallel to the second. */
+static inline void prismatic_chain(rng *r, poe_model *m)
+{
+    poe_builder b;
+    int i, body = 0;
+    poe_builder_init(&b, m, NULL);
+    for (i = 0; i < 5; ++i) {
+        const double p[3] = {0.3 * rng_uniform(r), 0.2, 0.4 * rng_uniform(r)};
+        poe_transform M;
+        poe_inertia G;
+        poe_real ax[3];
+        tf_from_axis_angle(r, 1.5, p, &M);
+        random_inertia(r, &G);
+        unit3(r, ax);
+        if (i == 2) { /* one parallel to the joint before */
+            ax[0] = 0;
+            ax[1] = 0;
+            ax[2] = 1;
+        }
+        check_status(poe_builder_add(&b, body, POE_JOINT_PRISMATIC, &M, ax, &G, &body), POE_OK,
+                     "prismatic joint");
+    }
+    check_status(poe_builder_finish(&b), POE_OK, "prismatic chain");
+}
+
+/* The closed form of a prismatic chain's dynamics, where nothing rotates:
+ * M_ij = (a_i . a_j) times the mass beyond both joints, g_i = -a_i . g
+ * times the mass beyond i (a_i the unit axes in the base frame, from
+ * forward kinematics at q into d), no velocity terms, no dependence on q. */
+static inline void prismatic_closed_form(const poe_model *m, poe_data *d, const poe_real *q,
+                                         double *Mref, double *gref)
+{
+    double a[POE_MAX_JOINTS][3], beyond[POE_MAX_JOINTS];
+    const int n = m->n;
+    int i, j, k;
+    poe_forward_kinematics(m, d, q);
+    for (i = 0; i < n; ++i)
+        for (k = 0; k < 3; ++k)
+            a[i][k] = (double)d->s[i][3 + k];
+    for (i = n - 1; i >= 0; --i)
+        beyond[i] = (double)m->G[i].m + (i + 1 < n ? beyond[i + 1] : 0);
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < n; ++j)
+            Mref[i * n + j] = beyond[i > j ? i : j] *
+                              (a[i][0] * a[j][0] + a[i][1] * a[j][1] + a[i][2] * a[j][2]);
+        gref[i] = -beyond[i] * (a[i][0] * m->gravity[0] + a[i][1] * m->gravity[1] +
+                                a[i][2] * m->gravity[2]);
+    }
+}
+
+/* Two revolute joints on one axis with a massless link between them: a
+ * singular mass matrix. */
+static inline void coincident_axes(rng *r, poe_model *m)
+{
+    poe_real a[3], w[3], R[9], a2[3];
+    poe_transform F, base;
+    poe_inertia G;
+    poe_builder b;
+    const double t = 0.3 + 0.4 * (rng_uniform(r) + 1) / 2;
+    int body = 0, k;
+    unit3(r, a);
+    rng_fill(r, w, 3, 2);
+    poe_so3_exp(w, R);
+    /* frame 2 on axis 1, rotated; axis 2 = axis 1 seen from frame 2 */
+    tf_set(R, t * a[0], t * a[1], t * a[2], &F);
+    for (k = 0; k < 3; ++k)
+        a2[k] = R[k] * a[0] + R[3 + k] * a[1] + R[6 + k] * a[2];
+    tf_set(NULL, 0.1, 0.2, 0.3, &base);
+    random_inertia(r, &G);
+    poe_builder_init(&b, m, NULL);
+    poe_builder_add(&b, 0, POE_JOINT_REVOLUTE, &base, a, NULL, &body);
+    poe_builder_add(&b, body, POE_JOINT_REVOLUTE, &F, a2, &G, &body);
+    check_status(poe_builder_finish(&b), POE_OK, "two joints on one axis");
+}
+
+/* The model in other units: masses times `mass`, lengths times `length`. */
+static inline void scale_model(poe_model *m, double mass, double length)
+{
+    int i, k;
+    for (i = 0; i < m->n; ++i) {
+        for (k = 0; k < 3; ++k) {
+            m->M[i].p[k] = (poe_real)(m->M[i].p[k] * length);
+            m->G[i].h[k] = (poe_real)(m->G[i].h[k] * mass * length);
+            m->S[i][3 + k] = (poe_real)(m->S[i][3 + k] * length); /* v = -w x r */
+        }
+        m->G[i].m = (poe_real)(m->G[i].m * mass);
+        for (k = 0; k < 6; ++k)
+            m->G[i].I[k] = (poe_real)(m->G[i].I[k] * mass * length * length);
+    }
+}
+
+/* The residual |RNEA(qdd) - tau| relative to |tau|: small unless the
+ * accelerations qdd a solver gave for tau are garbage. */
+static inline double rnea_residual(const poe_model *m, poe_data *d, const poe_real *q,
+                                   const poe_real *qd, const poe_real *tau, const poe_real *qdd)
+{
+    poe_real t2[POE_MAX_JOINTS];
+    double e = 0, s = 0;
+    int i;
+    poe_rnea(m, d, q, qd, qdd, t2);
+    for (i = 0; i < m->n; ++i) {
+        e = fmax(e, fabs((double)t2[i] - (double)tau[i]));
+        s = fmax(s, fabs((double)tau[i]));
+    }
+    return e / s;
 }
 
 #endif

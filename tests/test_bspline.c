@@ -1,8 +1,7 @@
-/* B-spline bases and trajectories: partition of unity, the basis against a
- * direct evaluation of the Cox-de Boor recursion, derivatives against
- * central differences, rest at both ends, the convex hull, time scaling,
- * the variable map, and bad input. */
-#include <string.h>
+/* B-spline bases (bspline.c): partition of unity, the basis against a
+ * direct evaluation of the Cox-de Boor recursion on uniform and random
+ * knots, derivatives against central differences, bad input, the size
+ * limits, and NaN and Inf in every input. */
 #include "check.h"
 
 /* The recursion itself (de Boor 1972), in double, as the reference:
@@ -101,142 +100,16 @@ static void check_basis(rng *r, const poe_bspline *b)
     }
 }
 
-static void check_trajectory(rng *r, int degree)
-{
-    const int n = 4, m = 9;
-    poe_trajectory tr;
-    poe_real q0[4], q1[4], x[64 * 4], P[64 * 4], q[4], qd[4], qdd[4], back[64 * 4];
-    poe_real lo[4] = {-1, -2, (poe_real)-0.5, -3}, hi[4] = {1, 2, (poe_real)0.5, 3};
-    poe_real xl[64 * 4], xu[64 * 4];
-    const poe_real T = (poe_real)2.5;
-    const poe_real zero[4] = {0, 0, 0, 0};
-    int fs, fe, k, j, nx;
-    char what[128];
-    for (fs = 0; fs < 2; ++fs)
-        for (fe = 0; fe < 2; ++fe) {
-            check_status(poe_trajectory_init(&tr, degree, m, n, fs, fe), POE_OK, "init");
-            nx = poe_trajectory_num_variables(&tr);
-            check_true(nx == (m - 2 * ((degree + 1) / 2) + fs + fe) * n, "variable count %d", nx);
-            for (j = 0; j < n; ++j) {
-                q0[j] = (poe_real)(lo[j] * 0.9 * rng_uniform(r));
-                q1[j] = (poe_real)(hi[j] * 0.9 * rng_uniform(r));
-            }
-            /* random variables inside the bounds, stretched to the bounds */
-            poe_trajectory_bounds(&tr, lo, hi, xl, xu);
-            for (k = 0; k < nx; ++k)
-                x[k] = xl[k] + (xu[k] - xl[k]) * (poe_real)((rng_uniform(r) + 1) / 2);
-            check_status(poe_trajectory_control_points(&tr, x, q0, q1, P), POE_OK, "control points");
-            poe_trajectory_variables(&tr, P, back);
-            check_near_r("variables(control_points(x)) = x", back, x, nx, 0);
-            /* rest at both ends: exactly */
-            poe_trajectory_eval(&tr, P, T, 0, q, qd, qdd, NULL);
-            snprintf(what, sizeof what, "degree %d: qd(0) = 0", degree);
-            check_near_r(what, qd, zero, n, 0);
-            if (degree == 5)
-                check_near_r("quintic: qdd(0) = 0", qdd, zero, n, TOL_ID);
-            check_near_r("q(0) = start", q, fs ? x : q0, n, TOL_ID);
-            poe_trajectory_eval(&tr, P, T, T, q, qd, qdd, NULL);
-            check_near_r("qd(T) = 0", qd, zero, n, TOL_ID);
-            if (degree == 5)
-                check_near_r("quintic: qdd(T) = 0", qdd, zero, n, TOL_ID);
-            check_near_r("q(T) = end", q, fe ? x + nx - n : q1, n, TOL_ID);
-            /* the convex hull: a dense sample stays within the limits */
-            {
-                int inside = 1;
-                for (k = 0; k <= 400; ++k) {
-                    poe_trajectory_eval(&tr, P, T, T * (poe_real)k / 400, q, NULL, NULL, NULL);
-                    for (j = 0; j < n; ++j)
-                        inside &= q[j] >= lo[j] - TOL_ID && q[j] <= hi[j] + TOL_ID;
-                }
-                check_true(inside, "limits on control points bound the path");
-            }
-            /* dJ/dx by the chain rule, for J = c . P (linear) */
-            {
-                poe_real c[64 * 4], dx[64 * 4], fd[64 * 4], xp[64 * 4], Pp[64 * 4];
-                rng_fill(r, c, m * n, 1.0);
-                poe_trajectory_gradient(&tr, c, dx);
-                for (k = 0; k < nx; ++k) {
-                    double Jp = 0, Jm = 0;
-                    memcpy(xp, x, sizeof(poe_real) * nx);
-                    xp[k] += 1;
-                    poe_trajectory_control_points(&tr, xp, q0, q1, Pp);
-                    for (j = 0; j < m * n; ++j)
-                        Jp += (double)(c[j] * Pp[j]);
-                    for (j = 0; j < m * n; ++j)
-                        Jm += (double)(c[j] * P[j]);
-                    fd[k] = (poe_real)(Jp - Jm);
-                }
-                check_near_r("trajectory gradient chain rule", dx, fd, nx, TOL_ID * 10);
-            }
-        }
-    /* the straight line has evenly spaced control points and ends at rest */
-    poe_trajectory_init(&tr, degree, m, n, 0, 0);
-    poe_trajectory_straight_line(&tr, q0, q1, x);
-    poe_trajectory_control_points(&tr, x, q0, q1, P);
-    poe_trajectory_eval(&tr, P, T, T / 2, q, NULL, NULL, NULL);
-    for (j = 0; j < n; ++j)
-        back[j] = (q0[j] + q1[j]) / 2;
-    check_near_r("straight line passes the midpoint at T/2", q, back, n, TOL_ID);
-    /* d/dT at fixed s against central differences */
-    {
-        const double h = FD_STEP;
-        poe_real dq[4], dqd[4], dqdd[4], a[3][4], b[3][4], fd[8];
-        const poe_real s = (poe_real)0.37;
-        poe_trajectory_eval_dT(&tr, P, T, s * T, dq, dqd, dqdd);
-        poe_trajectory_eval(&tr, P, (poe_real)(T + h), (poe_real)(s * (T + h)), a[0], a[1], a[2], NULL);
-        poe_trajectory_eval(&tr, P, (poe_real)(T - h), (poe_real)(s * (T - h)), b[0], b[1], b[2], NULL);
-        for (j = 0; j < n; ++j) {
-            fd[j] = (poe_real)((a[1][j] - b[1][j]) / (2 * h));
-            fd[4 + j] = (poe_real)((a[2][j] - b[2][j]) / (2 * h));
-        }
-        check_near_r("dqd/dT at fixed t/T", dqd, fd, n, TOL_FD);
-        check_near_r("dqdd/dT at fixed t/T", dqdd, fd + 4, n, TOL_FD);
-        check_near_r("dq/dT at fixed t/T", dq, zero, n, 0);
-    }
-}
-
-/* An end that is not at rest: one control point tied to its configuration,
- * the next r - 1 free, so its velocity follows them. */
-static void check_moving_ends(int degree)
-{
-    const int n = 2, m = 9, r = (degree + 1) / 2;
-    poe_trajectory tr;
-    poe_real q0[2] = {0, 1}, q1[2] = {2, -1}, x[64], P[64], back[64], q[2], qd[2];
-    const poe_real T = 2;
-    int k, nx;
-    poe_trajectory_init(&tr, degree, m, n, 0, 0);
-    check_status(poe_trajectory_set_rest(&tr, 0, 1), POE_OK, "set_rest");
-    check_status(poe_trajectory_set_rest(&tr, 2, 1), POE_ERR_ARGUMENT, "set_rest 2");
-    poe_trajectory_set_rest(&tr, 0, 1);
-    nx = poe_trajectory_num_variables(&tr);
-    check_true(nx == (m - 1 - r) * n, "moving start: %d variables", nx);
-    check_true(poe_trajectory_variable_index(&tr, 1, 0) == 0, "row 1 is a variable");
-    for (k = 0; k < nx; ++k)
-        x[k] = (poe_real)(0.5 + 0.1 * k);
-    poe_trajectory_control_points(&tr, x, q0, q1, P);
-    poe_trajectory_variables(&tr, P, back);
-    check_near_r("moving start: variables round trip", back, x, nx, 0);
-    poe_trajectory_eval(&tr, P, T, 0, q, qd, NULL, NULL);
-    check_near_r("moving start: q(0) = start", q, q0, n, TOL_ID);
-    check_true(fabs((double)qd[0]) > 0.1, "moving start: qd(0) = %g is free", (double)qd[0]);
-    poe_trajectory_eval(&tr, P, T, T, q, qd, NULL, NULL);
-    check_true(fabs((double)qd[0]) < TOL_ID, "the end is still at rest");
-    poe_trajectory_straight_line(&tr, q0, q1, x);
-    poe_trajectory_control_points(&tr, x, q0, q1, P);
-    poe_trajectory_eval(&tr, P, T, T, q, NULL, NULL, NULL);
-    check_near_r("moving start: the straight line still ends at the goal", q, q1, n, TOL_ID);
-}
-
 static void check_errors(void)
 {
     poe_bspline b;
-    poe_trajectory tr;
     poe_real U[12] = {0, 0, 0, 0, 1, 2, 3, 3, 3, 3}, B[24], P[16] = {0};
     int first;
     check_status(poe_bspline_init(&b, 3, 6, U), POE_OK, "valid knots");
     U[5] = (poe_real)0.5;
     check_status(poe_bspline_init(&b, 3, 6, U), POE_ERR_KNOTS, "decreasing knots");
-    U[5] = 1, U[4] = 0;
+    U[5] = 1;
+    U[4] = 0;
     check_status(poe_bspline_init(&b, 3, 6, U), POE_ERR_KNOTS, "knot repeated p + 2 times");
     U[4] = (poe_real)NAN;
     check_status(poe_bspline_init(&b, 3, 6, U), POE_ERR_NONFINITE, "NaN knot");
@@ -254,15 +127,56 @@ static void check_errors(void)
     P[3] = (poe_real)INFINITY;
     check_status(poe_bspline_eval(&b, P, 2, (poe_real)0.5, B, NULL, NULL, NULL), POE_ERR_NONFINITE,
                  "Inf control point");
-    check_status(poe_trajectory_init(&tr, 4, 8, 2, 0, 0), POE_ERR_ARGUMENT, "quartic trajectory");
-    check_status(poe_trajectory_init(&tr, 5, 5, 2, 0, 0), POE_ERR_SIZE, "quintic, 5 points");
-    poe_trajectory_init(&tr, 3, 6, 2, 0, 0);
-    check_status(poe_trajectory_eval(&tr, P, -1, 0, B, NULL, NULL, NULL), POE_ERR_ARGUMENT,
-                 "negative duration");
-    check_status(poe_trajectory_eval(&tr, P, 1, 2, B, NULL, NULL, NULL), POE_ERR_ARGUMENT,
-                 "t after T");
-    check_status(poe_trajectory_control_points(&tr, P, NULL, P, B), POE_ERR_NULL,
-                 "fixed start not given");
+}
+
+/* More curves than POE_MAX_JOINTS are refused. */
+static void check_size_limit(void)
+{
+    static poe_real P[8 * (POE_MAX_JOINTS + 1)], q[POE_MAX_JOINTS + 1];
+    poe_bspline bs;
+    poe_bspline_uniform(&bs, 3, 8, 0, 1);
+    check_status(poe_bspline_eval(&bs, P, POE_MAX_JOINTS + 1, (poe_real)0.5, q, NULL, NULL, NULL),
+                 POE_ERR_SIZE, "bspline eval of N + 1 curves");
+}
+
+/* Inputs of the calls below, valid until a case poisons one entry. */
+static poe_real nknots[12], nP[8 * 3], nlo, nhi, nt, nout[12];
+static poe_bspline nbs;
+
+static poe_status c_bs_uniform(void) { return poe_bspline_uniform(&nbs, 3, 8, nlo, nhi); }
+static poe_status c_bs_init(void) { return poe_bspline_init(&nbs, 3, 8, nknots); }
+static poe_status c_bs_basis(void)
+{
+    int first;
+    poe_bspline_uniform(&nbs, 3, 8, 0, 1);
+    return poe_bspline_basis(&nbs, nt, 2, &first, nout);
+}
+static poe_status c_bs_eval(void)
+{
+    poe_bspline_uniform(&nbs, 3, 8, 0, 1);
+    return poe_bspline_eval(&nbs, nP, 3, nt, nout, nout + 3, nout + 6, nout + 9);
+}
+
+static void reset_inputs(rng *r)
+{
+    int i;
+    rng_fill(r, nP, 24, 1);
+    nt = (poe_real)0.5;
+    nlo = -1;
+    nhi = 2;
+    for (i = 0; i < 12; ++i)
+        nknots[i] = (poe_real)(i < 4 ? 0 : (i >= 8 ? 1 : (i - 3) * 0.2));
+}
+
+static void check_nonfinite_inputs(rng *r)
+{
+    const nonfinite_case cases[] = {
+        {"bspline uniform t0", &nlo, 1, c_bs_uniform, 0},
+        {"bspline uniform t1", &nhi, 1, c_bs_uniform, 0},
+        {"bspline knots", nknots, 12, c_bs_init, 0}, {"bspline basis t", &nt, 1, c_bs_basis, 0},
+        {"bspline eval P", nP, 24, c_bs_eval, 0}, {"bspline eval t", &nt, 1, c_bs_eval, 0},
+    };
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
 }
 
 int main(void)
@@ -278,10 +192,8 @@ int main(void)
             check_basis(&r, &b);
         }
     }
-    check_trajectory(&r, 3);
-    check_trajectory(&r, 5);
-    check_moving_ends(3);
-    check_moving_ends(5);
     check_errors();
+    check_size_limit();
+    check_nonfinite_inputs(&r);
     return check_summary("test_bspline");
 }

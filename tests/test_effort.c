@@ -1,7 +1,9 @@
-/* The effort J = integral 1/2 |W tau|^2 dt: against a dense Simpson sum of
- * RNEA along the sampled path, and its gradient (control points and T)
- * against central differences, on a 5R chain, a 6R arm and a tree, with
- * weights, external wrenches and passive joints. */
+/* The effort J = integral 1/2 |W tau|^2 dt (effort.c) and the drive terms
+ * it can add (actuator.c): J against a dense Simpson sum of RNEA along the
+ * sampled path, and its gradient (control points and T) against central
+ * differences, on a 5R chain, a 6R arm and a tree, with weights, external
+ * wrenches, passive joints, drives and a payload parameter; bad input; and
+ * NaN and Inf in every input. */
 #include <string.h>
 #include "models.h"
 
@@ -200,7 +202,10 @@ static void check_drives_and_payload(poe_model *m, rng *r)
         visc[k] = (poe_real)(2.0 + rng_uniform(r));
         coul[k] = (poe_real)(1.5 + rng_uniform(r));
     }
-    act.armature = arm, act.viscous = visc, act.coulomb = coul, act.eps = (poe_real)0.2;
+    act.armature = arm;
+    act.viscous = visc;
+    act.coulomb = coul;
+    act.eps = (poe_real)0.2;
     /* a 1 kg plate 0.25 m out along z of the last link, as the unit payload */
     poe_inertia_from_com(1, &at, Ic, &plate);
     unit = *m;
@@ -286,6 +291,77 @@ static void check_errors(const poe_model *m)
                  "no config");
 }
 
+/* Inputs of the calls below, valid until a case poisons one entry. */
+static poe_real nP[8 * 3], nT, ng[3], nfext[18], narm[3], nvisc[3], ncoul[3], nqd[3], nqdd[3],
+    ntau[3], nout[6], ngrad[8 * 3];
+static poe_model nm, chain;
+static poe_trajectory ntr;
+
+static void drives(poe_actuators *act)
+{
+    act->armature = narm;
+    act->viscous = nvisc;
+    act->coulomb = ncoul;
+    act->eps = (poe_real)0.1;
+}
+static poe_status c_effort(void)
+{
+    poe_effort_config cfg;
+    poe_effort_value v;
+    poe_actuators act;
+    drives(&act);
+    memset(&cfg, 0, sizeof cfg);
+    cfg.points = 4;
+    cfg.weight = ng;
+    cfg.fext = nfext;
+    cfg.actuators = &act;
+    return poe_effort(&nm, &data, &ntr.basis, nP, nT, &cfg, &v, ngrad, NULL);
+}
+static poe_status c_actuator(void)
+{
+    poe_actuators act;
+    drives(&act);
+    memcpy(nout, ntau, sizeof(poe_real) * 3);
+    return poe_actuator_torque(&act, 3, nqd, nqdd, nout);
+}
+static poe_status c_actuator_d(void)
+{
+    poe_actuators act;
+    drives(&act);
+    return poe_actuator_derivatives(&act, 3, nqd, nout, nout + 3);
+}
+
+static void reset_inputs(rng *r)
+{
+    nm = chain;
+    rng_fill(r, nP, 24, 1);
+    rng_fill(r, ng, 3, 1);
+    rng_fill(r, nfext, 18, 1);
+    rng_fill(r, narm, 3, 0.1);
+    rng_fill(r, nvisc, 3, 0.1);
+    rng_fill(r, ncoul, 3, 0.1);
+    rng_fill(r, nqd, 3, 1);
+    rng_fill(r, nqdd, 3, 1);
+    rng_fill(r, ntau, 3, 1);
+    nT = 2;
+    poe_trajectory_init(&ntr, 3, 8, 3, 0, 0);
+}
+
+static void check_nonfinite_inputs(rng *r)
+{
+    const nonfinite_case cases[] = {
+        {"effort P", nP, 24, c_effort, 0}, {"effort T", &nT, 1, c_effort, 0},
+        {"effort weight", ng, 3, c_effort, 0}, {"effort fext", nfext, 18, c_effort, 0},
+        {"effort armature", narm, 3, c_effort, 0}, {"effort viscous", nvisc, 3, c_effort, 0},
+        {"effort coulomb", ncoul, 3, c_effort, 0}, {"actuator qd", nqd, 3, c_actuator, 0},
+        {"actuator armature", narm, 3, c_actuator, 0},
+        {"actuator coulomb", ncoul, 3, c_actuator, 0},
+        {"actuator derivatives qd", nqd, 3, c_actuator_d, 0},
+    };
+    planar_chain(3, &chain);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+}
+
 int main(void)
 {
     static poe_model m;
@@ -302,5 +378,6 @@ int main(void)
     random_tree(&r, 12, &m);
     check_problem("12-joint tree, cubic", &m, &r, 3, 7, 1);
     check_problem("12-joint tree, quintic", &m, &r, 5, 8, 1);
+    check_nonfinite_inputs(&r);
     return check_summary("test_effort");
 }

@@ -1,27 +1,11 @@
-/* Models: the static initializer and the builder through one validation,
- * fixed-joint folding, every validation error, and bad inputs to every
- * algorithm (a status, never a crash). */
+/* Models (model.c, builder.c, inertia.c): the static initializer and the
+ * builder through one validation, fixed-joint folding, the size limits,
+ * every validation error, the inertia helpers, and NaN and Inf in every
+ * input of their functions. */
 #include <string.h>
 #include "models.h"
 
 #define N POE_MAX_JOINTS
-
-/* A two-link arm as firmware declares it (the form `poe export-c` emits). */
-static const poe_model two_link = {
-    2,
-    {-1, 0},
-    {{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)0.5}},
-     {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {(poe_real)0.4, 0, 0}}},
-    {{0, 1, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0}},
-    {{2, {(poe_real)0.4, 0, 0}, {(poe_real)0.01, 0, 0, (poe_real)0.1, 0, (poe_real)0.1}},
-     {1, {(poe_real)0.2, 0, 0}, {(poe_real)0.005, 0, 0, (poe_real)0.05, 0, (poe_real)0.05}}},
-    {-3, -3},
-    {3, 3},
-    {2, 2},
-    {50, 30},
-    {0, 0},
-    {0, 0, (poe_real)-9.81},
-};
 
 static poe_data data;
 static poe_model m;
@@ -34,8 +18,8 @@ static void check_static_model(void)
     const poe_real q[2] = {0, 0}, zero[2] = {0, 0};
     poe_real tau[2];
     const double g = 9.81, want[2] = {-g * (2 * 0.2 + 1 * (0.4 + 0.2)), -g * 1 * 0.2};
-    check_status(poe_model_validate(&two_link), POE_OK, "static const model");
-    check_status(poe_rnea(&two_link, &data, q, zero, zero, tau), POE_OK, "rnea, static model");
+    check_status(poe_model_validate(two_link()), POE_OK, "static const model");
+    check_status(poe_rnea(two_link(), &data, q, zero, zero, tau), POE_OK, "rnea, static model");
     check_near("2R gravity torque, closed form", tau, want, 2, TOL_ID);
 }
 
@@ -79,10 +63,15 @@ static void check_fixed_folding(rng *r)
     memset(ql, 0, sizeof ql);
     memset(qdl, 0, sizeof qdl);
     memset(qddl, 0, sizeof qddl);
-    ql[0] = q[0], ql[2] = q[1], qdl[0] = qd[0], qdl[2] = qd[1], qddl[0] = qdd[0], qddl[2] = qdd[1];
+    for (k = 0; k < 2; ++k) { /* the folded joints are joints 0 and 2 of the locked model */
+        ql[2 * k] = q[k];
+        qdl[2 * k] = qd[k];
+        qddl[2 * k] = qdd[k];
+    }
     poe_rnea(&folded, &data, q, qd, qdd, tau_f);
     poe_rnea(&locked, &data, ql, qdl, qddl, tau_l);
-    pick[0] = tau_l[0], pick[1] = tau_l[2];
+    pick[0] = tau_l[0];
+    pick[1] = tau_l[2];
     check_near_r("fixed joint folded = revolute joint held at 0", tau_f, pick, 2, TOL_ID * 100);
     /* the leaf's frame, through the builder, is where the locked model puts it */
     check_status(poe_builder_frame(&bf, body_f, &link, &frame), POE_OK, "builder frame");
@@ -96,8 +85,10 @@ static void check_fixed_folding(rng *r)
             a[k] = Xf.R[k / 3][k % 3];
             b[k] = data.X[3].R[k / 3][k % 3];
         }
-        for (k = 0; k < 3; ++k)
-            a[9 + k] = Xf.p[k], b[9 + k] = data.X[3].p[k];
+        for (k = 0; k < 3; ++k) {
+            a[9 + k] = Xf.p[k];
+            b[9 + k] = data.X[3].p[k];
+        }
         check_near_r("frame of a folded body", a, b, 12, TOL_ID);
     }
     check_status(poe_builder_set_limits(&bf, body_f, -1, 1, 1, 1), POE_ERR_ARGUMENT,
@@ -143,6 +134,28 @@ static void check_joint_limit(void)
     check_status(poe_model_validate(&big), POE_ERR_SIZE, "n = 0");
 }
 
+/* Bodies: N links and N fixed frames fill POE_MAX_BODIES - 1 after the
+ * base; one more is refused. */
+static void check_body_limit(void)
+{
+    static poe_model big;
+    poe_builder b;
+    poe_transform M;
+    int i, body = 0;
+    poe_status s = POE_OK;
+    tf_set(NULL, 0, 0, 0.1, &M);
+    poe_builder_init(&b, &big, NULL);
+    for (i = 0; i < POE_MAX_BODIES - 1 && s == POE_OK; ++i) {
+        const poe_real x[3] = {1, 0, 0};
+        s = poe_builder_add(&b, body, i < N ? POE_JOINT_REVOLUTE : POE_JOINT_FIXED, &M, x, NULL,
+                            &body);
+    }
+    check_status(s, POE_OK, "POE_MAX_BODIES bodies");
+    check_status(poe_builder_add(&b, body, POE_JOINT_FIXED, &M, NULL, NULL, &body), POE_ERR_SIZE,
+                 "one body over POE_MAX_BODIES");
+    check_true(big.n == N, "the full builder has %d joints", big.n);
+}
+
 typedef void (*corrupt_fn)(poe_model *);
 static void c_parent_self(poe_model *x) { x->parent[1] = 1; }
 static void c_parent_low(poe_model *x) { x->parent[0] = -2; }
@@ -157,9 +170,15 @@ static void c_inertia_neg(poe_model *x) { x->G[0].I[3] = (poe_real)-0.1; }
 static void c_triangle(poe_model *x)
 { /* Ixx > Iyy + Izz about the centre of mass (at the origin here) */
     x->G[1].h[0] = 0;
-    x->G[1].I[0] = 1, x->G[1].I[3] = (poe_real)0.1, x->G[1].I[5] = (poe_real)0.1;
+    x->G[1].I[0] = 1;
+    x->G[1].I[3] = (poe_real)0.1;
+    x->G[1].I[5] = (poe_real)0.1;
 }
-static void c_massless_spin(poe_model *x) { x->G[1].m = 0, x->G[1].h[0] = 0; }
+static void c_massless_spin(poe_model *x)
+{
+    x->G[1].m = 0;
+    x->G[1].h[0] = 0;
+}
 static void c_inertia_inf(poe_model *x) { x->G[1].I[1] = (poe_real)INFINITY; }
 static void c_limits(poe_model *x) { x->lower[0] = 4; }
 static void c_velocity(poe_model *x) { x->velocity[1] = 0; }
@@ -196,7 +215,7 @@ static void check_validation(void)
     };
     int k;
     for (k = 0; k < (int)(sizeof cases / sizeof cases[0]); ++k) {
-        m = two_link;
+        m = *two_link();
         cases[k].f(&m);
         check_status(poe_model_validate(&m), cases[k].want, cases[k].what);
         check_true(poe_model_first_invalid_joint(&m) == cases[k].joint,
@@ -204,72 +223,10 @@ static void check_validation(void)
                    poe_model_first_invalid_joint(&m), cases[k].joint);
     }
     check_status(poe_model_validate(NULL), POE_ERR_NULL, "NULL model");
-    check_true(poe_model_first_invalid_joint(&two_link) == -1, "valid model: no joint reported");
-}
-
-/* Every algorithm: NULLs, a broken tree, NaN/Inf in each input. */
-static void check_bad_inputs(void)
-{
-    poe_real q[2] = {0, 0}, qd[2] = {0, 0}, qdd[2] = {0, 0}, out[2], J[12], mm[4], d1[4], d2[4];
-    poe_real fext[12] = {0};
-    const poe_real *inputs[3] = {q, qd, qdd};
-    int k;
-    m = two_link;
-    check_status(poe_rnea(NULL, &data, q, qd, qdd, out), POE_ERR_NULL, "rnea NULL model");
-    check_status(poe_rnea(&m, NULL, q, qd, qdd, out), POE_ERR_NULL, "rnea NULL data");
-    check_status(poe_rnea(&m, &data, q, qd, qdd, NULL), POE_ERR_NULL, "rnea NULL tau");
-    check_status(poe_aba(&m, &data, NULL, qd, qdd, out), POE_ERR_NULL, "aba NULL q");
-    check_status(poe_crba(&m, &data, q, NULL), POE_ERR_NULL, "crba NULL M");
-    check_status(poe_jacobian(&m, &data, q, 0, NULL, POE_FRAME_WORLD, NULL), POE_ERR_NULL,
-                 "jacobian NULL J");
-    check_status(poe_rnea_derivatives(&m, &data, q, qd, qdd, d1, NULL, mm), POE_ERR_NULL,
-                 "derivatives NULL output");
-    check_status(poe_jacobian(&m, &data, q, 2, NULL, POE_FRAME_WORLD, J), POE_ERR_SIZE,
-                 "jacobian of link n");
-    check_status(poe_jacobian(&m, &data, q, 0, NULL, (poe_frame)9, J), POE_ERR_ARGUMENT,
-                 "jacobian unknown frame");
-    for (k = 0; k < 3; ++k) {
-        poe_real *x = (poe_real *)inputs[k];
-        x[1] = (poe_real)NAN;
-        check_status(poe_rnea(&m, &data, q, qd, qdd, out), POE_ERR_NONFINITE, "rnea NaN input");
-        check_status(poe_rnea_derivatives(&m, &data, q, qd, qdd, d1, d2, mm), POE_ERR_NONFINITE,
-                     "derivatives NaN input");
-        check_status(poe_aba(&m, &data, q, qd, qdd, out), POE_ERR_NONFINITE, "aba NaN input");
-        check_status(poe_forward_dynamics_crba(&m, &data, q, qd, qdd, NULL, out),
-                     POE_ERR_NONFINITE, "fd_crba NaN input");
-        x[1] = (poe_real)INFINITY;
-        check_status(poe_rnea(&m, &data, q, qd, qdd, out), POE_ERR_NONFINITE, "rnea Inf input");
-        x[1] = 0;
-    }
-    fext[4] = (poe_real)NAN;
-    check_status(poe_rnea_fext(&m, &data, q, qd, qdd, fext, out), POE_ERR_NONFINITE,
-                 "rnea NaN fext");
-    check_status(poe_aba_fext(&m, &data, q, qd, qdd, fext, out), POE_ERR_NONFINITE,
-                 "aba NaN fext");
-    q[0] = (poe_real)NAN;
-    check_status(poe_crba(&m, &data, q, mm), POE_ERR_NONFINITE, "crba NaN q");
-    check_status(poe_forward_kinematics(&m, &data, q), POE_ERR_NONFINITE, "fk NaN q");
-    q[0] = 0;
-    /* an unvalidated model with NaN inertia: the result is flagged, not returned */
-    m.G[1].m = (poe_real)NAN;
-    check_status(poe_rnea(&m, &data, q, qd, qdd, out), POE_ERR_NONFINITE, "rnea NaN model");
-    m = two_link;
-    m.parent[1] = 5;
-    check_status(poe_rnea(&m, &data, q, qd, qdd, out), POE_ERR_PARENT, "rnea bad parent");
-    check_status(poe_aba(&m, &data, q, qd, qdd, out), POE_ERR_PARENT, "aba bad parent");
-    check_status(poe_crba(&m, &data, q, mm), POE_ERR_PARENT, "crba bad parent");
-    check_status(poe_rnea_derivatives(&m, &data, q, qd, qdd, d1, d2, mm), POE_ERR_PARENT,
-                 "derivatives bad parent");
-    m = two_link;
-    m.n = -3;
-    check_status(poe_aba(&m, &data, q, qd, qdd, out), POE_ERR_SIZE, "aba n < 0");
-    /* a massless end link: its articulated inertia about the axis is zero */
-    m = two_link;
+    check_true(poe_model_first_invalid_joint(two_link()) == -1, "valid model: no joint reported");
+    m = *two_link();
     memset(&m.G[1], 0, sizeof m.G[1]);
     check_status(poe_model_validate(&m), POE_OK, "massless end link is a valid model");
-    check_status(poe_aba(&m, &data, q, qd, qdd, out), POE_ERR_SINGULAR, "aba massless end");
-    check_status(poe_forward_dynamics_crba(&m, &data, q, qd, qdd, NULL, out), POE_ERR_SINGULAR,
-                 "fd_crba massless end");
 }
 
 static void check_inertia_helpers(void)
@@ -293,14 +250,105 @@ static void check_inertia_helpers(void)
     }
 }
 
+/* Inputs of the calls below, valid until a case poisons one entry. */
+static poe_real nIc[6], ngrav[3], naxis[3], nlim[4], nmass, nw[3], nA[36];
+static poe_transform nTf, nTf2;
+static poe_inertia nG, nG2;
+static poe_model nm, chain;
+
+static poe_status c_validate(void) { return poe_model_validate(&nm); }
+static poe_status c_from_com(void) { return poe_inertia_from_com(nmass, &nTf, nIc, &nG2); }
+static poe_status c_in_transform(void) { return poe_inertia_transform(&nTf, &nG, &nG2); }
+static poe_status c_in_add(void) { return poe_inertia_add(&nG, &nG, &nG2); }
+static poe_status c_in_com(void) { return poe_inertia_com(&nG, nw, nIc); }
+static poe_status c_in_check(void) { return poe_inertia_check(&nG); }
+static poe_status c_in_matrix(void) { return poe_inertia_matrix(&nG, nA); }
+static poe_status c_builder_init(void)
+{
+    static poe_builder b;
+    static poe_model tmp;
+    return poe_builder_init(&b, &tmp, ngrav);
+}
+static poe_status c_builder_add(void)
+{
+    static poe_builder b;
+    static poe_model tmp;
+    poe_builder_init(&b, &tmp, NULL);
+    return poe_builder_add(&b, 0, POE_JOINT_REVOLUTE, &nTf, naxis, &nG, NULL);
+}
+static poe_status c_builder_limits(void)
+{
+    static poe_builder b;
+    static poe_model tmp;
+    const poe_real z[3] = {0, 0, 1};
+    int body;
+    poe_builder_init(&b, &tmp, NULL);
+    poe_builder_add(&b, 0, POE_JOINT_REVOLUTE, &nTf2, z, NULL, &body);
+    return poe_builder_set_limits(&b, body, nlim[0], nlim[1], nlim[2], nlim[3]);
+}
+
+static void reset_inputs(rng *r)
+{
+    static const double offset[3] = {0.1, 0.2, 0.3};
+    int i;
+    nm = chain;
+    nmass = 2;
+    nlim[0] = -1;
+    nlim[1] = 1;
+    nlim[2] = 2;
+    nlim[3] = 3;
+    ngrav[0] = 0;
+    ngrav[1] = 0;
+    ngrav[2] = (poe_real)-9.81;
+    naxis[0] = 0;
+    naxis[1] = (poe_real)0.6;
+    naxis[2] = (poe_real)0.8;
+    tf_from_axis_angle(r, 2.0, offset, &nTf);
+    nTf2 = nTf;
+    random_inertia(r, &nG);
+    for (i = 0; i < 6; ++i)
+        nIc[i] = (poe_real)(i == 0 || i == 3 || i == 5 ? 0.02 : 0);
+}
+
+/* NaN and Inf in every input of model validation, the builder and the
+ * inertia functions. */
+static void check_nonfinite_inputs(rng *r)
+{
+    const nonfinite_case cases[] = {
+        {"model M R", nm.M[1].R[1], 3, c_validate, 0}, {"model M p", nm.M[2].p, 3, c_validate, 0},
+        {"model S", nm.S[0], 6, c_validate, 0}, {"model G m", &nm.G[1].m, 1, c_validate, 0},
+        {"model G h", nm.G[2].h, 3, c_validate, 0}, {"model G I", nm.G[0].I, 6, c_validate, 0},
+        {"model gravity", nm.gravity, 3, c_validate, 0},
+        {"model lower", nm.lower, 3, c_validate, NONFINITE_INF_OK},
+        {"model upper", nm.upper, 3, c_validate, NONFINITE_INF_OK},
+        {"model velocity", nm.velocity, 3, c_validate, NONFINITE_INF_OK},
+        {"model effort", nm.effort, 3, c_validate, NONFINITE_INF_OK},
+        {"inertia from com m", &nmass, 1, c_from_com, 0},
+        {"inertia from com Ic", nIc, 6, c_from_com, 0},
+        {"inertia from com frame", nTf.p, 3, c_from_com, 0},
+        {"inertia transform T", nTf.R[2], 3, c_in_transform, 0},
+        {"inertia transform G", nG.I, 6, c_in_transform, 0},
+        {"inertia add", nG.h, 3, c_in_add, 0}, {"inertia com m", &nG.m, 1, c_in_com, 0},
+        {"inertia com h", nG.h, 3, c_in_com, 0}, {"inertia check", nG.I, 6, c_in_check, 0},
+        {"inertia matrix", nG.h, 3, c_in_matrix, 0},
+        {"builder gravity", ngrav, 3, c_builder_init, 0},
+        {"builder M", nTf.R[1], 3, c_builder_add, 0}, {"builder axis", naxis, 3, c_builder_add, 0},
+        {"builder G", nG.I, 6, c_builder_add, 0},
+        {"builder limits", nlim, 4, c_builder_limits, NONFINITE_INF_OK},
+    };
+    planar_chain(3, &chain);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+}
+
 int main(void)
 {
     rng r = {0xfeedfacecafebeefULL};
     check_static_model();
     check_fixed_folding(&r);
     check_joint_limit();
+    check_body_limit();
     check_validation();
-    check_bad_inputs();
     check_inertia_helpers();
+    check_nonfinite_inputs(&r);
     return check_summary("test_model");
 }

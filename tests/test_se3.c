@@ -1,7 +1,11 @@
-/* SE(3) identities on random and near-singular inputs: log(exp(x)) = x,
- * exp(log(T)) = T, Ad_{exp(x)} = exp(ad_x), the dual pairings, inverses and
- * left Jacobians against finite differences. */
-#include "check.h"
+/* SO(3) and SE(3) (se3.c): identities on random and near-singular inputs,
+ * log(exp(x)) = x, exp(log(T)) = T, Ad_{exp(x)} = exp(ad_x), the dual
+ * pairings, inverses and left Jacobians against finite differences; the
+ * logarithm at and near pi (half-turns built exactly, R = 2 n n^T - 1) and
+ * of matrices that are no rotation; NaN and Inf in every input. */
+#include "models.h"
+
+#define PI 3.14159265358979323846
 
 static void twist_scaled(rng *r, poe_real x[6], double angle)
 {
@@ -196,6 +200,181 @@ static void check_left_jacobian(rng *r, double angle)
     }
 }
 
+static void check_log_at(const poe_real R[9], const double want[3], double tol, const char *what)
+{
+    poe_real w[3], E[9];
+    double t, dot;
+    char msg[160];
+    check_status(poe_so3_log(R, w), POE_OK, what);
+    t = sqrt((double)(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+    check_true(t <= PI + tol, "%s: |log R| = %.17g above pi", what, t);
+    poe_so3_exp(w, E);
+    snprintf(msg, sizeof msg, "%s: exp(log(R)) = R", what);
+    check_near_r(msg, E, R, 9, tol);
+    if (want) {
+        const double tw = sqrt(want[0] * want[0] + want[1] * want[1] + want[2] * want[2]);
+        dot = ((double)w[0] * want[0] + (double)w[1] * want[1] + (double)w[2] * want[2]) / tw;
+        check_true(fabs(t - tw) <= tol && fabs(fabs(dot) - tw) <= tol * 10,
+                   "%s: log R = %g (%g %g %g), want %g about +-(%g %g %g)", what, t,
+                   (double)w[0], (double)w[1], (double)w[2], tw, want[0], want[1], want[2]);
+    }
+}
+
+/* Half-turns built exactly, R = 2 n n^T - 1: the axis comes back up to
+ * sign (both signs are logarithms), the angle is pi. */
+static void check_log_exact_pi(void)
+{
+    static const double axes[][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.48, 0.6, 0.64},
+                                     {0, 0.6, 0.8}, {-0.6, 0, 0.8}, {0.8, -0.6, 0},
+                                     {0.70710678118654752, 0.70710678118654752, 0},
+                                     {0.57735026918962576, 0.57735026918962576, -0.57735026918962576}};
+    int a, k;
+    for (a = 0; a < (int)(sizeof axes / sizeof axes[0]); ++a) {
+        poe_real R[9], xi[6];
+        double want[3];
+        poe_transform T, E;
+        for (k = 0; k < 9; ++k)
+            R[k] = (poe_real)(2 * axes[a][k / 3] * axes[a][k % 3] - (k % 4 == 0));
+        for (k = 0; k < 3; ++k)
+            want[k] = PI * axes[a][k];
+        check_log_at(R, want, TOL_ID * 10, "so3_log of an exact half-turn");
+        /* se3: translation along and across the axis */
+        tf_set(R, 0.3 + axes[a][0], -0.2, 0.5 * axes[a][2], &T);
+        check_status(poe_se3_log(&T, xi), POE_OK, "se3_log of a half-turn");
+        poe_se3_exp(xi, 1, &E);
+        {
+            poe_real a12[12], b12[12];
+            tf_to12(&E, a12);
+            tf_to12(&T, b12);
+            check_near_r("se3: exp(log(T)) = T at a half-turn", a12, b12, 12, TOL_ID * 10);
+        }
+    }
+}
+
+/* Angles pi - delta, from 1e-2 down to 0 and past pi: while delta is
+ * resolvable the logarithm is the rotation vector itself (its sign
+ * included); below that, any of the two; above pi it wraps to the other
+ * side. */
+static void check_log_near_pi(void)
+{
+    static const double deltas[] = {1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14, 1e-16, 0,
+                                    -1e-12, -1e-8, -1e-4, -1e-2};
+#ifdef POE_FLOAT
+    const double resolvable = 1e-3, tol = 2e-5;
+#else
+    const double resolvable = 1e-10, tol = 1e-12;
+#endif
+    static const double n[3] = {0.48, 0.6, 0.64};
+    int i, k;
+    for (i = 0; i < (int)(sizeof deltas / sizeof deltas[0]); ++i) {
+        const double d = deltas[i], angle = PI - d;
+        poe_real w[3], R[9];
+        double want[3];
+        char what[96];
+        for (k = 0; k < 3; ++k)
+            w[k] = (poe_real)(n[k] * angle);
+        poe_so3_exp(w, R);
+        /* above pi the same rotation is (2 pi - angle) about -n */
+        for (k = 0; k < 3; ++k)
+            want[k] = d >= 0 ? n[k] * angle : -n[k] * (PI + d);
+        snprintf(what, sizeof what, "so3_log at pi - (%g)", d);
+        check_log_at(R, want, tol * (fabs(d) >= resolvable ? 1 : 10), what);
+        if (fabs(d) >= resolvable) { /* the sign is determined: compare vectors */
+            poe_real back[3], wv[3];
+            poe_so3_log(R, back);
+            for (k = 0; k < 3; ++k)
+                wv[k] = (poe_real)want[k];
+            snprintf(what, sizeof what, "so3_log at pi - (%g) = the rotation vector", d);
+            check_near_r(what, back, wv, 3, tol / fmax(fabs(d), 1e-3) + tol);
+        }
+    }
+}
+
+/* Matrices that are no rotation have no logarithm (-1: the formula gives
+ * NaN); NaN or Inf entries are refused as such. */
+static void check_log_refused(void)
+{
+    static const double bad[][9] = {
+        {-1, 0, 0, 0, -1, 0, 0, 0, -1},  /* det -1: a point reflection */
+        {1, 0, 0, 0, 1, 0, 0, 0, -1},    /* a mirror */
+        {0, 0, 0, 0, 0, 0, 0, 0, 0},
+        {2, 0, 0, 0, 2, 0, 0, 0, 2},
+        {1, 1e-3, 0, 0, 1, 0, 0, 0, 1},  /* sheared */
+    };
+    poe_real R[9], w[3], xi[6];
+    poe_transform T;
+    int a, k;
+    for (a = 0; a < (int)(sizeof bad / sizeof bad[0]); ++a) {
+        for (k = 0; k < 9; ++k)
+            R[k] = (poe_real)bad[a][k];
+        check_status(poe_so3_log(R, w), POE_ERR_TRANSFORM, "so3_log of no rotation");
+        tf_set(R, 0, 0, 0, &T);
+        check_status(poe_se3_log(&T, xi), POE_ERR_TRANSFORM, "se3_log of no rotation");
+    }
+}
+
+/* Inputs of the calls below, valid until a case poisons one entry. */
+static poe_real nw[3], nR[9], nxi[6], nV[6], nX[6], nH[16], ntheta, nout[36];
+static poe_transform nTf, nTf2;
+
+static poe_status c_so3_exp(void) { return poe_so3_exp(nw, nout); }
+static poe_status c_so3_log(void) { return poe_so3_log(nR, nout); }
+static poe_status c_so3_jl(void) { return poe_so3_left_jacobian(nw, nout); }
+static poe_status c_so3_jli(void) { return poe_so3_left_jacobian_inv(nw, nout); }
+static poe_status c_se3_exp(void) { return poe_se3_exp(nxi, ntheta, &nTf2); }
+static poe_status c_se3_log(void) { return poe_se3_log(&nTf, nout); }
+static poe_status c_se3_mul(void) { return poe_se3_mul(&nTf, &nTf, &nTf2); }
+static poe_status c_se3_inv(void) { return poe_se3_inv(&nTf, &nTf2); }
+static poe_status c_Ad(void) { return poe_se3_Ad(&nTf, nV, nout); }
+static poe_status c_Ad_inv(void) { return poe_se3_Ad_inv(&nTf, nV, nout); }
+static poe_status c_Ad_dual(void) { return poe_se3_Ad_dual(&nTf, nV, nout); }
+static poe_status c_ad(void) { return poe_se3_ad(nV, nX, nout); }
+static poe_status c_ad_dual(void) { return poe_se3_ad_dual(nV, nX, nout); }
+static poe_status c_Ad_matrix(void) { return poe_se3_Ad_matrix(&nTf, nout); }
+static poe_status c_ad_matrix(void) { return poe_se3_ad_matrix(nV, nout); }
+static poe_status c_se3_jl(void) { return poe_se3_left_jacobian(nxi, nout); }
+static poe_status c_se3_jli(void) { return poe_se3_left_jacobian_inv(nxi, nout); }
+static poe_status c_to_matrix(void) { return poe_transform_to_matrix(&nTf, nH); }
+static poe_status c_from_matrix(void) { return poe_transform_from_matrix(nH, &nTf2); }
+
+static void reset_inputs(rng *r)
+{
+    static const double offset[3] = {0.1, 0.2, 0.3};
+    int i;
+    rng_fill(r, nw, 3, 1);
+    rng_fill(r, nxi, 6, 1);
+    rng_fill(r, nV, 6, 1);
+    rng_fill(r, nX, 6, 1);
+    ntheta = (poe_real)0.7;
+    tf_from_axis_angle(r, 2.0, offset, &nTf);
+    nTf2 = nTf;
+    poe_transform_to_matrix(&nTf, nH);
+    for (i = 0; i < 9; ++i)
+        nR[i] = nTf.R[i / 3][i % 3];
+}
+
+/* NaN and Inf in every input of every function of poe/se3.h. */
+static void check_nonfinite_inputs(rng *r)
+{
+    const nonfinite_case cases[] = {
+        {"so3_exp w", nw, 3, c_so3_exp, 0}, {"so3_log R", nR, 9, c_so3_log, 0},
+        {"so3 left Jacobian w", nw, 3, c_so3_jl, 0},
+        {"so3 left Jacobian inverse w", nw, 3, c_so3_jli, 0},
+        {"se3_exp S", nxi, 6, c_se3_exp, 0}, {"se3_exp theta", &ntheta, 1, c_se3_exp, 0},
+        {"se3_log R", nTf.R[2], 3, c_se3_log, 0}, {"se3_log p", nTf.p, 3, c_se3_log, 0},
+        {"se3_mul R", nTf.R[0], 3, c_se3_mul, 0}, {"se3_inv p", nTf.p, 3, c_se3_inv, 0},
+        {"Ad T", nTf.R[1], 3, c_Ad, 0}, {"Ad V", nV, 6, c_Ad, 0},
+        {"Ad_inv V", nV, 6, c_Ad_inv, 0}, {"Ad_dual F", nV, 6, c_Ad_dual, 0},
+        {"Ad_dual T", nTf.p, 3, c_Ad_dual, 0}, {"ad V", nV, 6, c_ad, 0}, {"ad X", nX, 6, c_ad, 0},
+        {"ad_dual F", nX, 6, c_ad_dual, 0}, {"Ad matrix T", nTf.p, 3, c_Ad_matrix, 0},
+        {"ad matrix V", nV, 6, c_ad_matrix, 0}, {"se3 left Jacobian", nxi, 6, c_se3_jl, 0},
+        {"se3 left Jacobian inverse", nxi, 6, c_se3_jli, 0},
+        {"transform to matrix", nTf.R[0], 3, c_to_matrix, 0},
+        {"transform from matrix", nH, 16, c_from_matrix, 0},
+    };
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+}
+
 static void check_errors(void)
 {
     poe_real x[6] = {0, 0, 0, 0, 0, 0}, R[9], J[36];
@@ -224,6 +403,10 @@ int main(void)
     }
     for (a = 0; a < (int)(sizeof angles / sizeof angles[0]) - 2; ++a)
         check_left_jacobian(&r, angles[a] < 1e-5 ? 0.0 : angles[a]);
+    check_log_exact_pi();
+    check_log_near_pi();
+    check_log_refused();
     check_errors();
+    check_nonfinite_inputs(&r);
     return check_summary("test_se3");
 }

@@ -4,9 +4,10 @@
 Each golden file holds a model in poe's parameterization (parent, M_i, unit
 screw S_i, ten inertial parameters) and, for a few random states, what
 Pinocchio (PyPI `pin`, an independent implementation) computes for it: RNEA,
-its derivatives, the mass matrix, ABA, link poses and Jacobians. The C test
-tests/test_golden.c loads the model, recomputes everything with poe and
-compares.
+its derivatives, the mass matrix, ABA, link poses and Jacobians. The C tests
+of each algorithm (tests/test_rnea.c, test_rnea_derivatives.c, test_crba.c,
+test_aba.c, test_kinematics.c, through golden_check_all of tests/golden.h)
+load the model, recompute their part with poe and compare.
 
 Models:
   planar5r  - a planar 5R chain (revolute about y, links along x)

@@ -31,8 +31,11 @@ static void read_matrix(fz *f, poe_real R[9])
     for (k = 0; k < 3; ++k)
         n[k] = (double)w[k];
     nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (!(nn > 0) || !isfinite(nn))
-        n[0] = 1, n[1] = n[2] = 0, nn = 1;
+    if (!(nn > 0) || !isfinite(nn)) {
+        n[0] = 1;
+        n[1] = n[2] = 0;
+        nn = 1;
+    }
     for (k = 0; k < 3; ++k)
         n[k] /= nn;
     if (form == 1) { /* pi - delta, delta from 0 to about 0.1, or negative */
