@@ -113,12 +113,12 @@ typedef struct nonfinite_case {
 #define NONFINITE_LOWER 2  /* a 3x3 of which only the lower triangle is read */
 
 /* NaN, +Inf and -Inf in turn in each value of each case's input, one at a
- * time, after reset(r) made every input valid again: the call must return
+ * time, after reset(r, inputs) made every input valid again: the call must return
  * POE_OK on the valid inputs and POE_ERR_NONFINITE on the poisoned ones
  * (where Inf is a value, accept it or refuse it as POE_ERR_LIMITS, never
  * turn it into a NaN result). */
-static inline void check_nonfinite(const nonfinite_case *cases, int ncases, void (*reset)(rng *),
-                                   rng *r)
+static inline void check_nonfinite(const nonfinite_case *cases, int ncases,
+                                   void (*reset)(rng *, void *), void *inputs, rng *r)
 {
     const poe_real bad[3] = {(poe_real)NAN, (poe_real)INFINITY, (poe_real)-INFINITY};
     int c, k, v, tried = 0, wrong = 0;
@@ -128,7 +128,7 @@ static inline void check_nonfinite(const nonfinite_case *cases, int ncases, void
             for (v = 0; v < 3 && !(cs->flags & NONFINITE_LOWER && k % 3 > k / 3); ++v) {
                 poe_status st;
                 poe_real keep;
-                reset(r);
+                reset(r, inputs);
                 check_status(cs->call(), POE_OK, cs->what); /* valid as set */
                 keep = cs->x[k];
                 cs->x[k] = bad[v];

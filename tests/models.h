@@ -3,6 +3,7 @@
 #ifndef POE_TESTS_MODELS_H
 #define POE_TESTS_MODELS_H
 
+#include <string.h>
 #include "check.h"
 
 static inline void tf_from_axis_angle(rng *r, double angle, const double p[3], poe_transform *T)
@@ -330,6 +331,162 @@ static inline double rnea_residual(const poe_model *m, poe_data *d, const poe_re
         s = fmax(s, fabs((double)tau[i]));
     }
     return e / s;
+}
+
+/* The models of the dynamics tests: a planar 5R chain, the Puma-like arm
+ * and random trees of 20 and 40 joints, through check in turn (with_fext:
+ * whether to add external wrenches, 0 for the largest tree). */
+static inline void for_each_test_model(rng *r, void (*check)(const char *name, const poe_model *m,
+                                                               rng *r, int with_fext))
+{
+    static poe_model m;
+    planar_chain(5, &m);
+    check("planar 5R", &m, r, 1);
+    puma_like(&m);
+    check("Puma-like 6R", &m, r, 1);
+    random_tree(r, 20, &m);
+    check("random tree 20", &m, r, 1);
+    random_tree(r, 40, &m);
+    check("random tree 40", &m, r, 0);
+}
+
+/* A random motion of the n joints of a test model: q up to 2 rad, qd and
+ * qdd up to 1.5, and, if fext is not NULL, external wrenches up to 2 (0
+ * without with_fext). */
+static inline void random_motion(rng *r, int n, poe_real *q, poe_real *qd, poe_real *qdd,
+                                 poe_real *fext, int with_fext)
+{
+    rng_fill(r, q, n, 2.0);
+    rng_fill(r, qd, n, 1.5);
+    rng_fill(r, qdd, n, 1.5);
+    if (fext)
+        rng_fill(r, fext, 6 * n, with_fext ? 2.0 : 0.0);
+}
+
+/* The inputs of the NaN/Inf cases of the dynamics: a 3-joint chain m and
+ * its state q, qd, x (qdd or tau), external wrenches and a weight g. */
+typedef struct test_inputs {
+    poe_model m, chain;
+    poe_real q[3], qd[3], x[3], fext[18], g[3];
+} test_inputs;
+
+static inline void test_inputs_init(test_inputs *in)
+{
+    planar_chain(3, &in->chain);
+}
+
+/* check_nonfinite's reset for a test_inputs: the chain and a new state. */
+static inline void test_inputs_reset(rng *r, void *inputs)
+{
+    test_inputs *in = (test_inputs *)inputs;
+    in->m = in->chain;
+    rng_fill(r, in->q, 3, 1);
+    rng_fill(r, in->qd, 3, 1);
+    rng_fill(r, in->x, 3, 1);
+    rng_fill(r, in->fext, 18, 1);
+    rng_fill(r, in->g, 3, 1);
+}
+
+/* The same model without any mass: nothing resists a motion. */
+static inline void remove_masses(poe_model *m)
+{
+    int i;
+    for (i = 0; i < m->n; ++i)
+        memset(&m->G[i], 0, sizeof m->G[i]);
+}
+
+/* The unit changes of the magnitude tests, a and b in 0..3: masses times
+ * sm = 2^e_a, lengths times sl = 2^(e_b / 2) and time times 1 / st,
+ * st = 2^(e_b / 4), with e = -100, -30, 30, 100 (float: -20, -7, 7, 20).
+ * scaled receives base in those units, its gravity (m / s^2) times
+ * sl st^2. Far beyond the range of poe_real, HUGE_REAL. */
+#ifdef POE_FLOAT
+#define HUGE_REAL 1e25
+#else
+#define HUGE_REAL 1e200
+#endif
+typedef struct units {
+    double sm, sl, st;
+} units;
+
+static inline units scale_units(const poe_model *base, int a, int b, poe_model *scaled)
+{
+#ifdef POE_FLOAT
+    static const int ex[] = {-20, -7, 7, 20};
+#else
+    static const int ex[] = {-100, -30, 30, 100};
+#endif
+    units u;
+    int i;
+    u.sm = ldexp(1, ex[a]);
+    u.sl = ldexp(1, ex[b] / 2);
+    u.st = ldexp(1, ex[b] / 4);
+    *scaled = *base;
+    scale_model(scaled, u.sm, u.sl);
+    for (i = 0; i < 3; ++i)
+        scaled->gravity[i] = (poe_real)(base->gravity[i] * u.sl * u.st * u.st);
+    return u;
+}
+
+/* A forward dynamics solver under test: qdd for tau (poe_aba, or CRBA and
+ * Cholesky). */
+typedef poe_status (*fd_solver)(const poe_model *m, poe_data *d, const poe_real *q,
+                                const poe_real *qd, const poe_real *tau, poe_real *qdd);
+
+/* Singular and near-singular mass matrices through solve: refused, or
+ * answered with a small residual |RNEA(qdd) - tau|, never garbage. Two
+ * joints on one axis with a massless link between them (50 random poses)
+ * make M singular; in rounding its last pivot is noise, which must not pass
+ * for a pivot. A ZYZ wrist with massless inner links towards gimbal lock
+ * (q2 -> 0) makes M as singular as q2^2. A model without mass leaves the
+ * accelerations undetermined. */
+static inline void check_singular_solver(const char *name, fd_solver solve, poe_data *d, rng *r)
+{
+#ifdef POE_FLOAT
+    const double near = 0.2, refused = 1e-3, garbage = 0.1;
+#else
+    const double near = 1e-4, refused = 1e-8, garbage = 1e-3;
+#endif
+    static poe_model m;
+    poe_real q[5], qd[5] = {(poe_real)0.1, (poe_real)0.2, (poe_real)0.3, 0, 0},
+                   tau[5] = {1, (poe_real)0.5, (poe_real)0.2, 0, 0}, qdd[5], t2[5];
+    int trial, k, singular = 0, ok_garbage = 0;
+    for (trial = 0; trial < 50; ++trial) {
+        coincident_axes(r, &m);
+        rng_fill(r, q, 2, 3);
+        singular += solve(&m, d, q, qd, tau, qdd) == POE_ERR_SINGULAR;
+        check_status(poe_rnea(&m, d, q, qd, tau, t2), POE_OK, "rnea on one axis");
+    }
+    check_true(singular == 50, "%s, two joints on one axis: %d of 50 solves say singular", name,
+               singular);
+    spherical_wrist(&m, 1, 1);
+    for (k = 0; k <= 12; ++k) {
+        const double q2 = k == 12 ? 0 : pow(10, -k);
+        poe_status st;
+        q[0] = (poe_real)0.3;
+        q[1] = (poe_real)q2;
+        q[2] = (poe_real)-0.2;
+        st = solve(&m, d, q, qd, tau, qdd);
+        if (st == POE_OK && rnea_residual(&m, d, q, qd, tau, qdd) > garbage) {
+            ++ok_garbage;
+            printf("FAIL: %s, gimbal lock q2 = %g: accelerations with residual %g\n", name, q2,
+                   rnea_residual(&m, d, q, qd, tau, qdd));
+        }
+        check_true(st == POE_OK || st == POE_ERR_SINGULAR, "%s, gimbal q2 = %g: status %s", name,
+                   q2, poe_status_string(st));
+        if (q2 >= near)
+            check_status(st, POE_OK, "away from gimbal lock");
+        if (q2 <= refused)
+            check_status(st, POE_ERR_SINGULAR, "at gimbal lock");
+    }
+    check_true(ok_garbage == 0, "%s, near gimbal lock: %d garbage answers", name, ok_garbage);
+    massless_chain(r, &m);
+    remove_masses(&m);
+    rng_fill(r, q, 5, 1);
+    rng_fill(r, qd, 5, 1);
+    for (k = 0; k < 5; ++k)
+        tau[k] = 0;
+    check_status(solve(&m, d, q, qd, tau, qdd), POE_ERR_SINGULAR, "massless model");
 }
 
 #endif

@@ -14,25 +14,6 @@
 static poe_data data;
 static poe_real M[N * N];
 
-/* ABA(RNEA(qdd)) = qdd at random states, with external wrenches. */
-static void check_model(const char *name, const poe_model *m, rng *r, int with_fext)
-{
-    const int n = m->n;
-    poe_real q[N], qd[N], qdd[N], tau[N], qdd2[N], fext[6 * N];
-    char what[160];
-    int s;
-    for (s = 0; s < 3; ++s) {
-        rng_fill(r, q, n, 2.0);
-        rng_fill(r, qd, n, 1.5);
-        rng_fill(r, qdd, n, 1.5);
-        rng_fill(r, fext, 6 * n, with_fext ? 2.0 : 0.0);
-        poe_rnea_fext(m, &data, q, qd, qdd, fext, tau);
-        check_status(poe_aba_fext(m, &data, q, qd, tau, fext, qdd2), POE_OK, "aba");
-        snprintf(what, sizeof what, "%s: ABA(RNEA(qdd)) = qdd", name);
-        check_near_r(what, qdd2, qdd, n, TOL_ID * 1e3);
-    }
-}
-
 /* Total energy 1/2 qd^T M qd - sum m_i g . c_i of an unactuated arm under
  * gravity, integrated by RK4 with ABA. */
 static double energy(const poe_model *m, const poe_real *q, const poe_real *qd)
@@ -92,6 +73,22 @@ static void check_energy(const poe_model *m, rng *r)
 #endif
 }
 
+/* ABA(RNEA(qdd)) = qdd at random states, with external wrenches. */
+static void check_model(const char *name, const poe_model *m, rng *r, int with_fext)
+{
+    const int n = m->n;
+    poe_real q[N], qd[N], qdd[N], tau[N], qdd2[N], fext[6 * N];
+    char what[160];
+    int s;
+    for (s = 0; s < 3; ++s) {
+        random_motion(r, n, q, qd, qdd, fext, with_fext);
+        poe_rnea_fext(m, &data, q, qd, qdd, fext, tau);
+        check_status(poe_aba_fext(m, &data, q, qd, tau, fext, qdd2), POE_OK, "aba");
+        snprintf(what, sizeof what, "%s: ABA(RNEA(qdd)) = qdd", name);
+        check_near_r(what, qdd2, qdd, n, TOL_ID * 1e3);
+    }
+}
+
 static void check_golden(const char *name, const poe_model *m, const golden_state *s)
 {
     poe_real q[N], qd[N], tau[N], qdd[N];
@@ -117,22 +114,6 @@ static void check_undoes_rnea(const char *name, const poe_model *m, rng *r, doub
     check_near_r(what, back, qdd, n, tol);
 }
 
-/* With every link massless nothing resists: the accelerations are
- * undetermined. */
-static void check_massless(rng *r)
-{
-    static poe_model m;
-    poe_real q[5], qd[5], tau[5] = {0}, out[5];
-    int i;
-    massless_chain(r, &m);
-    check_undoes_rnea("massless intermediate links", &m, r, TOL_ID * 1e3);
-    for (i = 0; i < m.n; ++i)
-        memset(&m.G[i], 0, sizeof m.G[i]);
-    rng_fill(r, q, 5, 1);
-    rng_fill(r, qd, 5, 1);
-    check_status(poe_aba(&m, &data, q, qd, tau, out), POE_ERR_SINGULAR, "aba, massless model");
-}
-
 static void check_joint_limit(rng *r)
 {
     static poe_model big;
@@ -143,56 +124,16 @@ static void check_joint_limit(rng *r)
     check_status(poe_aba(&big, &data, q, qd, tau, qdd), POE_ERR_SIZE, "aba n = N + 1");
 }
 
-/* Singular and near-singular mass matrices: refused, or answered with a
- * small residual |RNEA(ABA(tau)) - tau|, never garbage. */
-static void check_singular(rng *r)
+/* Ill-conditioned but not singular: a light last link, cond(M) ~ 1/e;
+ * ABA stays backward stable (a small residual). */
+static void check_ill_conditioned(void)
 {
 #ifdef POE_FLOAT
-    const double near = 0.2, refused = 1e-3, garbage = 0.1;
+    const double garbage = 0.1;
 #else
-    const double near = 1e-4, refused = 1e-8, garbage = 1e-3;
+    const double garbage = 1e-3;
 #endif
-    static poe_model m;
-    poe_real q[3], qd[3] = {(poe_real)0.1, (poe_real)0.2, (poe_real)0.3},
-                   tau[3] = {1, (poe_real)0.5, (poe_real)0.2}, qdd[3], t2[3];
-    int trial, k, singular = 0, ok_garbage = 0;
-    /* two joints on one axis, a massless link between: M is singular; in
-     * rounding its last pivot is noise, which must not pass for a pivot */
-    for (trial = 0; trial < 50; ++trial) {
-        coincident_axes(r, &m);
-        rng_fill(r, q, 2, 3);
-        singular += poe_aba(&m, &data, q, qd, tau, qdd) == POE_ERR_SINGULAR;
-        check_status(poe_rnea(&m, &data, q, qd, tau, t2), POE_OK, "rnea on one axis");
-    }
-    check_true(singular == 50, "two joints on one axis: %d of 50 ABA solves say singular",
-               singular);
-
-    /* a ZYZ wrist with massless inner links towards gimbal lock (q2 -> 0):
-     * M gets as singular as q2^2; every answer is right or refused */
-    spherical_wrist(&m, 1, 1);
-    for (k = 0; k <= 12; ++k) {
-        const double q2 = k == 12 ? 0 : pow(10, -k);
-        poe_status st;
-        q[0] = (poe_real)0.3;
-        q[1] = (poe_real)q2;
-        q[2] = (poe_real)-0.2;
-        st = poe_aba(&m, &data, q, qd, tau, qdd);
-        if (st == POE_OK && rnea_residual(&m, &data, q, qd, tau, qdd) > garbage) {
-            ++ok_garbage;
-            printf("FAIL: gimbal lock q2 = %g: ABA gave accelerations with residual %g\n", q2,
-                   rnea_residual(&m, &data, q, qd, tau, qdd));
-        }
-        check_true(st == POE_OK || st == POE_ERR_SINGULAR, "gimbal q2 = %g: status %s", q2,
-                   poe_status_string(st));
-        if (q2 >= near)
-            check_status(st, POE_OK, "aba away from gimbal lock");
-        if (q2 <= refused)
-            check_status(st, POE_ERR_SINGULAR, "aba at gimbal lock");
-    }
-    check_true(ok_garbage == 0, "near gimbal lock: %d garbage answers from ABA", ok_garbage);
-
-    /* ill-conditioned but not singular: a light last link, cond(M) ~ 1/e;
-     * ABA stays backward stable (a small residual) */
+    int k;
     for (k = 1; k <= 4; ++k) {
         static poe_model arm;
         const double e = pow(10, -3.0 * k);
@@ -213,17 +154,10 @@ static void check_singular(rng *r)
 }
 
 /* Units change nothing: masses x 2^a, lengths x 2^b and time x 2^-c scale
- * the accelerations by 2^(2c) (magnitudes as test_rnea.c's); finite inputs
- * whose accelerations overflow give a status. */
+ * the accelerations by 2^(2c) (models.h, scale_units); finite inputs whose
+ * accelerations overflow give a status. */
 static void check_magnitudes(rng *r)
 {
-#ifdef POE_FLOAT
-    static const int ex[] = {-20, -7, 7, 20};
-    const double huge = 1e25;
-#else
-    static const int ex[] = {-100, -30, 30, 100};
-    const double huge = 1e200;
-#endif
     static poe_model base, scaled;
     poe_real q[6], qd[6], qdd[6], tau[6], tau2[6], qdd2[6];
     int a, b, i;
@@ -233,22 +167,18 @@ static void check_magnitudes(rng *r)
     rng_fill(r, qdd, 6, 1);
     for (a = 0; a < 4; ++a)
         for (b = 0; b < 4; ++b) {
-            const double sm = ldexp(1, ex[a]), sl = ldexp(1, ex[b] / 2), st = ldexp(1, ex[b] / 4);
+            const units u = scale_units(&base, a, b, &scaled);
             poe_real qd2[6], qdd3[6];
-            scaled = base;
-            scale_model(&scaled, sm, sl);
-            for (i = 0; i < 3; ++i)
-                scaled.gravity[i] = (poe_real)(base.gravity[i] * sl * st * st);
             for (i = 0; i < 6; ++i) {
-                qd2[i] = (poe_real)(qd[i] * st);
-                qdd3[i] = (poe_real)(qdd[i] * st * st);
+                qd2[i] = (poe_real)(qd[i] * u.st);
+                qdd3[i] = (poe_real)(qdd[i] * u.st * u.st);
             }
             poe_rnea(&scaled, &data, q, qd2, qdd3, tau2);
             check_status(poe_aba(&scaled, &data, q, qd2, tau2, qdd2), POE_OK, "aba, scaled");
             check_near_r("aba in scaled units", qdd2, qdd3, 6, TOL_ID * 1e3);
         }
     for (i = 0; i < 6; ++i)
-        qd[i] = (poe_real)huge;
+        qd[i] = (poe_real)HUGE_REAL;
     check_status(poe_aba(&base, &data, q, qd, qdd, tau), POE_ERR_NONFINITE, "aba, huge qd");
     rng_fill(r, qd, 6, 1);
     scaled = base; /* a speck of mass pushed hard: the accelerations overflow */
@@ -259,7 +189,7 @@ static void check_magnitudes(rng *r)
 #endif
     check_status(poe_model_validate(&scaled), POE_OK, "a speck of mass");
     for (i = 0; i < 6; ++i)
-        tau[i] = (poe_real)huge;
+        tau[i] = (poe_real)HUGE_REAL;
     check_status(poe_aba(&scaled, &data, q, qd, tau, qdd2), POE_ERR_NONFINITE,
                  "aba, accelerations overflow");
 }
@@ -269,11 +199,8 @@ static void check_bad_inputs(void)
 {
     static poe_model m;
     poe_real q[2] = {0, 0}, qd[2] = {0, 0}, tau[2] = {0, 0}, out[2], fext[12] = {0};
-    poe_real *inputs[3];
+    poe_real *const inputs[3] = {q, qd, tau};
     int k;
-    inputs[0] = q;
-    inputs[1] = qd;
-    inputs[2] = tau;
     m = *two_link();
     check_status(poe_aba(&m, &data, NULL, qd, tau, out), POE_ERR_NULL, "aba NULL q");
     for (k = 0; k < 3; ++k) {
@@ -296,55 +223,43 @@ static void check_bad_inputs(void)
 }
 
 /* Inputs of the calls below, valid until a case poisons one entry. */
-static poe_real nq[3], nqd[3], ntau[3], nfext[18], nout[3];
-static poe_model nm, chain;
+static test_inputs in; /* x: tau */
+static poe_real nout[3];
 
-static poe_status c_aba(void) { return poe_aba_fext(&nm, &data, nq, nqd, ntau, nfext, nout); }
-
-static void reset_inputs(rng *r)
-{
-    nm = chain;
-    rng_fill(r, nq, 3, 1);
-    rng_fill(r, nqd, 3, 1);
-    rng_fill(r, ntau, 3, 1);
-    rng_fill(r, nfext, 18, 1);
-}
+static poe_status c_aba(void) { return poe_aba_fext(&in.m, &data, in.q, in.qd, in.x, in.fext, nout); }
 
 static void check_nonfinite_inputs(rng *r)
 {
     const nonfinite_case cases[] = {
-        {"aba q", nq, 3, c_aba, 0}, {"aba qd", nqd, 3, c_aba, 0},
-        {"aba tau", ntau, 3, c_aba, 0}, {"aba fext", nfext, 18, c_aba, 0},
-        {"aba, model G m", &nm.G[2].m, 1, c_aba, 0},
+        {"aba q", in.q, 3, c_aba, 0}, {"aba qd", in.qd, 3, c_aba, 0},
+        {"aba tau", in.x, 3, c_aba, 0}, {"aba fext", in.fext, 18, c_aba, 0},
+        {"aba, model G m", &in.m.G[2].m, 1, c_aba, 0},
     };
-    planar_chain(3, &chain);
-    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+    test_inputs_init(&in);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), test_inputs_reset, &in, r);
 }
 
 int main(int argc, char **argv)
 {
     static poe_model m;
     rng r = {0xbb67ae8584caa73bULL};
-    planar_chain(5, &m);
-    check_model("planar 5R", &m, &r, 1);
+    for_each_test_model(&r, check_model);
     puma_like(&m);
-    check_model("Puma-like 6R", &m, &r, 1);
     check_energy(&m, &r);
     random_tree(&r, 20, &m);
-    check_model("random tree 20", &m, &r, 1);
     check_energy(&m, &r);
-    random_tree(&r, 40, &m);
-    check_model("random tree 40", &m, &r, 0);
     golden_check_all(argc > 1 ? argv[1] : "data/golden", check_golden);
     spherical_wrist(&m, 0, 0);
     check_undoes_rnea("wrist, zero-length links", &m, &r, TOL_ID * 100);
     spherical_wrist(&m, 0, 1);
     check_undoes_rnea("wrist, massless zero-length links", &m, &r, TOL_ID * 100);
-    check_massless(&r);
+    massless_chain(&r, &m);
+    check_undoes_rnea("massless intermediate links", &m, &r, TOL_ID * 1e3);
     prismatic_chain(&r, &m);
     check_undoes_rnea("prismatic chain", &m, &r, TOL_ID * 100);
     check_joint_limit(&r);
-    check_singular(&r);
+    check_singular_solver("ABA", poe_aba, &data, &r);
+    check_ill_conditioned();
     check_magnitudes(&r);
     check_bad_inputs();
     check_nonfinite_inputs(&r);

@@ -157,9 +157,10 @@ static poe_status c_bs_eval(void)
     return poe_bspline_eval(&nbs, nP, 3, nt, nout, nout + 3, nout + 6, nout + 9);
 }
 
-static void reset_inputs(rng *r)
+static void reset_inputs(rng *r, void *unused)
 {
     int i;
+    (void)unused;
     rng_fill(r, nP, 24, 1);
     nt = (poe_real)0.5;
     nlo = -1;
@@ -176,7 +177,7 @@ static void check_nonfinite_inputs(rng *r)
         {"bspline knots", nknots, 12, c_bs_init, 0}, {"bspline basis t", &nt, 1, c_bs_basis, 0},
         {"bspline eval P", nP, 24, c_bs_eval, 0}, {"bspline eval t", &nt, 1, c_bs_eval, 0},
     };
-    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, NULL, r);
 }
 
 int main(void)

@@ -14,16 +14,15 @@ static poe_data data;
 static poe_real M1[N * N], M2[N * N], M3[N * N];
 
 /* CRBA = dtau/dqdd of RNEA at random states; M symmetric. */
-static void check_model(const char *name, const poe_model *m, rng *r)
+static void check_model(const char *name, const poe_model *m, rng *r, int with_fext)
 {
     const int n = m->n;
     poe_real q[N], qd[N], qdd[N];
     char what[160];
     int s, k;
+    (void)with_fext;
     for (s = 0; s < 3; ++s) {
-        rng_fill(r, q, n, 2.0);
-        rng_fill(r, qd, n, 1.5);
-        rng_fill(r, qdd, n, 1.5);
+        random_motion(r, n, q, qd, qdd, NULL, 0);
         poe_rnea_derivatives(m, &data, q, qd, qdd, M1, M2, M3);
         check_status(poe_crba(m, &data, q, M1), POE_OK, "crba");
         snprintf(what, sizeof what, "%s: CRBA = dtau/dqdd", name);
@@ -125,11 +124,6 @@ static void check_prismatic(rng *r)
  * 2^(a + 2b), exactly up to rounding (magnitudes as test_rnea.c's). */
 static void check_magnitudes(rng *r)
 {
-#ifdef POE_FLOAT
-    static const int ex[] = {-20, -7, 7, 20};
-#else
-    static const int ex[] = {-100, -30, 30, 100};
-#endif
     static poe_model base, scaled;
     poe_real q[6];
     int a, b, i;
@@ -138,13 +132,11 @@ static void check_magnitudes(rng *r)
     poe_crba(&base, &data, q, M1);
     for (a = 0; a < 4; ++a)
         for (b = 0; b < 4; ++b) {
-            const double sm = ldexp(1, ex[a]), sl = ldexp(1, ex[b] / 2);
+            const units u = scale_units(&base, a, b, &scaled);
             double Mref[36];
-            scaled = base;
-            scale_model(&scaled, sm, sl);
             check_status(poe_crba(&scaled, &data, q, M2), POE_OK, "crba, scaled");
             for (i = 0; i < 36; ++i)
-                Mref[i] = (double)M1[i] * sm * sl * sl;
+                Mref[i] = (double)M1[i] * u.sm * u.sl * u.sl;
             check_near("crba in scaled units", M2, Mref, 36, TOL_ID * 10);
         }
 }
@@ -163,24 +155,17 @@ static void check_bad_inputs(void)
 }
 
 /* Inputs of the calls below, valid until a case poisons one entry. */
-static poe_real nq[3];
-static poe_model nm, chain;
+static test_inputs in;
 
-static poe_status c_crba(void) { return poe_crba(&nm, &data, nq, M1); }
-
-static void reset_inputs(rng *r)
-{
-    nm = chain;
-    rng_fill(r, nq, 3, 1);
-}
+static poe_status c_crba(void) { return poe_crba(&in.m, &data, in.q, M1); }
 
 static void check_nonfinite_inputs(rng *r)
 {
     const nonfinite_case cases[] = {
-        {"crba q", nq, 3, c_crba, 0}, {"crba, model S", nm.S[1], 6, c_crba, 0},
+        {"crba q", in.q, 3, c_crba, 0}, {"crba, model S", in.m.S[1], 6, c_crba, 0},
     };
-    planar_chain(3, &chain);
-    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+    test_inputs_init(&in);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), test_inputs_reset, &in, r);
 }
 
 int main(int argc, char **argv)
@@ -188,14 +173,7 @@ int main(int argc, char **argv)
     static poe_model m;
     static const poe_real q[N + 1] = {0};
     rng r = {0xdaa66d2c7ddf743fULL};
-    planar_chain(5, &m);
-    check_model("planar 5R", &m, &r);
-    puma_like(&m);
-    check_model("Puma-like 6R", &m, &r);
-    random_tree(&r, 20, &m);
-    check_model("random tree 20", &m, &r);
-    random_tree(&r, 40, &m);
-    check_model("random tree 40", &m, &r);
+    for_each_test_model(&r, check_model);
     golden_check_all(argc > 1 ? argv[1] : "data/golden", check_golden);
     spherical_wrist(&m, 0, 0);
     check_jacobians("wrist, zero-length links", &m, &r);

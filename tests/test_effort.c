@@ -331,8 +331,9 @@ static poe_status c_actuator_d(void)
     return poe_actuator_derivatives(&act, 3, nqd, nout, nout + 3);
 }
 
-static void reset_inputs(rng *r)
+static void reset_inputs(rng *r, void *unused)
 {
+    (void)unused;
     nm = chain;
     rng_fill(r, nP, 24, 1);
     rng_fill(r, ng, 3, 1);
@@ -359,7 +360,7 @@ static void check_nonfinite_inputs(rng *r)
         {"actuator derivatives qd", nqd, 3, c_actuator_d, 0},
     };
     planar_chain(3, &chain);
-    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, NULL, r);
 }
 
 int main(void)

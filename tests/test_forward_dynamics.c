@@ -27,10 +27,7 @@ static void check_model(const char *name, const poe_model *m, rng *r, int with_f
     char what[160];
     int s;
     for (s = 0; s < 3; ++s) {
-        rng_fill(r, q, n, 2.0);
-        rng_fill(r, qd, n, 1.5);
-        rng_fill(r, qdd, n, 1.5);
-        rng_fill(r, fext, 6 * n, with_fext ? 2.0 : 0.0);
+        random_motion(r, n, q, qd, qdd, fext, with_fext);
         rng_fill(r, tau, n, 5.0);
         poe_aba_fext(m, &data, q, qd, tau, fext, qdd2);
         check_status(poe_forward_dynamics_crba(m, &data, q, qd, tau, fext, qdd3), POE_OK,
@@ -56,21 +53,11 @@ static void check_agrees_with_aba(const char *name, const poe_model *m, rng *r, 
     check_near_r(what, fd, back, n, tol);
 }
 
-/* With every link massless nothing resists: the accelerations are
- * undetermined. */
-static void check_massless(rng *r)
+/* poe_forward_dynamics_crba as an fd_solver (models.h). */
+static poe_status crba_cholesky(const poe_model *m, poe_data *d, const poe_real *q,
+                                const poe_real *qd, const poe_real *tau, poe_real *qdd)
 {
-    static poe_model m;
-    poe_real q[5], qd[5], tau[5] = {0}, out[5];
-    int i;
-    massless_chain(r, &m);
-    check_agrees_with_aba("massless intermediate links", &m, r, TOL_ID * 1e3);
-    for (i = 0; i < m.n; ++i)
-        memset(&m.G[i], 0, sizeof m.G[i]);
-    rng_fill(r, q, 5, 1);
-    rng_fill(r, qd, 5, 1);
-    check_status(poe_forward_dynamics_crba(&m, &data, q, qd, tau, NULL, out), POE_ERR_SINGULAR,
-                 "fd crba, massless model");
+    return poe_forward_dynamics_crba(m, d, q, qd, tau, NULL, qdd);
 }
 
 static void check_joint_limit(rng *r)
@@ -85,55 +72,21 @@ static void check_joint_limit(rng *r)
     check_status(poe_cholesky(N + 1, M1), POE_ERR_SIZE, "cholesky n = N + 1");
 }
 
-/* Singular and near-singular mass matrices: refused, or answered with a
- * small residual |RNEA(qdd) - tau|, never garbage. */
-static void check_singular(rng *r)
+/* Cholesky of a singular CRBA matrix (two joints on one axis, a massless
+ * link between them: 50 random poses) and of [[1, 1], [1, 1 + e]]: a pivot
+ * is kept while it is above rounding, refused below. */
+static void check_cholesky_pivots(rng *r)
 {
-#ifdef POE_FLOAT
-    const double refused = 1e-3, garbage = 0.1;
-#else
-    const double refused = 1e-8, garbage = 1e-3;
-#endif
     static poe_model m;
-    poe_real q[3], qd[3] = {(poe_real)0.1, (poe_real)0.2, (poe_real)0.3},
-                   tau[3] = {1, (poe_real)0.5, (poe_real)0.2}, qdd[3];
-    int trial, k, singular = 0, ok_garbage = 0;
-    /* two joints on one axis, a massless link between: M is singular; in
-     * rounding its last pivot is noise, which must not pass for a pivot */
+    poe_real q[2];
+    int trial, k, singular = 0;
     for (trial = 0; trial < 50; ++trial) {
         coincident_axes(r, &m);
         rng_fill(r, q, 2, 3);
-        singular += poe_forward_dynamics_crba(&m, &data, q, qd, tau, NULL, qdd) == POE_ERR_SINGULAR;
         poe_crba(&m, &data, q, M1);
         singular += poe_cholesky(2, M1) == POE_ERR_SINGULAR;
     }
-    check_true(singular == 100,
-               "two joints on one axis: %d of 100 solves (CRBA + Cholesky, Cholesky of M) say "
-               "singular", singular);
-
-    /* a ZYZ wrist with massless inner links towards gimbal lock (q2 -> 0):
-     * M gets as singular as q2^2; every answer is right or refused */
-    spherical_wrist(&m, 1, 1);
-    for (k = 0; k <= 12; ++k) {
-        const double q2 = k == 12 ? 0 : pow(10, -k);
-        poe_status st;
-        q[0] = (poe_real)0.3;
-        q[1] = (poe_real)q2;
-        q[2] = (poe_real)-0.2;
-        st = poe_forward_dynamics_crba(&m, &data, q, qd, tau, NULL, qdd);
-        if (st == POE_OK && rnea_residual(&m, &data, q, qd, tau, qdd) > garbage) {
-            ++ok_garbage;
-            printf("FAIL: gimbal lock q2 = %g: CRBA + Cholesky gave residual %g\n", q2,
-                   rnea_residual(&m, &data, q, qd, tau, qdd));
-        }
-        if (q2 <= refused)
-            check_status(st, POE_ERR_SINGULAR, "fd crba at gimbal lock");
-    }
-    check_true(ok_garbage == 0, "near gimbal lock: %d garbage answers from CRBA + Cholesky",
-               ok_garbage);
-
-    /* Cholesky on [[1, 1], [1, 1 + e]]: a pivot e is kept while it is above
-     * rounding, refused below */
+    check_true(singular == 50, "two joints on one axis: %d of 50 CRBA matrices singular", singular);
     for (k = 2; k <= 16; k += 2) {
         const double e = pow(10, -k);
         poe_real A[4];
@@ -153,11 +106,8 @@ static void check_bad_inputs(void)
 {
     static poe_model m;
     poe_real q[2] = {0, 0}, qd[2] = {0, 0}, tau[2] = {0, 0}, out[2];
-    poe_real *inputs[3];
+    poe_real *const inputs[3] = {q, qd, tau};
     int k;
-    inputs[0] = q;
-    inputs[1] = qd;
-    inputs[2] = tau;
     m = *two_link();
     for (k = 0; k < 3; ++k) {
         inputs[k][1] = (poe_real)NAN;
@@ -171,22 +121,20 @@ static void check_bad_inputs(void)
 }
 
 /* Inputs of the calls below, valid until a case poisons one entry. */
-static poe_real nq[3], nqd[3], ntau[3], nfext[18], nA[9], nb[3], nout[3];
-static poe_model nm, chain;
+static test_inputs in; /* x: tau, g: the right-hand side of the solve */
+static poe_real nA[9], nout[3];
 
-static poe_status c_fd(void) { return poe_forward_dynamics_crba(&nm, &data, nq, nqd, ntau, nfext, nout); }
+static poe_status c_fd(void)
+{
+    return poe_forward_dynamics_crba(&in.m, &data, in.q, in.qd, in.x, in.fext, nout);
+}
 static poe_status c_chol(void) { return poe_cholesky(3, nA); }
-static poe_status c_chol_solve(void) { return poe_cholesky_solve(3, nA, nb); }
+static poe_status c_chol_solve(void) { return poe_cholesky_solve(3, nA, in.g); }
 
-static void reset_inputs(rng *r)
+static void reset_inputs(rng *r, void *inputs)
 {
     int i;
-    nm = chain;
-    rng_fill(r, nq, 3, 1);
-    rng_fill(r, nqd, 3, 1);
-    rng_fill(r, ntau, 3, 1);
-    rng_fill(r, nfext, 18, 1);
-    rng_fill(r, nb, 3, 1);
+    test_inputs_reset(r, inputs);
     for (i = 0; i < 9; ++i) /* symmetric positive definite */
         nA[i] = (poe_real)(i % 4 == 0 ? 2 : 0.5);
 }
@@ -194,34 +142,29 @@ static void reset_inputs(rng *r)
 static void check_nonfinite_inputs(rng *r)
 {
     const nonfinite_case cases[] = {
-        {"fd crba q", nq, 3, c_fd, 0}, {"fd crba qd", nqd, 3, c_fd, 0},
-        {"fd crba tau", ntau, 3, c_fd, 0}, {"fd crba fext", nfext, 18, c_fd, 0},
-        {"cholesky A", nA, 9, c_chol, 0}, {"cholesky solve b", nb, 3, c_chol_solve, 0},
+        {"fd crba q", in.q, 3, c_fd, 0}, {"fd crba qd", in.qd, 3, c_fd, 0},
+        {"fd crba tau", in.x, 3, c_fd, 0}, {"fd crba fext", in.fext, 18, c_fd, 0},
+        {"cholesky A", nA, 9, c_chol, 0}, {"cholesky solve b", in.g, 3, c_chol_solve, 0},
         {"cholesky solve L", nA, 9, c_chol_solve, NONFINITE_LOWER},
     };
-    planar_chain(3, &chain);
-    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+    test_inputs_init(&in);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, &in, r);
 }
 
 int main(void)
 {
     static poe_model m;
     rng r = {0xa54ff53a5f1d36f1ULL};
-    planar_chain(5, &m);
-    check_model("planar 5R", &m, &r, 1);
-    puma_like(&m);
-    check_model("Puma-like 6R", &m, &r, 1);
-    random_tree(&r, 20, &m);
-    check_model("random tree 20", &m, &r, 1);
-    random_tree(&r, 40, &m);
-    check_model("random tree 40", &m, &r, 0);
+    for_each_test_model(&r, check_model);
     spherical_wrist(&m, 0, 0);
     check_agrees_with_aba("wrist, zero-length links", &m, &r, TOL_ID * 100);
     spherical_wrist(&m, 0, 1);
     check_agrees_with_aba("wrist, massless zero-length links", &m, &r, TOL_ID * 100);
-    check_massless(&r);
+    massless_chain(&r, &m);
+    check_agrees_with_aba("massless intermediate links", &m, &r, TOL_ID * 1e3);
     check_joint_limit(&r);
-    check_singular(&r);
+    check_singular_solver("CRBA + Cholesky", crba_cholesky, &data, &r);
+    check_cholesky_pivots(&r);
     check_bad_inputs();
     check_nonfinite_inputs(&r);
     return check_summary("test_forward_dynamics");

@@ -13,7 +13,7 @@ static poe_data data;
 
 /* Point Jacobian in the world frame against central differences of forward
  * kinematics: linear rows d p / dq, angular rows vee(dR/dq R^T). */
-static void check_jacobian(const char *name, const poe_model *m, rng *r)
+static void check_jacobian(const char *name, const poe_model *m, rng *r, int with_fext)
 {
     const int n = m->n, link = n - 1;
     const poe_real point[3] = {(poe_real)0.1, (poe_real)-0.05, (poe_real)0.2};
@@ -21,6 +21,7 @@ static void check_jacobian(const char *name, const poe_model *m, rng *r)
     poe_transform Xp, Xm;
     char what[160];
     int i, j;
+    (void)with_fext;
     rng_fill(r, q, n, 2.0);
     check_status(poe_jacobian(m, &data, q, link, point, POE_FRAME_WORLD, J), POE_OK, "jacobian");
     for (j = 0; j < n; ++j) {
@@ -192,39 +193,26 @@ static void check_bad_inputs(void)
 }
 
 /* Inputs of the calls below, valid until a case poisons one entry. */
-static poe_real nq[3], npoint[3], nout[18];
-static poe_model nm, chain;
+static test_inputs in; /* x: the point */
+static poe_real nout[18];
 
-static poe_status c_fk(void) { return poe_forward_kinematics(&nm, &data, nq); }
-static poe_status c_jac(void) { return poe_jacobian(&nm, &data, nq, 1, npoint, POE_FRAME_BODY, nout); }
-
-static void reset_inputs(rng *r)
-{
-    nm = chain;
-    rng_fill(r, nq, 3, 1);
-    rng_fill(r, npoint, 3, 1);
-}
+static poe_status c_fk(void) { return poe_forward_kinematics(&in.m, &data, in.q); }
+static poe_status c_jac(void) { return poe_jacobian(&in.m, &data, in.q, 1, in.x, POE_FRAME_BODY, nout); }
 
 static void check_nonfinite_inputs(rng *r)
 {
     const nonfinite_case cases[] = {
-        {"fk q", nq, 3, c_fk, 0}, {"jacobian q", nq, 3, c_jac, 0},
-        {"jacobian point", npoint, 3, c_jac, 0},
+        {"fk q", in.q, 3, c_fk, 0}, {"jacobian q", in.q, 3, c_jac, 0},
+        {"jacobian point", in.x, 3, c_jac, 0},
     };
-    planar_chain(3, &chain);
-    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+    test_inputs_init(&in);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), test_inputs_reset, &in, r);
 }
 
 int main(int argc, char **argv)
 {
-    static poe_model m;
     rng r = {0x2545f4914f6cdd1dULL};
-    planar_chain(5, &m);
-    check_jacobian("planar 5R", &m, &r);
-    puma_like(&m);
-    check_jacobian("Puma-like 6R", &m, &r);
-    random_tree(&r, 20, &m);
-    check_jacobian("random tree 20", &m, &r);
+    for_each_test_model(&r, check_jacobian);
     golden_check_all(argc > 1 ? argv[1] : "data/golden", check_golden);
     check_zero_length();
     check_joint_limit(&r);

@@ -287,10 +287,11 @@ static poe_status c_builder_limits(void)
     return poe_builder_set_limits(&b, body, nlim[0], nlim[1], nlim[2], nlim[3]);
 }
 
-static void reset_inputs(rng *r)
+static void reset_inputs(rng *r, void *unused)
 {
     static const double offset[3] = {0.1, 0.2, 0.3};
     int i;
+    (void)unused;
     nm = chain;
     nmass = 2;
     nlim[0] = -1;
@@ -337,7 +338,7 @@ static void check_nonfinite_inputs(rng *r)
         {"builder limits", nlim, 4, c_builder_limits, NONFINITE_INF_OK},
     };
     planar_chain(3, &chain);
-    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, NULL, r);
 }
 
 int main(void)

@@ -4,7 +4,6 @@
  * closed form, units (masses, lengths and time scaled by powers of two
  * scale the torques exactly), overflow from finite inputs, the
  * POE_MAX_JOINTS limit, bad arguments, and NaN and Inf in every input. */
-#include <string.h>
 #include "golden.h"
 #include "models.h"
 
@@ -12,12 +11,13 @@
 static poe_data data;
 
 /* The gravity torque is RNEA at rest. */
-static void check_gravity(const char *name, const poe_model *m, rng *r)
+static void check_gravity(const char *name, const poe_model *m, rng *r, int with_fext)
 {
     const poe_real zero[N] = {0};
     poe_real q[N], g[N], tau[N];
     char what[160];
     int s;
+    (void)with_fext;
     for (s = 0; s < 3; ++s) {
         rng_fill(r, q, m->n, 2.0);
         poe_gravity_torque(m, &data, q, g);
@@ -43,10 +43,8 @@ static void check_massless(rng *r)
     static poe_model m;
     poe_real q[5], qd[5], qdd[5], tau[5];
     const double zero[5] = {0};
-    int i;
     massless_chain(r, &m);
-    for (i = 0; i < m.n; ++i)
-        memset(&m.G[i], 0, sizeof m.G[i]);
+    remove_masses(&m);
     check_status(poe_model_validate(&m), POE_OK, "massless model is valid");
     rng_fill(r, q, 5, 1);
     rng_fill(r, qd, 5, 1);
@@ -76,17 +74,11 @@ static void check_prismatic(rng *r)
 
 /* Units change nothing: masses x 2^a, lengths x 2^b and time x 2^-c scale
  * tau by 2^(a + 2b + 2c), exactly up to rounding, from 2^-100 to 2^100
- * (float: 2^-20 to 2^20). Far beyond the range of poe_real the results
- * overflow: a status, not an Inf. Huge angles are only angles. */
+ * (float: 2^-20 to 2^20; models.h, scale_units). Far beyond the range of
+ * poe_real the results overflow: a status, not an Inf. Huge angles are
+ * only angles. */
 static void check_magnitudes(rng *r)
 {
-#ifdef POE_FLOAT
-    static const int ex[] = {-20, -7, 7, 20};
-    const double huge = 1e25;
-#else
-    static const int ex[] = {-100, -30, 30, 100};
-    const double huge = 1e200;
-#endif
     static poe_model base, scaled;
     poe_real q[6], qd[6], qdd[6], tau[6], tau2[6], tref[6];
     int a, b, i;
@@ -97,27 +89,23 @@ static void check_magnitudes(rng *r)
     poe_rnea(&base, &data, q, qd, qdd, tau);
     for (a = 0; a < 4; ++a)
         for (b = 0; b < 4; ++b) {
-            const double sm = ldexp(1, ex[a]), sl = ldexp(1, ex[b] / 2), st = ldexp(1, ex[b] / 4);
+            const units u = scale_units(&base, a, b, &scaled);
             poe_real qd2[6], qdd3[6];
-            scaled = base;
-            scale_model(&scaled, sm, sl);
-            for (i = 0; i < 3; ++i)
-                scaled.gravity[i] = (poe_real)(base.gravity[i] * sl * st * st);
             for (i = 0; i < 6; ++i) {
-                qd2[i] = (poe_real)(qd[i] * st);
-                qdd3[i] = (poe_real)(qdd[i] * st * st);
-                tref[i] = (poe_real)(tau[i] * sm * sl * sl * st * st);
+                qd2[i] = (poe_real)(qd[i] * u.st);
+                qdd3[i] = (poe_real)(qdd[i] * u.st * u.st);
+                tref[i] = (poe_real)(tau[i] * u.sm * u.sl * u.sl * u.st * u.st);
             }
             check_status(poe_model_validate(&scaled), POE_OK, "scaled model");
             check_status(poe_rnea(&scaled, &data, q, qd2, qdd3, tau2), POE_OK, "rnea, scaled");
             check_near_r("rnea in scaled units", tau2, tref, 6, TOL_ID * 10);
         }
     for (i = 0; i < 6; ++i)
-        qd[i] = (poe_real)huge;
+        qd[i] = (poe_real)HUGE_REAL;
     check_status(poe_rnea(&base, &data, q, qd, qdd, tau), POE_ERR_NONFINITE, "rnea, huge qd");
     rng_fill(r, qd, 6, 1);
     for (i = 0; i < 6; ++i)
-        q[i] = (poe_real)(huge * (i + 1));
+        q[i] = (poe_real)(HUGE_REAL * (i + 1));
     check_status(poe_rnea(&base, &data, q, qd, qdd, tau), POE_OK, "rnea, huge angles");
     check_true(isfinite(tau[0]) && isfinite(tau[5]), "rnea, huge angles: finite");
 }
@@ -139,11 +127,8 @@ static void check_bad_inputs(void)
 {
     static poe_model m;
     poe_real q[2] = {0, 0}, qd[2] = {0, 0}, qdd[2] = {0, 0}, out[2], fext[12] = {0};
-    poe_real *inputs[3];
+    poe_real *const inputs[3] = {q, qd, qdd};
     int k;
-    inputs[0] = q;
-    inputs[1] = qd;
-    inputs[2] = qdd;
     m = *two_link();
     check_status(poe_rnea(NULL, &data, q, qd, qdd, out), POE_ERR_NULL, "rnea NULL model");
     check_status(poe_rnea(&m, NULL, q, qd, qdd, out), POE_ERR_NULL, "rnea NULL data");
@@ -167,46 +152,29 @@ static void check_bad_inputs(void)
 }
 
 /* Inputs of the calls below, valid until a case poisons one entry. */
-static poe_real nq[3], nqd[3], nqdd[3], nfext[18], nout[3];
-static poe_model nm, chain;
+static test_inputs in; /* x: qdd */
+static poe_real nout[3];
 
-static poe_status c_rnea(void) { return poe_rnea(&nm, &data, nq, nqd, nqdd, nout); }
-static poe_status c_rnea_fext(void) { return poe_rnea_fext(&nm, &data, nq, nqd, nqdd, nfext, nout); }
-static poe_status c_gravity(void) { return poe_gravity_torque(&nm, &data, nq, nout); }
-
-static void reset_inputs(rng *r)
-{
-    nm = chain;
-    rng_fill(r, nq, 3, 1);
-    rng_fill(r, nqd, 3, 1);
-    rng_fill(r, nqdd, 3, 1);
-    rng_fill(r, nfext, 18, 1);
-}
+static poe_status c_rnea(void) { return poe_rnea(&in.m, &data, in.q, in.qd, in.x, nout); }
+static poe_status c_rnea_fext(void) { return poe_rnea_fext(&in.m, &data, in.q, in.qd, in.x, in.fext, nout); }
+static poe_status c_gravity(void) { return poe_gravity_torque(&in.m, &data, in.q, nout); }
 
 static void check_nonfinite_inputs(rng *r)
 {
     const nonfinite_case cases[] = {
-        {"rnea q", nq, 3, c_rnea, 0}, {"rnea qd", nqd, 3, c_rnea, 0},
-        {"rnea qdd", nqdd, 3, c_rnea, 0}, {"rnea fext", nfext, 18, c_rnea_fext, 0},
-        {"gravity q", nq, 3, c_gravity, 0}, {"rnea, model G I", nm.G[1].I, 6, c_rnea, 0},
-        {"rnea, model M p", nm.M[1].p, 3, c_rnea, 0},
+        {"rnea q", in.q, 3, c_rnea, 0}, {"rnea qd", in.qd, 3, c_rnea, 0},
+        {"rnea qdd", in.x, 3, c_rnea, 0}, {"rnea fext", in.fext, 18, c_rnea_fext, 0},
+        {"gravity q", in.q, 3, c_gravity, 0}, {"rnea, model G I", in.m.G[1].I, 6, c_rnea, 0},
+        {"rnea, model M p", in.m.M[1].p, 3, c_rnea, 0},
     };
-    planar_chain(3, &chain);
-    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+    test_inputs_init(&in);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), test_inputs_reset, &in, r);
 }
 
 int main(int argc, char **argv)
 {
-    static poe_model m;
     rng r = {0x3c6ef372fe94f82bULL};
-    planar_chain(5, &m);
-    check_gravity("planar 5R", &m, &r);
-    puma_like(&m);
-    check_gravity("Puma-like 6R", &m, &r);
-    random_tree(&r, 20, &m);
-    check_gravity("random tree 20", &m, &r);
-    random_tree(&r, 40, &m);
-    check_gravity("random tree 40", &m, &r);
+    for_each_test_model(&r, check_gravity);
     golden_check_all(argc > 1 ? argv[1] : "data/golden", check_golden);
     check_massless(&r);
     check_prismatic(&r);

@@ -45,10 +45,7 @@ static void check_model(const char *name, const poe_model *m, rng *r, int with_f
     int s;
     check_status(poe_model_validate(m), POE_OK, name);
     for (s = 0; s < 3; ++s) {
-        rng_fill(r, q, n, 2.0);
-        rng_fill(r, qd, n, 1.5);
-        rng_fill(r, qdd, n, 1.5);
-        rng_fill(r, fext, 6 * n, with_fext ? 2.0 : 0.0);
+        random_motion(r, n, q, qd, qdd, fext, with_fext);
 
         check_status(poe_rnea_derivatives_fext(m, &data, q, qd, qdd, fext, tau2, dq, dqd, dqdd),
                      POE_OK, "rnea_derivatives_fext");
@@ -168,11 +165,6 @@ static void check_joint_limit(rng *r)
 /* Finite inputs whose derivatives overflow: a status. */
 static void check_overflow(rng *r)
 {
-#ifdef POE_FLOAT
-    const double huge = 1e25;
-#else
-    const double huge = 1e200;
-#endif
     static poe_model m;
     poe_real q[6], qd[6], qdd[6];
     int i;
@@ -180,7 +172,7 @@ static void check_overflow(rng *r)
     rng_fill(r, q, 6, 2);
     rng_fill(r, qdd, 6, 1);
     for (i = 0; i < 6; ++i)
-        qd[i] = (poe_real)huge;
+        qd[i] = (poe_real)HUGE_REAL;
     check_status(poe_rnea_derivatives(&m, &data, q, qd, qdd, dq, dqd, dqdd), POE_ERR_NONFINITE,
                  "derivatives, huge qd");
 }
@@ -190,11 +182,8 @@ static void check_bad_inputs(void)
 {
     static poe_model m;
     poe_real q[2] = {0, 0}, qd[2] = {0, 0}, qdd[2] = {0, 0}, d1[4], d2[4], d3[4];
-    poe_real *inputs[3];
+    poe_real *const inputs[3] = {q, qd, qdd};
     int k;
-    inputs[0] = q;
-    inputs[1] = qd;
-    inputs[2] = qdd;
     m = *two_link();
     check_status(poe_rnea_derivatives(&m, &data, q, qd, qdd, d1, NULL, d3), POE_ERR_NULL,
                  "derivatives NULL output");
@@ -210,54 +199,39 @@ static void check_bad_inputs(void)
 }
 
 /* Inputs of the calls below, valid until a case poisons one entry. */
-static poe_real nq[3], nqd[3], nqdd[3], nfext[18], ng[3], nout[3];
-static poe_model nm, chain;
+static test_inputs in; /* x: qdd */
+static poe_real nout[3];
 
 static poe_status c_deriv(void)
 {
-    return poe_rnea_derivatives_fext(&nm, &data, nq, nqd, nqdd, nfext, nout, dq, dqd, dqdd);
+    return poe_rnea_derivatives_fext(&in.m, &data, in.q, in.qd, in.x, in.fext, nout, dq, dqd, dqdd);
 }
-static poe_status c_linearize(void) { return poe_rnea_linearize(&nm, &data, nq, nqd, nqdd, nfext, nout); }
+static poe_status c_linearize(void)
+{
+    return poe_rnea_linearize(&in.m, &data, in.q, in.qd, in.x, in.fext, nout);
+}
 static poe_status c_vjp(void)
 {
-    poe_rnea_linearize(&nm, &data, nq, nqd, nqdd, NULL, nout);
-    return poe_rnea_linearization_vjp(&nm, &data, ng, dq, dqd, dqdd);
-}
-
-static void reset_inputs(rng *r)
-{
-    nm = chain;
-    rng_fill(r, nq, 3, 1);
-    rng_fill(r, nqd, 3, 1);
-    rng_fill(r, nqdd, 3, 1);
-    rng_fill(r, nfext, 18, 1);
-    rng_fill(r, ng, 3, 1);
+    poe_rnea_linearize(&in.m, &data, in.q, in.qd, in.x, NULL, nout);
+    return poe_rnea_linearization_vjp(&in.m, &data, in.g, dq, dqd, dqdd);
 }
 
 static void check_nonfinite_inputs(rng *r)
 {
     const nonfinite_case cases[] = {
-        {"derivatives q", nq, 3, c_deriv, 0}, {"derivatives qd", nqd, 3, c_deriv, 0},
-        {"derivatives qdd", nqdd, 3, c_deriv, 0}, {"derivatives fext", nfext, 18, c_deriv, 0},
-        {"linearize q", nq, 3, c_linearize, 0}, {"linearize fext", nfext, 18, c_linearize, 0},
-        {"vjp g", ng, 3, c_vjp, 0},
+        {"derivatives q", in.q, 3, c_deriv, 0}, {"derivatives qd", in.qd, 3, c_deriv, 0},
+        {"derivatives qdd", in.x, 3, c_deriv, 0}, {"derivatives fext", in.fext, 18, c_deriv, 0},
+        {"linearize q", in.q, 3, c_linearize, 0}, {"linearize fext", in.fext, 18, c_linearize, 0},
+        {"vjp g", in.g, 3, c_vjp, 0},
     };
-    planar_chain(3, &chain);
-    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+    test_inputs_init(&in);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), test_inputs_reset, &in, r);
 }
 
 int main(int argc, char **argv)
 {
-    static poe_model m;
     rng r = {0x1234567887654321ULL};
-    planar_chain(5, &m);
-    check_model("planar 5R", &m, &r, 1);
-    puma_like(&m);
-    check_model("Puma-like 6R", &m, &r, 1);
-    random_tree(&r, 20, &m);
-    check_model("random tree 20", &m, &r, 1);
-    random_tree(&r, 40, &m);
-    check_model("random tree 40", &m, &r, 0);
+    for_each_test_model(&r, check_model);
     golden_check_all(argc > 1 ? argv[1] : "data/golden", check_golden);
     check_prismatic(&r);
     check_joint_limit(&r);

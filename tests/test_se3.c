@@ -337,10 +337,11 @@ static poe_status c_se3_jli(void) { return poe_se3_left_jacobian_inv(nxi, nout);
 static poe_status c_to_matrix(void) { return poe_transform_to_matrix(&nTf, nH); }
 static poe_status c_from_matrix(void) { return poe_transform_from_matrix(nH, &nTf2); }
 
-static void reset_inputs(rng *r)
+static void reset_inputs(rng *r, void *unused)
 {
     static const double offset[3] = {0.1, 0.2, 0.3};
     int i;
+    (void)unused;
     rng_fill(r, nw, 3, 1);
     rng_fill(r, nxi, 6, 1);
     rng_fill(r, nV, 6, 1);
@@ -372,7 +373,7 @@ static void check_nonfinite_inputs(rng *r)
         {"transform to matrix", nTf.R[0], 3, c_to_matrix, 0},
         {"transform from matrix", nH, 16, c_from_matrix, 0},
     };
-    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, NULL, r);
 }
 
 static void check_errors(void)

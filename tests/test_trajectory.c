@@ -175,9 +175,10 @@ static poe_status c_tr_bounds(void) { return poe_trajectory_bounds(&ntr, nlo, nh
 static poe_status c_tr_eval(void) { return poe_trajectory_eval(&ntr, nP, nT, nt, nout, nout + 3, nout + 6, nout + 9); }
 static poe_status c_tr_eval_dT(void) { return poe_trajectory_eval_dT(&ntr, nP, nT, nt, nout, nout + 3, nout + 6); }
 
-static void reset_inputs(rng *r)
+static void reset_inputs(rng *r, void *unused)
 {
     int i;
+    (void)unused;
     rng_fill(r, nP, 24, 1);
     rng_fill(r, nx, 24, 1);
     rng_fill(r, nq0, 3, 1);
@@ -203,7 +204,7 @@ static void check_nonfinite_inputs(rng *r)
         {"trajectory eval T", &nT, 1, c_tr_eval, 0}, {"trajectory eval t", &nt, 1, c_tr_eval, 0},
         {"trajectory eval_dT P", nP, 24, c_tr_eval_dT, 0},
     };
-    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, r);
+    check_nonfinite(cases, (int)(sizeof cases / sizeof cases[0]), reset_inputs, NULL, r);
 }
 
 int main(void)
