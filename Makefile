@@ -14,7 +14,9 @@
 #   make cross           the core for Cortex-M4F (float) and Cortex-M7 (double), and the
 #                        servo loop firmware (examples/servo_loop.c) for the M4F
 #   make servo-count     instructions per servo tick on the host (callgrind)
-#   make servo-model     regenerate examples/servo/puma762.h (poe export-c)
+#   make servo-model     regenerate examples/servo/puma762.h and ur5.h (poe export-c)
+#   make firmware-test   the servo loop firmware, RNEA and a B-spline on an emulated
+#                        Cortex-M4F (QEMU), against the host's double build
 #   make bench           benchmarks (bench/RESULTS.md)
 #   make demo            solve and draw the example problems into out/ (tools/demo.py)
 #   make install PREFIX=/usr/local DESTDIR=
@@ -62,7 +64,8 @@ FUZZ_TARGETS := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c)
 FUZZ_REPLAY := $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz_%)
 
 .PHONY: all test test-c test-py check golden sanitize cross bench demo demo-run install clean \
-        fuzz fuzz-build fuzz-merge memcheck memcheck-run test-py-asan servo-count servo-model
+        fuzz fuzz-build fuzz-merge memcheck memcheck-run test-py-asan servo-count servo-model \
+        firmware-test
 all: $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(OPT_LIBS)
 
 $(BUILD)/obj/%.o: libpoe/%.c $(HDR) | $(BUILD)/obj
@@ -96,8 +99,15 @@ $(BUILD)/tests/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a |
 
 # The servo loop example closes the loop around a simulated arm and checks
 # that it tracks (examples/servo_loop.c).
+# SERVO_PATH=plan.h: another desired motion (examples/servo/path.h says
+# what the header defines), for the host test, servo-count and the firmware.
+SERVO_PATH ?=
+SERVO_DEFS := $(if $(SERVO_PATH),-DSERVO_PATH='"$(abspath $(SERVO_PATH))"')
+SERVO_HDR := examples/servo/puma762.h examples/servo/io.h examples/servo/plant.h \
+             $(if $(SERVO_PATH),$(SERVO_PATH),examples/servo/path.h)
 SERVO := $(BUILD)/examples/servo_loop
-$(SERVO): examples/servo/puma762.h
+$(SERVO): $(SERVO_HDR)
+$(SERVO): private CPPFLAGS_POE += $(SERVO_DEFS)
 
 # The C suite: the test programs, the fuzz replays, the servo loop, and the
 # checks of the cross, firmware and install builds.
@@ -183,33 +193,61 @@ $(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a
 fuzz-merge: fuzz-build
 	@sh tests/fuzz/run.sh --merge $(FUZZ_BUILD) build/cc-double/python 0 $(FUZZ_TARGETS) urdf
 
-# Cross builds for Cortex-M (../shared/NOTES-toolchain.md): float on an M4F,
-# double on an M7. tests/check_cross.sh checks what the objects reference.
+# Cross builds for Cortex-M: float on an M4F, double on an M7.
+# tests/check_cross.sh checks what the objects reference.
 CROSS_CC ?= arm-none-eabi-gcc
 CROSS_M4F := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 CROSS_M7  := -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16
+# The servo loop firmware and the emulator test's programs: one build.
+FW_BUILD := build/cross-m4f-servo
+FW_MAKE = $(MAKE) --no-print-directory BUILD=$(FW_BUILD) CC=$(CROSS_CC) FLOAT=1 MAX_JOINTS=6 \
+  EXTRA_CFLAGS="$(CROSS_M4F) -fno-math-errno -ffunction-sections -fdata-sections"
 cross:
 	$(MAKE) BUILD=build/cross-m4f CC=$(CROSS_CC) FLOAT=1 \
 	  EXTRA_CFLAGS="$(CROSS_M4F) -fno-math-errno" build/cross-m4f/libpoe.a
 	$(MAKE) BUILD=build/cross-m7 CC=$(CROSS_CC) FLOAT=0 \
 	  EXTRA_CFLAGS="$(CROSS_M7) -fno-math-errno" build/cross-m7/libpoe.a
-	$(MAKE) BUILD=build/cross-m4f-servo CC=$(CROSS_CC) FLOAT=1 MAX_JOINTS=6 \
-	  EXTRA_CFLAGS="$(CROSS_M4F) -fno-math-errno -ffunction-sections -fdata-sections" \
-	  build/cross-m4f-servo/servo_loop.elf
+	$(FW_MAKE) $(FW_BUILD)/servo_loop.elf
 
 # The servo loop as Cortex-M4F firmware: its own start-up code and memory
 # map (examples/servo/), newlib-nano's libc and libm, no heap; the map file
 # servo_loop.map shows what was linked (tests/check_servo_firmware.sh).
-SERVO_FW_DEPS := examples/servo_loop.c examples/servo/puma762.h examples/servo/startup_m4f.c \
-                 examples/servo/m4f.ld
-$(BUILD)/servo_loop.elf: $(SERVO_FW_DEPS) $(BUILD)/libpoe.a
-	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) -Wdouble-promotion -DSERVO_FIRMWARE \
-	  -c examples/servo_loop.c -o $(BUILD)/servo_loop.o
-	$(CC) -std=c99 -Wall -Wextra -Werror $(OPT) $(EXTRA_CFLAGS) \
-	  -c examples/servo/startup_m4f.c -o $(BUILD)/startup_m4f.o
-	$(CC) $(EXTRA_CFLAGS) -nostartfiles --specs=nano.specs -T examples/servo/m4f.ld \
-	  -Wl,--gc-sections -Wl,-Map=$(BUILD)/servo_loop.map $(BUILD)/startup_m4f.o \
-	  $(BUILD)/servo_loop.o $(BUILD)/libpoe.a -lm -o $@
+FW_LINK = $(CC) $(EXTRA_CFLAGS) -nostartfiles --specs=nano.specs -T examples/servo/m4f.ld \
+  -Wl,--gc-sections -Wl,-Map=$(@:.elf=.map)
+$(BUILD)/servo_loop.o: examples/servo_loop.c $(SERVO_HDR) $(HDR)
+	$(CC) $(CPPFLAGS_POE) $(SERVO_DEFS) $(CFLAGS_POE) -Wdouble-promotion -DSERVO_FIRMWARE -c $< -o $@
+$(BUILD)/startup_m4f.o: examples/servo/startup_m4f.c
+	$(CC) -std=c99 -Wall -Wextra -Werror $(OPT) $(EXTRA_CFLAGS) -c $< -o $@
+$(BUILD)/servo_loop.elf: $(BUILD)/startup_m4f.o $(BUILD)/servo_loop.o $(BUILD)/libpoe.a \
+                         examples/servo/m4f.ld
+	$(FW_LINK) $(BUILD)/startup_m4f.o $(BUILD)/servo_loop.o $(BUILD)/libpoe.a -lm -o $@
+
+# make firmware-test: the servo loop firmware booted on an emulated
+# Cortex-M4F (QEMU), ticking against the arm simulated on the target
+# (tests/firmware/servo_plant.c in place of its idle loop), and the UR5's
+# RNEA and the B-spline evaluation alone; their logs checked against the
+# host's double build, instructions per call, flash and RAM
+# (tests/firmware/run.sh, docs/testing.md).
+FW_HOST := build/$(notdir $(firstword $(CC)))-double
+FW_ELFS := $(addprefix $(FW_BUILD)/fw/,servo.elf rnea_ur5.elf spline.elf empty.elf)
+firmware-test:
+	@$(MAKE) -s --no-print-directory BUILD=$(FW_HOST) FLOAT=0 \
+	  $(FW_HOST)/examples/servo_loop $(FW_HOST)/tests/firmware_check
+	@$(FW_MAKE) -s $(FW_BUILD)/servo_loop.elf $(FW_ELFS)
+	@sh tests/firmware/run.sh $(FW_HOST) $(FW_BUILD)
+$(BUILD)/fw/%.o: tests/firmware/%.c tests/firmware/harness.h $(SERVO_HDR) examples/servo/ur5.h $(HDR)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_POE) -Iexamples $(SERVO_DEFS) $(CFLAGS_POE) -Wdouble-promotion -c $< -o $@
+FW_TEST_LINK = $(FW_LINK) --specs=rdimon.specs -Wl,--defsym,end=_ebss
+$(BUILD)/fw/servo.elf: $(BUILD)/startup_m4f.o $(BUILD)/servo_loop.o $(BUILD)/fw/servo_plant.o \
+                       $(BUILD)/fw/harness.o $(BUILD)/libpoe.a examples/servo/m4f.ld
+	$(FW_TEST_LINK) $(filter %.o %.a,$^) -lm -o $@
+$(BUILD)/fw/%.elf: $(BUILD)/startup_m4f.o $(BUILD)/fw/%.o $(BUILD)/fw/harness.o \
+                   $(BUILD)/libpoe.a examples/servo/m4f.ld
+	$(FW_TEST_LINK) $(filter %.o %.a,$^) -lm -o $@
+$(BUILD)/tests/firmware_check: tests/firmware/check.c $(SERVO_HDR) examples/servo/ur5.h \
+                               $(BUILD)/libpoe.a | $(BUILD)/tests
+	$(CC) $(CPPFLAGS_POE) -Iexamples $(SERVO_DEFS) $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
 
 # Valgrind memcheck over the C test programs, built with -g in their own
 # directory (tests/memcheck.sh; suppressions in tests/memcheck.supp).
@@ -221,11 +259,16 @@ memcheck-run: $(C_PROGRAMS)
 servo-count: $(SERVO)
 	@sh tools/servo_count.sh $(BUILD)
 
-# The servo's model from the paper's Puma 762 (needs the Python package).
+# The firmware's models (needs the Python package): the servo's, from the
+# paper's Puma 762, and the UR5 of example-robot-data (the emulator test's
+# RNEA alone), named by its path under example-robot-data's robots folder.
 servo-model: $(BUILD)/libpoe.a
 	@$(PYTEST_ENV) PYTEST=1 sh tests/python/run.sh --build-only
 	PYTHONPATH=$(BUILD)/python python3 -m poe export-c data/models/puma762.urdf --name puma762 \
 	  -o examples/servo/puma762.h
+	cd "$$(python3 -m cmeel cmake)/share/example-robot-data/robots" && \
+	  PYTHONPATH=$(abspath $(BUILD)/python) python3 -m poe export-c \
+	  ur_description/urdf/ur5_robot.urdf --name ur5 -o $(CURDIR)/examples/servo/ur5.h
 
 # make demo: checks what it needs (tools/demo.py --check) and, if something is
 # missing, runs tools/setup.sh (as root; otherwise says so and stops); then,

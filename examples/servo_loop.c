@@ -24,28 +24,16 @@
  *    leaves in servo_io and writes the torques back there. */
 #include <stddef.h>
 #include "poe/poe.h"
+#include "servo/io.h"
 #include "servo/puma762.h"
+#ifndef SERVO_PATH
+#define SERVO_PATH "servo/path.h" /* the desired motion; make SERVO_PATH=plan.h for another */
+#endif
+#include SERVO_PATH
 
-#define SERVO_N 6   /* joints */
-#define SERVO_CP 10 /* control points per joint: quintic, rest to rest */
-
-/* The desired motion: a quintic B-spline, at rest at both ends (the first
- * and the last three control points repeat the end configurations), over
- * SERVO_T seconds; a plan such as `poe solve` writes (rows: control points,
- * columns: joints 1..6 [rad]). */
-#define SERVO_T ((poe_real)2)
-static const poe_real servo_path[SERVO_CP * SERVO_N] = {
-    0, -0.8, 0.2, 0, 0.6, 0,
-    0, -0.8, 0.2, 0, 0.6, 0,
-    0, -0.8, 0.2, 0, 0.6, 0,
-    0.2, -0.7, 0.06, 0.18, 0.42, 0.24,
-    0.4, -0.4, -0.08, 0.36, 0.24, 0.48,
-    0.6, -0.3, -0.22, 0.54, 0.06, 0.72,
-    0.8, -0.3, -0.36, 0.72, -0.12, 0.96,
-    1.0, -0.3, -0.5, 0.9, -0.3, 1.2,
-    1.0, -0.3, -0.5, 0.9, -0.3, 1.2,
-    1.0, -0.3, -0.5, 0.9, -0.3, 1.2,
-};
+#if SERVO_PATH_JOINTS != SERVO_N
+#error "the servo path has another number of joints than the servo"
+#endif
 
 typedef struct servo {
     poe_trajectory tr;           /* the basis of servo_path, on [0, 1] */
@@ -59,7 +47,7 @@ typedef struct servo {
 poe_status servo_init(servo *s, poe_real wn);
 
 /* One tick at time t [s] from the start of the motion (held at its end
- * after SERVO_T): the torques tau [N m] for the measured q [rad], qd
+ * after SERVO_PATH_T): the torques tau [N m] for the measured q [rad], qd
  * [rad/s], clamped to the model's effort limits. On any error tau is 0 (the
  * caller brakes) and the status says why: a state that is not finite, or
  * one that overflows the dynamics. */
@@ -76,7 +64,7 @@ poe_status servo_init(servo *s, poe_real wn)
         return st;
     if (puma762.n != SERVO_N)
         return POE_ERR_SIZE;
-    if ((st = poe_trajectory_init(&s->tr, 5, SERVO_CP, SERVO_N, 0, 0)) != POE_OK)
+    if ((st = poe_trajectory_init(&s->tr, SERVO_PATH_DEGREE, SERVO_PATH_POINTS, SERVO_N, 0, 0)) != POE_OK)
         return st;
     if (!(wn > 0))
         return POE_ERR_ARGUMENT;
@@ -91,10 +79,10 @@ poe_status servo_tick(servo *s, poe_real t, const poe_real *q, const poe_real *q
                       poe_real *tau)
 {
     poe_real q_d[SERVO_N], qd_d[SERVO_N], qdd_d[SERVO_N], a[SERVO_N];
-    const poe_real tc = t > 0 ? (t < SERVO_T ? t : SERVO_T) : 0; /* NaN: 0 */
+    const poe_real tc = t > 0 ? (t < SERVO_PATH_T ? t : SERVO_PATH_T) : 0; /* NaN: 0 */
     poe_status st;
     int j;
-    st = poe_trajectory_eval(&s->tr, servo_path, SERVO_T, tc, q_d, qd_d, qdd_d, NULL);
+    st = poe_trajectory_eval(&s->tr, servo_path, SERVO_PATH_T, tc, q_d, qd_d, qdd_d, NULL);
     if (st == POE_OK) {
         for (j = 0; j < SERVO_N; ++j)
             a[j] = qdd_d[j] + s->kp[j] * (q_d[j] - q[j]) + s->kd[j] * (qd_d[j] - qd[j]);
@@ -108,21 +96,8 @@ poe_status servo_tick(servo *s, poe_real t, const poe_real *q, const poe_real *q
 }
 
 #ifdef SERVO_FIRMWARE
-/* The encoder and drive interface: a DMA (not shown) keeps q and qd up to
- * date and sends tau to the drives; status is the last tick's poe_status. */
-typedef struct servo_io_regs {
-    poe_real q[SERVO_N], qd[SERVO_N], tau[SERVO_N];
-    poe_status status;
-    unsigned ticks;
-} servo_io_regs;
-
 volatile servo_io_regs servo_io;
 static servo ctl;
-
-#define SYST_CSR (*(volatile unsigned *)0xE000E010u)
-#define SYST_RVR (*(volatile unsigned *)0xE000E014u)
-#define SYST_CVR (*(volatile unsigned *)0xE000E018u)
-#define SERVO_CORE_HZ 168000000u /* an STM32F4 at full speed */
 
 void SysTick_Handler(void);
 void SysTick_Handler(void)
@@ -150,7 +125,14 @@ int main(void)
     SYST_CVR = 0;
     SYST_CSR = 7; /* core clock, interrupt, enable */
     for (;;)
-        __asm__ volatile("wfi");
+        servo_idle();
+}
+
+/* Nothing to do between ticks but sleep; a board's own servo_idle, if it
+ * links one, replaces this weak definition. */
+__attribute__((weak)) void servo_idle(void)
+{
+    __asm__ volatile("wfi");
 }
 
 #else /* the host: a simulated plant around the controller, and checks */
@@ -158,6 +140,7 @@ int main(void)
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "servo/plant.h"
 
 static int passed, failed;
 
@@ -169,34 +152,6 @@ static void check(int ok, const char *what, double got, double limit)
     }
     ++failed;
     printf("FAIL: %s: %.3g (limit %.3g)\n", what, got, limit);
-}
-
-/* The plant: d/dt (q, qd) = (qd, ABA(q, qd, tau)), tau held over the tick,
- * RK4 in `sub` steps. */
-static poe_status plant_step(const poe_model *m, poe_data *d, poe_real *q, poe_real *qd,
-                             const poe_real *tau, double dt, int sub)
-{
-    poe_real k[4][2][SERVO_N], qs[SERVO_N], qds[SERVO_N];
-    const double h = dt / sub;
-    poe_status st;
-    int s, stage, i;
-    for (s = 0; s < sub; ++s) {
-        for (stage = 0; stage < 4; ++stage) {
-            const double c = stage == 0 ? 0 : (stage == 3 ? h : h / 2);
-            for (i = 0; i < SERVO_N; ++i) {
-                qs[i] = (poe_real)(q[i] + c * (stage ? k[stage - 1][0][i] : 0));
-                qds[i] = (poe_real)(qd[i] + c * (stage ? k[stage - 1][1][i] : 0));
-                k[stage][0][i] = qds[i];
-            }
-            if ((st = poe_aba(m, d, qs, qds, tau, k[stage][1])) != POE_OK)
-                return st;
-        }
-        for (i = 0; i < SERVO_N; ++i) {
-            q[i] = (poe_real)(q[i] + h / 6 * (k[0][0][i] + 2 * k[1][0][i] + 2 * k[2][0][i] + k[3][0][i]));
-            qd[i] = (poe_real)(qd[i] + h / 6 * (k[0][1][i] + 2 * k[1][1][i] + 2 * k[2][1][i] + k[3][1][i]));
-        }
-    }
-    return POE_OK;
 }
 
 /* Called through a volatile pointer: never inlined, so that callgrind
@@ -212,8 +167,10 @@ typedef struct run_result {
     int bad;           /* ticks or plant steps that failed */
 } run_result;
 
-/* Closes the loop for `ticks` ticks from q = start + offset, qd = 0. */
-static run_result run(servo *s, const poe_model *plant, int ticks, poe_real offset)
+/* Closes the loop for `ticks` ticks from q = start + offset, qd = 0; the
+ * torques of tick k go to taus[k] unless taus is NULL. */
+static run_result run(servo *s, const poe_model *plant, int ticks, poe_real offset,
+                      poe_real (*taus)[SERVO_N])
 {
     static poe_data pd;
     poe_real q[SERVO_N], qd[SERVO_N], tau[SERVO_N], q_d[SERVO_N];
@@ -228,21 +185,101 @@ static run_result run(servo *s, const poe_model *plant, int ticks, poe_real offs
         double e = 0;
         if (tick(s, t, q, qd, tau) != POE_OK)
             ++r.bad;
-        poe_trajectory_eval(&s->tr, servo_path, SERVO_T, t < SERVO_T ? t : SERVO_T, q_d, NULL,
-                            NULL, NULL);
+        poe_trajectory_eval(&s->tr, servo_path, SERVO_PATH_T, t < SERVO_PATH_T ? t : SERVO_PATH_T,
+                            q_d, NULL, NULL, NULL);
         for (j = 0; j < SERVO_N; ++j) {
             e = fmax(e, fabs((double)(q_d[j] - q[j])));
             r.saturated += k >= 500 && fabs((double)tau[j]) >= (double)puma762.effort[j];
+            if (taus)
+                taus[k][j] = tau[j];
         }
         if (k == 0)
             r.err0 = e;
         if (k >= 500)
             r.err_settle = fmax(r.err_settle, e);
         r.err_end = e;
-        if (plant_step(plant, &pd, q, qd, tau, 1e-3, 4) != POE_OK)
+        if (servo_plant_step(plant, &pd, q, qd, tau, (poe_real)1e-3, 4) != POE_OK)
             ++r.bad;
     }
     return r;
+}
+
+/* max_j |a_j - b_j| / effort_j: torque errors as a fraction of each drive's
+ * range */
+static double torque_error(const poe_real *a, const poe_real *b)
+{
+    double e = 0;
+    int j;
+    for (j = 0; j < SERVO_N; ++j)
+        e = fmax(e, fabs((double)a[j] - (double)b[j]) / (double)puma762.effort[j]);
+    return e;
+}
+
+/* The emulator test (make firmware-test): `log` is the firmware's run on the
+ * emulated Cortex-M4F (tests/firmware/servo_plant.c), "run TICKS OFFSET",
+ * then a line per tick, "tick K COUNTS STATUS q qd tau". Its torques
+ * against this build's tick at the state that the firmware's tick read (the
+ * float error of one tick), and against this build's own loop closed from
+ * the same start (where the arm integrated in float has drifted from the
+ * one in double too), as max_j |tau_firmware_j - tau_j| / effort_j. */
+static void compare_firmware(servo *s, const char *log)
+{
+    enum { max_ticks = 3000 };
+    static poe_real loop[max_ticks][SERVO_N];
+    /* A tick is the B-spline, the PD law and RNEA. The float accuracy
+     * table of docs/testing.md (make float-accuracy) has the B-spline's
+     * errors at most 3.4e-7 (q), 2.7e-6 (qd) and 1.5e-5 (qdd) of their
+     * ranges on this motion: through the gains, 5.4e-4 rad/s^2 of commanded
+     * acceleration, and through the Puma's mass matrix (rows at most 0.09
+     * of the effort limit per rad/s^2) 4.8e-5 of the effort; RNEA's own,
+     * at most 2.1e-6 of max |tau| on the Puma, adds little. In the closed
+     * loop the arm integrated in float drifts from the double one as well
+     * (the table's ABA, up to 4.3e-4 of max |qdd|), and the feedback pulls
+     * it back: twice the tick's. */
+    const double tol_tick = 5e-5, tol_loop = 1e-4;
+    FILE *f = fopen(log, "r");
+    char line[1024];
+    double worst_tick = 0, worst_loop = 0;
+    int ticks = 0, seen = 0, bad = 0, k, j;
+    if (!f) {
+        printf("servo_loop: cannot read the firmware's log %s\n", log);
+        check(0, "firmware log", 0, 0);
+        return;
+    }
+    while (fgets(line, sizeof line, f)) {
+        double offset;
+        char *p = line + 5;
+        poe_real x[3 * SERVO_N], tau[SERVO_N];
+        if (sscanf(line, "run %d %lf", &ticks, &offset) == 2) {
+            check(ticks > 0 && ticks <= max_ticks, "firmware: ticks", ticks, max_ticks);
+            if (ticks > 0 && ticks <= max_ticks)
+                bad += run(s, &puma762, ticks, (poe_real)offset, loop).bad;
+            continue;
+        }
+        if (strncmp(line, "tick ", 5) != 0)
+            continue;
+        k = (int)strtol(p, &p, 10);
+        strtol(p, &p, 10); /* the counts: tests/firmware/check.c */
+        bad += strtol(p, &p, 10) != POE_OK;
+        for (j = 0; j < 3 * SERVO_N; ++j)
+            x[j] = (poe_real)strtod(p, &p);
+        if (k != seen++ || k >= ticks) {
+            check(0, "firmware: tick out of order", k, seen - 1);
+            break;
+        }
+        bad += servo_tick(s, (poe_real)(k * 1e-3), x, x + SERVO_N, tau) != POE_OK;
+        worst_tick = fmax(worst_tick, torque_error(x + 2 * SERVO_N, tau));
+        worst_loop = fmax(worst_loop, torque_error(x + 2 * SERVO_N, loop[k]));
+    }
+    fclose(f);
+    printf("servo_loop: firmware: %d ticks; torque errors as a fraction of the effort limits, "
+           "against the double build's tick at the same state: worst %.3g; against its closed "
+           "loop: worst %.3g\n", seen, worst_tick, worst_loop);
+    check(ticks > 0 && seen == ticks, "firmware: ticks logged", seen, ticks);
+    check(bad == 0, "firmware: failed ticks", bad, 0);
+    check(worst_tick <= tol_tick, "firmware: torque error of a tick", worst_tick, tol_tick);
+    check(worst_loop <= tol_loop, "firmware: torque error in the closed loop", worst_loop,
+          tol_loop);
 }
 
 int main(int argc, char **argv)
@@ -253,13 +290,20 @@ int main(int argc, char **argv)
     run_result r;
     int j;
 #ifdef POE_FLOAT
-    const double tol_track = 1e-4, tol_end = 1e-4;
+    /* the arm integrated in float stops moving where an RK4 step would move
+     * q by less than half its ulp (6e-8 rad at 1.2 rad): 1.1e-5 rad at rest */
+    const double tol_track = 3e-5, tol_end = 3e-5;
 #else
     const double tol_track = 3e-5, tol_end = 1e-6;
 #endif
     check(servo_init(&s, 30) == POE_OK, "servo_init", 1, 0);
+    if (argc == 3 && strcmp(argv[1], "--firmware") == 0) { /* for make firmware-test */
+        compare_firmware(&s, argv[2]);
+        printf("servo_loop: %d passed, %d failed\n", passed, failed);
+        return failed != 0;
+    }
     if (argc == 3 && strcmp(argv[1], "--ticks") == 0) { /* for make servo-count */
-        r = run(&s, &puma762, atoi(argv[2]), (poe_real)0.02);
+        r = run(&s, &puma762, atoi(argv[2]), (poe_real)0.02, NULL);
         printf("servo_loop: %s ticks, max error %.3g rad after 0.5 s\n", argv[2], r.err_settle);
         return r.bad != 0;
     }
@@ -267,7 +311,7 @@ int main(int argc, char **argv)
     /* the model is the plant: a 0.05 rad start error dies out (wn = 30
      * rad/s, critically damped: e(t) = e0 (1 + wn t) exp(-wn t)) and the
      * arm follows the spline through the motion and after it */
-    r = run(&s, &puma762, 3000, (poe_real)0.05);
+    r = run(&s, &puma762, 3000, (poe_real)0.05, NULL);
     printf("servo_loop: exact model: start error %.3g rad, max error after 0.5 s %.3g rad, "
            "at 3 s %.3g rad\n", r.err0, r.err_settle, r.err_end);
     check(r.bad == 0, "exact model: failed ticks", r.bad, 0);
@@ -291,7 +335,7 @@ int main(int argc, char **argv)
     check(poe_model_validate(&heavy) == POE_OK, "heavier plant", 1, 0);
     {
         const double exact = r.err_settle;
-        r = run(&s, &heavy, 3000, 0);
+        r = run(&s, &heavy, 3000, 0, NULL);
         printf("servo_loop: links 5 %% heavier than modelled: max error after 0.5 s %.3g rad, "
                "at 3 s %.3g rad\n", r.err_settle, r.err_end);
         check(r.bad == 0, "heavier plant: failed ticks", r.bad, 0);

@@ -1,9 +1,9 @@
 #!/bin/sh
 # The whole suite: double and float, gcc and clang, the C tests under
-# AddressSanitizer + UBSan and under valgrind memcheck, a short fuzzing run
-# of every fuzz target (FUZZ_SECONDS, default 10 s each), and the Python
-# tests with the extension built with AddressSanitizer. Ends with the sum of
-# their summaries.
+# AddressSanitizer + UBSan and under valgrind memcheck, the firmware on an
+# emulated Cortex-M4F, a short fuzzing run of every fuzz target
+# (FUZZ_SECONDS, default 10 s each), and the Python tests with the extension
+# built with AddressSanitizer. Ends with the sum of their summaries.
 passed=0
 failed=0
 run() {
@@ -24,6 +24,7 @@ run() {
     failed=$((failed + ${f%% failed}))
 }
 run test
+run firmware-test
 run FLOAT=1 test
 run CC=clang test
 run sanitize

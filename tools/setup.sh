@@ -4,8 +4,9 @@
 set -eu
 export DEBIAN_FRONTEND=noninteractive
 need=""
-for pkg in clang libclang-rt-14-dev gcc-arm-none-eabi libnewlib-arm-none-eabi valgrind \
-           pkg-config coinor-libipopt-dev liblapack-dev libblas-dev; do
+# qemu-system-arm: make firmware-test boots the Cortex-M4F firmware on it.
+for pkg in clang libclang-rt-14-dev gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
+           valgrind pkg-config coinor-libipopt-dev liblapack-dev libblas-dev; do
     dpkg -s "$pkg" >/dev/null 2>&1 || need="$need $pkg"
 done
 if [ -n "$need" ]; then
