@@ -17,6 +17,7 @@
 #   make servo-model     regenerate examples/servo/puma762.h and ur5.h (poe export-c)
 #   make firmware-test   the servo loop firmware, RNEA and a B-spline on an emulated
 #                        Cortex-M4F (QEMU), against the host's double build
+#   make float-accuracy  the float build's errors against the double build (a table)
 #   make bench           benchmarks (bench/RESULTS.md)
 #   make demo            solve and draw the example problems into out/ (tools/demo.py)
 #   make install PREFIX=/usr/local DESTDIR=
@@ -65,7 +66,7 @@ FUZZ_REPLAY := $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz_%)
 
 .PHONY: all test test-c test-py check golden sanitize cross bench demo demo-run install clean \
         fuzz fuzz-build fuzz-merge memcheck memcheck-run test-py-asan servo-count servo-model \
-        firmware-test
+        firmware-test float-accuracy
 all: $(BUILD)/libpoe.a $(BUILD)/libpoe.so $(OPT_LIBS)
 
 $(BUILD)/obj/%.o: libpoe/%.c $(HDR) | $(BUILD)/obj
@@ -99,15 +100,10 @@ $(BUILD)/tests/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a |
 
 # The servo loop example closes the loop around a simulated arm and checks
 # that it tracks (examples/servo_loop.c).
-# SERVO_PATH=plan.h: another desired motion (examples/servo/path.h says
-# what the header defines), for the host test, servo-count and the firmware.
-SERVO_PATH ?=
-SERVO_DEFS := $(if $(SERVO_PATH),-DSERVO_PATH='"$(abspath $(SERVO_PATH))"')
 SERVO_HDR := examples/servo/puma762.h examples/servo/io.h examples/servo/plant.h \
-             $(if $(SERVO_PATH),$(SERVO_PATH),examples/servo/path.h)
+             examples/servo/path.h
 SERVO := $(BUILD)/examples/servo_loop
 $(SERVO): $(SERVO_HDR)
-$(SERVO): private CPPFLAGS_POE += $(SERVO_DEFS)
 
 # The C suite: the test programs, the fuzz replays, the servo loop, and the
 # checks of the cross, firmware and install builds.
@@ -215,7 +211,7 @@ cross:
 FW_LINK = $(CC) $(EXTRA_CFLAGS) -nostartfiles --specs=nano.specs -T examples/servo/m4f.ld \
   -Wl,--gc-sections -Wl,-Map=$(@:.elf=.map)
 $(BUILD)/servo_loop.o: examples/servo_loop.c $(SERVO_HDR) $(HDR)
-	$(CC) $(CPPFLAGS_POE) $(SERVO_DEFS) $(CFLAGS_POE) -Wdouble-promotion -DSERVO_FIRMWARE -c $< -o $@
+	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) -Wdouble-promotion -DSERVO_FIRMWARE -c $< -o $@
 $(BUILD)/startup_m4f.o: examples/servo/startup_m4f.c
 	$(CC) -std=c99 -Wall -Wextra -Werror $(OPT) $(EXTRA_CFLAGS) -c $< -o $@
 $(BUILD)/servo_loop.elf: $(BUILD)/startup_m4f.o $(BUILD)/servo_loop.o $(BUILD)/libpoe.a \
@@ -237,7 +233,7 @@ firmware-test:
 	@sh tests/firmware/run.sh $(FW_HOST) $(FW_BUILD)
 $(BUILD)/fw/%.o: tests/firmware/%.c tests/firmware/harness.h $(SERVO_HDR) examples/servo/ur5.h $(HDR)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_POE) -Iexamples $(SERVO_DEFS) $(CFLAGS_POE) -Wdouble-promotion -c $< -o $@
+	$(CC) $(CPPFLAGS_POE) -Iexamples $(CFLAGS_POE) -Wdouble-promotion -c $< -o $@
 FW_TEST_LINK = $(FW_LINK) --specs=rdimon.specs -Wl,--defsym,end=_ebss
 $(BUILD)/fw/servo.elf: $(BUILD)/startup_m4f.o $(BUILD)/servo_loop.o $(BUILD)/fw/servo_plant.o \
                        $(BUILD)/fw/harness.o $(BUILD)/libpoe.a examples/servo/m4f.ld
@@ -247,7 +243,21 @@ $(BUILD)/fw/%.elf: $(BUILD)/startup_m4f.o $(BUILD)/fw/%.o $(BUILD)/fw/harness.o 
 	$(FW_TEST_LINK) $(filter %.o %.a,$^) -lm -o $@
 $(BUILD)/tests/firmware_check: tests/firmware/check.c $(SERVO_HDR) examples/servo/ur5.h \
                                $(BUILD)/libpoe.a | $(BUILD)/tests
-	$(CC) $(CPPFLAGS_POE) -Iexamples $(SERVO_DEFS) $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
+	$(CC) $(CPPFLAGS_POE) -Iexamples $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
+
+# make float-accuracy: the float build's error against the double build for
+# RNEA, its derivatives, CRBA and ABA on the bench's models and the tests',
+# and for the servo loop's B-spline: bench/float_accuracy.c built in both,
+# compared by bench/float_accuracy.py (needs Pinocchio); the table goes to
+# build/float-accuracy/table.md (docs/testing.md has it).
+FA_BUILD := build/float-accuracy
+float-accuracy:
+	@$(MAKE) -s --no-print-directory BUILD=$(FA_BUILD)/double FLOAT=0 $(FA_BUILD)/double/float_accuracy
+	@$(MAKE) -s --no-print-directory BUILD=$(FA_BUILD)/float FLOAT=1 $(FA_BUILD)/float/float_accuracy
+	python3 bench/float_accuracy.py $(FA_BUILD)/double/float_accuracy $(FA_BUILD)/float/float_accuracy \
+	  $(FA_BUILD)
+$(BUILD)/float_accuracy: bench/float_accuracy.c tests/golden.h examples/servo/path.h $(BUILD)/libpoe.a
+	$(CC) $(CPPFLAGS_POE) -Itests -Iexamples $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
 
 # Valgrind memcheck over the C test programs, built with -g in their own
 # directory (tests/memcheck.sh; suppressions in tests/memcheck.supp).

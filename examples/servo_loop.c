@@ -17,19 +17,18 @@
  *    are 5 % heavier) integrated by ABA and RK4 between ticks, and checks
  *    that the arm tracks; it ends "servo_loop: N passed, N failed".
  *    `servo_loop --ticks N` runs N ticks without the checks (make
- *    servo-count measures the instructions per tick with callgrind).
+ *    servo-count measures the instructions per tick with callgrind);
+ *    `servo_loop --firmware LOG` checks the firmware's run on an emulated
+ *    Cortex-M4F against this build (make firmware-test).
  *  - for a Cortex-M4F (make cross: -DSERVO_FIRMWARE, float, newlib-nano, no
  *    heap; servo/startup_m4f.c and servo/m4f.ld): the SysTick interrupt
  *    runs a tick at 1 kHz on the joint state that the encoder interface
- *    leaves in servo_io and writes the torques back there. */
+ *    leaves in servo_io (servo/io.h) and writes the torques back there. */
 #include <stddef.h>
 #include "poe/poe.h"
 #include "servo/io.h"
 #include "servo/puma762.h"
-#ifndef SERVO_PATH
-#define SERVO_PATH "servo/path.h" /* the desired motion; make SERVO_PATH=plan.h for another */
-#endif
-#include SERVO_PATH
+#include "servo/path.h"
 
 #if SERVO_PATH_JOINTS != SERVO_N
 #error "the servo path has another number of joints than the servo"

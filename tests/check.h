@@ -10,9 +10,17 @@
 #include "poe/poe.h"
 
 #ifdef POE_FLOAT
-#define TOL_GOLDEN 2e-3   /* against Pinocchio's double results, relative */
-#define TOL_FD 2e-2       /* analytic derivative against central differences */
-#define TOL_ID 1e-4       /* algebraic identities */
+/* From the float accuracy table of docs/testing.md (make float-accuracy:
+ * the float build against the double build over 10000 random states):
+ * TOL_GOLDEN about twice its largest error on the tests' models (ABA on
+ * the planar 5R, 4.4e-4); TOL_ID twice the largest of one RNEA, derivative
+ * or CRBA result (1.5e-5), since an identity compares two; TOL_FD the
+ * rounding of a central difference, RNEA's error (at most 2.4e-6 of
+ * max |tau|) over FD_STEP, 8e-4 of max |tau|, with room where the
+ * derivative is small next to tau. */
+#define TOL_GOLDEN 1e-3   /* against Pinocchio's double results, relative */
+#define TOL_FD 5e-3       /* analytic derivative against central differences */
+#define TOL_ID 3e-5       /* algebraic identities */
 #define FD_STEP 3e-3
 #else
 #define TOL_GOLDEN 1e-10

@@ -3,9 +3,10 @@
  * control points repeat the end configurations); a plan such as `poe solve`
  * writes. Rows: control points, columns: joints 1..6 [rad].
  *
- * The firmware, its host test and the emulator test (make firmware-test)
- * read the motion from this header only: another plan is another header
- * that defines the same names (make SERVO_PATH=plan.h firmware-test). */
+ * The firmware, its host test, make servo-count and the emulator test
+ * (make firmware-test) read the motion from this header only: another
+ * plan is this header with other values, or one that includes a
+ * generated header and defines these names from it. */
 #ifndef SERVO_PATH_H_INCLUDED
 #define SERVO_PATH_H_INCLUDED
 

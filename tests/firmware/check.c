@@ -18,10 +18,7 @@
 #include <string.h>
 #include "poe/poe.h"
 #include "servo/ur5.h"
-#ifndef SERVO_PATH
-#define SERVO_PATH "servo/path.h"
-#endif
-#include SERVO_PATH
+#include "servo/path.h"
 
 /* The float firmware against the double build, as max |float - double|
  * over max |double|: per call for tau, over the whole motion for each of
