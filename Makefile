@@ -211,8 +211,10 @@ cross:
 FW_LINK = $(CC) $(EXTRA_CFLAGS) -nostartfiles --specs=nano.specs -T examples/servo/m4f.ld \
   -Wl,--gc-sections -Wl,-Map=$(@:.elf=.map)
 $(BUILD)/servo_loop.o: examples/servo_loop.c $(SERVO_HDR) $(HDR)
+	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_POE) $(CFLAGS_POE) -Wdouble-promotion -DSERVO_FIRMWARE -c $< -o $@
 $(BUILD)/startup_m4f.o: examples/servo/startup_m4f.c
+	@mkdir -p $(dir $@)
 	$(CC) -std=c99 -Wall -Wextra -Werror $(OPT) $(EXTRA_CFLAGS) -c $< -o $@
 $(BUILD)/servo_loop.elf: $(BUILD)/startup_m4f.o $(BUILD)/servo_loop.o $(BUILD)/libpoe.a \
                          examples/servo/m4f.ld
@@ -241,9 +243,9 @@ $(BUILD)/fw/servo.elf: $(BUILD)/startup_m4f.o $(BUILD)/servo_loop.o $(BUILD)/fw/
 $(BUILD)/fw/%.elf: $(BUILD)/startup_m4f.o $(BUILD)/fw/%.o $(BUILD)/fw/harness.o \
                    $(BUILD)/libpoe.a examples/servo/m4f.ld
 	$(FW_TEST_LINK) $(filter %.o %.a,$^) -lm -o $@
-$(BUILD)/tests/firmware_check: tests/firmware/check.c $(SERVO_HDR) examples/servo/ur5.h \
-                               $(BUILD)/libpoe.a | $(BUILD)/tests
-	$(CC) $(CPPFLAGS_POE) -Iexamples $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
+$(BUILD)/tests/firmware_check: tests/firmware/check.c tests/check.h $(SERVO_HDR) \
+                               examples/servo/ur5.h $(BUILD)/libpoe.a | $(BUILD)/tests
+	$(CC) $(CPPFLAGS_POE) -Itests -Iexamples $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
 
 # make float-accuracy: the float build's error against the double build for
 # RNEA, its derivatives, CRBA and ABA on the bench's models and the tests',

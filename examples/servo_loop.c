@@ -63,7 +63,8 @@ poe_status servo_init(servo *s, poe_real wn)
         return st;
     if (puma762.n != SERVO_N)
         return POE_ERR_SIZE;
-    if ((st = poe_trajectory_init(&s->tr, SERVO_PATH_DEGREE, SERVO_PATH_POINTS, SERVO_N, 0, 0)) != POE_OK)
+    st = poe_trajectory_init(&s->tr, SERVO_PATH_DEGREE, SERVO_PATH_POINTS, SERVO_N, 0, 0);
+    if (st != POE_OK)
         return st;
     if (!(wn > 0))
         return POE_ERR_ARGUMENT;
@@ -227,15 +228,17 @@ static void compare_firmware(servo *s, const char *log)
     static poe_real loop[max_ticks][SERVO_N];
     /* A tick is the B-spline, the PD law and RNEA. The float accuracy
      * table of docs/testing.md (make float-accuracy) has the B-spline's
-     * errors at most 3.4e-7 (q), 2.7e-6 (qd) and 1.5e-5 (qdd) of their
-     * ranges on this motion: through the gains, 5.4e-4 rad/s^2 of commanded
-     * acceleration, and through the Puma's mass matrix (rows at most 0.09
-     * of the effort limit per rad/s^2) 4.8e-5 of the effort; RNEA's own,
-     * at most 2.1e-6 of max |tau| on the Puma, adds little. In the closed
-     * loop the arm integrated in float drifts from the double one as well
-     * (the table's ABA, up to 4.3e-4 of max |qdd|), and the feedback pulls
-     * it back: twice the tick's. */
-    const double tol_tick = 5e-5, tol_loop = 1e-4;
+     * errors on this motion at most 4.1e-7 rad, 2.2e-6 rad/s and 4.2e-5
+     * rad/s^2 (3.4e-7, 2.7e-6 and 1.5e-5 of the ranges of q, qd, qdd); the
+     * tick's time in float moves q_d by at most 1e-7 rad more. Through the
+     * gains that is 6.3e-4 rad/s^2 of commanded acceleration, through the
+     * Puma's mass matrix (rows at most 0.088 of an effort limit per
+     * rad/s^2) 5.6e-5 of the effort; RNEA's own error, at most 2.1e-6 of
+     * max |tau| on the Puma, is 2e-5 of the smallest effort limit: 7.6e-5
+     * in all. In the closed loop the arm integrated in float drifts from
+     * the double one as well (ABA's error in the table) and the feedback
+     * pulls it back: twice the tick's. */
+    const double tol_tick = 1e-4, tol_loop = 2e-4;
     FILE *f = fopen(log, "r");
     char line[1024];
     double worst_tick = 0, worst_loop = 0;
