@@ -18,7 +18,7 @@ build rounds the model's parameters to float, as a float firmware does.
 Error of one result x (a vector or a matrix) against the double build's X:
 max |x - X| / max |X| over its entries; the table gives the maximum and the
 median over the states. The B-spline's: max |x - X| over the joints,
-divided by max |X| over the whole motion (q, qd and qdd are zero at its
+divided by max |X| over the whole motion (qd and qdd are zero at its
 ends).
 
 Usage: python3 bench/float_accuracy.py DOUBLE_PROGRAM FLOAT_PROGRAM OUTDIR
