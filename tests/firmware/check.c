@@ -12,11 +12,9 @@
  * the SysTick interrupt to the return to thread mode; servo_loop --firmware
  * checks its torques) and "stack BYTES". Ends "firmware_check: N passed, N
  * failed". */
-#include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include "poe/poe.h"
+#include "check.h"
 #include "servo/ur5.h"
 #include "servo/path.h"
 
@@ -30,20 +28,6 @@
 static const double tol_spline[3] = {1e-6, 6e-6, 3e-5};
 
 #define NJ SERVO_PATH_JOINTS
-
-static int passed, failed;
-
-static void check(int ok, const char *fmt, double got, double limit)
-{
-    if (ok) {
-        ++passed;
-        return;
-    }
-    ++failed;
-    printf("FAIL: firmware_check: ");
-    printf(fmt, got, limit);
-    printf("\n");
-}
 
 static void words_real(char **p, poe_real *x, int n)
 {
@@ -101,9 +85,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: firmware_check NAME < LOG\n");
         return 2;
     }
-    check(poe_model_validate(&ur5) == POE_OK, "ur5 model %g %g", 0, 0);
-    check(poe_trajectory_init(&tr, SERVO_PATH_DEGREE, SERVO_PATH_POINTS, NJ, 0, 0) == POE_OK,
-          "servo path %g %g", 0, 0);
+    check_true(poe_model_validate(&ur5) == POE_OK, "firmware_check: the UR5 model");
+    check_true(poe_trajectory_init(&tr, SERVO_PATH_DEGREE, SERVO_PATH_POINTS, NJ, 0, 0) == POE_OK,
+               "firmware_check: the servo path");
     while (fgets(line, sizeof line, stdin)) {
         char *p = line, key[32];
         int used = 0;
@@ -145,9 +129,9 @@ int main(int argc, char **argv)
             }
         }
     }
-    check(per > empty && insn > 0, "no calibration in the log (%g counts, %g empty)", per, empty);
-    check(c.calls > 0, "no calls in the log (%g, %g)", c.calls, 0);
-    check(c.bad == 0, "%g calls failed (want %g)", c.bad, 0);
+    check_true(per > empty && insn > 0, "firmware_check: %s: no calibration in the log", name);
+    check_true(c.calls > 0, "firmware_check: %s: no calls in the log", name);
+    check_true(c.bad == 0, "firmware_check: %s: %d calls failed", name, c.bad);
     if (per > empty && c.calls > 0) {
         const double r = insn / (per - empty); /* instructions per count */
         printf("firmware_check: %s: %d calls, instructions per call: min %.0f, mean %.0f, max %.0f",
@@ -159,16 +143,17 @@ int main(int argc, char **argv)
     if (strcmp(name, "rnea_ur5") == 0) {
         printf("firmware_check: rnea_ur5: tau against the double build: worst %.3g of max |tau| "
                "(tolerance %.3g)\n", err_tau, TOL_RNEA);
-        check(err_tau <= TOL_RNEA, "rnea_ur5: tau error %.3g (tolerance %.3g)", err_tau, TOL_RNEA);
+        check_true(err_tau <= TOL_RNEA, "firmware_check: rnea_ur5: tau error %.3g (tolerance %.3g)",
+                   err_tau, TOL_RNEA);
     } else if (strcmp(name, "spline") == 0) {
         static const char *what[3] = {"q", "qd", "qdd"};
         for (k = 0; k < 3; ++k) {
             const double e = scale_s[k] > 0 ? err_s[k] / scale_s[k] : err_s[k];
             printf("firmware_check: spline: %s against the double build: worst %.3g of its "
                    "largest value %.3g (tolerance %.3g)\n", what[k], e, scale_s[k], tol_spline[k]);
-            check(e <= tol_spline[k], "spline: error %.3g (tolerance %.3g)", e, tol_spline[k]);
+            check_true(e <= tol_spline[k], "firmware_check: spline: %s error %.3g (tolerance %.3g)",
+                       what[k], e, tol_spline[k]);
         }
     }
-    printf("firmware_check: %d passed, %d failed\n", passed, failed);
-    return failed != 0;
+    return check_summary("firmware_check");
 }
