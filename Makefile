@@ -51,7 +51,7 @@ IPOPT_CFLAGS := $(if $(HAVE_IPOPT),$(shell pkg-config --cflags ipopt))
 IPOPT_LIBS   := $(if $(HAVE_IPOPT),$(shell pkg-config --libs ipopt))
 
 SRC   := $(wildcard libpoe/*.c)
-HDR   := $(wildcard include/poe/*.h) libpoe/lie.h
+HDR   := $(wildcard include/poe/*.h) libpoe/lie.h libpoe/internal.h
 OBJ   := $(SRC:libpoe/%.c=$(BUILD)/obj/%.o)
 PIC   := $(SRC:libpoe/%.c=$(BUILD)/pic/%.o)
 CTESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(wildcard tests/test_*.c))
@@ -105,15 +105,17 @@ SERVO_HDR := examples/servo/puma762.h examples/servo/io.h examples/servo/plant.h
 SERVO := $(BUILD)/examples/servo_loop
 $(SERVO): $(SERVO_HDR)
 
-# The C suite: the test programs, the fuzz replays, the servo loop, and the
-# checks of the cross, firmware and install builds.
+# The C suite: the test programs, the fuzz replays, the servo loop, the
+# symbols the libraries export, and the checks of the cross, firmware and
+# install builds.
 C_PROGRAMS = $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(SERVO)
-C_SUITE = $(C_PROGRAMS) tests/check_cross.sh tests/check_servo_firmware.sh tests/check_install.sh
-test-c: $(C_PROGRAMS)
-	@sh tests/run_tests.sh $(C_SUITE)
+C_SUITE = $(C_PROGRAMS) tests/check_exports.sh tests/check_cross.sh tests/check_servo_firmware.sh \
+          tests/check_install.sh
+test-c: $(C_PROGRAMS) $(BUILD)/libpoe.a $(BUILD)/libpoe.so
+	@BUILD=$(BUILD) sh tests/run_tests.sh $(C_SUITE)
 
 # make test: the C suite, then the Python tests, in one sum.
-test: $(C_PROGRAMS) $(BUILD)/libpoe.a
+test: $(C_PROGRAMS) $(BUILD)/libpoe.a $(BUILD)/libpoe.so
 	@$(PYTEST_ENV) sh tests/run_tests.sh $(C_SUITE) tests/python/run.sh
 
 # The Python front end (bindings/python) built into $(BUILD)/python and tested
@@ -189,8 +191,11 @@ $(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a
 fuzz-merge: fuzz-build
 	@sh tests/fuzz/run.sh --merge $(FUZZ_BUILD) build/cc-double/python 0 $(FUZZ_TARGETS) urdf
 
-# Cross builds for Cortex-M: float on an M4F, double on an M7.
-# tests/check_cross.sh checks what the objects reference.
+# Cross builds for Cortex-M (Debian's gcc-arm-none-eabi and
+# libnewlib-arm-none-eabi): float on an M4F, double on an M7, where doubles
+# are in hardware (on the M4 they are software, __aeabi_d*).
+# -fno-math-errno lets sqrtf be the vsqrt instruction (-ffreestanding would
+# make it a call). tests/check_cross.sh checks what the objects reference.
 CROSS_CC ?= arm-none-eabi-gcc
 CROSS_M4F := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 CROSS_M7  := -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16
