@@ -77,7 +77,7 @@ $(BUILD)/libpoe.a: $(OBJ)
 	rm -f $@ && ar rcs $@ $^
 $(BUILD)/libpoe.so: $(PIC)
 	$(CC) -shared -o $@ $^ -lm
-$(BUILD)/obj $(BUILD)/pic $(BUILD)/tests $(BUILD)/opt:
+$(BUILD)/obj $(BUILD)/pic $(BUILD)/tests $(BUILD)/opt $(BUILD)/glue:
 	mkdir -p $@
 
 $(BUILD)/opt/%.o: libpoe/opt/%.c $(HDR) include/poe/opt.h | $(BUILD)/opt
@@ -98,6 +98,19 @@ $(BUILD)/tests/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a |
 	  -DFUZZ_NAME='"fuzz_$*"' -DFUZZ_DIRS='"tests/fuzz/corpus/$* tests/fuzz/regressions/$*"' \
 	  $< $(BUILD)/libpoe.a -lm -o $@
 
+# The glue of the Python package (bindings/python/glue) as C: compiled with
+# the core's flags (and POE_LANES) and linked with it into the test program
+# tests/python/test_glue.c; double only, as the package is.
+GLUE_OBJ := $(patsubst bindings/python/glue/%.c,$(BUILD)/glue/%.o,$(wildcard bindings/python/glue/*.c))
+GLUE_TEST := $(if $(filter 1,$(FLOAT)),,$(BUILD)/tests/python_glue)
+$(BUILD)/glue/%.o: bindings/python/glue/%.c $(wildcard bindings/python/glue/*.h) $(HDR) \
+                   libpoe/rnea_lanes.c | $(BUILD)/glue
+	$(CC) $(CPPFLAGS_POE) -Ilibpoe $(CFLAGS_POE) -pthread -c $< -o $@
+$(BUILD)/tests/python_glue: tests/python/test_glue.c tests/check.h tests/models.h $(GLUE_OBJ) \
+                            $(BUILD)/libpoe.a | $(BUILD)/tests
+	$(CC) $(CPPFLAGS_POE) -Itests -Ibindings/python/glue $(CFLAGS_POE) $< $(GLUE_OBJ) \
+	  $(BUILD)/libpoe.a -pthread -lm -o $@
+
 # The servo loop example closes the loop around a simulated arm and checks
 # that it tracks (examples/servo_loop.c).
 SERVO_HDR := examples/servo/puma762.h examples/servo/io.h examples/servo/plant.h \
@@ -105,10 +118,10 @@ SERVO_HDR := examples/servo/puma762.h examples/servo/io.h examples/servo/plant.h
 SERVO := $(BUILD)/examples/servo_loop
 $(SERVO): $(SERVO_HDR)
 
-# The C suite: the test programs, the fuzz replays, the servo loop, the
-# symbols the libraries export, and the checks of the cross, firmware and
-# install builds.
-C_PROGRAMS = $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(SERVO)
+# The C suite: the test programs, the Python glue's, the fuzz replays, the
+# servo loop, the symbols the libraries export, and the checks of the cross,
+# firmware and install builds.
+C_PROGRAMS = $(CTESTS) $(OPT_TESTS) $(GLUE_TEST) $(FUZZ_REPLAY) $(SERVO)
 C_SUITE = $(C_PROGRAMS) tests/check_exports.sh tests/check_cross.sh tests/check_servo_firmware.sh \
           tests/check_install.sh
 test-c: $(C_PROGRAMS) $(BUILD)/libpoe.a $(BUILD)/libpoe.so

@@ -38,10 +38,10 @@ _check_config()
 
 def _new_lock() -> Any:
     """A C mutex for one Model (freed with it)."""
-    lock = ffi.new("poepy_lock *")
-    if lib.poepy_lock_init(lock) != 0:  # pragma: no cover
+    lock = lib.poepy_lock_new()
+    if lock == ffi.NULL:  # pragma: no cover
         raise MemoryError("poe: cannot initialize a mutex")
-    return ffi.gc(lock, lib.poepy_lock_destroy)
+    return ffi.gc(lock, lib.poepy_lock_free)
 
 
 def _array(x: Any, name: str) -> Array:
@@ -419,8 +419,8 @@ class Model:
         return q, rows, self._buffer(q, "q")
 
     def _fail(self, code: int, what: str, names: Sequence[str], batch: bool) -> None:
-        """Raises the exception for a glue failure code (see poepy_code in
-        poe_build.py): status, non-finite argument, row and column."""
+        """Raises the exception for a glue failure code (bindings/python/
+        glue/poepy.h): status, non-finite argument, row and column."""
         st, arg, col, row = (code & 0xFF, ((code >> 8) & 0xFF) - 1, ((code >> 16) & 0xFFFF) - 1,
                              (code >> 32) - 1)
         if st == lib.POE_ERR_NONFINITE and arg >= 0:

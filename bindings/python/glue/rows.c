@@ -1,0 +1,272 @@
+/* The loops over N states of poepy.h, one core call per state (row), and
+ * their entry points, each under the Model's lock. */
+#include <math.h>
+#include <string.h>
+#include "internal.h"
+
+long long glue_code(poe_status st, int arg, int row, int col)
+{
+    return (long long)st | (long long)(arg + 1) << 8 | (long long)(col + 1) << 16 |
+           (long long)(row + 1) << 32;
+}
+
+/* A core call that failed on row r. */
+static long long fail(poe_status st, int r)
+{
+    return glue_code(st, -1, r, -1);
+}
+
+/* The first non-finite value among the na inputs of row r (count values
+ * each), as a failure code; 0 if all are finite. */
+static long long check_row(const double *const *in, int na, int count, int r)
+{
+    int a, k;
+    for (a = 0; a < na; ++a) {
+        const double *x = in[a] + (size_t)r * count;
+        for (k = 0; k < count; ++k)
+            if (!isfinite(x[k]))
+                return glue_code(POE_ERR_NONFINITE, a, r, k);
+    }
+    return 0;
+}
+
+/* Rows r0..N-1, one poe_rnea each: the single state's path (inline here)
+ * and the batch's redo of a failing pass (glue_rnea_rows). */
+static inline long long rnea_rows(const poe_model *m, poe_data *d, int r0, int N,
+                                  const double *q, const double *qd, const double *qdd,
+                                  double *tau)
+{
+    const int n = m->n;
+    const double *in[3];
+    long long e;
+    int r;
+    in[0] = q;
+    in[1] = qd;
+    in[2] = qdd;
+    for (r = r0; r < N; ++r) {
+        const size_t o = (size_t)r * n;
+        poe_status st;
+        if ((e = check_row(in, 3, n, r)) != 0)
+            return e;
+        if ((st = poe_rnea(m, d, q + o, qd + o, qdd + o, tau + o)) != POE_OK)
+            return fail(st, r);
+    }
+    return 0;
+}
+
+long long glue_rnea_rows(const poe_model *m, poe_data *d, int r0, int N, const double *q,
+                         const double *qd, const double *qdd, double *tau)
+{
+    return rnea_rows(m, d, r0, N, q, qd, qdd, tau);
+}
+
+static long long gravity_rows(const poe_model *m, poe_data *d, int N, const double *q,
+                              double *tau)
+{
+    const int n = m->n;
+    long long e;
+    int r;
+    for (r = 0; r < N; ++r) {
+        const size_t o = (size_t)r * n;
+        poe_status st;
+        if ((e = check_row(&q, 1, n, r)) != 0)
+            return e;
+        if ((st = poe_gravity_torque(m, d, q + o, tau + o)) != POE_OK)
+            return fail(st, r);
+    }
+    return 0;
+}
+
+static long long derivative_rows(const poe_model *m, poe_data *d, int N, const double *q,
+                                 const double *qd, const double *qdd, double *dtau_dq,
+                                 double *dtau_dqd, double *dtau_dqdd)
+{
+    const int n = m->n;
+    const double *in[3];
+    long long e;
+    int r;
+    in[0] = q;
+    in[1] = qd;
+    in[2] = qdd;
+    for (r = 0; r < N; ++r) {
+        const size_t o = (size_t)r * n, oo = (size_t)r * n * n;
+        poe_status st;
+        if ((e = check_row(in, 3, n, r)) != 0)
+            return e;
+        st = poe_rnea_derivatives(m, d, q + o, qd + o, qdd + o, dtau_dq + oo, dtau_dqd + oo,
+                                  dtau_dqdd + oo);
+        if (st != POE_OK)
+            return fail(st, r);
+    }
+    return 0;
+}
+
+static long long crba_rows(const poe_model *m, poe_data *d, int N, const double *q, double *M)
+{
+    const int n = m->n;
+    long long e;
+    int r;
+    for (r = 0; r < N; ++r) {
+        poe_status st;
+        if ((e = check_row(&q, 1, n, r)) != 0)
+            return e;
+        if ((st = poe_crba(m, d, q + (size_t)r * n, M + (size_t)r * n * n)) != POE_OK)
+            return fail(st, r);
+    }
+    return 0;
+}
+
+static long long aba_rows(const poe_model *m, poe_data *d, int N, const double *q,
+                          const double *qd, const double *tau, double *qdd)
+{
+    const int n = m->n;
+    const double *in[3];
+    long long e;
+    int r;
+    in[0] = q;
+    in[1] = qd;
+    in[2] = tau;
+    for (r = 0; r < N; ++r) {
+        const size_t o = (size_t)r * n;
+        poe_status st;
+        if ((e = check_row(in, 3, n, r)) != 0)
+            return e;
+        if ((st = poe_aba(m, d, q + o, qd + o, tau + o, qdd + o)) != POE_OK)
+            return fail(st, r);
+    }
+    return 0;
+}
+
+/* Pose of a frame fixed on link `link` (-1: the base) at `offset` in that
+ * link's frame: H = T_{0,link}(q) offset, 4x4 row-major per row of q. */
+static long long pose_rows(const poe_model *m, poe_data *d, int N, const double *q, int link,
+                           const poe_transform *offset, double *H)
+{
+    const int n = m->n;
+    long long e;
+    int r;
+    for (r = 0; r < N; ++r) {
+        poe_transform T;
+        poe_status st;
+        if ((e = check_row(&q, 1, n, r)) != 0)
+            return e;
+        if (link < 0) {
+            T = *offset;
+        } else {
+            if ((st = poe_forward_kinematics(m, d, q + (size_t)r * n)) != POE_OK)
+                return fail(st, r);
+            if ((st = poe_se3_mul(&d->X[link], offset, &T)) != POE_OK)
+                return fail(st, r);
+        }
+        if ((st = poe_transform_to_matrix(&T, H + (size_t)r * 16)) != POE_OK)
+            return fail(st, r);
+    }
+    return 0;
+}
+
+/* From the link's axes to those of the frame at `offset` on it: both
+ * halves of each column of J (6 x n) times R^T. */
+static void to_frame_axes(const poe_transform *offset, int n, double *J)
+{
+    int i, j, k;
+    for (j = 0; j < n; ++j)
+        for (k = 0; k < 6; k += 3) {
+            double c[3];
+            for (i = 0; i < 3; ++i)
+                c[i] = J[(k + i) * n + j];
+            for (i = 0; i < 3; ++i)
+                J[(k + i) * n + j] = offset->R[0][i] * c[0] + offset->R[1][i] * c[1] +
+                                     offset->R[2][i] * c[2];
+        }
+}
+
+/* Jacobian (6 x n, rows (w, v)) of the point `point` of the frame at
+ * `offset` on link `link`. A frame on the base (link -1) does not move:
+ * J = 0. */
+static long long jacobian_rows(const poe_model *m, poe_data *d, int N, const double *q,
+                               int link, const poe_transform *offset, const double *point,
+                               int frame, double *J)
+{
+    const int n = m->n;
+    double p[3];
+    long long e;
+    int r, j, k;
+    for (k = 0; k < 3; ++k) {
+        p[k] = offset->p[k];
+        if (point)
+            for (j = 0; j < 3; ++j)
+                p[k] += offset->R[k][j] * point[j];
+    }
+    for (r = 0; r < N; ++r) {
+        double *Jr = J + (size_t)r * 6 * n;
+        poe_status st;
+        if ((e = check_row(&q, 1, n, r)) != 0)
+            return e;
+        if (link < 0) {
+            memset(Jr, 0, sizeof(double) * 6 * (size_t)n);
+            continue;
+        }
+        st = poe_jacobian(m, d, q + (size_t)r * n, link, p, (poe_frame)frame, Jr);
+        if (st != POE_OK)
+            return fail(st, r);
+        if (frame == POE_FRAME_BODY)
+            to_frame_axes(offset, n, Jr);
+    }
+    return 0;
+}
+
+/* The entry points: each loop under the Model's lock. */
+#define LOCKED(l, call)                    \
+    do {                                   \
+        long long result_;                 \
+        pthread_mutex_lock(&(l)->mutex);   \
+        result_ = (call);                  \
+        pthread_mutex_unlock(&(l)->mutex); \
+        return result_;                    \
+    } while (0)
+
+long long poepy_rnea(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
+                     const double *qd, const double *qdd, double *tau)
+{
+    if (N < 2) /* one state (or none): poe_rnea */
+        LOCKED(l, rnea_rows(m, d, 0, N, q, qd, qdd, tau));
+    LOCKED(l, glue_rnea_batch(l, m, d, N, q, qd, qdd, tau));
+}
+
+long long poepy_gravity_torque(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                               const double *q, double *tau)
+{
+    LOCKED(l, gravity_rows(m, d, N, q, tau));
+}
+
+long long poepy_rnea_derivatives(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                                 const double *q, const double *qd, const double *qdd,
+                                 double *dtau_dq, double *dtau_dqd, double *dtau_dqdd)
+{
+    LOCKED(l, derivative_rows(m, d, N, q, qd, qdd, dtau_dq, dtau_dqd, dtau_dqdd));
+}
+
+long long poepy_crba(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
+                     double *M)
+{
+    LOCKED(l, crba_rows(m, d, N, q, M));
+}
+
+long long poepy_aba(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
+                    const double *qd, const double *tau, double *qdd)
+{
+    LOCKED(l, aba_rows(m, d, N, q, qd, tau, qdd));
+}
+
+long long poepy_frame_pose(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                           const double *q, int link, const poe_transform *offset, double *H)
+{
+    LOCKED(l, pose_rows(m, d, N, q, link, offset, H));
+}
+
+long long poepy_jacobian(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                         const double *q, int link, const poe_transform *offset,
+                         const double *point, int frame, double *J)
+{
+    LOCKED(l, jacobian_rows(m, d, N, q, link, offset, point, frame, J));
+}
