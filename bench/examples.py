@@ -44,7 +44,7 @@ def row(name: str, runs: int) -> str:
     replay = "closed chain: n/a"
     if not problem.closed:
         step = 6.25e-5 if name.startswith("weightlifter") else 1e-3
-        check = problem.verify(result, dt=step)
+        check = problem.playback.verify(result, dt=step)
         worst = int(np.argmax(check["max_deviation"]))
         replay = (f"{check['max_deviation'][worst]:.2g} ({check['joint_names'][worst]}, "
                   f"step {step:g} s)")

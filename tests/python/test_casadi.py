@@ -28,7 +28,7 @@ import poe  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
 import compare_casadi as cc  # noqa: E402
 
-pytestmark = pytest.mark.skipif(not poe._problem.HAVE_OPTIMIZER,
+pytestmark = pytest.mark.skipif(not poe._cproblem.HAVE_OPTIMIZER,
                                 reason="poe was built without Ipopt (no poe.Problem.solve)")
 
 

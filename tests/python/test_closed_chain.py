@@ -165,7 +165,7 @@ def test_result_round_trip(tmp_path: Path) -> None:
 def test_no_replay_for_closed_chains() -> None:
     p, r = solved()
     with pytest.raises(poe.ProblemError, match="closed chain"):
-        p.verify(r)
+        p.playback.verify(r)
 
 
 @pytest.mark.parametrize("change, message", [

@@ -50,7 +50,7 @@ def test_diver_somersaults_with_zero_passive_torque() -> None:
     np.testing.assert_allclose(tau[:, ~passive], r.tau[:, ~passive], atol=1e-8)
     # the start is the takeoff state of the file
     np.testing.assert_allclose(r.qd[0, passive], [1.0, 5.0, 4.0], atol=1e-12)
-    v = problem.verify(r)
+    v = problem.playback.verify(r)
     assert v["final_deviation"][pitch] < 0.05, v["final_deviation"]
     assert v["max_deviation"].max() < 0.1, v["max_deviation"]
 
@@ -58,7 +58,7 @@ def test_diver_somersaults_with_zero_passive_torque() -> None:
 def test_weightlifter_plan_replays() -> None:
     problem = poe.Problem.from_toml(PROBLEMS / "weightlifter.toml")
     r = problem.solve()
-    v = problem.verify(r, dt=6.25e-5)
+    v = problem.playback.verify(r, dt=6.25e-5)
     assert v["max_deviation"].max() < 0.01, v["max_deviation"]
 
 
@@ -72,7 +72,7 @@ def test_humanoid_tree_lifts_the_dumbbell() -> None:
     np.testing.assert_allclose(r.q[-1], problem.q_end, atol=1e-12)
     t = np.linspace(0.0, r.duration, 10 * 19 + 1)  # 10x the check times
     q, qd, qdd = r.spline().sample(t)
-    tau = problem.torque(q, qd, qdd, r.payload)
+    tau = problem.playback.torque(q, qd, qdd, r.payload)
     assert (q >= m.lower - 1e-9).all() and (q <= m.upper + 1e-9).all()
     assert (np.abs(qd) <= 1.01 * m.velocity_limit).all()
     assert (np.abs(tau) <= 1.01 * m.effort_limit).all()

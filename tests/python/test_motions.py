@@ -116,7 +116,7 @@ def test_weightlifter_cuts_the_effort_and_unloads_the_back() -> None:
     s, e = problem.q_start, problem.q_end
     rows = [s, s] + [s + (e - s) * k / (m - 3) for k in range(1, m - 3)] + [e, e]
     guess = poe.BSpline(3, np.array(rows), r.duration)
-    tau0 = problem.torque(*guess.sample(0.0))
+    tau0 = problem.playback.torque(*guess.sample(0.0))
     assert abs(r.tau[0, hip]) < 0.2 * abs(tau0[hip]), (r.tau[0, hip], tau0[hip])
 
 

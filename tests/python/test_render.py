@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import poe
-from poe import render
+from poe import _figure, render
 
 if os.environ.get("POE_TESTS_REQUIRE_PIN") == "1":  # make test: required (tools/setup.sh)
     import cv2
@@ -178,17 +178,17 @@ def test_planar_floating_base(tmp_path: Path) -> None:
     """The diver's x and z sliders are virtual links: nothing drawn there."""
     if not (MODELS / "diver.urdf").is_file():
         pytest.skip("no diver model yet")
-    fig = render._figure(MODELS / "diver.urdf", None)
+    fig = _figure.figure(MODELS / "diver.urdf", None)
     drawn = {fig.links[j] for _, j in fig.segments} | {fig.links[i] for i, _ in fig.segments}
     assert not fig.base and not drawn & {"slide_x", "slide_z"}, (fig.base, drawn)
 
 
 def test_auto_view() -> None:
-    lifter = render._figure(MODELS / "weightlifter.urdf", None)
+    lifter = _figure.figure(MODELS / "weightlifter.urdf", None)
     q = np.zeros((2, lifter.model.nq))
     m = render.Motion(np.array([0.0, 1.0]), q, None, lifter.model.joint_names)
     assert render._resolve_view("auto", [render._scene(m, lifter, m.t, None)]) == "side"
-    puma = render._figure(MODELS / "puma762.urdf", None)
+    puma = _figure.figure(MODELS / "puma762.urdf", None)
     m = render.Motion(np.array([0.0, 1.0]), np.zeros((2, 6)) + [0, 0, -1.57, 0, 1.57, 0], None,
                       puma.model.joint_names)
     assert render._resolve_view("auto", [render._scene(m, puma, m.t, None)]) == "iso"

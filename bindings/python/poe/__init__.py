@@ -16,13 +16,15 @@ Units are SI throughout (m, rad, kg, s, N, N m); twists are (w, v) and
 wrenches (n, f), angular part first. Bad models raise poe.ModelError (a
 ValueError); bad arguments raise ValueError.
 """
-from . import examples
-from ._errors import ModelError, status_string
+from . import dataset, examples, primitives, sweep
+from ._errors import ModelError, ProblemError, status_string
 from ._model import Model
-from ._problem import Problem, ProblemError, Result
+from ._playback import Playback
+from ._problem import Problem
+from ._result import Result
 from ._spline import BSpline, effort
-from . import dataset, primitives, sweep  # noqa: E402 - sweeps and primitives (issue 8/8)
+from ._version import __version__
 
-__all__ = ["BSpline", "Model", "ModelError", "Problem", "ProblemError", "Result", "effort",
-           "examples", "status_string", "dataset", "primitives", "sweep", "__version__"]
-__version__ = "0.1.0"
+__all__ = ["BSpline", "Model", "ModelError", "Playback", "Problem", "ProblemError", "Result",
+           "effort", "examples", "status_string", "dataset", "primitives", "sweep",
+           "__version__"]

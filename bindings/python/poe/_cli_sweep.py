@@ -1,4 +1,4 @@
-"""`poe sweep` and `poe primitives` (issue 8/8), added to poe.cli's COMMANDS.
+"""`poe sweep` and `poe primitives`, added to poe.cli's COMMANDS.
 
     poe sweep SWEEP.toml -o DATASET/ [--workers N | --scheduler ADDRESS] [--no-warm-start]
               [--retry-failed] [--quiet]
@@ -12,6 +12,10 @@ import sys
 from pathlib import Path
 from typing import Any, Callable, Dict
 
+from .dataset import load
+from .primitives import evaluate, fit, write_report
+from .sweep import Sweep, run_sweep
+
 Runner = Callable[[argparse.Namespace], int]
 SubParsers = "argparse._SubParsersAction[argparse.ArgumentParser]"
 
@@ -22,8 +26,6 @@ def _params(params: Dict[str, Any]) -> str:
 
 
 def _run_sweep(args: argparse.Namespace) -> int:
-    from .sweep import Sweep, run_sweep
-
     sweep = Sweep.from_toml(args.sweep)
     out = sys.stdout
     if args.workers is not None and args.scheduler is not None:
@@ -69,7 +71,6 @@ def _run_sweep(args: argparse.Namespace) -> int:
 
 
 def all_converged(path: str) -> bool:
-    from .dataset import load
     return bool(load(path).success.all())
 
 
@@ -100,8 +101,6 @@ def add_sweep(sub: Any) -> Runner:
 
 
 def _run_primitives(args: argparse.Namespace) -> int:
-    from .primitives import evaluate, fit, write_report
-
     out = sys.stdout
     prim, train, held = fit(args.dataset, args.k, args.holdout, args.seed)
     path = Path(args.output or Path(args.dataset) / "primitives.npz")
@@ -118,8 +117,8 @@ def _run_primitives(args: argparse.Namespace) -> int:
     out.write(f"  wrote {path}\n")
     report = None
     if args.evaluate and held:
-        out.write(f"held-out cases, iterations from: the straight line / the primitive blend / "
-                  f"the nearest training case\n")
+        out.write("held-out cases, iterations from: the straight line / the primitive blend / "
+                  "the nearest training case\n")
 
         def show(row: Dict[str, Any]) -> None:
             out.write(f"  case {row['case']:<5d} {_params(row['params'])}   "

@@ -5,13 +5,22 @@ from typing import NoReturn
 
 from ._poe_cffi import ffi, lib
 
-__all__ = ["ModelError", "status_string"]
+__all__ = ["ModelError", "ProblemError", "SweepError", "status_string"]
 
 
 class ModelError(ValueError):
     """A robot model that poe cannot use: a bad URDF (syntax, topology,
     unsupported joint type, non-physical inertia, ...) or a model the C core
     rejects (poe_model_validate). The message says what and where."""
+
+
+class ProblemError(ValueError):
+    """A problem file poe cannot use; the message names the key and why."""
+
+
+class SweepError(ValueError):
+    """A sweep file, a dotted problem key or a sweep data set poe cannot
+    use; the message says where and why."""
 
 
 def status_string(status: int) -> str:

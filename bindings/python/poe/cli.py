@@ -19,10 +19,13 @@ import re
 import sys
 from typing import Callable, Dict, Optional, Sequence, Tuple
 
+from . import render
 from ._cli_sweep import add_primitives, add_sweep
 from ._errors import ModelError
 from ._export import c_identifier
 from ._model import Model
+from ._problem import Problem
+from .plot import plot_result
 
 Runner = Callable[[argparse.Namespace], int]
 
@@ -64,8 +67,6 @@ def _add_export_c(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") ->
 
 
 def _run_solve(args: argparse.Namespace) -> int:
-    from ._problem import Problem
-
     problem = Problem.from_toml(args.problem)
     out = sys.stdout
 
@@ -87,7 +88,7 @@ def _run_solve(args: argparse.Namespace) -> int:
               f"   max constraint violation {result.violation:.2e}\n"
               f"  wrote {args.output} ({result.t.size} samples at {args.rate:g} Hz)\n")
     if args.verify:
-        v = problem.verify(result, args.verify_step)
+        v = problem.playback.verify(result, args.verify_step)
         out.write(f"forward simulation (RK4, {args.verify_step * 1e3:g} ms, planned torques on the "
                   "actuated joints, zero on the passive ones), deviation from the plan:\n")
         for name, passive, worst, last in zip(v["joint_names"], problem.passive, v["max_deviation"],
@@ -127,8 +128,6 @@ def _size(text: str) -> Tuple[Optional[int], int]:
 
 
 def _run_render(args: argparse.Namespace) -> int:
-    from . import render
-
     if args.output is None and args.strip is None:
         raise ValueError("nothing to write: give -o motion.mp4, --strip motion.png, or both")
     motions = [render.load_motion(args.result)]
@@ -155,8 +154,6 @@ def _run_render(args: argparse.Namespace) -> int:
 
 
 def _add_render(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> Runner:
-    from .render import VIEWS
-
     p = sub.add_parser(
         "render", help="draw a result as a stick-figure video (.mp4) and snapshot strip (.png)",
         description="Draw the motion of RESULT.npz (from poe solve) as a stick figure of its "
@@ -170,7 +167,7 @@ def _add_render(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> R
                    help="also (or only) write a row of snapshots to this .png")
     p.add_argument("--snapshots", type=int, default=6, help="snapshots in the strip (default 6)")
     p.add_argument("--view", default="auto",
-                   help=f"{', '.join(VIEWS)} (side: x-z, front: y-z, top: x-y); auto "
+                   help=f"{', '.join(render.VIEWS)} (side: x-z, front: y-z, top: x-y); auto "
                         "(default): side for a motion in the x-z plane, else iso")
     p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
     p.add_argument("--speed", type=float, default=1.0,
@@ -191,8 +188,6 @@ def _add_render(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> R
 
 
 def _run_plot(args: argparse.Namespace) -> int:
-    from .plot import plot_result
-
     titles = plot_result(args.result, args.output, model=args.model)
     print(f"wrote {args.output}: {', '.join(titles)}")
     return 0

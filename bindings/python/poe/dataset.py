@@ -1,4 +1,4 @@
-"""The data set of a sweep (poe sweep, issue 8/8): one row per case in
+"""The data set of a sweep (poe sweep): one row per case in
 DATASET/dataset.parquet (pyarrow), the sampled motions in
 DATASET/cases/NNNNNN.npz (poe.Result files). docs/sweeps.md has the
 columns.
@@ -17,8 +17,11 @@ from typing import Any, Dict, List, Mapping, Tuple, Union
 import numpy as np
 from numpy.typing import NDArray
 
-from ._problem import Result
-from .sweep import Scalar, SweepError
+from ._errors import SweepError
+from ._problem import Problem
+from ._result import Result
+from ._store import collect, read_meta
+from ._sweep_file import Scalar, case_spec
 
 __all__ = ["Dataset", "load"]
 
@@ -44,12 +47,10 @@ class Dataset:
     def load(cls, path: PathLike) -> "Dataset":
         """The data set in directory `path` (its dataset.parquet, rebuilt
         from the case rows if it is missing or older than they are)."""
-        try:
+        try:  # pyarrow is optional (pip install 'poe[sweep]'): imported where needed
             import pyarrow.parquet as pq
         except ImportError:
             raise SweepError("reading a data set needs pyarrow: pip install pyarrow") from None
-        from .sweep import collect, read_meta
-
         path = Path(path)
         meta = read_meta(path)
         table_path = path / "dataset.parquet"
@@ -67,7 +68,7 @@ class Dataset:
         if column not in self.table.column_names:
             raise KeyError(f"no column {column!r} (columns: {', '.join(self.table.column_names)})")
         col = self.table.column(column)
-        import pyarrow as pa
+        import pyarrow as pa  # optional, as in load (a Dataset exists only with it)
         if pa.types.is_floating(col.type) or (pa.types.is_integer(col.type) and col.null_count):
             return np.array([np.nan if v is None else v for v in col.to_pylist()], dtype=float)
         if pa.types.is_integer(col.type) or pa.types.is_boolean(col.type):
@@ -104,8 +105,6 @@ class Dataset:
 
     def problem(self, case: int) -> Any:
         """Case `case` as a poe.Problem (the base problem, its parameters set)."""
-        from ._problem import Problem
-        from .sweep import case_spec
         return Problem.from_dict(case_spec(self.base, self._cases[case], self.joints),
                                  self.path, f"{self.path} case {case}")
 

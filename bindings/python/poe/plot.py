@@ -16,7 +16,10 @@ from typing import Any, List, Optional, Union
 
 import numpy as np
 
-from .render import Motion, _check_output, _model_of, load_motion
+from ._figure import model_of
+from ._model import Model
+from ._motion import Motion, load_motion
+from .render import check_output
 
 __all__ = ["plot_result"]
 
@@ -24,7 +27,7 @@ PathLike = Union[str, "os.PathLike[str]"]
 
 
 def _pyplot() -> Any:
-    try:
+    try:  # matplotlib is optional: imported where a plot is drawn
         import matplotlib
     except ImportError as e:
         raise RuntimeError(f"plotting needs matplotlib ({e}): pip install matplotlib "
@@ -36,11 +39,9 @@ def _pyplot() -> Any:
 
 def _limits(motion: Motion, model: Optional[PathLike]) -> Optional[Any]:
     """The Model whose limits to draw, or None when none is found."""
-    from ._model import Model
-
     if model is None and motion.problem_file() is None:
         return None
-    urdf, _ = _model_of(motion, model)
+    urdf, _ = model_of(motion, model)
     m = Model.from_urdf(urdf)
     if m.joint_names != motion.joint_names:
         raise ValueError(f"{motion.source}: the motion's joints ({', '.join(motion.joint_names)}) "
@@ -54,7 +55,7 @@ def plot_result(path: PathLike, out: PathLike, model: Optional[PathLike] = None,
     (.png, .pdf or .svg); returns the panels' titles."""
     src = os.fspath(path)
     dst = os.fspath(out)
-    _check_output(dst, (".png", ".pdf", ".svg"), "plot")
+    check_output(dst, (".png", ".pdf", ".svg"), "plot")
     motion = load_motion(src)
     with np.load(src, allow_pickle=False) as z:
         qd = z["qd"] if "qd" in z.files else None

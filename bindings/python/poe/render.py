@@ -34,17 +34,15 @@ import os
 import shutil
 import subprocess
 import tempfile
-import tomllib
-import zipfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _urdf
-from ._model import Model, _rpy_matrix
+from ._figure import Figure, figure, model_of
+from ._motion import Motion, initial_motion, load_motion
 
 __all__ = ["Motion", "VIEWS", "CODECS", "load_motion", "initial_motion", "render_video",
            "render_strip"]
@@ -70,270 +68,17 @@ _PAYLOAD = (0, 130, 240)
 _HELD = (70, 70, 70)
 _TRAIL = (200, 200, 200)
 _GROUND = (120, 120, 120)
-_PLATE_RADIUS = 0.2  # [m] weight plates on a held rod (at most 1/6 of its length)
 _SHIFT = 4  # sub-pixel bits of cv2 coordinates: smooth motion
 _ONE = 1 << _SHIFT
 
 
 def _cv2() -> Any:
-    try:
+    try:  # OpenCV is optional: imported where a picture is drawn
         import cv2
     except ImportError as e:
         raise RuntimeError(f"drawing needs OpenCV ({e}): pip install opencv-python-headless "
                            "(tools/setup.sh installs it)") from None
     return cv2
-
-
-# ------------------------------------------------------------------ motions
-
-@dataclass
-class Motion:
-    """A sampled motion to draw: times t (N,) [s], joint positions q (N, n),
-    joint torques tau (N, n) (None: no effort text), the joint names, the
-    payload mass [kg], the problem file it solves ("" if unknown), a label
-    for its panel, the file it came from and the passive joints (left out
-    of the effort, as in the problem's J)."""
-
-    t: Array
-    q: Array
-    tau: Optional[Array]
-    joint_names: Tuple[str, ...]
-    payload: float = 0.0
-    problem: str = ""
-    label: str = ""
-    source: str = ""
-    passive: Tuple[str, ...] = ()
-
-    @property
-    def duration(self) -> float:
-        return float(self.t[-1])
-
-    def effort_so_far(self) -> Array:
-        """The cumulative effort E(t_i) = integral over [0, t_i] of
-        1/2 |tau|^2 dt, the passive joints left out (trapezoid rule), shape
-        (N,); zeros without tau."""
-        if self.tau is None:
-            return np.zeros(self.t.size)
-        actuated = [j for j, name in enumerate(self.joint_names) if name not in self.passive]
-        p = 0.5 * np.sum(self.tau[:, actuated] ** 2, axis=1)
-        E = np.zeros(self.t.size)
-        E[1:] = np.cumsum(0.5 * (p[1:] + p[:-1]) * np.diff(self.t))
-        return E
-
-    def problem_file(self) -> Optional[Path]:
-        """The problem file, if found: as recorded (relative to the working
-        directory), else relative to the result file's folder."""
-        if not self.problem:
-            return None
-        p = Path(self.problem)
-        folder = Path(self.source).parent
-        for candidate in [p] if p.is_absolute() else [p, folder / p, folder / p.name]:
-            if candidate.is_file():
-                return candidate
-        return None
-
-    def at(self, times: Array) -> Tuple[Array, Array]:
-        """q (F, n) interpolated linearly at `times` (clamped to [0, T]) and
-        the effort so far there (F,)."""
-        ts = np.clip(times, self.t[0], self.t[-1])
-        q = np.stack([np.interp(ts, self.t, self.q[:, j]) for j in range(self.q.shape[1])],
-                     axis=1)
-        return np.ascontiguousarray(q), np.interp(ts, self.t, self.effort_so_far())
-
-
-_NEEDED = ("t", "q", "joint_names")
-
-
-def load_motion(path: PathLike) -> Motion:
-    """The motion of a result file of `poe solve` (docs/problems.md). Needs
-    the keys t, q and joint_names; tau, payload, problem and status are
-    used when present. Raises ValueError naming the file and what is wrong."""
-    src = os.fspath(path)
-    if not os.path.isfile(src):
-        raise ValueError(f"{src}: no such result file")
-    if not zipfile.is_zipfile(src):
-        raise ValueError(f"{src}: not a result file of poe solve (an .npz archive)")
-    try:
-        with np.load(src, allow_pickle=False) as z:
-            data = {k: z[k] for k in z.files}
-    except Exception as e:  # not an .npz: zipfile, pickle and format errors
-        raise ValueError(f"{src}: not a result file of poe solve (.npz): {e}") from None
-    missing = [k for k in _NEEDED if k not in data]
-    if missing:
-        raise ValueError(f"{src}: not a poe result: missing {', '.join(missing)} (it has: "
-                         f"{', '.join(sorted(data)) or 'nothing'})")
-    t = np.asarray(data["t"], dtype=np.float64)
-    q = np.asarray(data["q"], dtype=np.float64)
-    names = tuple(str(s) for s in np.atleast_1d(data["joint_names"]))
-    if t.ndim != 1 or t.size < 2 or q.shape != (t.size, len(names)):
-        raise ValueError(f"{src}: t {t.shape}, q {q.shape} and {len(names)} joint names do not "
-                         "fit together (expected t (N,), N >= 2, q (N, n))")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(q)) and np.all(np.diff(t) > 0)):
-        raise ValueError(f"{src}: t must increase and t, q be finite")
-    tau = None
-    if "tau" in data:
-        tau = np.asarray(data["tau"], dtype=np.float64)
-        if tau.shape != q.shape or not np.all(np.isfinite(tau)):
-            raise ValueError(f"{src}: tau {tau.shape} is not finite or not shaped as q {q.shape}")
-    scalar = lambda k, default: data[k][()] if k in data else default  # noqa: E731
-    status = str(scalar("status", ""))
-    label = Path(src).name + (f": {status}" if status else "")
-    motion = Motion(t=t, q=q, tau=tau, joint_names=names, payload=float(scalar("payload", 0.0)),
-                    problem=str(scalar("problem", "")), label=label, source=src)
-    problem = motion.problem_file()
-    if problem is not None:
-        motion.passive = _passive(_problem_spec(problem))
-    return motion
-
-
-def _passive(spec: Dict[str, Any]) -> Tuple[str, ...]:
-    names = spec.get("model", {}).get("passive", [])
-    return tuple(str(n) for n in names) if isinstance(names, list) else ()
-
-
-def initial_motion(problem_path: PathLike, rate: float = 200.0) -> Motion:
-    """The initial guess of a problem file, sampled like a result
-    (Problem.initial_samples: the optimizer's own starting point, its
-    [initial] control points or else the straight line from start to goal),
-    so its effort is the result's initial_effort."""
-    from ._problem import Problem
-
-    problem = Problem.from_toml(problem_path)
-    s = problem.initial_samples(rate)
-    return Motion(t=s["t"], q=s["q"], tau=s["tau"], joint_names=problem.model.joint_names,
-                  payload=s["payload"], problem=os.fspath(problem_path), label="initial guess",
-                  source=os.fspath(problem_path), passive=_passive(problem.spec))
-
-
-# ------------------------------------------------------------------ figures
-
-@dataclass
-class _Payload:
-    link: str
-    points: Array  # (k, 3) in the link frame: 8 box corners, or the centre of a point mass
-    point: bool
-
-
-@dataclass
-class _Held:
-    link: str
-    corners: Array  # (8, 3) of the equivalent solid box, in the link frame
-    ends: Array     # (2, 3) plate centres of a rod, or (0, 3)
-    radius: float   # plate radius [m]
-
-
-@dataclass
-class _Figure:
-    """What a model draws: link names (the model's order), segments (parent
-    index, child index), the links at a joint (dots), whether the base is
-    fixed, held objects, the payload."""
-
-    model: Model
-    links: Tuple[str, ...]
-    segments: List[Tuple[int, int]]
-    dots: List[int]
-    base: bool  # a fixed base: drawn on a column down to the ground
-    held: List[_Held] = field(default_factory=list)
-    payload: Optional[_Payload] = None
-
-
-def _equivalent_box(inertial: _urdf.Inertial) -> Tuple[Array, Array, Array]:
-    """Centre (3,), axes (3, 3) (columns) and edge lengths (3,) of the solid
-    box with the link's mass and inertia, in the link frame."""
-    ixx, ixy, ixz, iyy, iyz, izz = inertial.inertia
-    I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-    w, V = np.linalg.eigh(I)
-    m = max(inertial.mass, 1e-12)
-    edges = np.sqrt(np.maximum(6.0 * (w.sum() - 2.0 * w) / m, 0.0))  # a^2 = 6 (Ib + Ic - Ia) / m
-    R = _rpy_matrix(inertial.rpy)
-    return np.asarray(inertial.xyz, dtype=np.float64), R @ V, edges
-
-
-_CORNERS = np.array([[sx, sy, sz] for sx in (-0.5, 0.5) for sy in (-0.5, 0.5)
-                     for sz in (-0.5, 0.5)])
-
-
-def _figure(model_path: Path, payload: Optional[Dict[str, Any]]) -> _Figure:
-    model = Model.from_urdf(model_path)
-    try:
-        robot = _urdf.parse(model_path.read_bytes(), str(model_path))
-    except OSError as e:  # pragma: no cover - Model.from_urdf read it just before
-        raise ValueError(f"cannot read {model_path}: {e}") from None
-    links = model.link_names
-    index = {name: i for i, name in enumerate(links)}
-    parents = {j.child: j for j in robot.joints}
-    has_child = {j.parent for j in robot.joints}
-    massive = {link.name for link in robot.links
-               if link.inertial is not None and link.inertial.mass > 0}
-    # Virtual links carry no body: massless, inside the tree, behind a moving
-    # joint, e.g. the x and z sliders of a planar floating base. Nothing is
-    # drawn from them or to them from a massless link, and no dot at them.
-    virtual = {j.child for j in robot.joints
-               if j.type != "fixed" and j.child not in massive and j.child in has_child}
-    segments = [(index[j.parent], index[j.child]) for j in robot.joints
-                if j.parent not in virtual and not (j.child in virtual
-                                                    and j.parent not in massive)]
-    dots = [index[j.child] for j in robot.joints if j.type != "fixed"
-            and j.child not in virtual]
-    floating = robot.root not in massive and any(
-        j.child in virtual for j in robot.joints if j.parent == robot.root)
-    held = []
-    for link in robot.links:
-        j = parents.get(link.name)
-        if (j is None or j.type != "fixed" or link.name in has_child or link.inertial is None
-                or link.inertial.mass <= 0):
-            continue
-        c, A, e = _equivalent_box(link.inertial)
-        corners = c + (_CORNERS * e) @ A.T
-        order = np.argsort(e)[::-1]
-        ends = np.zeros((0, 3))
-        radius = 0.0
-        if e[order[0]] > 4 * max(e[order[1]], 1e-9):  # a rod: plates at its ends
-            axis = A[:, order[0]] * e[order[0]] / 2
-            ends = np.array([c - axis, c + axis])
-            radius = min(_PLATE_RADIUS, e[order[0]] / 6)
-        held.append(_Held(link.name, corners, ends, radius))
-    pl = None
-    if payload is not None:
-        size = payload.get("size", [0.0, 0.0, 0.0])
-        offset = np.asarray(payload.get("offset", [0.0, 0.0, 0.0]), dtype=np.float64)
-        point = payload.get("shape", "point") == "point"
-        pts = offset[None, :] if point else offset + _CORNERS * np.asarray(size, dtype=float)
-        if payload.get("link") not in index:
-            raise ValueError(f"the problem's [payload] link {payload.get('link')!r} is not a "
-                             f"link of {model_path}")
-        pl = _Payload(str(payload["link"]), pts, point)
-    return _Figure(model, links, segments, dots, not floating, held, pl)
-
-
-def _problem_spec(path: Path) -> Dict[str, Any]:
-    try:
-        with open(path, "rb") as f:
-            return tomllib.load(f)
-    except (OSError, tomllib.TOMLDecodeError) as e:
-        raise ValueError(f"{path}: cannot read the problem file: {e}") from None
-
-
-def _model_of(motion: Motion, model: Optional[PathLike]) -> Tuple[Path, Optional[Dict[str, Any]]]:
-    """The URDF to draw `motion` with, and the [payload] table if drawn."""
-    problem = motion.problem_file()
-    spec = _problem_spec(problem) if problem is not None else None
-    if model is not None:
-        urdf = Path(model)
-    elif spec is not None:
-        try:
-            urdf = problem.parent / spec["model"]["urdf"]  # type: ignore[union-attr]
-        except (KeyError, TypeError):
-            raise ValueError(f"{problem}: [model] urdf is missing; pass --model MODEL.urdf") \
-                from None
-    elif motion.problem:
-        raise ValueError(f"{motion.source}: its problem file {motion.problem} is not found "
-                         f"(from {os.getcwd()}); pass --model MODEL.urdf")
-    else:
-        raise ValueError(f"{motion.source}: the result names no problem file; pass "
-                         "--model MODEL.urdf")
-    payload = spec.get("payload") if spec is not None and motion.payload > 0 else None
-    return urdf, payload
 
 
 # ------------------------------------------------------------------ geometry
@@ -345,7 +90,7 @@ class _Scene:
     index."""
 
     motion: Motion
-    figure: _Figure
+    figure: Figure
     times: Array
     effort: Array
     origins: Array
@@ -354,7 +99,7 @@ class _Scene:
     trail: Optional[int]
 
 
-def _scene(motion: Motion, figure: _Figure, times: Array, trail: Optional[str]) -> _Scene:
+def _scene(motion: Motion, figure: Figure, times: Array, trail: Optional[str]) -> _Scene:
     model = figure.model
     if motion.joint_names != model.joint_names:
         raise ValueError(f"{motion.source}: the motion's joints ({', '.join(motion.joint_names)}) "
@@ -502,7 +247,7 @@ class _Stage:
         return _Camera(self.A, s, x + w / 2 - s * cx, y + h / 2 + s * cy)
 
 
-def _stage(motions: Sequence[Motion], figures: Sequence[_Figure], times: Sequence[Array],
+def _stage(motions: Sequence[Motion], figures: Sequence[Figure], times: Sequence[Array],
            view: str, trail: Optional[str]) -> _Stage:
     scenes = [_scene(m, fg, ts, trail) for m, fg, ts in zip(motions, figures, times)]
     A = _axes(_resolve_view(view, scenes))
@@ -585,7 +330,7 @@ def _pixels(sc: _Scene, cam: _Camera, zg: float) -> Dict[str, Any]:
 def _ffmpeg() -> Optional[str]:
     """An ffmpeg with libx264: imageio-ffmpeg's, else one on PATH."""
     candidates = []
-    try:
+    try:  # optional: imageio-ffmpeg's ffmpeg has libx264
         import imageio_ffmpeg
         candidates.append(imageio_ffmpeg.get_ffmpeg_exe())
     except (ImportError, RuntimeError):
@@ -677,20 +422,20 @@ class VideoInfo:
     codec: str
 
 
-def _prepare(motions: Sequence[Motion], model: Optional[PathLike]) -> List[_Figure]:
+def _prepare(motions: Sequence[Motion], model: Optional[PathLike]) -> List[Figure]:
     """The figure of each motion (one per URDF and payload, shared)."""
-    figures: List[_Figure] = []
-    cache: Dict[Tuple[str, str], _Figure] = {}
+    figures: List[Figure] = []
+    cache: Dict[Tuple[str, str], Figure] = {}
     for m in motions:
-        urdf, payload = _model_of(m, model)
+        urdf, payload = model_of(m, model)
         key = (str(urdf), repr(payload))
         if key not in cache:
-            cache[key] = _figure(urdf, payload)
+            cache[key] = figure(urdf, payload)
         figures.append(cache[key])
     return figures
 
 
-def _title(motions: Sequence[Motion], figures: Sequence[_Figure]) -> str:
+def _title(motions: Sequence[Motion], figures: Sequence[Figure]) -> str:
     names = {Path(m.problem).stem for m in motions if m.problem}
     return ", ".join(sorted(names)) or figures[0].model.name
 
@@ -709,7 +454,7 @@ def render_video(motions: Sequence[Motion], path: PathLike, view: str = "auto",
     cv2 = _cv2()
     out = os.fspath(path)
     _check_args(view, fps, height, width, speed, codec)
-    _check_output(out, (".mp4",), "video")
+    check_output(out, (".mp4",), "video")
     figures = _prepare(motions, model)
     T = max(m.duration for m in motions)
     nframes = int(math.ceil(T * fps / speed - 1e-9)) + 1
@@ -770,7 +515,7 @@ def render_strip(motions: Sequence[Motion], path: PathLike, view: str = "auto",
     _check_args(view, 1.0, height, None, 1.0, "auto")
     if snapshots < 1:
         raise ValueError(f"snapshots: {snapshots}, expected at least 1")
-    _check_output(out, (".png",), "strip")
+    check_output(out, (".png",), "strip")
     figures = _prepare(motions, model)
     # the samples: 200 per motion for the trails, the snapshot times among them
     times = [np.union1d(np.linspace(0.0, m.duration, snapshots),
@@ -809,7 +554,7 @@ def render_strip(motions: Sequence[Motion], path: PathLike, view: str = "auto",
     return sheet.shape[1], sheet.shape[0]
 
 
-def _check_output(path: str, suffixes: Sequence[str], what: str) -> None:
+def check_output(path: str, suffixes: Sequence[str], what: str) -> None:
     """A clear error for an output path that cannot be written."""
     if Path(path).suffix.lower() not in suffixes:
         raise ValueError(f"{path}: the {what} must be a {' or '.join(suffixes)} file")

@@ -1,0 +1,387 @@
+"""The C optimizer's problem and options (poe_opt_problem, poe_opt_options;
+poe/opt.h) from the checked settings of a problem file (_settings), and the
+C calls on them: the one module that knows those structs' fields. Their
+defaults (poe_opt_problem_defaults, poe_opt_options_defaults) are the
+problem file's (_schema)."""
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._errors import ProblemError, raise_status
+from ._geometry import store_transform
+from ._model import Model
+from ._poe_cffi import ffi, lib
+
+__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "CProblem", "defaults", "mark_passive", "passive"]
+
+Array = NDArray[np.float64]
+_DOUBLES = ffi.typeof("double[]")
+HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
+MAX_CARTESIAN = lib.POE_MAX_CARTESIAN if HAVE_OPTIMIZER else 0
+#: [solver] hessian: the names of poe/opt.h's POE_HESSIAN_ constants
+#: (POE_HESSIAN_LIMITED_MEMORY: "limited-memory"), in their order.
+HESSIANS: Dict[str, int] = dict(sorted(
+    ((name[len("POE_HESSIAN_"):].lower().replace("_", "-"), getattr(lib, name))
+     for name in dir(lib) if name.startswith("POE_HESSIAN_")), key=lambda item: item[1]))
+
+
+def require() -> None:
+    """RuntimeError when the package was built without the optimizer."""
+    if not HAVE_OPTIMIZER:
+        raise RuntimeError("poe was built without Ipopt: install coinor-libipopt-dev and "
+                           "pkg-config, then reinstall the package")
+
+
+def _check(st: int, what: str) -> None:
+    if st != lib.POE_OK:  # pragma: no cover - a broken build
+        raise_status(st, what)
+
+
+@functools.lru_cache(maxsize=None)
+def defaults() -> Dict[Tuple[str, str], Any]:
+    """The problem file's value of each (table, key) that the C defaults
+    functions set."""
+    require()
+    pb, o = ffi.new("poe_opt_problem *"), ffi.new("poe_opt_options *")
+    _check(lib.poe_opt_problem_defaults(pb, ffi.new("poe_model *")), "poe_opt_problem_defaults")
+    _check(lib.poe_opt_options_defaults(o), "poe_opt_options_defaults")
+    name = {code: key for key, code in HESSIANS.items()}
+    return {
+        ("trajectory", "degree"): pb.degree,
+        ("trajectory", "control_points"): pb.control_points,
+        ("trajectory", "duration"): float(pb.duration),
+        ("trajectory", "free_start"): bool(pb.free_start),
+        ("trajectory", "free_end"): bool(pb.free_end),
+        ("trajectory", "rest_start"): bool(pb.rest_start),
+        ("trajectory", "rest_end"): bool(pb.rest_end),
+        ("cost", "effort"): float(pb.effort_weight),
+        ("cost", "weights"): float(pb.weight[0]),
+        ("cost", "terminal_weight"): float(pb.terminal_weight[0]),
+        ("cost", "payload"): float(pb.payload_weight),
+        ("cost", "passive"): float(pb.passive_weight),
+        ("limits", "position"): bool(pb.position_limits),
+        ("limits", "velocity"): bool(pb.velocity_limits),
+        ("limits", "torque"): bool(pb.torque_limits),
+        ("limits", "check_points"): pb.check_points,
+        ("payload", "mass"): float(pb.payload_mass),
+        ("drives", "armature"): float(pb.armature[0]),
+        ("drives", "viscous"): float(pb.viscous[0]),
+        ("drives", "coulomb"): float(pb.coulomb[0]),
+        ("drives", "coulomb_speed"): float(pb.coulomb_eps),
+        ("closed_chain", "elbow_margin"): float(pb.closed.elbow_margin),
+        ("solver", "tol"): float(o.tol),
+        ("solver", "max_iter"): o.max_iter,
+        ("solver", "max_time"): float(o.max_cpu_time),
+        ("solver", "print_level"): o.print_level,
+        ("solver", "gradient"): "finite-difference" if o.finite_differences else "exact",
+        ("solver", "quadrature_points"): pb.quadrature_points,
+        ("solver", "derivative_test"): bool(o.derivative_test),
+        ("solver", "lbfgs_history"): o.lbfgs_history,
+        ("solver", "hessian"): name[o.hessian],
+    }
+
+
+def mark_passive(model: Model, joints: Sequence[int]) -> None:
+    """Marks the joints of the model unactuated (poe_model.passive)."""
+    for i in joints:
+        model._m.passive[i] = 1
+
+
+def passive(model: Model) -> Tuple[bool, ...]:
+    """Which joints of the model are passive (unactuated)."""
+    return tuple(bool(model._m.passive[j]) for j in range(model.nq))
+
+
+def _text(ipopt: Dict[str, Any]) -> bytes:
+    """Ipopt options as poe_opt_options.ipopt's lines "name value"."""
+    return "".join(f"{k} {str(v).lower() if isinstance(v, bool) else v}\n"
+                   for k, v in ipopt.items()).encode()
+
+
+@dataclass
+class Outcome:
+    """What poe_opt_solve reports (poe_opt_result)."""
+    status: str
+    status_code: int
+    cost: float
+    initial_cost: float
+    effort: float
+    initial_effort: float
+    iterations: int
+    solve_time: float
+    violation: float
+    hessian: str
+
+
+class CProblem:
+    """The poe_opt_problem of a problem's Settings (checked by
+    poe_opt_check), the buffers it points to, and the C calls on it."""
+
+    def __init__(self, model: Model, s: Any, source: str) -> None:
+        """`s`: the _settings.Settings of the problem file `source`."""
+        require()
+        self.model, self.source = model, source
+        self.settings = s
+        self._keep: List[Any] = []  # C buffers the problem points to
+        pb = self.pb = ffi.new("poe_opt_problem *")
+        _check(lib.poe_opt_problem_defaults(pb, model._m), "poe_opt_problem_defaults")
+        self._trajectory(s)
+        self._cost(s)
+        pb.position_limits, pb.velocity_limits = int(s.position_limits), int(s.velocity_limits)
+        pb.torque_limits, pb.check_points = int(s.torque_limits), s.check_points
+        if s.payload is not None:
+            self._payload(s.payload)
+        pb.payload_weight = s.payload_weight
+        if s.drives is not None:
+            pb.drives = 1
+            for j in range(model.nq):
+                pb.armature[j] = s.drives.armature[j]
+                pb.viscous[j] = s.drives.viscous[j]
+                pb.coulomb[j] = s.drives.coulomb[j]
+            pb.coulomb_eps = s.drives.coulomb_speed
+        for c, item in enumerate(s.cartesian):
+            self._cartesian(pb.cartesian[c], item)
+        pb.ncartesian = len(s.cartesian)
+        if s.closed is not None:
+            self._closed(s.closed)
+        if s.initial is not None:
+            self._initial(s.initial)
+        why = ffi.new("char **")
+        st = lib.poe_opt_check(pb, ffi.cast("const char **", why))
+        if st != lib.POE_OK:
+            raise ProblemError(f"{source}: {ffi.string(why[0]).decode()} (poe_status {st})")
+        self._actuators = ffi.new("poe_actuators *", {
+            "armature": pb.armature, "viscous": pb.viscous, "coulomb": pb.coulomb,
+            "eps": pb.coulomb_eps})
+
+    # ------------------------------------------------------------ filling
+
+    def _trajectory(self, s: Any) -> None:
+        pb, n = self.pb, self.model.nq
+        pb.degree, pb.control_points = s.degree, s.control_points
+        pb.free_start, pb.free_end = int(s.free_start), int(s.free_end)
+        for j in range(n):
+            pb.q_start[j], pb.q_end[j] = s.q_start[j], s.q_end[j]
+        for i in s.locked:
+            pb.locked[i] = 1
+        pb.passive_integrate = int(s.integrated)
+        if s.integrated:
+            pb.flight_steps = s.flight_steps
+        pb.rest_start, pb.rest_end = int(s.rest_start), int(s.rest_end)
+        for velocity, given, value in ((s.start_velocity, pb.start_velocity_set,
+                                        pb.start_velocity),
+                                       (s.end_velocity, pb.end_velocity_set, pb.end_velocity)):
+            for j, v in velocity.items():
+                given[j], value[j] = 1, v
+        pb.duration, pb.duration_min, pb.duration_max = s.duration, s.duration_min, \
+            s.duration_max
+
+    def _cost(self, s: Any) -> None:
+        pb = self.pb
+        pb.effort_weight, pb.passive_weight = s.effort_weight, s.passive_weight
+        for j in range(self.model.nq):
+            pb.weight[j], pb.terminal_weight[j] = s.weight[j], s.terminal_weight[j]
+            pb.terminal_target[j] = s.terminal_target[j]
+        pb.quadrature_points = s.quadrature_points
+
+    def _payload(self, p: Any) -> None:
+        pb = self.pb
+        com = ffi.new("poe_transform *")
+        store_transform(com, p.com)
+        st = lib.poe_inertia_from_com(1.0, com, ffi.new("double[6]", list(p.inertia)),
+                                      ffi.addressof(pb, "payload_unit"))
+        if st != lib.POE_OK:
+            raise_status(st, f"{self.source}: [payload] shape")
+        pb.payload_link = p.link
+        pb.payload_mass, pb.payload_min, pb.payload_max = p.mass, p.low, p.high
+
+    @staticmethod
+    def _cartesian(k: Any, c: Any) -> None:
+        k.link = c.link
+        for i in range(3):
+            k.point[i] = float(c.point[i])
+        H = np.eye(4)
+        H[:3, :3], H[:3, 3] = c.rotation, c.position
+        store_transform(ffi.addressof(k, "target"), H)
+        k.position_axes, k.rotation_axes, k.at_end = c.position_axes, c.rotation_axes, \
+            int(c.at_end)
+
+    def _closed(self, c: Any) -> None:
+        k = self.pb.closed
+        for i in range(3):
+            k.arm_a[i], k.arm_b[i] = c.arm_a[i], c.arm_b[i]
+            k.start[i], k.goal[i] = c.start[i], c.goal[i]
+        store_transform(k.object, c.object)
+        store_transform(k.grasp_b, c.grasp_b)
+        store_transform(k.end_b, c.end_b)
+        k.elbow_a, k.elbow_b = c.elbow_a, c.elbow_b
+        k.elbow_margin = c.elbow_margin
+        k.no_wrench = int(c.no_wrench)
+        k.active = 1
+
+    def _initial(self, init: Any) -> None:
+        pb = self.pb
+        for q, end in ((pb.q_start, init.start), (pb.q_end, init.end)):
+            if end is not None:
+                for j in range(self.model.nq):
+                    q[j] = end[j]
+        x = ffi.new("double[]", [float(v) for v in init.variables])
+        self._keep.append(x)
+        pb.initial = x
+
+    def _options(self) -> Any:
+        o = ffi.new("poe_opt_options *")
+        lib.poe_opt_options_defaults(o)
+        s = self.settings.options
+        o.tol, o.max_iter, o.max_cpu_time = s.tol, s.max_iter, s.max_time
+        o.print_level, o.lbfgs_history = s.print_level, s.lbfgs_history
+        o.finite_differences = int(s.gradient == "finite-difference")
+        o.derivative_test = int(s.derivative_test)
+        o.hessian = HESSIANS[s.hessian]
+        text = ffi.new("char[]", _text(s.ipopt))
+        self._keep.append(text)
+        o.ipopt = text
+        return o
+
+    # ------------------------------------------------------------ solving
+
+    def solve(self, on_iteration: Callable[[int, float, float], bool]) -> Tuple[Array, Outcome]:
+        """poe_opt_solve: the variables Ipopt ends on and its report;
+        `on_iteration(iteration, cost, violation)` returns False to stop."""
+        o = self._options()
+        handle = ffi.new_handle(on_iteration)
+        o.progress = lib.poepy_progress
+        o.user = handle
+        x = np.zeros(lib.poe_opt_num_variables(self.pb))
+        res = ffi.new("poe_opt_result *")
+        why = ffi.new("char **")
+        st = lib.poe_opt_solve(self.pb, o, ffi.from_buffer(_DOUBLES, x), res,
+                               ffi.cast("const char **", why))
+        if st != lib.POE_OK:
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status {st})")
+        name = {code: key for key, code in HESSIANS.items()}
+        return x, Outcome(status=ffi.string(res.status_name).decode(), status_code=res.status,
+                          cost=res.cost, initial_cost=res.initial_cost, effort=res.effort,
+                          initial_effort=res.initial_effort, iterations=res.iterations,
+                          solve_time=res.solve_time, violation=res.violation,
+                          hessian=name.get(res.hessian, ""))
+
+    def _nlp(self, no_wrench: Optional[bool] = None) -> Any:
+        """A poe_nlp of the problem (the caller destroys it); `no_wrench`
+        overrides a closed chain's internal wrench setting."""
+        kept = self.pb.closed.no_wrench
+        if no_wrench is not None:
+            self.pb.closed.no_wrench = int(no_wrench)
+        st, why = ffi.new("poe_status *"), ffi.new("char **")
+        try:
+            nlp = lib.poe_nlp_create(self.pb, st, ffi.cast("const char **", why))
+        finally:
+            self.pb.closed.no_wrench = kept
+        if nlp == ffi.NULL:
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status "
+                               f"{st[0]})")
+        return nlp
+
+    @staticmethod
+    def _start(nlp: Any) -> Array:
+        x = np.zeros(lib.poe_nlp_num_variables(nlp))
+        lib.poe_nlp_initial(nlp, ffi.from_buffer(_DOUBLES, x))
+        return x
+
+    def initial(self) -> Array:
+        """The variables the optimizer starts from."""
+        nlp = self._nlp()
+        try:
+            return self._start(nlp)
+        finally:
+            lib.poe_nlp_destroy(nlp)
+
+    def initial_effort(self, no_wrench: Optional[bool] = None) -> float:
+        """The effort J at the initial guess."""
+        nlp = self._nlp(no_wrench)
+        J = ffi.new("double *")
+        try:
+            code = lib.poe_nlp_effort(nlp, ffi.from_buffer(_DOUBLES, self._start(nlp)), J)
+        finally:
+            lib.poe_nlp_destroy(nlp)
+        if code != lib.POE_OK:
+            raise_status(code, f"{self.source}: the effort of the initial guess")
+        return float(J[0])
+
+    # ------------------------------------------------------------ the motion
+
+    def decode(self, x: Array, columns: int) -> Tuple[Array, float, float]:
+        """The control points (m, columns), duration and payload mass of x."""
+        P = np.zeros((self.pb.control_points, columns))
+        T, mass = ffi.new("double *"), ffi.new("double *")
+        lib.poe_opt_decode(self.pb, ffi.from_buffer(_DOUBLES, x), ffi.from_buffer(_DOUBLES, P),
+                           T, mass)
+        return P, float(T[0]), float(mass[0])
+
+    def flight_samples(self, x: Array) -> Tuple[Array, ...]:
+        """The integrated motion of x at its integration grid: t, q, qd, qdd,
+        tau (poe_opt_flight_samples)."""
+        rows, n = self.pb.flight_steps + 1, self.model.nq
+        t, out = np.empty(rows), [np.empty((rows, n)) for _ in range(4)]
+        count = ffi.new("int *")
+        st = lib.poe_opt_flight_samples(self.pb, ffi.from_buffer(_DOUBLES, x), rows, count,
+                                        ffi.from_buffer(_DOUBLES, t),
+                                        *[ffi.from_buffer(_DOUBLES, a) for a in out])
+        if st != lib.POE_OK:
+            raise_status(st, f"{self.source}: integrating the passive joints")
+        return (t, *out)
+
+    def closed_samples(self, x: Array, t: Array) -> Tuple[Array, ...]:
+        """The closed chain's motion of x at t: q, qd, qdd, tau (N, n) and
+        the internal wrench (N, 3) (poe_opt_closed_samples)."""
+        N, n = t.size, self.model.nq
+        out = [np.empty((N, n)) for _ in range(4)] + [np.empty((N, 3))]
+        st = lib.poe_opt_closed_samples(self.pb, ffi.from_buffer(_DOUBLES, x), N,
+                                        ffi.from_buffer(_DOUBLES, t),
+                                        *[ffi.from_buffer(_DOUBLES, a) for a in out])
+        if st != lib.POE_OK:
+            raise_status(st, f"{self.source}: sampling the closed chain")
+        return tuple(out)
+
+    def loaded_model(self, mass: float) -> Model:
+        """The model with the payload of `mass` [kg] on its link (the model
+        itself when there is none)."""
+        pb = self.pb
+        if pb.payload_link < 0 or mass == 0:
+            return self.model
+        model = self.model.copy()
+        st = lib.poepy_add_payload(model._mu, model._m, pb.payload_link,
+                                   ffi.addressof(pb, "payload_unit"), mass)
+        if st != lib.POE_OK:
+            raise_status(st, f"{self.source}: a payload of {mass:g} kg")
+        return model
+
+    def add_drive_torque(self, qd: Array, qdd: Array, tau: Array) -> None:
+        """tau += the drive terms at (qd, qdd), shapes (n,) or (N, n)
+        (poe/actuator.h: armature, viscous and smoothed Coulomb friction);
+        nothing without drives."""
+        if not self.pb.drives:
+            return
+        n = self.model.nq
+        qd, qdd = np.ascontiguousarray(qd, dtype=np.float64), \
+            np.ascontiguousarray(qdd, dtype=np.float64)
+        st = lib.poepy_drive_torque(self._actuators, n, tau.size // n,
+                                    ffi.from_buffer(_DOUBLES, qd), ffi.from_buffer(_DOUBLES, qdd),
+                                    ffi.from_buffer(_DOUBLES, tau))
+        if st != lib.POE_OK:
+            raise_status(st, f"{self.source}: the drive terms")
+
+
+if HAVE_OPTIMIZER:
+    @ffi.def_extern()
+    def poepy_progress(user: Any, it: int, cost: float, violation: float) -> int:
+        """Ipopt's iteration callback, forwarded to CProblem.solve's closure."""
+        try:
+            return 1 if ffi.from_handle(user)(it, cost, violation) else 0
+        except Exception:  # an exception cannot cross C: stop the solve
+            return 0
