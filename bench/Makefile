@@ -1,4 +1,4 @@
-# bench/Makefile - poe against Pinocchio, side by side in one process (issue 1/8).
+# bench/Makefile - poe against Pinocchio, side by side in one process.
 # Run by the top-level `make bench` ($(MAKE) -s -C bench). bench/README.md has the method.
 #
 #   make -C bench          build, check agreement, time, count instructions, and
@@ -77,7 +77,7 @@ MISSING := $(strip $(MISSING))
 poe:
 	@$(POE_MAKE) $(POE_BUILD)/libpoe.a
 
-# The effort and its gradient (issue 3/8): poe alone, needs no Pinocchio.
+# The effort and its gradient: poe alone, needs no Pinocchio.
 EFFORT := $(DIR)/effort
 $(EFFORT): effort.c $(ROOT)/tests/check.h $(ROOT)/tests/golden.h poe
 	@mkdir -p $(DIR)
@@ -86,54 +86,60 @@ effort: $(EFFORT)
 	@echo "bench: effort and gradient, UR5 ($(if $(TASKSET),$(TASKSET),not pinned))"
 	@$(TASKSET) $(EFFORT) $(ROOT)/data/golden/ur5.txt > $(DIR)/effort.md
 	@cat $(DIR)/effort.md
-	@$(if $(POE_OPT),true,$(PYTHON) results.py RESULTS.md "Effort and its exact gradient (issue 3/8)" $(DIR)/effort.md)
+	@$(if $(POE_OPT),true,cd $(abspath $(ROOT)) && $(SECTION) "Effort and its exact gradient" $(ABS_DIR)/effort.md)
 
 # poe's Python package built into $(DIR)/python, for solve and examples.
 SOLVE_PY := $(DIR)/python
+# The benchmarks' Python scripts are modules of the package bench, run from
+# the repository root (python3 -m bench.solve), with the package above on
+# PYTHONPATH; their arguments are absolute paths.
+BENCH_PY = cd $(abspath $(ROOT)) && PYTHONPATH=$(abspath $(SOLVE_PY))
+RESULTS  := $(abspath RESULTS.md)
+ABS_DIR  := $(abspath $(DIR))
+SECTION  = $(PYTHON) -m bench.results $(RESULTS)
 python:
 	@mkdir -p $(DIR)
 	@$(PYTHON) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation \
 	    --upgrade --target $(SOLVE_PY) $(ROOT)/bindings/python > $(DIR)/python-build.log 2>&1 \
 	  || { cat $(DIR)/python-build.log; exit 1; }
 
-# Motion optimization against CasADi + Ipopt (issue 4/8): bench/solve.py (needs
+# Motion optimization against CasADi + Ipopt: bench/solve.py (needs
 # casadi; without it, it says so and the section is left alone). About 2 minutes.
 solve: python
 	@rm -f $(DIR)/solve.md
 	@echo "bench: motion optimization vs CasADi ($(if $(TASKSET),$(TASKSET),not pinned))"
-	@PYTHONPATH=$(abspath $(SOLVE_PY)) $(TASKSET) $(PYTHON) solve.py --out $(DIR)/solve.md
+	@$(BENCH_PY) $(TASKSET) $(PYTHON) -m bench.solve --out $(ABS_DIR)/solve.md
 	@if [ -s $(DIR)/solve.md ] && [ -z "$(POE_OPT)" ]; then \
-	    $(PYTHON) results.py RESULTS.md "Motion optimization (issue 4/8)" $(DIR)/solve.md; fi
+	    $(BENCH_PY) $(SECTION) "Motion optimization" $(ABS_DIR)/solve.md; fi
 
-# The paper's examples at full size (issues 4/8, 5/8): bench/examples.py on every
+# The paper's examples at full size: bench/examples.py on every
 # problem file, in the package that `solve` builds. About 2 minutes.
 examples: python
 	@rm -f $(DIR)/examples.md
 	@echo "bench: the paper's examples at full size"
-	@PYTHONPATH=$(abspath $(SOLVE_PY)) $(TASKSET) $(PYTHON) examples.py --out $(DIR)/examples.md
+	@$(BENCH_PY) $(TASKSET) $(PYTHON) -m bench.examples --out $(ABS_DIR)/examples.md
 	@if [ -s $(DIR)/examples.md ] && [ -z "$(POE_OPT)" ]; then \
-	    $(PYTHON) results.py RESULTS.md "The paper's examples (issues 4/8, 5/8)" $(DIR)/examples.md; fi
+	    $(BENCH_PY) $(SECTION) "The paper's examples" $(ABS_DIR)/examples.md; fi
 
-# Sweeps (issue 8/8): the 200-case weightlifter payload x duration sweep with 1 and
+# Sweeps: the 200-case weightlifter payload x duration sweep with 1 and
 # 2 workers, with and without warm starts, on Dask, and motion primitives on
 # held-out cases (bench/sweep.py; needs pyarrow, and dask for its row). Not
 # pinned: the workers need every core. About 7 minutes on 2 cores.
 sweep: python
 	@rm -f $(DIR)/sweep.md
 	@echo "bench: sweeps and primitives ($$(nproc) cores, not pinned)"
-	@PYTHONPATH=$(abspath $(SOLVE_PY)) $(PYTHON) sweep.py --out $(DIR)/sweep.md
+	@$(BENCH_PY) $(PYTHON) -m bench.sweep --out $(ABS_DIR)/sweep.md
 	@if [ -s $(DIR)/sweep.md ] && [ -z "$(POE_OPT)" ]; then \
-	    $(PYTHON) results.py RESULTS.md "Sweeps (issue 8/8)" $(DIR)/sweep.md; fi
+	    $(BENCH_PY) $(SECTION) "Sweeps" $(ABS_DIR)/sweep.md; fi
 
-# The Python front end (issue 2/8): inverse_dynamics' per-call overhead against
-# pin.rnea and its batch form against a loop of single calls (python_overhead.py,
+# The Python front end: inverse_dynamics' per-call overhead against
+# pin.rnea and its batch form against a loop of single calls (bench/python_overhead.py,
 # in the package that `python` builds; it pins itself to the last core). Needs
 # pin and example-robot-data, not cmake; without pin it says so. About 10 s.
 overhead: python
 	@echo "bench: Python front end, inverse_dynamics against pin.rnea and the batch form"
 	@if $(PYTHON) -c "import pinocchio" 2>/dev/null; then \
-	    PYTHONPATH=$(abspath $(SOLVE_PY)) $(PYTHON) python_overhead.py \
-	        $(if $(POE_OPT),,--results RESULTS.md); \
+	    $(BENCH_PY) $(PYTHON) -m bench.python_overhead $(if $(POE_OPT),,--results $(RESULTS)); \
 	else echo "bench: overhead skipped, missing: the PyPI package pin"; fi
 
 ifneq ($(MISSING),)
@@ -187,8 +193,8 @@ endif
 POE_CC_LINE = $(shell $(MAKE) -s --no-print-directory -C $(ROOT) \
     --eval='bench-cc: ; @echo $$(CC) $$(CFLAGS_POE)' bench-cc $(POE_VARS))
 results: time count
-	@$(PYTHON) report.py --time $(TIME_TSV) --callgrind $(CG_DIR) \
-	    $(if $(POE_OPT),,--results RESULTS.md) --poe-cc "$(POE_CC_LINE)" \
+	@cd $(abspath $(ROOT)) && $(PYTHON) -m bench.report --time $(abspath $(TIME_TSV)) \
+	    --callgrind $(abspath $(CG_DIR)) $(if $(POE_OPT),,--results $(RESULTS)) --poe-cc "$(POE_CC_LINE)" \
 	    --harness-cxx "$(CXX) -std=c++17 $(BENCH_CXXFLAGS)" --calls $(CALLS) \
 	    --taskset "$(TASKSET)"
 

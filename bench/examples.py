@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
-"""The paper's examples at full size (issues 4/8 and 5/8): every problem file
+"""The paper's examples at full size: every problem file
 of data/problems solved, with its solve time, iterations, effort before and
 after, payload and duration, and the open-loop replay check of
 Problem.verify (RK4 + ABA, the planned torques, zero passive torque) where it
 applies.
 
-    python3 bench/examples.py [--runs 3] [--out BODY.md] [NAME ...]
+    python3 -m bench.examples [--runs 3] [--out BODY.md] [NAME ...]
 
 Wall time: the median of --runs solves (1 for problems over 5 s). --out
 writes the RESULTS.md section body (bench/Makefile hands it to results.py).

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Turn the harness's records into the "Core dynamics vs Pinocchio (issue 1/8)"
+"""Turn the harness's records into the "Core dynamics vs Pinocchio"
 section of bench/RESULTS.md, and print its table.
 
 Inputs (written by bench/Makefile):
@@ -23,10 +23,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-from machine import cpu_name
-from results import rewrite
+from bench.machine import cpu_name
+from bench.results import rewrite
 
-HEADING = "## Core dynamics vs Pinocchio (issue 1/8)"
+HEADING = "## Core dynamics vs Pinocchio"
 ALGOS = {"rnea": "RNEA", "rnea_derivatives": "RNEA derivatives", "crba": "CRBA, LOCAL",
          "crba_world": "CRBA, WORLD", "aba": "ABA, LOCAL", "aba_world": "ABA, WORLD"}
 PIN_CALL = {

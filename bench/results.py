@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Rewrite one section of bench/RESULTS.md, leaving the others alone.
 
-    python3 results.py RESULTS.md "Heading text" BODY.md
+    python3 -m bench.results bench/RESULTS.md "Heading text" BODY.md
 
 replaces the section "## Heading text" (up to the next "## ") with the
 heading, a line saying when and by what it was generated, and BODY.md;

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Motion optimization (issue 4/8): poe against CasADi + Ipopt, time to solve.
+"""Motion optimization: poe against CasADi + Ipopt, time to solve.
 
 For each problem file (data/problems/*.toml), the same B-spline NLP solved by:
 
@@ -34,7 +34,7 @@ reports (the two formulations must be the same function). One more run of each
 with timers (Ipopt's print_timing_statistics for poe, wall clock; CasADi's own)
 splits the time into function evaluations and the rest (Ipopt itself).
 
-    python3 bench/solve.py [--runs 7] [--out BODY.md] [--quick]
+    python3 -m bench.solve [--runs 7] [--out BODY.md] [--quick]
 
 --out writes the RESULTS.md section body (bench/Makefile hands it to results.py).
 Needs the poe package (built by `make -C bench solve`) and casadi (pip install
@@ -65,13 +65,12 @@ from typing import Any, Callable, Dict, Iterator, List, Optional, Tuple  # noqa:
 
 import numpy as np  # noqa: E402
 
-from machine import cpu_name  # noqa: E402
+from bench.machine import cpu_name  # noqa: E402
+from tools import compare_casadi as cc  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tools"))
-import compare_casadi as cc  # noqa: E402
 
-SECTION = "Motion optimization (issue 4/8)"
+SECTION = "Motion optimization"
 TARGET_TIME = 0.1    # [s], weightlifter with poe
 TARGET_RATIO = 5.0   # poe at least this much faster than CasADi at equal cost
 EQUAL = 1e-6         # final costs "equal": relative difference below this
@@ -379,9 +378,9 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
               f"{runs} timed runs per contender (fewer where the table says); "
               f"the whole bench took {elapsed:.0f} s",
               "", "Reproduce: `pip install casadi`, then `make -C bench solve` (or "
-              "`PYTHONPATH=<poe package> python3 bench/solve.py`). The comparison against a "
+              "`PYTHONPATH=<poe package> python3 -m bench.solve`). The comparison against a "
               "known optimum (2R arm: poe = CasADi on the same spline space, converging to "
-              "the direct-collocation optimum) is `python3 tools/compare_casadi.py`."]
+              "the direct-collocation optimum) is `python3 -m tools.compare_casadi`."]
     return "\n".join(lines)
 
 

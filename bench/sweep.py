@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Sweeps (issue 8/8): cases per second of `poe sweep`, and what warm starts save.
+"""Sweeps: cases per second of `poe sweep`, and what warm starts save.
 
 The 200-case weightlifter sweep data/sweeps/weightlifter_payload.toml (20 payloads
 of 0-40 kg added to the barbell x 10 durations of 1-2.5 s; the paper's 40 kg lift
@@ -24,7 +24,7 @@ fit, the other 20 % held out; every held-out case solved from the straight line,
 from the primitive blend ([initial] primitives, weights fitted on payload and
 duration) and from its nearest training case.
 
-    python3 bench/sweep.py [--out BODY.md] [--quick] [-k K] [--repeat R]
+    python3 -m bench.sweep [--out BODY.md] [--quick] [-k K] [--repeat R]
 
 --out writes the RESULTS.md section body (bench/Makefile hands it to results.py).
 Needs the poe package (built by `make -C bench sweep`) and pyarrow; without
@@ -40,16 +40,15 @@ for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import platform  # noqa: E402
 import resource  # noqa: E402
-import statistics  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
-from typing import Any, Dict, List, Optional  # noqa: E402
+from typing import Any, Dict, Optional  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from machine import cpu_name  # noqa: E402
+from bench.machine import cpu_name  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SWEEP = ROOT / "data" / "sweeps" / "weightlifter_payload.toml"

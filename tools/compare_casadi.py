@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""poe's optimal motions against CasADi + Ipopt (issue 4/8): a known optimum.
+"""poe's optimal motions against CasADi + Ipopt: a known optimum.
 
 A planar 2R arm (two links about y, gravity on) swings rest to rest between
 two configurations in a fixed time T with the least effort
@@ -42,8 +42,8 @@ Newton Hessian, libpoe/opt/hessian.c).
 The library half of this file (URDF reader, RNEA in CasADi symbols, the
 B-spline NLP of a poe problem file) is also what bench/solve.py times.
 
-    python3 tools/compare_casadi.py             # the full tables (~20 s)
-    python3 tools/compare_casadi.py --quick     # the test's size (~1 s)
+    python3 -m tools.compare_casadi             # the full tables (~20 s)
+    python3 -m tools.compare_casadi --quick     # the test's size (~1 s)
 """
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
-"""poe's optimal motions against CasADi + Ipopt at a known optimum (issue
-4/8): tools/compare_casadi.py at a reduced size (a few seconds).
+"""poe's optimal motions against CasADi + Ipopt at a known optimum:
+tools/compare_casadi.py at a reduced size (a few seconds).
 
 A planar 2R arm swings rest to rest in fixed time with the least effort. For
 each number m of cubic B-spline control points, poe's optimum must equal the
@@ -10,8 +10,6 @@ Hermite-Simpson direct collocation on a fine grid (the infinite-dimensional
 problem), staying above it. Skipped if casadi is not installed."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 from typing import Any, Dict
 
 import numpy as np
@@ -24,9 +22,7 @@ except ImportError as e:
                 "does): no CasADi comparison", allow_module_level=True)
 
 import poe  # noqa: E402
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
-import compare_casadi as cc  # noqa: E402
+from tools import compare_casadi as cc  # noqa: E402
 
 pytestmark = pytest.mark.skipif(not poe._cproblem.HAVE_OPTIMIZER,
                                 reason="poe was built without Ipopt (no poe.Problem.solve)")

@@ -1,4 +1,4 @@
-"""The rising camel (issue 5/8): a closed chain of two planar 3R arms holding
+"""The rising camel: a closed chain of two planar 3R arms holding
 one 55 kg object (data/problems/rising_camel.toml, docs/closed_chains.md),
 solved and re-checked outside the optimizer against Pinocchio:
 

@@ -1,4 +1,4 @@
-"""The examples of issue 5/8 at reduced size: the diver (passive joints
+"""The paper's further examples at reduced size: the diver (passive joints
 integrated), the humanoid (a tree), and the forward-simulation check of the
 diver and the weightlifter: the planned torques played back open loop by an
 independent integration (ABA, RK4) reproduce the planned motion.
@@ -11,7 +11,6 @@ with a 62.5 us step, within 0.01 rad.
 """
 from __future__ import annotations
 
-import sys
 import tomllib
 from pathlib import Path
 
@@ -22,7 +21,6 @@ from conftest import import_pinocchio
 
 ROOT = Path(__file__).resolve().parents[2]
 PROBLEMS = ROOT / "data" / "problems"
-sys.path.insert(0, str(ROOT / "tools"))
 
 
 def reduced(name: str, **changes: dict) -> poe.Problem:
@@ -34,7 +32,7 @@ def reduced(name: str, **changes: dict) -> poe.Problem:
 
 def test_diver_somersaults_with_zero_passive_torque() -> None:
     import_pinocchio()
-    import make_golden_motions as mgm  # Pinocchio's RNEA, joints mapped by name
+    from tools import make_golden_motions as mgm  # Pinocchio's RNEA, joints mapped by name
     problem = reduced("diver", trajectory={"control_points": 10})
     r = problem.solve()
     assert r.success, r.status

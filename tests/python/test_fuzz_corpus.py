@@ -4,15 +4,13 @@ each input gives a Model or a ModelError with a message, and every
 algorithm on a Model gives finite numbers or a ValueError with a message."""
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import List
 
+import fuzz_urdf  # tests/fuzz, on pytest's pythonpath (pytest.ini)
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tests" / "fuzz"))
-import fuzz_urdf  # noqa: E402
 
 INPUTS: List[Path] = sorted(p for d in ("corpus", "regressions")
                             for p in (ROOT / "tests" / "fuzz" / d / "urdf").glob("*")

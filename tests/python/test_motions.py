@@ -1,4 +1,4 @@
-"""The paper's examples (issue 4/8): each problem of data/problems is solved
+"""The paper's examples: each problem of data/problems is solved
 again and compared with its golden (data/golden/motions, regenerated only by
 `make golden`), and the solution is re-checked outside the optimizer: the
 boundary conditions, the joint, velocity and torque limits on a grid 10x
@@ -15,7 +15,6 @@ an independent torque, smoothed Coulomb friction included).
 from __future__ import annotations
 
 import json
-import sys
 import tomllib
 from pathlib import Path
 from typing import Dict
@@ -27,7 +26,6 @@ import poe
 from conftest import import_pinocchio
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
 
 PROBLEMS = ["weightlifter", "weightlifter_free_start", "puma_1dof", "puma_3dof", "puma_6dof"]
 _solved: Dict[str, poe.Result] = {}
@@ -64,7 +62,7 @@ def test_solution_rechecked(name: str) -> None:
 def recheck(name: str, path: Path, spec: dict, problem: poe.Problem, r: poe.Result) -> None:
     """test_solution_rechecked's checks of the solution r of problem (spec,
     read from path)."""
-    import make_golden_motions as mgm
+    from tools import make_golden_motions as mgm  # Pinocchio at import
     import_pinocchio()
     model, names = problem.model, problem.model.joint_names
     spline = r.spline()

@@ -1,4 +1,4 @@
-"""Problem files, results and `poe solve` (issue 4/8): every bad input names
+"""Problem files, results and `poe solve`: every bad input names
 its problem; the CLI writes the result format of docs/problems.md."""
 from __future__ import annotations
 

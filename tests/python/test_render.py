@@ -1,4 +1,4 @@
-"""poe render, poe plot and make demo (issue 6/8): the videos read back with
+"""poe render, poe plot and make demo: the videos read back with
 OpenCV (frame count, size, non-blank frames that move), the strips and plots
 are real pictures, bad input is one line on stderr and exit status 1, a 5 s
 motion renders in under 5 s, and make demo runs at reduced size."""

@@ -1,5 +1,5 @@
-"""poe.BSpline against an independent implementation, scipy.interpolate.BSpline
-(issue 3/8): random degrees 1..5, random non-decreasing knot vectors (clamped
+"""poe.BSpline against an independent implementation, scipy.interpolate.BSpline:
+random degrees 1..5, random non-decreasing knot vectors (clamped
 and unclamped, interior knots repeated up to the degree), random control
 points; position and the first three derivatives at random times, and the
 basis (identity control points) summing to one.

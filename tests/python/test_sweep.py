@@ -1,4 +1,4 @@
-"""poe sweep, the data set and motion primitives (issue 8/8): dotted problem
+"""poe sweep, the data set and motion primitives: dotted problem
 keys, sweep-file errors, grids and seeded samples, a local pool and a real
 Dask LocalCluster, failures recorded, resume after a partial run and after
 a kill, primitives fitted, blended into a problem file and measured on
