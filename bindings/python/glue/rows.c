@@ -16,39 +16,62 @@ static long long fail(poe_status st, int r)
     return glue_code(st, -1, r, -1);
 }
 
-/* The first non-finite value among the na inputs of row r (count values
- * each), as a failure code; 0 if all are finite. */
-static long long check_row(const double *const *in, int na, int count, int r)
+/* The first non-finite value among the inputs a, b, c (b, c may be NULL)
+ * of row r, n values each, as a failure code; 0 if all are finite. */
+static long long check_row(const double *a, const double *b, const double *c, int n, int r)
 {
-    int a, k;
-    for (a = 0; a < na; ++a) {
-        const double *x = in[a] + (size_t)r * count;
-        for (k = 0; k < count; ++k)
+    const double *in[3];
+    int i, k;
+    in[0] = a;
+    in[1] = b;
+    in[2] = c;
+    for (i = 0; i < 3 && in[i]; ++i) {
+        const double *x = in[i] + (size_t)r * n;
+        for (k = 0; k < n; ++k)
             if (!isfinite(x[k]))
-                return glue_code(POE_ERR_NONFINITE, a, r, k);
+                return glue_code(POE_ERR_NONFINITE, i, r, k);
     }
     return 0;
 }
 
-/* Rows r0..N-1, one poe_rnea each: the single state's path (inline here)
- * and the batch's redo of a failing pass (glue_rnea_rows). */
-static inline long long rnea_rows(const poe_model *m, poe_data *d, int r0, int N,
-                                  const double *q, const double *qd, const double *qdd,
-                                  double *tau)
-{
-    const int n = m->n;
+/* The algorithms of the one-call-per-row loop, their inputs (n values
+ * each per row; unused ones NULL) and outputs (n or n x n per row). */
+typedef enum { RNEA, GRAVITY, DERIVATIVES, CRBA, ABA } algorithm;
+typedef struct rows_io {
     const double *in[3];
+    double *out[3];
+} rows_io;
+
+/* Row r of algorithm a. */
+static inline poe_status row(algorithm a, const poe_model *m, poe_data *d, const rows_io *x,
+                             int r)
+{
+    const size_t o = (size_t)r * m->n, oo = o * (size_t)m->n;
+    const double *const *in = x->in;
+    double *const *out = x->out;
+    switch (a) {
+    case RNEA: return poe_rnea(m, d, in[0] + o, in[1] + o, in[2] + o, out[0] + o);
+    case GRAVITY: return poe_gravity_torque(m, d, in[0] + o, out[0] + o);
+    case DERIVATIVES:
+        return poe_rnea_derivatives(m, d, in[0] + o, in[1] + o, in[2] + o, out[0] + oo,
+                                    out[1] + oo, out[2] + oo);
+    case CRBA: return poe_crba(m, d, in[0] + o, out[0] + oo);
+    case ABA: return poe_aba(m, d, in[0] + o, in[1] + o, in[2] + o, out[0] + o);
+    }
+    return POE_ERR_ARGUMENT;
+}
+
+/* Rows r0..N-1 of algorithm a, each checked, then one core call. */
+static inline long long rows(algorithm a, const poe_model *m, poe_data *d, const rows_io *x,
+                             int r0, int N)
+{
     long long e;
     int r;
-    in[0] = q;
-    in[1] = qd;
-    in[2] = qdd;
     for (r = r0; r < N; ++r) {
-        const size_t o = (size_t)r * n;
         poe_status st;
-        if ((e = check_row(in, 3, n, r)) != 0)
+        if ((e = check_row(x->in[0], x->in[1], x->in[2], m->n, r)) != 0)
             return e;
-        if ((st = poe_rnea(m, d, q + o, qd + o, qdd + o, tau + o)) != POE_OK)
+        if ((st = row(a, m, d, x, r)) != POE_OK)
             return fail(st, r);
     }
     return 0;
@@ -57,84 +80,8 @@ static inline long long rnea_rows(const poe_model *m, poe_data *d, int r0, int N
 long long glue_rnea_rows(const poe_model *m, poe_data *d, int r0, int N, const double *q,
                          const double *qd, const double *qdd, double *tau)
 {
-    return rnea_rows(m, d, r0, N, q, qd, qdd, tau);
-}
-
-static long long gravity_rows(const poe_model *m, poe_data *d, int N, const double *q,
-                              double *tau)
-{
-    const int n = m->n;
-    long long e;
-    int r;
-    for (r = 0; r < N; ++r) {
-        const size_t o = (size_t)r * n;
-        poe_status st;
-        if ((e = check_row(&q, 1, n, r)) != 0)
-            return e;
-        if ((st = poe_gravity_torque(m, d, q + o, tau + o)) != POE_OK)
-            return fail(st, r);
-    }
-    return 0;
-}
-
-static long long derivative_rows(const poe_model *m, poe_data *d, int N, const double *q,
-                                 const double *qd, const double *qdd, double *dtau_dq,
-                                 double *dtau_dqd, double *dtau_dqdd)
-{
-    const int n = m->n;
-    const double *in[3];
-    long long e;
-    int r;
-    in[0] = q;
-    in[1] = qd;
-    in[2] = qdd;
-    for (r = 0; r < N; ++r) {
-        const size_t o = (size_t)r * n, oo = (size_t)r * n * n;
-        poe_status st;
-        if ((e = check_row(in, 3, n, r)) != 0)
-            return e;
-        st = poe_rnea_derivatives(m, d, q + o, qd + o, qdd + o, dtau_dq + oo, dtau_dqd + oo,
-                                  dtau_dqdd + oo);
-        if (st != POE_OK)
-            return fail(st, r);
-    }
-    return 0;
-}
-
-static long long crba_rows(const poe_model *m, poe_data *d, int N, const double *q, double *M)
-{
-    const int n = m->n;
-    long long e;
-    int r;
-    for (r = 0; r < N; ++r) {
-        poe_status st;
-        if ((e = check_row(&q, 1, n, r)) != 0)
-            return e;
-        if ((st = poe_crba(m, d, q + (size_t)r * n, M + (size_t)r * n * n)) != POE_OK)
-            return fail(st, r);
-    }
-    return 0;
-}
-
-static long long aba_rows(const poe_model *m, poe_data *d, int N, const double *q,
-                          const double *qd, const double *tau, double *qdd)
-{
-    const int n = m->n;
-    const double *in[3];
-    long long e;
-    int r;
-    in[0] = q;
-    in[1] = qd;
-    in[2] = tau;
-    for (r = 0; r < N; ++r) {
-        const size_t o = (size_t)r * n;
-        poe_status st;
-        if ((e = check_row(in, 3, n, r)) != 0)
-            return e;
-        if ((st = poe_aba(m, d, q + o, qd + o, tau + o, qdd + o)) != POE_OK)
-            return fail(st, r);
-    }
-    return 0;
+    const rows_io x = {{q, qd, qdd}, {tau, NULL, NULL}};
+    return rows(RNEA, m, d, &x, r0, N);
 }
 
 /* Pose of a frame fixed on link `link` (-1: the base) at `offset` in that
@@ -148,7 +95,7 @@ static long long pose_rows(const poe_model *m, poe_data *d, int N, const double 
     for (r = 0; r < N; ++r) {
         poe_transform T;
         poe_status st;
-        if ((e = check_row(&q, 1, n, r)) != 0)
+        if ((e = check_row(q, NULL, NULL, n, r)) != 0)
             return e;
         if (link < 0) {
             T = *offset;
@@ -200,7 +147,7 @@ static long long jacobian_rows(const poe_model *m, poe_data *d, int N, const dou
     for (r = 0; r < N; ++r) {
         double *Jr = J + (size_t)r * 6 * n;
         poe_status st;
-        if ((e = check_row(&q, 1, n, r)) != 0)
+        if ((e = check_row(q, NULL, NULL, n, r)) != 0)
             return e;
         if (link < 0) {
             memset(Jr, 0, sizeof(double) * 6 * (size_t)n);
@@ -228,34 +175,39 @@ static long long jacobian_rows(const poe_model *m, poe_data *d, int N, const dou
 long long poepy_rnea(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
                      const double *qd, const double *qdd, double *tau)
 {
+    const rows_io x = {{q, qd, qdd}, {tau, NULL, NULL}};
     if (N < 2) /* one state (or none): poe_rnea */
-        LOCKED(l, rnea_rows(m, d, 0, N, q, qd, qdd, tau));
+        LOCKED(l, rows(RNEA, m, d, &x, 0, N));
     LOCKED(l, glue_rnea_batch(l, m, d, N, q, qd, qdd, tau));
 }
 
 long long poepy_gravity_torque(poepy_lock *l, const poe_model *m, poe_data *d, int N,
                                const double *q, double *tau)
 {
-    LOCKED(l, gravity_rows(m, d, N, q, tau));
+    const rows_io x = {{q, NULL, NULL}, {tau, NULL, NULL}};
+    LOCKED(l, rows(GRAVITY, m, d, &x, 0, N));
 }
 
 long long poepy_rnea_derivatives(poepy_lock *l, const poe_model *m, poe_data *d, int N,
                                  const double *q, const double *qd, const double *qdd,
                                  double *dtau_dq, double *dtau_dqd, double *dtau_dqdd)
 {
-    LOCKED(l, derivative_rows(m, d, N, q, qd, qdd, dtau_dq, dtau_dqd, dtau_dqdd));
+    const rows_io x = {{q, qd, qdd}, {dtau_dq, dtau_dqd, dtau_dqdd}};
+    LOCKED(l, rows(DERIVATIVES, m, d, &x, 0, N));
 }
 
 long long poepy_crba(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
                      double *M)
 {
-    LOCKED(l, crba_rows(m, d, N, q, M));
+    const rows_io x = {{q, NULL, NULL}, {M, NULL, NULL}};
+    LOCKED(l, rows(CRBA, m, d, &x, 0, N));
 }
 
 long long poepy_aba(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
                     const double *qd, const double *tau, double *qdd)
 {
-    LOCKED(l, aba_rows(m, d, N, q, qd, tau, qdd));
+    const rows_io x = {{q, qd, tau}, {qdd, NULL, NULL}};
+    LOCKED(l, rows(ABA, m, d, &x, 0, N));
 }
 
 long long poepy_frame_pose(poepy_lock *l, const poe_model *m, poe_data *d, int N,

@@ -1,28 +1,7 @@
-"""Motion primitives: principal components of optimized motions, and the
-blend of them a problem file starts from ([initial] primitives).
-
-The paper's outlook: optimized motions as primitives of a motion vocabulary.
-From the converged cases of a sweep data set (poe.dataset), each motion's
-control points P (m, n) are taken relative to the straight line from its
-start to its goal,
-
-    R = P - L(q_start, q_end),     L_i = q_start + f_i (q_end - q_start),
-
-(f_i the straight-line blend of the initial guess: 0 on the rows tied to the
-start, 1 on those tied to the end), and the residuals R, flattened, are
-decomposed by the SVD: R ≈ mean + Σ_k w_k V_k. Alignment in time needs no
-warping: the B-spline basis is clamped on [0, 1] (t / T), so a control point
-is at the same fraction of the motion whatever its duration. The joints
-are not rescaled by (q_end - q_start): joints whose start and goal agree
-(the weightlifter's elbow) would divide by zero; the residuals are in rad.
-
-A problem file starts from a blend with `[initial] primitives = "FILE.npz"`
-and the blend weights `w` given (`weights = [...]`) or, by default, fitted:
-a least-squares polynomial in the sweep's numeric parameters (quadratic
-when the training cases allow it) maps each case's parameters to its
-weights, and the problem's own values at those keys (e.g. its
-payload.mass and trajectory.duration) give its weights. docs/sweeps.md.
-"""
+"""The model of motion primitives (poe.primitives has the method): the
+principal components of optimized control points relative to the
+start-to-goal line, their weights regressed on a sweep's parameters, and
+the blend a problem file starts from ([initial] primitives)."""
 from __future__ import annotations
 
 import math

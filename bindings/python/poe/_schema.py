@@ -7,13 +7,10 @@ Defaults the C optimizer has come from its defaults functions
 (poe_opt_problem_defaults, poe_opt_options_defaults; _cproblem.defaults);
 the others are the file format's own, stated here.
 
->>> key("trajectory", "degree").kind, key("start", "q").per_joint
-('integer', True)
->>> spec = {"trajectory": {"duration": 1.5}, "start": {"q": {"knee": -0.25}}}
->>> set_key(spec, "start.q.hip", 1.3, ("ankle", "knee", "hip"))
->>> set_key(spec, "trajectory.duration", 2.0)
->>> spec["start"]["q"], get_key(spec, "trajectory.duration")
-({'knee': -0.25, 'hip': 1.3}, 2.0)
+>>> key("trajectory", "degree").kind, key("start", "q").per_joint, FILE_KEYS
+('integer', True, ('model.urdf', 'initial.primitives'))
+>>> get_key({"goal": {"q": [0.5, -1.0]}}, "goal.q.knee", ("hip", "knee"))
+-1.0
 """
 from __future__ import annotations
 
