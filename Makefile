@@ -274,8 +274,8 @@ FA_BUILD := build/float-accuracy
 float-accuracy:
 	@$(MAKE) -s --no-print-directory BUILD=$(FA_BUILD)/double FLOAT=0 $(FA_BUILD)/double/float_accuracy
 	@$(MAKE) -s --no-print-directory BUILD=$(FA_BUILD)/float FLOAT=1 $(FA_BUILD)/float/float_accuracy
-	python3 bench/float_accuracy.py $(FA_BUILD)/double/float_accuracy $(FA_BUILD)/float/float_accuracy \
-	  $(FA_BUILD)
+	python3 -m bench.float_accuracy $(FA_BUILD)/double/float_accuracy \
+	  $(FA_BUILD)/float/float_accuracy $(FA_BUILD)
 $(BUILD)/float_accuracy: bench/float_accuracy.c tests/golden.h examples/servo/path.h $(BUILD)/libpoe.a
 	$(CC) $(CPPFLAGS_POE) -Itests -Iexamples $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
 

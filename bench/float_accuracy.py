@@ -21,7 +21,7 @@ median over the states. The B-spline's: max |x - X| over the joints,
 divided by max |X| over the whole motion (qd and qdd are zero at its
 ends).
 
-Usage: python3 bench/float_accuracy.py DOUBLE_PROGRAM FLOAT_PROGRAM OUTDIR
+Usage: python3 -m bench.float_accuracy DOUBLE_PROGRAM FLOAT_PROGRAM OUTDIR
 """
 from __future__ import annotations
 
@@ -33,8 +33,7 @@ from typing import Callable, Dict, List, Tuple
 import numpy as np
 import pinocchio as pin
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
-import make_golden  # noqa: E402  (the Pinocchio -> poe model conversion)
+from tools import make_golden  # the Pinocchio -> poe model conversion
 
 SEED = 20270101
 STATES = 10000
