@@ -280,7 +280,7 @@ def section(r: dict) -> str:
         build_rows.append((name, f"{t * us:.3f} µs / state", f"{ratio:.2f}",
                            f"{r['t_loop'] / t:.1f}"))
     builds = ("\n\nThe batch form in each build this CPU runs (the default is the last), and row by\n"
-              "row as before `poe_rnea_lanes` (`poepy_set_batch_isa`; the same alternating method;\n"
+              "row, one `poe_rnea` each (`poepy_set_batch_isa`; the same alternating method;\n"
               "the last column is a ratio of medians, the Python loop's above over this time):\n\n"
               + "\n".join("| " + " | ".join(row) + " |" for row in build_rows)
               if r["builds"] else "")

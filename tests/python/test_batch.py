@@ -135,7 +135,7 @@ def test_first_bad_row_is_reported(tree: poe.Model, threads: int, isa: int) -> N
 
 
 def test_row_by_row_equals_single_calls(tree: poe.Model) -> None:
-    """poepy_set_batch_isa(-1): the loop of poe_rnea calls (as before
+    """poepy_set_batch_isa(-1): the loop of poe_rnea calls (no
     poe_rnea_lanes), for benchmarks: bit for bit the single calls."""
     q, qd, qdd = states(tree.nq, 50, 6)
     try:

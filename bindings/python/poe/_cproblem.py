@@ -17,7 +17,8 @@ from ._geometry import store_transform
 from ._model import Model
 from ._poe_cffi import ffi, lib
 
-__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "CProblem", "defaults", "mark_passive", "passive"]
+__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "CProblem", "Outcome", "defaults",
+           "mark_passive", "passive", "require"]
 
 Array = NDArray[np.float64]
 _DOUBLES = ffi.typeof("double[]")

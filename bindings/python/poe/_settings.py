@@ -103,8 +103,8 @@ class Options:
 
 @dataclass
 class Settings:
-    """Everything a problem file sets, checked (see docs/problems.md)."""
-    passive: List[int]
+    """Everything a problem file sets, checked (see docs/problems.md); its
+    passive joints are marked on the model (_cproblem.passive)."""
     degree: int
     control_points: int
     free_start: bool
@@ -268,8 +268,8 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
                                       for b in bounds)
     target = r.get("cost", "terminal_target")
     s = Settings(
-        passive=passive, degree=degree, control_points=control_points, free_start=free_start,
-        free_end=free_end, q_start=q_start, q_end=q_end, locked=locked, integrated=integrated,
+        degree=degree, control_points=control_points, free_start=free_start, free_end=free_end,
+        q_start=q_start, q_end=q_end, locked=locked, integrated=integrated,
         flight_steps=flight_steps, rest_start=bool(r.get("trajectory", "rest_start")),
         rest_end=bool(r.get("trajectory", "rest_end")), start_velocity=velocities[0],
         end_velocity=velocities[1], duration=duration, duration_min=duration_min,
