@@ -11,7 +11,7 @@
 #include <sched.h>
 #include <signal.h>
 #include <stdlib.h>
-#include "internal.h"
+#include "poepy_internal.h"
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(POEPY_NO_AVX2)
 #define POEPY_X86 1 /* as lanes_avx2.c and lanes_avx512.c */

@@ -1,5 +1,5 @@
 /* The drive terms of poe/actuator.h along N states. */
-#include "internal.h"
+#include "poepy_internal.h"
 
 poe_status poepy_drive_torque(const poe_actuators *a, int n, int N, const double *qd,
                               const double *qdd, double *tau)

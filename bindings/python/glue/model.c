@@ -1,6 +1,6 @@
 /* A Model's lock, and the changes Python makes to a model under it. */
 #include <stdlib.h>
-#include "internal.h"
+#include "poepy_internal.h"
 
 poepy_lock *poepy_lock_new(void)
 {

@@ -2,7 +2,7 @@
  * their entry points, each under the Model's lock. */
 #include <math.h>
 #include <string.h>
-#include "internal.h"
+#include "poepy_internal.h"
 
 long long glue_code(poe_status st, int arg, int row, int col)
 {

@@ -1,6 +1,6 @@
 /* Sampling a B-spline over [0, T], and the effort under the Model's lock. */
 #include <math.h>
-#include "internal.h"
+#include "poepy_internal.h"
 
 poe_status poepy_spline_sample(const poe_bspline *b, const double *P, int n, double T, int N,
                                const double *t, double *q, double *qd, double *qdd,

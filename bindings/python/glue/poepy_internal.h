@@ -1,4 +1,4 @@
-/* internal.h - what the glue's files share (not read by cffi). */
+/* poepy_internal.h - what the glue's files share (not read by cffi). */
 #ifndef POEPY_INTERNAL_H
 #define POEPY_INTERNAL_H
 
