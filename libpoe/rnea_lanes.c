@@ -6,6 +6,7 @@
  * to rounding; where the compiler contracts a * b + c into a fused
  * multiply-add they can differ in the last bits. */
 #include "poe/rnea_lanes.h"
+#include "internal.h"
 #include "lie.h"
 
 #define L POE_LANES
@@ -27,7 +28,7 @@ static int joint_kind(const poe_real S[6])
 }
 
 /* sin q and cos q for every lane. In double, a polynomial that the compiler
- * vectorizes (libm's sin and cos are scalar calls, and were half of the
+ * vectorizes (libm's sin and cos are scalar calls, which would take half of the
  * time): q reduced to r in [-pi/4, pi/4] by the nearest multiple n pi/2 of
  * q, in two rounds of pi/2 split in 33-bit parts (exact products for |n| <
  * 2^20), then the kernels of fdlibm (musl's __sin, __cos), whose error is
@@ -314,7 +315,7 @@ poe_status poe_rnea_lanes(const poe_model *m, poe_lanes_data *d, int count, cons
     int n, i, k, l, far = 0;
     if (!m || !d || !q || !qd || !qdd || !tau)
         return POE_ERR_NULL;
-    if ((st = model_check_topology(m)) != POE_OK)
+    if ((st = poei_check_topology(m)) != POE_OK)
         return st;
     if (count < 1 || count > L)
         return POE_ERR_SIZE;

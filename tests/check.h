@@ -10,9 +10,17 @@
 #include "poe/poe.h"
 
 #ifdef POE_FLOAT
-#define TOL_GOLDEN 2e-3   /* against Pinocchio's double results, relative */
-#define TOL_FD 2e-2       /* analytic derivative against central differences */
-#define TOL_ID 1e-4       /* algebraic identities */
+/* From the float accuracy table of docs/testing.md (make float-accuracy:
+ * the float build against the double build over 10000 random states):
+ * TOL_GOLDEN about twice its largest error on the tests' models (ABA on
+ * the planar 5R, 4.4e-4); TOL_ID twice the largest of one RNEA, derivative
+ * or CRBA result (1.5e-5), since an identity compares two; TOL_FD the
+ * rounding of a central difference, RNEA's error (at most 2.4e-6 of
+ * max |tau|) over FD_STEP, 8e-4 of max |tau|, with room where the
+ * derivative is small next to tau. */
+#define TOL_GOLDEN 1e-3   /* against Pinocchio's double results, relative */
+#define TOL_FD 5e-3       /* analytic derivative against central differences */
+#define TOL_ID 3e-5       /* algebraic identities */
 #define FD_STEP 3e-3
 #else
 #define TOL_GOLDEN 1e-10
@@ -99,6 +107,55 @@ static inline void rng_fill(rng *r, poe_real *x, int count, double scale)
     int k;
     for (k = 0; k < count; ++k)
         x[k] = (poe_real)(scale * rng_uniform(r));
+}
+
+/* One input of the calls that check_nonfinite poisons: count values at x. */
+typedef struct nonfinite_case {
+    const char *what;
+    poe_real *x;
+    int count;
+    poe_status (*call)(void); /* on the file's inputs, x among them */
+    int flags;
+} nonfinite_case;
+#define NONFINITE_INF_OK 1 /* +-Inf is a value here (a missing limit) */
+#define NONFINITE_LOWER 2  /* a 3x3 of which only the lower triangle is read */
+
+/* NaN, +Inf and -Inf in turn in each value of each case's input, one at a
+ * time, after reset(r, inputs) made every input valid again: the call must return
+ * POE_OK on the valid inputs and POE_ERR_NONFINITE on the poisoned ones
+ * (where Inf is a value, accept it or refuse it as POE_ERR_LIMITS, never
+ * turn it into a NaN result). */
+static inline void check_nonfinite(const nonfinite_case *cases, int ncases,
+                                   void (*reset)(rng *, void *), void *inputs, rng *r)
+{
+    const poe_real bad[3] = {(poe_real)NAN, (poe_real)INFINITY, (poe_real)-INFINITY};
+    int c, k, v, tried = 0, wrong = 0;
+    for (c = 0; c < ncases; ++c) {
+        const nonfinite_case *cs = &cases[c];
+        for (k = 0; k < cs->count; ++k)
+            for (v = 0; v < 3 && !(cs->flags & NONFINITE_LOWER && k % 3 > k / 3); ++v) {
+                poe_status st;
+                poe_real keep;
+                reset(r, inputs);
+                check_status(cs->call(), POE_OK, cs->what); /* valid as set */
+                keep = cs->x[k];
+                cs->x[k] = bad[v];
+                st = cs->call();
+                ++tried;
+                if (cs->flags & NONFINITE_INF_OK && v > 0) {
+                    check_true(st == POE_OK || st == POE_ERR_LIMITS || st == POE_ERR_NONFINITE,
+                               "%s[%d] = %g: status %s", cs->what, k, (double)bad[v],
+                               poe_status_string(st));
+                } else if (st != POE_ERR_NONFINITE) {
+                    ++wrong;
+                    check_true(0, "%s[%d] = %g: status %s, want %s", cs->what, k,
+                               (double)bad[v], poe_status_string(st),
+                               poe_status_string(POE_ERR_NONFINITE));
+                }
+                cs->x[k] = keep;
+            }
+    }
+    check_true(wrong == 0, "NaN and Inf in %d inputs: %d not refused as non-finite", tried, wrong);
 }
 
 #endif

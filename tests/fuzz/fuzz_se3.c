@@ -31,8 +31,11 @@ static void read_matrix(fz *f, poe_real R[9])
     for (k = 0; k < 3; ++k)
         n[k] = (double)w[k];
     nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (!(nn > 0) || !isfinite(nn))
-        n[0] = 1, n[1] = n[2] = 0, nn = 1;
+    if (!(nn > 0) || !isfinite(nn)) {
+        n[0] = 1;
+        n[1] = n[2] = 0;
+        nn = 1;
+    }
     for (k = 0; k < 3; ++k)
         n[k] /= nn;
     if (form == 1) { /* pi - delta, delta from 0 to about 0.1, or negative */
@@ -156,7 +159,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (st == POE_OK) {
         st = poe_transform_from_matrix(H, &U);
         FUZZ_STATUS(st, "poe_transform_from_matrix");
-        /* NONFINITE: entries whose sum overflows are refused (lie.h, all_finite) */
+        /* NONFINITE: entries whose sum overflows are refused (internal.h, poei_all_finite) */
         FUZZ_CHECK(st == POE_ERR_NONFINITE || (st == POE_OK && memcmp(&U, &T, sizeof U) == 0),
                    "matrix round trip");
     }

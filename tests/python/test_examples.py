@@ -1,4 +1,4 @@
-"""The examples of issue 5/8 at reduced size: the diver (passive joints
+"""The paper's further examples at reduced size: the diver (passive joints
 integrated), the humanoid (a tree), and the forward-simulation check of the
 diver and the weightlifter: the planned torques played back open loop by an
 independent integration (ABA, RK4) reproduce the planned motion.
@@ -11,7 +11,6 @@ with a 62.5 us step, within 0.01 rad.
 """
 from __future__ import annotations
 
-import sys
 import tomllib
 from pathlib import Path
 
@@ -22,7 +21,6 @@ from conftest import import_pinocchio
 
 ROOT = Path(__file__).resolve().parents[2]
 PROBLEMS = ROOT / "data" / "problems"
-sys.path.insert(0, str(ROOT / "tools"))
 
 
 def reduced(name: str, **changes: dict) -> poe.Problem:
@@ -34,7 +32,7 @@ def reduced(name: str, **changes: dict) -> poe.Problem:
 
 def test_diver_somersaults_with_zero_passive_torque() -> None:
     import_pinocchio()
-    import make_golden_motions as mgm  # Pinocchio's RNEA, joints mapped by name
+    from tools import make_golden_motions as mgm  # Pinocchio's RNEA, joints mapped by name
     problem = reduced("diver", trajectory={"control_points": 10})
     r = problem.solve()
     assert r.success, r.status
@@ -50,7 +48,7 @@ def test_diver_somersaults_with_zero_passive_torque() -> None:
     np.testing.assert_allclose(tau[:, ~passive], r.tau[:, ~passive], atol=1e-8)
     # the start is the takeoff state of the file
     np.testing.assert_allclose(r.qd[0, passive], [1.0, 5.0, 4.0], atol=1e-12)
-    v = problem.verify(r)
+    v = problem.playback.verify(r)
     assert v["final_deviation"][pitch] < 0.05, v["final_deviation"]
     assert v["max_deviation"].max() < 0.1, v["max_deviation"]
 
@@ -58,7 +56,7 @@ def test_diver_somersaults_with_zero_passive_torque() -> None:
 def test_weightlifter_plan_replays() -> None:
     problem = poe.Problem.from_toml(PROBLEMS / "weightlifter.toml")
     r = problem.solve()
-    v = problem.verify(r, dt=6.25e-5)
+    v = problem.playback.verify(r, dt=6.25e-5)
     assert v["max_deviation"].max() < 0.01, v["max_deviation"]
 
 
@@ -72,7 +70,7 @@ def test_humanoid_tree_lifts_the_dumbbell() -> None:
     np.testing.assert_allclose(r.q[-1], problem.q_end, atol=1e-12)
     t = np.linspace(0.0, r.duration, 10 * 19 + 1)  # 10x the check times
     q, qd, qdd = r.spline().sample(t)
-    tau = problem.torque(q, qd, qdd, r.payload)
+    tau = problem.playback.torque(q, qd, qdd, r.payload)
     assert (q >= m.lower - 1e-9).all() and (q <= m.upper + 1e-9).all()
     assert (np.abs(qd) <= 1.01 * m.velocity_limit).all()
     assert (np.abs(tau) <= 1.01 * m.effort_limit).all()
