@@ -69,6 +69,18 @@ camel.urdf
     ("object_grasp_b"): the loop that a problem's [closed_chain] closes.
     Zero angles: both arms straight up.
 
+planar2r.urdf, planar3r.urdf
+    Two planar arms for minimum-effort benchmarks in the vertical plane
+    (joints about y, motion in the x-z plane), of an electric arm's
+    proportions [E]: links as uniform rods (inertia m l^2 / 12 about the
+    centre, a tenth of it about the rod's axis) and a payload at the tip,
+    a 1 kg sphere of radius 0.05 m (inertia 2/5 m r^2). 2R: 0.6 and 0.5 m,
+    4 and 3 kg, torque limits 80 and 40 N m; 3R: 0.5, 0.4 and 0.3 m, 4, 3
+    and 2 kg, 80, 40 and 20 N m (above what holding the arm horizontal
+    needs: 48 and 12 N m for the 2R, 63, 24 and 5.9 N m for the 3R). Joint limits +-3.5 rad
+    (the shoulder may swing past upright), speeds 6 rad/s. Zero angles:
+    hanging straight down.
+
 Usage: python3 tools/make_models.py [OUTDIR]   (default data/models)
 """
 from __future__ import annotations
@@ -318,6 +330,28 @@ def puma762() -> ET.Element:
     return robot
 
 
+def planar_arm(name: str, rods: list[tuple[float, float, float]]) -> ET.Element:
+    """A serial arm of uniform rods (length [m], mass [kg], torque limit
+    [N m]) hanging along -z from joints about y, a 1 kg sphere at the tip."""
+    robot = ET.Element("robot", name=name)
+    ET.SubElement(robot, "link", name="base")
+    parent, at = "base", 0.0
+    for k, (length, mass, effort) in enumerate(rods, 1):
+        link = f"link{k}"
+        body = ET.SubElement(robot, "link", name=link)
+        rod = mass * length**2 / 12
+        inertial(body, mass, (0, 0, -length / 2), rod, rod, rod / 10)
+        joint(robot, f"joint{k}", "revolute", parent, link, (0, 0, -at if at else 0.0),
+              axis=(0, 1, 0),
+              limit=(-3.5, 3.5, 6.0, effort))
+        parent, at = link, length
+    tip = ET.SubElement(robot, "link", name="tip")
+    ball = 2 / 5 * 1.0 * 0.05**2
+    inertial(tip, 1.0, (0, 0, 0), ball, ball, ball)
+    joint(robot, "tip_mount", "fixed", parent, "tip", (0, 0, -at))
+    return robot
+
+
 def main() -> None:
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "data/models")
     out.mkdir(parents=True, exist_ok=True)
@@ -336,6 +370,18 @@ def main() -> None:
     write(puma762(), out / "puma762.urdf",
           "Puma 762-class arm: Riley's 762 geometry, Puma 560 inertias scaled by 1.45 "
           "(see tools/make_models.py for every source and estimate).")
+    write(planar_arm("planar2r", [(0.6, 4.0, 30.0), (0.5, 3.0, 15.0)]), out / "planar2r.urdf",
+          "Planar 2R arm in the vertical plane, uniform rods and a 1 kg tip payload "
+          "(see tools/make_models.py).")
+    write(planar_arm("planar3r", [(0.5, 4.0, 40.0), (0.4, 3.0, 20.0), (0.3, 2.0, 8.0)]),
+          out / "planar3r.urdf",
+          "Planar 3R arm in the vertical plane, uniform rods and a 1 kg tip payload "
+          "(see tools/make_models.py).")
+    write(planar_arm("planar5r", [(0.4, 3.0, 50.0), (0.35, 2.5, 25.0), (0.3, 2.0, 12.0),
+                                  (0.25, 1.5, 6.0), (0.2, 1.0, 3.0)]),
+          out / "planar5r.urdf",
+          "Planar 5R arm in the vertical plane, uniform rods and a 1 kg tip payload "
+          "(see tools/make_models.py).")
 
 
 if __name__ == "__main__":
