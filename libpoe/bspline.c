@@ -1,6 +1,7 @@
 /* B-spline basis functions and their derivatives by the Cox-de Boor
- * recursion: Piegl & Tiller, "The NURBS Book" (2nd ed.), algorithms A2.1
- * (FindSpan) and A2.3 (DersBasisFuns). */
+ * recursion, and knot insertion: Piegl & Tiller, "The NURBS Book" (2nd
+ * ed.), algorithms A2.1 (FindSpan), A2.3 (DersBasisFuns) and A5.1
+ * (CurveKnotIns, Boehm's algorithm). */
 #include "poe/bspline.h"
 #include "internal.h"
 
@@ -225,4 +226,111 @@ poe_status poe_bspline_eval(const poe_bspline *b, const poe_real *P, int n, poe_
         if (out[k] && !poei_all_finite(out[k], n))
             return POE_ERR_NONFINITE;
     return POE_OK;
+}
+
+/* Boehm's insertion in place: P holds m + 1 rows, the last one free, and
+ * becomes Q; U (m + p + 2 values) gains u after knots[k]. Descending, each
+ * Q_i reads P_i and P_{i-1} before either is overwritten. */
+static void insert_in_place(poe_real *U, int p, int m, poe_real *P, int n, poe_real u, int k,
+                            int s)
+{
+    int i, j;
+    for (i = m; i > k - s; --i) /* Q_i = P_{i-1} after the affected points */
+        for (j = 0; j < n; ++j)
+            P[i * n + j] = P[(i - 1) * n + j];
+    for (i = k - s; i > k - p; --i) { /* the p - s affected points */
+        const poe_real a = (u - U[i]) / (U[i + p] - U[i]);
+        for (j = 0; j < n; ++j)
+            P[i * n + j] = a * P[i * n + j] + (1 - a) * P[(i - 1) * n + j];
+    }
+    for (i = m + p + 1; i > k + 1; --i)
+        U[i] = U[i - 1];
+    U[k + 1] = u;
+}
+
+/* The span k of u (knots[k] <= u < knots[k + 1]) and its multiplicity s. */
+static int span_of(const poe_bspline *b, poe_real u, int *s)
+{
+    const int k = find_span(b, u);
+    int i = k;
+    while (i >= 0 && b->knots[i] == u)
+        --i;
+    *s = k - i;
+    return k;
+}
+
+static poe_status insertion_args(const poe_bspline *b, const poe_real *P, int n,
+                                 const poe_bspline *out, const poe_real *Q)
+{
+    poe_status st;
+    if (!P || !out || !Q)
+        return POE_ERR_NULL;
+    if ((st = poe_bspline_check(b)) != POE_OK)
+        return st;
+    if (n < 1 || n > POE_MAX_JOINTS)
+        return POE_ERR_SIZE;
+    return poei_all_finite(P, b->m * n) ? POE_OK : POE_ERR_NONFINITE;
+}
+
+static void copy_rows(poe_real *Q, const poe_real *P, int count)
+{
+    int k;
+    if (Q != P)
+        for (k = 0; k < count; ++k)
+            Q[k] = P[k];
+}
+
+poe_status poe_bspline_insert_knot(const poe_bspline *b, const poe_real *P, int n, poe_real u,
+                                   poe_bspline *out, poe_real *Q)
+{
+    poe_real U[POE_MAX_KNOTS + 1];
+    poe_status st;
+    int k, s, i;
+    if ((st = insertion_args(b, P, n, out, Q)) != POE_OK)
+        return st;
+    if (!isfinite(u))
+        return POE_ERR_NONFINITE;
+    if (!(u > b->knots[b->degree] && u < b->knots[b->m]))
+        return POE_ERR_ARGUMENT;
+    if (b->m + 1 > POE_MAX_CONTROL_POINTS)
+        return POE_ERR_SIZE;
+    k = span_of(b, u, &s);
+    if (s >= b->degree) /* a knot of multiplicity p + 1 inside would cut the curve */
+        return POE_ERR_KNOTS;
+    for (i = 0; i < b->m + b->degree + 1; ++i)
+        U[i] = b->knots[i];
+    copy_rows(Q, P, b->m * n);
+    insert_in_place(U, b->degree, b->m, Q, n, u, k, s);
+    return poe_bspline_init(out, b->degree, b->m + 1, U);
+}
+
+poe_status poe_bspline_subdivide(const poe_bspline *b, const poe_real *P, int n, int parts,
+                                 poe_bspline *out, poe_real *Q)
+{
+    poe_real U[POE_MAX_KNOTS];
+    poe_status st;
+    int spans = 0, k, m, i;
+    if ((st = insertion_args(b, P, n, out, Q)) != POE_OK)
+        return st;
+    if (parts < 1)
+        return POE_ERR_ARGUMENT;
+    for (k = b->degree; k < b->m; ++k)
+        spans += b->knots[k + 1] > b->knots[k];
+    if (b->m + (parts - 1) * spans > POE_MAX_CONTROL_POINTS)
+        return POE_ERR_SIZE;
+    m = b->m;
+    for (i = 0; i < m + b->degree + 1; ++i)
+        U[i] = b->knots[i];
+    copy_rows(Q, P, m * n);
+    /* from the last span down, so that the spans still to split keep
+     * their indices; inside one, its new knots in increasing order */
+    for (k = b->m - 1; k >= b->degree; --k) {
+        const poe_real u0 = b->knots[k], h = b->knots[k + 1] - u0;
+        if (!(h > 0))
+            continue;
+        for (i = 1; i < parts; ++i) /* each u strictly inside: multiplicity 0 */
+            insert_in_place(U, b->degree, m++, Q, n, u0 + h * (poe_real)i / (poe_real)parts,
+                            k + i - 1, 0);
+    }
+    return poe_bspline_init(out, b->degree, m, U);
 }

@@ -1,6 +1,7 @@
 /* B-spline bases (bspline.c): partition of unity, the basis against a
  * direct evaluation of the Cox-de Boor recursion on uniform and random
- * knots, derivatives against central differences, bad input, the size
+ * knots, derivatives against central differences, knot insertion and
+ * subdivision (the same curves on a dense grid), bad input, the size
  * limits, and NaN and Inf in every input. */
 #include "check.h"
 
@@ -100,6 +101,121 @@ static void check_basis(rng *r, const poe_bspline *b)
     }
 }
 
+/* max over a dense grid of the domain of |d^k (curves b, P) - d^k (curves
+ * c, Q)| for k = 0..3, relative to the largest |d^k| of the first: 0 to
+ * rounding when both are the same curves. */
+static double curve_difference(const poe_bspline *b, const poe_real *P, const poe_bspline *c,
+                               const poe_real *Q, int n)
+{
+    poe_real t0, t1, c0, c1, a[4][3], z[4][3];
+    double scale[4] = {1, 1, 1, 1}, diff[4] = {0, 0, 0, 0}, worst = 0;
+    int s, k, j;
+    poe_bspline_domain(b, &t0, &t1);
+    poe_bspline_domain(c, &c0, &c1); /* the same to rounding */
+    for (s = 0; s <= 2000; ++s) {
+        const poe_real t = fmin(fmax(t0 + (t1 - t0) * (poe_real)s / 2000, c0), c1);
+        check_status(poe_bspline_eval(b, P, n, t, a[0], a[1], a[2], a[3]), POE_OK, "eval b");
+        check_status(poe_bspline_eval(c, Q, n, t, z[0], z[1], z[2], z[3]), POE_OK, "eval c");
+        for (k = 0; k < 4; ++k)
+            for (j = 0; j < n; ++j) {
+                scale[k] = fmax(scale[k], fabs((double)a[k][j]));
+                diff[k] = fmax(diff[k], fabs((double)(a[k][j] - z[k][j])));
+            }
+    }
+    for (k = 0; k < 4; ++k)
+        worst = fmax(worst, diff[k] / scale[k]);
+    return worst;
+}
+
+/* Boehm's insertion leaves the curves as they were (values and three
+ * derivatives on a dense grid), on random knots, at random places and at
+ * existing knots; subdividing a uniform basis gives the uniform basis of
+ * parts (m - p) spans with the same curves. */
+static void check_insertion(rng *r)
+{
+    poe_real P[POE_MAX_CONTROL_POINTS * 3], Q[POE_MAX_CONTROL_POINTS * 3];
+    poe_bspline b, c, u;
+    int p, k, parts, i;
+    for (p = 1; p <= POE_MAX_DEGREE; ++p)
+        for (k = 0; k < 4; ++k) {
+            poe_real t0, t1, x;
+            double worst;
+            random_knots(r, p, p + 5 + k, k != 1, &b);
+            rng_fill(r, P, b.m * 3, 1);
+            poe_bspline_domain(&b, &t0, &t1);
+            x = t0 + (t1 - t0) * (poe_real)(rng_uniform(r) + 1) / 2;
+            if (k == 3 && p > 1 && b.knots[p + 1] > t0 && b.knots[p + 1] < t1 &&
+                b.knots[p + 2] != b.knots[p + 1]) /* an existing simple interior knot */
+                x = b.knots[p + 1];
+            check_status(poe_bspline_insert_knot(&b, P, 3, x, &c, Q), POE_OK, "insert a knot");
+            check_true(c.m == b.m + 1, "insertion: %d control points, want %d", c.m, b.m + 1);
+            worst = curve_difference(&b, P, &c, Q, 3);
+            check_true(worst < TOL_ID * 1e3, "insertion (p = %d, u = %g): the curves differ by "
+                       "%.3g (relative)", p, (double)x, worst);
+            /* in place, into b itself */
+            for (i = 0; i < b.m * 3; ++i)
+                Q[i] = P[i];
+            c = b;
+            check_status(poe_bspline_insert_knot(&c, Q, 3, x, &c, Q), POE_OK, "in place");
+            worst = curve_difference(&b, P, &c, Q, 3);
+            check_true(worst < TOL_ID * 1e3, "insertion in place: %.3g", worst);
+        }
+    for (p = 1; p <= POE_MAX_DEGREE; ++p)
+        for (parts = 1; parts <= 3; ++parts) {
+            const int m = p + 4;
+            double worst = 0;
+            poe_bspline_uniform(&b, p, m, 0, 1);
+            rng_fill(r, P, m * 3, 1);
+            check_status(poe_bspline_subdivide(&b, P, 3, parts, &c, Q), POE_OK, "subdivide");
+            check_true(c.m == parts * (m - p) + p, "subdivide into %d: %d control points, want %d",
+                       parts, c.m, parts * (m - p) + p);
+            poe_bspline_uniform(&u, p, c.m, 0, 1);
+            for (i = 0; i < c.m + p + 1; ++i)
+                worst = fmax(worst, fabs((double)(c.knots[i] - u.knots[i])));
+            check_true(worst < TOL_ID, "subdivided knots vs the uniform basis: %.3g", worst);
+            worst = curve_difference(&b, P, &u, Q, 3);
+            check_true(worst < TOL_ID * 1e3, "subdivided (p = %d, %d parts) on the uniform "
+                       "basis: the curves differ by %.3g", p, parts, worst);
+        }
+    random_knots(r, 3, 9, 1, &b); /* random spans, some empty, split in place */
+    rng_fill(r, P, b.m * 3, 1);
+    for (i = 0; i < b.m * 3; ++i)
+        Q[i] = P[i];
+    c = b;
+    check_status(poe_bspline_subdivide(&c, Q, 3, 2, &c, Q), POE_OK, "subdivide in place");
+    check_true(curve_difference(&b, P, &c, Q, 3) < TOL_ID * 1e3, "subdivided random knots");
+}
+
+static void check_insertion_errors(void)
+{
+    poe_real U[10] = {0, 0, 0, 0, (poe_real)0.5, (poe_real)0.5, 1, 1, 1, 1}, P[18] = {0},
+             Q[POE_MAX_CONTROL_POINTS * 3];
+    poe_bspline b, c;
+    poe_bspline_uniform(&b, 3, 6, 0, 1);
+    check_status(poe_bspline_insert_knot(&b, P, 3, 0, &c, Q), POE_ERR_ARGUMENT,
+                 "insert at the start of the domain");
+    check_status(poe_bspline_insert_knot(&b, P, 3, (poe_real)1.5, &c, Q), POE_ERR_ARGUMENT,
+                 "insert outside the domain");
+    check_status(poe_bspline_insert_knot(&b, P, 3, (poe_real)NAN, &c, Q), POE_ERR_NONFINITE,
+                 "insert NaN");
+    check_status(poe_bspline_insert_knot(&b, NULL, 3, (poe_real)0.5, &c, Q), POE_ERR_NULL,
+                 "insert without P");
+    check_status(poe_bspline_insert_knot(&b, P, 0, (poe_real)0.5, &c, Q), POE_ERR_SIZE,
+                 "insert into 0 curves");
+    check_status(poe_bspline_subdivide(&b, P, 3, 0, &c, Q), POE_ERR_ARGUMENT, "0 parts");
+    check_status(poe_bspline_subdivide(&b, P, 3, POE_MAX_CONTROL_POINTS, &c, Q), POE_ERR_SIZE,
+                 "subdivided beyond POE_MAX_CONTROL_POINTS");
+    poe_bspline_init(&b, 3, 6, U);
+    U[5] = (poe_real)0.5;
+    check_status(poe_bspline_insert_knot(&b, P, 3, (poe_real)0.5, &c, Q), POE_OK,
+                 "a knot of multiplicity 2 becomes 3 = p");
+    check_status(poe_bspline_insert_knot(&c, Q, 3, (poe_real)0.5, &c, Q), POE_ERR_KNOTS,
+                 "a knot of multiplicity p");
+    P[4] = (poe_real)INFINITY;
+    check_status(poe_bspline_insert_knot(&b, P, 3, (poe_real)0.25, &c, Q), POE_ERR_NONFINITE,
+                 "insert into an Inf control point");
+}
+
 static void check_errors(void)
 {
     poe_bspline b;
@@ -193,6 +309,8 @@ int main(void)
             check_basis(&r, &b);
         }
     }
+    check_insertion(&r);
+    check_insertion_errors();
     check_errors();
     check_size_limit();
     check_nonfinite_inputs(&r);

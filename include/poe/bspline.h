@@ -54,4 +54,24 @@ poe_status poe_bspline_basis(const poe_bspline *b, poe_real t, int nderiv, int *
 poe_status poe_bspline_eval(const poe_bspline *b, const poe_real *P, int n, poe_real t,
                             poe_real *q, poe_real *qd, poe_real *qdd, poe_real *qddd);
 
+/* Boehm's knot insertion (Piegl & Tiller, algorithm A5.1, one knot): the
+ * basis out of b's knots with u added (knots[p] < u < knots[m], its
+ * multiplicity in b below p) and the m + 1 control points Q (x n curves)
+ * of the same curves, sum_i B'_i(t) Q_i = sum_i B_i(t) P_i for every t:
+ * Q_i = a_i P_i + (1 - a_i) P_{i-1}, a_i = (u - u_i) / (u_{i+p} - u_i), on
+ * the p control points whose basis functions cover u, P moved up by one
+ * after them. Q may be P (in place) when it holds (m + 1) x n values, and
+ * out may be b. */
+poe_status poe_bspline_insert_knot(const poe_bspline *b, const poe_real *P, int n, poe_real u,
+                                   poe_bspline *out, poe_real *Q);
+
+/* Every nonempty knot span split into `parts` equal spans (parts - 1 knots
+ * inserted in each): the basis out and its control points Q (out->m x n,
+ * out->m = m + (parts - 1) x the number of spans) of the same curves. A
+ * clamped uniform basis stays one (to rounding): m - p spans become
+ * parts (m - p). Q may be P when it holds out->m x n values, and out may
+ * be b. POE_ERR_SIZE when out->m would exceed POE_MAX_CONTROL_POINTS. */
+poe_status poe_bspline_subdivide(const poe_bspline *b, const poe_real *P, int n, int parts,
+                                 poe_bspline *out, poe_real *Q);
+
 #endif
