@@ -225,6 +225,58 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why);
 poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, poe_real *x,
                          poe_opt_result *res, const char **why);
 
+/* Refinement (poe_opt_solve_refined): solve, split every knot span of the
+ * solution's B-splines at its midpoint (Boehm's knot insertion,
+ * poe_bspline_subdivide: m control points become 2 (m - p) + p, the basis
+ * stays clamped uniform and the motion is the same, so the finer problem
+ * starts at the coarser optimum's cost), solve again from there, and so on
+ * until the cost changes by less than tol (relative) from one level to the
+ * next, or the next level would have more than max_points control points. */
+typedef struct poe_opt_refinement {
+    double tol;         /* >= 0: |cost_k - cost_(k-1)| <= tol |cost_(k-1)| ends it */
+    int    max_points;  /* the most control points per joint, at least the problem's and
+                           at most POE_MAX_CONTROL_POINTS */
+} poe_opt_refinement;
+
+#define POE_OPT_MAX_LEVELS 8
+
+/* One level of a refined solve. */
+typedef struct poe_opt_level {
+    int    control_points;
+    int    status;              /* Ipopt's ApplicationReturnStatus */
+    double cost, initial_cost;  /* at the solution, and at the start (the coarser level's
+                                   solution on this level's basis) */
+    double effort, violation;
+    int    iterations;
+    double solve_time;          /* [s] */
+} poe_opt_level;
+
+typedef struct poe_opt_levels {
+    int           count;
+    int           converged;    /* 1: the last change was within tol */
+    poe_opt_level level[POE_OPT_MAX_LEVELS];
+} poe_opt_levels;
+
+/* The control points of the coarsest level that poe_opt_solve_refined
+ * starts from when the problem leaves the count to it (the problem file's
+ * control_points = "auto"): three levels where max_points allows,
+ * (max_points - p) / 4 knot spans, at least one; -1 for a degree that is
+ * not 3 or 5 or a max_points below degree + 1 (quintic: degree + 2). */
+int poe_opt_refine_start(int degree, int max_points);
+
+/* poe_opt_solve at pb's control points, then refined as above: each level
+ * warm-started from the last (the duration and the payload mass too, and
+ * the iterate clamped into its bounds first), until converged, or
+ * max_points, or a level whose status is not Solve_Succeeded or
+ * Solved_To_Acceptable_Level. x receives the last level's iterate: it holds
+ * poe_opt_num_variables of pb with r->max_points control points; res is the
+ * last level's result, with the initial cost and effort of the first level
+ * and the iterations and time of all; levels records each. Every path
+ * whose variables start from trajectory.initial (not the closed chain). */
+poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_options *o,
+                                 const poe_opt_refinement *r, poe_real *x, poe_opt_result *res,
+                                 poe_opt_levels *levels, const char **why);
+
 /* The trajectory of a solution x: control points P (m x n), the duration
  * and the payload mass (each may be NULL). */
 poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real *P,

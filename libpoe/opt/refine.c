@@ -1,0 +1,181 @@
+/* Refinement by knot insertion (poe/opt.h, poe_opt_solve_refined): a
+ * problem solved on a coarse B-spline, its solution moved exactly onto the
+ * basis with every span split in two (poe_bspline_subdivide), and solved
+ * again from there, level by level. Each level is poe_opt_solve on a copy
+ * of the problem with more control points and the last solution as its
+ * initial trajectory, duration and payload mass. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "nlp.h"
+
+/* m' = 2 (m - p) + p: each of the m - p spans of a clamped uniform basis
+ * in two. */
+static int finer(int degree, int m)
+{
+    return 2 * (m - degree) + degree;
+}
+
+int poe_opt_refine_start(int degree, int max_points)
+{
+    const int least = degree + 1 + (degree == 5);
+    int spans;
+    if ((degree != 3 && degree != 5) || max_points < least ||
+        max_points > POE_MAX_CONTROL_POINTS)
+        return -1;
+    spans = (max_points - degree) / 4;
+    return spans + degree < least ? least : spans + degree;
+}
+
+static int converged(const poe_opt_levels *lv, double tol)
+{
+    const double a = lv->level[lv->count - 2].cost, b = lv->level[lv->count - 1].cost;
+    return lv->count >= 2 && fabs(b - a) <= tol * fabs(a);
+}
+
+static int succeeded(int status)
+{
+    return status == 0 || status == 1;
+}
+
+/* The start of the next level: the solution x of cur clamped into its
+ * bounds (Ipopt may end a hair outside: bound_relax_factor), its control
+ * points on the subdivided basis as the trajectory variables *xi of the
+ * finer problem (allocated; the caller frees the last), its duration and
+ * payload mass. cur becomes the finer problem. */
+static poe_status next_level(poe_opt_problem *cur, const poe_real *x, poe_real **xi,
+                             const char **why)
+{
+    poe_real *Q = NULL;
+    poe_trajectory fine;
+    poe_bspline b;
+    poe_nlp *nlp = NULL;
+    double *xd = NULL, *bounds = NULL;
+    opt_view v;
+    poe_status st;
+    int k, nx = 0, ng = 0;
+    st = poei_opt_nlp_solution(cur, x, &nlp, &xd, &v);
+    if (st == POE_OK) {
+        nx = poe_nlp_num_variables(nlp);
+        ng = poe_nlp_num_constraints(nlp);
+        if (!(bounds = malloc(sizeof(double) * (size_t)(2 * (nx + ng) + 1))))
+            st = POE_ERR_SIZE;
+    }
+    if (st == POE_OK)
+        st = poe_nlp_bounds(nlp, bounds, bounds + nx, bounds + 2 * nx, bounds + 2 * nx + ng);
+    if (st == POE_OK) {
+        for (k = 0; k < nx; ++k)
+            xd[k] = fmin(fmax(xd[k], bounds[k]), bounds[nx + k]);
+        st = poei_opt_nlp_view(nlp, xd, &v);
+    }
+    if (st == POE_OK &&
+        !(Q = malloc(sizeof(poe_real) * (size_t)(finer(v.tr->basis.degree, v.tr->basis.m) *
+                                                  v.tr->n))))
+        st = POE_ERR_SIZE;
+    if (st == POE_OK)
+        st = poe_bspline_subdivide(&v.tr->basis, v.P, v.tr->n, 2, &b, Q);
+    fine = *v.tr; /* the same ends, rest and free flags; the finer uniform basis */
+    if (st == POE_OK)
+        st = poe_bspline_uniform(&fine.basis, b.degree, b.m, 0, 1);
+    free(*xi);
+    *xi = NULL;
+    if (st == POE_OK &&
+        !(*xi = malloc(sizeof(poe_real) * (size_t)(poe_trajectory_num_variables(&fine) + 1))))
+        st = POE_ERR_SIZE;
+    if (st == POE_OK)
+        st = poe_trajectory_variables(&fine, Q, *xi);
+    if (st == POE_OK) {
+        cur->trajectory.control_points = b.m;
+        cur->trajectory.initial = *xi;
+        cur->trajectory.duration = v.T;
+        if (cur->payload.link >= 0)
+            cur->payload.mass = v.mass;
+    }
+    free(Q);
+    free(bounds);
+    free(xd);
+    poe_nlp_destroy(nlp);
+    return st == POE_OK ? st : poei_opt_refuse(why, "refining the solution failed", st);
+}
+
+static void record(poe_opt_level *l, int m, const poe_opt_result *res)
+{
+    l->control_points = m;
+    l->status = res->status;
+    l->cost = res->cost;
+    l->initial_cost = res->initial_cost;
+    l->effort = res->effort;
+    l->violation = res->violation;
+    l->iterations = res->iterations;
+    l->solve_time = res->solve_time;
+}
+
+static poe_status check(const poe_opt_problem *pb, const poe_opt_refinement *r, const char **why)
+{
+    poe_status st;
+    if ((st = poe_opt_check(pb, why)) != POE_OK)
+        return st;
+    if (pb->path == POE_PATH_CLOSED_CHAIN)
+        return poei_opt_refuse(why, "refinement: a closed chain starts from the object's "
+                                    "straight line only", POE_ERR_ARGUMENT);
+    if (!(r->tol >= 0) || !isfinite(r->tol))
+        return poei_opt_refuse(why, "refinement: tol must be finite and >= 0", POE_ERR_ARGUMENT);
+    if (r->max_points < pb->trajectory.control_points || r->max_points > POE_MAX_CONTROL_POINTS)
+        return poei_opt_refuse(why, "refinement: max_points must be at least the problem's "
+                                    "control points and at most POE_MAX_CONTROL_POINTS",
+                               POE_ERR_SIZE);
+    return POE_OK;
+}
+
+poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_options *o,
+                                 const poe_opt_refinement *r, poe_real *x, poe_opt_result *res,
+                                 poe_opt_levels *levels, const char **why)
+{
+    const char *dummy;
+    poe_opt_problem cur;
+    poe_opt_result first, one;
+    poe_real *xi = NULL;
+    poe_status st;
+    int iterations = 0;
+    double time = 0;
+    if (!why)
+        why = &dummy;
+    *why = "";
+    if (!pb || !o || !r || !x || !res || !levels)
+        return poei_opt_refuse(why, "problem, options, refinement, x, result or levels missing",
+                               POE_ERR_NULL);
+    memset(levels, 0, sizeof *levels);
+    memset(&first, 0, sizeof first);
+    memset(&one, 0, sizeof one);
+    if ((st = check(pb, r, why)) != POE_OK)
+        return st;
+    cur = *pb;
+    for (;;) {
+        const int m = cur.trajectory.control_points;
+        if ((st = poe_opt_solve(&cur, o, x, &one, why)) != POE_OK)
+            break;
+        if (levels->count == 0)
+            first = one;
+        record(&levels->level[levels->count++], m, &one);
+        iterations += one.iterations;
+        time += one.solve_time;
+        if (levels->count >= 2 && converged(levels, r->tol)) {
+            levels->converged = 1;
+            break;
+        }
+        if (!succeeded(one.status) || finer(cur.trajectory.degree, m) > r->max_points ||
+            levels->count == POE_OPT_MAX_LEVELS)
+            break;
+        if ((st = next_level(&cur, x, &xi, why)) != POE_OK)
+            break;
+    }
+    free(xi);
+    if (st == POE_OK) {
+        *res = one;
+        res->initial_cost = first.initial_cost;
+        res->initial_effort = first.initial_effort;
+        res->iterations = iterations;
+        res->solve_time = time;
+    }
+    return st;
+}
