@@ -264,6 +264,15 @@ typedef struct poe_opt_levels {
  * not 3 or 5 or a max_points below degree + 1 (quintic: degree + 2). */
 int poe_opt_refine_start(int degree, int max_points);
 
+/* One step of it: fine = pb with 2 (m - p) + p control points, starting
+ * from the solution x of pb (clamped into its bounds) moved exactly onto
+ * the finer basis: its trajectory variables written to xi ((2 (m - p) + p)
+ * n values suffice), to which fine->trajectory.initial points, its
+ * duration and payload mass. fine may be pb. POE_ERR_SIZE when the finer
+ * basis would exceed POE_MAX_CONTROL_POINTS. */
+poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
+                                  poe_opt_problem *fine, poe_real *xi, const char **why);
+
 /* poe_opt_solve at pb's control points, then refined as above: each level
  * warm-started from the last (the duration and the payload mass too, and
  * the iterate clamped into its bounds first), until converged, or

@@ -38,29 +38,39 @@ static int succeeded(int status)
     return status == 0 || status == 1;
 }
 
-/* The start of the next level: the solution x of cur clamped into its
- * bounds (Ipopt may end a hair outside: bound_relax_factor), its control
- * points on the subdivided basis as the trajectory variables *xi of the
- * finer problem (allocated; the caller frees the last), its duration and
- * payload mass. cur becomes the finer problem. */
-static poe_status next_level(poe_opt_problem *cur, const poe_real *x, poe_real **xi,
-                             const char **why)
+poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
+                                  poe_opt_problem *fine, poe_real *xi, const char **why)
 {
+    const char *dummy;
     poe_real *Q = NULL;
-    poe_trajectory fine;
+    poe_trajectory tr;
     poe_bspline b;
     poe_nlp *nlp = NULL;
     double *xd = NULL, *bounds = NULL;
     opt_view v;
     poe_status st;
     int k, nx = 0, ng = 0;
-    st = poei_opt_nlp_solution(cur, x, &nlp, &xd, &v);
+    if (!why)
+        why = &dummy;
+    *why = "";
+    if (!pb || !x || !fine || !xi)
+        return poei_opt_refuse(why, "problem, x, fine or xi missing", POE_ERR_NULL);
+    if ((st = poe_opt_check(pb, why)) != POE_OK)
+        return st;
+    if (pb->path == POE_PATH_CLOSED_CHAIN)
+        return poei_opt_refuse(why, "refinement: a closed chain starts from the object's "
+                                    "straight line only", POE_ERR_ARGUMENT);
+    if (finer(pb->trajectory.degree, pb->trajectory.control_points) > POE_MAX_CONTROL_POINTS)
+        return poei_opt_refuse(why, "refinement: the finer basis would have more than "
+                                    "POE_MAX_CONTROL_POINTS control points", POE_ERR_SIZE);
+    st = poei_opt_nlp_solution(pb, x, &nlp, &xd, &v);
     if (st == POE_OK) {
         nx = poe_nlp_num_variables(nlp);
         ng = poe_nlp_num_constraints(nlp);
         if (!(bounds = malloc(sizeof(double) * (size_t)(2 * (nx + ng) + 1))))
             st = POE_ERR_SIZE;
     }
+    /* Ipopt may end a hair outside its bounds (bound_relax_factor) */
     if (st == POE_OK)
         st = poe_nlp_bounds(nlp, bounds, bounds + nx, bounds + 2 * nx, bounds + 2 * nx + ng);
     if (st == POE_OK) {
@@ -74,22 +84,18 @@ static poe_status next_level(poe_opt_problem *cur, const poe_real *x, poe_real *
         st = POE_ERR_SIZE;
     if (st == POE_OK)
         st = poe_bspline_subdivide(&v.tr->basis, v.P, v.tr->n, 2, &b, Q);
-    fine = *v.tr; /* the same ends, rest and free flags; the finer uniform basis */
+    tr = *v.tr; /* the same ends, rest and free flags; the finer uniform basis */
     if (st == POE_OK)
-        st = poe_bspline_uniform(&fine.basis, b.degree, b.m, 0, 1);
-    free(*xi);
-    *xi = NULL;
-    if (st == POE_OK &&
-        !(*xi = malloc(sizeof(poe_real) * (size_t)(poe_trajectory_num_variables(&fine) + 1))))
-        st = POE_ERR_SIZE;
+        st = poe_bspline_uniform(&tr.basis, b.degree, b.m, 0, 1);
     if (st == POE_OK)
-        st = poe_trajectory_variables(&fine, Q, *xi);
+        st = poe_trajectory_variables(&tr, Q, xi);
     if (st == POE_OK) {
-        cur->trajectory.control_points = b.m;
-        cur->trajectory.initial = *xi;
-        cur->trajectory.duration = v.T;
-        if (cur->payload.link >= 0)
-            cur->payload.mass = v.mass;
+        *fine = *pb;
+        fine->trajectory.control_points = b.m;
+        fine->trajectory.initial = xi;
+        fine->trajectory.duration = v.T;
+        if (fine->payload.link >= 0)
+            fine->payload.mass = v.mass;
     }
     free(Q);
     free(bounds);
@@ -151,7 +157,7 @@ poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_option
         return st;
     cur = *pb;
     for (;;) {
-        const int m = cur.trajectory.control_points;
+        const int m = cur.trajectory.control_points, next = finer(cur.trajectory.degree, m);
         if ((st = poe_opt_solve(&cur, o, x, &one, why)) != POE_OK)
             break;
         if (levels->count == 0)
@@ -163,10 +169,15 @@ poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_option
             levels->converged = 1;
             break;
         }
-        if (!succeeded(one.status) || finer(cur.trajectory.degree, m) > r->max_points ||
+        if (!succeeded(one.status) || next > r->max_points ||
             levels->count == POE_OPT_MAX_LEVELS)
             break;
-        if ((st = next_level(&cur, x, &xi, why)) != POE_OK)
+        free(xi); /* the last level's start, solved */
+        if (!(xi = malloc(sizeof(poe_real) * (size_t)(next * pb->model->n)))) {
+            st = poei_opt_refuse(why, "out of memory", POE_ERR_SIZE);
+            break;
+        }
+        if ((st = poe_opt_refine_problem(&cur, x, &cur, xi, why)) != POE_OK)
             break;
     }
     free(xi);

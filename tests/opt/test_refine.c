@@ -180,6 +180,16 @@ static void check_errors(void)
     r.max_points = 20;
     check_status(poe_opt_solve_refined(&pb, &o, NULL, x, &res, &lv, &why), POE_ERR_NULL,
                  "no refinement");
+    {
+        poe_opt_problem fine;
+        static poe_real xi[MAXX];
+        pb.trajectory.control_points = 40; /* 77 > POE_MAX_CONTROL_POINTS */
+        check_status(poe_opt_refine_problem(&pb, x, &fine, xi, &why), POE_ERR_SIZE,
+                     "a finer basis beyond POE_MAX_CONTROL_POINTS");
+        check_status(poe_opt_refine_problem(&pb, x, &fine, NULL, &why), POE_ERR_NULL,
+                     "no xi");
+        pb.trajectory.control_points = 6;
+    }
     pb.path = POE_PATH_CLOSED_CHAIN;
     check_true(poe_opt_solve_refined(&pb, &o, &r, x, &res, &lv, &why) != POE_OK,
                "a closed chain is refused");
