@@ -280,8 +280,11 @@ poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
  * Solved_To_Acceptable_Level. x receives the last level's iterate: it holds
  * poe_opt_num_variables of pb with r->max_points control points; res is the
  * last level's result, with the initial cost and effort of the first level
- * and the iterations and time of all; levels records each. Every path
- * whose variables start from trajectory.initial (not the closed chain). */
+ * and the iterations and time of all; levels records each after the
+ * levels->count it holds on entry: 0, or the coarser levels solved before
+ * pb (poe_opt_refine_problem made pb from the last), so that the first
+ * change tested is that from the last of them. Every path whose variables
+ * start from trajectory.initial (not the closed chain). */
 poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_options *o,
                                  const poe_opt_refinement *r, poe_real *x, poe_opt_result *res,
                                  poe_opt_levels *levels, const char **why);

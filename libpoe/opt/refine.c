@@ -142,7 +142,7 @@ poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_option
     poe_opt_result first, one;
     poe_real *xi = NULL;
     poe_status st;
-    int iterations = 0;
+    int iterations = 0, solved = 0;
     double time = 0;
     if (!why)
         why = &dummy;
@@ -150,7 +150,10 @@ poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_option
     if (!pb || !o || !r || !x || !res || !levels)
         return poei_opt_refuse(why, "problem, options, refinement, x, result or levels missing",
                                POE_ERR_NULL);
-    memset(levels, 0, sizeof *levels);
+    if (levels->count < 0 || levels->count >= POE_OPT_MAX_LEVELS)
+        return poei_opt_refuse(why, "refinement: levels->count (the levels solved before) "
+                                    "must be 0 to POE_OPT_MAX_LEVELS - 1", POE_ERR_SIZE);
+    levels->converged = 0;
     memset(&first, 0, sizeof first);
     memset(&one, 0, sizeof one);
     if ((st = check(pb, r, why)) != POE_OK)
@@ -160,7 +163,7 @@ poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_option
         const int m = cur.trajectory.control_points, next = finer(cur.trajectory.degree, m);
         if ((st = poe_opt_solve(&cur, o, x, &one, why)) != POE_OK)
             break;
-        if (levels->count == 0)
+        if (solved++ == 0)
             first = one;
         record(&levels->level[levels->count++], m, &one);
         iterations += one.iterations;

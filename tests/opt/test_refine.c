@@ -62,7 +62,7 @@ static void refine_swing(void)
     poe_opt_options o;
     poe_opt_refinement r = {0, 27};
     poe_opt_result res;
-    poe_opt_levels lv;
+    poe_opt_levels lv = {0};
     poe_trajectory tr;
     const char *why;
     int k, ok = 1;
@@ -96,6 +96,7 @@ static void refine_swing(void)
                "2R refined: the ends stay");
 
     /* a tolerance that one level reaches: it stops there */
+    lv.count = 0;
     r.tol = 0.05;
     check_status(poe_opt_solve_refined(&pb, &o, &r, x, &res, &lv, &why), POE_OK, "tol 5%");
     check_true(lv.converged && lv.count >= 2, "2R: converged to 5%% (%d levels)", lv.count);
@@ -105,6 +106,40 @@ static void refine_swing(void)
         check_true(k == lv.count - 1 ? change <= r.tol : change > r.tol,
                    "2R: level %d changes the cost by %.3g, tol %.3g", k, change, r.tol);
     }
+}
+
+/* A caller that solves the coarse level itself (the multi-start) and
+ * refines from there: the levels go on from the one it records. */
+static void refine_from_solved(void)
+{
+    static poe_model m;
+    static poe_real x[MAXX], xi[MAXX];
+    poe_opt_problem pb, fine;
+    poe_opt_options o;
+    poe_opt_refinement r = {0, 15};
+    poe_opt_result res;
+    poe_opt_levels lv = {0};
+    const char *why;
+    swing(&m, &pb);
+    poe_opt_options_defaults(&o);
+    o.hessian = POE_HESSIAN_AUTO;
+    check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "the coarse level");
+    lv.count = 1;
+    lv.level[0].control_points = 6;
+    lv.level[0].cost = res.cost;
+    lv.level[0].status = res.status;
+    check_status(poe_opt_refine_problem(&pb, x, &fine, xi, &why), POE_OK, "refine problem");
+    check_true(fine.trajectory.control_points == 9 && fine.trajectory.initial == xi,
+               "the finer problem: 9 control points from xi");
+    check_status(poe_opt_solve_refined(&fine, &o, &r, x, &res, &lv, &why), POE_OK,
+                 "refined from the solved level");
+    check_true(lv.count == 3 && lv.level[0].control_points == 6 &&
+                   lv.level[2].control_points == 15,
+               "continued: 6 (given) -> 9 -> 15 (%d levels)", lv.count);
+    check_levels("continued", &lv, 3);
+    lv.count = POE_OPT_MAX_LEVELS;
+    check_status(poe_opt_solve_refined(&fine, &o, &r, x, &res, &lv, &why), POE_ERR_SIZE,
+                 "no room for another level");
 }
 
 /* A free duration and a payload mass to maximize: each level starts from
@@ -120,7 +155,7 @@ static void refine_payload(void)
     poe_opt_options o;
     poe_opt_refinement r = {0, 15};
     poe_opt_result res;
-    poe_opt_levels lv;
+    poe_opt_levels lv = {0};
     const char *why;
     swing(&m, &pb);
     pb.trajectory.duration_min = 1;
@@ -162,7 +197,7 @@ static void check_errors(void)
     poe_opt_options o;
     poe_opt_refinement r = {-1, 20};
     poe_opt_result res;
-    poe_opt_levels lv;
+    poe_opt_levels lv = {0};
     const char *why = NULL;
     swing(&m, &pb);
     poe_opt_options_defaults(&o);
@@ -202,6 +237,7 @@ static void check_errors(void)
 int main(void)
 {
     refine_swing();
+    refine_from_solved();
     refine_payload();
     check_start();
     check_errors();

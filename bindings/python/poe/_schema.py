@@ -24,7 +24,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 from . import _cproblem
 from ._errors import ProblemError, SweepError
 
-__all__ = ["Key", "TABLES", "FILE_KEYS", "key", "default", "read_toml", "check_tables",
+__all__ = ["Key", "TABLES", "REFINE", "FILE_KEYS", "key", "default", "read_toml", "check_tables",
            "split_key", "get_key", "set_key", "type_error"]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -85,7 +85,9 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("model", "gravity", NUMBERS, size=3),  # default: the model's, (0, 0, -9.81)
     Key("model", "passive", NAMES),
     Key("trajectory", "degree", INTEGER, choices=(3, 5), c=True),
+    # or "auto": refined from the coarsest level of [trajectory] refine
     Key("trajectory", "control_points", INTEGER, c=True),
+    Key("trajectory", "refine", TABLE),  # keys and defaults: REFINE
     Key("trajectory", "duration", NUMBER, c=True),
     Key("trajectory", "duration_bounds", NUMBERS, size=2),  # default: the duration, fixed
     Key("trajectory", "free_start", BOOLEAN, c=True),
@@ -153,7 +155,13 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("solver", "lbfgs_history", INTEGER, c=True),
     Key("solver", "hessian", STRING, choices=tuple(_cproblem.HESSIANS), c=True),
     Key("solver", "ipopt", TABLE),
+    Key("solver", "starts", INTEGER, fallback=1),
+    Key("solver", "seed", INTEGER, fallback=0),
+    Key("solver", "workers", INTEGER, fallback=0),  # 0: one per CPU, at most one per start
 )
+#: [trajectory] refine = {tol, max_points}: their defaults (the relative
+#: change of the cost that ends the refinement, the most control points).
+REFINE: Dict[str, Any] = {"tol": 0.005, "max_points": 40}
 ARRAY_TABLES = ("cartesian",)
 #: The keys that name files: paths relative to the problem file.
 FILE_KEYS: Tuple[str, ...] = tuple(k.path for keys in TABLES.values() for k in keys.values()

@@ -14,9 +14,9 @@ from . import _blend, _cproblem
 from ._errors import ProblemError
 from ._geometry import rpy_matrix, transform_matrix
 from ._model import Model
-from ._schema import default, key, value
+from ._schema import REFINE, default, key, value
 
-__all__ = ["Settings", "read"]
+__all__ = ["Refinement", "Search", "Settings", "read"]
 
 Array = NDArray[np.float64]
 
@@ -102,6 +102,24 @@ class Options:
 
 
 @dataclass
+class Refinement:
+    """[trajectory] refine (control_points = "auto" or a number to start
+    from): the relative change of the cost that ends it, the most control
+    points (poe_opt_solve_refined)."""
+    tol: float
+    max_points: int
+
+
+@dataclass
+class Search:
+    """[solver] starts (initial guesses solved, the best kept), the seed of
+    their draws, and the worker processes (0: one per CPU)."""
+    starts: int = 1
+    seed: int = 0
+    workers: int = 0
+
+
+@dataclass
 class Settings:
     """Everything a problem file sets, checked (see docs/problems.md); its
     passive joints are marked on the model (_cproblem.passive)."""
@@ -138,6 +156,8 @@ class Settings:
     cartesian: List[Cartesian] = field(default_factory=list)
     closed: Optional[ClosedChain] = None
     initial: Optional[Initial] = None
+    refine: Optional[Refinement] = None
+    search: Search = field(default_factory=Search)
 
 
 def box_unit_inertia(size: Sequence[float]) -> Array:
@@ -234,8 +254,8 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
     q_start, q_end = r.per_joint("start", "q"), r.per_joint("goal", "q")
     drives = {k: r.per_joint("drives", k) for k in ("armature", "viscous", "coulomb")}
     options = _options(r, spec.get("solver", {}))
-    degree, control_points = int(r.get("trajectory", "degree")), \
-        int(r.get("trajectory", "control_points"))
+    degree = int(r.get("trajectory", "degree"))
+    control_points, refine = _refinement(r, degree)
     free_start = bool(r.get("trajectory", "free_start"))
     free_end = bool(r.get("trajectory", "free_end"))
     locked = r.names("trajectory", "locked", r.get("trajectory", "locked") or [])
@@ -296,7 +316,56 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
         s.closed = _closed(r, spec["closed_chain"])
     if "initial" in spec:
         s.initial = _initial(r, s, spec["initial"])
+    s.refine, s.search = refine, _search(r, spec.get("solver", {}))
+    if refine is not None and s.closed is not None:
+        raise ProblemError(f"{r.where('trajectory', 'control_points')}: a closed chain is not "
+                           "refined: give a number")
     return s
+
+
+def _integer(r: _Reader, table: str, name: str, v: Any, low: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or v < low:
+        raise ProblemError(f"{r.where(table, name)}: {v!r}, expected an integer >= {low}")
+    return v
+
+
+def _refinement(r: _Reader, degree: int) -> Tuple[int, Optional[Refinement]]:
+    """[trajectory] control_points and refine: the control points of the
+    (first) solve, and the refinement when "auto" or refine asks for one."""
+    m = r.get("trajectory", "control_points")
+    given = r.spec.get("trajectory", {}).get("refine")
+    if m != "auto" and given is None:
+        return int(m), None
+    where = r.where("trajectory", "refine")
+    if given is not None and not isinstance(given, Mapping):
+        raise ProblemError(f"{where}: expected a table {{ tol = ..., max_points = ... }}")
+    table = {**REFINE, **(given or {})}
+    for name in table:
+        if name not in REFINE:
+            raise ProblemError(f"{where}: unknown key '{name}' (known: {', '.join(REFINE)})")
+    tol = r.number("trajectory", "refine", table["tol"])
+    if tol < 0:
+        raise ProblemError(f"{where}: tol = {tol:g} must be >= 0")
+    most = _integer(r, "trajectory", "refine", table["max_points"], 1)
+    if m == "auto":
+        m = _cproblem.refine_start(degree, most)
+        if m < 0:
+            raise ProblemError(f"{where}: max_points = {most} leaves no level: at least "
+                               f"{degree + 1 + (degree == 5)} and at most "
+                               f"{_cproblem.MAX_CONTROL_POINTS} for degree {degree}")
+    elif isinstance(m, bool) or not isinstance(m, int):
+        raise ProblemError(f"{r.where('trajectory', 'control_points')}: {m!r}, expected an "
+                           "integer or \"auto\"")
+    elif m > most:
+        raise ProblemError(f"{where}: max_points = {most} is below control_points = {m}")
+    return m, Refinement(tol=tol, max_points=most)
+
+
+def _search(r: _Reader, solver: Mapping[str, Any]) -> Search:
+    get = lambda name: solver.get(name, default("solver", name))  # noqa: E731
+    return Search(starts=_integer(r, "solver", "starts", get("starts"), 1),
+                  seed=_integer(r, "solver", "seed", get("seed"), 0),
+                  workers=_integer(r, "solver", "workers", get("workers"), 0))
 
 
 def _options(r: _Reader, solver: Mapping[str, Any]) -> Options:
