@@ -1,36 +1,37 @@
-"""One case of a sweep, solved in a worker process (never raising: a
-failure is the case's row), and where the workers run: a local process pool
-or a Dask cluster."""
+"""Where work runs in parallel: a local process pool or a Dask cluster, each
+running a module-level function on one task (a dict) at a time, and the
+files a task names shipped with it (workers need not share a file system
+with the client): the cases of a sweep (_sweep_case), the starts of a
+multi-start solve (_multistart)."""
 from __future__ import annotations
 
 import copy
 import ctypes
+import hashlib
 import multiprocessing
 import os
 import signal
-import socket
 import tempfile
 import time
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
-from typing import Any, Dict, Mapping, Optional, Sequence, Set, Tuple
-
-import numpy as np
+from typing import Any, Callable, Dict, Iterable, Mapping, Optional, Sequence, Set, Tuple
 
 from ._cproblem import HAVE_OPTIMIZER
-from ._errors import ProblemError, SweepError
-from ._problem import Problem
+from ._errors import SweepError
 from ._schema import FILE_KEYS, get_key, set_key
 from ._version import __version__
-from ._warm import shifted_control_points, within_limits
 
-__all__ = ["Dask", "Pool", "WorkerLost", "complete_row", "solve_case"]
+__all__ = ["Dask", "Pool", "WorkerLost", "local_spec", "ship_files", "single_threaded"]
+
+Task = Dict[str, Any]
+Files = Dict[str, Tuple[str, bytes]]
 
 _CACHE: Dict[str, str] = {}
 
 
-def _materialize(files: Mapping[str, Tuple[str, bytes]]) -> Dict[str, str]:
+def _materialize(files: Files) -> Dict[str, str]:
     """The shipped files (token -> (name, bytes)) as local paths, written
     once per process into the temporary directory (workers need not share a
     file system with the client)."""
@@ -49,69 +50,44 @@ def _materialize(files: Mapping[str, Tuple[str, bytes]]) -> Dict[str, str]:
     return out
 
 
-def solve_case(task: Dict[str, Any]) -> Dict[str, Any]:
-    """Solves one case; never raises: a failure is a row with status
-    'error' and the message. Returns {'row': dict, 'result': Result|None}.
-    (The environment variable POE_SWEEP_CRASH_CASES, a comma-separated list
-    of case numbers, kills the worker on those: the tests' lost worker.)"""
-    t0 = time.perf_counter()
-    row: Dict[str, Any] = {"case": task["case"], "params": task["params"],
-                           "worker": f"{socket.gethostname()}:{os.getpid()}",
-                           "warm_start": task["warm_kind"], "warm_case": -1,
-                           "warm_distance": None, "error": ""}
-    result = None
-    if str(task["case"]) in os.environ.get("POE_SWEEP_CRASH_CASES", "").split(","):
-        os._exit(70)  # fault injection for the tests: this worker dies on this case
-    try:
-        paths = _materialize(task["files"])
-        spec = copy.deepcopy(task["spec"])
-        for path in FILE_KEYS:
-            token = get_key(spec, path)
-            if isinstance(token, str) and token in paths:
-                set_key(spec, path, paths[token])
-        problem = Problem.from_dict(spec, ".", task["source"])
-        warm = task.get("warm")
-        if warm is not None:
-            P = within_limits(shifted_control_points(np.asarray(warm["control_points"]),
-                                                     problem.q_start, problem.q_end, spec,
-                                                     problem.degree), spec, problem.degree,
-                              problem.model.lower, problem.model.upper)
-            spec.setdefault("initial", {})["control_points"] = P.tolist()
+def ship_files(paths: Mapping[str, Iterable[Any]], source: str) -> Tuple[Files, Dict[str, Dict[str, str]]]:
+    """The files named by each file key (FILE_KEYS: key -> the paths it
+    takes; values that are not strings are skipped), read once: token ->
+    (file name, bytes), and per key the map from path to token."""
+    files: Files = {}
+    tokens: Dict[str, Dict[str, str]] = {k: {} for k in paths}
+    for key, found in paths.items():
+        for p in found:
+            if not isinstance(p, str):
+                continue
             try:
-                problem = Problem.from_dict(spec, ".", task["source"])
-                row.update(warm_start="neighbour", warm_case=warm["case"],
-                           warm_distance=warm["distance"])
-            except ProblemError as e:  # e.g. another control point count: start cold
-                row["warm_start"] = "none"
-                row["error"] = f"warm start from case {warm['case']} not usable: {e}"
-                spec.pop("initial")
-        result = problem.solve(rate=task["rate"])
-        result.problem = task["problem_file"]
-        row.update(status=result.status, status_code=int(result.status_code),
-                   success=bool(result.success), cost=float(result.cost),
-                   effort=float(result.effort), initial_cost=float(result.initial_cost),
-                   iterations=int(result.iterations), solve_time=float(result.solve_time),
-                   violation=float(result.violation), duration=float(result.duration),
-                   payload=float(result.payload), control_points=result.control_points.tolist(),
-                   q_start=problem.q_start.tolist(), q_end=problem.q_end.tolist())
-    except Exception as e:  # noqa: BLE001 - one case's failure is its row
-        row.update(status="error", error=f"{type(e).__name__}: {e}")
-    row["wall_time"] = time.perf_counter() - t0
-    return {"row": complete_row(row), "result": result}
+                data = Path(p).read_bytes()
+            except OSError as e:
+                raise SweepError(f"{source}: {key} {p}: cannot read it ({e.strerror})") \
+                    from None
+            token = hashlib.sha256(data).hexdigest()[:24]
+            files[token] = (Path(p).name, data)
+            tokens[key][p] = token
+    return files, tokens
 
 
-_ROW_DEFAULTS: Dict[str, Any] = {
-    "status": "error", "status_code": -1000, "success": False, "cost": None, "effort": None,
-    "initial_cost": None, "iterations": None, "solve_time": None, "violation": None,
-    "duration": None, "payload": None, "control_points": None, "q_start": None, "q_end": None,
-    "wall_time": None}
+def local_spec(spec: Mapping[str, Any], files: Files) -> Dict[str, Any]:
+    """A task's problem dict with its file tokens (ship_files) replaced by
+    the local copies of the files."""
+    paths = _materialize(files)
+    out = copy.deepcopy(dict(spec))
+    for path in FILE_KEYS:
+        token = get_key(out, path)
+        if isinstance(token, str) and token in paths:
+            set_key(out, path, paths[token])
+    return out
 
 
-def complete_row(row: Dict[str, Any]) -> Dict[str, Any]:
-    """The row with every column of the data set (None where it has none)."""
-    for k, v in _ROW_DEFAULTS.items():
-        row.setdefault(k, v)
-    return row
+def single_threaded() -> None:
+    """One BLAS thread per process (inherited by the workers started
+    after): the parallelism is the workers'."""
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
 
 
 def _probe() -> str:
@@ -153,9 +129,10 @@ class Pool:
     def capacity(self) -> int:
         return self.workers
 
-    def submit(self, task: Dict[str, Any]) -> Any:
+    def submit(self, fn: Callable[[Task], Any], task: Task) -> Any:
+        """fn(task) in a worker: a module-level function (pickled by name)."""
         try:
-            return self.pool.submit(solve_case, task)
+            return self.pool.submit(fn, task)
         except BrokenProcessPool as e:  # broke since the last wait: a suspect too
             lost: Future = Future()
             lost.set_exception(e)
@@ -231,9 +208,10 @@ class Dask:
         hidden)."""
         return self.capacity
 
-    def submit(self, task: Dict[str, Any]) -> Any:
-        return self.client.submit(solve_case, task, pure=False,
-                                  key=f"poe-case-{task['case']}-{os.urandom(4).hex()}")
+    def submit(self, fn: Callable[[Task], Any], task: Task) -> Any:
+        return self.client.submit(fn, task, pure=False,
+                                  key=f"poe-{task.get('key', fn.__name__)}-"
+                                      f"{os.urandom(4).hex()}")
 
     def wait(self, futures: Sequence[Any]) -> Set[Any]:
         return set(self.distributed.wait(futures, return_when="FIRST_COMPLETED").done)

@@ -5,9 +5,10 @@ defaults (poe_opt_problem_defaults, poe_opt_options_defaults) are the
 problem file's (_schema)."""
 from __future__ import annotations
 
+import contextlib
 import functools
-from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,13 +18,15 @@ from ._geometry import store_transform
 from ._model import Model
 from ._poe_cffi import ffi, lib
 
-__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "CProblem", "Outcome", "defaults",
-           "mark_passive", "passive", "require"]
+__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "MAX_CONTROL_POINTS", "CProblem",
+           "Level", "Outcome", "defaults", "mark_passive", "passive", "refine_start", "require",
+           "succeeded"]
 
 Array = NDArray[np.float64]
 _DOUBLES = ffi.typeof("double[]")
 HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
 MAX_CARTESIAN = lib.POE_MAX_CARTESIAN if HAVE_OPTIMIZER else 0
+MAX_CONTROL_POINTS = lib.POE_MAX_CONTROL_POINTS
 #: [solver] hessian: the names of poe/opt.h's POE_HESSIAN_ constants
 #: (POE_HESSIAN_LIMITED_MEMORY: "limited-memory"), in their order.
 HESSIANS: Dict[str, int] = dict(sorted(
@@ -87,6 +90,18 @@ def defaults() -> Dict[Tuple[str, str], Any]:
     }
 
 
+def refine_start(degree: int, max_points: int) -> int:
+    """The coarsest level of control_points = "auto" (poe_opt_refine_start;
+    -1: none)."""
+    require()
+    return int(lib.poe_opt_refine_start(degree, max_points))
+
+
+def succeeded(status_code: int) -> bool:
+    """Ipopt's Solve_Succeeded or Solved_To_Acceptable_Level."""
+    return status_code in (0, 1)
+
+
 def mark_passive(model: Model, joints: Sequence[int]) -> None:
     """Marks the joints of the model unactuated (poe_model.passive)."""
     for i in joints:
@@ -105,8 +120,22 @@ def _text(ipopt: Dict[str, Any]) -> bytes:
 
 
 @dataclass
+class Level:
+    """One level of a refined solve (poe_opt_level)."""
+    control_points: int
+    status_code: int
+    initial_cost: float
+    cost: float
+    effort: float
+    violation: float
+    iterations: int
+    solve_time: float
+
+
+@dataclass
 class Outcome:
-    """What poe_opt_solve reports (poe_opt_result)."""
+    """What poe_opt_solve reports (poe_opt_result); a refined solve's
+    levels, and whether the last change of the cost was within tol."""
     status: str
     status_code: int
     cost: float
@@ -117,6 +146,14 @@ class Outcome:
     solve_time: float
     violation: float
     hessian: str
+    control_points: int = 0
+    levels: List[Level] = field(default_factory=list)
+    converged: bool = False
+
+    def level(self) -> Level:
+        """This solve as one level."""
+        return Level(self.control_points, self.status_code, self.initial_cost, self.cost,
+                     self.effort, self.violation, self.iterations, self.solve_time)
 
 
 class CProblem:
@@ -252,26 +289,127 @@ class CProblem:
 
     # ------------------------------------------------------------ solving
 
-    def solve(self, on_iteration: Callable[[int, float, float], bool]) -> Tuple[Array, Outcome]:
-        """poe_opt_solve: the variables Ipopt ends on and its report;
-        `on_iteration(iteration, cost, violation)` returns False to stop."""
+    @property
+    def control_points(self) -> int:
+        """The control points of the problem."""
+        return int(self.pb.trajectory.control_points)
+
+    @contextlib.contextmanager
+    def at(self, control_points: int) -> Iterator[None]:
+        """The problem with other control points while the block runs: those
+        of a refined solution, for decode and the samples."""
+        tr = self.pb.trajectory
+        kept, tr.control_points = tr.control_points, control_points
+        try:
+            yield
+        finally:
+            tr.control_points = kept
+
+    def _call(self, on_iteration: Callable[[int, float, float], bool],
+              run: Callable[[Any, Any, Any], int]) -> Outcome:
+        """run(options, result, why), the C call, with the progress callback
+        set; its poe_opt_result as an Outcome."""
         o = self._options()
         handle = ffi.new_handle(on_iteration)
         o.progress = lib.poepy_progress
         o.user = handle
-        x = np.zeros(lib.poe_opt_num_variables(self.pb))
-        res = ffi.new("poe_opt_result *")
-        why = ffi.new("char **")
-        st = lib.poe_opt_solve(self.pb, o, ffi.from_buffer(_DOUBLES, x), res,
-                               ffi.cast("const char **", why))
+        res, why = ffi.new("poe_opt_result *"), ffi.new("char **")
+        st = run(o, res, ffi.cast("const char **", why))
         if st != lib.POE_OK:
             raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status {st})")
         name = {code: key for key, code in HESSIANS.items()}
-        return x, Outcome(status=ffi.string(res.status_name).decode(), status_code=res.status,
-                          cost=res.cost, initial_cost=res.initial_cost, effort=res.effort,
-                          initial_effort=res.initial_effort, iterations=res.iterations,
-                          solve_time=res.solve_time, violation=res.violation,
-                          hessian=name.get(res.hessian, ""))
+        return Outcome(status=ffi.string(res.status_name).decode(), status_code=res.status,
+                       cost=res.cost, initial_cost=res.initial_cost, effort=res.effort,
+                       initial_effort=res.initial_effort, iterations=res.iterations,
+                       solve_time=res.solve_time, violation=res.violation,
+                       hessian=name.get(res.hessian, ""), control_points=self.control_points)
+
+    def solve(self, on_iteration: Callable[[int, float, float], bool],
+              start: Optional[Tuple[Array, float]] = None) -> Tuple[Array, Outcome]:
+        """poe_opt_solve: the variables Ipopt ends on and its report;
+        `on_iteration(iteration, cost, violation)` returns False to stop.
+        `start`: the trajectory variables (variables()) and the duration to
+        start from instead of the problem's."""
+        x = np.zeros(lib.poe_opt_num_variables(self.pb))
+        with self._starting(start):
+            out = self._call(on_iteration, lambda o, res, why: lib.poe_opt_solve(
+                self.pb, o, ffi.from_buffer(_DOUBLES, x), res, why))
+        return x, out
+
+    def solve_refined(self, on_iteration: Callable[[int, float, float], bool], tol: float,
+                      max_points: int, start: Optional[Tuple[Array, float]] = None,
+                      solved: Optional[Tuple[Array, Outcome]] = None) -> Tuple[Array, Outcome]:
+        """poe_opt_solve_refined from the problem's control points (or from
+        `start`, as solve), or, given `solved` (a solution x of this problem
+        and its Outcome), from the next level of x (poe_opt_refine_problem).
+        x is the last level's: decode it within at(out.control_points)."""
+        lv = ffi.new("poe_opt_levels *")
+        r = ffi.new("poe_opt_refinement *", {"tol": tol, "max_points": max_points})
+        with self.at(max_points):
+            x = np.zeros(lib.poe_opt_num_variables(self.pb))
+        pb, why = self.pb, ffi.new("char **")
+        xi = np.zeros(x.size)  # the finer level's start, which pb points to
+        if solved is not None:
+            pb = ffi.new("poe_opt_problem *")
+            st = lib.poe_opt_refine_problem(self.pb, ffi.from_buffer(_DOUBLES, solved[0]), pb,
+                                            ffi.from_buffer(_DOUBLES, xi),
+                                            ffi.cast("const char **", why))
+            if st != lib.POE_OK:
+                raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} "
+                                   f"(poe_status {st})")
+            lv.count = 1
+            first = solved[1].level()
+            for name in ("control_points", "initial_cost", "cost", "effort", "violation",
+                         "iterations", "solve_time"):
+                setattr(lv.level[0], name, getattr(first, name))
+            lv.level[0].status = first.status_code
+        with self._starting(start):
+            out = self._call(on_iteration, lambda o, res, why: lib.poe_opt_solve_refined(
+                pb, o, r, ffi.from_buffer(_DOUBLES, x), res, lv, why))
+        out.levels = [Level(L.control_points, L.status, L.initial_cost, L.cost, L.effort,
+                            L.violation, L.iterations, L.solve_time)
+                      for L in lv.level[0:lv.count]]
+        out.converged = bool(lv.converged)
+        out.control_points = out.levels[-1].control_points
+        with self.at(out.control_points):
+            return x[:lib.poe_opt_num_variables(self.pb)], out
+
+    @contextlib.contextmanager
+    def _starting(self, start: Optional[Tuple[Array, float]]) -> Iterator[None]:
+        """The problem starting from start = (trajectory variables,
+        duration) while the block runs (None: its own initial guess)."""
+        if start is None:
+            yield
+            return
+        tr = self.pb.trajectory
+        kept = tr.initial, tr.duration
+        buf = ffi.new("double[]", [float(v) for v in start[0]])
+        tr.initial, tr.duration = buf, start[1]
+        try:
+            yield
+        finally:
+            tr.initial, tr.duration = kept
+
+    def variables(self, P: Array) -> Array:
+        """The trajectory variables (the free control points, by
+        poe_trajectory_variables) of control points P (m, n) at the
+        problem's control points, degree, ends and rest conditions."""
+        tr, t = ffi.new("poe_trajectory *"), self.pb.trajectory
+        n = self.model.nq
+        P = np.ascontiguousarray(P, dtype=np.float64)
+        if P.shape != (self.control_points, n):
+            raise ValueError(f"control points of shape {P.shape}, expected "
+                             f"({self.control_points}, {n})")
+        st = lib.poe_trajectory_init(tr, t.degree, t.control_points, n, t.free_start, t.free_end)
+        if st == lib.POE_OK:
+            st = lib.poe_trajectory_set_rest(tr, t.rest_start, t.rest_end)
+        x = np.zeros(lib.poe_trajectory_num_variables(tr) if st == lib.POE_OK else 0)
+        if st == lib.POE_OK:
+            st = lib.poe_trajectory_variables(tr, ffi.from_buffer(_DOUBLES, P),
+                                              ffi.from_buffer(_DOUBLES, x))
+        if st != lib.POE_OK:
+            raise_status(st, f"{self.source}: the variables of control points")
+        return x
 
     def _nlp(self, no_wrench: Optional[bool] = None) -> Any:
         """A poe_nlp of the problem (the caller destroys it); `no_wrench`

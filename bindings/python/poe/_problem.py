@@ -9,12 +9,13 @@ from typing import Any, Callable, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _cproblem, _schema, _settings
+from . import _cproblem, _multistart, _schema, _settings
 from ._cproblem import CProblem
 from ._errors import ProblemError
 from ._model import Model
 from ._playback import Playback
-from ._result import Result
+from ._result import LEVELS, STARTS, Result
+from ._starts import own_kind
 
 __all__ = ["Problem", "ProblemError"]
 
@@ -38,6 +39,7 @@ class Problem:
         self.model = model
         self.source = source
         self.spec = spec
+        self.base = Path(".")  # where the files of `spec` are (from_dict's base)
         self.settings = _settings.read(model, spec, source)
         self.c = CProblem(model, self.settings, source)
         self.playback = Playback(self.c)
@@ -62,37 +64,51 @@ class Problem:
                   source: str = "<dict>") -> "Problem":
         """The problem of a dict shaped like the TOML file; [model] urdf is
         relative to `base`."""
-        _schema.check_tables(spec, source)
-        try:
-            urdf = spec["model"]["urdf"]
-        except (KeyError, TypeError):
-            raise ProblemError(f"{source}: [model] urdf is required") from None
-        model = Model.from_urdf(Path(base) / urdf)
-        init = spec.get("initial")
-        if isinstance(init, Mapping) and isinstance(init.get("primitives"), str):
-            spec = {**spec, "initial": {**init, "primitives": str(Path(base) /
-                                                                  init["primitives"])}}
-        if "gravity" in spec["model"]:
-            model.gravity = spec["model"]["gravity"]
-        return cls(model, spec, source)
+        model, spec = _settings.model_of(spec, base, source)
+        problem = cls(model, spec, source)
+        problem.base = Path(base)
+        return problem
 
     @property
     def passive(self) -> Tuple[bool, ...]:
         """Which joints are passive (unactuated)."""
         return _cproblem.passive(self.model)
 
-    def solve(self, progress: Optional[Progress] = None, rate: float = 200.0) -> Result:
+    def solve(self, progress: Optional[Progress] = None, rate: float = 200.0, *,
+              workers: Optional[int] = None, scheduler: Optional[str] = None,
+              client: Any = None, on_start: Optional[_multistart.Done] = None) -> Result:
         """Solves the problem with Ipopt; `progress(iteration, cost,
         violation)` is called at every iteration (return False to stop).
-        The motion is sampled at `rate` Hz (at least 200 samples)."""
+        The motion is sampled at `rate` Hz (at least 200 samples).
+
+        With [trajectory] control_points = "auto" (or refine) the solve is
+        refined level by level (Result.levels); with [solver] starts > 1,
+        several initial guesses are solved on `workers` processes
+        (overriding [solver] workers) or on the Dask cluster of `scheduler`
+        (an address) or `client`, the best feasible kept (Result.starts);
+        on_start(record, done, total) is called as each start finishes, and
+        `progress` is not."""
         history: List[Tuple[int, float, float]] = []
 
         def on_iteration(it: int, cost: float, violation: float) -> bool:
             history.append((it, cost, violation))
             return progress is None or progress(it, cost, violation) is not False
 
-        x, out = self.c.solve(on_iteration)
-        s = self.playback.samples(x, rate)
+        refine, search = self.settings.refine, self.settings.search
+        records: List[_multistart.StartRecord] = []
+        if search.starts > 1:
+            x, out, records = _multistart.solve(self.c, self.spec, self.base, workers=workers,
+                                                scheduler=scheduler, client=client,
+                                                on_start=on_start)
+        elif refine is not None:
+            x, out = self.c.solve_refined(on_iteration, refine.tol, refine.max_points)
+        else:
+            x, out = self.c.solve(on_iteration)
+            out.levels = [out.level()]
+        if not records:
+            records = [_multistart.StartRecord(0, own_kind(self.settings, self.spec), out)]
+        with self.c.at(out.control_points):
+            s = self.playback.samples(x, rate)
         return Result(t=s["t"], q=s["q"], qd=s["qd"], qdd=s["qdd"], tau=s["tau"],
                       joint_names=self.model.joint_names, control_points=s["control_points"],
                       degree=self.degree, duration=s["duration"], payload=s["payload"],
@@ -101,7 +117,10 @@ class Problem:
                       status_code=out.status_code, iterations=out.iterations,
                       solve_time=out.solve_time, violation=out.violation,
                       history=np.array(history).reshape(-1, 3), problem=self.source,
-                      wrench=s["wrench"], hessian=out.hessian)
+                      wrench=s["wrench"], hessian=out.hessian,
+                      levels=np.array([tuple(vars(level).values()) for level in out.levels],
+                                      dtype=LEVELS),
+                      converged=out.converged, starts=_start_rows(records))
 
     def initial_effort(self, internal_wrench: Optional[str] = None) -> float:
         """The effort J of the initial guess (without solving). For a closed
@@ -113,3 +132,17 @@ class Problem:
             raise ValueError("internal_wrench: 'best' or 'none', for a closed chain only")
         return self.c.initial_effort(None if internal_wrench is None else
                                      internal_wrench == "none")
+
+
+def _start_rows(records: List[_multistart.StartRecord]) -> np.ndarray:
+    """Result.starts (STARTS) of the records of a solve's starts."""
+    rows = []
+    for r in records:
+        s, f = r.screened, r.refined
+        rows.append((r.index, r.kind, s.status if s else "error", s.status_code if s else -1000,
+                     _multistart.feasible(r.final), s.cost if s else np.nan,
+                     s.effort if s else np.nan, s.violation if s else np.nan,
+                     s.iterations if s else 0, s.solve_time if s else 0.0,
+                     f.cost if f else np.nan, (f or s).control_points if s else 0))
+    return np.array(rows, dtype=STARTS)
+

@@ -11,10 +11,21 @@ from numpy.typing import NDArray
 
 from ._spline import BSpline
 
-__all__ = ["Result"]
+__all__ = ["LEVELS", "Result", "STARTS"]
 
 Array = NDArray[np.float64]
 PathLike = Union[str, "os.PathLike[str]"]
+#: Result.levels: one row per level of the solve (one without refinement).
+LEVELS = np.dtype([("control_points", "i8"), ("status_code", "i8"), ("initial_cost", "f8"),
+                   ("cost", "f8"), ("effort", "f8"), ("violation", "f8"), ("iterations", "i8"),
+                   ("solve_time", "f8")])
+#: Result.starts: one row per initial guess; `cost` and `status_code` its
+#: screening solve's, `refined_cost` (NaN: not refined) and
+#: `control_points` where its refinement ended.
+STARTS = np.dtype([("start", "i8"), ("kind", "U16"), ("status", "U40"), ("status_code", "i8"),
+                   ("feasible", "?"), ("cost", "f8"), ("effort", "f8"), ("violation", "f8"),
+                   ("iterations", "i8"), ("solve_time", "f8"), ("refined_cost", "f8"),
+                   ("control_points", "i8")])
 
 
 @dataclass
@@ -31,6 +42,13 @@ class Result:
     solve_time [s], violation (max constraint violation); history: the
     (iteration, cost, violation) of every iteration; hessian: the one Ipopt
     used, "newton", "gauss-newton" or "limited-memory" ([solver] hessian).
+
+    levels (LEVELS): each level of the solve, coarsest first (control
+    points, status, cost at its start and end, effort, violation,
+    iterations, time), and converged: whether the last change of the cost
+    was within [trajectory] refine's tol; starts (STARTS): every initial
+    guess of [solver] starts, its kind, status, cost and refined cost, so
+    that the spread shows.
 
     With a [closed_chain], control_points (m, 3) and spline() are the
     object's path (x, z, angle about y), and wrench (N, 3) is the internal
@@ -60,6 +78,9 @@ class Result:
     problem: str = ""
     wrench: Array = field(default_factory=lambda: np.zeros((0, 3)))
     hessian: str = ""
+    levels: NDArray[np.void] = field(default_factory=lambda: np.zeros(0, LEVELS))
+    converged: bool = False
+    starts: NDArray[np.void] = field(default_factory=lambda: np.zeros(0, STARTS))
 
     @property
     def success(self) -> bool:
@@ -81,7 +102,8 @@ class Result:
                  status_code=self.status_code, iterations=self.iterations,
                  solve_time=self.solve_time, violation=self.violation, history=self.history,
                  problem=self.problem, wrench=self.wrench,
-                 hessian=self.hessian)
+                 hessian=self.hessian, levels=self.levels, converged=self.converged,
+                 starts=self.starts)
 
     @classmethod
     def load(cls, path: PathLike) -> "Result":
@@ -100,4 +122,7 @@ class Result:
                    violation=scalar("violation", float), history=get["history"],
                    problem=scalar("problem", str),
                    wrench=get.get("wrench", np.zeros((0, 3))),
-                   hessian=scalar("hessian", str) if "hessian" in get else "")
+                   hessian=scalar("hessian", str) if "hessian" in get else "",
+                   levels=get.get("levels", np.zeros(0, LEVELS)),
+                   converged=scalar("converged", bool) if "converged" in get else False,
+                   starts=get.get("starts", np.zeros(0, STARTS)))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
@@ -14,9 +15,9 @@ from . import _blend, _cproblem
 from ._errors import ProblemError
 from ._geometry import rpy_matrix, transform_matrix
 from ._model import Model
-from ._schema import REFINE, default, key, value
+from ._schema import REFINE, check_tables, default, key, value
 
-__all__ = ["Refinement", "Search", "Settings", "read"]
+__all__ = ["Refinement", "Search", "Settings", "model_of", "read"]
 
 Array = NDArray[np.float64]
 
@@ -242,6 +243,24 @@ class _Reader:
             raise ProblemError(f"{self.where('cartesian', name)}: {text!r}, expected letters "
                                "of 'xyz'")
         return sum(1 << "xyz".index(c) for c in set(text))
+
+
+def model_of(spec: Mapping[str, Any], base: Any, source: str) -> Tuple[Model, Mapping[str, Any]]:
+    """The model of a problem dict (its tables and keys checked; [model]
+    urdf relative to `base`, with its gravity) and the dict with its
+    primitives file relative to `base` too."""
+    check_tables(spec, source)
+    try:
+        urdf = spec["model"]["urdf"]
+    except (KeyError, TypeError):
+        raise ProblemError(f"{source}: [model] urdf is required") from None
+    model = Model.from_urdf(Path(base) / urdf)
+    init = spec.get("initial")
+    if isinstance(init, Mapping) and isinstance(init.get("primitives"), str):
+        spec = {**spec, "initial": {**init, "primitives": str(Path(base) / init["primitives"])}}
+    if "gravity" in spec["model"]:
+        model.gravity = spec["model"]["gravity"]
+    return model, spec
 
 
 def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:

@@ -3,7 +3,6 @@ from the solution of its nearest solved neighbour, solved in parallel and
 written into the data set one by one (an interrupted sweep resumes)."""
 from __future__ import annotations
 
-import hashlib
 import os
 import time
 from dataclasses import dataclass, field
@@ -13,10 +12,11 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 from numpy.typing import NDArray
 
-from ._backends import Dask, Pool, WorkerLost, complete_row
+from ._backends import Dask, Pool, WorkerLost, ship_files, single_threaded
 from ._errors import SweepError
 from ._schema import FILE_KEYS, get_key, set_key
 from ._store import Store, collect
+from ._sweep_case import complete_row, solve_case
 from ._sweep_file import Sweep
 
 __all__ = ["SweepSummary", "run_sweep"]
@@ -155,8 +155,7 @@ def run_sweep(sweep: Union[Sweep, PathLike], out: PathLike, *, workers: Optional
         return summary
     files, spec_files = _shipped_files(sweep)
     problem_file = str((out / "problem.toml").resolve())
-    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")  # inherited by the workers: one thread each
+    single_threaded()
     if scheduler is not None or client is not None:
         backend: Any = Dask(scheduler, client)
     else:
@@ -169,7 +168,7 @@ def run_sweep(sweep: Union[Sweep, PathLike], out: PathLike, *, workers: Optional
                 set_key(spec, key, token[get_key(spec, key)])
         given = "initial" in spec
         kind = ("primitives" if "primitives" in spec["initial"] else "given") if given else "none"
-        return {"case": i, "params": sweep.cases[i], "spec": spec, "files": files,
+        return {"case": i, "key": f"case-{i}", "params": sweep.cases[i], "spec": spec, "files": files,
                 "warm": None if given else sched.warm_start(i), "warm_kind": kind,
                 "rate": sweep.rate, "source": f"{sweep.source} case {i}",
                 "problem_file": problem_file}
@@ -202,7 +201,7 @@ def run_sweep(sweep: Union[Sweep, PathLike], out: PathLike, *, workers: Optional
                                             len(inflight) < cap + backend.queued)):
                 isolated = bool(suspects)
                 i = suspects.pop(0) if isolated else sched.next()
-                inflight[backend.submit(task(i))] = (i, isolated)
+                inflight[backend.submit(solve_case, task(i))] = (i, isolated)
             for fut in backend.wait(list(inflight)):
                 i, isolated = inflight.pop(fut)
                 try:
@@ -234,22 +233,6 @@ def run_sweep(sweep: Union[Sweep, PathLike], out: PathLike, *, workers: Optional
 
 
 def _shipped_files(sweep: Sweep) -> Tuple[Dict[str, Tuple[str, bytes]], Dict[str, Dict[str, str]]]:
-    """The files the cases name (URDF, primitives), read once: token ->
-    (file name, bytes), and per file key the map from path to token."""
-    files: Dict[str, Tuple[str, bytes]] = {}
-    tokens: Dict[str, Dict[str, str]] = {k: {} for k in FILE_KEYS}
-    paths = {k: {get_key(sweep.base, k)} | {c.get(k) for c in sweep.cases}
-             for k in tokens}
-    for key, found in paths.items():
-        for p in found:
-            if not isinstance(p, str):
-                continue
-            try:
-                data = Path(p).read_bytes()
-            except OSError as e:
-                raise SweepError(f"{sweep.source}: {key} {p}: cannot read it ({e.strerror})") \
-                    from None
-            token = hashlib.sha256(data).hexdigest()[:24]
-            files[token] = (Path(p).name, data)
-            tokens[key][p] = token
-    return files, tokens
+    """The files the cases name (URDF, primitives), read once (ship_files)."""
+    return ship_files({k: {get_key(sweep.base, k)} | {c.get(k) for c in sweep.cases}
+                       for k in FILE_KEYS}, sweep.source)
