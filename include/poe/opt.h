@@ -227,6 +227,17 @@ poe_status poe_nlp_jacobian(poe_nlp *nlp, const double *x, double *values);
 /* the effort J alone at x */
 poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
 
+/* The kinds of constraint rows, in the order of a check time's rows. */
+enum {
+    POE_ROW_VELOCITY, POE_ROW_TORQUE, POE_ROW_PASSIVE, /* at check time k of t_k = k T / (K - 1) */
+    POE_ROW_POSITION, POE_ROW_ROTATION                /* Cartesian constraint index */
+};
+
+/* Row r's kind (-1 when r is not a row, or a closed chain's), its joint
+ * (or axis) and index (check time or Cartesian constraint): what a row
+ * that a solver left violated constrains. */
+int poe_nlp_row_kind(const poe_nlp *nlp, int r, int *joint, int *index);
+
 /* A Hessian of the Lagrangian L = obj_factor f + sum_r lambda_r g_r for
  * Ipopt (libpoe/opt/hessian.c): the effort terms J and Jp are nonlinear
  * least squares, integral 1/2 |R(t)|^2 with R = (weights) tau, and enter by

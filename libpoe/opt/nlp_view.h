@@ -24,16 +24,6 @@ poe_status poe_nlp_view_at(poe_nlp *nlp, const double *x, poe_nlp_view *v);
 /* The same without an iterate (P, T and mass are not set). */
 void poe_nlp_view_of(poe_nlp *nlp, poe_nlp_view *v);
 
-/* The kinds of constraint rows, in the order of a check time's rows. */
-enum {
-    POE_ROW_VELOCITY, POE_ROW_TORQUE, POE_ROW_PASSIVE, /* at check time k of t_k = k T / (K - 1) */
-    POE_ROW_POSITION, POE_ROW_ROTATION                /* Cartesian constraint index */
-};
-
-/* Row r's kind (-1 when r is not a row, or a closed chain's), its joint
- * (or axis) and index (check time or Cartesian constraint). */
-int poe_nlp_row_kind(const poe_nlp *nlp, int r, int *joint, int *index);
-
 /* The basis at check time k: B, B', B'' in s (3 x (p + 1) values) of the
  * control points first .. first + p. */
 const poe_real *poe_nlp_check_basis(const poe_nlp *nlp, int k, int *first);

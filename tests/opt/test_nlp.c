@@ -12,7 +12,6 @@
 #include "poe/opt.h"
 #include "../check.h"
 #include "../models.h"
-#include "../../libpoe/opt/nlp_view.h" /* poe_nlp_row_kind */
 
 static void check_derivatives(const char *name, const poe_opt_problem *pb)
 {

@@ -171,12 +171,12 @@ def test_no_replay_for_closed_chains() -> None:
 @pytest.mark.parametrize("change, message", [
     ({"arm_a": ["a_shoulder", "a_elbow"]}, "expected 3"),
     ({"arm_b": ["b_shoulder", "b_elbow", "nope"]}, "no joint named 'nope'"),
-    ({"elbow_a": 0}, "expected 1 or -1"),
+    ({"elbow_a": 0}, "elbow_a = 0 is not 1 or -1"),
     ({"object": "b_hand"}, "not fixed to the link"),
-    ({"start": [0.0, 0.3]}, r"expected \[x, z, angle\]"),
+    ({"start": [0.0, 0.3]}, r"start = \[0.0, 0.3\] is not \[x, z, angle\]"),
     ({"goal": [0.0, float("nan"), 0.0]}, "not a finite number"),
-    ({"internal_wrench": "some"}, "expected 'best' or 'none'"),
-    ({"elbow_margin": 2.0}, r"must be in \(0, pi/2\)"),
+    ({"internal_wrench": "some"}, 'is not "best" or "none"'),
+    ({"elbow_margin": 2.0}, "elbow_margin = 2.0 is not below 1.5708"),
     ({"arm_a": ["a_elbow", "a_shoulder", "a_wrist"]}, "must be a chain"),
 ])
 def test_bad_closed_chain(change: dict, message: str) -> None:

@@ -67,11 +67,14 @@ def test_hessian_names_are_the_c_constants() -> None:
 
 def test_types_of_keys() -> None:
     joints = ("j1", "j2")
-    assert _schema.type_error("solver.hessian", 3, joints, True) == "3, expected a string"
-    assert _schema.type_error("limits.torque", 1, joints, True) == "1, expected true or false"
+    assert _schema.type_error("solver.hessian", 3, joints, True) == "3 is not a string"
+    assert _schema.type_error("limits.torque", 1, joints, True).startswith("1 is not a boolean")
     assert _schema.type_error("trajectory.degree", 3.0, joints, True) == \
-        "3.0, expected an integer"
-    assert _schema.type_error("start.q", [0, 1], joints, True).endswith("e.g. start.q.j1)")
+        "3.0 is not an integer (3 or 5)"
+    assert _schema.type_error("start.q", [0, 1], joints, True).endswith("e.g. start.q.j1")
+    assert _schema.type_error("start.q.j2", "1", joints, True) == '"1" is not a number'
+    assert _schema.type_error("drives.armature.j1", -1, joints, True) == \
+        "-1.0 is below the minimum 0"
     assert _schema.type_error("start.q", [0, 1], joints, False) is None
     assert _schema.type_error("cartesian.0.position.1", 0.5, joints, True) is None
     assert _schema.FILE_KEYS == ("model.urdf", "initial.primitives")
@@ -98,8 +101,8 @@ def test_playback_adds_the_drive_terms(tmp_path: Path) -> None:
     (tmp_path / "two.urdf").write_text(TWO_LINK)
     drives = {"armature": [0.2, 0.1], "viscous": {"j2": 0.5}, "coulomb": 1.5,
               "coulomb_speed": 0.1}
-    problem = poe.Problem.from_dict({"model": {"urdf": "two.urdf"}, "drives": drives},
-                                    tmp_path)
+    problem = poe.Problem.from_dict({"model": {"urdf": "two.urdf"}, "goal": {"q": 0.0},
+                                     "drives": drives}, tmp_path)
     rng = np.random.default_rng(1)
     q, qd, qdd = (rng.uniform(-1, 1, (5, 2)) for _ in range(3))
     want = problem.model.inverse_dynamics(q, qd, qdd) + np.array([0.2, 0.1]) * qdd + \

@@ -122,18 +122,18 @@ BAD = [
     ('[[axis]]\nkey = "trajectory.duration"\nlinspace = [1, 2, 0]\n', "expected an integer >= 1"),
     ('[[axis]]\nkey = "trajectory.duration"\nvalues = [1]\nuniform = [1, 2]\n', "exactly one"),
     ('[[axis]]\nkey = "trajectory.dur"\nvalues = [1]\n', "unknown key 'dur'"),
-    ('[[axis]]\nkey = "trajectory.duration"\nvalues = ["long"]\n', "expected a finite number"),
+    ('[[axis]]\nkey = "trajectory.duration"\nvalues = ["long"]\n', '"long" is not a number'),
     ('[[axis]]\nkey = "start.q"\nvalues = [[0, 1]]\n', "address an element, e.g. start.q.j1"),
     ('[[axis]]\nkey = "start.q.elbow"\nvalues = [0.1]\n', "no joint named 'elbow'"),
     ('[[axis]]\nkey = "trajectory.control_points"\nuniform = [6, 9]\n', "use choice"),
-    ('[[axis]]\nkey = "trajectory.control_points"\nvalues = [7.5]\n', "expected an integer"),
-    ('[[axis]]\nkey = "trajectory.free_start"\nvalues = [1]\n', "expected true or false"),
+    ('[[axis]]\nkey = "trajectory.control_points"\nvalues = [7.5]\n', "7.5 is not an integer"),
+    ('[[axis]]\nkey = "trajectory.free_start"\nvalues = [1]\n', "1 is not a boolean"),
     ('[[axis]]\nkey = "trajectory.duration"\nuniform = [1, 2]\n', "need [sweep] samples >= 1"),
     ('[[axis]]\nkey = "trajectory.duration"\nvalues = [1]\n[[axis]]\nkey = '
      '"trajectory.duration"\nvalues = [2]\n', "appears twice"),
     ('[[axis]]\nvalues = [1]\n', "key (a dotted problem key"),
-    ('[set]\n"trajectory.degree" = 4\n', "degree must be 3 or 5"),
-    ('[set]\n"trajectory.degree" = "cubic"\n', "expected an integer"),
+    ('[set]\n"trajectory.degree" = 4\n', "trajectory.degree: 4 is not 3 or 5"),
+    ('[set]\n"trajectory.degree" = "cubic"\n', '"cubic" is not an integer (3 or 5)'),
 ]
 
 
@@ -219,7 +219,7 @@ def test_failures_are_recorded_and_the_rest_goes_on(base: Path) -> None:
     assert status[0] == "Solve_Succeeded" and status[1] == "Maximum_Iterations_Exceeded"
     assert status[2] == status[3] == "error"
     err = dict(zip(ds["case"], ds["error"]))
-    assert "start configuration is outside the joint limits" in err[2]
+    assert "[start] q.j1 = 3.0 is above the joint's upper limit 2.0" in err[2]
     assert np.isnan(ds.control_points[2]).all() and ds["trajectory"][2] is None
     assert ds.result(1).iterations == 3                        # written anyway
     done = cli("sweep", str(base / "s.toml"), "-o", str(out))  # nothing to do, status 3

@@ -17,13 +17,16 @@ from ._geometry import store_transform
 from ._model import Model
 from ._poe_cffi import ffi, lib
 
-__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "CProblem", "Outcome", "defaults",
+__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "MAX_CONTROL_POINTS",
+           "MAX_GAUSS_POINTS", "ROW_KINDS", "CProblem", "Outcome", "Row", "defaults",
            "mark_passive", "passive", "require"]
 
 Array = NDArray[np.float64]
 _DOUBLES = ffi.typeof("double[]")
 HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
 MAX_CARTESIAN = lib.POE_MAX_CARTESIAN if HAVE_OPTIMIZER else 0
+MAX_CONTROL_POINTS = lib.POE_MAX_CONTROL_POINTS
+MAX_GAUSS_POINTS = lib.POE_MAX_GAUSS_POINTS
 #: [solver] hessian: the names of poe/opt.h's POE_HESSIAN_ constants
 #: (POE_HESSIAN_LIMITED_MEMORY: "limited-memory"), in their order.
 HESSIANS: Dict[str, int] = dict(sorted(
@@ -104,6 +107,31 @@ def _text(ipopt: Dict[str, Any]) -> bytes:
                    for k, v in ipopt.items()).encode()
 
 
+#: The kinds of the NLP's constraint rows (poe_nlp_row_kind).
+ROW_KINDS: Dict[int, str] = {lib.POE_ROW_VELOCITY: "velocity", lib.POE_ROW_TORQUE: "torque",
+                             lib.POE_ROW_PASSIVE: "passive", lib.POE_ROW_POSITION: "position",
+                             lib.POE_ROW_ROTATION: "rotation"} if HAVE_OPTIMIZER else {}
+
+
+@dataclass
+class Row:
+    """One constraint row of the NLP at an iterate: its kind (ROW_KINDS),
+    its joint (or axis 0..2 of a Cartesian row), its index (the check time
+    k of t_k = k T / (K - 1), or the Cartesian constraint), its value and
+    bounds."""
+    kind: str
+    joint: int
+    index: int
+    value: float
+    low: float
+    high: float
+
+    @property
+    def excess(self) -> float:
+        """How far the value is outside its bounds (0 inside)."""
+        return max(self.low - self.value, self.value - self.high, 0.0)
+
+
 @dataclass
 class Outcome:
     """What poe_opt_solve reports (poe_opt_result)."""
@@ -155,7 +183,7 @@ class CProblem:
         why = ffi.new("char **")
         st = lib.poe_opt_check(pb, ffi.cast("const char **", why))
         if st != lib.POE_OK:
-            raise ProblemError(f"{source}: {ffi.string(why[0]).decode()} (poe_status {st})")
+            raise ProblemError(f"{source}: {ffi.string(why[0]).decode()}")
         self._actuators = ffi.new("poe_actuators *", {
             "armature": pb.armature, "viscous": pb.viscous, "coulomb": pb.coulomb,
             "eps": pb.coulomb_eps})
@@ -264,7 +292,7 @@ class CProblem:
         st = lib.poe_opt_solve(self.pb, o, ffi.from_buffer(_DOUBLES, x), res,
                                ffi.cast("const char **", why))
         if st != lib.POE_OK:
-            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status {st})")
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()}")
         name = {code: key for key, code in HESSIANS.items()}
         return x, Outcome(status=ffi.string(res.status_name).decode(), status_code=res.status,
                           cost=res.cost, initial_cost=res.initial_cost, effort=res.effort,
@@ -284,9 +312,32 @@ class CProblem:
         finally:
             self.pb.closed.no_wrench = kept
         if nlp == ffi.NULL:
-            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status "
-                               f"{st[0]})")
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()}")
         return nlp
+
+    def rows(self, x: Array) -> List[Row]:
+        """The constraint rows of the NLP at the variables x (empty for a
+        closed chain, whose rows are its own, or where the rows cannot be
+        evaluated at x)."""
+        nlp = self._nlp()
+        try:
+            nx, ng = lib.poe_nlp_num_variables(nlp), lib.poe_nlp_num_constraints(nlp)
+            g, gl, gu, xl, xu = (np.zeros(k) for k in (ng, ng, ng, nx, nx))
+            buf = lambda a: ffi.from_buffer(_DOUBLES, a)  # noqa: E731
+            if lib.poe_nlp_bounds(nlp, buf(xl), buf(xu), buf(gl), buf(gu)) != lib.POE_OK or \
+                    lib.poe_nlp_constraints(nlp, buf(np.ascontiguousarray(x)), buf(g)) != \
+                    lib.POE_OK:
+                return []
+            joint, index = ffi.new("int *"), ffi.new("int *")
+            out = []
+            for r in range(ng):
+                kind = lib.poe_nlp_row_kind(nlp, r, joint, index)
+                if kind in ROW_KINDS:
+                    out.append(Row(ROW_KINDS[kind], joint[0], index[0], float(g[r]),
+                                   float(gl[r]), float(gu[r])))
+            return out
+        finally:
+            lib.poe_nlp_destroy(nlp)
 
     @staticmethod
     def _start(nlp: Any) -> Array:

@@ -30,6 +30,6 @@ def status_string(status: int) -> str:
 
 def raise_status(status: int, what: str, model_error: bool = False) -> NoReturn:
     """Raises ModelError (model_error) or ValueError for a failed C call:
-    `what` says which call and where, the C status name follows."""
+    `what` says which call and where, the C status's words follow."""
     cls = ModelError if model_error else ValueError
-    raise cls(f"{what}: {status_string(status)} (poe_status {status})")
+    raise cls(f"{what}: {status_string(status)}")

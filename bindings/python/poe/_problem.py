@@ -11,7 +11,7 @@ import numpy as np
 
 from . import _cproblem, _schema, _settings
 from ._cproblem import CProblem
-from ._errors import ProblemError
+from ._errors import ModelError, ProblemError
 from ._model import Model
 from ._playback import Playback
 from ._result import Result
@@ -37,6 +37,9 @@ class Problem:
         _cproblem.require()
         self.model = model
         self.source = source
+        # what a result records: the file, absolute, so that it is found
+        # from any working directory
+        self.file = os.path.abspath(source) if os.path.isfile(source) else source
         self.spec = spec
         self.settings = _settings.read(model, spec, source)
         self.c = CProblem(model, self.settings, source)
@@ -55,7 +58,7 @@ class Problem:
         relative to the file."""
         path = Path(path)
         spec, _ = _schema.read_toml(path)
-        return cls.from_dict(spec, path.parent, str(path.resolve()))
+        return cls.from_dict(spec, path.parent, str(path))
 
     @classmethod
     def from_dict(cls, spec: Mapping[str, Any], base: PathLike = ".",
@@ -63,17 +66,22 @@ class Problem:
         """The problem of a dict shaped like the TOML file; [model] urdf is
         relative to `base`."""
         _schema.check_tables(spec, source)
+        if "urdf" not in spec.get("model", {}):
+            raise ProblemError(f"{source}: [model] urdf is required")
+        where = lambda name: f"{source}: [model] {name}"  # noqa: E731
+        urdf = Path(base) / _schema.check(_schema.key("model", "urdf"), spec["model"]["urdf"],
+                                          where("urdf"))
         try:
-            urdf = spec["model"]["urdf"]
-        except (KeyError, TypeError):
-            raise ProblemError(f"{source}: [model] urdf is required") from None
-        model = Model.from_urdf(Path(base) / urdf)
+            model = Model.from_urdf(urdf)
+        except ModelError as e:
+            raise ModelError(f"{where('urdf')}: {e}") from None
         init = spec.get("initial")
         if isinstance(init, Mapping) and isinstance(init.get("primitives"), str):
             spec = {**spec, "initial": {**init, "primitives": str(Path(base) /
                                                                   init["primitives"])}}
         if "gravity" in spec["model"]:
-            model.gravity = spec["model"]["gravity"]
+            model.gravity = _schema.check(_schema.key("model", "gravity"),
+                                          spec["model"]["gravity"], where("gravity"))
         return cls(model, spec, source)
 
     @property
@@ -100,7 +108,7 @@ class Problem:
                       initial_effort=out.initial_effort, status=out.status,
                       status_code=out.status_code, iterations=out.iterations,
                       solve_time=out.solve_time, violation=out.violation,
-                      history=np.array(history).reshape(-1, 3), problem=self.source,
+                      history=np.array(history).reshape(-1, 3), problem=self.file,
                       wrench=s["wrench"], hessian=out.hessian)
 
     def initial_effort(self, internal_wrench: Optional[str] = None) -> float:

@@ -14,40 +14,48 @@ the others are the file format's own, stated here.
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+from numpy.typing import NDArray
 
 from . import _cproblem
 from ._errors import ProblemError, SweepError
 
-__all__ = ["Key", "TABLES", "FILE_KEYS", "key", "default", "read_toml", "check_tables",
-           "split_key", "get_key", "set_key", "type_error"]
+__all__ = ["Key", "TABLES", "FILE_KEYS", "Values", "key", "default", "check", "shown",
+           "read_toml", "check_tables", "split_key", "get_key", "set_key", "type_error"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
-# The kinds of value a key takes.
-NUMBER = "number"
-INTEGER = "integer"
-BOOLEAN = "boolean"
+# The kinds of value a key takes; each has one checker (_CHECKERS, below).
+NUMBER = "number"          # a finite number (an integer is one too), within the key's range
+INTEGER = "integer"        # an integer (10, not 10.0), within the range or one of `choices`
+BOOLEAN = "boolean"        # true or false
 STRING = "string"          # a name, a link or one of `choices`
 FILE = "file"              # a path, relative to the problem file
 JOINTS = "per-joint"       # a list in joint order, a table by joint name, or one number
 NAMES = "joint names"      # a list of joint names
-NUMBERS = "numbers"        # a list of `size` numbers
+NUMBERS = "numbers"        # a list of `size` numbers (size 0: one or more)
+BOUNDS = "bounds"          # [min, max] with min <= max
 ROWS = "rows"              # a list of lists of numbers (control points)
-TABLE = "table"            # a table of anything (Ipopt's options)
+TABLE = "table"            # a table of strings, numbers and booleans (Ipopt's options)
 
 
 @dataclass(frozen=True)
 class Key:
     """One key of a problem file: its table, name and kind; `size` the
     length of a NUMBERS list; `choices` the values a STRING (or an INTEGER)
-    may take; `c` when its default is the C optimizer's, else `fallback`
-    (None: the key has no default, it is absent unless given)."""
+    may take; the range of a number, or of each number of a list, per-joint
+    value or bounds: `low` <= x (or `above` < x) and x <= `high` (or x <
+    `below`); `form` how a list of numbers reads, e.g. "[x, y, z]"; `c`
+    when its default is the C optimizer's, else `fallback` (None: the key
+    has no default, it is absent unless given)."""
 
     table: str
     name: str
@@ -56,6 +64,11 @@ class Key:
     choices: Tuple[Any, ...] = ()
     c: bool = False
     fallback: Any = None
+    low: Optional[float] = None
+    above: Optional[float] = None
+    high: Optional[float] = None
+    below: Optional[float] = None
+    form: str = ""
 
     @property
     def per_joint(self) -> bool:
@@ -82,12 +95,14 @@ def _tables(*keys: Key) -> Dict[str, Dict[str, Key]]:
 #: [[cartesian]] is an array of tables; the others are tables.
 TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("model", "urdf", FILE),
-    Key("model", "gravity", NUMBERS, size=3),  # default: the model's, (0, 0, -9.81)
+    # gravity's default: the model's, (0, 0, -9.81)
+    Key("model", "gravity", NUMBERS, size=3, form="[gx, gy, gz]"),
     Key("model", "passive", NAMES),
     Key("trajectory", "degree", INTEGER, choices=(3, 5), c=True),
-    Key("trajectory", "control_points", INTEGER, c=True),
-    Key("trajectory", "duration", NUMBER, c=True),
-    Key("trajectory", "duration_bounds", NUMBERS, size=2),  # default: the duration, fixed
+    Key("trajectory", "control_points", INTEGER, c=True, low=4,
+        high=_cproblem.MAX_CONTROL_POINTS),  # and at least degree + 1 (+ 1 when quintic)
+    Key("trajectory", "duration", NUMBER, c=True, above=0),
+    Key("trajectory", "duration_bounds", BOUNDS, above=0),  # default: the duration, fixed
     Key("trajectory", "free_start", BOOLEAN, c=True),
     Key("trajectory", "free_end", BOOLEAN, c=True),
     Key("trajectory", "locked", NAMES),
@@ -97,35 +112,35 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
         fallback="integrate"),
     # the C optimizer's default grid (flight_steps 0) has this step too, but
     # the samples of the motion need the number of steps
-    Key("trajectory", "integration_step", NUMBER, fallback=0.005),
+    Key("trajectory", "integration_step", NUMBER, fallback=0.005, above=0),
     Key("start", "q", JOINTS, fallback=0.0),
     Key("start", "qd", JOINTS),
     Key("goal", "q", JOINTS, fallback=0.0),
     Key("goal", "qd", JOINTS),
-    Key("cost", "effort", NUMBER, c=True),
+    Key("cost", "effort", NUMBER, c=True, low=0),
     Key("cost", "weights", JOINTS, c=True),
-    Key("cost", "terminal_weight", JOINTS, c=True),
+    Key("cost", "terminal_weight", JOINTS, c=True, low=0),
     Key("cost", "terminal_target", JOINTS),  # default: the goal's q
     Key("cost", "payload", NUMBER, c=True),
-    Key("cost", "passive", NUMBER, c=True),
+    Key("cost", "passive", NUMBER, c=True, low=0),
     Key("limits", "position", BOOLEAN, c=True),
     Key("limits", "velocity", BOOLEAN, c=True),
     Key("limits", "torque", BOOLEAN, c=True),
-    Key("limits", "check_points", INTEGER, c=True),
+    Key("limits", "check_points", INTEGER, c=True, low=2, high=100000),
     Key("payload", "link", STRING),
-    Key("payload", "mass", NUMBER, c=True),
-    Key("payload", "bounds", NUMBERS, size=2),  # default: [mass, mass], a fixed mass
+    Key("payload", "mass", NUMBER, c=True, low=0),
+    Key("payload", "bounds", BOUNDS, low=0),  # default: [mass, mass], a fixed mass
     Key("payload", "shape", STRING, choices=("point", "plate", "box"), fallback="point"),
-    Key("payload", "size", NUMBERS, size=3),
-    Key("payload", "offset", NUMBERS, size=3, fallback=(0.0, 0.0, 0.0)),
-    Key("drives", "armature", JOINTS, c=True),
-    Key("drives", "viscous", JOINTS, c=True),
-    Key("drives", "coulomb", JOINTS, c=True),
-    Key("drives", "coulomb_speed", NUMBER, c=True),
+    Key("payload", "size", NUMBERS, size=3, low=0, form="[a, b, c]"),
+    Key("payload", "offset", NUMBERS, size=3, fallback=(0.0, 0.0, 0.0), form="[x, y, z]"),
+    Key("drives", "armature", JOINTS, c=True, low=0),
+    Key("drives", "viscous", JOINTS, c=True, low=0),
+    Key("drives", "coulomb", JOINTS, c=True, low=0),
+    Key("drives", "coulomb_speed", NUMBER, c=True, above=0),
     Key("cartesian", "link", STRING),
-    Key("cartesian", "point", NUMBERS, size=3, fallback=(0.0, 0.0, 0.0)),
-    Key("cartesian", "position", NUMBERS, size=3),
-    Key("cartesian", "rpy", NUMBERS, size=3),
+    Key("cartesian", "point", NUMBERS, size=3, fallback=(0.0, 0.0, 0.0), form="[x, y, z]"),
+    Key("cartesian", "position", NUMBERS, size=3, form="[x, y, z]"),
+    Key("cartesian", "rpy", NUMBERS, size=3, form="[roll, pitch, yaw]"),
     Key("cartesian", "axes", STRING, fallback="xyz"),
     Key("cartesian", "rotation_axes", STRING, fallback="xyz"),
     Key("cartesian", "at", STRING, choices=("start", "end"), fallback="start"),
@@ -139,18 +154,19 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("closed_chain", "hand_b", STRING),
     Key("closed_chain", "elbow_a", INTEGER, choices=(1, -1), fallback=1),
     Key("closed_chain", "elbow_b", INTEGER, choices=(1, -1), fallback=1),
-    Key("closed_chain", "start", NUMBERS, size=3),
-    Key("closed_chain", "goal", NUMBERS, size=3),
-    Key("closed_chain", "elbow_margin", NUMBER, c=True),  # the C default 0 means 0.1 rad
+    Key("closed_chain", "start", NUMBERS, size=3, form="[x, z, angle]"),
+    Key("closed_chain", "goal", NUMBERS, size=3, form="[x, z, angle]"),
+    Key("closed_chain", "elbow_margin", NUMBER, c=True, above=0, below=math.pi / 2),  # C: 0 is 0.1
     Key("closed_chain", "internal_wrench", STRING, choices=("best", "none"), fallback="best"),
-    Key("solver", "tol", NUMBER, c=True),
-    Key("solver", "max_iter", INTEGER, c=True),
-    Key("solver", "max_time", NUMBER, c=True),
-    Key("solver", "print_level", INTEGER, c=True),
+    Key("solver", "tol", NUMBER, c=True, above=0),
+    Key("solver", "max_iter", INTEGER, c=True, low=0),
+    Key("solver", "max_time", NUMBER, c=True, above=0),
+    Key("solver", "print_level", INTEGER, c=True, low=0, high=12),
     Key("solver", "gradient", STRING, choices=("exact", "finite-difference"), c=True),
-    Key("solver", "quadrature_points", INTEGER, c=True),
+    Key("solver", "quadrature_points", INTEGER, c=True, low=1,
+        high=_cproblem.MAX_GAUSS_POINTS),
     Key("solver", "derivative_test", BOOLEAN, c=True),
-    Key("solver", "lbfgs_history", INTEGER, c=True),
+    Key("solver", "lbfgs_history", INTEGER, c=True, low=0),
     Key("solver", "hessian", STRING, choices=tuple(_cproblem.HESSIANS), c=True),
     Key("solver", "ipopt", TABLE),
 )
@@ -337,25 +353,231 @@ def get_key(spec: Mapping[str, Any], path: str, joints: Optional[Sequence[str]] 
     return cur
 
 
+# ---------------------------------------------------------------- values
+
+_UNSHOWN = object()
+
+
+class _Wrong(Exception):
+    """What is wrong with a value (`what`, e.g. "is not an integer"), and
+    which element of it: a joint name or a list index ("" for the whole);
+    a `value` of _UNSHOWN: the message is about the element's name."""
+
+    def __init__(self, value: Any, what: str, element: str = "") -> None:
+        super().__init__(what)
+        self.value, self.what, self.element = value, what, element
+
+
+def _no_joint(joint: str, joints: Sequence[str], element: str = "") -> _Wrong:
+    return _Wrong(_UNSHOWN, f"no joint named '{joint}' (joints: {', '.join(joints)})", element)
+
+
+def shown(v: Any) -> str:
+    """A value as the problem file writes it (TOML): "a", true, 0.5, [1, 2]."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, float):
+        text = repr(v)
+        return text if len(text) <= 10 else f"{v:.6g}"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(shown(x) for x in v) + "]"
+    if isinstance(v, Mapping):
+        return "{ " + ", ".join(f"{k} = {shown(x)}" for k, x in v.items()) + " }"
+    return repr(v)
+
+
+def _range(k: Key, x: float, element: str = "") -> float:
+    for bound, ok, what in ((k.low, lambda b: x >= b, "below the minimum"),
+                            (k.above, lambda b: x > b, "not above"),
+                            (k.high, lambda b: x <= b, "above the maximum"),
+                            (k.below, lambda b: x < b, "not below")):
+        if bound is not None and not ok(bound):
+            raise _Wrong(x, f"is {what} {shown(bound)}", element)
+    return x
+
+
+def _a_number(k: Key, v: Any, element: str = "") -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise _Wrong(v, "is not a number", element)
+    if not math.isfinite(v):
+        raise _Wrong(v, "is not a finite number", element)
+    return _range(k, float(v), element)
+
+
+def _numbers(k: Key, v: Any, size: int, what: str) -> List[float]:
+    if not isinstance(v, list) or (len(v) != size if size else not v):
+        raise _Wrong(v, f"is not {what}")
+    return [_a_number(k, x, str(i)) for i, x in enumerate(v)]
+
+
+def _check_integer(k: Key, v: Any, joints: Sequence[str]) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        choices = f" ({' or '.join(shown(c) for c in k.choices)})" if k.choices else ""
+        raise _Wrong(v, f"is not an integer{choices}")
+    if k.choices and v not in k.choices:
+        raise _Wrong(v, f"is not {' or '.join(shown(c) for c in k.choices)}")
+    return int(_range(k, v))
+
+
+def _check_string(k: Key, v: Any, joints: Sequence[str]) -> str:
+    if not isinstance(v, str) or not v:
+        raise _Wrong(v, "is not a file path" if k.kind == FILE else "is not a string")
+    if k.choices and v not in k.choices:
+        listed = [shown(c) for c in k.choices]
+        raise _Wrong(v, f"is not {', '.join(listed[:-1])} or {listed[-1]}")
+    return v
+
+
+def _check_boolean(k: Key, v: Any, joints: Sequence[str]) -> bool:
+    if not isinstance(v, bool):
+        raise _Wrong(v, "is not a boolean (true or false, without quotes)")
+    return v
+
+
+def _check_joints(k: Key, v: Any, joints: Sequence[str]) -> Dict[int, float]:
+    """{joint index: value} of the joints the value sets (all but those a
+    table leaves out)."""
+    if isinstance(v, Mapping):
+        for joint in v:
+            if joint not in joints:
+                raise _no_joint(joint, joints, joint)
+        return {list(joints).index(j): _a_number(k, x, j) for j, x in v.items()}
+    if isinstance(v, list):
+        if len(v) != len(joints):
+            raise _Wrong(v, f"has {len(v)} values, the model has {len(joints)} joints "
+                            f"({', '.join(joints)})")
+        return {i: _a_number(k, x, joints[i]) for i, x in enumerate(v)}
+    x = _a_number(k, v)
+    return {i: x for i in range(len(joints))}
+
+
+def _check_names(k: Key, v: Any, joints: Sequence[str]) -> List[int]:
+    if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
+        raise _Wrong(v, "is not a list of joint names")
+    for joint in v:
+        if joint not in joints:
+            raise _no_joint(joint, joints)
+    if len(set(v)) != len(v):
+        raise _Wrong(v, "names a joint twice")
+    return [list(joints).index(j) for j in v]
+
+
+def _check_numbers(k: Key, v: Any, joints: Sequence[str]) -> List[float]:
+    what = f"a list of {k.size} numbers" if k.size else "a list of numbers"
+    return _numbers(k, v, k.size, f"{k.form}, {what}" if k.form else what)
+
+
+def _check_bounds(k: Key, v: Any, joints: Sequence[str]) -> Tuple[float, float]:
+    lo, hi = _numbers(k, v, 2, "[min, max]")
+    if lo > hi:
+        raise _Wrong(v, f"is not [min, max]: its min {shown(lo)} is above its max {shown(hi)}")
+    return lo, hi
+
+
+def _check_rows(k: Key, v: Any, joints: Sequence[str]) -> NDArray[np.float64]:
+    if not isinstance(v, list) or not v or not all(isinstance(r, list) for r in v) or \
+            len({len(r) for r in v}) != 1:
+        raise _Wrong(v, "is not a list of rows of equal length")
+    return np.array([[_a_number(k, x, f"{i}.{j}") for j, x in enumerate(r)]
+                     for i, r in enumerate(v)])
+
+
+def _check_table(k: Key, v: Any, joints: Sequence[str]) -> Dict[str, Any]:
+    if not isinstance(v, Mapping):
+        raise _Wrong(v, "is not a table")
+    for name, x in v.items():
+        if not isinstance(x, (str, int, float)) or (isinstance(x, float) and
+                                                     not math.isfinite(x)):
+            raise _Wrong(x, "is not a string, a finite number or a boolean", name)
+    return dict(v)
+
+
+_CHECKERS: Dict[str, Callable[[Key, Any, Sequence[str]], Any]] = {
+    NUMBER: lambda k, v, joints: _a_number(k, v), INTEGER: _check_integer,
+    BOOLEAN: _check_boolean, STRING: _check_string, FILE: _check_string, JOINTS: _check_joints,
+    NAMES: _check_names, NUMBERS: _check_numbers, BOUNDS: _check_bounds, ROWS: _check_rows,
+    TABLE: _check_table}
+
+
+def check(k: Key, v: Any, where: str, joints: Sequence[str] = ()) -> Any:
+    """The value v of key k checked by its kind's checker, as the settings
+    use it: a float, int, bool or str; a per-joint value as {joint index:
+    value} of the joints it sets; joint names as indices; numbers and
+    bounds as lists; rows as an array. ProblemError otherwise, naming
+    `where` (the file, table and key), the element (e.g. the joint), the
+    value and what is wrong with it: `lift.toml: [goal] q.knee = 0.5 is
+    not a number`."""
+    try:
+        return _CHECKERS[k.kind](k, v, joints)
+    except _Wrong as e:
+        element = f".{e.element}" if e.element else ""
+        if e.value is _UNSHOWN:
+            raise ProblemError(f"{where}{element}: {e.what}") from None
+        raise ProblemError(f"{where}{element} = {shown(e.value)} {e.what}") from None
+
+
+class Values:
+    """The values of a problem dict (tables and keys checked by
+    check_tables), each checked by check() on `joints` (the model's joint
+    names): get() gives a key's value or its default; items() the
+    [[cartesian]] entries, each a dict of checked values."""
+
+    def __init__(self, spec: Mapping[str, Any], source: str, joints: Sequence[str]) -> None:
+        self.source = source
+        self._tables: Dict[str, Dict[str, Any]] = {}
+        self._items: Dict[str, List[Dict[str, Any]]] = {}
+        for table, body in spec.items():
+            if table in ARRAY_TABLES:
+                entries = body if isinstance(body, list) else [body]
+                self._items[table] = [
+                    {name: check(key(table, name), v, self.where(table, name, i), joints)
+                     for name, v in item.items()} for i, item in enumerate(entries)]
+            else:
+                self._tables[table] = {name: check(key(table, name), v, self.where(table, name),
+                                                   joints) for name, v in body.items()}
+
+    def where(self, table: str, name: str, item: Optional[int] = None) -> str:
+        """"file: [table] name", or "file: [[table]] 2 name" for entry 2."""
+        return f"{self.source}: [{table}] {name}" if item is None else \
+            f"{self.source}: [[{table}]] {item + 1} {name}"
+
+    def has(self, table: str, name: Optional[str] = None) -> bool:
+        """Whether the file gives the table (or its key)."""
+        if table in ARRAY_TABLES:
+            return bool(self._items.get(table)) and name is None
+        return table in self._tables and (name is None or name in self._tables[table])
+
+    def get(self, table: str, name: str) -> Any:
+        return self._tables.get(table, {}).get(name, default(table, name))
+
+    def items(self, table: str) -> List[Dict[str, Any]]:
+        return self._items.get(table, [])
+
+
 def type_error(path: str, value: Any, joints: Sequence[str], scalar: bool) -> Optional[str]:
-    """What is wrong with `value` for the key `path` (None: nothing): a
-    string, a boolean, an integer or, where `scalar` (one value, e.g. of an
-    axis), a finite number, as the key's kind needs."""
+    """What is wrong with `value` for the dotted key `path` (None: nothing),
+    by the kind's checker: the whole value of a key, or, for a path to an
+    element (a joint of a per-joint key, an index of a list), a number.
+    Where `scalar` (one value, e.g. of a sweep axis), a list-valued key must
+    be addressed by element."""
     table, name, rest = split_key(path)
     k = key(table, name)
-    if k.kind in (STRING, FILE):
-        ok, what = isinstance(value, str), "a string"
-    elif k.kind == BOOLEAN:
-        ok, what = isinstance(value, bool), "true or false"
-    elif k.kind == INTEGER:
-        ok, what = isinstance(value, int) and not isinstance(value, bool), "an integer"
-    elif scalar:
-        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and \
-            math.isfinite(value)
-        what = "a finite number"
-        if not ok and isinstance(value, (list, Mapping)):
-            what += (" (an axis sets one value: address an element, e.g. "
-                     f"{path}.{joints[0] if k.per_joint else 0})")
-    else:
-        return None  # lists and tables: the problem checks them
-    return None if ok else f"{value!r}, expected {what}"
+    if table in ARRAY_TABLES:
+        rest = rest[1:]
+    lists = (JOINTS, NAMES, NUMBERS, BOUNDS, ROWS, TABLE)
+    if rest and k.kind == TABLE:
+        return None  # an option of [solver] ipopt: any value Ipopt takes
+    if rest and k.kind in lists:  # an element: a number (a row of control points: numbers)
+        row = k.kind == ROWS and len(rest) == 1
+        k = Key(table, name, NUMBERS if row else NUMBER, low=k.low, above=k.above, high=k.high,
+                below=k.below)
+    elif scalar and k.kind in lists and isinstance(value, (list, Mapping)):
+        return (f"{shown(value)}: an axis sets one value: address an element, e.g. "
+                f"{path}.{joints[0] if k.per_joint else 0}")
+    try:
+        check(k, value, "", joints)
+    except ProblemError as e:
+        return str(e)[len(" = "):] if str(e).startswith(" = ") else str(e).lstrip(".")
+    return None

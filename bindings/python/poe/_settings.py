@@ -14,7 +14,7 @@ from . import _blend, _cproblem
 from ._errors import ProblemError
 from ._geometry import rpy_matrix, transform_matrix
 from ._model import Model
-from ._schema import default, key, value
+from ._schema import Values, default, shown
 
 __all__ = ["Settings", "read"]
 
@@ -48,7 +48,8 @@ class Drives:
 class Cartesian:
     """One [[cartesian]]: a point on a joint's link (in the link's frame) at
     `position` (base frame) with the link's axes at `rotation`, the
-    constrained axes as bit masks, at the end or the start."""
+    constrained axes as bit masks, at the end or the start; the URDF link
+    and the point in its frame, as the file gives them."""
     link: int
     point: Array
     position: Array
@@ -56,6 +57,8 @@ class Cartesian:
     position_axes: int
     rotation_axes: int
     at_end: bool
+    link_name: str
+    link_point: Array
 
 
 @dataclass
@@ -147,310 +150,274 @@ def box_unit_inertia(size: Sequence[float]) -> Array:
 
 
 class _Reader:
-    """The values of one problem dict, each checked where it is read."""
+    """The checked values of one problem dict (_schema.Values) on its model."""
 
     def __init__(self, model: Model, spec: Mapping[str, Any], source: str) -> None:
         self.model, self.spec, self.source = model, spec, source
+        self.values = Values(spec, source, model.joint_names)
+        self.get, self.has, self.where = self.values.get, self.values.has, self.values.where
 
-    def get(self, table: str, name: str) -> Any:
-        return value(self.spec, table, name)
-
-    def where(self, table: str, name: str) -> str:
-        return f"{self.source}: [{table}] {name}"
-
-    def number(self, table: str, name: str, v: Any) -> float:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ProblemError(f"{self.where(table, name)}: {v!r} is not a finite number")
-        return float(v)
-
-    def joints(self, table: str, name: str, v: Any, fill: float) -> Array:
-        """A per-joint value: a list in joint order, a table by joint name
-        (unnamed joints get `fill`), or one number for all."""
-        n, names = self.model.nq, self.model.joint_names
-        out = np.full(n, float(fill))
-        if isinstance(v, Mapping):
-            for joint, x in v.items():
-                if joint not in names:
-                    raise ProblemError(f"{self.where(table, name)}: no joint named '{joint}' "
-                                       f"(joints: {', '.join(names)})")
-                out[names.index(joint)] = self.number(table, name, x)
-        elif isinstance(v, (list, tuple)):
-            if len(v) != n:
-                raise ProblemError(f"{self.where(table, name)}: {len(v)} values, the model "
-                                   f"has {n} joints ({', '.join(names)})")
-            out[:] = [self.number(table, name, x) for x in v]
-        else:
-            out[:] = self.number(table, name, v)
+    def joints(self, given: Mapping[int, float], fill: float) -> Array:
+        """A per-joint value in joint order: the joints `given` sets, `fill`
+        for the others."""
+        out = np.full(self.model.nq, float(fill))
+        for j, x in given.items():
+            out[j] = x
         return out
 
     def per_joint(self, table: str, name: str) -> Array:
-        """A per-joint key, its default where not given."""
-        return self.joints(table, name, self.get(table, name), default(table, name))
+        """A per-joint key, its default where the file does not set it."""
+        v = self.get(table, name)
+        return self.joints(v, default(table, name)) if isinstance(v, Mapping) else \
+            np.full(self.model.nq, float(v))
 
-    def names(self, table: str, name: str, v: Any) -> List[int]:
-        joints = self.model.joint_names
-        if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
-            raise ProblemError(f"{self.where(table, name)}: expected a list of joint names")
-        out = []
-        for joint in v:
-            if joint not in joints:
-                raise ProblemError(f"{self.where(table, name)}: no joint named '{joint}' "
-                                   f"(joints: {', '.join(joints)})")
-            out.append(joints.index(joint))
-        return out
-
-    def choice(self, table: str, name: str, v: Any) -> Any:
-        """One of the key's choices."""
-        choices = key(table, name).choices
-        if v not in choices or isinstance(v, bool):
-            listed = [repr(c) for c in choices]
-            raise ProblemError(f"{self.where(table, name)}: {v!r}, expected "
-                               f"{', '.join(listed[:-1])} or {listed[-1]}")
-        return v
-
-    def link(self, table: str, name: Any) -> Tuple[int, Any]:
+    def link(self, where: str, name: str) -> Tuple[int, Any]:
         """The carrying joint's link and the offset (a poe_transform) of
         URDF link `name`."""
         try:
             return self.model._frame(name)
         except KeyError as e:
-            raise ProblemError(f"{self.where(table, 'link')}: {e.args[0]}") from None
+            raise ProblemError(f"{where}: {e.args[0]}") from None
 
-    def axes(self, text: Any, name: str) -> int:
+    @staticmethod
+    def axes(text: str, where: str) -> int:
         """'xz' -> the bit mask 0b101."""
-        if not isinstance(text, str) or not text or any(c not in "xyz" for c in text):
-            raise ProblemError(f"{self.where('cartesian', name)}: {text!r}, expected letters "
-                               "of 'xyz'")
+        if any(c not in "xyz" for c in text):
+            raise ProblemError(f"{where} = {shown(text)} is not letters of 'xyz'")
         return sum(1 << "xyz".index(c) for c in set(text))
 
 
 def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
     """The Settings of the problem dict `spec` (tables and keys already
     checked by _schema.check_tables) on `model`; marks the model's passive
-    joints. Raises ProblemError naming the key."""
+    joints. Raises ProblemError naming the file, the key, the joint, the
+    value and the bound."""
     r = _Reader(model, spec, source)
-    passive = r.names("model", "passive", r.get("model", "passive") or [])
-    _cproblem.mark_passive(model, passive)
+    _cproblem.mark_passive(model, r.get("model", "passive") or [])
+    closed = r.has("closed_chain")
+    free_start, free_end = r.get("trajectory", "free_start"), r.get("trajectory", "free_end")
+    if not closed and not free_end and not r.has("goal", "q"):
+        raise ProblemError(f"{r.where('goal', 'q')} is required (where the motion ends), "
+                           "unless [trajectory] free_end = true")
     q_start, q_end = r.per_joint("start", "q"), r.per_joint("goal", "q")
-    drives = {k: r.per_joint("drives", k) for k in ("armature", "viscous", "coulomb")}
-    options = _options(r, spec.get("solver", {}))
-    degree, control_points = int(r.get("trajectory", "degree")), \
-        int(r.get("trajectory", "control_points"))
-    free_start = bool(r.get("trajectory", "free_start"))
-    free_end = bool(r.get("trajectory", "free_end"))
-    locked = r.names("trajectory", "locked", r.get("trajectory", "locked") or [])
-    mode = r.choice("trajectory", "passive", r.get("trajectory", "passive"))
+    degree, control_points = r.get("trajectory", "degree"), r.get("trajectory", "control_points")
+    least = degree + 1 + (degree == 5)
+    if control_points < least:
+        raise ProblemError(f"{r.where('trajectory', 'control_points')} = {control_points} is "
+                           f"below the minimum {least} of degree {degree}")
+    mode = r.get("trajectory", "passive")
     integrated = mode == "integrate" and any(_cproblem.passive(model))
+    duration = r.get("trajectory", "duration")
     flight_steps = 0
     if integrated:
-        step = r.number("trajectory", "integration_step", r.get("trajectory", "integration_step"))
-        if step <= 0:
-            raise ProblemError(f"{r.where('trajectory', 'integration_step')}: must be positive")
-        T = r.number("trajectory", "duration", r.get("trajectory", "duration"))
-        flight_steps = max(1, int(math.ceil(T / step - 1e-9)))
-    velocities = []
-    for table in ("start", "goal"):
-        qd = spec.get(table, {}).get("qd")
-        given: Dict[int, float] = {}
-        if qd is not None:
-            names = list(qd) if isinstance(qd, Mapping) else list(model.joint_names)
-            v = r.joints(table, "qd", qd, 0.0)
-            given = {model.joint_names.index(name): float(v[model.joint_names.index(name)])
-                     for name in names}
-        velocities.append(given)
-    duration = duration_min = duration_max = r.number("trajectory", "duration",
-                                                      r.get("trajectory", "duration"))
-    bounds = r.get("trajectory", "duration_bounds")
-    if bounds is not None:
-        if not isinstance(bounds, list) or len(bounds) != 2:
-            raise ProblemError(f"{r.where('trajectory', 'duration_bounds')}: expected [min, max]")
-        duration_min, duration_max = (r.number("trajectory", "duration_bounds", b)
-                                      for b in bounds)
+        flight_steps = max(1, int(math.ceil(duration / r.get("trajectory", "integration_step")
+                                            - 1e-9)))
+    velocities = [dict(r.get(table, "qd") or {}) for table in ("start", "goal")]
+    duration_min = duration_max = duration
+    if r.has("trajectory", "duration_bounds"):
+        duration_min, duration_max = r.get("trajectory", "duration_bounds")
+        if not duration_min <= duration <= duration_max:
+            raise ProblemError(f"{r.where('trajectory', 'duration')} = {shown(duration)} is "
+                               f"outside duration_bounds {shown([duration_min, duration_max])}")
     target = r.get("cost", "terminal_target")
     s = Settings(
         degree=degree, control_points=control_points, free_start=free_start, free_end=free_end,
-        q_start=q_start, q_end=q_end, locked=locked, integrated=integrated,
-        flight_steps=flight_steps, rest_start=bool(r.get("trajectory", "rest_start")),
-        rest_end=bool(r.get("trajectory", "rest_end")), start_velocity=velocities[0],
-        end_velocity=velocities[1], duration=duration, duration_min=duration_min,
-        duration_max=duration_max,
-        effort_weight=r.number("cost", "effort", r.get("cost", "effort")),
-        passive_weight=r.number("cost", "passive", r.get("cost", "passive")),
+        q_start=q_start, q_end=q_end, locked=r.get("trajectory", "locked") or [],
+        integrated=integrated, flight_steps=flight_steps,
+        rest_start=r.get("trajectory", "rest_start"), rest_end=r.get("trajectory", "rest_end"),
+        start_velocity=velocities[0], end_velocity=velocities[1], duration=duration,
+        duration_min=duration_min, duration_max=duration_max,
+        effort_weight=r.get("cost", "effort"), passive_weight=r.get("cost", "passive"),
         weight=r.per_joint("cost", "weights"),
         terminal_weight=r.per_joint("cost", "terminal_weight"),
-        terminal_target=r.joints("cost", "terminal_target",
-                                 list(q_end) if target is None else target, 0.0),
-        quadrature_points=int(r.get("solver", "quadrature_points")),
-        position_limits=bool(r.get("limits", "position")),
-        velocity_limits=bool(r.get("limits", "velocity")),
-        torque_limits=bool(r.get("limits", "torque")),
-        check_points=int(r.get("limits", "check_points")), options=options)
-    if spec.get("payload") is not None:
-        s.payload = _payload(r, spec["payload"])
-    s.payload_weight = r.number("cost", "payload", r.get("cost", "payload"))
-    if "drives" in spec:
-        s.drives = Drives(**drives, coulomb_speed=r.number(
-            "drives", "coulomb_speed", r.get("drives", "coulomb_speed")))
-    s.cartesian = _cartesians(r, spec.get("cartesian", []))
-    if "closed_chain" in spec:
-        s.closed = _closed(r, spec["closed_chain"])
-    if "initial" in spec:
+        terminal_target=q_end.copy() if target is None else r.joints(target, 0.0),
+        quadrature_points=r.get("solver", "quadrature_points"),
+        position_limits=r.get("limits", "position"), velocity_limits=r.get("limits", "velocity"),
+        torque_limits=r.get("limits", "torque"), check_points=r.get("limits", "check_points"),
+        options=_options(r))
+    if not closed:
+        _within_limits(r, s)
+    if r.has("payload"):
+        s.payload = _payload(r)
+    s.payload_weight = r.get("cost", "payload")
+    if r.has("drives"):
+        s.drives = Drives(**{k: r.per_joint("drives", k) for k in ("armature", "viscous",
+                                                                     "coulomb")},
+                          coulomb_speed=r.get("drives", "coulomb_speed"))
+    s.cartesian = _cartesians(r)
+    if closed:
+        s.closed = _closed(r)
+    if r.has("initial"):
         s.initial = _initial(r, s, spec["initial"])
     return s
 
 
-def _options(r: _Reader, solver: Mapping[str, Any]) -> Options:
-    get = lambda name: solver.get(name, default("solver", name))  # noqa: E731
-    gradient = r.choice("solver", "gradient", get("gradient"))
-    hessian = r.choice("solver", "hessian", get("hessian"))
-    extra = solver.get("ipopt", {})
-    if not isinstance(extra, Mapping):
-        raise ProblemError(f"{r.where('solver', 'ipopt')}: expected a table of Ipopt options")
-    return Options(tol=float(get("tol")), max_iter=int(get("max_iter")),
-                   max_time=float(get("max_time")), print_level=int(get("print_level")),
-                   gradient=gradient, derivative_test=bool(get("derivative_test")),
-                   lbfgs_history=int(get("lbfgs_history")), hessian=hessian, ipopt=dict(extra))
+def _within_limits(r: _Reader, s: Settings) -> None:
+    """The fixed ends (and a free end's initial guess) within the joint
+    limits, and locked joints ending where they start; the error names the
+    joint, its value and the limit."""
+    m = r.model
+    for table, q in (("start", s.q_start), ("goal", s.q_end)):
+        for j, name in enumerate(m.joint_names):
+            if not s.position_limits:
+                break
+            for side, limit, out in (("lower", m.lower[j], q[j] < m.lower[j]),
+                                     ("upper", m.upper[j], q[j] > m.upper[j])):
+                if out:
+                    raise ProblemError(
+                        f"{r.where(table, 'q')}.{name} = {shown(float(q[j]))} is "
+                        f"{'below' if side == 'lower' else 'above'} the joint's {side} limit "
+                        f"{shown(float(limit))}")
+    for j in s.locked:
+        if s.q_end[j] != s.q_start[j]:
+            name = m.joint_names[j]
+            raise ProblemError(f"{r.where('trajectory', 'locked')}: joint '{name}' is locked at "
+                               f"[start] q.{name} = {shown(float(s.q_start[j]))} but [goal] "
+                               f"q.{name} = {shown(float(s.q_end[j]))}: a locked joint must end "
+                               "where it starts")
 
 
-def _payload(r: _Reader, p: Mapping[str, Any]) -> Payload:
-    get = lambda name: p.get(name, default("payload", name))  # noqa: E731
-    if "link" not in p:
-        raise ProblemError(f"{r.where('payload', 'link')}: required")
-    link, offset = r.link("payload", p["link"])
+def _options(r: _Reader) -> Options:
+    get = lambda name: r.get("solver", name)  # noqa: E731
+    return Options(tol=get("tol"), max_iter=get("max_iter"), max_time=get("max_time"),
+                   print_level=get("print_level"), gradient=get("gradient"),
+                   derivative_test=get("derivative_test"), lbfgs_history=get("lbfgs_history"),
+                   hessian=get("hessian"), ipopt=dict(get("ipopt") or {}))
+
+
+def _payload(r: _Reader) -> Payload:
+    get = lambda name: r.get("payload", name)  # noqa: E731
+    if not r.has("payload", "link"):
+        raise ProblemError(f"{r.where('payload', 'link')} is required")
+    link, offset = r.link(r.where("payload", "link"), get("link"))
     if link < 0:
-        raise ProblemError(f"{r.where('payload', 'link')}: '{p['link']}' is fixed to the base: "
-                           "a payload there moves nothing")
-    shape = r.choice("payload", "shape", get("shape"))
+        raise ProblemError(f"{r.where('payload', 'link')} = {shown(get('link'))} is fixed to "
+                           "the base: a payload there moves nothing")
+    shape = get("shape")
     Ic = np.zeros(6)  # a point mass
     if shape in ("plate", "box"):
-        size = p.get("size")
-        if not isinstance(size, list) or len(size) != 3:
+        if not r.has("payload", "size"):
             raise ProblemError(f"{r.where('payload', 'size')}: a {shape} needs [a, b, c] in m")
-        Ic = box_unit_inertia([r.number("payload", "size", x) for x in size])
+        Ic = box_unit_inertia(get("size"))
     # the payload's centre in the carrying link's frame: offset o within
     # the URDF link's frame F, F itself at (R_F, p_F) on the link
     F = transform_matrix(offset)
     com = F.copy()
-    com[:3, 3] = F[:3, 3] + F[:3, :3] @ np.array([float(x) for x in get("offset")])
-    mass = r.number("payload", "mass", get("mass"))
-    lo, hi = p.get("bounds", [mass, mass])
-    return Payload(link=link, com=com, inertia=Ic, mass=mass,
-                   low=r.number("payload", "bounds", lo), high=r.number("payload", "bounds", hi))
+    com[:3, 3] = F[:3, 3] + F[:3, :3] @ np.array(get("offset"), dtype=float)
+    mass = get("mass")
+    lo, hi = get("bounds") if r.has("payload", "bounds") else (mass, mass)
+    if not lo <= mass <= hi:
+        raise ProblemError(f"{r.where('payload', 'mass')} = {shown(mass)} is outside the "
+                           f"payload bounds {shown([lo, hi])}")
+    return Payload(link=link, com=com, inertia=Ic, mass=mass, low=lo, high=hi)
 
 
-def _cartesians(r: _Reader, items: Any) -> List[Cartesian]:
-    if isinstance(items, Mapping):
-        items = [items]
+def _cartesians(r: _Reader) -> List[Cartesian]:
+    items = r.values.items("cartesian")
     if len(items) > _cproblem.MAX_CARTESIAN:
-        raise ProblemError(f"{r.source}: more than {_cproblem.MAX_CARTESIAN} [[cartesian]]")
+        raise ProblemError(f"{r.source}: {len(items)} [[cartesian]], at most "
+                           f"{_cproblem.MAX_CARTESIAN}")
     out = []
     for c, item in enumerate(items):
         get = lambda name: item.get(name, default("cartesian", name))  # noqa: E731
-        if "link" not in item or "position" not in item:
-            raise ProblemError(f"{r.source}: [[cartesian]] {c + 1} needs link and position")
-        link, offset = r.link("cartesian", item["link"])
+        where = lambda name: r.where("cartesian", name, c)  # noqa: E731
+        for name in ("link", "position"):
+            if name not in item:
+                raise ProblemError(f"{where(name)} is required")
+        link, offset = r.link(where("link"), item["link"])
         if link < 0:
-            raise ProblemError(f"{r.where('cartesian', 'link')}: '{item['link']}' is fixed to "
-                               "the base")
+            raise ProblemError(f"{where('link')} = {shown(item['link'])} is fixed to the base")
         F = transform_matrix(offset)
-        point = np.array([float(v) for v in get("point")])
-        position = np.array([r.number("cartesian", "position", v) for v in item["position"]])
+        point = np.array(get("point"), dtype=float)
         R_t = np.eye(3)
-        position_axes, rotation_axes = r.axes(get("axes"), "axes"), 0
+        position_axes, rotation_axes = r.axes(get("axes"), where("axes")), 0
         if "rpy" in item:  # the URDF frame's axes: the link's are R_t R_off^T
-            rotation_axes = r.axes(get("rotation_axes"), "rotation_axes")
-            R_t = rpy_matrix([r.number("cartesian", "rpy", v) for v in item["rpy"]])
-            R_t = R_t @ F[:3, :3].T
+            rotation_axes = r.axes(get("rotation_axes"), where("rotation_axes"))
+            R_t = rpy_matrix(item["rpy"]) @ F[:3, :3].T
         elif "rotation_axes" in item:
-            raise ProblemError(f"{r.where('cartesian', 'rotation_axes')}: needs rpy")
-        at = r.choice("cartesian", "at", get("at"))
-        out.append(Cartesian(link=link, point=F[:3, :3] @ point + F[:3, 3], position=position,
-                             rotation=R_t, position_axes=position_axes,
-                             rotation_axes=rotation_axes, at_end=at == "end"))
+            raise ProblemError(f"{where('rotation_axes')} needs rpy")
+        at_end = get("at") == "end"
+        if not (r.get("trajectory", "free_end") if at_end else r.get("trajectory",
+                                                                       "free_start")):
+            end = "free_end" if at_end else "free_start"
+            raise ProblemError(f"{where('at')} = {shown(get('at'))}: a Cartesian constraint "
+                               f"at the {get('at')} needs that end to be free ([trajectory] "
+                               f"{end} = true)")
+        out.append(Cartesian(link=link, point=F[:3, :3] @ point + F[:3, 3],
+                             position=np.array(item["position"], dtype=float), rotation=R_t,
+                             position_axes=position_axes, rotation_axes=rotation_axes,
+                             at_end=at_end, link_name=item["link"], link_point=point))
     return out
 
 
-def _closed(r: _Reader, c: Mapping[str, Any]) -> ClosedChain:
+def _closed(r: _Reader) -> ClosedChain:
     """[closed_chain]: two planar 3R arms holding one object."""
+    get = lambda name: r.get("closed_chain", name)  # noqa: E731
     where = lambda name: r.where("closed_chain", name)  # noqa: E731
     for name in ("arm_a", "arm_b", "object", "grasp_b", "hand_b", "start", "goal"):
-        if name not in c:
-            raise ProblemError(f"{where(name)}: required")
+        if not r.has("closed_chain", name):
+            raise ProblemError(f"{where(name)} is required")
     arms = {}
     for name in ("arm_a", "arm_b"):
-        joints = r.names("closed_chain", name, c[name])
+        joints = get(name)
         if len(joints) != 3:
             raise ProblemError(f"{where(name)}: {len(joints)} joints, expected 3 (shoulder, "
                                "elbow, wrist)")
         arms[name] = joints
 
     def frame(name: str, carrier: int) -> Array:
-        """URDF link c[name] as a 4x4 in the frame of joint `carrier`'s link."""
-        link, T = r.link("closed_chain", c[name])
+        """URDF link get(name) as a 4x4 in the frame of joint `carrier`'s link."""
+        link, T = r.link(where(name), get(name))
         if link != carrier:
-            raise ProblemError(f"{where(name)}: '{c[name]}' is not fixed to the link of "
+            raise ProblemError(f"{where(name)}: '{get(name)}' is not fixed to the link of "
                                f"joint '{r.model.joint_names[carrier]}'")
         return transform_matrix(T)
 
     obj = frame("object", arms["arm_a"][2])
     grasp_b = np.linalg.solve(obj, frame("grasp_b", arms["arm_a"][2]))
     end_b = frame("hand_b", arms["arm_b"][2])
-    elbows = []
-    for name in ("elbow_a", "elbow_b"):
-        v = c.get(name, default("closed_chain", name))
-        if v not in key("closed_chain", name).choices or isinstance(v, bool):
-            raise ProblemError(f"{where(name)}: {v!r}, expected 1 or -1")
-        elbows.append(int(v))
-    poses = []
-    for name in ("start", "goal"):
-        pose = c[name]
-        if not isinstance(pose, list) or len(pose) != 3:
-            raise ProblemError(f"{where(name)}: expected [x, z, angle]")
-        poses.append(np.array([r.number("closed_chain", name, v) for v in pose]))
-    margin = default("closed_chain", "elbow_margin")
-    if "elbow_margin" in c:
-        margin = r.number("closed_chain", "elbow_margin", c["elbow_margin"])
-        if not 0 < margin < math.pi / 2:
-            raise ProblemError(f"{where('elbow_margin')}: must be in (0, pi/2) rad")
-    wrench = r.choice("closed_chain", "internal_wrench",
-                      c.get("internal_wrench", default("closed_chain", "internal_wrench")))
     return ClosedChain(arm_a=arms["arm_a"], arm_b=arms["arm_b"], object=obj, grasp_b=grasp_b,
-                       end_b=end_b, elbow_a=elbows[0], elbow_b=elbows[1], start=poses[0],
-                       goal=poses[1], elbow_margin=margin, no_wrench=wrench == "none")
+                       end_b=end_b, elbow_a=get("elbow_a"), elbow_b=get("elbow_b"),
+                       start=np.array(get("start")), goal=np.array(get("goal")),
+                       elbow_margin=get("elbow_margin"),
+                       no_wrench=get("internal_wrench") == "none")
 
 
 def _initial(r: _Reader, s: Settings, init: Mapping[str, Any]) -> Initial:
     """[initial] control points (m, n), or the blend of [initial]
     primitives (poe.primitives): the trajectory variables they give."""
     n, m = r.model.nq, s.control_points
-    if "primitives" in init:
-        if "control_points" in init:
-            raise ProblemError(f"{r.where('initial', 'primitives')}: give control_points or "
-                               "primitives, not both")
+    where = lambda name: r.where("initial", name)  # noqa: E731
+    if r.has("initial", "primitives"):
+        if r.has("initial", "control_points"):
+            raise ProblemError(f"{where('primitives')}: give control_points or primitives, "
+                               "not both")
         try:
             P = _blend.initial_control_points(init, r.source, r.model, r.spec, s.degree,
                                               s.control_points, s.q_start, s.q_end)
         except ValueError as e:
             raise ProblemError(str(e)) from None
-    elif "weights" in init:
-        raise ProblemError(f"{r.where('initial', 'weights')}: weights of what? needs primitives")
+    elif r.has("initial", "weights"):
+        raise ProblemError(f"{where('weights')}: weights of what? needs primitives")
+    elif r.has("initial", "control_points"):
+        P = r.get("initial", "control_points")
     else:
-        P = np.asarray(init.get("control_points"), dtype=np.float64)
+        raise ProblemError(f"{r.source}: [initial] needs control_points or primitives")
     if P.shape != (m, n):
-        raise ProblemError(f"{r.where('initial', 'control_points')}: shape {P.shape}, expected "
+        raise ProblemError(f"{where('control_points')}: shape {P.shape}, expected "
                            f"({m}, {n}) (control_points x joints)")
     k = (s.degree + 1) // 2
     a, b = (k if s.rest_start else 1), (k if s.rest_end else 1)
     start, end = P[0], P[-1]
     if not (np.allclose(P[:a], start) and np.allclose(P[m - b:], end)):
-        raise ProblemError(f"{r.where('initial', 'control_points')}: the first {a} and the "
+        raise ProblemError(f"{where('control_points')}: the first {a} and the "
                            f"last {b} rows must repeat (rest at an end at rest)")
     rows = ([start] if s.free_start else []) + list(P[a:m - b]) + ([end] if s.free_end else [])
     if not s.free_start and not np.allclose(start, s.q_start):
-        raise ProblemError(f"{r.where('initial', 'control_points')}: the first row differs "
+        raise ProblemError(f"{where('control_points')}: the first row differs "
                            "from [start] q, which is fixed")
     if not s.free_end and not np.allclose(end, s.q_end):
-        raise ProblemError(f"{r.where('initial', 'control_points')}: the last row differs "
+        raise ProblemError(f"{where('control_points')}: the last row differs "
                            "from [goal] q, which is fixed")
     return Initial(control_points=P, variables=[float(v) for row in rows for v in row],
                    start=start if s.free_start else None, end=end if s.free_end else None)

@@ -1,0 +1,223 @@
+"""Why a problem has no solution: bounds that rule a problem out before Ipopt
+runs (a joint's travel against its velocity limit and the duration, the
+torque that holds an end at rest against the effort limits, a Cartesian
+target against the arm's reach), and, after a failed solve, the constraint
+rows the solver left violated most. Each message names the joint or entry,
+the numbers and the limit."""
+from __future__ import annotations
+
+import math
+from typing import List, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._cproblem import CProblem, Row, passive
+from ._model import Model
+from ._schema import shown
+
+__all__ = ["infeasible", "violated"]
+
+Array = NDArray[np.float64]
+# The configurations sampled for the reach warning (one batched frame_pose).
+_REACH_SAMPLES = 4096
+
+
+def _units(model: Model, j: int) -> Tuple[str, str, str]:
+    """Position, velocity and effort units of joint j."""
+    return ("m", "m/s", "N") if model.joint_types[j] == "prismatic" else ("rad", "rad/s", "N m")
+
+
+def _g(x: float) -> str:
+    return f"{x:.4g}"
+
+
+def infeasible(c: CProblem) -> Tuple[List[str], List[str]]:
+    """The errors (problems no motion can solve) and warnings (targets that
+    may be out of reach) of a problem's settings, before the solve. A closed
+    chain's are left to its own checks."""
+    s = c.settings
+    if s.closed is not None:
+        return [], []
+    errors = _travel(c) + _holding(c)
+    reach = [_reach(c, i) for i in range(len(s.cartesian))]
+    errors += [m for kind, m in reach if kind == "error"]
+    return errors, [m for kind, m in reach if kind == "warning"]
+
+
+def _travel(c: CProblem) -> List[str]:
+    """A travel d under |qd| <= v takes at least d / v, whatever the path."""
+    s, m = c.settings, c.model
+    if not s.velocity_limits or s.free_start or s.free_end:
+        return []
+    skip = passive(m) if s.integrated else (False,) * m.nq
+    T = s.duration_max
+    out = []
+    for j, name in enumerate(m.joint_names):
+        d, v = abs(float(s.q_end[j] - s.q_start[j])), float(m.velocity_limit[j])
+        if skip[j] or not math.isfinite(v) or d <= v * T * (1 + 1e-12):
+            continue
+        pos, vel, _ = _units(m, j)
+        allowed = f"[trajectory] duration_bounds allow at most {_g(T)} s" \
+            if s.duration_min < s.duration_max else f"[trajectory] duration is {_g(T)} s"
+        out.append(f"{c.source}: joint '{name}' travels {_g(d)} {pos} from [start] q to [goal] q, "
+                   f"which takes at least {_g(d / v)} s at its velocity limit {_g(v)} {vel}, "
+                   f"but {allowed}")
+    return out
+
+
+def _holding(c: CProblem) -> List[str]:
+    """At an end at rest the drives hold gravity (and the payload): tau =
+    g(q) + m g_unit(q), affine in the payload mass m; no mass within its
+    bounds may need more than the effort limit of an actuated joint."""
+    s, model = c.settings, c.model
+    if not s.torque_limits:
+        return []
+    ends = []
+    if s.rest_start and not s.free_start:
+        ends.append(("start", s.q_start))
+    if s.rest_end and not s.free_end:
+        ends.append(("goal", s.q_end))
+    p = s.payload
+    low, high = (p.low, p.high) if p is not None else (0.0, 0.0)
+    unit = c.loaded_model(1.0) if p is not None else model
+    actuated = [j for j, pas in enumerate(passive(model)) if not pas and
+                math.isfinite(model.effort_limit[j])]
+    out = []
+    for table, q in ends:
+        tau0 = model.gravity_torque(q)
+        tau_u = unit.gravity_torque(q) - tau0 if p is not None else np.zeros_like(tau0)
+        lo, hi = low, high  # the masses that every joint can hold here
+        for j in actuated:
+            L = float(model.effort_limit[j])
+            a, b = float(tau0[j]), float(tau_u[j])
+            if b == 0:
+                if abs(a) <= L * (1 + 1e-9):
+                    continue
+                lo, hi = math.inf, -math.inf
+            else:
+                m1, m2 = sorted(((-L - a) / b, (L - a) / b))
+                lo, hi = max(lo, m1), min(hi, m2)
+            if lo > hi * (1 + 1e-9) + 1e-12:
+                m_best = min(max(-a / b, low), high) if b else 0.0
+                _, _, eff = _units(model, j)
+                mass = "" if p is None else (
+                    f" and the payload of {_g(low)} kg" if low == high else
+                    f" and the payload at its best mass within [{_g(low)}, {_g(high)}] kg, "
+                    f"{_g(m_best)} kg")
+                out.append(f"{c.source}: [{table}] q: joint '{model.joint_names[j]}' needs "
+                           f"{_g(abs(a + b * m_best))} {eff} to hold the {table} at rest "
+                           f"(gravity{mass}), above its effort limit {_g(L)} {eff} "
+                           "([limits] torque = true)")
+                break
+    return out
+
+
+def _chain(model: Model, link: str, point: Array) -> Tuple[List[int], Array, Array]:
+    """The joints that move `point` (in the URDF link's frame), base first,
+    and the spatial screws (w, v) of them at q = 0 (6, k), the point at q = 0
+    in the base frame."""
+    q0 = np.zeros(model.nq)
+    J = model.jacobian(q0, link, frame="spatial")
+    chain = [j for j in range(model.nq) if np.any(J[:, j] != 0)]
+    H = model.frame_pose(q0, link)
+    return chain, J[:, chain], H[:3, :3] @ point + H[:3, 3]
+
+
+def _reach(c: CProblem, i: int) -> Tuple[str, str]:
+    """("error", why) if Cartesian target i is out of the reach of its
+    point for sure, ("warning", why) if no sampled configuration within the
+    joint limits reaches as far, else ("", "").
+
+    The bound: a revolute joint turns everything after it about its axis,
+    so the distance between a point on its axis and a point on the next
+    revolute joint's axis (or the target point) never changes; a prismatic
+    joint adds at most its travel. The point thus stays within the sum L of
+    those distances (at q = 0) and travels from a point b on the first
+    axis; a target farther than L from b, in the constrained axes, is out
+    of reach."""
+    s, model = c.settings, c.model
+    k = s.cartesian[i]
+    if k.position_axes == 0:
+        return "", ""
+    link = k.link_name
+    chain, S, p0 = _chain(model, link, k.link_point)
+    lower, upper = (model.lower, model.upper) if s.position_limits else \
+        (np.full(model.nq, -np.inf), np.full(model.nq, np.inf))
+    pivots, travel = [], 0.0
+    for col, j in enumerate(chain):
+        w, v = S[:3, col], S[3:, col]
+        if np.linalg.norm(w) > 0.5:  # revolute: a point of the axis, the nearest to p0
+            a = np.cross(w, v)
+            pivots.append(a + w * np.dot(w, p0 - a))
+        else:
+            travel += max(abs(float(lower[j])), abs(float(upper[j])))
+    if not math.isfinite(travel):
+        return "", ""
+    points = pivots + [p0]
+    L = travel + sum(float(np.linalg.norm(b - a)) for a, b in zip(points, points[1:]))
+    base = points[0]
+    axes = [a for a in range(3) if k.position_axes & (1 << a)]
+    d = float(np.linalg.norm((k.position - base)[axes]))
+    where = f"{c.source}: [[cartesian]] {i + 1} position"
+    target = shown([float(x) for x in k.position])
+    anchor = f"a point on joint '{model.joint_names[chain[0]]}''s axis" if pivots else \
+        "where the point starts"
+    if len(axes) < 3:
+        anchor += f" (in {', '.join('xyz'[a] for a in axes)})"
+    if d > L * (1 + 1e-9) + 1e-12:
+        return "error", (f"{where} = {target} is {_g(d)} m from {anchor}, out of the reach "
+                         f"of link '{link}': its point stays within {_g(L)} m of it")
+    reach = _sampled_reach(model, link, k.link_point, base, axes, lower, upper)
+    if d > reach:
+        return "warning", (f"{where} = {target} is {_g(d)} m from {anchor}, farther than link "
+                           f"'{link}' gets in any of {_REACH_SAMPLES} configurations within "
+                           f"the joint limits ({_g(reach)} m; the bound is {_g(L)} m): it may "
+                           "be out of reach")
+    return "", ""
+
+
+def _sampled_reach(model: Model, link: str, point: Array, base: Array, axes: Sequence[int],
+                   lower: Array, upper: Array) -> float:
+    """The farthest from `base` (in `axes`) that the point gets over a fixed
+    sample of configurations within the joint limits (a revolute joint
+    without limits: one turn)."""
+    rng = np.random.default_rng(0)
+    lo = np.where(np.isfinite(lower), lower, -math.pi)
+    hi = np.where(np.isfinite(upper), upper, math.pi)
+    q = rng.uniform(lo, hi, (_REACH_SAMPLES, model.nq))
+    H = model.frame_pose(q, link)
+    p = np.einsum("nij,j->ni", H[:, :3, :3], point) + H[:, :3, 3]
+    return float(np.max(np.linalg.norm((p - base)[:, axes], axis=1)))
+
+
+def violated(c: CProblem, x: Array, duration: float, count: int = 5) -> List[str]:
+    """The constraint rows most violated at the variables x (at most
+    `count`, the worst first), each named: kind, joint or entry, time, value
+    and bounds."""
+    rows = sorted((r for r in c.rows(x) if r.excess > 1e-6 * max(1.0, abs(r.low), abs(r.high))),
+                  key=lambda r: -r.excess)
+    return [_row_text(c, r, duration) for r in rows[:count]]
+
+
+def _row_text(c: CProblem, r: Row, T: float) -> str:
+    s, model = c.settings, c.model
+    if r.kind in ("position", "rotation"):
+        k = s.cartesian[r.index]
+        unit, what = ("m", f"{'xyz'[r.joint]}") if r.kind == "position" else \
+            ("rad", f"about {'xyz'[r.joint]}")
+        t = T if k.at_end else 0.0
+        return (f"[[cartesian]] {r.index + 1} {r.kind} {what} at t = {_g(t)} s: "
+                f"{_g(abs(r.value))} {unit} off its target")
+    t = r.index * T / (s.check_points - 1)
+    name = model.joint_names[r.joint]
+    _, vel, eff = _units(model, r.joint)
+    if r.kind == "velocity":
+        what, unit = f"velocity of joint '{name}'", vel
+    elif r.kind == "torque":
+        what, unit = f"torque of joint '{name}'", eff
+    else:
+        what, unit = f"torque of passive joint '{name}'", eff
+    bound = f"required {_g(r.low)}" if r.low == r.high else \
+        f"limit [{_g(r.low)}, {_g(r.high)}]"
+    return f"{what} at t = {_g(t)} s: {_g(r.value)} {unit}, {bound} {unit}"
