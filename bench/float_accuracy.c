@@ -73,15 +73,15 @@ static int dynamics(const char *model_path, const char *states_path)
 static int spline(int count)
 {
     static poe_trajectory tr;
-    poe_real x[3][SERVO_PATH_JOINTS];
+    poe_real x[3][SERVO_PATH_N];
     int k, ok;
-    ok = count > 1 && poe_trajectory_init(&tr, SERVO_PATH_DEGREE, SERVO_PATH_POINTS,
-                                          SERVO_PATH_JOINTS, 0, 0) == POE_OK;
+    ok = count > 1 && poe_trajectory_init(&tr, SERVO_PATH_DEGREE, SERVO_PATH_M,
+                                          SERVO_PATH_N, 0, 0) == POE_OK;
     for (k = 0; ok && k < count; ++k) {
         /* the same time in both builds: one that float represents */
         const poe_real t = (poe_real)(float)((double)SERVO_PATH_T * k / (count - 1));
-        ok = poe_trajectory_eval(&tr, servo_path, SERVO_PATH_T, t, x[0], x[1], x[2], NULL) ==
-                 POE_OK && put(x[0], 3 * SERVO_PATH_JOINTS);
+        ok = poe_trajectory_eval(&tr, SERVO_PATH_P, SERVO_PATH_T, t, x[0], x[1], x[2], NULL) ==
+                 POE_OK && put(x[0], 3 * SERVO_PATH_N);
     }
     return ok ? 0 : fail("--spline", "a call failed, or writing its result did");
 }

@@ -30,12 +30,12 @@
 #include "servo/puma762.h"
 #include "servo/path.h"
 
-#if SERVO_PATH_JOINTS != SERVO_N
+#if SERVO_PATH_N != SERVO_N
 #error "the servo path has another number of joints than the servo"
 #endif
 
 typedef struct servo {
-    poe_trajectory tr;           /* the basis of servo_path, on [0, 1] */
+    poe_trajectory tr;           /* the basis of SERVO_PATH_P, on [0, 1] */
     poe_real kp[SERVO_N];        /* position gain [1/s^2] */
     poe_real kd[SERVO_N];        /* velocity gain [1/s] */
     poe_data d;                  /* RNEA scratch */
@@ -63,7 +63,7 @@ poe_status servo_init(servo *s, poe_real wn)
         return st;
     if (puma762.n != SERVO_N)
         return POE_ERR_SIZE;
-    st = poe_trajectory_init(&s->tr, SERVO_PATH_DEGREE, SERVO_PATH_POINTS, SERVO_N, 0, 0);
+    st = poe_trajectory_init(&s->tr, SERVO_PATH_DEGREE, SERVO_PATH_M, SERVO_N, 0, 0);
     if (st != POE_OK)
         return st;
     if (!(wn > 0))
@@ -82,7 +82,7 @@ poe_status servo_tick(servo *s, poe_real t, const poe_real *q, const poe_real *q
     const poe_real tc = t > 0 ? (t < SERVO_PATH_T ? t : SERVO_PATH_T) : 0; /* NaN: 0 */
     poe_status st;
     int j;
-    st = poe_trajectory_eval(&s->tr, servo_path, SERVO_PATH_T, tc, q_d, qd_d, qdd_d, NULL);
+    st = poe_trajectory_eval(&s->tr, SERVO_PATH_P, SERVO_PATH_T, tc, q_d, qd_d, qdd_d, NULL);
     if (st == POE_OK) {
         for (j = 0; j < SERVO_N; ++j)
             a[j] = qdd_d[j] + s->kp[j] * (q_d[j] - q[j]) + s->kd[j] * (qd_d[j] - qd[j]);
@@ -177,7 +177,7 @@ static run_result run(servo *s, const poe_model *plant, int ticks, poe_real offs
     run_result r = {0, 0, 0, 0, 0};
     int k, j;
     for (j = 0; j < SERVO_N; ++j) {
-        q[j] = servo_path[j] + offset * (j % 2 ? -1 : 1);
+        q[j] = SERVO_PATH_P[j] + offset * (j % 2 ? -1 : 1);
         qd[j] = 0;
     }
     for (k = 0; k < ticks; ++k) {
@@ -185,7 +185,7 @@ static run_result run(servo *s, const poe_model *plant, int ticks, poe_real offs
         double e = 0;
         if (tick(s, t, q, qd, tau) != POE_OK)
             ++r.bad;
-        poe_trajectory_eval(&s->tr, servo_path, SERVO_PATH_T, t < SERVO_PATH_T ? t : SERVO_PATH_T,
+        poe_trajectory_eval(&s->tr, SERVO_PATH_P, SERVO_PATH_T, t < SERVO_PATH_T ? t : SERVO_PATH_T,
                             q_d, NULL, NULL, NULL);
         for (j = 0; j < SERVO_N; ++j) {
             e = fmax(e, fabs((double)(q_d[j] - q[j])));

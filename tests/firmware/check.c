@@ -27,7 +27,7 @@
 #define TOL_RNEA 2e-6
 static const double tol_spline[3] = {1e-6, 6e-6, 3e-5};
 
-#define NJ SERVO_PATH_JOINTS
+#define NJ SERVO_PATH_N
 
 static void words_real(char **p, poe_real *x, int n)
 {
@@ -86,7 +86,7 @@ int main(int argc, char **argv)
         return 2;
     }
     check_true(poe_model_validate(&ur5) == POE_OK, "firmware_check: the UR5 model");
-    check_true(poe_trajectory_init(&tr, SERVO_PATH_DEGREE, SERVO_PATH_POINTS, NJ, 0, 0) == POE_OK,
+    check_true(poe_trajectory_init(&tr, SERVO_PATH_DEGREE, SERVO_PATH_M, NJ, 0, 0) == POE_OK,
                "firmware_check: the servo path");
     while (fgets(line, sizeof line, stdin)) {
         char *p = line, key[32];
@@ -119,7 +119,7 @@ int main(int argc, char **argv)
                 poe_real t, x[3][NJ], ref[3][NJ];
                 words_real(&p, &t, 1);
                 words_real(&p, x[0], 3 * NJ);
-                if (poe_trajectory_eval(&tr, servo_path, SERVO_PATH_T, t, ref[0], ref[1], ref[2],
+                if (poe_trajectory_eval(&tr, SERVO_PATH_P, SERVO_PATH_T, t, ref[0], ref[1], ref[2],
                                         NULL) != POE_OK)
                     c.bad++;
                 for (k = 0; k < 3; ++k) {

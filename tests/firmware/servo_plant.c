@@ -37,7 +37,7 @@ static void start(void)
     fw_start();
     fw_calibrate();
     for (j = 0; j < SERVO_N; ++j) {
-        q[j] = servo_path[j] + FW_OFFSET * (j % 2 ? -1 : 1);
+        q[j] = SERVO_PATH_P[j] + FW_OFFSET * (j % 2 ? -1 : 1);
         qd[j] = 0;
     }
     put_state();

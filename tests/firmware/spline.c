@@ -13,29 +13,29 @@
 int main(void)
 {
     static poe_trajectory tr;
-    poe_real t, x[3 * SERVO_PATH_JOINTS]; /* q, qd, qdd */
+    poe_real t, x[3 * SERVO_PATH_N]; /* q, qd, qdd */
     unsigned a, b;
     int k;
     poe_status st;
     fw_start();
     fw_counter_start();
     fw_calibrate();
-    if (poe_trajectory_init(&tr, SERVO_PATH_DEGREE, SERVO_PATH_POINTS, SERVO_PATH_JOINTS, 0, 0) !=
+    if (poe_trajectory_init(&tr, SERVO_PATH_DEGREE, SERVO_PATH_M, SERVO_PATH_N, 0, 0) !=
         POE_OK)
         fw_exit(1);
     for (k = 0; k < FW_CALLS; ++k) {
         t = SERVO_PATH_T * (poe_real)k / (poe_real)(FW_CALLS - 1);
         fw_stack_paint(2048);
         a = fw_counter();
-        st = poe_trajectory_eval(&tr, servo_path, SERVO_PATH_T, t, x, x + SERVO_PATH_JOINTS,
-                                 x + 2 * SERVO_PATH_JOINTS, NULL);
+        st = poe_trajectory_eval(&tr, SERVO_PATH_P, SERVO_PATH_T, t, x, x + SERVO_PATH_N,
+                                 x + 2 * SERVO_PATH_N, NULL);
         b = fw_counter();
         fw_key("spline");
         fw_uint(fw_elapsed(a, b));
         fw_uint(fw_stack_depth());
         fw_uint((unsigned)st);
         fw_reals(&t, 1);
-        fw_reals(x, 3 * SERVO_PATH_JOINTS);
+        fw_reals(x, 3 * SERVO_PATH_N);
         fw_end();
     }
     fw_exit(0);
