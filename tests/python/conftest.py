@@ -1,5 +1,6 @@
 """Shared helpers of the Python tests: the tolerance, the example-robot-data
-URDFs, and the mapping between poe's and Pinocchio's joint orders.
+URDFs, the mapping between poe's and Pinocchio's joint orders, and the C
+compiler and core for the tests that compile generated C.
 
 Pinocchio (PyPI `pin`) and example-robot-data are the independent reference;
 without them the comparisons are skipped, unless POE_TESTS_REQUIRE_PIN=1
@@ -7,20 +8,29 @@ without them the comparisons are skipped, unless POE_TESTS_REQUIRE_PIN=1
 """
 from __future__ import annotations
 
+import contextlib
+import io
 import os
+import shutil
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict
+from typing import Any, Dict, List
 
 import numpy as np
 import pytest
 
 try:
     import poe
+    import poe.cli
 except ImportError as e:  # pragma: no cover
     raise ImportError(f"{e}: build the package first (make test-py, or pip install "
                       "./bindings/python)") from e
+
+ROOT = Path(__file__).resolve().parents[2]
+CC = os.environ.get("CC", "cc")
+CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O2"]
 
 # Agreement with Pinocchio: |poe - pin| <= TOL * max(1, max |pin|) entrywise.
 TOL = 1e-9
@@ -127,3 +137,39 @@ def ur5(robots: Path) -> poe.Model:
 @pytest.fixture
 def arm() -> poe.Model:
     return poe.Model.from_urdf_string(poe.examples.TWO_LINK_URDF)
+
+
+@pytest.fixture(scope="session")
+def libpoe(tmp_path_factory: pytest.TempPathFactory) -> List[str]:
+    """The C core to link: POE_LIBPOE_A (make test passes the double build's
+    libpoe.a) or the sources themselves."""
+    if shutil.which(CC) is None:
+        pytest.skip(f"no C compiler ({CC})")
+    lib = os.environ.get("POE_LIBPOE_A")
+    if lib and Path(lib).is_file():
+        return [lib]
+    out = tmp_path_factory.mktemp("libpoe")
+    objs = []
+    for src in sorted((ROOT / "libpoe").glob("*.c")):
+        obj = out / (src.stem + ".o")
+        subprocess.run([CC, *CFLAGS, "-I", str(ROOT / "include"), "-c", str(src), "-o", str(obj)],
+                       check=True)
+        objs.append(str(obj))
+    return objs
+
+
+@dataclass
+class CliRun:
+    code: int
+    out: str
+    err: str
+
+
+def run_cli(*args: Any) -> CliRun:
+    """`poe ARGS...` (poe.cli.main) in this process, its exit status and
+    output captured: what the console script does, without starting Python.
+    An exception that escapes main fails the test (as a traceback would)."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = poe.cli.main([str(a) for a in args])
+    return CliRun(code, out.getvalue(), err.getvalue())

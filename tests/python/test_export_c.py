@@ -4,7 +4,6 @@ small C program, agrees with Python's inverse_dynamics."""
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -17,9 +16,7 @@ import poe
 import poe.cli
 from urdfgen import random_urdf
 
-ROOT = Path(__file__).resolve().parents[2]
-CC = os.environ.get("CC", "cc")
-CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O2"]
+from conftest import CC, CFLAGS, ROOT
 
 PROGRAM = r"""
 /* Reads states (q, qd, qdd: 3 n numbers each) from stdin, prints tau. */
@@ -54,25 +51,6 @@ int main(void)
     }
 }
 """
-
-
-@pytest.fixture(scope="module")
-def libpoe(tmp_path_factory: pytest.TempPathFactory) -> List[str]:
-    """The C core to link: POE_LIBPOE_A (make test passes the double build's
-    libpoe.a) or the sources themselves."""
-    if shutil.which(CC) is None:
-        pytest.skip(f"no C compiler ({CC})")
-    lib = os.environ.get("POE_LIBPOE_A")
-    if lib and Path(lib).is_file():
-        return [lib]
-    out = tmp_path_factory.mktemp("libpoe")
-    objs = []
-    for src in sorted((ROOT / "libpoe").glob("*.c")):
-        obj = out / (src.stem + ".o")
-        subprocess.run([CC, *CFLAGS, "-I", str(ROOT / "include"), "-c", str(src), "-o", str(obj)],
-                       check=True)
-        objs.append(str(obj))
-    return objs
 
 
 def build(tmp: Path, c_text: str, name: str, libpoe: List[str]) -> Path:

@@ -279,10 +279,14 @@ class CProblem:
 
     # ------------------------------------------------------------ solving
 
-    def solve(self, on_iteration: Callable[[int, float, float], bool]) -> Tuple[Array, Outcome]:
+    def solve(self, on_iteration: Callable[[int, float, float], bool],
+              max_iter: Optional[int] = None) -> Tuple[Array, Outcome]:
         """poe_opt_solve: the variables Ipopt ends on and its report;
-        `on_iteration(iteration, cost, violation)` returns False to stop."""
+        `on_iteration(iteration, cost, violation)` returns False to stop;
+        `max_iter` overrides the settings'."""
         o = self._options()
+        if max_iter is not None:
+            o.max_iter = max_iter
         handle = ffi.new_handle(on_iteration)
         o.progress = lib.poepy_progress
         o.user = handle

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._cproblem import CProblem, Row, passive
+from ._export import units
 from ._model import Model
 from ._schema import shown
 
@@ -23,19 +24,14 @@ Array = NDArray[np.float64]
 _REACH_SAMPLES = 4096
 
 
-def _units(model: Model, j: int) -> Tuple[str, str, str]:
-    """Position, velocity and effort units of joint j."""
-    return ("m", "m/s", "N") if model.joint_types[j] == "prismatic" else ("rad", "rad/s", "N m")
-
-
 def _g(x: float) -> str:
     return f"{x:.4g}"
 
 
 def infeasible(c: CProblem) -> Tuple[List[str], List[str]]:
     """The errors (problems no motion can solve) and warnings (targets that
-    may be out of reach) of a problem's settings, before the solve. A closed
-    chain's are left to its own checks."""
+    may be out of reach) of a problem's settings, before the solve, each
+    without the file's name. A closed chain's are left to its own checks."""
     s = c.settings
     if s.closed is not None:
         return [], []
@@ -57,10 +53,10 @@ def _travel(c: CProblem) -> List[str]:
         d, v = abs(float(s.q_end[j] - s.q_start[j])), float(m.velocity_limit[j])
         if skip[j] or not math.isfinite(v) or d <= v * T * (1 + 1e-12):
             continue
-        pos, vel, _ = _units(m, j)
+        pos, vel, _ = units(m.joint_types[j])
         allowed = f"[trajectory] duration_bounds allow at most {_g(T)} s" \
             if s.duration_min < s.duration_max else f"[trajectory] duration is {_g(T)} s"
-        out.append(f"{c.source}: joint '{name}' travels {_g(d)} {pos} from [start] q to [goal] q, "
+        out.append(f"joint '{name}' travels {_g(d)} {pos} from [start] q to [goal] q, "
                    f"which takes at least {_g(d / v)} s at its velocity limit {_g(v)} {vel}, "
                    f"but {allowed}")
     return out
@@ -100,12 +96,12 @@ def _holding(c: CProblem) -> List[str]:
                 lo, hi = max(lo, m1), min(hi, m2)
             if lo > hi * (1 + 1e-9) + 1e-12:
                 m_best = min(max(-a / b, low), high) if b else 0.0
-                _, _, eff = _units(model, j)
+                _, _, eff = units(model.joint_types[j])
                 mass = "" if p is None else (
                     f" and the payload of {_g(low)} kg" if low == high else
                     f" and the payload at its best mass within [{_g(low)}, {_g(high)}] kg, "
                     f"{_g(m_best)} kg")
-                out.append(f"{c.source}: [{table}] q: joint '{model.joint_names[j]}' needs "
+                out.append(f"[{table}] q: joint '{model.joint_names[j]}' needs "
                            f"{_g(abs(a + b * m_best))} {eff} to hold the {table} at rest "
                            f"(gravity{mass}), above its effort limit {_g(L)} {eff} "
                            "([limits] torque = true)")
@@ -159,9 +155,9 @@ def _reach(c: CProblem, i: int) -> Tuple[str, str]:
     base = points[0]
     axes = [a for a in range(3) if k.position_axes & (1 << a)]
     d = float(np.linalg.norm((k.position - base)[axes]))
-    where = f"{c.source}: [[cartesian]] {i + 1} position"
+    where = f"[[cartesian]] {i + 1} position"
     target = shown([float(x) for x in k.position])
-    anchor = f"a point on joint '{model.joint_names[chain[0]]}''s axis" if pivots else \
+    anchor = f"a point on the axis of joint '{model.joint_names[chain[0]]}'" if pivots else \
         "where the point starts"
     if len(axes) < 3:
         anchor += f" (in {', '.join('xyz'[a] for a in axes)})"
@@ -211,7 +207,7 @@ def _row_text(c: CProblem, r: Row, T: float) -> str:
                 f"{_g(abs(r.value))} {unit} off its target")
     t = r.index * T / (s.check_points - 1)
     name = model.joint_names[r.joint]
-    _, vel, eff = _units(model, r.joint)
+    _, vel, eff = units(model.joint_types[r.joint])
     if r.kind == "velocity":
         what, unit = f"velocity of joint '{name}'", vel
     elif r.kind == "torque":

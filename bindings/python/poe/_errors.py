@@ -5,7 +5,7 @@ from typing import NoReturn
 
 from ._poe_cffi import ffi, lib
 
-__all__ = ["ModelError", "ProblemError", "SweepError", "status_string"]
+__all__ = ["ModelError", "ProblemError", "ProblemWarning", "SweepError", "status_string"]
 
 
 class ModelError(ValueError):
@@ -16,6 +16,11 @@ class ModelError(ValueError):
 
 class ProblemError(ValueError):
     """A problem file poe cannot use; the message names the key and why."""
+
+
+class ProblemWarning(UserWarning):
+    """A problem poe solves, but perhaps in vain (a target that may be out
+    of reach); the message names the key and why."""
 
 
 class SweepError(ValueError):

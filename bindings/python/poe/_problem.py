@@ -4,17 +4,18 @@ built (_schema, _settings, _cproblem) and solved by the C optimizer
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 from typing import Any, Callable, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _cproblem, _schema, _settings
+from . import _cproblem, _diagnose, _schema, _settings
 from ._cproblem import CProblem
-from ._errors import ModelError, ProblemError
+from ._errors import ModelError, ProblemError, ProblemWarning
 from ._model import Model
 from ._playback import Playback
-from ._result import Result
+from ._result import SUCCESS, Result
 
 __all__ = ["Problem", "ProblemError"]
 
@@ -89,18 +90,38 @@ class Problem:
         """Which joints are passive (unactuated)."""
         return _cproblem.passive(self.model)
 
-    def solve(self, progress: Optional[Progress] = None, rate: float = 200.0) -> Result:
-        """Solves the problem with Ipopt; `progress(iteration, cost,
-        violation)` is called at every iteration (return False to stop).
-        The motion is sampled at `rate` Hz (at least 200 samples)."""
+    def check(self) -> List[str]:
+        """What rules the problem out before a solve (docs/problems.md,
+        Infeasible problems): a joint's travel against its velocity limit
+        and the duration, the torque that holds an end at rest against the
+        effort limits, a Cartesian target beyond the arm's reach. Raises
+        ProblemError naming them; returns the warnings (a target that may be
+        out of reach)."""
+        errors, warnings = _diagnose.infeasible(self.c)
+        if errors:
+            raise ProblemError(f"{self.source}: {'; '.join(errors)}")
+        return [f"{self.source}: {w}" for w in warnings]
+
+    def solve(self, progress: Optional[Progress] = None, rate: float = 200.0,
+              max_iter: Optional[int] = None) -> Result:
+        """Solves the problem with Ipopt, after check() (its warnings as
+        ProblemWarning); `progress(iteration, cost, violation)` is called at
+        every iteration (return False to stop). The motion is sampled at
+        `rate` Hz (at least 200 samples). `max_iter` overrides [solver]
+        max_iter. A result that did not converge names the constraint rows
+        left violated most (Result.violations)."""
+        for w in self.check():
+            warnings.warn(w, ProblemWarning, stacklevel=2)
         history: List[Tuple[int, float, float]] = []
 
         def on_iteration(it: int, cost: float, violation: float) -> bool:
             history.append((it, cost, violation))
             return progress is None or progress(it, cost, violation) is not False
 
-        x, out = self.c.solve(on_iteration)
+        x, out = self.c.solve(on_iteration, max_iter)
         s = self.playback.samples(x, rate)
+        violated = () if out.status_code in SUCCESS else \
+            tuple(_diagnose.violated(self.c, x, s["duration"]))
         return Result(t=s["t"], q=s["q"], qd=s["qd"], qdd=s["qdd"], tau=s["tau"],
                       joint_names=self.model.joint_names, control_points=s["control_points"],
                       degree=self.degree, duration=s["duration"], payload=s["payload"],
@@ -109,7 +130,8 @@ class Problem:
                       status_code=out.status_code, iterations=out.iterations,
                       solve_time=out.solve_time, violation=out.violation,
                       history=np.array(history).reshape(-1, 3), problem=self.file,
-                      wrench=s["wrench"], hessian=out.hessian)
+                      wrench=s["wrench"], hessian=out.hessian, violations=violated,
+                      joint_types=self.model.joint_types)
 
     def initial_effort(self, internal_wrench: Optional[str] = None) -> float:
         """The effort J of the initial guess (without solving). For a closed

@@ -3,7 +3,7 @@ reported; saved to and loaded from .npz files (docs/problems.md)."""
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields
 from typing import Tuple, Union
 
 import numpy as np
@@ -11,10 +11,12 @@ from numpy.typing import NDArray
 
 from ._spline import BSpline
 
-__all__ = ["Result"]
+__all__ = ["Result", "SUCCESS"]
 
 Array = NDArray[np.float64]
 PathLike = Union[str, "os.PathLike[str]"]
+#: Ipopt's statuses of a converged solve: Solve_Succeeded, Solved_To_Acceptable_Level.
+SUCCESS = (0, 1)
 
 
 @dataclass
@@ -30,7 +32,10 @@ class Result:
     (J alone); status (Ipopt's return status, named), iterations,
     solve_time [s], violation (max constraint violation); history: the
     (iteration, cost, violation) of every iteration; hessian: the one Ipopt
-    used, "newton", "gauss-newton" or "limited-memory" ([solver] hessian).
+    used, "newton", "gauss-newton" or "limited-memory" ([solver] hessian);
+    violations: for a solve that did not converge, the constraint rows left
+    violated most, named (kind, joint or entry, time, value, bounds);
+    joint_types: "revolute", "continuous" or "prismatic" per joint.
 
     With a [closed_chain], control_points (m, 3) and spline() are the
     object's path (x, z, angle about y), and wrench (N, 3) is the internal
@@ -60,37 +65,55 @@ class Result:
     problem: str = ""
     wrench: Array = field(default_factory=lambda: np.zeros((0, 3)))
     hessian: str = ""
+    violations: Tuple[str, ...] = ()
+    joint_types: Tuple[str, ...] = ()
 
     @property
     def success(self) -> bool:
         """True if Ipopt converged (Solve_Succeeded or Solved_To_Acceptable_Level)."""
-        return self.status_code in (0, 1)
+        return self.status_code in SUCCESS
 
     def spline(self) -> BSpline:
         """The solution as a BSpline (over [0, duration])."""
         return BSpline(self.degree, self.control_points, self.duration)
 
     def save(self, path: PathLike) -> None:
-        """Writes the result to an .npz file (numpy arrays; strings as 0-d
-        arrays)."""
-        np.savez(path, t=self.t, q=self.q, qd=self.qd, qdd=self.qdd, tau=self.tau,
-                 joint_names=np.array(self.joint_names), control_points=self.control_points,
-                 degree=self.degree, duration=self.duration, payload=self.payload,
-                 cost=self.cost, initial_cost=self.initial_cost, effort=self.effort,
-                 initial_effort=self.initial_effort, status=self.status,
-                 status_code=self.status_code, iterations=self.iterations,
-                 solve_time=self.solve_time, violation=self.violation, history=self.history,
-                 problem=self.problem, wrench=self.wrench,
-                 hessian=self.hessian)
+        """Writes the result to the .npz file `path`, exactly as named (numpy
+        arrays; strings as 0-d arrays; numpy's savez would add ".npz" to a
+        name without it)."""
+        with open(path, "wb") as f:
+            np.savez(f, t=self.t, q=self.q, qd=self.qd, qdd=self.qdd, tau=self.tau,
+                     joint_names=np.array(self.joint_names), control_points=self.control_points,
+                     degree=self.degree, duration=self.duration, payload=self.payload,
+                     cost=self.cost, initial_cost=self.initial_cost, effort=self.effort,
+                     initial_effort=self.initial_effort, status=self.status,
+                     status_code=self.status_code, iterations=self.iterations,
+                     solve_time=self.solve_time, violation=self.violation,
+                     history=self.history, problem=self.problem, wrench=self.wrench,
+                     hessian=self.hessian, violations=np.array(self.violations, dtype=str),
+                     joint_types=np.array(self.joint_types, dtype=str))
 
     @classmethod
     def load(cls, path: PathLike) -> "Result":
-        """A Result back from save()."""
-        with np.load(path, allow_pickle=False) as z:
-            get = {k: z[k] for k in z.files}
+        """A Result back from save(); ValueError naming the file if it is not
+        one (older files lack violations, joint_types and hessian)."""
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                get = {k: z[k] for k in z.files}
+        except OSError as e:
+            raise ValueError(f"{os.fspath(path)}: cannot read it ({e.strerror or e})") from None
+        except (ValueError, EOFError) as e:  # not a zip of arrays, or a truncated one
+            raise ValueError(f"{os.fspath(path)}: not a result file of poe solve (.npz): "
+                             f"{e}") from None
+        missing = [f.name for f in fields(cls) if f.default is MISSING and
+                   f.default_factory is MISSING and f.name not in get]
+        if missing:
+            raise ValueError(f"{os.fspath(path)}: not a result file of poe solve: it lacks "
+                             f"{', '.join(missing)}")
         scalar = lambda k, f: f(get[k][()])  # noqa: E731
+        strings = lambda k: tuple(str(x) for x in get.get(k, ()))  # noqa: E731
         return cls(t=get["t"], q=get["q"], qd=get["qd"], qdd=get["qdd"], tau=get["tau"],
-                   joint_names=tuple(str(s) for s in get["joint_names"]),
+                   joint_names=strings("joint_names"),
                    control_points=get["control_points"], degree=scalar("degree", int),
                    duration=scalar("duration", float), payload=scalar("payload", float),
                    cost=scalar("cost", float), initial_cost=scalar("initial_cost", float),
@@ -100,4 +123,5 @@ class Result:
                    violation=scalar("violation", float), history=get["history"],
                    problem=scalar("problem", str),
                    wrench=get.get("wrench", np.zeros((0, 3))),
-                   hessian=scalar("hessian", str) if "hessian" in get else "")
+                   hessian=scalar("hessian", str) if "hessian" in get else "",
+                   violations=strings("violations"), joint_types=strings("joint_types"))
