@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import MISSING, dataclass, field, fields
-from typing import Tuple, Union
+from typing import BinaryIO, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -77,21 +77,25 @@ class Result:
         """The solution as a BSpline (over [0, duration])."""
         return BSpline(self.degree, self.control_points, self.duration)
 
-    def save(self, path: PathLike) -> None:
-        """Writes the result to the .npz file `path`, exactly as named (numpy
-        arrays; strings as 0-d arrays; numpy's savez would add ".npz" to a
-        name without it)."""
+    def save(self, path: Union[PathLike, BinaryIO]) -> None:
+        """Writes the result to the .npz file `path`, exactly as named (numpy's
+        savez would add ".npz" to a name without it), or to a binary file
+        object: numpy arrays, strings as 0-d arrays."""
+        arrays = dict(t=self.t, q=self.q, qd=self.qd, qdd=self.qdd, tau=self.tau,
+                      joint_names=np.array(self.joint_names), control_points=self.control_points,
+                      degree=self.degree, duration=self.duration, payload=self.payload,
+                      cost=self.cost, initial_cost=self.initial_cost, effort=self.effort,
+                      initial_effort=self.initial_effort, status=self.status,
+                      status_code=self.status_code, iterations=self.iterations,
+                      solve_time=self.solve_time, violation=self.violation,
+                      history=self.history, problem=self.problem, wrench=self.wrench,
+                      hessian=self.hessian, violations=np.array(self.violations, dtype=str),
+                      joint_types=np.array(self.joint_types, dtype=str))
+        if hasattr(path, "write"):
+            np.savez(path, **arrays)
+            return
         with open(path, "wb") as f:
-            np.savez(f, t=self.t, q=self.q, qd=self.qd, qdd=self.qdd, tau=self.tau,
-                     joint_names=np.array(self.joint_names), control_points=self.control_points,
-                     degree=self.degree, duration=self.duration, payload=self.payload,
-                     cost=self.cost, initial_cost=self.initial_cost, effort=self.effort,
-                     initial_effort=self.initial_effort, status=self.status,
-                     status_code=self.status_code, iterations=self.iterations,
-                     solve_time=self.solve_time, violation=self.violation,
-                     history=self.history, problem=self.problem, wrench=self.wrench,
-                     hessian=self.hessian, violations=np.array(self.violations, dtype=str),
-                     joint_types=np.array(self.joint_types, dtype=str))
+            np.savez(f, **arrays)
 
     @classmethod
     def load(cls, path: PathLike) -> "Result":

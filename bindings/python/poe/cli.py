@@ -1,7 +1,9 @@
 """The `poe` command line: one subcommand per task.
 
     poe export-c MODEL.urdf -o model.c [--name NAME] [--gravity GX GY GZ]
-    poe solve PROBLEM.toml -o RESULT.npz [--rate HZ] [--quiet]
+    poe solve PROBLEM.toml -o RESULT.npz [--rate HZ] [--max-iter N] [--quiet]
+              [--verify [--verify-step DT]]
+    poe export-motion RESULT.npz -o FILE [--format c|csv|json] [--name NAME] [--rate HZ]
     poe render RESULT.npz -o motion.mp4 [--strip motion.png] [--view VIEW] [--fps FPS]
                [--compare OTHER.npz|initial] [--trail [LINK]] [--model MODEL.urdf]
     poe plot RESULT.npz -o plots.png [--model MODEL.urdf]
@@ -10,21 +12,28 @@
 
 Each subcommand is a function that adds its parser (`_add_<name>`) and one
 that runs it; add new ones to COMMANDS. Errors in the input (a bad URDF, a
-bad argument) print "poe <command>: error: ..." and exit with status 1.
+bad argument, an output file that cannot be written) print one line "poe
+<command>: error: ..." and exit with status 1, before any long work;
+warnings print "poe <command>: warning: ...".
 """
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import re
 import sys
-from typing import Callable, Dict, Optional, Sequence, Tuple
+import warnings
+from pathlib import Path
+from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
-from . import render
+from . import _export_motion, render
 from ._cli_sweep import add_primitives, add_sweep
 from ._errors import ModelError
 from ._export import c_identifier
 from ._model import Model
 from ._problem import Problem
+from ._result import Result
 from .plot import plot_result
 
 Runner = Callable[[argparse.Namespace], int]
@@ -40,7 +49,37 @@ def _default_name(model: Model) -> str:
         return name + "_model"
 
 
+def writable(path: Optional[str], option: str = "-o") -> None:
+    """ValueError unless a file can be written at `path` (None and "-",
+    standard output, can): its directory exists and is writable, and it is
+    not a directory itself. Checked before the work that makes the file."""
+    if path is None or path == "-":
+        return
+    p = Path(path)
+    folder = p.parent
+    if p.is_dir():
+        raise ValueError(f"{option} {path}: is a directory, not a file")
+    if not folder.is_dir():
+        raise ValueError(f"{option} {path}: there is no directory {folder}")
+    if not os.access(folder, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise ValueError(f"{option} {path}: not writable")
+
+
+def _positive(kind: Callable[[str], Any], what: str) -> Callable[[str], Any]:
+    """An argparse type: a positive (finite) `kind`."""
+    def parse(text: str) -> Any:
+        try:
+            v = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected {what}") from None
+        if not (math.isfinite(v) and v > 0):
+            raise argparse.ArgumentTypeError(f"{text!r}: expected {what}")
+        return v
+    return parse
+
+
 def _run_export_c(args: argparse.Namespace) -> int:
+    writable(args.output)
     model = Model.from_urdf(args.urdf)
     if args.gravity is not None:
         model.gravity = args.gravity
@@ -67,7 +106,11 @@ def _add_export_c(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") ->
 
 
 def _run_solve(args: argparse.Namespace) -> int:
+    writable(args.output)
+    if args.verify_step is not None and not args.verify:
+        raise ValueError("--verify-step is the step of --verify: give both")
     problem = Problem.from_toml(args.problem)
+    step = args.verify_step or 1e-3
     out = sys.stdout
 
     def progress(it: int, cost: float, violation: float) -> None:
@@ -78,7 +121,7 @@ def _run_solve(args: argparse.Namespace) -> int:
     if not args.quiet:
         out.write(f"poe solve {args.problem}: {problem.model.nq} joints "
                   f"({', '.join(problem.model.joint_names)})\n")
-    result = problem.solve(progress=progress, rate=args.rate)
+    result = problem.solve(progress=progress, rate=args.rate, max_iter=args.max_iter)
     result.save(args.output)
     out.write(f"{result.status} after {result.iterations} iterations in "
               f"{result.solve_time:.3f} s\n"
@@ -87,9 +130,12 @@ def _run_solve(args: argparse.Namespace) -> int:
               f"  duration {result.duration:.4g} s   payload {result.payload:.4g} kg"
               f"   max constraint violation {result.violation:.2e}\n"
               f"  wrote {args.output} ({result.t.size} samples at {args.rate:g} Hz)\n")
+    if result.violations:
+        out.write("  the constraints violated most at the last iterate:\n")
+        out.writelines(f"    {v}\n" for v in result.violations)
     if args.verify:
-        v = problem.playback.verify(result, args.verify_step)
-        out.write(f"forward simulation (RK4, {args.verify_step * 1e3:g} ms, planned torques on the "
+        v = problem.playback.verify(result, step)
+        out.write(f"forward simulation (RK4, {step * 1e3:g} ms, planned torques on the "
                   "actuated joints, zero on the passive ones), deviation from the plan:\n")
         for name, passive, worst, last in zip(v["joint_names"], problem.passive, v["max_deviation"],
                                               v["final_deviation"]):
@@ -105,14 +151,71 @@ def _add_solve(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> Ru
                     "summary, and write the sampled motion to RESULT.npz. Exit status 3 if "
                     "the solver did not converge (the result is written anyway).")
     p.add_argument("problem", metavar="PROBLEM.toml", help="problem file")
-    p.add_argument("-o", "--output", required=True, help="result file (.npz)")
-    p.add_argument("--rate", type=float, default=200.0, help="sampling rate [Hz] (default 200; "
-                   "at least 200 samples)")
+    p.add_argument("-o", "--output", required=True,
+                   help="result file (.npz; written exactly as named)")
+    p.add_argument("--rate", type=_positive(float, "a positive number of Hz"), default=200.0,
+                   help="sampling rate [Hz] (default 200; at least 200 samples)")
+    p.add_argument("--max-iter", type=int, metavar="N",
+                   help="at most N iterations (overrides [solver] max_iter)")
     p.add_argument("--quiet", action="store_true", help="no per-iteration progress")
     p.add_argument("--verify", action="store_true",
                    help="forward-simulate the planned torques (passive joints unactuated) and "
                         "print how far the simulated motion drifts from the plan")
+    p.add_argument("--verify-step", type=_positive(float, "a positive step in seconds"),
+                   metavar="DT", help="the RK4 step of --verify [s] (default 0.001)")
     return _run_solve
+
+
+def _run_export_motion(args: argparse.Namespace) -> int:
+    writable(args.output)
+    if args.format == "c" and args.rate is not None:
+        raise ValueError("--rate is for the samples of csv and json; --format c writes the "
+                         "B-spline itself")
+    result = Result.load(args.result)
+    if args.format == "c":
+        stem = re.sub(r"\W", "_", Path(args.output).stem).upper() if args.output != "-" else ""
+        name = args.name or (stem if stem and not stem[0].isdigit() else "MOTION")
+        text = _export_motion.c_header(result, name, args.result)
+        what = f"{name}_P, the B-spline"
+    else:
+        if args.name is not None:
+            raise ValueError("--name is the C prefix of --format c")
+        s = _export_motion.samples(result, args.result, args.rate)
+        text = _export_motion.json_text(s, result.joint_names) if args.format == "json" else \
+            _export_motion.csv_text(s, result.joint_names,
+                                    _export_motion.joint_types(result, args.result))
+        what = f"{s['t'].size} samples"
+    if args.output == "-":
+        sys.stdout.write(text)
+        return 0
+    with open(args.output, "w", encoding="utf-8") as f:
+        f.write(text)
+    print(f"wrote {args.output}: {what} of {len(result.joint_names)} joints ({args.format})")
+    return 0
+
+
+def _add_export_motion(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> Runner:
+    p = sub.add_parser(
+        "export-motion", help="write a result's motion for a controller: C header, CSV or JSON",
+        description="Write the motion of RESULT.npz (from poe solve) for a controller: "
+                    "--format c, a C header of its B-spline (NAME_P control points, "
+                    "NAME_DEGREE, NAME_M, NAME_N, NAME_T, NAME_JOINT_NAMES) for "
+                    "poe_bspline_eval; csv, its samples t, q, qd, qdd, tau per joint with a "
+                    "header row of names and units; json, a ROS trajectory_msgs/"
+                    "JointTrajectory (joint_names; points with positions, velocities, "
+                    "accelerations, effort, time_from_start).")
+    p.add_argument("result", metavar="RESULT.npz", help="result file of poe solve")
+    p.add_argument("-o", "--output", required=True, metavar="FILE",
+                   help="file to write (- for standard output)")
+    p.add_argument("--format", choices=_export_motion.FORMATS, default="c",
+                   help="c (default), csv or json")
+    p.add_argument("--name", help="prefix of the C names (default: the output file's name in "
+                                  "capitals, e.g. LIFT_SPLINE for lift_spline.h)")
+    p.add_argument("--rate", type=_positive(float, "a positive number of Hz"),
+                   help="csv and json: sample the B-spline at t = k / HZ up to T (and T), "
+                        "the torques from the result's problem file (default: the result's "
+                        "own samples)")
+    return _run_export_motion
 
 
 def _size(text: str) -> Tuple[Optional[int], int]:
@@ -130,6 +233,8 @@ def _size(text: str) -> Tuple[Optional[int], int]:
 def _run_render(args: argparse.Namespace) -> int:
     if args.output is None and args.strip is None:
         raise ValueError("nothing to write: give -o motion.mp4, --strip motion.png, or both")
+    writable(args.output)
+    writable(args.strip, "--strip")
     motions = [render.load_motion(args.result)]
     if args.compare == "initial":
         problem = motions[0].problem_file()
@@ -188,6 +293,7 @@ def _add_render(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> R
 
 
 def _run_plot(args: argparse.Namespace) -> int:
+    writable(args.output)
     titles = plot_result(args.result, args.output, model=args.model)
     print(f"wrote {args.output}: {', '.join(titles)}")
     return 0
@@ -207,8 +313,9 @@ def _add_plot(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> Run
     return _run_plot
 
 
-COMMANDS: Tuple[Callable[..., Runner], ...] = (_add_export_c, _add_solve, _add_render, _add_plot,
-                                               add_sweep, add_primitives)
+COMMANDS: Tuple[Callable[..., Runner], ...] = (_add_export_c, _add_solve, _add_export_motion,
+                                               _add_render, _add_plot, add_sweep,
+                                               add_primitives)
 
 
 def parser() -> Tuple[argparse.ArgumentParser, Dict[str, Runner]]:
@@ -230,11 +337,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.command is None:
         ap.print_help(sys.stderr)
         return 2
-    try:
-        return runners[args.command](args)
-    except (ModelError, ValueError, OSError, RuntimeError) as e:
-        print(f"poe {args.command}: error: {e}", file=sys.stderr)
-        return 1
+    def show(message: Any, category: Any, *rest: Any, **kw: Any) -> None:
+        print(f"poe {args.command}: warning: {message}", file=sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        warnings.showwarning = show
+        try:
+            return runners[args.command](args)
+        except (ModelError, ValueError, OSError, RuntimeError) as e:
+            print(f"poe {args.command}: error: {e}", file=sys.stderr)
+            return 1
 
 
 if __name__ == "__main__":  # pragma: no cover
