@@ -176,15 +176,18 @@ DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")),
 
 def documented_flags() -> Dict[str, Set[str]]:
     """The flags that the documentation gives each `poe COMMAND`: on a line
-    of a code block, or in a `code span`, after the command."""
+    of a fenced or indented code block (with the lines that continue it,
+    indented deeper), or in a `code span`, after the command."""
     out: Dict[str, Set[str]] = {}
     commands = set(parser_options())
     for path in DOCS:
         text = path.read_text()
         pieces = re.findall(r"```[a-z]*\n(.*?)```", text, re.S)
         lines = [ln for block in pieces for ln in block.splitlines()]
-        lines += re.findall(r"`([^`\n]*poe [^`\n]*)`", re.sub(r"```.*?```", "", text,
-                                                             flags=re.S))
+        prose = re.sub(r"```.*?```", "", text, flags=re.S)
+        lines += re.findall(r"`([^`\n]*poe [^`\n]*)`", prose)
+        lines += [m.replace("\n", " ") for m in
+                  re.findall(r"^ {4}poe [^\n]*(?:\n {5,}[^\n]*)*", prose, re.M)]
         for line in lines:
             for m in re.finditer(r"\bpoe ([a-z][a-z-]*)((?: +[^ #]+)*)", line.split("#")[0]):
                 if m.group(1) in commands:
