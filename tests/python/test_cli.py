@@ -58,15 +58,14 @@ def test_max_iter_and_quiet(arm: Path, tmp_path: Path) -> None:
 def test_outputs_are_checked_before_the_work(arm: Path, tmp_path: Path) -> None:
     for args, message in [
             (("solve", arm / "p.toml", "-o", tmp_path / "nodir" / "x.npz"),
-             f"-o {tmp_path / 'nodir' / 'x.npz'}: there is no directory {tmp_path / 'nodir'}"),
+             f"-o {tmp_path / 'nodir' / 'x.npz'}: the folder {tmp_path / 'nodir'} does not exist"),
             (("solve", arm / "p.toml", "-o", tmp_path), "is a directory, not a file"),
             (("solve", arm / "p.toml", "-o", tmp_path / "r.npz", "--verify-step", "0.01"),
              "--verify-step is the step of --verify: give both"),
-            (("render", arm / "r.npz", "--strip", tmp_path / "no" / "s.png"),
-             "--strip"),
-            (("plot", arm / "r.npz", "-o", tmp_path / "no" / "p.png"), "there is no directory"),
-            (("export-c", arm / "two.urdf", "-o", tmp_path / "no" / "m.h"), "there is no"),
-            (("export-motion", arm / "r.npz", "-o", tmp_path / "no" / "m.h"), "there is no")]:
+            (("render", arm / "r.npz", "--strip", tmp_path / "no" / "s.png"), "does not exist"),
+            (("plot", arm / "r.npz", "-o", tmp_path / "no" / "p.png"), "does not exist"),
+            (("export-c", arm / "two.urdf", "-o", tmp_path / "no" / "m.h"), "does not exist"),
+            (("export-motion", arm / "r.npz", "-o", tmp_path / "no" / "m.h"), "does not exist")]:
         r = run_cli(*args)
         assert r.code == 1 and r.out == "" and message in r.err, (args, r.err)
         assert len(r.err.splitlines()) == 1

@@ -10,13 +10,11 @@ from pathlib import Path
 from typing import List
 
 import numpy as np
-import pytest
 
 import poe
 import poe.cli
-from urdfgen import random_urdf
-
 from conftest import CC, CFLAGS, ROOT
+from urdfgen import random_urdf
 
 PROGRAM = r"""
 /* Reads states (q, qd, qdd: 3 n numbers each) from stdin, prints tau. */

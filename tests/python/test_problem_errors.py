@@ -148,7 +148,8 @@ def test_bad_file_is_one_line_naming_its_cause(tmp_path: Path, path: str, edit: 
     code, out, err = solve_file(tmp_path, _toml(spec))
     assert code == 1 and out == "", (code, out, err)
     lines = err.splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"poe solve: error: {tmp_path / 'bad.toml'}"), err
+    assert len(lines) == 1, err
+    assert lines[0].startswith(f"poe solve: error: {tmp_path / 'bad.toml'}: "), err
     assert message in err, err
     assert "Traceback" not in err and "poe_status" not in err
     assert not (tmp_path / "r.npz").exists()  # refused before the solve
@@ -264,3 +265,29 @@ def test_a_converged_solve_names_no_rows(tmp_path: Path) -> None:
     code, out, _ = solve_file(tmp_path, _toml(arm()))
     assert code == 0 and "violated" not in out
     assert poe.Result.load(tmp_path / "r.npz").violations == ()
+
+
+WRONG = ["x", True, 1.5, -3, 0, math.nan, math.inf, [1.0], [[1.0, "a"]], {"j1": "a"}, {}]
+
+
+def test_no_value_of_any_key_escapes_as_another_error(tmp_path: Path) -> None:
+    """Every key of the schema set to each of a set of wrong values: the
+    problem is built and checked, or refused with ProblemError or
+    ModelError, never another exception (which the CLI would show as a
+    traceback)."""
+    (tmp_path / "two.urdf").write_text(TWO_LINK)
+    refused = 0
+    for table, keys in _schema.TABLES.items():
+        for name in keys:
+            for value in WRONG:
+                spec = arm()
+                if table in _schema.ARRAY_TABLES:
+                    free_end(spec, {"position": [0.5, 0.0, 0.5], name: value})
+                else:
+                    spec.setdefault(table, {})[name] = value
+                try:
+                    poe.Problem.from_dict(spec, tmp_path, "w.toml").check()
+                except (poe.ProblemError, poe.ModelError) as e:
+                    assert "\n" not in str(e) and str(e).startswith("w.toml: "), str(e)
+                    refused += 1
+    assert refused > 0.8 * sum(len(k) for k in _schema.TABLES.values()) * len(WRONG)

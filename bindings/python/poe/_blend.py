@@ -200,7 +200,10 @@ def initial_control_points(init: Mapping[str, Any], source: str, model: Any,
     path = init["primitives"]
     if not isinstance(path, str):
         raise ValueError(f"{where}: expected a file name")
-    prim = Primitives.load(path)
+    try:
+        prim = Primitives.load(path)
+    except ValueError as e:
+        raise ValueError(f"{where}: {e}") from None
     m, n = control_points, model.nq
     if prim.joint_names != tuple(model.joint_names):
         raise ValueError(f"{where}: {path} is for the joints {', '.join(prim.joint_names)}")

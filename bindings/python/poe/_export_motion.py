@@ -85,7 +85,7 @@ def c_header(result: Result, name: str, source: str) -> str:
             f"#define {name}_N {n}",
             f"#define {name}_M {m}",
             f"#define {name}_T ((poe_real){c_number(result.duration)})",
-            f"#define {name}_JOINT_NAMES {{{', '.join(json.dumps(j) for j in result.joint_names)}}}",
+            f"#define {name}_JOINT_NAMES {{{', '.join(map(json.dumps, result.joint_names))}}}",
             "",
             f"static const poe_real {name}_P[{name}_M * {name}_N] = {{"]
     out += [f"    {', '.join(c_number(x) for x in row)}," for row in P]

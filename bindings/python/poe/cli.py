@@ -52,7 +52,8 @@ def _default_name(model: Model) -> str:
 def writable(path: Optional[str], option: str = "-o") -> None:
     """ValueError unless a file can be written at `path` (None and "-",
     standard output, can): its directory exists and is writable, and it is
-    not a directory itself. Checked before the work that makes the file."""
+    not a directory itself. Checked before the work that makes the file
+    (render and plot check theirs: render.check_output)."""
     if path is None or path == "-":
         return
     p = Path(path)
@@ -60,7 +61,7 @@ def writable(path: Optional[str], option: str = "-o") -> None:
     if p.is_dir():
         raise ValueError(f"{option} {path}: is a directory, not a file")
     if not folder.is_dir():
-        raise ValueError(f"{option} {path}: there is no directory {folder}")
+        raise ValueError(f"{option} {path}: the folder {folder} does not exist")
     if not os.access(folder, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
         raise ValueError(f"{option} {path}: not writable")
 
@@ -83,13 +84,17 @@ def _run_export_c(args: argparse.Namespace) -> int:
     model = Model.from_urdf(args.urdf)
     if args.gravity is not None:
         model.gravity = args.gravity
-    text = model.export_c(args.name or _default_name(model))
-    if args.output == "-":
-        sys.stdout.write(text)
-    else:
-        with open(args.output, "w", encoding="utf-8") as f:
-            f.write(text)
+    _write(args.output, model.export_c(args.name or _default_name(model)))
     return 0
+
+
+def _write(path: str, text: str) -> None:
+    """Writes text to the file `path` ("-": standard output)."""
+    if path == "-":
+        sys.stdout.write(text)
+        return
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(text)
 
 
 def _add_export_c(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> Runner:
@@ -185,12 +190,9 @@ def _run_export_motion(args: argparse.Namespace) -> int:
             _export_motion.csv_text(s, result.joint_names,
                                     _export_motion.joint_types(result, args.result))
         what = f"{s['t'].size} samples"
-    if args.output == "-":
-        sys.stdout.write(text)
-        return 0
-    with open(args.output, "w", encoding="utf-8") as f:
-        f.write(text)
-    print(f"wrote {args.output}: {what} of {len(result.joint_names)} joints ({args.format})")
+    _write(args.output, text)
+    if args.output != "-":
+        print(f"wrote {args.output}: {what} of {len(result.joint_names)} joints ({args.format})")
     return 0
 
 
@@ -233,8 +235,6 @@ def _size(text: str) -> Tuple[Optional[int], int]:
 def _run_render(args: argparse.Namespace) -> int:
     if args.output is None and args.strip is None:
         raise ValueError("nothing to write: give -o motion.mp4, --strip motion.png, or both")
-    writable(args.output)
-    writable(args.strip, "--strip")
     motions = [render.load_motion(args.result)]
     if args.compare == "initial":
         problem = motions[0].problem_file()
@@ -293,7 +293,6 @@ def _add_render(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> R
 
 
 def _run_plot(args: argparse.Namespace) -> int:
-    writable(args.output)
     titles = plot_result(args.result, args.output, model=args.model)
     print(f"wrote {args.output}: {', '.join(titles)}")
     return 0
