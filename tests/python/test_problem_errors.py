@@ -170,6 +170,11 @@ def test_the_battery_covers_every_kind() -> None:
     ('[model]\nurdf = "two.urdf"\n[goal]\nq = 0.0\n[trajectory]\ndegre = 3\n',
      "unknown key 'degre' in [trajectory]"),
     ('[model]\nurdf = "two.urdf"\ngoal = 3\n', "unknown key 'goal' in [model]"),
+    ('[model]\nurdf = "two.urdf"\n[[goal]]\nq = 0.0\n', "[goal] is one table, not an array"),
+    ('model = 3\n', "[model] must be a table"),
+    ('[model]\nurdf = "two.urdf"\n[trajectory]\nfree_start = true\n[goal]\nq = 0.0\n'
+     '[[cartesian]]\nlink = "tip"\nposition = [0.5, 0, 0.5]\n[[cartesian]]\nlink = "tip"\n',
+     "[[cartesian]] 2 position is required"),
 ])
 def test_bad_toml_is_one_line(tmp_path: Path, text: str, message: str) -> None:
     code, _, err = solve_file(tmp_path, text)

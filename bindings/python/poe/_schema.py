@@ -211,6 +211,9 @@ def check_tables(spec: Mapping[str, Any], source: str) -> None:
         if table not in TABLES:
             raise ProblemError(f"{source}: unknown table [{table}] (known: "
                                f"{', '.join(TABLES)})")
+        if isinstance(body, list) and table not in ARRAY_TABLES:
+            raise ProblemError(f"{source}: [[{table}]]: [{table}] is one table, not an array "
+                               "of tables")
         for item in body if isinstance(body, list) else [body]:
             if not isinstance(item, Mapping):
                 raise ProblemError(f"{source}: [{table}] must be a table")
