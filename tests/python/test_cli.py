@@ -69,9 +69,10 @@ def test_outputs_are_checked_before_the_work(arm: Path, tmp_path: Path) -> None:
         r = run_cli(*args)
         assert r.code == 1 and r.out == "" and message in r.err, (args, r.err)
         assert len(r.err.splitlines()) == 1
-    for bad in ("0", "-1", "inf", "fast"):
+    for option, bad in [("--rate", "0"), ("--rate", "-1"), ("--rate", "inf"), ("--rate", "fast"),
+                        ("--max-iter", "0"), ("--max-iter", "2.5"), ("--verify-step", "-1")]:
         with pytest.raises(SystemExit) as e:
-            run_cli("solve", arm / "p.toml", "-o", tmp_path / "r.npz", "--rate", bad)
+            run_cli("solve", arm / "p.toml", "-o", tmp_path / "r.npz", option, bad)
         assert e.value.code == 2
 
 

@@ -160,7 +160,8 @@ def _add_solve(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> Ru
                    help="result file (.npz; written exactly as named)")
     p.add_argument("--rate", type=_positive(float, "a positive number of Hz"), default=200.0,
                    help="sampling rate [Hz] (default 200; at least 200 samples)")
-    p.add_argument("--max-iter", type=int, metavar="N",
+    p.add_argument("--max-iter", type=_positive(int, "a positive number of iterations"),
+                   metavar="N",
                    help="at most N iterations (overrides [solver] max_iter)")
     p.add_argument("--quiet", action="store_true", help="no per-iteration progress")
     p.add_argument("--verify", action="store_true",
