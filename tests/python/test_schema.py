@@ -40,16 +40,25 @@ def test_a_file_without_keys_gets_the_c_defaults(tmp_path: Path) -> None:
     pb, want = problem.c.pb, ffi.new("poe_opt_problem *")
     assert lib.poe_opt_problem_defaults(want, problem.model._m) == lib.POE_OK
     n = problem.model.nq
-    for field in ("degree", "control_points", "free_start", "free_end", "rest_start",
-                  "rest_end", "duration", "duration_min", "duration_max", "effort_weight",
-                  "quadrature_points", "passive_weight", "passive_integrate", "flight_steps",
-                  "position_limits", "velocity_limits", "torque_limits", "check_points",
-                  "payload_link", "payload_weight", "drives", "coulomb_eps", "ncartesian"):
-        assert getattr(pb, field) == getattr(want, field), field
-    for field in ("weight", "terminal_weight", "armature", "viscous", "coulomb", "locked",
-                  "start_velocity_set", "end_velocity_set"):
-        assert list(getattr(pb, field))[:n] == list(getattr(want, field))[:n], field
-    assert list(pb.terminal_target)[:n] == [0.5, -0.5]  # the goal
+
+    def get(s: object, field: str) -> object:  # "cost.effort" -> s.cost.effort
+        for name in field.split("."):
+            s = getattr(s, name)
+        return s
+
+    for field in ("trajectory.degree", "trajectory.control_points", "trajectory.free_start",
+                  "trajectory.free_end", "trajectory.rest_start", "trajectory.rest_end",
+                  "trajectory.duration", "trajectory.duration_min", "trajectory.duration_max",
+                  "cost.effort", "cost.quadrature_points", "cost.passive", "path",
+                  "integrated.steps", "limits.position", "limits.velocity", "limits.torque",
+                  "limits.check_points", "payload.link", "cost.payload", "drives.enabled",
+                  "drives.coulomb_speed", "ncartesian"):
+        assert get(pb, field) == get(want, field), field
+    for field in ("cost.weights", "cost.terminal_weight", "drives.armature", "drives.viscous",
+                  "drives.coulomb", "trajectory.locked", "trajectory.start_velocity_set",
+                  "trajectory.end_velocity_set"):
+        assert list(get(pb, field))[:n] == list(get(want, field))[:n], field
+    assert list(pb.cost.terminal_target)[:n] == [0.5, -0.5]  # the goal
     o, want_o = problem.c._options(), ffi.new("poe_opt_options *")
     lib.poe_opt_options_defaults(want_o)
     for field in ("tol", "max_iter", "max_cpu_time", "print_level", "finite_differences",

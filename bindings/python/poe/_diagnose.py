@@ -199,21 +199,23 @@ def violated(c: CProblem, x: Array, duration: float, count: int = 5) -> List[str
 def _row_text(c: CProblem, r: Row, T: float) -> str:
     s, model = c.settings, c.model
     if r.kind in ("position", "rotation"):
-        k = s.cartesian[r.index]
+        k = s.cartesian[r.entry]
         unit, what = ("m", f"{'xyz'[r.joint]}") if r.kind == "position" else \
             ("rad", f"about {'xyz'[r.joint]}")
         t = T if k.at_end else 0.0
-        return (f"[[cartesian]] {r.index + 1} {r.kind} {what} at t = {_g(t)} s: "
+        return (f"[[cartesian]] {r.entry + 1} {r.kind} {what} at t = {_g(t)} s: "
                 f"{_g(abs(r.value))} {unit} off its target")
-    t = r.index * T / (s.check_points - 1)
+    if r.joint < 0:  # a row of no joint (a closed chain's reach)
+        return f"{r.kind} row: {_g(r.value)}, limit [{_g(r.low)}, {_g(r.high)}]"
+    t = r.s * T
     name = model.joint_names[r.joint]
     _, vel, eff = units(model.joint_types[r.joint])
-    if r.kind == "velocity":
-        what, unit = f"velocity of joint '{name}'", vel
-    elif r.kind == "torque":
-        what, unit = f"torque of joint '{name}'", eff
-    else:
-        what, unit = f"torque of passive joint '{name}'", eff
+    what, unit = {"velocity": (f"velocity of joint '{name}'", vel),
+                  "torque": (f"torque of joint '{name}'", eff),
+                  "passive": (f"torque of passive joint '{name}'", eff)}.get(
+                      r.kind, (f"{r.kind} of joint '{name}'", ""))
+    when = f" at t = {_g(t)} s" if r.s >= 0 else ""
+    unit = f" {unit}" if unit else ""
     bound = f"required {_g(r.low)}" if r.low == r.high else \
         f"limit [{_g(r.low)}, {_g(r.high)}]"
-    return f"{what} at t = {_g(t)} s: {_g(r.value)} {unit}, {bound} {unit}"
+    return f"{what}{when}: {_g(r.value)}{unit}, {bound}{unit}"
