@@ -262,6 +262,16 @@ poe_status poe_nlp_jacobian(poe_nlp *nlp, const double *x, double *values);
 /* the effort J alone at x */
 poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
 
+/* What row r constrains, for naming a violated one: *term the name of its
+ * term ("velocity rows", "torque rows", "passive rows", "Cartesian rows",
+ * ...), *joint its joint (a Cartesian row's component: 0..2 the position's
+ * x, y, z, 3..5 the rotation's; -1: none), *entry the Cartesian constraint
+ * it belongs to (-1: none) and *s its time as a fraction t / T of the
+ * duration (-1: a row at an end, or at no one time). POE_ERR_SIZE when r
+ * is not a row. */
+poe_status poe_nlp_row_info(const poe_nlp *nlp, int r, const char **term, int *joint,
+                            int *entry, poe_real *s);
+
 /* A Hessian of the Lagrangian L = obj_factor f + sum_r lambda_r g_r for
  * Ipopt (libpoe/opt/hessian.c): the effort terms J and Jp are nonlinear
  * least squares, integral 1/2 |R(t)|^2 with R = (weights) tau, and enter by

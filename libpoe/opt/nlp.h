@@ -154,6 +154,9 @@ typedef struct opt_term_ops {
     int (*rows)(const void *self);
     poe_real (*row_time)(const void *self, int r);
     void (*row_bounds)(const void *self, double *gl, double *gu);
+    /* what row r constrains (poe_nlp_row_info): its joint (or a Cartesian
+     * row's component) and entry (a Cartesian constraint); NULL: -1, -1 */
+    void (*row_entry)(const void *self, int r, int *joint, int *entry);
     void (*row_columns)(const void *self, const opt_view *v, int r, opt_columns *c);
     poe_status (*constraints)(void *self, const opt_view *v, double *g);
     poe_status (*jacobian)(void *self, const opt_view *v, const opt_structure *s,

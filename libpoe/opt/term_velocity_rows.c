@@ -98,6 +98,12 @@ static poe_real row_time(const void *self, int r)
     return t->pt.s[t->row[r].point];
 }
 
+static void row_entry(const void *self, int r, int *joint, int *entry)
+{
+    *joint = ((const velocity_rows *)self)->row[r].joint;
+    (void)entry;
+}
+
 static void row_bounds(const void *self, double *gl, double *gu)
 {
     const velocity_rows *t = self;
@@ -202,6 +208,7 @@ const opt_term_ops poei_opt_velocity_rows = {
     .rows = rows,
     .row_time = row_time,
     .row_bounds = row_bounds,
+    .row_entry = row_entry,
     .row_columns = row_columns,
     .constraints = constraints,
     .jacobian = jacobian,
