@@ -287,6 +287,23 @@ int poe_nlp_num_variables(const poe_nlp *nlp) { return nlp ? nlp->v.nx : 0; }
 int poe_nlp_num_constraints(const poe_nlp *nlp) { return nlp ? nlp->ng : 0; }
 int poe_nlp_jacobian_nonzeros(const poe_nlp *nlp) { return nlp ? nlp->nnz : 0; }
 
+poe_status poe_nlp_row_info(const poe_nlp *nlp, int r, const char **term, int *joint,
+                            int *entry, poe_real *s)
+{
+    const opt_term *t;
+    int local;
+    if (!nlp || !term || !joint || !entry || !s)
+        return POE_ERR_NULL;
+    if (!(t = poei_opt_nlp_row(nlp, r, &local)))
+        return POE_ERR_SIZE;
+    *term = t->ops->name;
+    *joint = *entry = -1;
+    if (t->ops->row_entry)
+        t->ops->row_entry(t->self, local, joint, entry);
+    *s = t->ops->row_time ? t->ops->row_time(t->self, local) : -1;
+    return POE_OK;
+}
+
 poe_status poe_nlp_bounds(const poe_nlp *nlp, double *xl, double *xu, double *gl, double *gu)
 {
     double *lo, *hi;

@@ -439,6 +439,49 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
     poe_nlp_destroy(nlp);
 }
 
+/* poe_nlp_row_info names every row as its term lists it: of the Puma-like
+ * problem with every feature, a torque row for each actuated joint and a
+ * passive row for joint 4 at each check time s_k = k / (K - 1), and the
+ * Cartesian rows' constraints and components. */
+static void check_row_info(const poe_opt_problem *pb)
+{
+    poe_status st;
+    const char *why, *term;
+    poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
+    const int K = pb->limits.check_points, n = pb->model->n;
+    int r, joint, entry, local, torque = 0, passive = 0, cartesian = 0, ok = 1;
+    poe_real s;
+    check_true(nlp != NULL, "row info: create: %s", why);
+    if (!nlp)
+        return;
+    for (r = 0; r < poe_nlp_num_constraints(nlp); ++r) {
+        const opt_term *tm = poei_opt_nlp_row(nlp, r, &local);
+        st = poe_nlp_row_info(nlp, r, &term, &joint, &entry, &s);
+        ok &= st == POE_OK && term == tm->ops->name;
+        if (tm->ops == &poei_opt_torque_rows || tm->ops == &poei_opt_passive_rows) {
+            const double k = floor((double)s * (K - 1) + 0.5);
+            ok &= joint >= 0 && joint < n && entry == -1 && fabs((double)s - k / (K - 1)) < 1e-12;
+            ok &= (tm->ops == &poei_opt_passive_rows) == (joint == 4);
+            torque += tm->ops == &poei_opt_torque_rows;
+            passive += tm->ops == &poei_opt_passive_rows;
+        } else if (tm->ops == &poei_opt_cartesian_rows) {
+            const poe_cartesian *c = &pb->cartesian[entry >= 0 && entry < 2 ? entry : 0];
+            ok &= s == -1 && entry >= 0 && entry < pb->ncartesian && joint >= 0 && joint < 6 &&
+                  ((c->position_axes | c->rotation_axes << 3) & (1 << joint));
+            ++cartesian;
+        } else if (tm->ops == &poei_opt_velocity_rows) {
+            ok &= joint >= 0 && joint < n && entry == -1 && s >= 0 && s <= 1;
+        }
+    }
+    check_true(ok, "row info: every row's term, joint, entry and time as its term has them");
+    check_true(torque == K * (n - 1) && passive == K && cartesian == 9,
+               "row info: %d torque rows (%d), %d passive (%d), %d Cartesian (9)", torque,
+               K * (n - 1), passive, K, cartesian);
+    check_true(poe_nlp_row_info(nlp, r, &term, &joint, &entry, &s) == POE_ERR_SIZE,
+               "row info: no row %d", r);
+    poe_nlp_destroy(nlp);
+}
+
 static void all_features(void)
 {
     static poe_model m;
@@ -486,6 +529,7 @@ static void all_features(void)
     pb.trajectory.start_velocity[0] = (poe_real)0.3, pb.trajectory.start_velocity[3] = (poe_real)-0.2;
     check_derivatives("Puma-like, every feature", &pb);
     check_hessian("Puma-like, every feature", &pb);
+    check_row_info(&pb);
     pb.trajectory.rest_start = 1, pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 0;
     pb.trajectory.duration_min = pb.trajectory.duration_max = pb.trajectory.duration; /* fixed T, fixed ends */
     pb.trajectory.free_start = pb.trajectory.free_end = 0;

@@ -18,15 +18,16 @@ from ._geometry import store_transform
 from ._model import Model
 from ._poe_cffi import ffi, lib
 
-__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "MAX_CONTROL_POINTS", "CProblem",
-           "Level", "Outcome", "defaults", "mark_passive", "passive", "refine_start", "require",
-           "succeeded"]
+__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "MAX_CONTROL_POINTS",
+           "MAX_GAUSS_POINTS", "ROW_KINDS", "CProblem", "Level", "Outcome", "Row", "defaults",
+           "mark_passive", "passive", "refine_start", "require", "succeeded"]
 
 Array = NDArray[np.float64]
 _DOUBLES = ffi.typeof("double[]")
 HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
 MAX_CARTESIAN = lib.POE_MAX_CARTESIAN if HAVE_OPTIMIZER else 0
 MAX_CONTROL_POINTS = lib.POE_MAX_CONTROL_POINTS
+MAX_GAUSS_POINTS = lib.POE_MAX_GAUSS_POINTS
 #: [solver] hessian: the names of poe/opt.h's POE_HESSIAN_ constants
 #: (POE_HESSIAN_LIMITED_MEMORY: "limited-memory"), in their order.
 HESSIANS: Dict[str, int] = dict(sorted(
@@ -119,6 +120,33 @@ def _text(ipopt: Dict[str, Any]) -> bytes:
                    for k, v in ipopt.items()).encode()
 
 
+#: The kinds of rows by the name of their term in the C NLP (poe_nlp_row_info);
+#: a Cartesian row is "position" or "rotation" by its component.
+ROW_KINDS: Dict[str, str] = {"velocity rows": "velocity", "torque rows": "torque",
+                             "passive rows": "passive", "Cartesian rows": "cartesian"}
+
+
+@dataclass
+class Row:
+    """One constraint row of the NLP at an iterate: its kind ("velocity",
+    "torque", "passive", "position", "rotation", or the C term's name), its
+    joint (the axis 0..2 of a Cartesian row; -1: none), its entry (the
+    Cartesian constraint; -1: none), its time as a fraction s = t / T (-1:
+    an end's or none), its value and bounds."""
+    kind: str
+    joint: int
+    entry: int
+    s: float
+    value: float
+    low: float
+    high: float
+
+    @property
+    def excess(self) -> float:
+        """How far the value is outside its bounds (0 inside)."""
+        return max(self.low - self.value, self.value - self.high, 0.0)
+
+
 @dataclass
 class Level:
     """One level of a refined solve (poe_opt_level)."""
@@ -192,7 +220,7 @@ class CProblem:
         why = ffi.new("char **")
         st = lib.poe_opt_check(pb, ffi.cast("const char **", why))
         if st != lib.POE_OK:
-            raise ProblemError(f"{source}: {ffi.string(why[0]).decode()} (poe_status {st})")
+            raise ProblemError(f"{source}: {ffi.string(why[0]).decode()}")
         d = pb.drives
         self._actuators = ffi.new("poe_actuators *", {
             "armature": d.armature, "viscous": d.viscous, "coulomb": d.coulomb,
@@ -306,17 +334,20 @@ class CProblem:
             tr.control_points = kept
 
     def _call(self, on_iteration: Callable[[int, float, float], bool],
-              run: Callable[[Any, Any, Any], int]) -> Outcome:
+              run: Callable[[Any, Any, Any], int], max_iter: Optional[int]) -> Outcome:
         """run(options, result, why), the C call, with the progress callback
-        set; its poe_opt_result as an Outcome."""
+        set (and `max_iter` overriding the settings'); its poe_opt_result as
+        an Outcome."""
         o = self._options()
+        if max_iter is not None:
+            o.max_iter = max_iter
         handle = ffi.new_handle(on_iteration)
         o.progress = lib.poepy_progress
         o.user = handle
         res, why = ffi.new("poe_opt_result *"), ffi.new("char **")
         st = run(o, res, ffi.cast("const char **", why))
         if st != lib.POE_OK:
-            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status {st})")
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()}")
         name = {code: key for key, code in HESSIANS.items()}
         return Outcome(status=ffi.string(res.status_name).decode(), status_code=res.status,
                        cost=res.cost, initial_cost=res.initial_cost, effort=res.effort,
@@ -325,20 +356,23 @@ class CProblem:
                        hessian=name.get(res.hessian, ""), control_points=self.control_points)
 
     def solve(self, on_iteration: Callable[[int, float, float], bool],
-              start: Optional[Tuple[Array, float]] = None) -> Tuple[Array, Outcome]:
+              start: Optional[Tuple[Array, float]] = None,
+              max_iter: Optional[int] = None) -> Tuple[Array, Outcome]:
         """poe_opt_solve: the variables Ipopt ends on and its report;
         `on_iteration(iteration, cost, violation)` returns False to stop.
         `start`: the trajectory variables (variables()) and the duration to
-        start from instead of the problem's."""
+        start from instead of the problem's; `max_iter` overrides the
+        settings'."""
         x = np.zeros(lib.poe_opt_num_variables(self.pb))
         with self._starting(start):
             out = self._call(on_iteration, lambda o, res, why: lib.poe_opt_solve(
-                self.pb, o, ffi.from_buffer(_DOUBLES, x), res, why))
+                self.pb, o, ffi.from_buffer(_DOUBLES, x), res, why), max_iter)
         return x, out
 
     def solve_refined(self, on_iteration: Callable[[int, float, float], bool], tol: float,
                       max_points: int, start: Optional[Tuple[Array, float]] = None,
-                      solved: Optional[Tuple[Array, Outcome]] = None) -> Tuple[Array, Outcome]:
+                      solved: Optional[Tuple[Array, Outcome]] = None,
+                      max_iter: Optional[int] = None) -> Tuple[Array, Outcome]:
         """poe_opt_solve_refined from the problem's control points (or from
         `start`, as solve), or, given `solved` (a solution x of this problem
         and its Outcome), from the next level of x (poe_opt_refine_problem).
@@ -355,8 +389,7 @@ class CProblem:
                                             ffi.from_buffer(_DOUBLES, xi),
                                             ffi.cast("const char **", why))
             if st != lib.POE_OK:
-                raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} "
-                                   f"(poe_status {st})")
+                raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()}")
             lv.count = 1
             first = solved[1].level()
             for name in ("control_points", "initial_cost", "cost", "effort", "violation",
@@ -365,7 +398,7 @@ class CProblem:
             lv.level[0].status = first.status_code
         with self._starting(start):
             out = self._call(on_iteration, lambda o, res, why: lib.poe_opt_solve_refined(
-                pb, o, r, ffi.from_buffer(_DOUBLES, x), res, lv, why))
+                pb, o, r, ffi.from_buffer(_DOUBLES, x), res, lv, why), max_iter)
         out.levels = [Level(L.control_points, L.status, L.initial_cost, L.cost, L.effort,
                             L.violation, L.iterations, L.solve_time)
                       for L in lv.level[0:lv.count]]
@@ -423,9 +456,37 @@ class CProblem:
         finally:
             self.pb.closed.no_wrench = kept
         if nlp == ffi.NULL:
-            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status "
-                               f"{st[0]})")
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()}")
         return nlp
+
+    def rows(self, x: Array) -> List[Row]:
+        """The constraint rows of the NLP at the variables x (empty where
+        they cannot be evaluated at x)."""
+        nlp = self._nlp()
+        try:
+            nx, ng = lib.poe_nlp_num_variables(nlp), lib.poe_nlp_num_constraints(nlp)
+            g, gl, gu, xl, xu = (np.zeros(k) for k in (ng, ng, ng, nx, nx))
+            buf = lambda a: ffi.from_buffer(_DOUBLES, a)  # noqa: E731
+            if lib.poe_nlp_bounds(nlp, buf(xl), buf(xu), buf(gl), buf(gu)) != lib.POE_OK or \
+                    lib.poe_nlp_constraints(nlp, buf(np.ascontiguousarray(x)), buf(g)) != \
+                    lib.POE_OK:
+                return []
+            term, joint, entry = ffi.new("char **"), ffi.new("int *"), ffi.new("int *")
+            s = ffi.new("double *")
+            out = []
+            for r in range(ng):
+                _check(lib.poe_nlp_row_info(nlp, r, ffi.cast("const char **", term), joint,
+                                            entry, s), "poe_nlp_row_info")
+                name = ffi.string(term[0]).decode()
+                kind = ROW_KINDS.get(name, name)
+                j = joint[0]
+                if kind == "cartesian":
+                    kind, j = ("position", j) if j < 3 else ("rotation", j - 3)
+                out.append(Row(kind, j, entry[0], float(s[0]), float(g[r]), float(gl[r]),
+                               float(gu[r])))
+            return out
+        finally:
+            lib.poe_nlp_destroy(nlp)
 
     @staticmethod
     def _start(nlp: Any) -> Array:

@@ -4,17 +4,18 @@ built (_schema, _settings, _cproblem) and solved by the C optimizer
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 from typing import Any, Callable, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _cproblem, _multistart, _schema, _settings
+from . import _cproblem, _diagnose, _multistart, _schema, _settings
 from ._cproblem import CProblem
-from ._errors import ProblemError
+from ._errors import ProblemError, ProblemWarning
 from ._model import Model
 from ._playback import Playback
-from ._result import LEVELS, STARTS, Result
+from ._result import LEVELS, STARTS, SUCCESS, Result
 from ._starts import own_kind
 
 __all__ = ["Problem", "ProblemError"]
@@ -38,6 +39,9 @@ class Problem:
         _cproblem.require()
         self.model = model
         self.source = source
+        # what a result records: the file, absolute, so that it is found
+        # from any working directory
+        self.file = os.path.abspath(source) if os.path.isfile(source) else source
         self.spec = spec
         self.base = Path(".")  # where the files of `spec` are (from_dict's base)
         self.settings = _settings.read(model, spec, source)
@@ -57,7 +61,7 @@ class Problem:
         relative to the file."""
         path = Path(path)
         spec, _ = _schema.read_toml(path)
-        return cls.from_dict(spec, path.parent, str(path.resolve()))
+        return cls.from_dict(spec, path.parent, str(path))
 
     @classmethod
     def from_dict(cls, spec: Mapping[str, Any], base: PathLike = ".",
@@ -74,20 +78,39 @@ class Problem:
         """Which joints are passive (unactuated)."""
         return _cproblem.passive(self.model)
 
-    def solve(self, progress: Optional[Progress] = None, rate: float = 200.0, *,
-              workers: Optional[int] = None, scheduler: Optional[str] = None,
-              client: Any = None, on_start: Optional[_multistart.Done] = None) -> Result:
-        """Solves the problem with Ipopt; `progress(iteration, cost,
-        violation)` is called at every iteration (return False to stop).
-        The motion is sampled at `rate` Hz (at least 200 samples).
+    def check(self) -> List[str]:
+        """What rules the problem out before a solve (docs/problems.md,
+        Infeasible problems): a joint's travel against its velocity limit
+        and the duration, the torque that holds an end at rest against the
+        effort limits, a Cartesian target beyond the arm's reach. Raises
+        ProblemError naming them; returns the warnings (a target that may be
+        out of reach)."""
+        errors, warnings = _diagnose.infeasible(self.c)
+        if errors:
+            raise ProblemError(f"{self.source}: {'; '.join(errors)}")
+        return [f"{self.source}: {w}" for w in warnings]
+
+    def solve(self, progress: Optional[Progress] = None, rate: float = 200.0,
+              max_iter: Optional[int] = None, *, workers: Optional[int] = None,
+              scheduler: Optional[str] = None, client: Any = None,
+              on_start: Optional[_multistart.Done] = None) -> Result:
+        """Solves the problem with Ipopt, after check() (its warnings as
+        ProblemWarning); `progress(iteration, cost, violation)` is called at
+        every iteration (return False to stop). The motion is sampled at
+        `rate` Hz (at least 200 samples). `max_iter` overrides [solver]
+        max_iter. A result that did not converge names the constraint rows
+        left violated most (Result.violations).
 
         With [trajectory] control_points = "auto" (or refine) the solve is
         refined level by level (Result.levels); with [solver] starts > 1,
         several initial guesses are solved on `workers` processes
-        (overriding [solver] workers) or on the Dask cluster of `scheduler`
-        (an address) or `client`, the best feasible kept (Result.starts);
-        on_start(record, done, total) is called as each start finishes, and
-        `progress` is not."""
+        (overriding [solver] workers; a script that starts them needs the
+        `if __name__ == "__main__":` guard) or on the Dask cluster of
+        `scheduler` (an address) or `client`, the best feasible kept
+        (Result.starts); on_start(record, done, total) is called as each
+        start finishes, and `progress` is not."""
+        for w in self.check():
+            warnings.warn(w, ProblemWarning, stacklevel=2)
         history: List[Tuple[int, float, float]] = []
 
         def on_iteration(it: int, cost: float, violation: float) -> bool:
@@ -99,16 +122,19 @@ class Problem:
         if search.starts > 1:
             x, out, records = _multistart.solve(self.c, self.spec, self.base, workers=workers,
                                                 scheduler=scheduler, client=client,
-                                                on_start=on_start)
+                                                on_start=on_start, max_iter=max_iter)
         elif refine is not None:
-            x, out = self.c.solve_refined(on_iteration, refine.tol, refine.max_points)
+            x, out = self.c.solve_refined(on_iteration, refine.tol, refine.max_points,
+                                          max_iter=max_iter)
         else:
-            x, out = self.c.solve(on_iteration)
+            x, out = self.c.solve(on_iteration, max_iter=max_iter)
             out.levels = [out.level()]
         if not records:
             records = [_multistart.StartRecord(0, own_kind(self.settings, self.spec), out)]
         with self.c.at(out.control_points):
             s = self.playback.samples(x, rate)
+            violated = () if out.status_code in SUCCESS else \
+                tuple(_diagnose.violated(self.c, x, s["duration"]))
         return Result(t=s["t"], q=s["q"], qd=s["qd"], qdd=s["qdd"], tau=s["tau"],
                       joint_names=self.model.joint_names, control_points=s["control_points"],
                       degree=self.degree, duration=s["duration"], payload=s["payload"],
@@ -116,8 +142,9 @@ class Problem:
                       initial_effort=out.initial_effort, status=out.status,
                       status_code=out.status_code, iterations=out.iterations,
                       solve_time=out.solve_time, violation=out.violation,
-                      history=np.array(history).reshape(-1, 3), problem=self.source,
-                      wrench=s["wrench"], hessian=out.hessian,
+                      history=np.array(history).reshape(-1, 3), problem=self.file,
+                      wrench=s["wrench"], hessian=out.hessian, violations=violated,
+                      joint_types=self.model.joint_types,
                       levels=np.array([tuple(vars(level).values()) for level in out.levels],
                                       dtype=LEVELS),
                       converged=out.converged, starts=_start_rows(records))
