@@ -292,7 +292,7 @@ def _axis(item: Mapping[str, Any], i: int, source: str, joints: Sequence[str],
     if len(kinds) != 1:
         raise SweepError(f"{where}: give exactly one of values, linspace, uniform, choice")
     kind, v = kinds[0], item[kinds[0]]
-    integer = _schema.key(table, name).kind == _schema.INTEGER
+    integer = _schema.key(table, name).kind in (_schema.INTEGER, _schema.COUNT)
     axis = Axis(path, kind, [])
     if kind in ("values", "choice"):
         if not isinstance(v, list) or not v:
