@@ -259,9 +259,13 @@ typedef struct poe_opt_levels {
 
 /* The control points of the coarsest level that poe_opt_solve_refined
  * starts from when the problem leaves the count to it (the problem file's
- * control_points = "auto"): three levels where max_points allows,
- * (max_points - p) / 4 knot spans, at least one; -1 for a degree that is
- * not 3 or 5 or a max_points below degree + 1 (quintic: degree + 2). */
+ * control_points = "auto"): two levels where max_points allows,
+ * (max_points - p) / 2 knot spans; -1 for a degree that is not 3 or 5 or a
+ * max_points below degree + 1 (quintic: degree + 2) or above
+ * POE_MAX_CONTROL_POINTS. Two, not more: a cold solve costs about as many
+ * iterations on a fine spline as on a coarse one, and a coarse level too
+ * coarse for the motion ends in other optima than the finer one
+ * (docs/problems.md, Refinement). */
 int poe_opt_refine_start(int degree, int max_points);
 
 /* One step of it: fine = pb with 2 (m - p) + p control points, starting

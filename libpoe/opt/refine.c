@@ -23,7 +23,7 @@ int poe_opt_refine_start(int degree, int max_points)
     if ((degree != 3 && degree != 5) || max_points < least ||
         max_points > POE_MAX_CONTROL_POINTS)
         return -1;
-    spans = (max_points - degree) / 4;
+    spans = (max_points - degree) / 2;
     return spans + degree < least ? least : spans + degree;
 }
 

@@ -180,8 +180,9 @@ static void refine_payload(void)
 
 static void check_start(void)
 {
-    check_true(poe_opt_refine_start(3, 40) == 12, "auto, cubic, 40: 12 control points");
-    check_true(poe_opt_refine_start(5, 40) == 13, "auto, quintic, 40: 13 control points");
+    check_true(poe_opt_refine_start(3, 40) == 21, "auto, cubic, 40: 21 control points");
+    check_true(poe_opt_refine_start(3, 64) == 33, "auto, cubic, 64: 33 control points");
+    check_true(poe_opt_refine_start(5, 40) == 22, "auto, quintic, 40: 22 control points");
     check_true(poe_opt_refine_start(3, 5) == 4, "auto, cubic, 5: the fewest, 4");
     check_true(poe_opt_refine_start(5, 7) == 7, "auto, quintic, 7: the fewest, 7");
     check_true(poe_opt_refine_start(3, 3) == -1, "auto, cubic, 3: none");

@@ -25,11 +25,17 @@ from ._cproblem import CProblem, Outcome, succeeded
 from ._schema import FILE_KEYS, get_key, set_key
 from ._settings import model_of, read
 
-__all__ = ["REFINED", "StartRecord", "feasible", "solve", "solve_start"]
+__all__ = ["StartRecord", "feasible", "refined_count", "solve", "solve_start"]
 
 Array = NDArray[np.float64]
-#: How many of the best screened starts (distinct optima) are refined.
-REFINED = 2
+
+
+def refined_count(starts: int) -> int:
+    """How many of the best screened starts (distinct optima) are refined:
+    an eighth of the starts, at least two."""
+    return max(2, starts // 8)
+
+
 #: Costs closer than this (relative) are one optimum.
 SAME = 1e-6
 
@@ -79,10 +85,11 @@ def solve_start(task: Dict[str, Any]) -> Dict[str, Any]:
         c = _problem(task)
         never_stop = lambda it, cost, violation: True  # noqa: E731
         if task["solved"] is None:
-            x, out = c.solve(never_stop, task["start"])
+            x, out = c.solve(never_stop, task["start"], max_iter=task["max_iter"])
         else:
             r = c.settings.refine
-            x, out = c.solve_refined(never_stop, r.tol, r.max_points, solved=task["solved"])
+            x, out = c.solve_refined(never_stop, r.tol, r.max_points, solved=task["solved"],
+                                     max_iter=task["max_iter"])
         return {"x": x, "outcome": out, "error": ""}
     except Exception as e:  # noqa: BLE001 - one start's failure is its record
         return {"x": None, "outcome": None, "error": f"{type(e).__name__}: {e}"}
@@ -183,17 +190,18 @@ Done = Callable[[StartRecord, int, int], None]
 
 
 def solve(c: CProblem, spec: Mapping[str, Any], base: Path, *, workers: Optional[int] = None,
-          scheduler: Optional[str] = None, client: Any = None,
-          on_start: Optional[Done] = None) -> Tuple[Array, Outcome, List[StartRecord]]:
+          scheduler: Optional[str] = None, client: Any = None, on_start: Optional[Done] = None,
+          max_iter: Optional[int] = None) -> Tuple[Array, Outcome, List[StartRecord]]:
     """The best feasible solution of [solver] starts starts of the problem
     `c` (its dict `spec`, files relative to `base`): its variables (at
     Outcome.control_points), its Outcome (its levels when refined) and the
     record of every start. `workers` overrides [solver] workers;
     `scheduler` (an address) or `client` run the starts on Dask.
-    on_start(record, done, total) is called as each finishes."""
+    on_start(record, done, total) is called as each finishes; `max_iter`
+    overrides [solver] max_iter."""
     s = c.settings
     starts = _starts.draw(s, c.model, spec, s.search.starts, s.search.seed)
-    common = _shipped(spec, base, c.source)
+    common = {**_shipped(spec, base, c.source), "max_iter": max_iter}
     records = [StartRecord(st.index, st.kind, None) for st in starts]
     n = workers if workers is not None else (s.search.workers or os.cpu_count() or 1)
     runner = _Runner(min(n, len(starts)), scheduler, client)
@@ -212,7 +220,7 @@ def solve(c: CProblem, spec: Mapping[str, Any], base: Path, *, workers: Optional
                   "start": None if st.control_points is None else
                   (c.variables(st.control_points), st.duration)} for st in starts]
         runner.run(tasks, screened)
-        best = _best(records, REFINED) if s.refine is not None else []
+        best = _best(records, refined_count(len(starts))) if s.refine is not None else []
         total += len(best)
 
         def refined(i: int, res: Dict[str, Any]) -> None:
@@ -234,8 +242,11 @@ def solve(c: CProblem, spec: Mapping[str, Any], base: Path, *, workers: Optional
     if pick is None:
         raise RuntimeError(f"{c.source}: every start failed; the first: {records[0].error}")
     out = pick.final
-    assert out is not None
+    assert out is not None and pick.screened is not None
     x = xs[(pick.index, pick.refined is not None)]
     if not out.levels:
         out.levels = [out.level()]
+    # the cost of the start's own guess, before its screening solve
+    out.initial_cost = pick.screened.initial_cost
+    out.initial_effort = pick.screened.initial_effort
     return x, out, records

@@ -1,11 +1,11 @@
 """Initial guesses of a multi-start solve ([solver] starts): besides the
-problem's own (the straight line, or its [initial]), paths through via
-points drawn within the joint limits (one or two: elbow flips, swings back
-and forth), time-warped straight lines (each joint moving over its own
-part of the motion), and with [initial] primitives the blends of the
-sweep's motions nearest the problem's blend. Start k's draw depends on the
-seed and k only: the first N starts are the same whatever the number of
-starts or of workers.
+problem's own (the straight line, or its [initial]), smooth rest-to-rest
+paths through via points drawn within the joint limits (one: a bump from
+the straight line; two: a path stopping at each), time-warped straight
+lines (each joint its own monotone warp), and with [initial] primitives
+the blends of the sweep's motions nearest the problem's blend. Start k's
+draw depends on the seed and k only: the first N starts are the same
+whatever the number of starts or of workers.
 
 >>> knots = greville(3, 6); knots[0], knots[-1], len(knots)
 (0.0, 1.0, 6)
@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from ._blend import Primitives
 from ._warm import end_rows, within_limits
 
-__all__ = ["Start", "draw", "greville", "own_kind"]
+__all__ = ["Start", "draw", "greville", "own_kind", "smoothstep"]
 
 Array = NDArray[np.float64]
 #: The kinds drawn after the problem's own guess (and the primitives), in turn.
@@ -59,25 +59,32 @@ def _box(s: Any, model: Any) -> Array:
     return np.array([lo, hi])
 
 
-def _path(xi: Array, times: Array, points: Array) -> Array:
-    """The piecewise linear path through (times_k, points_k) at xi: (m, n)."""
-    return np.stack([np.interp(xi, times, points[:, j]) for j in range(points.shape[1])],
-                    axis=1)
+def smoothstep(s: Array) -> Array:
+    """The quintic 0 -> 1 on [0, 1] with zero slope and curvature at both
+    ends: a rest-to-rest profile."""
+    s = np.clip(s, 0.0, 1.0)
+    return s ** 3 * (10 - 15 * s + 6 * s ** 2)
 
 
 def _draw_one(kind: str, rng: np.random.Generator, s: Any, model: Any, xi: Array) -> Array:
-    q0, q1 = s.q_start, s.q_end
-    if kind == "warp":  # joint j moves from a_j to b_j (fractions of T), straight
-        a = rng.uniform(0.0, 0.6, q0.size)
-        b = a + (1.0 - a) * rng.uniform(0.4, 1.0, q0.size)
-        f = np.clip((xi[:, None] - a) / (b - a), 0.0, 1.0)
-        return q0 + f * (q1 - q0)
+    """Control points (m, n) at the Greville abscissae xi of a path of `kind`."""
+    q0, q1, n = s.q_start, s.q_end, s.q_start.size
+    line = q0 + np.outer(smoothstep(xi), q1 - q0)
+    if kind == "warp":  # u = s + c0 sin(2 pi s) / 2 pi + c1 sin(4 pi s) / 8 pi, per joint
+        c = rng.uniform(-0.9, 0.9, (2, n))
+        u = xi[:, None] + c[0] * np.sin(2 * np.pi * xi[:, None]) / (2 * np.pi) + \
+            c[1] * np.sin(4 * np.pi * xi[:, None]) / (8 * np.pi)
+        return q0 + smoothstep(u) * (q1 - q0)
     box = _box(s, model)
-    count = 1 if kind == "via" else 2
-    times = np.sort(rng.uniform(0.2, 0.8, count)) if count == 1 else \
-        np.array([rng.uniform(0.15, 0.45), rng.uniform(0.55, 0.85)])
-    via = rng.uniform(box[0], box[1], (count, q0.size))
-    return _path(xi, np.concatenate([[0.0], times, [1.0]]), np.vstack([q0, via, q1]))
+    if kind == "via":  # the line plus a bump 0 -> 1 -> 0 that reaches the via point at sv
+        via, sv = rng.uniform(box[0], box[1]), rng.uniform(0.25, 0.75)
+        bump = np.where(xi < sv, smoothstep(xi / sv), smoothstep((1 - xi) / (1 - sv)))
+        return line + np.outer(bump, via - (q0 + smoothstep(np.array(sv)) * (q1 - q0)))
+    times = np.array([0.0, rng.uniform(0.2, 0.45), rng.uniform(0.55, 0.8), 1.0])
+    points = np.vstack([q0, rng.uniform(box[0], box[1], (2, n)), q1])  # via2: stop at each
+    k = np.clip(np.searchsorted(times, xi, side="right") - 1, 0, 2)
+    f = smoothstep((xi - times[k]) / (times[k + 1] - times[k]))[:, None]
+    return points[k] + f * (points[k + 1] - points[k])
 
 
 def _primitive_blends(s: Any, spec: Mapping[str, Any], count: int) -> List[Array]:

@@ -48,7 +48,7 @@ def solve_case(task: Dict[str, Any]) -> Dict[str, Any]:
                 row["warm_start"] = "none"
                 row["error"] = f"warm start from case {warm['case']} not usable: {e}"
                 spec.pop("initial")
-        result = problem.solve(rate=task["rate"])
+        result = problem.solve(rate=task["rate"], workers=1)  # the sweep runs in parallel
         result.problem = task["problem_file"]
         row.update(status=result.status, status_code=int(result.status_code),
                    success=bool(result.success), cost=float(result.cost),

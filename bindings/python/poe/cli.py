@@ -2,7 +2,8 @@
 
     poe export-c MODEL.urdf -o model.c [--name NAME] [--gravity GX GY GZ]
     poe solve PROBLEM.toml -o RESULT.npz [--rate HZ] [--max-iter N] [--quiet]
-              [--verify [--verify-step DT]]
+              [--verify [--verify-step DT]] [--starts N] [--seed S]
+              [--workers N | --scheduler ADDRESS]
     poe export-motion RESULT.npz -o FILE [--format c|csv|json] [--name NAME] [--rate HZ]
     poe render RESULT.npz -o motion.mp4 [--strip motion.png] [--view VIEW] [--fps FPS]
                [--compare OTHER.npz|initial] [--trail [LINK]] [--model MODEL.urdf]
@@ -27,7 +28,7 @@ import warnings
 from pathlib import Path
 from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
-from . import _export_motion, render
+from . import _export_motion, _schema, _solve_report, render
 from ._cli_sweep import add_primitives, add_sweep
 from ._errors import ModelError
 from ._export import c_identifier
@@ -66,14 +67,15 @@ def writable(path: Optional[str], option: str = "-o") -> None:
         raise ValueError(f"{option} {path}: not writable")
 
 
-def _positive(kind: Callable[[str], Any], what: str) -> Callable[[str], Any]:
-    """An argparse type: a positive (finite) `kind`."""
+def _positive(kind: Callable[[str], Any], what: str,
+              zero: bool = False) -> Callable[[str], Any]:
+    """An argparse type: a positive (finite) `kind` (or zero)."""
     def parse(text: str) -> Any:
         try:
             v = kind(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r}: expected {what}") from None
-        if not (math.isfinite(v) and v > 0):
+        if not (math.isfinite(v) and (v > 0 or (zero and v == 0))):
             raise argparse.ArgumentTypeError(f"{text!r}: expected {what}")
         return v
     return parse
@@ -114,7 +116,14 @@ def _run_solve(args: argparse.Namespace) -> int:
     writable(args.output)
     if args.verify_step is not None and not args.verify:
         raise ValueError("--verify-step is the step of --verify: give both")
-    problem = Problem.from_toml(args.problem)
+    if args.workers is not None and args.scheduler is not None:
+        raise ValueError("--workers is for the local pool; a --scheduler has its own workers")
+    path = Path(args.problem)
+    spec, _ = _schema.read_toml(path)
+    for name in ("starts", "seed"):
+        if getattr(args, name) is not None:
+            _schema.set_key(spec, f"solver.{name}", getattr(args, name))
+    problem = Problem.from_dict(spec, path.parent, str(path))
     step = args.verify_step or 1e-3
     out = sys.stdout
 
@@ -126,8 +135,19 @@ def _run_solve(args: argparse.Namespace) -> int:
     if not args.quiet:
         out.write(f"poe solve {args.problem}: {problem.model.nq} joints "
                   f"({', '.join(problem.model.joint_names)})\n")
-    result = problem.solve(progress=progress, rate=args.rate, max_iter=args.max_iter)
+
+    def on_start(record: Any, done: int, total: int) -> None:
+        if not args.quiet:
+            out.write(_solve_report.start_line(record, done, total) + "\n")
+            out.flush()
+
+    result = problem.solve(progress=progress, rate=args.rate, max_iter=args.max_iter,
+                           workers=args.workers, scheduler=args.scheduler, on_start=on_start)
     result.save(args.output)
+    refine, search = problem.settings.refine, problem.settings.search
+    for line in _solve_report.starts_table(result, search.seed) + _solve_report.levels_table(
+            result, refine and refine.tol, refine and refine.max_points):
+        out.write(line + "\n")
     out.write(f"{result.status} after {result.iterations} iterations in "
               f"{result.solve_time:.3f} s\n"
               f"  cost {result.initial_cost:.6g} -> {result.cost:.6g}"
@@ -169,6 +189,17 @@ def _add_solve(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> Ru
                         "print how far the simulated motion drifts from the plan")
     p.add_argument("--verify-step", type=_positive(float, "a positive step in seconds"),
                    metavar="DT", help="the RK4 step of --verify [s] (default 0.001)")
+    p.add_argument("--starts", type=_positive(int, "a positive number of starts"), metavar="N",
+                   help="initial guesses to solve, the best feasible kept (overrides [solver] "
+                        "starts)")
+    p.add_argument("--seed", type=_positive(int, "an integer >= 0", zero=True), metavar="S",
+                   help="the seed of the starts' draws (overrides [solver] seed)")
+    p.add_argument("--workers", type=_positive(int, "a positive number of processes"),
+                   metavar="N", help="local processes solving starts (overrides [solver] "
+                                     "workers)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="solve the starts on the Dask cluster of this scheduler, e.g. "
+                        "tcp://host:8786 (needs dask.distributed)")
     return _run_solve
 
 

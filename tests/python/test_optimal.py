@@ -1,0 +1,201 @@
+"""Refined and multi-start solves ([trajectory] control_points = "auto" and
+refine, [solver] starts, seed, workers): the levels of a refinement each
+start at the coarser optimum's cost and end at or below it; the starts are
+drawn reproducibly within the limits; a seed gives the same motion twice
+and on any number of workers; multi-start finds a better optimum than the
+straight line on a planar swing where one is known; Result.levels and
+starts survive the .npz; `poe solve` prints them and runs its flags."""
+from __future__ import annotations
+
+import copy
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+from typing import Any, Dict
+
+import numpy as np
+import pytest
+
+import poe
+from poe import _starts
+
+ROOT = Path(__file__).resolve().parents[2]
+PROBLEMS = ROOT / "data" / "problems"
+SWING = PROBLEMS / "planar2r_swing.toml"
+
+
+def swing(**solver: Any) -> Dict[str, Any]:
+    """The planar 2R swing-up (joints too weak to hold the arm out: local
+    optima in how far it swings back), its URDF path absolute."""
+    spec = tomllib.loads(SWING.read_text())
+    spec["model"]["urdf"] = str((PROBLEMS / spec["model"]["urdf"]).resolve())
+    spec["solver"].update(solver)
+    return spec
+
+
+def problem(spec: Dict[str, Any]) -> poe.Problem:
+    return poe.Problem.from_dict(spec, PROBLEMS, "swing.toml")
+
+
+def same_records(a: np.ndarray, b: np.ndarray, *but: str) -> None:
+    """Two record arrays equal field by field (NaN equal to NaN), but the
+    fields `but`."""
+    assert a.dtype == b.dtype and a.shape == b.shape
+    for name in a.dtype.names:
+        if name not in but:
+            np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
+def cli(*args: Any) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "poe", *map(str, args)], capture_output=True,
+                          text=True, timeout=600)
+
+
+# ---------------------------------------------------------------- refinement
+
+def test_refined_levels_start_where_the_coarser_ended() -> None:
+    spec = swing()
+    spec["trajectory"].update(control_points=6, refine={"tol": 0.0, "max_points": 21})
+    r = problem(spec).solve()
+    L = r.levels
+    assert list(L["control_points"]) == [6, 9, 15], L
+    assert not r.converged and r.control_points.shape == (15, 2)
+    for k in range(1, L.size):
+        # the same motion on the finer basis: only the effort's quadrature (8
+        # Gauss points a span, twice the spans) differs, 3e-7 on 3 spans
+        assert abs(L["initial_cost"][k] - L["cost"][k - 1]) <= 1e-5 * L["cost"][k - 1], L
+        assert L["cost"][k] <= L["initial_cost"][k] * (1 + 1e-9), L
+    assert r.cost == L["cost"][-1] and r.success
+    # the refined motion: the ends of the problem, at rest
+    np.testing.assert_allclose(r.q[0], [-1.0, 0.5], atol=1e-12)
+    np.testing.assert_allclose(r.q[-1], [3.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(r.qd[[0, -1]], 0.0, atol=1e-9)
+
+
+def test_refinement_stops_within_tol() -> None:
+    spec = swing()
+    spec["trajectory"].update(control_points="auto", refine={"tol": 0.2, "max_points": 40})
+    r = problem(spec).solve()
+    L = r.levels
+    assert L["control_points"][0] == 21  # auto: (40 - 3) / 2 spans, then 39
+    change = np.abs(np.diff(L["cost"])) / L["cost"][:-1]
+    assert r.converged and change[-1] <= 0.2 and (change[:-1] > 0.2).all(), L
+
+
+def test_a_fixed_count_is_one_level() -> None:
+    r = problem(swing()).solve()
+    assert r.levels.size == 1 and r.levels["control_points"][0] == 12
+    assert r.starts.size == 1 and r.starts["kind"][0] == "line" and r.starts["feasible"][0]
+
+
+# ---------------------------------------------------------------- starts
+
+def test_starts_are_reproducible_within_the_limits() -> None:
+    p = problem(swing())
+    s = p.settings
+    a = _starts.draw(s, p.model, p.spec, 9, seed=3)
+    b = _starts.draw(s, p.model, p.spec, 9, seed=3)
+    c = _starts.draw(s, p.model, p.spec, 5, seed=3)
+    d = _starts.draw(s, p.model, p.spec, 9, seed=4)
+    assert [x.kind for x in a] == ["line", "via", "warp", "via2", "via", "warp", "via2", "via",
+                                   "warp"]
+    assert a[0].control_points is None
+    for x, y, z in zip(a[1:], b[1:], c[1:]):  # the first five of nine are the five
+        np.testing.assert_array_equal(x.control_points, y.control_points)
+        np.testing.assert_array_equal(x.control_points, z.control_points)
+    assert any(not np.array_equal(x.control_points, y.control_points)
+               for x, y in zip(a[1:], d[1:]))
+    for x in a[1:]:
+        P = x.control_points
+        assert P.shape == (12, 2)
+        assert (P >= p.model.lower).all() and (P <= p.model.upper).all()
+        np.testing.assert_array_equal(P[:2], [s.q_start, s.q_start])  # at rest at the ends
+        np.testing.assert_array_equal(P[-2:], [s.q_end, s.q_end])
+
+
+def test_multistart_beats_the_straight_line_and_is_deterministic(tmp_path: Path) -> None:
+    spec = swing(starts=6, seed=1, workers=1)
+    line = problem(swing()).solve()
+    one = problem(spec).solve()
+    again = problem(spec).solve()
+    two = problem(copy.deepcopy(spec)).solve(workers=2)
+    assert one.success and one.cost < line.cost * 0.99, (one.cost, line.cost, one.starts)
+    for r in (again, two):
+        assert r.cost == one.cost
+        np.testing.assert_array_equal(r.control_points, one.control_points)
+        same_records(r.starts, one.starts, "solve_time")
+    st = one.starts
+    assert st.size == 6 and list(st["start"]) == list(range(6))
+    assert st["cost"][0] == pytest.approx(line.cost, rel=1e-9)  # start 0 is the line
+    assert one.cost == min(st["cost"][st["feasible"]])
+    one.save(tmp_path / "r.npz")
+    back = poe.Result.load(tmp_path / "r.npz")
+    same_records(back.starts, one.starts)
+    same_records(back.levels, one.levels)
+
+
+def test_multistart_refines_the_best_starts() -> None:
+    spec = swing(starts=5, workers=1)
+    spec["trajectory"]["refine"] = {"tol": 0.005, "max_points": 21}  # from its 12
+    r = problem(spec).solve()
+    st = r.starts
+    refined = st[~np.isnan(st["refined_cost"])]
+    assert 1 <= refined.size <= 2 and (refined["control_points"] == 21).all()
+    assert r.cost == min(refined["refined_cost"]) and r.control_points.shape == (21, 2)
+    assert list(r.levels["control_points"]) == [12, 21]
+    assert r.levels["initial_cost"][1] == pytest.approx(r.levels["cost"][0], rel=1e-5)
+
+
+# ---------------------------------------------------------------- poe solve
+
+def test_poe_solve_prints_levels_and_starts(tmp_path: Path) -> None:
+    spec = swing()
+    spec["trajectory"]["refine"] = {"tol": 0.005, "max_points": 21}  # from its 12
+    path = tmp_path / "swing.toml"
+    path.write_text(_toml(spec))
+    out = cli("solve", path, "-o", tmp_path / "r.npz", "--starts", 4, "--seed", 2,
+              "--workers", 2)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "4 starts (seed 2), 4 feasible, screened at 12 control points" in out.stdout
+    assert "refinement by knot insertion (tol 0.5 %)" in out.stdout
+    assert sum(f"/{4}]: Solve_Succeeded" in line for line in out.stdout.splitlines()) >= 4
+    r = poe.Result.load(tmp_path / "r.npz")
+    assert r.starts.size == 4 and list(r.levels["control_points"]) == [12, 21]
+    bad = cli("solve", path, "-o", tmp_path / "s.npz", "--workers", 2, "--scheduler",
+              "tcp://localhost:1")
+    assert bad.returncode == 1 and "--workers is for the local pool" in bad.stderr
+    bad = cli("solve", path, "-o", tmp_path / "s.npz", "--seed", -1)
+    assert bad.returncode != 0 and "expected an integer >= 0" in bad.stderr
+
+
+def test_poe_solve_on_a_dask_cluster(tmp_path: Path) -> None:
+    distributed = pytest.importorskip("distributed", reason="needs dask[distributed] "
+                                                            "(tools/setup.sh installs it)")
+    path = tmp_path / "swing.toml"
+    path.write_text(_toml(swing()))
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, silence_logs=40) as cluster:
+        out = cli("solve", path, "-o", tmp_path / "r.npz", "--starts", 3, "--quiet",
+                  "--scheduler", cluster.scheduler_address)
+    assert out.returncode == 0, out.stdout + out.stderr
+    local = problem(swing(starts=3, workers=1)).solve()
+    r = poe.Result.load(tmp_path / "r.npz")
+    assert r.cost == local.cost  # the same starts, wherever they run
+    np.testing.assert_array_equal(r.starts["cost"], local.starts["cost"])
+
+
+def _toml(spec: Dict[str, Any]) -> str:
+    """The problem dict as TOML (tables of scalars, lists and inline tables)."""
+    def value(v: Any) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return f'"{v}"'
+        if isinstance(v, dict):
+            return "{ " + ", ".join(f"{k} = {value(x)}" for k, x in v.items()) + " }"
+        if isinstance(v, list):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        return repr(v)
+    return "".join(f"[{t}]\n" + "".join(f"{k} = {value(v)}\n" for k, v in body.items())
+                   for t, body in spec.items())
