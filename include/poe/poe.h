@@ -19,6 +19,7 @@
 #include "poe/rnea_lanes.h"
 #include "poe/rnea_derivatives.h"
 #include "poe/crba.h"
+#include "poe/center_of_mass.h"
 #include "poe/aba.h"
 #include "poe/cholesky.h"
 #include "poe/forward_dynamics.h"

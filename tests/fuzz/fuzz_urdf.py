@@ -28,6 +28,7 @@ import os
 import random
 import sys
 import time
+import warnings
 from typing import Callable, List, Sequence
 
 import numpy as np
@@ -73,11 +74,15 @@ def _call(f: Callable[[], object], what: str) -> None:
 def check(data: bytes) -> None:
     """The invariant on one input (raises on a bug)."""
     try:
-        model = poe.Model.from_urdf_string(data, "<fuzz>")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", poe.ModelWarning)
+            model = poe.Model.from_urdf_string(data, "<fuzz>")
     except poe.ModelError as e:
         if not str(e):
             raise AssertionError("ModelError without a message") from e
         return
+    if not all(str(w.message) for w in caught):
+        raise AssertionError("a warning without a message")
     n = model.nq
     z = np.zeros(n)
     q, qd, qdd = (_state(data, n, k, s) for k, s in enumerate((2.0, 3.0, 6.0)))

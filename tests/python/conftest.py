@@ -111,7 +111,9 @@ def pin_from_urdf_string(text: str) -> Any:
 
 
 def pin_from_urdf(path: Path) -> Any:
-    return import_pinocchio().buildModelFromUrdf(str(path))
+    """Pinocchio's model of a URDF file, mimic joints as its JointModelMimic
+    (the independent joints are the model's, as poe's)."""
+    return import_pinocchio().buildModelFromUrdf(str(path), mimic=True)
 
 
 @pytest.fixture(scope="session")

@@ -123,7 +123,8 @@ def test_gravity_setter_writes_the_model(arm: poe.Model) -> None:
     before = arm.gravity_torque(q)
     g = arm.gravity
     arm.gravity = [0.0, 0.0, -2 * 9.81]
-    np.testing.assert_array_equal(g, [0, 0, -19.62])  # the view follows the C model
+    np.testing.assert_array_equal(g, [0, 0, -9.81])  # a value read keeps its value
+    np.testing.assert_array_equal(arm.gravity, [0, 0, -19.62])
     np.testing.assert_allclose(arm.gravity_torque(q), 2 * before)
     arm.gravity = np.zeros(3)
     np.testing.assert_array_equal(arm.gravity_torque(q), [0, 0])
@@ -168,7 +169,8 @@ def test_repr_and_names(arm: poe.Model) -> None:
 
 
 @pytest.mark.parametrize("module", ["poe", "poe._model", "poe._geometry", "poe.examples",
-                                    "poe._urdf", "poe._export", "poe.cli"])
+                                    "poe._urdf", "poe._export", "poe._cmodel",
+                                    "poe._args", "poe.cli"])
 def test_docstring_examples(module: str) -> None:
     mod = importlib.import_module(module)
     result = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)

@@ -9,7 +9,9 @@ at TOL (1e-9 relative to the magnitude of the reference).
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -79,6 +81,7 @@ def compare(model: poe.Model, ref: PinRef, seed: int, states: int = STATES,
 
 REAL = [
     # (URDF under robots/, seed, massless); Pinocchio reads continuous joints as revolute
+    # (their <mimic> elements removed: every joint independent)
     ("ur_description/urdf/ur5_robot.urdf", 1, False),
     ("panda_description/urdf/panda.urdf", 2, False),       # prismatic fingers, fixed hand frames
     ("talos_data/robots/talos_reduced.urdf", 3, False),    # humanoid, 32 joints, 60 links
@@ -89,12 +92,22 @@ REAL = [
 ]
 
 
+def without_mimic(text: str) -> str:
+    """The URDF with its <mimic> elements removed: every joint independent
+    (the couplings are test_robot_zoo.py's)."""
+    return re.sub(r"<mimic\b[^>]*/>", "", text)
+
+
 @pytest.mark.parametrize("path,seed,massless", REAL, ids=[Path(p).stem for p, _, _ in REAL])
 def test_real_urdf_matches_pinocchio(robots: Path, path: str, seed: int, massless: bool) -> None:
     urdf = robots / path
-    model = poe.Model.from_urdf(urdf)
     text = urdf.read_text()
-    if "continuous" in model.joint_types:
+    if "<mimic" in text:
+        text = without_mimic(text)
+        model = poe.Model.from_urdf_string(text, str(urdf))
+    else:
+        model = poe.Model.from_urdf(urdf)
+    if "continuous" in model.joint_types or "<mimic" in urdf.read_text():
         ref = PinRef(model, pin_from_urdf_string(for_pinocchio(text)))
     else:
         ref = PinRef(model, pin_from_urdf(urdf))

@@ -4,6 +4,7 @@ problem and where it is."""
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -248,16 +249,6 @@ BAD = {
                            r"joint 'j': unknown joint type 'ball'"),
     "negative mass": (robot(link("base", ""), link("a", f'<mass value="-1"/>{INERTIA}'),
                             joint("j", "base", "a")), r"link 'a': negative mass -1"),
-    "negative inertia": (one_link(1, -0.1, 0, 0, 0.1, 0, 0.1),
-                         r"link 'a': non-physical inertia: the inertia tensor is not positive "
-                         r"semidefinite"),
-    "indefinite inertia": (one_link(1, 0.1, 0.5, 0, 0.1, 0, 0.1),
-                           r"link 'a': non-physical inertia: the inertia tensor is not positive"),
-    "triangle inequality": (one_link(1, 1, 0, 0, 1, 0, 3),
-                            r"link 'a': non-physical inertia: .*triangle inequality"),
-    "massless with inertia": (robot(link("base", ""), link("a", f'<mass value="0"/>{INERTIA}'),
-                                    joint("j", "base", "a")),
-                              r"link 'a': non-physical inertia: a massless link must have a zero"),
     "missing mass": (robot(link("base", ""), link("a", INERTIA), joint("j", "base", "a")),
                      r"link 'a' <inertial>: missing <mass>"),
     "missing inertia attribute": (robot(link("base", ""),
@@ -297,6 +288,59 @@ BAD = {
                               *[joint(f"j{i}", f"l{i - 1}", f"l{i}") for i in range(1, MAX + 1)]),
                         rf"{MAX + 1} joints, more than POE_MAX_JOINTS = {MAX}"),
 }
+
+
+# An inertia no rigid body has: replaced by the nearest physical one (the
+# principal moments projected onto the cone l_i <= l_j + l_k), with a
+# warning naming the link; the model uses the replacement.
+NON_PHYSICAL = {
+    "negative moment": ((1, -0.1, 0, 0, 0.1, 0, 0.1), "not positive semidefinite"),
+    "indefinite": ((1, 0.1, 0.5, 0, 0.1, 0, 0.1), "not positive semidefinite"),
+    "triangle inequality": ((1, 1, 0, 0, 1, 0, 3), "triangle inequality"),
+    "massless with inertia": ((0, 0.02, 0, 0, 0.03, 0, 0.04), "massless link"),
+}
+
+
+@pytest.mark.parametrize("case", list(NON_PHYSICAL))
+def test_non_physical_inertia_is_replaced_by_the_nearest_physical(case: str) -> None:
+    (mass, *tensor), why = NON_PHYSICAL[case]
+    with pytest.warns(poe.ModelWarning, match=rf"<string>, line 4: link 'a': .*{why}.* nearest "
+                                              r"physical inertia"):
+        m = load(one_link(mass, *tensor))
+    new = m.regularized_inertias["a"]
+    assert list(m.regularized_inertias) == ["a"]
+    I = np.array([[new[0], new[1], new[2]], [new[1], new[3], new[4]], [new[2], new[4], new[5]]])
+    given = np.array([[tensor[0], tensor[1], tensor[2]], [tensor[1], tensor[3], tensor[4]],
+                      [tensor[2], tensor[4], tensor[5]]])
+    w = np.linalg.eigvalsh(I)
+    assert w.min() >= -1e-15 and w[2] <= w[0] + w[1] + 1e-15, f"not physical: moments {w}"
+    if mass == 0:
+        assert new == (0.0,) * 6
+    else:  # nearer than any other physical tensor of these axes tried
+        rng = np.random.default_rng(1)
+        V = np.linalg.eigh(given)[1]
+        for _ in range(2000):
+            l = rng.uniform(0, 2 * np.abs(w).max() + 1, 3)
+            if l.max() <= l.sum() - l.max():
+                assert np.linalg.norm((V * l) @ V.T - given) >= np.linalg.norm(I - given) - 1e-12
+    # the model runs on the replacement: the same as a URDF that gives it
+    written = load(one_link(mass, *new))
+    q, qd, qdd = np.array([0.4]), np.array([-1.0]), np.array([2.0])
+    np.testing.assert_allclose(m.inverse_dynamics(q, qd, qdd),
+                               written.inverse_dynamics(q, qd, qdd), rtol=1e-14, atol=1e-15)
+
+
+def test_inertias_that_move_nothing_are_not_checked() -> None:
+    """The base's inertia, and that of links fixed to it, take no part in a
+    fixed-base model: no warning, whatever they are."""
+    bad = '<mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"/>'
+    text = robot(link("base", bad), link("plate", bad), link("a"), joint("f", "base", "plate",
+                                                                          "fixed"),
+                 joint("j", "plate", "a"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        m = load(text)
+    assert m.regularized_inertias == {}
 
 
 @pytest.mark.parametrize("case", list(BAD))

@@ -53,6 +53,17 @@ long long poepy_jacobian(poepy_lock *l, const poe_model *m, poe_data *d, int N,
                          const double *q, int link, const poe_transform *offset,
                          const double *point, int frame, double *J);
 
+/* tau (N x n) = RNEA with the external wrenches fext (N x n x 6, row i of
+ * a state the wrench on link i in frame i, as poe_rnea_fext); a non-finite
+ * wrench is argument 3, its entry counted over the state's 6 n values. */
+long long poepy_rnea_fext(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                          const double *q, const double *qd, const double *qdd,
+                          const double *fext, double *tau);
+/* The centre of mass c (N x 3) and its Jacobian Jc (N x 3 x n; NULL: not
+ * computed), poe_center_of_mass. */
+long long poepy_center_of_mass(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                               const double *q, double *c, double *Jc);
+
 /* The batch form of poepy_rnea (N >= 2) runs the best build of
  * poe_rnea_lanes the CPU has: 0 the core's (baseline flags), 1 AVX2 + FMA,
  * 2 AVX-512 (F, VL, DQ), each capped by poepy_set_batch_isa (for tests and

@@ -222,3 +222,58 @@ long long poepy_jacobian(poepy_lock *l, const poe_model *m, poe_data *d, int N,
 {
     LOCKED(l, jacobian_rows(m, d, N, q, link, offset, point, frame, J));
 }
+
+/* Rows of inverse dynamics with external wrenches (6 n values per row). */
+static long long rnea_fext_rows(const poe_model *m, poe_data *d, int N, const double *q,
+                                const double *qd, const double *qdd, const double *fext,
+                                double *tau)
+{
+    const int n = m->n;
+    long long e;
+    int r;
+    for (r = 0; r < N; ++r) {
+        const size_t o = (size_t)r * n;
+        poe_status st;
+        if ((e = check_row(q, qd, qdd, n, r)) != 0)
+            return e;
+        if ((e = check_row(fext, NULL, NULL, 6 * n, r)) != 0)
+            return glue_code(POE_ERR_NONFINITE, 3, r, (int)((e >> 16) & 0xFFFF) - 1);
+        st = poe_rnea_fext(m, d, q + o, qd + o, qdd + o, fext + 6 * o, tau + o);
+        if (st != POE_OK)
+            return fail(st, r);
+    }
+    return 0;
+}
+
+/* Rows of the centre of mass (3 per row) and its Jacobian (3 x n per row,
+ * NULL: none). */
+static long long com_rows(const poe_model *m, poe_data *d, int N, const double *q, double *c,
+                          double *Jc)
+{
+    const int n = m->n;
+    long long e;
+    int r;
+    for (r = 0; r < N; ++r) {
+        poe_status st;
+        if ((e = check_row(q, NULL, NULL, n, r)) != 0)
+            return e;
+        st = poe_center_of_mass(m, d, q + (size_t)r * n, c + 3 * (size_t)r,
+                                Jc ? Jc + (size_t)r * 3 * n : NULL, NULL);
+        if (st != POE_OK)
+            return fail(st, r);
+    }
+    return 0;
+}
+
+long long poepy_rnea_fext(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                          const double *q, const double *qd, const double *qdd,
+                          const double *fext, double *tau)
+{
+    LOCKED(l, rnea_fext_rows(m, d, N, q, qd, qdd, fext, tau));
+}
+
+long long poepy_center_of_mass(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                               const double *q, double *c, double *Jc)
+{
+    LOCKED(l, com_rows(m, d, N, q, c, Jc));
+}

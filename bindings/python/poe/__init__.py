@@ -16,8 +16,8 @@ Units are SI throughout (m, rad, kg, s, N, N m); twists are (w, v) and
 wrenches (n, f), angular part first. Bad models raise poe.ModelError (a
 ValueError); bad arguments raise ValueError.
 """
-from . import dataset, examples, primitives, sweep
-from ._errors import ModelError, ProblemError, status_string
+from . import _coupled, dataset, examples, primitives, sweep
+from ._errors import ModelError, ModelWarning, ProblemError, status_string
 from ._model import Model
 from ._playback import Playback
 from ._problem import Problem
@@ -25,6 +25,6 @@ from ._result import Result
 from ._spline import BSpline, effort
 from ._version import __version__
 
-__all__ = ["BSpline", "Model", "ModelError", "Playback", "Problem", "ProblemError", "Result",
+__all__ = ["BSpline", "Model", "ModelError", "ModelWarning", "Playback", "Problem", "ProblemError", "Result",
            "effort", "examples", "status_string", "dataset", "primitives", "sweep",
            "__version__"]

@@ -5,13 +5,18 @@ from typing import NoReturn
 
 from ._poe_cffi import ffi, lib
 
-__all__ = ["ModelError", "ProblemError", "SweepError", "status_string"]
+__all__ = ["ModelError", "ModelWarning", "ProblemError", "SweepError", "status_string"]
 
 
 class ModelError(ValueError):
     """A robot model that poe cannot use: a bad URDF (syntax, topology,
     unsupported joint type, non-physical inertia, ...) or a model the C core
     rejects (poe_model_validate). The message says what and where."""
+
+
+class ModelWarning(UserWarning):
+    """A URDF value poe had to change to use the model (an inertia no rigid
+    body has); the message names the file, the line, the link and the change."""
 
 
 class ProblemError(ValueError):

@@ -2,15 +2,17 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _urdf
+from ._args import as_states, link_wrenches, real_array
+from ._cmodel import build
 from ._errors import ModelError, raise_status, status_string
 from ._export import export_c
-from ._geometry import set_transform
+from ._ik import IKResult, inverse_kinematics
 from ._poe_cffi import ffi, lib
 
 __all__ = ["Model"]
@@ -24,8 +26,6 @@ PathLike = Union[str, "os.PathLike[str]"]
 
 _FRAMES = {"world": lib.POE_FRAME_WORLD, "body": lib.POE_FRAME_BODY,
            "spatial": lib.POE_FRAME_SPATIAL}
-_JOINT_TYPE = {"revolute": lib.POE_JOINT_REVOLUTE, "continuous": lib.POE_JOINT_REVOLUTE,
-               "prismatic": lib.POE_JOINT_PRISMATIC, "fixed": lib.POE_JOINT_FIXED}
 
 
 def _check_config() -> None:
@@ -127,9 +127,18 @@ class Model:
         or effort limit of 0 (URDF's "unspecified") too. Gravity starts as
         (0, 0, -9.81) m/s^2.
 
+        An inertia tensor that no rigid body has (not positive semidefinite,
+        or principal moments against the triangle inequality, or a tensor on
+        a massless link; common on sensor links) is replaced by the nearest
+        physical one, with a ModelWarning naming the link and the change
+        (`regularized_inertias` lists them); the base link's inertia, and
+        that of links fixed to it, is not used. A <mimic> joint follows its
+        master, q = multiplier q_master + offset: the model's joints are the
+        independent ones (`mimic_joints`).
+
         Raises ModelError for bad XML, unknown links, cycles, several roots,
-        unsupported joint types (floating, planar), negative or non-physical
-        inertias, bad numbers, more than POE_MAX_JOINTS (64) joints.
+        unsupported joint types (floating, planar), negative masses, bad
+        numbers, more than POE_MAX_JOINTS (64) joints.
 
         >>> import poe
         >>> arm = poe.Model.from_urdf_string(poe.examples.TWO_LINK_URDF)
@@ -138,131 +147,58 @@ class Model:
         """
         return cls._from_robot(_urdf.parse(text, source))
 
+    #: The subclass for URDFs with mimic joints (_coupled.py registers it).
+    _coupled: Optional[type] = None
+
+    def __init_subclass__(cls, coupled: bool = False, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if coupled:
+            Model._coupled = cls
+
     @classmethod
     def _from_robot(cls, robot: _urdf.Robot) -> "Model":
-        self = cls.__new__(cls)
+        kind = Model._coupled if any(j.mimic for j in robot.joints) else cls
+        assert kind is not None, "poe._coupled is imported by the package"
+        self: Model = kind.__new__(kind)
         self._build(robot)
         return self
 
     def _build(self, robot: _urdf.Robot) -> None:
-        src = robot.source
-        dofs = [j for j in robot.joints if j.type in _urdf.DOF_TYPES]
-        if not dofs:
-            raise ModelError(f"{src}: the URDF has no revolute, continuous or prismatic joint")
-        if len(dofs) > lib.POE_MAX_JOINTS:
-            raise ModelError(f"{src}: {len(dofs)} joints, more than POE_MAX_JOINTS = "
-                             f"{lib.POE_MAX_JOINTS} (rebuild the package with POE_MAX_JOINTS=N "
-                             "in the environment of pip install)")
-        if len(robot.links) > lib.POE_MAX_BODIES:
-            raise ModelError(f"{src}: {len(robot.links)} links, more than POE_MAX_BODIES = "
-                             f"{lib.POE_MAX_BODIES}")
-        m = ffi.new("poe_model *")
-        b = ffi.new("poe_builder *")
-        st = lib.poe_builder_init(b, m, ffi.NULL)
-        if st != lib.POE_OK:  # pragma: no cover
-            raise_status(st, f"{src}: poe_builder_init", model_error=True)
-        M = ffi.new("poe_transform *")
-        G = ffi.new("poe_inertia *")
-        axis = ffi.new("double[3]")
-        body = ffi.new("int *")
-        links = {link.name: link for link in robot.links}
-        self._inertia(links[robot.root], G, src)  # checked, then ignored: the base is fixed
-        body_of = {robot.root: 0}
-        for joint in robot.joints:
-            child = links[joint.child]
-            where = f"{src}, line {joint.line}: joint '{joint.name}'"
-            set_transform(M, joint.xyz, joint.rpy)
-            for k in range(3):
-                axis[k] = joint.axis[k]
-            has_mass = self._inertia(child, G, src)
-            st = lib.poe_builder_add(b, body_of[joint.parent], _JOINT_TYPE[joint.type], M, axis,
-                                     G if has_mass else ffi.NULL, body)
-            if st != lib.POE_OK:
-                raise_status(st, f"{where}: cannot add it to the model", model_error=True)
-            if joint.type != "fixed":
-                st = lib.poe_builder_set_limits(b, body[0], joint.lower, joint.upper,
-                                                joint.velocity, joint.effort)
-                if st != lib.POE_OK:
-                    raise_status(st, f"{where}: limits [{joint.lower:g}, {joint.upper:g}], "
-                                     f"velocity {joint.velocity:g}, effort {joint.effort:g}",
-                                 model_error=True)
-            body_of[joint.child] = body[0]
-        st = lib.poe_builder_finish(b)
-        if st != lib.POE_OK:
-            i = lib.poe_model_first_invalid_joint(m)
-            where = f"joint '{dofs[i].name}'" if 0 <= i < len(dofs) else "the model"
-            raise_status(st, f"{src}: {where} is invalid", model_error=True)
-
-        frames: Dict[str, Tuple[int, Any]] = {}
-        link = ffi.new("int *")
-        for name, bi in body_of.items():
-            T = ffi.new("poe_transform *")
-            st = lib.poe_builder_frame(b, bi, link, T)
-            if st != lib.POE_OK:  # pragma: no cover
-                raise_status(st, f"{src}: frame of link '{name}'", model_error=True)
-            frames[name] = (link[0], T)
-
-        self._m = m
+        c = build(robot)
+        self._m = c.model
         self._d = ffi.new("poe_data *")
         self._mu = _new_lock()
-        self._n = len(dofs)
+        self._n = len(c.dofs)
         self._shape = (self._n,)
         self._name = robot.name
-        self._source = src
-        self._joint_names = tuple(j.name for j in dofs)
-        self._joint_types = tuple(j.type for j in dofs)
+        self._source = robot.source
+        self._joint_names = tuple(j.name for j in c.dofs)
+        self._joint_types = tuple(j.type for j in c.dofs)
         self._link_names = tuple(link.name for link in robot.links)
-        self._frames = frames
-        self._damping = self._readonly(np.array([j.damping for j in dofs]))
-        self._friction = self._readonly(np.array([j.friction for j in dofs]))
-        self._views()
-
-    @staticmethod
-    def _inertia(link: _urdf.Link, G: Any, src: str) -> bool:
-        """Fills G from the link's <inertial> (False: massless, no inertial)."""
-        ine = link.inertial
-        if ine is None:
-            return False
-        com = ffi.new("poe_transform *")
-        set_transform(com, ine.xyz, ine.rpy)
-        Ic = ffi.new("double[6]", list(ine.inertia))
-        st = lib.poe_inertia_from_com(ine.mass, com, Ic, G)
-        if st != lib.POE_OK:
-            ixx, ixy, ixz, iyy, iyz, izz = ine.inertia
-            if st == lib.POE_ERR_INERTIA and ine.mass == 0:
-                why = "a massless link must have a zero inertia tensor"
-            elif st == lib.POE_ERR_INERTIA:
-                why = "the inertia tensor is not positive semidefinite"
-            elif st == lib.POE_ERR_TRIANGLE:
-                why = ("its principal moments violate the triangle inequality (each must be at "
-                       "most the sum of the other two), which no rigid body can have")
-            else:
-                why = status_string(st)
-            raise ModelError(
-                f"{src}, line {link.line}: link '{link.name}': non-physical inertia: {why} "
-                f"(mass {ine.mass:g} kg; ixx {ixx:g}, ixy {ixy:g}, ixz {ixz:g}, iyy {iyy:g}, "
-                f"iyz {iyz:g}, izz {izz:g} kg m^2; poe_status {st}: {status_string(st)})")
-        return True
+        self._frames = c.frames
+        self._regularized = c.regularized
+        self._damping = self._readonly(np.array([j.damping for j in c.dofs]))
+        self._friction = self._readonly(np.array([j.friction for j in c.dofs]))
+        self._values()
 
     @staticmethod
     def _readonly(a: Array) -> Array:
         a.flags.writeable = False
         return a
 
-    def _views(self) -> None:
-        """Read-only numpy views of the C model's arrays."""
+    def _values(self) -> None:
+        """The limits and gravity as read-only copies of the C model's: a
+        value read from the Model stays what it was."""
         m, n = self._m, self._n
 
-        def view(field: Any, count: int) -> Array:
-            a: Array = np.frombuffer(ffi.buffer(field), dtype=F64, count=count)
-            a.flags.writeable = False
-            return a
+        def value(field: Any, count: int) -> Array:
+            return self._readonly(np.array(ffi.unpack(field, count), dtype=F64))
 
-        self._lower = view(m.lower, n)
-        self._upper = view(m.upper, n)
-        self._velocity = view(m.velocity, n)
-        self._effort = view(m.effort, n)
-        self._gravity = view(m.gravity, 3)
+        self._lower = value(m.lower, n)
+        self._upper = value(m.upper, n)
+        self._velocity = value(m.velocity, n)
+        self._effort = value(m.effort, n)
+        self._gravity = value(m.gravity, 3)
 
     def copy(self) -> "Model":
         """An independent copy (its own C model and scratch space), e.g. one
@@ -272,11 +208,12 @@ class Model:
         other._m = ffi.new("poe_model *", self._m[0])
         other._d = ffi.new("poe_data *")
         other._mu = _new_lock()
-        other._views()
         return other
 
     def __repr__(self) -> str:
-        return (f"<poe.Model '{self._name}' from {self._source}: {self._n} joints, "
+        mimic = len(self.mimic_joints)
+        return (f"<poe.Model '{self._name}' from {self._source}: {self.nq} joints"
+                f"{f' (and {mimic} mimic joints)' if mimic else ''}, "
                 f"{len(self._link_names)} links>")
 
     # ------------------------------------------------------------- properties
@@ -308,10 +245,26 @@ class Model:
         return self._link_names
 
     @property
+    def regularized_inertias(self) -> Dict[str, Tuple[float, ...]]:
+        """The links whose URDF inertia no rigid body has, each with the
+        inertia used in its place (ixx, ixy, ixz, iyy, iyz, izz) [kg m^2],
+        about the centre of mass in the <inertial>'s axes (mass and centre
+        of mass as in the URDF); empty for most URDFs. A new dict each time."""
+        return dict(self._regularized)
+
+    @property
+    def mimic_joints(self) -> Dict[str, Tuple[str, float, float]]:
+        """The URDF's <mimic> joints, each following an independent joint:
+        name -> (master, multiplier, offset), q = multiplier q_master +
+        offset; empty without mimic joints (see the coupled model's
+        documentation in Model.from_urdf_string)."""
+        return {}
+
+    @property
     def gravity(self) -> Array:
         """Gravity acceleration in the base frame [m/s^2], shape (3,);
         default (0, 0, -9.81). Settable (writes the C model); the array
-        returned is a read-only view."""
+        returned is read-only and keeps its value."""
         return self._gravity
 
     @gravity.setter
@@ -322,6 +275,7 @@ class Model:
         if not np.isfinite(a).all():
             raise ValueError(f"gravity: not finite: {a}")
         lib.poepy_set_gravity(self._mu, self._m, _fb(_DOUBLES, a))
+        self._gravity = self._readonly(a.copy())
 
     @property
     def lower(self) -> Array:
@@ -434,7 +388,8 @@ class Model:
 
     # ------------------------------------------------------------- algorithms
 
-    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
+                         fext: Optional[Mapping[str, ArrayLike]] = None) -> Array:
         """Joint torques tau [N m or N] that produce the accelerations qdd
         [rad/s^2 or m/s^2] at positions q [rad or m] and velocities qd
         [rad/s or m/s] under `gravity`: tau = M(q) qdd + C(q, qd) qd + g(q)
@@ -443,6 +398,16 @@ class Model:
 
         q, qd, qdd: (n,) -> tau (n,); or (N, n) each -> (N, n), loop in C.
 
+        fext: external wrenches, link name -> (n, f) [N m, N], shape (6,)
+        or (N, 6): the wrench the environment applies to that URDF link
+        (any link, those attached by fixed joints included), expressed in
+        the link's frame, the moment about its origin (Pinocchio's fext,
+        which is per joint, in the joint's frame, ordered (f, n)). Then
+        tau = M qdd + C qd + g - sum_k J_k^T fext_k, J_k the link's body
+        Jacobian (poe_rnea_fext): the torque that holds the robot against
+        a push is smaller. A wrench on the base or a link fixed to it
+        moves no joint.
+
         >>> import numpy as np, poe
         >>> arm = poe.Model.from_urdf_string(poe.examples.TWO_LINK_URDF)
         >>> arm.inverse_dynamics([0.0, 0.0], [0.0, 0.0], [1.0, 0.0]).round(4)
@@ -450,6 +415,8 @@ class Model:
         >>> arm.inverse_dynamics(np.zeros((5, 2)), np.zeros((5, 2)), np.zeros((5, 2))).shape
         (5, 2)
         """
+        if fext is not None:
+            return self._rnea_fext(q, qd, qdd, fext)
         s = self._shape
         if (type(q) is _ND and type(qd) is _ND and type(qdd) is _ND and q.dtype is F64
                 and qd.dtype is F64 and qdd.dtype is F64 and q.shape == s and qd.shape == s
@@ -466,6 +433,19 @@ class Model:
         code = lib.poepy_rnea(self._mu, self._m, self._d, rows, bq, bqd, bqdd, _fb(_DOUBLES, tau))
         if code:
             self._fail(code, "inverse_dynamics", ("q", "qd", "qdd"), q.ndim == 2)
+        return tau
+
+    def _rnea_fext(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
+                   fext: Mapping[str, ArrayLike]) -> Array:
+        """inverse_dynamics with external wrenches (_args.link_wrenches)."""
+        (q, qd, qdd), rows = as_states(self._n, ("q", q), ("qd", qd), ("qdd", qdd))
+        F = link_wrenches(fext, self._frame, rows, self._n, q.ndim == 2)
+        tau = np.empty(q.shape)
+        code = lib.poepy_rnea_fext(self._mu, self._m, self._d, rows, _fb(_DOUBLES, q),
+                                   _fb(_DOUBLES, qd), _fb(_DOUBLES, qdd), _fb(_DOUBLES, F),
+                                   _fb(_DOUBLES, tau))
+        if code:
+            self._fail(code, "inverse_dynamics", ("q", "qd", "qdd", "fext"), q.ndim == 2)
         return tau
 
     def gravity_torque(self, q: ArrayLike) -> Array:
@@ -629,6 +609,77 @@ class Model:
         if err:
             self._fail(err, f"jacobian of '{link_name}'", ("q",), q.ndim == 2)
         return J
+
+    def frame_velocity(self, q: ArrayLike, qd: ArrayLike, link_name: str,
+                       frame: str = "world") -> Array:
+        """The twist (w, v) [rad/s, m/s] of URDF link `link_name`'s frame at
+        (q, qd), J(q) qd, in the frames of `jacobian` (Pinocchio's
+        LOCAL_WORLD_ALIGNED, LOCAL, WORLD). (n,) -> (6,); (N, n) -> (N, 6).
+
+        >>> import numpy as np, poe
+        >>> arm = poe.Model.from_urdf_string(poe.examples.TWO_LINK_URDF)
+        >>> arm.frame_velocity(np.zeros(2), [1.0, 0.0], "tool").round(6) + 0.0
+        array([ 0.,  1.,  0.,  0.,  0., -1.])
+        """
+        (q, qd), _ = as_states(self.nq, ("q", q), ("qd", qd))
+        J = self.jacobian(q, link_name, frame=frame)
+        return np.einsum("...ij,...j->...i", J, qd)
+
+    def center_of_mass(self, q: ArrayLike) -> Array:
+        """The centre of mass [m] of the moving links (those a joint
+        carries, with what is fixed to them) at q, in the base frame
+        (poe_center_of_mass); the base link and links fixed to it are not
+        counted, as in Pinocchio's centerOfMass. (n,) -> (3,); (N, n) ->
+        (N, 3). ModelError if nothing moves any mass.
+
+        >>> import numpy as np, poe
+        >>> arm = poe.Model.from_urdf_string(poe.examples.TWO_LINK_URDF)
+        >>> arm.center_of_mass(np.zeros(2)).round(4) + 0.0
+        array([0.5, 0. , 0. ])
+        """
+        return self._com(q, False)[0]
+
+    def center_of_mass_jacobian(self, q: ArrayLike) -> Array:
+        """d center_of_mass / dq, (3, n) [m/rad or 1]; (N, n) -> (N, 3, n):
+        the velocity of the centre of mass is Jc qd (Pinocchio's
+        jacobianCenterOfMass)."""
+        return self._com(q, True)[1]
+
+    def _com(self, q: ArrayLike, jacobian: bool) -> Tuple[Array, Array]:
+        (q,), rows = as_states(self._n, ("q", q))
+        c = np.empty(q.shape[:-1] + (3,))
+        Jc = np.empty(q.shape[:-1] + (3, self._n)) if jacobian else np.empty(0)
+        code = lib.poepy_center_of_mass(self._mu, self._m, self._d, rows, _fb(_DOUBLES, q),
+                                        _fb(_DOUBLES, c),
+                                        _fb(_DOUBLES, Jc) if jacobian else ffi.NULL)
+        if code and code & 0xFF == lib.POE_ERR_SINGULAR:
+            raise ModelError(f"center_of_mass: the links of model '{self._name}' have no mass")
+        if code:
+            self._fail(code, "center_of_mass", ("q",), q.ndim == 2)
+        return c, Jc
+
+    def inverse_kinematics(self, link_name: str, pose: ArrayLike, q0: ArrayLike,
+                           point: Optional[ArrayLike] = None, tol: float = 1e-10,
+                           max_iterations: int = 200, restarts: int = 20) -> IKResult:
+        """Joint positions q within the limits that put URDF link
+        `link_name`'s frame at `pose` (4x4 [R p; 0 0 0 1] in the base frame)
+        or, for a position (3,), put the point `point` [m] of the link
+        (None: its origin) there, starting from q0: damped least squares
+        on the Jacobian (bindings/python/poe/_ik.py), each descent at most
+        max_iterations steps, started again from up to `restarts` random
+        positions when one ends in a local minimum. Returns an IKResult
+        (q, success, status, position and rotation errors, iterations);
+        success when both errors are within tol [m, rad].
+
+        >>> import numpy as np, poe
+        >>> arm = poe.Model.from_urdf_string(poe.examples.TWO_LINK_URDF)
+        >>> target = arm.frame_pose([0.4, -0.7], "tool")
+        >>> r = arm.inverse_kinematics("tool", target, q0=[0.0, 0.0])
+        >>> r.success, np.round(r.q, 6) + 0.0
+        (True, array([ 0.4, -0.7]))
+        """
+        return inverse_kinematics(self, link_name, pose, q0, point, tol, max_iterations,
+                                  restarts)
 
     # ----------------------------------------------------------- code export
 

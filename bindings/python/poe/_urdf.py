@@ -4,10 +4,9 @@ The XML is parsed by the standard library's expat binding (line numbers kept
 for the messages; expat >= 2.4 refuses entity-expansion bombs, and external
 entities are never fetched). Read: <robot name>, every <link> with its
 <inertial> (origin xyz/rpy, mass, full inertia tensor) and every <joint> with
-type, parent, child, origin xyz/rpy, axis, limit and dynamics. Ignored:
-visual, collision, material, transmission, gazebo and all other elements,
-and <mimic> (a mimic joint is read as an independent joint, as Pinocchio
-does by default).
+type, parent, child, origin xyz/rpy, axis, limit, dynamics and mimic
+(joint, multiplier 1 and offset 0 by default). Ignored: visual, collision,
+material, transmission, gazebo and all other elements.
 
 Checked, each failure a ModelError naming the element, its line and the
 problem: XML syntax; the root element; required elements and attributes
@@ -15,8 +14,13 @@ problem: XML syntax; the root element; required elements and attributes
 and duplicate sub-elements; joint types (floating and planar are not
 supported); parent and child links defined; every link the child of at most
 one joint; exactly one root; no cycles; mass >= 0; limits (lower <= upper,
-velocity and effort >= 0). Whether an inertia tensor is physical is checked
-by the C core when the model is built (poe_inertia_from_com).
+velocity and effort >= 0); mimic joints form no cycle (couplings()
+resolves chains of them). A <mimic> on a fixed joint is ignored (reduced
+URDFs keep those of the joints they fixed), and one naming a joint the
+URDF does not define is dropped with a ModelWarning (the joint is read as
+independent, as Pinocchio reads every mimic joint by default). Whether an inertia tensor is
+physical is checked by the C core when the model is built
+(poe_inertia_from_com).
 
 Defaults follow the URDF specification: origin 0, axis (1, 0, 0), limit
 lower/upper 0 when <limit> is present without them. Where the URDF says
@@ -29,11 +33,13 @@ need limits > 0). Continuous joints have +-inf position limits whatever
 from __future__ import annotations
 
 import math
+import sys
+import warnings
 import xml.parsers.expat
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from ._errors import ModelError
+from ._errors import ModelError, ModelWarning
 
 Vec3 = Tuple[float, float, float]
 
@@ -73,10 +79,20 @@ class Link:
 
 
 @dataclass(frozen=True)
+class Mimic:
+    """<mimic>: the joint follows `joint`, q = multiplier q_joint + offset."""
+
+    joint: str
+    multiplier: float
+    offset: float
+    line: int
+
+
+@dataclass(frozen=True)
 class Joint:
     """A URDF joint; axis is normalized; limits as described in the module
     docstring; damping [N m s/rad or N s/m] and friction [N m or N] from
-    <dynamics> (0 if absent)."""
+    <dynamics> (0 if absent); the <mimic> it has, if any."""
 
     name: str
     type: str
@@ -92,6 +108,7 @@ class Joint:
     damping: float
     friction: float
     line: int
+    mimic: Optional[Mimic] = None
 
 
 @dataclass(frozen=True)
@@ -134,7 +151,10 @@ class _Reader:
         self.source = source
 
     def fail(self, node: _Node, what: str) -> "ModelError":
-        return ModelError(f"{self.source}, line {node.line}: {what}")
+        return self.fail_at(node.line, what)
+
+    def fail_at(self, line: int, what: str) -> "ModelError":
+        return ModelError(f"{self.source}, line {line}: {what}")
 
     def where(self, node: _Node, owner: str) -> str:
         return f"{owner}: <{node.tag}>"
@@ -269,8 +289,18 @@ class _Reader:
             for value, what in ((damping, "damping"), (friction, "friction")):
                 if value < 0:
                     raise self.fail(dyn, f"{owner}: negative {what} {value:g}")
+        mimic = None
+        el = self.one(node, "mimic", owner)
+        if el is not None and jtype != "fixed":  # a fixed joint does not move: nothing to follow
+            master = el.attrib.get("joint")
+            if not master:
+                raise self.fail(el, f"{owner}: <mimic> has no 'joint' attribute")
+            if master == name:
+                raise self.fail(el, f"{owner}: mimics itself")
+            mimic = Mimic(master, self.number(el, "multiplier", owner, 1.0),
+                          self.number(el, "offset", owner, 0.0), el.line)
         return Joint(name, jtype, parent, child, xyz, rpy, axis,
-                     lower, upper, velocity, effort, damping, friction, node.line)
+                     lower, upper, velocity, effort, damping, friction, node.line, mimic)
 
 
 def parse(text: "str | bytes", source: str = "<string>") -> Robot:
@@ -338,5 +368,50 @@ def parse(text: "str | bytes", source: str = "<string>") -> Robot:
         raise ModelError(f"{source}: the joints form a cycle: "
                          + " <- ".join(repr(n) for n in cycle)
                          + ("" if roots else " (and there is no root link)"))
+    for k, joint in enumerate(order):
+        m = joint.mimic
+        if m is not None and m.joint not in joints:
+            warnings.warn(f"{source}, line {m.line}: joint '{joint.name}' mimics joint "
+                          f"'{m.joint}', which the URDF does not define: read as an independent "
+                          "joint", ModelWarning, stacklevel=caller_level())
+            order[k] = replace(joint, mimic=None)
     link_order = [links[roots[0]]] + [links[j.child] for j in order]
-    return Robot(robot_name, source, roots[0], tuple(link_order), tuple(order))
+    robot = Robot(robot_name, source, roots[0], tuple(link_order), tuple(order))
+    couplings(robot)  # refuses cycles of mimic joints
+    return robot
+
+
+def couplings(robot: Robot) -> Dict[str, Tuple[str, float, float]]:
+    """Each mimic joint's coupling to the joint that drives it, q_mimic =
+    multiplier q_master + offset, with chains resolved (a mimic of a mimic
+    follows the first joint that mimics nothing): mimic name -> (master,
+    multiplier, offset). A master that is a fixed joint stays at 0, so its
+    mimic stays at its offset: ("", 0, offset). ModelError for a cycle of
+    mimic joints."""
+    by_name = {j.name: j for j in robot.joints}
+    out: Dict[str, Tuple[str, float, float]] = {}
+    for joint in robot.joints:
+        if joint.mimic is None:
+            continue
+        a, b, seen, j = 1.0, 0.0, [joint.name], joint
+        while j.mimic is not None:
+            # q_j = mult q_next + off, so q = a q_j + b = (a mult) q_next + (a off + b)
+            a, b = a * j.mimic.multiplier, a * j.mimic.offset + b
+            j = by_name[j.mimic.joint]
+            if j.name in seen:
+                cycle = seen[seen.index(j.name):] + [j.name]
+                raise ModelError(f"{robot.source}, line {joint.mimic.line}: the mimic joints "
+                                 "form a cycle: " + " -> ".join(repr(n) for n in cycle))
+            seen.append(j.name)
+        out[joint.name] = ("", 0.0, b) if j.type == "fixed" else (j.name, a, b)
+    return out
+
+
+def caller_level() -> int:
+    """The stacklevel of warnings.warn that names the first caller outside
+    the package (the user's call), wherever in the package it is issued."""
+    level, frame = 1, sys._getframe(1)
+    while frame is not None and frame.f_globals.get("__name__", "").startswith("poe."):
+        frame = frame.f_back  # type: ignore[assignment]
+        level += 1
+    return level
