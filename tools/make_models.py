@@ -57,7 +57,9 @@ humanoid.urdf
     from the same table [P] (longitudinal ones [E]); shoulder centres 0.36 m
     above the waist and 0.178 m to each side (0.2 H apart) [E]. Limits and
     peak torques human-like [E]: shoulder 120, elbow 80, wrist 20, waist 250,
-    neck 30 N m. Zero angles: upright, arms hanging.
+    neck 30 N m. Zero angles: upright, arms hanging. <visual> primitives for
+    poe render [E]: a torso box 0.32 m wide, a head sphere, cylinders for the
+    arms, flat boxes for the hands, a pelvis box.
 
 camel.urdf
     The rising camel (Bobrow et al. 2001, section 3.2): two planar 3R arms
@@ -86,6 +88,18 @@ def inertial(link: ET.Element, mass: float, com: tuple[float, float, float],
     ET.SubElement(el, "mass", value=f"{mass:.6g}")
     ET.SubElement(el, "inertia", ixx=f"{ixx:.6g}", ixy="0", ixz="0", iyy=f"{iyy:.6g}",
                   iyz="0", izz=f"{izz:.6g}")
+
+
+def visual(link: ET.Element, kind: str, size: tuple[float, ...],
+           xyz: tuple[float, float, float]) -> None:
+    """A <visual> primitive for drawing (poe render): box (x, y, z edges),
+    cylinder (radius, length along z) or sphere (radius) [m] at xyz."""
+    el = ET.SubElement(link, "visual")
+    ET.SubElement(el, "origin", xyz=" ".join(f"{v:.6g}" for v in xyz), rpy="0 0 0")
+    names = {"box": ("size",), "cylinder": ("radius", "length"), "sphere": ("radius",)}[kind]
+    values = [" ".join(f"{v:.6g}" for v in size)] if kind == "box" else \
+        [f"{v:.6g}" for v in size]
+    ET.SubElement(ET.SubElement(el, "geometry"), kind, dict(zip(names, values)))
 
 
 def joint(robot: ET.Element, name: str, kind: str, parent: str, child: str,
@@ -178,8 +192,16 @@ def camel() -> ET.Element:
 
 def humanoid() -> ET.Element:
     robot = ET.Element("robot", name="humanoid")
-    ET.SubElement(robot, "link", name="pelvis")
+    pelvis = ET.SubElement(robot, "link", name="pelvis")
     speed = 6.0  # rad/s [E]
+    # what poe render draws of each body [E]: a pelvis and a torso 0.32 m
+    # wide, a head 0.2 m across on a neck, arms as cylinders, flat hands
+    visual(pelvis, "box", (0.18, 0.30, 0.14), (0, 0, -0.07))
+    shapes = {"torso": [("box", (0.20, 0.32, 0.40), (0, 0, 0.20))],
+              "head": [("sphere", (0.10,), (0, 0, 0.12)), ("cylinder", (0.05, 0.08), (0, 0, 0.0))],
+              "upper_arm": [("cylinder", (0.045, 0.288), (0, 0, -0.144))],
+              "forearm": [("cylinder", (0.038, 0.275), (0, 0, -0.1375))],
+              "hand": [("box", (0.08, 0.03, 0.15), (0, 0, -0.075))]}
 
     def massless(name: str) -> None:
         ET.SubElement(robot, "link", name=name)
@@ -189,6 +211,9 @@ def humanoid() -> ET.Element:
         link = ET.SubElement(robot, "link", name=name)
         it, il = mass * (r_trans * length) ** 2, mass * (r_long * length) ** 2
         inertial(link, mass, com, it, it, il)
+        for kind, size, xyz in shapes[name.split("_", 1)[1] if name[:2] in ("r_", "l_")
+                                      else name]:
+            visual(link, kind, size, xyz)
 
     def rev(name: str, parent: str, child: str, xyz: tuple[float, float, float],
             axis: tuple[float, float, float], lo: float, hi: float, effort: float) -> None:

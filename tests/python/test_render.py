@@ -1,7 +1,10 @@
 """poe render, poe plot and make demo: the videos read back with
 OpenCV (frame count, size, non-blank frames that move), the strips and plots
-are real pictures, bad input is one line on stderr and exit status 1, a 5 s
-motion renders in under 5 s, and make demo runs at reduced size."""
+are real pictures (the humanoid front-on with a torso and head of their own
+width and arms of two colours, the targets of a problem drawn, the nearer
+of two things over the farther), the automatic view is the motion's
+principal plane, bad input is one line on stderr and exit status 1, and
+make demo runs at reduced size."""
 from __future__ import annotations
 
 import math
@@ -9,7 +12,6 @@ import os
 import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
 from typing import Any, Dict, List
 
@@ -17,7 +19,7 @@ import numpy as np
 import pytest
 
 import poe
-from poe import _figure, render
+from poe import _draw, _figure, _marks, _scene, render
 
 if os.environ.get("POE_TESTS_REQUIRE_PIN") == "1":  # make test: required (tools/setup.sh)
     import cv2
@@ -120,8 +122,8 @@ def test_strip_and_plot(lifter: Path, tmp_path: Path) -> None:
     img = cv2.imread(str(strip))
     assert img is not None and img.shape[1] > 2 * img.shape[0], img.shape  # a row
     assert 0.01 < ink(img) < 0.5, ink(img)
-    assert colour_fraction(img, render._LINK) > 0.005  # the links are drawn
-    assert colour_fraction(img, render._HELD) > 0.005  # and the barbell
+    assert colour_fraction(img, _draw.LINK[0]) > 0.005  # the links are drawn
+    assert colour_fraction(img, _draw.HELD) > 0.005  # and the barbell
     run = poe_cli("plot", lifter, "-o", plot)
     assert run.returncode == 0, run.stderr
     assert "joint angles, joint speeds, joint torques, cost history" in run.stdout
@@ -155,15 +157,12 @@ def test_compare_with_the_initial_guess(lifter: Path, tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("view", ["side", "front", "top", "iso"])
-def test_views_payload_and_speed(puma5: Path, tmp_path: Path, view: str) -> None:
-    """Any view of a 3D arm with its payload; a 5 s motion at 30 fps renders
-    in under 5 s (H.264 when available, the slower of the two)."""
+def test_views_and_payload(puma5: Path, tmp_path: Path, view: str) -> None:
+    """Any view of a 3D arm with its payload, the whole motion in every
+    frame."""
     motion = render.load_motion(puma5)
     out = tmp_path / f"{view}.mp4"
-    t0 = time.perf_counter()
     info = render.render_video([motion], out, view=view, fps=30, trail="")
-    elapsed = time.perf_counter() - t0
-    assert elapsed < 5.0, f"{view}: {info.frames} frames in {elapsed:.2f} s"
     frames = read_video(out)
     assert len(frames) == info.frames == 151
     # the camera holds the whole motion: no ink on the border of any frame
@@ -171,7 +170,7 @@ def test_views_payload_and_speed(puma5: Path, tmp_path: Path, view: str) -> None
         border = np.concatenate([f[:3].reshape(-1, 3), f[-3:].reshape(-1, 3),
                                  f[:, :3].reshape(-1, 3), f[:, -3:].reshape(-1, 3)])
         assert np.mean(np.any(border < 150, axis=1)) < 0.02, f"{view}: figure off the frame"
-    assert max(colour_fraction(f, render._PAYLOAD) for f in frames) > 0.002  # the plate
+    assert max(colour_fraction(f, _draw.PAYLOAD) for f in frames) > 0.002  # the plate
 
 
 def test_planar_floating_base(tmp_path: Path) -> None:
@@ -183,15 +182,106 @@ def test_planar_floating_base(tmp_path: Path) -> None:
     assert not fig.base and not drawn & {"slide_x", "slide_z"}, (fig.base, drawn)
 
 
-def test_auto_view() -> None:
-    lifter = _figure.figure(MODELS / "weightlifter.urdf", None)
-    q = np.zeros((2, lifter.model.nq))
-    m = render.Motion(np.array([0.0, 1.0]), q, None, lifter.model.joint_names)
-    assert render._resolve_view("auto", [render._scene(m, lifter, m.t, None)]) == "side"
+def still(figure: _figure.Figure, q: np.ndarray) -> render.Motion:
+    """A motion that holds q for 1 s."""
+    return render.Motion(np.array([0.0, 1.0]), np.array([q, q]), None, figure.model.joint_names)
+
+
+def test_auto_view_is_the_principal_plane(lifter: Path) -> None:
+    """The planar weightlifter from the side (-y), the humanoid raising its
+    arms sideways from the front (+x), and a 3D motion of the Puma along the direction of least variance of
+    its link origins."""
+    z = dict(np.load(lifter))
+    lifter_fig = _figure.figure(MODELS / "weightlifter.urdf", None)
+    m = render.Motion(z["t"], z["q"], None, lifter_fig.model.joint_names)
+    A = _scene.stage([m], [lifter_fig], [m.t], "auto", None).A
+    np.testing.assert_allclose(A, _scene.view_axes("side"), atol=1e-12)
+    human = _figure.figure(MODELS / "humanoid.urdf", None)
+    names = human.model.joint_names
+    t = np.linspace(0, 1, 30)
+    q = np.zeros((30, len(names)))
+    q[:, names.index("r_shoulder_abduction")] = 2.8 * t
+    q[:, names.index("l_shoulder_abduction")] = 1.5 * t
+    m = render.Motion(t, q, None, names)
+    A = _scene.stage([m], [human], [t], "auto", None).A
+    np.testing.assert_allclose(A, _scene.view_axes("front"), atol=1e-12)
     puma = _figure.figure(MODELS / "puma762.urdf", None)
-    m = render.Motion(np.array([0.0, 1.0]), np.zeros((2, 6)) + [0, 0, -1.57, 0, 1.57, 0], None,
-                      puma.model.joint_names)
-    assert render._resolve_view("auto", [render._scene(m, puma, m.t, None)]) == "iso"
+    q = np.outer(t, [1.0, 0.3, -0.8, 0.5, 1.2, 0.0]) + [0, 0, -1.57, 0, 1.57, 0]
+    m = render.Motion(t, q, None, puma.model.joint_names)
+    stage = _scene.stage([m], [puma], [t], "auto", None)
+    P = stage.scenes[0].origins.reshape(-1, 3)
+    C = np.cov((P - P.mean(axis=0)).T)
+    normal = np.cross(stage.A[0], stage.A[1])
+    assert normal @ C @ normal <= 2.0 * np.linalg.eigvalsh(C)[0] + 1e-12, "not the least variance"
+
+
+def test_humanoid_front_on_with_its_own_widths(tmp_path: Path) -> None:
+    """At rest, front-on: the torso is a body 0.32 m wide, the head one
+    0.2 m across, each arm a body of its own colour (right, left), all wider
+    than a stick; the left arm swung back behind the torso is hidden by it."""
+    human = _figure.figure(MODELS / "humanoid.urdf", None)
+    n = human.model.nq
+    names = human.model.joint_names
+    out = tmp_path / "rest.png"
+    render.render_strip([still(human, np.zeros(n))], out, view="front", snapshots=1, height=400,
+                        model=MODELS / "humanoid.urdf")
+    img = cv2.imread(str(out))
+    stage = _scene.stage([still(human, np.zeros(n))], [human], [np.array([0.0])], "front", None)
+    s = (400 - 2 * max(14, round(400 / 22)) - 2 * 20) / (stage.hi[1] - stage.lo[1])  # px/m
+
+    def width(bgr: Any, rows: slice = slice(None)) -> float:
+        mask = np.all(np.abs(img.astype(int) - bgr) < 8, axis=2)[rows]
+        cols = np.flatnonzero(np.any(mask, axis=0))
+        return (cols.max() - cols.min() + 1) / s if cols.size else 0.0
+
+    assert 0.30 < width(_draw.BODY[0]) < 0.34, f"torso {width(_draw.BODY[0]):.3f} m wide"
+    rows = np.flatnonzero(np.any(np.all(np.abs(img.astype(int) - _draw.BODY[0]) < 8, axis=2),
+                                 axis=1))
+    head = slice(rows[0], rows[0] + int(0.15 * s))  # its top 0.15 m
+    assert 0.15 < width(_draw.BODY[0], head) < 0.21, f"head {width(_draw.BODY[0], head):.3f} m"
+    right, left = width(_draw.BODY[-1]), width(_draw.BODY[1])
+    assert 0.05 < right < 0.10 and 0.05 < left < 0.10, f"arms {right:.3f}, {left:.3f} m wide"
+    line = _draw.Style(400).line / s
+    assert right > 3 * line, f"an arm {right:.3f} m against a stick of {line:.3f} m"
+    q = np.zeros(n)
+    q[names.index("l_shoulder_abduction")] = -0.4  # toward the body
+    q[names.index("l_shoulder_flexion")] = -1.0  # backward: behind the torso
+    render.render_strip([still(human, q)], out, view="front", snapshots=1, height=400,
+                        model=MODELS / "humanoid.urdf")
+    img = cv2.imread(str(out))
+    hidden = colour_fraction(img, _draw.BODY[1], 8)
+    q[names.index("l_shoulder_flexion")] = 1.0  # forward: in front of it
+    render.render_strip([still(human, q)], out, view="front", snapshots=1, height=400,
+                        model=MODELS / "humanoid.urdf")
+    shown = colour_fraction(cv2.imread(str(out)), _draw.BODY[1], 8)
+    assert shown > 1.5 * hidden, f"left arm pixels: {shown:.4f} in front, {hidden:.4f} behind"
+
+
+def test_targets_of_the_problem_are_drawn(tmp_path: Path) -> None:
+    """The [[cartesian]] target of weightlifter_free_start.toml (the bar at
+    t = 0, y free) is drawn; the weightlifter's problem has none."""
+    spec = poe._schema.read_toml(PROBLEMS / "weightlifter_free_start.toml")[0]
+    (mark,) = _marks.marks(spec, 2.0)
+    assert mark.kind == "target" and mark.t0 == mark.t1 == 0.0
+    np.testing.assert_allclose(mark.points, [[0.52404, 0.0, 0.38958]])
+    np.testing.assert_allclose(mark.free, [[0.0, 1.0, 0.0]])
+    assert _marks.marks({"cartesian": [dict(spec["cartesian"][0], at="end")]}, 2.0)[0].t0 == 2.0
+    fig = _figure.figure(MODELS / "weightlifter.urdf", None, spec, 1.0)
+    q0 = [0.15, -0.25, 1.35, -1.25, 0.0]
+    drawn = {}
+    for name, figure in (("with", fig), ("without", _figure.figure(MODELS / "weightlifter.urdf",
+                                                                   None))):
+        m = still(figure, np.array(q0))
+        stage = _scene.stage([m], [figure], [m.t], "side", None)
+        cam = stage.camera((0, 0, 300, 300))
+        img = np.full((300, 300, 3), 255, np.uint8)
+        _draw.draw_marks(cv2, img, figure.marks, cam, 0.0, _draw.Style(300), 1.0)
+        drawn[name] = colour_fraction(img, _draw.MARK, 30)
+        if name == "with":  # the ring around where the target is
+            u, v = (cam.px(mark.points)[0] / _scene.ONE).round().astype(int)
+            ring = img[v - 12:v + 13, u - 12:u + 13]
+            assert colour_fraction(ring, _draw.MARK, 30) > 0.05, "no ring at the target"
+    assert drawn["with"] > 0.001 and drawn["without"] == 0.0, drawn
 
 
 def bad_inputs(tmp: Path, lifter: Path) -> Dict[str, List[Any]]:

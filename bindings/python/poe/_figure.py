@@ -1,25 +1,29 @@
-"""What a model draws (poe render): its links, joints, held objects and the
-payload of its problem, from the URDF, and the URDF a motion is drawn with."""
+"""What a model draws (poe render): its links, joints, bodies, held objects
+and the payload of its problem, from the URDF, the marks of the problem
+(_marks), and the URDF a motion is drawn with."""
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
 
 from . import _urdf
 from ._geometry import rpy_matrix
+from ._marks import Mark, marks
 from ._model import Model
 from ._motion import Motion, problem_spec
 
-__all__ = ["Figure", "Held", "Payload", "figure", "model_of"]
+__all__ = ["Body", "Figure", "Held", "Payload", "figure", "model_of"]
 
 Array = NDArray[np.float64]
 PathLike = Union[str, "os.PathLike[str]"]
 PLATE_RADIUS = 0.2  # [m] weight plates on a held rod (at most 1/6 of its length)
+RIM = 16  # points on each end circle of a cylinder
 
 
 @dataclass
@@ -38,18 +42,36 @@ class Held:
 
 
 @dataclass
+class Body:
+    """A URDF primitive (_urdf.Shape) on link `link` (an index of
+    Figure.links): the points whose outline is drawn, in the link frame
+    (a box's 8 corners, a cylinder's two end circles, a sphere's centre),
+    and a sphere's radius [m]."""
+
+    link: int
+    kind: str
+    points: Array
+    radius: float
+
+
+@dataclass
 class Figure:
     """What a model draws: link names (the model's order), segments (parent
-    index, child index), the links at a joint (dots), whether the base is
-    fixed, held objects, the payload."""
+    index, child index; none from a link drawn by its bodies), the links at
+    a joint (dots; none at a link drawn by its bodies), whether the base is fixed, the bodies, each link's side
+    (-1 right, +1 left: one of a mirrored pair of links; 0), held objects,
+    the payload and the marks of the problem."""
 
     model: Model
     links: Tuple[str, ...]
     segments: List[Tuple[int, int]]
     dots: List[int]
     base: bool  # a fixed base: drawn on a column down to the ground
+    bodies: List[Body] = field(default_factory=list)
+    sides: Tuple[int, ...] = ()
     held: List[Held] = field(default_factory=list)
     payload: Optional[Payload] = None
+    marks: List[Mark] = field(default_factory=list)
 
 
 def equivalent_box(inertial: _urdf.Inertial) -> Tuple[Array, Array, Array]:
@@ -68,7 +90,40 @@ CORNERS = np.array([[sx, sy, sz] for sx in (-0.5, 0.5) for sy in (-0.5, 0.5)
                      for sz in (-0.5, 0.5)])
 
 
-def figure(model_path: Path, payload: Optional[Dict[str, Any]]) -> Figure:
+def body(link: int, shape: _urdf.Shape) -> Body:
+    """The Body of a URDF primitive: its outline points in the link frame."""
+    R, p = rpy_matrix(shape.rpy), np.asarray(shape.xyz, dtype=np.float64)
+    if shape.kind == "box":
+        local = CORNERS * np.asarray(shape.size)
+    elif shape.kind == "cylinder":
+        r, length = shape.size
+        a = np.linspace(0.0, 2 * math.pi, RIM, endpoint=False)
+        ring = np.stack([r * np.cos(a), r * np.sin(a), np.zeros(RIM)], axis=1)
+        local = np.vstack([ring + [0, 0, -length / 2], ring + [0, 0, length / 2]])
+    else:
+        return Body(link, "sphere", p[None, :], float(shape.size[0]))
+    return Body(link, shape.kind, local @ R.T + p, 0.0)
+
+
+def sides(model: Model, links: Tuple[str, ...]) -> Tuple[int, ...]:
+    """Each link's side at q = 0: +1 (left, y > 0) or -1 (right) for a link
+    whose mirror image in the x-z plane is another link's origin (the arms
+    of a humanoid), 0 for the others."""
+    O = np.stack([model.frame_pose(np.zeros(model.nq), name)[:3, 3] for name in links])
+    span = max(float(np.max(np.ptp(O, axis=0))), 1e-9)
+    out = []
+    for o in O:
+        mirrored = o * [1.0, -1.0, 1.0]
+        paired = abs(o[1]) > 1e-3 * span and \
+            float(np.min(np.linalg.norm(O - mirrored, axis=1))) < 1e-6 * span
+        out.append(int(np.sign(o[1])) if paired else 0)
+    return tuple(out)
+
+
+def figure(model_path: Path, payload: Optional[Dict[str, Any]],
+           spec: Optional[Mapping[str, Any]] = None, duration: float = 0.0) -> Figure:
+    """The Figure of a URDF, with the [payload] table and the marks of the
+    problem dict `spec` (its motion `duration` [s] long) if given."""
     model = Model.from_urdf(model_path)
     try:
         robot = _urdf.parse(model_path.read_bytes(), str(model_path))
@@ -80,23 +135,25 @@ def figure(model_path: Path, payload: Optional[Dict[str, Any]]) -> Figure:
     has_child = {j.parent for j in robot.joints}
     massive = {link.name for link in robot.links
                if link.inertial is not None and link.inertial.mass > 0}
+    shaped = {link.name for link in robot.links if link.shapes}
+    bodies = [body(index[link.name], s) for link in robot.links for s in link.shapes]
     # Virtual links carry no body: massless, inside the tree, behind a moving
     # joint, e.g. the x and z sliders of a planar floating base. Nothing is
     # drawn from them or to them from a massless link, and no dot at them.
     virtual = {j.child for j in robot.joints
-               if j.type != "fixed" and j.child not in massive and j.child in has_child}
+               if j.type != "fixed" and j.child not in massive | shaped and j.child in has_child}
     segments = [(index[j.parent], index[j.child]) for j in robot.joints
-                if j.parent not in virtual and not (j.child in virtual
-                                                    and j.parent not in massive)]
+                if j.parent not in virtual | shaped and not (j.child in virtual
+                                                             and j.parent not in massive)]
     dots = [index[j.child] for j in robot.joints if j.type != "fixed"
-            and j.child not in virtual]
-    floating = robot.root not in massive and any(
+            and j.child not in virtual | shaped and j.parent not in shaped]
+    floating = robot.root not in massive | shaped and any(
         j.child in virtual for j in robot.joints if j.parent == robot.root)
     held = []
     for link in robot.links:
         j = parents.get(link.name)
         if (j is None or j.type != "fixed" or link.name in has_child or link.inertial is None
-                or link.inertial.mass <= 0):
+                or link.inertial.mass <= 0 or link.name in shaped):
             continue
         c, A, e = equivalent_box(link.inertial)
         corners = c + (CORNERS * e) @ A.T
@@ -118,11 +175,12 @@ def figure(model_path: Path, payload: Optional[Dict[str, Any]]) -> Figure:
             raise ValueError(f"the problem's [payload] link {payload.get('link')!r} is not a "
                              f"link of {model_path}")
         pl = Payload(str(payload["link"]), pts, point)
-    return Figure(model, links, segments, dots, not floating, held, pl)
+    return Figure(model, links, segments, dots, not floating, bodies, sides(model, links), held,
+                  pl, marks(spec, duration) if spec is not None else [])
 
 
 def model_of(motion: Motion, model: Optional[PathLike]) -> Tuple[Path, Optional[Dict[str, Any]]]:
-    """The URDF to draw `motion` with, and the [payload] table if drawn."""
+    """The URDF to draw `motion` with, and its problem dict (None if not found)."""
     problem = motion.problem_file()
     spec = problem_spec(problem) if problem is not None else None
     if model is not None:
@@ -139,5 +197,4 @@ def model_of(motion: Motion, model: Optional[PathLike]) -> Tuple[Path, Optional[
     else:
         raise ValueError(f"{motion.source}: the result names no problem file; pass "
                          "--model MODEL.urdf")
-    payload = spec.get("payload") if spec is not None and motion.payload > 0 else None
-    return urdf, payload
+    return urdf, spec

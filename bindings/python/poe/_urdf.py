@@ -5,8 +5,10 @@ for the messages; expat >= 2.4 refuses entity-expansion bombs, and external
 entities are never fetched). Read: <robot name>, every <link> with its
 <inertial> (origin xyz/rpy, mass, full inertia tensor) and every <joint> with
 type, parent, child, origin xyz/rpy, axis, limit, dynamics and mimic
-(joint, multiplier 1 and offset 0 by default). Ignored: visual, collision,
-material, transmission, gazebo and all other elements.
+(joint, multiplier 1 and offset 0 by default). The box, cylinder and
+sphere primitives of <visual> (else <collision>) are read for drawing
+(meshes are not). Ignored: material, transmission, gazebo and all other
+elements.
 
 Checked, each failure a ModelError naming the element, its line and the
 problem: XML syntax; the root element; required elements and attributes
@@ -72,10 +74,27 @@ class Inertial:
 
 
 @dataclass(frozen=True)
+class Shape:
+    """A <visual> or <collision> primitive, for drawing: kind "box" (size:
+    the edge lengths), "cylinder" (radius, length; along z) or "sphere"
+    (radius) [m], at the origin xyz/rpy in the link frame."""
+
+    kind: str
+    size: Tuple[float, ...]
+    xyz: Vec3
+    rpy: Vec3
+
+
+@dataclass(frozen=True)
 class Link:
+    """A URDF link: its <inertial> (None: massless) and the primitives of
+    its <visual> elements, else of its <collision> ones (meshes are not
+    read)."""
+
     name: str
     inertial: Optional[Inertial]
     line: int
+    shapes: Tuple[Shape, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -227,7 +246,31 @@ class _Reader:
             tensor = tuple(self.number(inertia_el, a, owner_i)
                            for a in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
             inertial = Inertial(mass, xyz, rpy, tensor)  # type: ignore[arg-type]
-        return Link(name, inertial, node.line)
+        shapes = self.shapes(node, owner, "visual") or self.shapes(node, owner, "collision")
+        return Link(name, inertial, node.line, shapes)
+
+    def shapes(self, node: _Node, owner: str, tag: str) -> Tuple[Shape, ...]:
+        """The box, cylinder and sphere primitives of the link's <tag>s."""
+        out = []
+        for el in node.all(tag):
+            geometry = self.one(el, "geometry", f"{owner} <{tag}>")
+            if geometry is None:
+                continue
+            xyz, rpy = self.origin(el, f"{owner} <{tag}>")
+            for g in geometry.children:
+                what = f"{owner} <{tag}>"
+                if g.tag == "box":
+                    size = self.numbers(g, "size", 3, what)
+                elif g.tag == "cylinder":
+                    size = (self.number(g, "radius", what), self.number(g, "length", what))
+                elif g.tag == "sphere":
+                    size = (self.number(g, "radius", what),)
+                else:  # a mesh: not read
+                    continue
+                if min(size) < 0:
+                    raise self.fail(g, f"{what}: <{g.tag}> has a negative size")
+                out.append(Shape(g.tag, size, xyz, rpy))
+        return tuple(out)
 
     def joint(self, node: _Node, links: Dict[str, Link]) -> Joint:
         name = self.name(node, "joint")

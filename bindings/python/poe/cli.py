@@ -168,7 +168,7 @@ def _add_render(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> R
     p.add_argument("--snapshots", type=int, default=6, help="snapshots in the strip (default 6)")
     p.add_argument("--view", default="auto",
                    help=f"{', '.join(render.VIEWS)} (side: x-z, front: y-z, top: x-y); auto "
-                        "(default): side for a motion in the x-z plane, else iso")
+                        "(default): the motion's principal plane")
     p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
     p.add_argument("--speed", type=float, default=1.0,
                    help="playback speed, 1 = real time (default)")
@@ -179,7 +179,8 @@ def _add_render(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> R
                    help="draw OTHER.npz beside RESULT.npz (OTHER on the left / on top); the "
                         "word 'initial' draws the initial guess of RESULT's problem file")
     p.add_argument("--trail", nargs="?", const="", metavar="LINK",
-                   help="draw a faint trail of LINK (default: the last link, the end effector)")
+                   help="draw a faint trail of LINK (default: the payload's link, else the last "
+                        "link, the end effector)")
     p.add_argument("--model", metavar="MODEL.urdf", help="URDF overriding the problem file's")
     p.add_argument("--codec", default="auto",
                    help="h264 (an ffmpeg with libx264, e.g. PyPI imageio-ffmpeg; browsers play "
