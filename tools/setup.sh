@@ -5,8 +5,9 @@ set -eu
 export DEBIAN_FRONTEND=noninteractive
 need=""
 # qemu-system-arm: make firmware-test boots the Cortex-M4F firmware on it.
+# chromium: tests/python/test_page.py opens make demo's results page headless.
 for pkg in clang libclang-rt-14-dev gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
-           valgrind pkg-config coinor-libipopt-dev liblapack-dev libblas-dev; do
+           valgrind pkg-config coinor-libipopt-dev liblapack-dev libblas-dev chromium; do
     dpkg -s "$pkg" >/dev/null 2>&1 || need="$need $pkg"
 done
 if [ -n "$need" ]; then

@@ -337,7 +337,7 @@ def test_make_demo_smoke(tmp_path: Path) -> None:
     assert "[1/1] weightlifter: solving data/problems/weightlifter.toml" in run.stdout
     assert "after 1 s of free fall" in run.stdout  # examples/dynamics_tour ran
     for name in ("weightlifter.npz", "weightlifter.mp4", "weightlifter_vs_initial.mp4",
-                 "weightlifter_strip.png", "weightlifter_plots.png", "results.md"):
+                 "weightlifter_strip.png", "weightlifter_plots.png", "results.md", "index.html"):
         assert (out / name).stat().st_size > 300, name
     table = (out / "results.md").read_text()
     row = next(line for line in table.splitlines() if line.startswith("| weightlifter |"))
