@@ -81,7 +81,7 @@ static void check_model(const char *name, const poe_model *m, rng *r, int with_f
 static void check_bad_inputs(rng *r)
 {
     static poe_model m;
-    poe_real q[2] = {0, 0}, c[3], mass = -1;
+    poe_real q[5] = {0, 0, 0, 0, 0}, c[3], mass = -1;
     m = *two_link();
     check_status(poe_center_of_mass(&m, &data, q, NULL, NULL, NULL), POE_ERR_NULL,
                  "center_of_mass NULL c");

@@ -3,7 +3,8 @@
  * the batch kernels and the shared batches against poe_rnea; the failure
  * codes of non-finite inputs; the spline sampling against poe_bspline_eval
  * and central differences; the drive terms and the payload against their
- * formulas. Built by the Makefile in double (make test, make sanitize,
+ * formulas; external wrenches and the centre of mass against their core
+ * calls. Built by the Makefile in double (make test, make sanitize,
  * make memcheck). */
 #include <stdlib.h>
 #include <string.h>
@@ -167,6 +168,37 @@ static void test_rows(const poe_model *m, poepy_lock *l, poe_data *d)
     qd[4 * n + n - 1] = -0.5;
 }
 
+/* poepy_rnea_fext and poepy_center_of_mass against their core calls, row
+ * by row, and the codes of a non-finite wrench and of a massless model. */
+static void test_fext_com(const poe_model *m, poepy_lock *l, poe_data *d)
+{
+    enum { N = 4 };
+    static double fext[N * 6 * N_MAX], got[N * 3 * N_MAX], want[N * 3 * N_MAX];
+    static poe_model massless;
+    const int n = m->n;
+    double c[3 * N], cref[3 * N];
+    int r;
+    rng_fill(&(rng){11}, fext, N * 6 * n, 4.0);
+    check_true(poepy_rnea_fext(l, m, d, N, q, qd, qdd, fext, got) == 0, "poepy_rnea_fext ok");
+    for (r = 0; r < N; ++r)
+        poe_rnea_fext(m, d, q + r * n, qd + r * n, qdd + r * n, fext + r * 6 * n, want + r * n);
+    check_near("poepy_rnea_fext", got, want, N * n, 0);
+    fext[2 * 6 * n + 7] = NAN;
+    check_code(poepy_rnea_fext(l, m, d, N, q, qd, qdd, fext, got), POE_ERR_NONFINITE, 3, 7, 2,
+               "poepy_rnea_fext, NaN in fext[2][7]");
+
+    check_true(poepy_center_of_mass(l, m, d, N, q, c, got) == 0, "poepy_center_of_mass ok");
+    for (r = 0; r < N; ++r)
+        poe_center_of_mass(m, d, q + r * n, cref + 3 * r, want + r * 3 * n, NULL);
+    check_near("poepy_center_of_mass c", c, cref, 3 * N, 0);
+    check_near("poepy_center_of_mass Jc", got, want, 3 * n * N, 0);
+    check_true(poepy_center_of_mass(l, m, d, N, q, c, NULL) == 0, "no Jacobian asked");
+    massless = *m;
+    remove_masses(&massless);
+    check_code(poepy_center_of_mass(l, &massless, d, N, q, c, NULL), POE_ERR_SINGULAR, -1, -1, 0,
+               "poepy_center_of_mass of a massless model");
+}
+
 static void test_spline(void)
 {
     enum { M = 7, J = 2, K = 9 };
@@ -283,6 +315,7 @@ int main(void)
     rng_fill(&r, qdd, ROWS * m.n, 5.0);
     test_rnea(&m, l, &d);
     test_rows(&m, l, &d);
+    test_fext_com(&m, l, &d);
     test_spline();
     test_drives(m.n);
     test_model(&m, l);
