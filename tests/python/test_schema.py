@@ -40,16 +40,25 @@ def test_a_file_without_keys_gets_the_c_defaults(tmp_path: Path) -> None:
     pb, want = problem.c.pb, ffi.new("poe_opt_problem *")
     assert lib.poe_opt_problem_defaults(want, problem.model._m) == lib.POE_OK
     n = problem.model.nq
-    for field in ("degree", "control_points", "free_start", "free_end", "rest_start",
-                  "rest_end", "duration", "duration_min", "duration_max", "effort_weight",
-                  "quadrature_points", "passive_weight", "passive_integrate", "flight_steps",
-                  "position_limits", "velocity_limits", "torque_limits", "check_points",
-                  "payload_link", "payload_weight", "drives", "coulomb_eps", "ncartesian"):
-        assert getattr(pb, field) == getattr(want, field), field
-    for field in ("weight", "terminal_weight", "armature", "viscous", "coulomb", "locked",
-                  "start_velocity_set", "end_velocity_set"):
-        assert list(getattr(pb, field))[:n] == list(getattr(want, field))[:n], field
-    assert list(pb.terminal_target)[:n] == [0.5, -0.5]  # the goal
+
+    def get(s: object, field: str) -> object:  # "cost.effort" -> s.cost.effort
+        for name in field.split("."):
+            s = getattr(s, name)
+        return s
+
+    for field in ("trajectory.degree", "trajectory.control_points", "trajectory.free_start",
+                  "trajectory.free_end", "trajectory.rest_start", "trajectory.rest_end",
+                  "trajectory.duration", "trajectory.duration_min", "trajectory.duration_max",
+                  "cost.effort", "cost.quadrature_points", "cost.passive", "path",
+                  "integrated.steps", "limits.position", "limits.velocity", "limits.torque",
+                  "limits.check_points", "payload.link", "cost.payload", "drives.enabled",
+                  "drives.coulomb_speed", "ncartesian"):
+        assert get(pb, field) == get(want, field), field
+    for field in ("cost.weights", "cost.terminal_weight", "drives.armature", "drives.viscous",
+                  "drives.coulomb", "trajectory.locked", "trajectory.start_velocity_set",
+                  "trajectory.end_velocity_set"):
+        assert list(get(pb, field))[:n] == list(get(want, field))[:n], field
+    assert list(pb.cost.terminal_target)[:n] == [0.5, -0.5]  # the goal
     o, want_o = problem.c._options(), ffi.new("poe_opt_options *")
     lib.poe_opt_options_defaults(want_o)
     for field in ("tol", "max_iter", "max_cpu_time", "print_level", "finite_differences",
@@ -67,11 +76,14 @@ def test_hessian_names_are_the_c_constants() -> None:
 
 def test_types_of_keys() -> None:
     joints = ("j1", "j2")
-    assert _schema.type_error("solver.hessian", 3, joints, True) == "3, expected a string"
-    assert _schema.type_error("limits.torque", 1, joints, True) == "1, expected true or false"
+    assert _schema.type_error("solver.hessian", 3, joints, True) == "3 is not a string"
+    assert _schema.type_error("limits.torque", 1, joints, True).startswith("1 is not a boolean")
     assert _schema.type_error("trajectory.degree", 3.0, joints, True) == \
-        "3.0, expected an integer"
-    assert _schema.type_error("start.q", [0, 1], joints, True).endswith("e.g. start.q.j1)")
+        "3.0 is not an integer (3 or 5)"
+    assert _schema.type_error("start.q", [0, 1], joints, True).endswith("e.g. start.q.j1")
+    assert _schema.type_error("start.q.j2", "1", joints, True) == '"1" is not a number'
+    assert _schema.type_error("drives.armature.j1", -1, joints, True) == \
+        "-1.0 is below the minimum 0"
     assert _schema.type_error("start.q", [0, 1], joints, False) is None
     assert _schema.type_error("cartesian.0.position.1", 0.5, joints, True) is None
     assert _schema.FILE_KEYS == ("model.urdf", "initial.primitives")
@@ -98,8 +110,8 @@ def test_playback_adds_the_drive_terms(tmp_path: Path) -> None:
     (tmp_path / "two.urdf").write_text(TWO_LINK)
     drives = {"armature": [0.2, 0.1], "viscous": {"j2": 0.5}, "coulomb": 1.5,
               "coulomb_speed": 0.1}
-    problem = poe.Problem.from_dict({"model": {"urdf": "two.urdf"}, "drives": drives},
-                                    tmp_path)
+    problem = poe.Problem.from_dict({"model": {"urdf": "two.urdf"}, "goal": {"q": 0.0},
+                                     "drives": drives}, tmp_path)
     rng = np.random.default_rng(1)
     q, qd, qdd = (rng.uniform(-1, 1, (5, 2)) for _ in range(3))
     want = problem.model.inverse_dynamics(q, qd, qdd) + np.array([0.2, 0.1]) * qdd + \

@@ -17,13 +17,16 @@ from ._geometry import store_transform
 from ._model import Model
 from ._poe_cffi import ffi, lib
 
-__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "CProblem", "Outcome", "defaults",
+__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "MAX_CONTROL_POINTS",
+           "MAX_GAUSS_POINTS", "ROW_KINDS", "CProblem", "Outcome", "Row", "defaults",
            "mark_passive", "passive", "require"]
 
 Array = NDArray[np.float64]
 _DOUBLES = ffi.typeof("double[]")
 HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
 MAX_CARTESIAN = lib.POE_MAX_CARTESIAN if HAVE_OPTIMIZER else 0
+MAX_CONTROL_POINTS = lib.POE_MAX_CONTROL_POINTS
+MAX_GAUSS_POINTS = lib.POE_MAX_GAUSS_POINTS
 #: [solver] hessian: the names of poe/opt.h's POE_HESSIAN_ constants
 #: (POE_HESSIAN_LIMITED_MEMORY: "limited-memory"), in their order.
 HESSIANS: Dict[str, int] = dict(sorted(
@@ -53,34 +56,34 @@ def defaults() -> Dict[Tuple[str, str], Any]:
     _check(lib.poe_opt_options_defaults(o), "poe_opt_options_defaults")
     name = {code: key for key, code in HESSIANS.items()}
     return {
-        ("trajectory", "degree"): pb.degree,
-        ("trajectory", "control_points"): pb.control_points,
-        ("trajectory", "duration"): float(pb.duration),
-        ("trajectory", "free_start"): bool(pb.free_start),
-        ("trajectory", "free_end"): bool(pb.free_end),
-        ("trajectory", "rest_start"): bool(pb.rest_start),
-        ("trajectory", "rest_end"): bool(pb.rest_end),
-        ("cost", "effort"): float(pb.effort_weight),
-        ("cost", "weights"): float(pb.weight[0]),
-        ("cost", "terminal_weight"): float(pb.terminal_weight[0]),
-        ("cost", "payload"): float(pb.payload_weight),
-        ("cost", "passive"): float(pb.passive_weight),
-        ("limits", "position"): bool(pb.position_limits),
-        ("limits", "velocity"): bool(pb.velocity_limits),
-        ("limits", "torque"): bool(pb.torque_limits),
-        ("limits", "check_points"): pb.check_points,
-        ("payload", "mass"): float(pb.payload_mass),
-        ("drives", "armature"): float(pb.armature[0]),
-        ("drives", "viscous"): float(pb.viscous[0]),
-        ("drives", "coulomb"): float(pb.coulomb[0]),
-        ("drives", "coulomb_speed"): float(pb.coulomb_eps),
+        ("trajectory", "degree"): pb.trajectory.degree,
+        ("trajectory", "control_points"): pb.trajectory.control_points,
+        ("trajectory", "duration"): float(pb.trajectory.duration),
+        ("trajectory", "free_start"): bool(pb.trajectory.free_start),
+        ("trajectory", "free_end"): bool(pb.trajectory.free_end),
+        ("trajectory", "rest_start"): bool(pb.trajectory.rest_start),
+        ("trajectory", "rest_end"): bool(pb.trajectory.rest_end),
+        ("cost", "effort"): float(pb.cost.effort),
+        ("cost", "weights"): float(pb.cost.weights[0]),
+        ("cost", "terminal_weight"): float(pb.cost.terminal_weight[0]),
+        ("cost", "payload"): float(pb.cost.payload),
+        ("cost", "passive"): float(pb.cost.passive),
+        ("limits", "position"): bool(pb.limits.position),
+        ("limits", "velocity"): bool(pb.limits.velocity),
+        ("limits", "torque"): bool(pb.limits.torque),
+        ("limits", "check_points"): pb.limits.check_points,
+        ("payload", "mass"): float(pb.payload.mass),
+        ("drives", "armature"): float(pb.drives.armature[0]),
+        ("drives", "viscous"): float(pb.drives.viscous[0]),
+        ("drives", "coulomb"): float(pb.drives.coulomb[0]),
+        ("drives", "coulomb_speed"): float(pb.drives.coulomb_speed),
         ("closed_chain", "elbow_margin"): float(pb.closed.elbow_margin),
         ("solver", "tol"): float(o.tol),
         ("solver", "max_iter"): o.max_iter,
         ("solver", "max_time"): float(o.max_cpu_time),
         ("solver", "print_level"): o.print_level,
         ("solver", "gradient"): "finite-difference" if o.finite_differences else "exact",
-        ("solver", "quadrature_points"): pb.quadrature_points,
+        ("solver", "quadrature_points"): pb.cost.quadrature_points,
         ("solver", "derivative_test"): bool(o.derivative_test),
         ("solver", "lbfgs_history"): o.lbfgs_history,
         ("solver", "hessian"): name[o.hessian],
@@ -102,6 +105,33 @@ def _text(ipopt: Dict[str, Any]) -> bytes:
     """Ipopt options as poe_opt_options.ipopt's lines "name value"."""
     return "".join(f"{k} {str(v).lower() if isinstance(v, bool) else v}\n"
                    for k, v in ipopt.items()).encode()
+
+
+#: The kinds of rows by the name of their term in the C NLP (poe_nlp_row_info);
+#: a Cartesian row is "position" or "rotation" by its component.
+ROW_KINDS: Dict[str, str] = {"velocity rows": "velocity", "torque rows": "torque",
+                             "passive rows": "passive", "Cartesian rows": "cartesian"}
+
+
+@dataclass
+class Row:
+    """One constraint row of the NLP at an iterate: its kind ("velocity",
+    "torque", "passive", "position", "rotation", or the C term's name), its
+    joint (the axis 0..2 of a Cartesian row; -1: none), its entry (the
+    Cartesian constraint; -1: none), its time as a fraction s = t / T (-1:
+    an end's or none), its value and bounds."""
+    kind: str
+    joint: int
+    entry: int
+    s: float
+    value: float
+    low: float
+    high: float
+
+    @property
+    def excess(self) -> float:
+        """How far the value is outside its bounds (0 inside)."""
+        return max(self.low - self.value, self.value - self.high, 0.0)
 
 
 @dataclass
@@ -133,18 +163,18 @@ class CProblem:
         _check(lib.poe_opt_problem_defaults(pb, model._m), "poe_opt_problem_defaults")
         self._trajectory(s)
         self._cost(s)
-        pb.position_limits, pb.velocity_limits = int(s.position_limits), int(s.velocity_limits)
-        pb.torque_limits, pb.check_points = int(s.torque_limits), s.check_points
+        pb.limits.position, pb.limits.velocity = int(s.position_limits), int(s.velocity_limits)
+        pb.limits.torque, pb.limits.check_points = int(s.torque_limits), s.check_points
         if s.payload is not None:
             self._payload(s.payload)
-        pb.payload_weight = s.payload_weight
+        pb.cost.payload = s.payload_weight
         if s.drives is not None:
-            pb.drives = 1
+            pb.drives.enabled = 1
             for j in range(model.nq):
-                pb.armature[j] = s.drives.armature[j]
-                pb.viscous[j] = s.drives.viscous[j]
-                pb.coulomb[j] = s.drives.coulomb[j]
-            pb.coulomb_eps = s.drives.coulomb_speed
+                pb.drives.armature[j] = s.drives.armature[j]
+                pb.drives.viscous[j] = s.drives.viscous[j]
+                pb.drives.coulomb[j] = s.drives.coulomb[j]
+            pb.drives.coulomb_speed = s.drives.coulomb_speed
         for c, item in enumerate(s.cartesian):
             self._cartesian(pb.cartesian[c], item)
         pb.ncartesian = len(s.cartesian)
@@ -155,51 +185,52 @@ class CProblem:
         why = ffi.new("char **")
         st = lib.poe_opt_check(pb, ffi.cast("const char **", why))
         if st != lib.POE_OK:
-            raise ProblemError(f"{source}: {ffi.string(why[0]).decode()} (poe_status {st})")
+            raise ProblemError(f"{source}: {ffi.string(why[0]).decode()}")
+        d = pb.drives
         self._actuators = ffi.new("poe_actuators *", {
-            "armature": pb.armature, "viscous": pb.viscous, "coulomb": pb.coulomb,
-            "eps": pb.coulomb_eps})
+            "armature": d.armature, "viscous": d.viscous, "coulomb": d.coulomb,
+            "eps": d.coulomb_speed})
 
     # ------------------------------------------------------------ filling
 
     def _trajectory(self, s: Any) -> None:
-        pb, n = self.pb, self.model.nq
-        pb.degree, pb.control_points = s.degree, s.control_points
-        pb.free_start, pb.free_end = int(s.free_start), int(s.free_end)
+        pb, tr, n = self.pb, self.pb.trajectory, self.model.nq
+        tr.degree, tr.control_points = s.degree, s.control_points
+        tr.free_start, tr.free_end = int(s.free_start), int(s.free_end)
         for j in range(n):
-            pb.q_start[j], pb.q_end[j] = s.q_start[j], s.q_end[j]
+            tr.q_start[j], tr.q_end[j] = s.q_start[j], s.q_end[j]
         for i in s.locked:
-            pb.locked[i] = 1
-        pb.passive_integrate = int(s.integrated)
+            tr.locked[i] = 1
+        pb.path = lib.POE_PATH_INTEGRATED if s.integrated else lib.POE_PATH_SPLINES
         if s.integrated:
-            pb.flight_steps = s.flight_steps
-        pb.rest_start, pb.rest_end = int(s.rest_start), int(s.rest_end)
-        for velocity, given, value in ((s.start_velocity, pb.start_velocity_set,
-                                        pb.start_velocity),
-                                       (s.end_velocity, pb.end_velocity_set, pb.end_velocity)):
+            pb.integrated.steps = s.flight_steps
+        tr.rest_start, tr.rest_end = int(s.rest_start), int(s.rest_end)
+        for velocity, given, value in ((s.start_velocity, tr.start_velocity_set,
+                                        tr.start_velocity),
+                                       (s.end_velocity, tr.end_velocity_set, tr.end_velocity)):
             for j, v in velocity.items():
                 given[j], value[j] = 1, v
-        pb.duration, pb.duration_min, pb.duration_max = s.duration, s.duration_min, \
+        tr.duration, tr.duration_min, tr.duration_max = s.duration, s.duration_min, \
             s.duration_max
 
     def _cost(self, s: Any) -> None:
         pb = self.pb
-        pb.effort_weight, pb.passive_weight = s.effort_weight, s.passive_weight
+        pb.cost.effort, pb.cost.passive = s.effort_weight, s.passive_weight
         for j in range(self.model.nq):
-            pb.weight[j], pb.terminal_weight[j] = s.weight[j], s.terminal_weight[j]
-            pb.terminal_target[j] = s.terminal_target[j]
-        pb.quadrature_points = s.quadrature_points
+            pb.cost.weights[j], pb.cost.terminal_weight[j] = s.weight[j], s.terminal_weight[j]
+            pb.cost.terminal_target[j] = s.terminal_target[j]
+        pb.cost.quadrature_points = s.quadrature_points
 
     def _payload(self, p: Any) -> None:
         pb = self.pb
         com = ffi.new("poe_transform *")
         store_transform(com, p.com)
         st = lib.poe_inertia_from_com(1.0, com, ffi.new("double[6]", list(p.inertia)),
-                                      ffi.addressof(pb, "payload_unit"))
+                                      ffi.addressof(pb.payload, "unit"))
         if st != lib.POE_OK:
             raise_status(st, f"{self.source}: [payload] shape")
-        pb.payload_link = p.link
-        pb.payload_mass, pb.payload_min, pb.payload_max = p.mass, p.low, p.high
+        pb.payload.link = p.link
+        pb.payload.mass, pb.payload.min, pb.payload.max = p.mass, p.low, p.high
 
     @staticmethod
     def _cartesian(k: Any, c: Any) -> None:
@@ -223,17 +254,17 @@ class CProblem:
         k.elbow_a, k.elbow_b = c.elbow_a, c.elbow_b
         k.elbow_margin = c.elbow_margin
         k.no_wrench = int(c.no_wrench)
-        k.active = 1
+        self.pb.path = lib.POE_PATH_CLOSED_CHAIN
 
     def _initial(self, init: Any) -> None:
         pb = self.pb
-        for q, end in ((pb.q_start, init.start), (pb.q_end, init.end)):
+        for q, end in ((pb.trajectory.q_start, init.start), (pb.trajectory.q_end, init.end)):
             if end is not None:
                 for j in range(self.model.nq):
                     q[j] = end[j]
         x = ffi.new("double[]", [float(v) for v in init.variables])
         self._keep.append(x)
-        pb.initial = x
+        pb.trajectory.initial = x
 
     def _options(self) -> Any:
         o = ffi.new("poe_opt_options *")
@@ -251,10 +282,14 @@ class CProblem:
 
     # ------------------------------------------------------------ solving
 
-    def solve(self, on_iteration: Callable[[int, float, float], bool]) -> Tuple[Array, Outcome]:
+    def solve(self, on_iteration: Callable[[int, float, float], bool],
+              max_iter: Optional[int] = None) -> Tuple[Array, Outcome]:
         """poe_opt_solve: the variables Ipopt ends on and its report;
-        `on_iteration(iteration, cost, violation)` returns False to stop."""
+        `on_iteration(iteration, cost, violation)` returns False to stop;
+        `max_iter` overrides the settings'."""
         o = self._options()
+        if max_iter is not None:
+            o.max_iter = max_iter
         handle = ffi.new_handle(on_iteration)
         o.progress = lib.poepy_progress
         o.user = handle
@@ -264,7 +299,7 @@ class CProblem:
         st = lib.poe_opt_solve(self.pb, o, ffi.from_buffer(_DOUBLES, x), res,
                                ffi.cast("const char **", why))
         if st != lib.POE_OK:
-            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status {st})")
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()}")
         name = {code: key for key, code in HESSIANS.items()}
         return x, Outcome(status=ffi.string(res.status_name).decode(), status_code=res.status,
                           cost=res.cost, initial_cost=res.initial_cost, effort=res.effort,
@@ -284,9 +319,37 @@ class CProblem:
         finally:
             self.pb.closed.no_wrench = kept
         if nlp == ffi.NULL:
-            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status "
-                               f"{st[0]})")
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()}")
         return nlp
+
+    def rows(self, x: Array) -> List[Row]:
+        """The constraint rows of the NLP at the variables x (empty where
+        they cannot be evaluated at x)."""
+        nlp = self._nlp()
+        try:
+            nx, ng = lib.poe_nlp_num_variables(nlp), lib.poe_nlp_num_constraints(nlp)
+            g, gl, gu, xl, xu = (np.zeros(k) for k in (ng, ng, ng, nx, nx))
+            buf = lambda a: ffi.from_buffer(_DOUBLES, a)  # noqa: E731
+            if lib.poe_nlp_bounds(nlp, buf(xl), buf(xu), buf(gl), buf(gu)) != lib.POE_OK or \
+                    lib.poe_nlp_constraints(nlp, buf(np.ascontiguousarray(x)), buf(g)) != \
+                    lib.POE_OK:
+                return []
+            term, joint, entry = ffi.new("char **"), ffi.new("int *"), ffi.new("int *")
+            s = ffi.new("double *")
+            out = []
+            for r in range(ng):
+                _check(lib.poe_nlp_row_info(nlp, r, ffi.cast("const char **", term), joint,
+                                            entry, s), "poe_nlp_row_info")
+                name = ffi.string(term[0]).decode()
+                kind = ROW_KINDS.get(name, name)
+                j = joint[0]
+                if kind == "cartesian":
+                    kind, j = ("position", j) if j < 3 else ("rotation", j - 3)
+                out.append(Row(kind, j, entry[0], float(s[0]), float(g[r]), float(gl[r]),
+                               float(gu[r])))
+            return out
+        finally:
+            lib.poe_nlp_destroy(nlp)
 
     @staticmethod
     def _start(nlp: Any) -> Array:
@@ -318,7 +381,7 @@ class CProblem:
 
     def decode(self, x: Array, columns: int) -> Tuple[Array, float, float]:
         """The control points (m, columns), duration and payload mass of x."""
-        P = np.zeros((self.pb.control_points, columns))
+        P = np.zeros((self.pb.trajectory.control_points, columns))
         T, mass = ffi.new("double *"), ffi.new("double *")
         lib.poe_opt_decode(self.pb, ffi.from_buffer(_DOUBLES, x), ffi.from_buffer(_DOUBLES, P),
                            T, mass)
@@ -327,7 +390,7 @@ class CProblem:
     def flight_samples(self, x: Array) -> Tuple[Array, ...]:
         """The integrated motion of x at its integration grid: t, q, qd, qdd,
         tau (poe_opt_flight_samples)."""
-        rows, n = self.pb.flight_steps + 1, self.model.nq
+        rows, n = self.pb.integrated.steps + 1, self.model.nq
         t, out = np.empty(rows), [np.empty((rows, n)) for _ in range(4)]
         count = ffi.new("int *")
         st = lib.poe_opt_flight_samples(self.pb, ffi.from_buffer(_DOUBLES, x), rows, count,
@@ -353,11 +416,11 @@ class CProblem:
         """The model with the payload of `mass` [kg] on its link (the model
         itself when there is none)."""
         pb = self.pb
-        if pb.payload_link < 0 or mass == 0:
+        if pb.payload.link < 0 or mass == 0:
             return self.model
         model = self.model.copy()
-        st = lib.poepy_add_payload(model._mu, model._m, pb.payload_link,
-                                   ffi.addressof(pb, "payload_unit"), mass)
+        st = lib.poepy_add_payload(model._mu, model._m, pb.payload.link,
+                                   ffi.addressof(pb.payload, "unit"), mass)
         if st != lib.POE_OK:
             raise_status(st, f"{self.source}: a payload of {mass:g} kg")
         return model
@@ -366,7 +429,7 @@ class CProblem:
         """tau += the drive terms at (qd, qdd), shapes (n,) or (N, n)
         (poe/actuator.h: armature, viscous and smoothed Coulomb friction);
         nothing without drives."""
-        if not self.pb.drives:
+        if not self.pb.drives.enabled:
             return
         n = self.model.nq
         qd, qdd = np.ascontiguousarray(qd, dtype=np.float64), \
