@@ -35,7 +35,8 @@ def test_reaches_poses_made_by_forward_kinematics(robots: Path, rel: str, link: 
         r = model.inverse_kinematics(link, target, q0)
         assert r.success and r.status == "converged", f"target {k}: {r}"
         H = model.frame_pose(r.q, link)
-        assert np.max(np.abs(H - target)) < 1e-9, f"target {k}: pose off by {np.abs(H - target).max()}"
+        off = np.max(np.abs(H - target))
+        assert off < 1e-9, f"target {k}: pose off by {off:.2e}"
         assert np.all(r.q >= model.lower) and np.all(r.q <= model.upper), f"target {k}: limits"
         assert r.position_error <= 1e-10 and r.rotation_error <= 1e-10
 

@@ -47,7 +47,8 @@ def test_inverse_dynamics_with_external_wrenches(robots: Path, rel: str) -> None
     model, pm, pd, iv = setup(robots, rel)
     q, qd, qdd = state(model.nq, 3)
     rng = np.random.default_rng(4)
-    links = [model.link_names[2], model.link_names[-1], model.link_names[len(model.link_names) // 2]]
+    names = model.link_names
+    links = [names[2], names[-1], names[len(names) // 2]]
     fext = {name: rng.uniform(-5, 5, 6) for name in links}
     forces = [pin.Force.Zero() for _ in range(pm.njoints)]
     for name, w in fext.items():
@@ -102,7 +103,8 @@ def test_frame_velocity_and_center_of_mass(robots: Path, rel: str, mimic: bool) 
                            ("spatial", pin.WORLD)):
             V = pin.getFrameVelocity(pm, pd, fid, ref)
             assert_close(model.frame_velocity(q, qd, name, frame),
-                         np.concatenate([V.angular, V.linear]), f"{rel}: {frame} velocity of {name}")
+                         np.concatenate([V.angular, V.linear]),
+                         f"{rel}: {frame} velocity of {name}")
     assert_close(model.center_of_mass(q), pin.centerOfMass(pm, pd, qp), f"{rel}: centre of mass")
     Jc = pin.jacobianCenterOfMass(pm, pd, qp)
     assert_close(model.center_of_mass_jacobian(q), Jc[:, iv], f"{rel}: centre of mass Jacobian")

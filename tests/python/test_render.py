@@ -189,8 +189,8 @@ def still(figure: _figure.Figure, q: np.ndarray) -> render.Motion:
 
 def test_auto_view_is_the_principal_plane(lifter: Path) -> None:
     """The planar weightlifter from the side (-y), the humanoid raising its
-    arms sideways from the front (+x), and a 3D motion of the Puma along the direction of least variance of
-    its link origins."""
+    arms sideways from the front (+x), and a 3D motion of the Puma along
+    the direction of least variance of its link origins."""
     z = dict(np.load(lifter))
     lifter_fig = _figure.figure(MODELS / "weightlifter.urdf", None)
     m = render.Motion(z["t"], z["q"], None, lifter_fig.model.joint_names)

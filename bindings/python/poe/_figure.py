@@ -58,9 +58,10 @@ class Body:
 class Figure:
     """What a model draws: link names (the model's order), segments (parent
     index, child index; none from a link drawn by its bodies), the links at
-    a joint (dots; none at a link drawn by its bodies), whether the base is fixed, the bodies, each link's side
-    (-1 right, +1 left: one of a mirrored pair of links; 0), held objects,
-    the payload and the marks of the problem."""
+    a joint (dots; none at a link drawn by its bodies), whether the base is
+    fixed, the bodies, each link's side (-1 right, +1 left: one of a
+    mirrored pair of links; 0), held objects, the payload and the marks of
+    the problem."""
 
     model: Model
     links: Tuple[str, ...]
