@@ -67,14 +67,28 @@ def test_wrong_shapes(arm: poe.Model, method: str) -> None:
         f(arm, np.zeros((4, 3)), np.zeros((4, 3)), np.zeros((4, 3)))
     with pytest.raises(ValueError, match=rf"{first}: shape \(1, 2, 2\), expected"):
         f(arm, np.zeros((1, 2, 2)), z, z)
-    second = NAMES[method][1]
-    with pytest.raises(ValueError, match=rf"{second}: shape \(3, 2\) differs from the first "
-                                         rf"argument's \(2,\)"):
-        f(arm, z, np.zeros((3, 2)), z)
-    third = NAMES[method][2]
-    with pytest.raises(ValueError, match=rf"{third}: shape \(2,\) differs from the first "
-                                         rf"argument's \(5, 2\)"):
-        f(arm, np.zeros((5, 2)), np.zeros((5, 2)), z)
+    second, third = NAMES[method][1:]
+    with pytest.raises(ValueError, match=rf"{third}: 3 states, the arguments before it have 5"):
+        f(arm, np.zeros((5, 2)), z, np.zeros((3, 2)))
+    with pytest.raises(ValueError, match=rf"{second}: shape \(3, 3\), expected"):
+        f(arm, z, np.zeros((3, 3)), z)
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_a_single_state_broadcasts_against_a_batch(arm: poe.Model, method: str) -> None:
+    f = METHODS[method]
+    rng = np.random.default_rng(3)
+    one, batch = rng.uniform(-1, 1, N), rng.uniform(-1, 1, (4, N))
+    for k in range(3):  # the single state in each place
+        args = [batch, batch, batch]
+        args[k] = one
+        got = f(arm, *args)
+        explicit = [np.tile(a, (4, 1)) if a.ndim == 1 else a for a in args]
+        want = f(arm, *explicit)
+        for g, w in zip(got if isinstance(got, tuple) else (got,),
+                        want if isinstance(want, tuple) else (want,)):
+            assert g.shape[0] == 4
+            np.testing.assert_array_equal(g, w)
 
 
 @pytest.mark.parametrize("method", list(ONE_ARG))
@@ -83,26 +97,52 @@ def test_wrong_shape_one_argument_methods(arm: poe.Model, method: str) -> None:
         ONE_ARG[method](arm, np.zeros(1))
 
 
-@pytest.mark.parametrize("dtype", [np.float32, np.int64, np.complex128, np.dtype(">f8")])
-def test_wrong_dtype(arm: poe.Model, dtype: Any) -> None:
+@pytest.mark.parametrize("dtype", [np.float32, np.int64, np.int8, np.uint16, np.dtype(">f8")])
+def test_any_real_dtype_is_converted(arm: poe.Model, dtype: Any) -> None:
+    """Each as its value in float64: the same results as float64 arrays of it."""
+    rng = np.random.default_rng(5)
+    x = rng.integers(-2, 3, (3, N)).astype(np.uint16 if dtype == np.uint16 else np.int64) % 3
+    q, qd, qdd = (np.asarray(r, dtype=dtype) for r in x)
+    ref = [np.asarray(r, dtype=np.float64) for r in (q, qd, qdd)]
+    for name, f in METHODS.items():
+        got, want = f(arm, q, qd, qdd), f(arm, *ref)
+        for g, w in zip(got if isinstance(got, tuple) else (got,),
+                        want if isinstance(want, tuple) else (want,)):
+            np.testing.assert_array_equal(g, w, err_msg=f"{name} with {np.dtype(dtype)}")
+    for name, g in ONE_ARG.items():
+        np.testing.assert_array_equal(g(arm, q), g(arm, ref[0]), err_msg=name)
+    np.testing.assert_array_equal(arm.inverse_dynamics(np.zeros(N, int), [0, 0], (0.0, 0.0)),
+                                  arm.gravity_torque(np.zeros(N)))
+
+
+@pytest.mark.parametrize("dtype", [np.complex128, np.bool_, "U3"])
+def test_values_that_are_not_real_numbers(arm: poe.Model, dtype: Any) -> None:
     z = np.zeros(N)
     bad = np.zeros(N, dtype=dtype)
-    with pytest.raises(ValueError, match=rf"qd: dtype {np.dtype(dtype)}, expected float64"):
+    with pytest.raises(ValueError, match=rf"qd: dtype {np.dtype(dtype)}, expected real numbers"):
         arm.inverse_dynamics(z, bad, z)
-    with pytest.raises(ValueError, match=r"q: dtype .*, expected float64"):
+    with pytest.raises(ValueError, match=r"q: dtype .*, expected real numbers"):
         arm.mass_matrix(bad)
 
 
-def test_non_contiguous(arm: poe.Model) -> None:
-    z = np.zeros(N)
-    strided = np.zeros(2 * N)[::2]
-    with pytest.raises(ValueError, match=r"qdd: array is not C-contiguous.*ascontiguousarray"):
-        arm.inverse_dynamics(z, z, strided)
-    fortran = np.asfortranarray(np.zeros((3, N)))
-    with pytest.raises(ValueError, match=r"q: array is not C-contiguous"):
-        arm.inverse_dynamics(fortran, fortran, fortran)
-    with pytest.raises(ValueError, match=r"q: array is not C-contiguous"):
-        arm.frame_pose(np.zeros((N, 3)).T, "tool")
+def test_any_memory_layout_is_converted(arm: poe.Model) -> None:
+    """Strided views and Fortran order: the same results as C-ordered copies."""
+    rng = np.random.default_rng(6)
+    big = rng.uniform(-1, 1, (6, 2 * N))
+    strided = big[0, ::2]
+    fortran = np.asfortranarray(big[:3, :N])
+    for name, f in METHODS.items():
+        for args in ((strided, strided, strided), (fortran, fortran, fortran),
+                     (big[:3, ::2], fortran, big[3:, N:])):
+            got = f(arm, *args)
+            want = f(arm, *[np.ascontiguousarray(a) for a in args])
+            for g, w in zip(got if isinstance(got, tuple) else (got,),
+                            want if isinstance(want, tuple) else (want,)):
+                np.testing.assert_array_equal(g, w, err_msg=name)
+    for name, g in ONE_ARG.items():
+        np.testing.assert_array_equal(g(arm, big[:, N:].T[:N].T), g(arm, big[:, N:].copy()),
+                                      err_msg=name)
+        np.testing.assert_array_equal(g(arm, strided), g(arm, strided.copy()), err_msg=name)
 
 
 def test_not_numbers(arm: poe.Model) -> None:
@@ -137,8 +177,10 @@ def test_jacobian_arguments(arm: poe.Model) -> None:
         arm.jacobian(q, "tool", point=[0.0, 1.0])
     with pytest.raises(ValueError, match=r"point: not finite"):
         arm.jacobian(q, "tool", point=[0.0, np.nan, 0.0])
-    with pytest.raises(ValueError, match=r"point: dtype float32"):
-        arm.jacobian(q, "tool", point=np.zeros(3, dtype=np.float32))
+    with pytest.raises(ValueError, match=r"point: dtype complex128, expected real numbers"):
+        arm.jacobian(q, "tool", point=np.zeros(3, dtype=complex))
+    np.testing.assert_array_equal(arm.jacobian(q, "tool", point=np.ones(3, dtype=np.float32)),
+                                  arm.jacobian(q, "tool", point=[1.0, 1.0, 1.0]))
 
 
 def test_gravity_setter_checks(arm: poe.Model) -> None:

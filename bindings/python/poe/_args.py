@@ -2,7 +2,7 @@
 C-contiguous, (n,) for one state or (N, n) for N."""
 from __future__ import annotations
 
-from typing import Any, Callable, List, Mapping, Tuple
+from typing import Any, Callable, List, Mapping, Optional, Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -27,7 +27,7 @@ def real_array(x: Any, name: str) -> Array:
             raise ValueError(f"{name}: cannot be read as an array of floats ({e})") from None
     if not (np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)):
         raise ValueError(f"{name}: dtype {a.dtype}, expected real numbers")
-    return np.ascontiguousarray(a, dtype=F64)
+    return np.asarray(a, dtype=F64, order="C")
 
 
 def as_states(n: int, *named: Tuple[str, Any]) -> Tuple[List[Array], int]:
@@ -37,20 +37,20 @@ def as_states(n: int, *named: Tuple[str, Any]) -> Tuple[List[Array], int]:
     when all are single states). ValueError names the argument and the
     shape expected."""
     arrays = [real_array(x, name) for name, x in named]
-    rows = 0
+    rows: Optional[int] = None  # N of the batches so far
     for (name, _), a in zip(named, arrays):
         if not (a.shape == (n,) or (a.ndim == 2 and a.shape[1] == n)):
             raise ValueError(f"{name}: shape {a.shape}, expected ({n},) or (N, {n}) for this "
                              f"{n}-joint model")
         if a.ndim == 2:
-            if rows and a.shape[0] != rows:
+            if rows is not None and a.shape[0] != rows:
                 raise ValueError(f"{name}: {a.shape[0]} states, the arguments before it have "
                                  f"{rows}")
             rows = a.shape[0]
-    if rows:
-        arrays = [a if a.ndim == 2 else np.ascontiguousarray(np.broadcast_to(a, (rows, n)))
-                  for a in arrays]
-    return arrays, max(rows, 1)
+    if rows is None:
+        return arrays, 1
+    return [a if a.ndim == 2 else np.ascontiguousarray(np.broadcast_to(a, (rows, n)))
+            for a in arrays], rows
 
 
 def link_wrenches(fext: Mapping[str, ArrayLike], frame: Callable[[str], Tuple[int, Any]],

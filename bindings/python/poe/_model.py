@@ -45,24 +45,6 @@ def _new_lock() -> Any:
     return ffi.gc(lock, lib.poepy_lock_free)
 
 
-def _array(x: Any, name: str) -> Array:
-    """x as a float64 C-contiguous ndarray, without a copy: a Python
-    sequence is converted, an ndarray of another dtype or layout is refused
-    (converting it silently would hide a copy in every call)."""
-    if not isinstance(x, np.ndarray):
-        try:
-            return np.asarray(x, dtype=F64)
-        except (TypeError, ValueError) as e:
-            raise ValueError(f"{name}: cannot be read as an array of floats ({e})") from None
-    if x.dtype is not F64 and x.dtype != F64:
-        raise ValueError(f"{name}: dtype {x.dtype}, expected float64 (convert it with "
-                         f"np.asarray({name}, dtype=np.float64))")
-    if not x.flags.c_contiguous:
-        raise ValueError(f"{name}: array is not C-contiguous (strides {x.strides}); pass "
-                         f"np.ascontiguousarray({name})")
-    return x
-
-
 class Model:
     """A fixed-base tree of rigid links (the C core's poe_model) and the
     scratch space (poe_data) its algorithms run in.
@@ -74,7 +56,10 @@ class Model:
     accelerations in rad/s^2 or m/s^2, torques and forces in N m or N.
     Every state argument is an array of shape (n,), or (N, n) for N states
     at once (the loop then runs in C); n x n results are (n, n) or (N, n, n).
-    Inputs are float64 and C-contiguous (Python sequences are converted).
+    Inputs are real numbers of any dtype and memory layout (sequences too),
+    converted once to float64 C-contiguous arrays (a float64 C-contiguous
+    state goes to C as it is); a single state (n,) is broadcast against
+    the (N, n) batches among the other arguments.
 
     Threads may share a Model: its calls take the Model's lock (in C, with
     the GIL released), so they run one at a time; give each thread its own
@@ -269,7 +254,7 @@ class Model:
 
     @gravity.setter
     def gravity(self, g: ArrayLike) -> None:
-        a = _array(g, "gravity")
+        a = real_array(g, "gravity")
         if a.shape != (3,):
             raise ValueError(f"gravity: shape {a.shape}, expected (3,)")
         if not np.isfinite(a).all():
@@ -314,46 +299,25 @@ class Model:
     # The methods check their arguments in two steps: a fast test that each
     # is a float64 ndarray of shape (n,) (one state), then ffi.from_buffer,
     # which refuses non-contiguous arrays; anything else goes through
-    # _states, which accepts (N, n) batches and Python sequences and raises
-    # the ValueError that names the argument and the problem. Finiteness is
-    # checked in C by the glue loop, which reports argument, row and column.
-
-    def _state(self, x: Any, name: str, like: Optional[Array] = None) -> Array:
-        """x checked as a state argument: (n,) or (N, n), same shape as `like`."""
-        a = _array(x, name)
-        shape = a.shape
-        if like is not None:
-            if shape != like.shape:
-                raise ValueError(f"{name}: shape {shape} differs from the first argument's "
-                                 f"{like.shape}")
-        elif not (shape == (self._n,) or (len(shape) == 2 and shape[1] == self._n)):
-            raise ValueError(f"{name}: shape {shape}, expected ({self._n},) or (N, {self._n}) "
-                             f"for this {self._n}-joint model")
-        return a
+    # _states, which converts any real dtype and memory layout (once),
+    # broadcasts a single state against a batch and raises the ValueError
+    # that names the argument and the problem. Finiteness is checked in C
+    # by the glue loop, which reports argument, row and column.
 
     def _states(self, *named: Tuple[str, Any]) -> Tuple[List[Array], int]:
-        """Every (name, value) checked with _state against the first; returns
-        the arrays and the number of states N (1 for a single state)."""
-        arrays: List[Array] = []
-        for name, x in named:
-            arrays.append(self._state(x, name, arrays[0] if arrays else None))
-        first = arrays[0]
-        return arrays, (first.shape[0] if first.ndim == 2 else 1)
-
-    def _buffer(self, x: Array, name: str) -> Any:
-        try:
-            return _fb(_DOUBLES, x)
-        except ValueError:
-            self._states((name, x))  # raises the named error
-            raise
+        """The (name, value) pairs as states of this model (_args.as_states):
+        float64 C-contiguous arrays of one shape, and N (1: one state)."""
+        return as_states(self._n, *named)
 
     def _q(self, q: Any) -> Tuple[Array, int, Any]:
         """The one-state-argument case: q checked, N, and q's C buffer."""
         if type(q) is _ND and q.dtype is F64 and q.shape == self._shape:
-            rows = 1
-        else:
-            (q,), rows = self._states(("q", q))
-        return q, rows, self._buffer(q, "q")
+            try:
+                return q, 1, _fb(_DOUBLES, q)
+            except ValueError:  # a strided view: converted below
+                pass
+        (q,), rows = self._states(("q", q))
+        return q, rows, _fb(_DOUBLES, q)
 
     def _fail(self, code: int, what: str, names: Sequence[str], batch: bool) -> None:
         """Raises the exception for a glue failure code (bindings/python/
@@ -424,12 +388,12 @@ class Model:
             rows = 1
         else:
             (q, qd, qdd), rows = self._states(("q", q), ("qd", qd), ("qdd", qdd))
-        tau = np.empty(q.shape)
         try:
             bq, bqd, bqdd = _fb(_DOUBLES, q), _fb(_DOUBLES, qd), _fb(_DOUBLES, qdd)
-        except ValueError:  # not C-contiguous
-            self._states(("q", q), ("qd", qd), ("qdd", qdd))  # raises the named error
-            raise
+        except ValueError:  # a strided view: converted
+            (q, qd, qdd), rows = self._states(("q", q), ("qd", qd), ("qdd", qdd))
+            bq, bqd, bqdd = _fb(_DOUBLES, q), _fb(_DOUBLES, qd), _fb(_DOUBLES, qdd)
+        tau = np.empty(q.shape)
         code = lib.poepy_rnea(self._mu, self._m, self._d, rows, bq, bqd, bqdd, _fb(_DOUBLES, tau))
         if code:
             self._fail(code, "inverse_dynamics", ("q", "qd", "qdd"), q.ndim == 2)
@@ -438,7 +402,7 @@ class Model:
     def _rnea_fext(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
                    fext: Mapping[str, ArrayLike]) -> Array:
         """inverse_dynamics with external wrenches (_args.link_wrenches)."""
-        (q, qd, qdd), rows = as_states(self._n, ("q", q), ("qd", qd), ("qdd", qdd))
+        (q, qd, qdd), rows = self._states(("q", q), ("qd", qd), ("qdd", qdd))
         F = link_wrenches(fext, self._frame, rows, self._n, q.ndim == 2)
         tau = np.empty(q.shape)
         code = lib.poepy_rnea_fext(self._mu, self._m, self._d, rows, _fb(_DOUBLES, q),
@@ -480,7 +444,7 @@ class Model:
         (q, qd, qdd), rows = self._states(("q", q), ("qd", qd), ("qdd", qdd))
         shape = q.shape + (self._n,)
         dq, dqd, dqdd = np.empty(shape), np.empty(shape), np.empty(shape)
-        b = [self._buffer(x, name) for x, name in ((q, "q"), (qd, "qd"), (qdd, "qdd"))]
+        b = [_fb(_DOUBLES, x) for x in (q, qd, qdd)]
         code = lib.poepy_rnea_derivatives(self._mu, self._m, self._d, rows, *b,
                                           _fb(_DOUBLES, dq), _fb(_DOUBLES, dqd),
                                           _fb(_DOUBLES, dqdd))
@@ -526,12 +490,12 @@ class Model:
             rows = 1
         else:
             (q, qd, tau), rows = self._states(("q", q), ("qd", qd), ("tau", tau))
-        qdd = np.empty(q.shape)
         try:
             bq, bqd, btau = _fb(_DOUBLES, q), _fb(_DOUBLES, qd), _fb(_DOUBLES, tau)
-        except ValueError:  # not C-contiguous
-            self._states(("q", q), ("qd", qd), ("tau", tau))  # raises the named error
-            raise
+        except ValueError:  # a strided view: converted
+            (q, qd, tau), rows = self._states(("q", q), ("qd", qd), ("tau", tau))
+            bq, bqd, btau = _fb(_DOUBLES, q), _fb(_DOUBLES, qd), _fb(_DOUBLES, tau)
+        qdd = np.empty(q.shape)
         code = lib.poepy_aba(self._mu, self._m, self._d, rows, bq, bqd, btau, _fb(_DOUBLES, qdd))
         if code:
             self._fail(code, "forward_dynamics", ("q", "qd", "tau"), q.ndim == 2)
@@ -597,7 +561,7 @@ class Model:
         q, rows, bq = self._q(q)
         pt = ffi.NULL
         if point is not None:
-            p = _array(point, "point")
+            p = real_array(point, "point")
             if p.shape != (3,):
                 raise ValueError(f"point: shape {p.shape}, expected (3,)")
             if not np.isfinite(p).all():
@@ -646,7 +610,7 @@ class Model:
         return self._com(q, True)[1]
 
     def _com(self, q: ArrayLike, jacobian: bool) -> Tuple[Array, Array]:
-        (q,), rows = as_states(self._n, ("q", q))
+        (q,), rows = self._states(("q", q))
         c = np.empty(q.shape[:-1] + (3,))
         Jc = np.empty(q.shape[:-1] + (3, self._n)) if jacobian else np.empty(0)
         code = lib.poepy_center_of_mass(self._mu, self._m, self._d, rows, _fb(_DOUBLES, q),
