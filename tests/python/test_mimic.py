@@ -121,7 +121,6 @@ def test_identities_of_the_reduced_dynamics() -> None:
         w = fd[:3, :3] @ H[:3, :3].T  # [w] = dR/dq R^T
         assert_close(np.array([w[2, 1], w[0, 2], w[1, 0]]), J[:3, j], f"dR/dq_{j}", 1e-7)
     # virtual work: the reduced torques do the tree's power
-    Gc, _ = m.coupling
     tree = poe.Model.from_urdf_string(TREE.replace("<mimic", "<ignored"))
     Gc, b = m.coupling
     tau_tree = tree.inverse_dynamics(Gc @ q + b, Gc @ qd, Gc @ qdd)
@@ -131,6 +130,10 @@ def test_identities_of_the_reduced_dynamics() -> None:
     np.testing.assert_allclose(m.inverse_dynamics(Q, QD, QDD)[0], tau, rtol=1e-14)
     assert m.forward_dynamics(Q, QD, m.inverse_dynamics(Q, QD, QDD)).shape == (2, n)
     assert m.jacobian(Q, "l5").shape == (2, 6, n)
+    other = m.copy()  # its own C model, the same coupling
+    np.testing.assert_array_equal(other.inverse_dynamics(q, qd, qdd), tau)
+    assert other.nq == n and other.mimic_joints == m.mimic_joints
+    assert repr(m) == "<poe.Model 'm' from <string>: 3 joints (and 2 mimic joints), 6 links>"
 
 
 def test_limits_narrowed_by_the_mimics() -> None:
