@@ -202,7 +202,8 @@ table { border-collapse: collapse; font-size: 0.9em; }
 th, td { border: 1px solid #bbb; padding: 0.25em 0.6em; }
 td.n { text-align: right; font-variant-numeric: tabular-nums; }
 section { margin-top: 2em; }
-video, img { max-width: 100%; border: 1px solid #ddd; }
+video { height: 360px; max-width: 100%; border: 1px solid #ddd; }
+img { max-width: 100%; border: 1px solid #ddd; }
 .videos { display: flex; flex-wrap: wrap; gap: 1em; align-items: flex-start; }
 .status { color: #777; font-size: 0.8em; }
 """
@@ -237,7 +238,7 @@ def write_page(path: Path, rows: List[Any], videos: List[Any]) -> None:
             note = "" if info.codec == "H.264" else f" ({info.codec}: browsers do not play it)"
             clips.append(
                 f'<figure><video src="{html.escape(file)}" controls loop muted playsinline '
-                f'preload="auto" width="{info.width}" data-status="{sid}" '
+                f'preload="auto" data-status="{sid}" '
                 f'data-expected="{info.frames / info.fps:.3f}"></video>'
                 f"<figcaption>{html.escape(what)}{html.escape(note)} "
                 f'<span class="status" id="{sid}">not loaded</span></figcaption></figure>')
