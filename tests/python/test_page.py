@@ -40,14 +40,17 @@ def chromium() -> str:
 
 def headless(page: Path, profile: Path, *args: str) -> subprocess.CompletedProcess:
     """Chromium without a sandbox (root), GPU or any background network
-    traffic, given 5 s of virtual time for the page's videos to load."""
+    traffic, given 5 s of virtual time for the page's videos to load. The
+    sanitizer runtime that make test-py-asan preloads into the interpreter
+    is kept out of the browser, which it would stall."""
+    env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "ASAN_OPTIONS")}
     return subprocess.run(
         [chromium(), "--headless=new", "--no-sandbox", "--disable-gpu",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
          "--disable-default-apps", "--disable-extensions", "--no-first-run",
          "--no-default-browser-check", "--metrics-recording-only", f"--user-data-dir={profile}",
          "--virtual-time-budget=5000", *args, page.as_uri()],
-        capture_output=True, text=True, timeout=120)
+        capture_output=True, text=True, timeout=120, env=env)
 
 
 @pytest.fixture(scope="module")
