@@ -78,6 +78,12 @@ typedef struct poe_opt_cost {
 typedef struct poe_opt_limits {
     int position, velocity, torque; /* 1: on */
     int check_points;               /* K >= 2 check times of the velocity and torque rows */
+    int refine;                     /* passes of dense-grid refinement at most (0: none):
+                                       after a solve, the torques are checked on a grid of
+                                       at least 20 points per knot span, rows are added at
+                                       the violated local maxima and the problem is solved
+                                       again from the solution, until the torques hold
+                                       there to 1e-4 of their limits */
 } poe_opt_limits;
 
 /* A payload of fixed shape and free mass on one link. */
@@ -196,6 +202,11 @@ typedef struct poe_opt_result {
     double      solve_time;    /* wall clock [s] */
     double      duration, payload;
     int         hessian;       /* the Hessian used: a POE_HESSIAN_ value other than AUTO */
+    int         rows;          /* constraint rows of the last NLP solved */
+    int         refine_passes; /* solves after the first, each with rows added (limits.refine) */
+    int         refined;       /* 1: every refined limit holds on the refinement's grid to its
+                                  tolerance (or none is refined); 0: the pass limit came
+                                  first, or a pass added no row */
 } poe_opt_result;
 
 /* Fills a problem with defaults for model m: cubic, 8 control points, fixed
@@ -224,6 +235,23 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why);
  * set up (then *why says why); the solver's own outcome is in res. */
 poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, poe_real *x,
                          poe_opt_result *res, const char **why);
+
+/* The largest violation of one kind of limit along a motion
+ * (poe_opt_dense_violation). */
+typedef struct poe_opt_dense {
+    const char *label;     /* "velocity", "acceleration", "jerk", "torque", ... */
+    int         item;      /* which of that kind (a Cartesian entry), or -1 */
+    double      violation; /* the largest on the grid, relative to the limit (0: within it),
+                              or in m or rad for a Cartesian bound */
+    double      tolerance; /* what the solve holds it to (the refined kinds') */
+} poe_opt_dense;
+
+/* The dense check of a solution x of pb: for each limit kind of the
+ * problem, the largest violation over the grid t_k = k T / (N - 1), N =
+ * ceil(T rate) + 1 (rate in Hz, e.g. 2000). Returns the number of kinds
+ * (the first max go to out), 0 with *status set on failure. */
+int poe_opt_dense_violation(const poe_opt_problem *pb, const poe_real *x, double rate,
+                            poe_opt_dense *out, int max, poe_status *status);
 
 /* The trajectory of a solution x: control points P (m x n), the duration
  * and the payload mass (each may be NULL). */

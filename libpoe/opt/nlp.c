@@ -54,6 +54,25 @@ void poei_opt_gather(const opt_view *v, const opt_structure *s, int r, double *v
 
 /* ---- set-up ---------------------------------------------------------- */
 
+/* The row and Jacobian layout (layout_rows, layout_jacobian). */
+static void free_layout(poe_nlp *nlp)
+{
+    free(nlp->row_term);
+    free(nlp->row_local);
+    free(nlp->row_of);
+    free(nlp->nz_of);
+    free(nlp->jstart);
+    free(nlp->jcol);
+    free(nlp->jrow_out);
+    free(nlp->jcol_out);
+    free(nlp->gi);
+    free(nlp->ji);
+    nlp->row_term = nlp->row_local = nlp->row_of = nlp->nz_of = NULL;
+    nlp->jstart = nlp->jcol = nlp->jrow_out = nlp->jcol_out = NULL;
+    nlp->gi = nlp->ji = NULL;
+    nlp->ng = nlp->nnz = 0;
+}
+
 void poe_nlp_destroy(poe_nlp *nlp)
 {
     int t;
@@ -65,16 +84,7 @@ void poe_nlp_destroy(poe_nlp *nlp)
     if (nlp->path)
         nlp->path->destroy(nlp->path_self);
     free(nlp->term);
-    free(nlp->row_term);
-    free(nlp->row_local);
-    free(nlp->row_of);
-    free(nlp->nz_of);
-    free(nlp->jstart);
-    free(nlp->jcol);
-    free(nlp->jrow_out);
-    free(nlp->jcol_out);
-    free(nlp->gi);
-    free(nlp->ji);
+    free_layout(nlp);
     free(nlp->gP);
     free(nlp->v.dense);
     free(nlp);
@@ -281,6 +291,20 @@ poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *status, const cha
         return NULL;
     }
     return nlp;
+}
+
+poe_status poei_opt_nlp_relayout(poe_nlp *nlp)
+{
+    poe_status st;
+    free_layout(nlp);
+    if ((st = layout_rows(nlp)) != POE_OK)
+        return st;
+    return layout_jacobian(nlp);
+}
+
+int poei_opt_nlp_row_number(const poe_nlp *nlp, int t, int local)
+{
+    return nlp->row_of[nlp->term[t].row_offset + local];
 }
 
 int poe_nlp_num_variables(const poe_nlp *nlp) { return nlp ? nlp->v.nx : 0; }

@@ -100,11 +100,15 @@ typedef struct opt_points {
     int       count;
     poe_real *s;     /* count values in [0, 1] */
     int      *first; /* the first control point of each one's span */
-    poe_real *B;     /* count x 3 (p + 1): B, B', B'' */
+    poe_real *B;     /* count x 4 (p + 1): B, B', B'', B''' */
 } opt_points;
 
 /* The K check times s_k = k / (K - 1) of the problem's limits. */
 poe_status poei_opt_check_times(opt_points *pt, const poe_bspline *b, int K);
+/* Appends count times s (each in [0, 1]) to pt: points pt->count - count
+ * .. pt->count - 1 after it returns. */
+poe_status poei_opt_points_add(opt_points *pt, const poe_bspline *b, const poe_real *s,
+                               int count);
 void poei_opt_points_free(opt_points *pt);
 const poe_real *poei_opt_point_basis(const opt_points *pt, const poe_bspline *b, int k);
 
@@ -131,6 +135,46 @@ enum {
     OPT_CURVATURE_LEFT_OUT  /* not computed: the matrix is then not the Lagrangian's Hessian */
 };
 
+/* Dense-grid checks (refine.c; docs/adding_a_term.md, "A term that
+ * refines"). A row term whose rows bound a function of the motion between
+ * its evaluation times (a torque, a point's height, a loop's closure)
+ * evaluates that function on a grid and reports, for each of its entries (a
+ * limit kind: "torque"; a Cartesian entry; ...), the largest violation
+ * there and the local maxima of the violation that exceed the entry's
+ * tolerance. The solve then adds rows at those maxima (refine) and solves
+ * again, warm, until every entry is within its tolerance. The same check
+ * on a 2 kHz grid is the result's dense_violation. */
+typedef struct opt_dense {
+    const char *label;     /* set by the term: the entry's kind, e.g. "torque" (a static
+                              string) */
+    int         item;      /* set by the term: which of its kind (a [[cartesian]] entry's
+                              index), or -1 */
+    double      tolerance; /* set by the term: a violation up to this holds */
+    double      violation; /* the largest over the grid (0: none): relative to the limit,
+                              or absolute (m, rad) for a geometric bound, as the term says */
+    int         count;     /* violated local maxima found (may exceed max: the first max
+                              are kept) */
+    int         max;       /* room in s and index */
+    poe_real   *s;         /* where they are (fractions of T, between the grid's times
+                              where the term interpolates its peak) */
+    int        *index;     /* what is violated there, in the term's numbering (a joint) */
+} opt_dense;
+
+/* The local maxima of one violation function along a grid (refine.c): fed
+ * its values at the grid's times in order, then ended, it raises
+ * out->violation to the largest value, and records (index, the time) of
+ * every local maximum whose peak, interpolated by the parabola through it
+ * and its neighbours, is above out->tolerance. */
+typedef struct opt_peaks {
+    int      seen; /* values fed so far */
+    poe_real s[3];
+    double   e[3];
+} opt_peaks;
+/* A refining term adds no row within this (in s) of one it has. */
+#define OPT_REFINE_APART 1e-9
+void poei_opt_peaks_feed(opt_peaks *p, poe_real s, double e, int index, opt_dense *out);
+void poei_opt_peaks_end(opt_peaks *p, int index, opt_dense *out);
+
 /* One cost or row kind. Every function may be NULL where the term has
  * nothing of the kind; self is what create made (may be NULL). */
 typedef struct opt_term_ops {
@@ -149,7 +193,7 @@ typedef struct opt_term_ops {
     poe_status (*cost)(void *self, const opt_view *v, double *f, poe_real *gP, double *grad);
     /* its part of the effort J (poe_nlp_effort) */
     poe_status (*effort)(void *self, const opt_view *v, double *J);
-    /* rows: their number, times (path rows, in increasing order), bounds,
+    /* rows: their number, times (path rows, any order), bounds,
      * columns, values and Jacobian values (all by the term's rows) */
     int (*rows)(const void *self);
     poe_real (*row_time)(const void *self, int r);
@@ -169,6 +213,16 @@ typedef struct opt_term_ops {
                               double lambda, double *values);
     poe_status (*rows_done)(void *self, const opt_view *v, const opt_hessian *h,
                             double *values);
+    /* dense-grid checks (opt_dense): the number of entries (0: none now),
+     * the check of each on the count times s (increasing, in [0, 1]) into
+     * out[0 .. entries - 1] (their max, s and index set by the caller), and
+     * (NULL: it does not refine, its rows hold everywhere or it only
+     * reports) rows added at the maxima that the check found, after which
+     * the NLP lays its rows out again */
+    int (*dense_entries)(const void *self);
+    poe_status (*dense)(void *self, const opt_view *v, const poe_real *s, int count,
+                        opt_dense *out);
+    poe_status (*refine)(void *self, const opt_view *v, const opt_dense *found);
 } opt_term_ops;
 
 /* A term of an NLP. */
@@ -224,7 +278,46 @@ poe_status poei_opt_nlp_term_cost(poe_nlp *nlp, int t, const double *x, double *
 const opt_term *poei_opt_nlp_row(const poe_nlp *nlp, int r, int *local);
 void *poei_opt_nlp_path(const poe_nlp *nlp, const opt_path_ops *ops); /* NULL: not ops */
 const char *poei_opt_nlp_initial_hint(const poe_nlp *nlp);
+/* After terms added rows (refine): the rows and the Jacobian laid out again;
+ * the variables, the Hessian's structure and each term's earlier rows (by
+ * the term's numbering) stay. */
+poe_status poei_opt_nlp_relayout(poe_nlp *nlp);
 const char *poei_opt_nlp_no_hessian(const poe_nlp *nlp);
+
+/* The dense checks of an NLP's terms at x (refine.c): every entry of every
+ * term with dense_entries, on one grid. */
+typedef struct opt_checks {
+    int        count;  /* entries */
+    opt_dense *entry;
+    int       *term;   /* the term of each entry */
+    poe_real  *s;      /* storage of the entries' maxima: max each */
+    int       *index;
+} opt_checks;
+
+/* The grid of the refinement: uniform in s on each knot span, with at
+ * least OPT_REFINE_POINTS points per span and OPT_REFINE_RATE per second of
+ * the motion (at the view's duration), the rate of the result's dense
+ * check: near an active limit a violation between rows is a narrow bump
+ * of 1e-4 of the limit, which a coarser grid steps over. *s is allocated
+ * (the caller frees it). */
+#define OPT_REFINE_POINTS 20
+#define OPT_REFINE_RATE 2000.0
+
+poe_status poei_opt_refine_grid(const poe_nlp *nlp, poe_real **s, int *count);
+/* The checks at x on the count times s, each entry keeping max maxima;
+ * poei_opt_checks_free frees them (also after a failure). */
+poe_status poei_opt_checks_run(poe_nlp *nlp, const double *x, const poe_real *s, int count,
+                               int max, opt_checks *c);
+void poei_opt_checks_free(opt_checks *c);
+/* 1 when every entry of a term that refines is within its tolerance, with
+ * no interpolated peak above it. */
+int poei_opt_checks_hold(const poe_nlp *nlp, const opt_checks *c);
+/* Rows at the maxima of the entries beyond their tolerance, for the terms
+ * that refine, and the NLP laid out again (poei_opt_nlp_relayout); *added
+ * receives the number of rows added. */
+poe_status poei_opt_refine(poe_nlp *nlp, const opt_checks *c, int *added);
+/* The NLP's row number of row `local` of term t. */
+int poei_opt_nlp_row_number(const poe_nlp *nlp, int t, int local);
 
 /* The joint B-splines (path_splines.c), which the integrated path shares. */
 typedef struct opt_splines opt_splines;

@@ -26,6 +26,7 @@ poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m)
         pb->cost.weights[j] = 1;
     pb->limits.position = 1;
     pb->limits.check_points = 50;
+    pb->limits.refine = 10;
     pb->payload.link = -1;
     pb->drives.coulomb_speed = (poe_real)0.05;
     pb->path = POE_PATH_SPLINES;
@@ -62,6 +63,9 @@ static poe_status check_shape(const poe_opt_problem *pb, const char **why)
         return poei_opt_refuse(why, "quadrature_points out of range", POE_ERR_SIZE);
     if (pb->limits.check_points < 2 || pb->limits.check_points > 100000)
         return poei_opt_refuse(why, "check_points must be at least 2", POE_ERR_SIZE);
+    if (pb->limits.refine < 0 || pb->limits.refine > 1000)
+        return poei_opt_refuse(why, "limits.refine (passes) must be within 0 .. 1000",
+                               POE_ERR_ARGUMENT);
     return POE_OK;
 }
 

@@ -24,6 +24,8 @@ typedef struct session {
     double *xl, *xu, *gl, *gu; /* the bounds */
     double *x, *g;             /* the iterate and its rows */
     double *xs, *gp, *gm;      /* finite differences: a shifted point and its rows */
+    double *lambda, *zl, *zu;  /* the multipliers of the rows and the bounds */
+    int warm;                  /* 1: start from x and the multipliers (a refinement pass) */
 } session;
 
 static double now(void)
@@ -335,8 +337,29 @@ static void session_close(session *s)
     free(s->xs);
     free(s->gp);
     free(s->gm);
+    free(s->lambda);
+    free(s->zl);
+    free(s->zu);
     poe_nlp_hessian_destroy(s->hess);
     poe_nlp_destroy(s->nlp);
+}
+
+/* The buffers of the rows (again after a refinement added rows): their
+ * multipliers carried over by row, the new ones 0. */
+static int rows_alloc(session *s)
+{
+    const size_t ng = (size_t)s->ng + 1;
+    free(s->gl);
+    free(s->gu);
+    free(s->g);
+    free(s->gp);
+    free(s->gm);
+    s->gl = malloc(sizeof(double) * ng);
+    s->gu = malloc(sizeof(double) * ng);
+    s->g = malloc(sizeof(double) * ng);
+    s->gp = malloc(sizeof(double) * ng);
+    s->gm = malloc(sizeof(double) * ng);
+    return s->gl && s->gu && s->g && s->gp && s->gm;
 }
 
 /* The NLP, its Hessian and the buffers of a solve. */
@@ -344,7 +367,7 @@ static poe_status session_open(session *s, const poe_opt_problem *pb, const poe_
                                poe_opt_result *res, const char **why)
 {
     poe_status st;
-    size_t nx, ng;
+    size_t nx;
     memset(s, 0, sizeof *s);
     s->o = o;
     if (!(s->nlp = poe_nlp_create(pb, &st, why)))
@@ -359,17 +382,14 @@ static poe_status session_open(session *s, const poe_opt_problem *pb, const poe_
         !(s->hess = poe_nlp_hessian_create(s->nlp, second_order(res->hessian, s->ng), &st, why)))
         return st;
     nx = (size_t)s->nx;
-    ng = (size_t)s->ng + 1;
     s->xl = malloc(sizeof(double) * nx);
     s->xu = malloc(sizeof(double) * nx);
     s->x = malloc(sizeof(double) * nx);
     s->xs = malloc(sizeof(double) * nx);
-    s->gl = malloc(sizeof(double) * ng);
-    s->gu = malloc(sizeof(double) * ng);
-    s->g = malloc(sizeof(double) * ng);
-    s->gp = malloc(sizeof(double) * ng);
-    s->gm = malloc(sizeof(double) * ng);
-    if (!s->xl || !s->xu || !s->x || !s->xs || !s->gl || !s->gu || !s->g || !s->gp || !s->gm)
+    s->zl = calloc(nx, sizeof(double));
+    s->zu = calloc(nx, sizeof(double));
+    s->lambda = calloc((size_t)s->ng + 1, sizeof(double));
+    if (!s->lambda || !s->xl || !s->xu || !s->x || !s->xs || !s->zl || !s->zu || !rows_alloc(s))
         return poei_opt_refuse(why, "out of memory", POE_ERR_SIZE);
     return POE_OK;
 }
@@ -395,6 +415,16 @@ static poe_status start(session *s, poe_opt_result *res, const char **why)
     return POE_OK;
 }
 
+/* A solve from the last one's solution and multipliers. */
+static int warm_start(IpoptProblem ip)
+{
+    char warm[] = "warm_start_init_point", yes[] = "yes";
+    char push[] = "warm_start_bound_push", mpush[] = "warm_start_mult_bound_push";
+    char mu[] = "mu_init";
+    return AddIpoptStrOption(ip, warm, yes) && AddIpoptNumOption(ip, push, 1e-9) &&
+           AddIpoptNumOption(ip, mpush, 1e-9) && AddIpoptNumOption(ip, mu, 1e-6);
+}
+
 /* Ipopt from the initial guess, and what it ends on. */
 static poe_status run(session *s, poe_opt_result *res, const char **why)
 {
@@ -413,13 +443,20 @@ static poe_status run(session *s, poe_opt_result *res, const char **why)
                                     "or a bad value: Ipopt printed which)", POE_ERR_ARGUMENT);
     }
     SetIntermediateCallback(ip, intermediate);
+    if (s->warm && !warm_start(ip)) {
+        FreeIpoptProblem(ip);
+        return poei_opt_refuse(why, "Ipopt rejected its warm start options", POE_ERR_ARGUMENT);
+    }
     t0 = now();
-    status = IpoptSolve(ip, s->x, s->ng ? s->g : NULL, &f, NULL, NULL, NULL, s);
-    res->solve_time = now() - t0;
+    s->iterations = 0;
+    status = IpoptSolve(ip, s->x, s->ng ? s->g : NULL, &f, s->ng ? s->lambda : NULL, s->zl,
+                        s->zu, s);
+    res->solve_time += now() - t0;
     FreeIpoptProblem(ip);
     res->status = status;
     res->status_name = status_name(status);
-    res->iterations = s->iterations;
+    res->iterations += s->iterations;
+    res->rows = s->ng;
     if (poe_nlp_cost(s->nlp, s->x, &res->cost, NULL) != POE_OK)
         res->cost = f;
     poe_nlp_effort(s->nlp, s->x, &res->effort);
@@ -431,13 +468,92 @@ static poe_status run(session *s, poe_opt_result *res, const char **why)
     return POE_OK;
 }
 
+/* Most rows a refining entry adds in one pass. */
+#define REFINE_ROWS_PER_PASS 256
+
+/* The multipliers of the rows after a refinement: each earlier row's
+ * (before[] by the terms' rows in their own order, from offset[t]), the
+ * new rows' 0. */
+static void carry_multipliers(session *s, const double *before, const int *offset,
+                              const int *rows)
+{
+    int nterms, t, local;
+    poei_opt_nlp_terms(s->nlp, &nterms);
+    memset(s->lambda, 0, sizeof(double) * (size_t)(s->ng + 1));
+    for (t = 0; t < nterms; ++t)
+        for (local = 0; local < rows[t]; ++local)
+            s->lambda[poei_opt_nlp_row_number(s->nlp, t, local)] = before[offset[t] + local];
+}
+
+/* Rows at the dense checks' violations (opt_checks) and the session's
+ * rows, bounds and multipliers for the next solve; *added: how many. */
+static poe_status add_rows(session *s, const opt_checks *c, int *added)
+{
+    int nterms, t, r, local;
+    const opt_term *term = poei_opt_nlp_terms(s->nlp, &nterms);
+    double *before = malloc(sizeof(double) * (size_t)(s->ng + 1));
+    int *offset = malloc(sizeof(int) * (size_t)(nterms + 1));
+    int *rows = malloc(sizeof(int) * (size_t)(nterms + 1));
+    poe_status st = POE_ERR_SIZE;
+    if (before && offset && rows) {
+        for (r = 0; r < s->ng; ++r) {
+            const opt_term *tm = poei_opt_nlp_row(s->nlp, r, &local);
+            before[tm->row_offset + local] = s->lambda[r];
+        }
+        for (t = 0; t < nterms; ++t) {
+            offset[t] = term[t].row_offset;
+            rows[t] = term[t].rows;
+        }
+        st = poei_opt_refine(s->nlp, c, added);
+    }
+    if (st == POE_OK) {
+        s->ng = poe_nlp_num_constraints(s->nlp);
+        free(s->lambda);
+        s->lambda = malloc(sizeof(double) * (size_t)(s->ng + 1));
+        st = s->lambda && rows_alloc(s) ? POE_OK : POE_ERR_SIZE;
+    }
+    if (st == POE_OK) {
+        carry_multipliers(s, before, offset, rows);
+        poe_nlp_bounds(s->nlp, s->xl, s->xu, s->gl, s->gu);
+    }
+    free(before);
+    free(offset);
+    free(rows);
+    return st;
+}
+
+/* The dense checks at the solution on the refinement grid: res->refined
+ * when they hold; else, while passes remain, rows at the violations
+ * (*again: solve again). */
+static poe_status refine(session *s, int passes, poe_opt_result *res, int *again)
+{
+    poe_real *grid = NULL;
+    opt_checks c;
+    poe_status st;
+    int count, added = 0;
+    *again = 0;
+    memset(&c, 0, sizeof c);
+    st = poei_opt_refine_grid(s->nlp, &grid, &count);
+    if (st == POE_OK)
+        st = poei_opt_checks_run(s->nlp, s->x, grid, count, REFINE_ROWS_PER_PASS, &c);
+    free(grid);
+    if (st == POE_OK) {
+        res->refined = poei_opt_checks_hold(s->nlp, &c);
+        if (!res->refined && res->refine_passes < passes && res->status >= 0 &&
+            res->status <= 1 && (st = add_rows(s, &c, &added)) == POE_OK)
+            *again = added > 0;
+    }
+    poei_opt_checks_free(&c);
+    return st;
+}
+
 poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, poe_real *x,
                          poe_opt_result *res, const char **why)
 {
     const char *dummy;
     poe_status st;
     session s;
-    int k;
+    int k, again;
     if (!why)
         why = &dummy;
     *why = "";
@@ -450,6 +566,13 @@ poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, po
         st = start(&s, res, why);
     if (st == POE_OK)
         st = run(&s, res, why);
+    while (st == POE_OK && (st = refine(&s, pb->limits.refine, res, &again)) == POE_OK && again) {
+        ++res->refine_passes;
+        s.warm = 1;
+        st = run(&s, res, why);
+    }
+    if (st != POE_OK && !*why)
+        *why = "out of memory in the dense-grid refinement";
     for (k = 0; st == POE_OK && k < s.nx; ++k)
         x[k] = (poe_real)s.x[k];
     session_close(&s);

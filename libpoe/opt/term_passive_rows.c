@@ -3,6 +3,7 @@
  * POE_PATH_INTEGRATED they are integrated instead, flight.c). With the
  * cost's passive weight on Jp the torques stay small between the check
  * times too. The rows' machinery is torque_rows.c's. */
+#include <stddef.h>
 #include "torque_rows.h"
 
 static int applies(const poe_opt_problem *pb)
@@ -22,7 +23,7 @@ static int passive(const poe_opt_problem *pb, int j, double *lo, double *hi)
 
 static poe_status create(opt_build *b, void **self, const char **why)
 {
-    return poei_opt_torque_rows_create(b, passive, self, why);
+    return poei_opt_torque_rows_create(b, passive, NULL, self, why);
 }
 
 const opt_term_ops poei_opt_passive_rows = POEI_OPT_TORQUE_ROWS("passive rows", applies, create);

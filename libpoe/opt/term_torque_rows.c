@@ -1,6 +1,8 @@
 /* Torque limits at the check times: -effort_j <= tau_j(t_k) <= effort_j
  * for every actuated joint with a finite effort limit in the model
- * (limits.torque). The rows' machinery is torque_rows.c's. */
+ * (limits.torque), refined on a dense grid (nlp.h, opt_dense: rows added
+ * where a torque exceeds its limit between them by more than 1e-4 of it).
+ * The rows' machinery is torque_rows.c's. */
 #include <math.h>
 #include "torque_rows.h"
 
@@ -21,7 +23,7 @@ static int limited(const poe_opt_problem *pb, int j, double *lo, double *hi)
 
 static poe_status create(opt_build *b, void **self, const char **why)
 {
-    return poei_opt_torque_rows_create(b, limited, self, why);
+    return poei_opt_torque_rows_create(b, limited, "torque", self, why);
 }
 
 const opt_term_ops poei_opt_torque_rows = POEI_OPT_TORQUE_ROWS("torque rows", applies, create);

@@ -1,4 +1,5 @@
-/* Rows on the joint torques at the check times (torque_rows.h). Row
+/* Rows on the joint torques at the check times and at the times a
+ * refinement adds (torque_rows.h, nlp.h's opt_dense). Row
  * tau_j(t_k) depends on the control points of t_k's span (all joints), on
  * T (qd, qdd scale as 1/T, 1/T^2 at fixed s) and on the payload mass:
  *
@@ -24,33 +25,55 @@ typedef struct torque_row {
 typedef struct torque_rows {
     opt_points  pt;
     torque_row *row;
-    int         count;
+    int         count, room;
+    const char *label;           /* the dense check's, or NULL: none */
+    int         limited[N];      /* joint j has rows, within lo[j] .. hi[j] */
+    double      lo[N], hi[N];
     opt_node    node;
     int         pending; /* the Hessian: the check time whose multipliers g holds, or -1 */
     poe_real    g[N];
 } torque_rows;
 
-poe_status poei_opt_torque_rows_create(opt_build *b, opt_torque_row_rule rule, void **self,
-                                       const char **why)
+/* Room for more rows. */
+static int reserve(torque_rows *t, int more)
+{
+    torque_row *row;
+    if (t->count + more <= t->room)
+        return 1;
+    if (!(row = realloc(t->row, sizeof(torque_row) * (size_t)(t->count + more))))
+        return 0;
+    t->row = row;
+    t->room = t->count + more;
+    return 1;
+}
+
+static void add_row(torque_rows *t, int k, int j)
+{
+    torque_row *r = &t->row[t->count++];
+    r->point = k;
+    r->joint = j;
+    r->lo = t->lo[j];
+    r->hi = t->hi[j];
+}
+
+poe_status poei_opt_torque_rows_create(opt_build *b, opt_torque_row_rule rule,
+                                       const char *label, void **self, const char **why)
 {
     const int K = b->pb->limits.check_points, n = b->model->n;
     torque_rows *t = calloc(1, sizeof *t);
     int k, j;
     *self = t;
-    if (!t || !(t->row = malloc(sizeof(torque_row) * (size_t)K * (size_t)n)) ||
-        poei_opt_check_times(&t->pt, &b->v->tr->basis, K) != POE_OK ||
+    if (!t || !reserve(t, K * n) || poei_opt_check_times(&t->pt, &b->v->tr->basis, K) != POE_OK ||
         poei_opt_node_init(&t->node, b->v) != POE_OK)
         return poei_opt_refuse(why, "out of memory", POE_ERR_SIZE);
     t->pending = -1;
+    t->label = label;
+    for (j = 0; j < n; ++j)
+        t->limited[j] = rule(b->pb, j, &t->lo[j], &t->hi[j]);
     for (k = 0; k < K; ++k)
-        for (j = 0; j < n; ++j) {
-            torque_row *r = &t->row[t->count];
-            if (rule(b->pb, j, &r->lo, &r->hi)) {
-                r->point = k;
-                r->joint = j;
-                ++t->count;
-            }
-        }
+        for (j = 0; j < n; ++j)
+            if (t->limited[j])
+                add_row(t, k, j);
     return POE_OK;
 }
 
@@ -122,6 +145,81 @@ poe_status poei_opt_torque_rows_values(void *self, const opt_view *v, double *g)
         g[r] = (double)tau[t->row[r].joint];
         if (!isfinite(g[r]))
             return POE_ERR_NONFINITE;
+    }
+    return POE_OK;
+}
+
+int poei_opt_torque_rows_entries(const void *self)
+{
+    const torque_rows *t = self;
+    int j;
+    for (j = 0; t->label && j < N; ++j)
+        if (t->limited[j])
+            return 1;
+    return 0;
+}
+
+/* How far tau_j is beyond its bounds, relative to the larger of them. */
+static double excess(const torque_rows *t, int j, double tau)
+{
+    return fmax(tau - t->hi[j], t->lo[j] - tau) / fmax(fabs(t->lo[j]), fabs(t->hi[j]));
+}
+
+/* The torques on the grid, each limited joint's violation tracked. */
+poe_status poei_opt_torque_rows_dense(void *self, const opt_view *v, const poe_real *s,
+                                      int count, opt_dense *out)
+{
+    const torque_rows *t = self;
+    const int n = v->tr->n, p = v->tr->basis.degree;
+    poe_real B[3 * (POE_MAX_DEGREE + 1)], q[N], qd[N], qdd[N], tau[N];
+    opt_peaks peak[N];
+    poe_status st;
+    int i, j, first;
+    out->label = t->label;
+    out->item = -1;
+    out->tolerance = OPT_TORQUE_TOLERANCE;
+    memset(peak, 0, sizeof peak);
+    for (i = 0; i < count; ++i) {
+        if ((st = poe_bspline_basis(&v->tr->basis, s[i], 2, &first, B)) != POE_OK)
+            return st;
+        poei_opt_node_state(v->P, n, p, first, B, v->T, q, qd, qdd);
+        if ((st = poei_opt_node_torque(v, q, qd, qdd, tau)) != POE_OK)
+            return st;
+        for (j = 0; j < n; ++j)
+            if (t->limited[j])
+                poei_opt_peaks_feed(&peak[j], s[i], excess(t, j, (double)tau[j]), j, out);
+    }
+    for (j = 0; j < n; ++j)
+        if (t->limited[j])
+            poei_opt_peaks_end(&peak[j], j, out);
+    return POE_OK;
+}
+
+/* 1 when joint j has a row within OPT_REFINE_APART of s. */
+static int has_row_near(const torque_rows *t, int j, poe_real s)
+{
+    int r;
+    for (r = 0; r < t->count; ++r)
+        if (t->row[r].joint == j && fabs((double)(t->pt.s[t->row[r].point] - s)) < OPT_REFINE_APART)
+            return 1;
+    return 0;
+}
+
+/* A row at each maximum found, for its joint. */
+poe_status poei_opt_torque_rows_refine(void *self, const opt_view *v, const opt_dense *found)
+{
+    torque_rows *t = self;
+    const int count = found->count < found->max ? found->count : found->max;
+    poe_status st;
+    int i;
+    if (!reserve(t, count))
+        return POE_ERR_SIZE;
+    for (i = 0; i < count; ++i) {
+        if (has_row_near(t, found->index[i], found->s[i]))
+            continue;
+        if ((st = poei_opt_points_add(&t->pt, &v->tr->basis, &found->s[i], 1)) != POE_OK)
+            return st;
+        add_row(t, t->pt.count - 1, found->index[i]);
     }
     return POE_OK;
 }

@@ -10,8 +10,9 @@
 /* 1 when joint j of pb has a row, with its bounds. */
 typedef int (*opt_torque_row_rule)(const poe_opt_problem *pb, int j, double *lo, double *hi);
 
-poe_status poei_opt_torque_rows_create(opt_build *b, opt_torque_row_rule rule, void **self,
-                                       const char **why);
+/* label: the dense check's entry (opt_dense), or NULL for none. */
+poe_status poei_opt_torque_rows_create(opt_build *b, opt_torque_row_rule rule,
+                                       const char *label, void **self, const char **why);
 void poei_opt_torque_rows_destroy(void *self);
 int poei_opt_torque_rows_count(const void *self);
 poe_real poei_opt_torque_rows_time(const void *self, int r);
@@ -24,6 +25,13 @@ poe_status poei_opt_torque_rows_hessian(void *self, const opt_view *v, const opt
                                         int r, double lambda, double *values);
 poe_status poei_opt_torque_rows_done(void *self, const opt_view *v, const opt_hessian *h,
                                      double *values);
+int poei_opt_torque_rows_entries(const void *self);
+poe_status poei_opt_torque_rows_dense(void *self, const opt_view *v, const poe_real *s,
+                                      int count, opt_dense *out);
+poe_status poei_opt_torque_rows_refine(void *self, const opt_view *v, const opt_dense *found);
+
+/* The torques hold on the dense grid to this, relative to their limits. */
+#define OPT_TORQUE_TOLERANCE 1e-4
 
 /* The table of operations of a torque-row term named label, with its own
  * applies and create (which calls poei_opt_torque_rows_create). */
@@ -34,7 +42,9 @@ poe_status poei_opt_torque_rows_done(void *self, const opt_view *v, const opt_he
         .row_time = poei_opt_torque_rows_time, .row_bounds = poei_opt_torque_rows_bounds,        \
         .row_columns = poei_opt_torque_rows_columns, .constraints = poei_opt_torque_rows_values, \
         .jacobian = poei_opt_torque_rows_jacobian, .curvature = OPT_CURVATURE_EXACT,             \
-        .row_hessian = poei_opt_torque_rows_hessian, .rows_done = poei_opt_torque_rows_done      \
+        .row_hessian = poei_opt_torque_rows_hessian, .rows_done = poei_opt_torque_rows_done,     \
+        .dense_entries = poei_opt_torque_rows_entries, .dense = poei_opt_torque_rows_dense,      \
+        .refine = poei_opt_torque_rows_refine                                                    \
     }
 
 #endif

@@ -122,11 +122,45 @@ static void check_row_order(const probe *p, const char *name)
     }
 }
 
+/* The NLP of pb; with refined, rows added by each term that refines (at
+ * three times, for joints 0, 2 and 3), as a refinement pass adds them. */
+static poe_nlp *create_nlp(const poe_opt_problem *pb, int refined, poe_status *st,
+                           const char **why)
+{
+    static const poe_real s[3] = {(poe_real)0.137, (poe_real)0.55, (poe_real)0.91};
+    static const int joint[3] = {0, 2, 3};
+    poe_nlp *nlp = poe_nlp_create(pb, st, why);
+    const opt_term *term;
+    opt_checks c;
+    int t, nterms, added, before;
+    if (!nlp || !refined)
+        return nlp;
+    term = poei_opt_nlp_terms(nlp, &nterms);
+    for (t = 0; t < nterms; ++t) {
+        opt_dense e;
+        if (!term[t].ops->refine || !term[t].ops->dense_entries(term[t].self))
+            continue;
+        memset(&e, 0, sizeof e);
+        e.count = e.max = 3;
+        e.s = (poe_real *)s;
+        e.index = (int *)joint;
+        c.count = 1;
+        c.entry = &e;
+        c.term = &t;
+        before = term[t].rows;
+        check_status(poei_opt_refine(nlp, &c, &added), POE_OK, "refine");
+        term = poei_opt_nlp_terms(nlp, &nterms);
+        check_true(added == 3 && term[t].rows == before + 3, "%s: 3 rows added (%d)",
+                   term[t].ops->name, added);
+    }
+    return nlp;
+}
+
 /* The exact cost gradient and constraint Jacobian against central
  * differences, the whole and term by term (libpoe/opt/nlp.h): each cost
  * term's gradient against differences of its cost alone, each row term's
  * Jacobian block (its rows); and the row order. */
-static void check_derivatives(const char *name, const poe_opt_problem *pb)
+static void check_derivatives(const char *name, const poe_opt_problem *pb, int refined)
 {
     poe_status st;
     const char *why;
@@ -135,7 +169,7 @@ static void check_derivatives(const char *name, const poe_opt_problem *pb)
     int k, t, nterms;
     rng r = {77};
     memset(&p, 0, sizeof p);
-    p.nlp = poe_nlp_create(pb, &st, &why);
+    p.nlp = create_nlp(pb, refined, &st, &why);
     check_true(p.nlp != NULL, "%s: create: %s (%s)", name, why, poe_status_string(st));
     if (!p.nlp)
         return;
@@ -264,11 +298,11 @@ static hessian_diff compare_hessian(int nx, int nh, const int *hr, const int *hc
  * curvature of the velocity, torque and passive rows against central
  * differences of the exact Jacobian's lambda^T J; and the structure
  * against both. */
-static void check_hessian(const char *name, const poe_opt_problem *pb)
+static void check_hessian(const char *name, const poe_opt_problem *pb, int refined)
 {
     poe_status st;
     const char *why;
-    poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
+    poe_nlp *nlp = create_nlp(pb, refined, &st, &why);
     poe_nlp_hessian *h = nlp ? poe_nlp_hessian_create(nlp, 0, &st, &why) : NULL;
     int nx, ng, nnz, nh, nr, k, z, a, b, r, jn, *row, *col, *hr, *hc, *in;
     double *x, *xs, *R, *Rp, *Rm, *JR, *H, *Hv, *fd, *lambda, *Jp, *Jm, *gp, *gm, f, sr = 0;
@@ -484,17 +518,19 @@ static void all_features(void)
     pb.trajectory.rest_start = 0; /* moving at t = 0, two velocities given */
     pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 1;
     pb.trajectory.start_velocity[0] = (poe_real)0.3, pb.trajectory.start_velocity[3] = (poe_real)-0.2;
-    check_derivatives("Puma-like, every feature", &pb);
-    check_hessian("Puma-like, every feature", &pb);
+    check_derivatives("Puma-like, every feature", &pb, 0);
+    check_hessian("Puma-like, every feature", &pb, 0);
+    check_derivatives("Puma-like, every feature, refined", &pb, 1);
+    check_hessian("Puma-like, every feature, refined", &pb, 1);
     pb.trajectory.rest_start = 1, pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 0;
     pb.trajectory.duration_min = pb.trajectory.duration_max = pb.trajectory.duration; /* fixed T, fixed ends */
     pb.trajectory.free_start = pb.trajectory.free_end = 0;
     pb.ncartesian = 0;
     pb.trajectory.degree = 3;
-    check_derivatives("Puma-like, fixed ends and duration", &pb);
-    check_hessian("Puma-like, fixed ends and duration", &pb);
+    check_derivatives("Puma-like, fixed ends and duration", &pb, 0);
+    check_hessian("Puma-like, fixed ends and duration", &pb, 0);
     pb.trajectory.free_end = 1, pb.trajectory.rest_end = 0; /* a moving free end */
-    check_hessian("Puma-like, a free end in motion", &pb);
+    check_hessian("Puma-like, a free end in motion", &pb, 0);
 }
 
 static void check_errors(void)
@@ -572,6 +608,77 @@ static void solve_2r(void)
     check_true(res.violation < 1e-6, "2R: constraint violation %.3g", res.violation);
 }
 
+/* The largest |tau_j| / effort_j - 1 of a 2R solution at 2 kHz, from the
+ * public trajectory and RNEA (not the torque rows' code). */
+static double torque_excess(const poe_model *m, const poe_opt_problem *pb, const poe_real *x)
+{
+    static poe_data d;
+    poe_real P[64 * 2], q[2], qd[2], qdd[2], tau[2];
+    const poe_real T = pb->trajectory.duration;
+    const int N = (int)ceil((double)T * 2000) + 1;
+    poe_trajectory tr;
+    double worst = -1;
+    int k, j;
+    poe_opt_decode(pb, x, P, NULL, NULL);
+    poe_trajectory_init(&tr, pb->trajectory.degree, pb->trajectory.control_points, 2, 0, 0);
+    for (k = 0; k < N; ++k) {
+        poe_trajectory_eval(&tr, P, T, T * (poe_real)k / (poe_real)(N - 1), q, qd, qdd, NULL);
+        poe_rnea(m, &d, q, qd, qdd, tau);
+        for (j = 0; j < 2; ++j)
+            worst = fmax(worst, fabs((double)tau[j]) / (double)m->effort[j] - 1);
+    }
+    return worst;
+}
+
+/* Torque limits from few check times: the refinement adds rows until
+ * they hold on the dense grid; without it they do not. */
+static void solve_refined(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result res, once;
+    poe_opt_dense dense[4];
+    poe_status st;
+    const char *why;
+    poe_real x[64];
+    double excess;
+    int count;
+    planar_chain(2, &m);
+    m.effort[0] = m.effort[1] = 18;
+    poe_opt_problem_defaults(&pb, &m);
+    pb.trajectory.q_end[0] = (poe_real)-1.5;
+    pb.trajectory.q_end[1] = 1;
+    pb.trajectory.duration = (poe_real)1.5;
+    pb.limits.torque = 1;
+    pb.limits.check_points = 6;
+    poe_opt_options_defaults(&o);
+    pb.limits.refine = 0;
+    check_status(poe_opt_solve(&pb, &o, x, &once, &why), POE_OK, "2R, 6 check times");
+    excess = torque_excess(&m, &pb, x);
+    check_true(once.status == 0 && !once.refined && once.refine_passes == 0 && excess > 1e-3,
+               "2R, 6 check times, no refinement: %s, the torques %.3g beyond their limits "
+               "between them (refined %d)", once.status_name, excess, once.refined);
+    pb.limits.refine = 10;
+    check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "2R, refined");
+    excess = torque_excess(&m, &pb, x);
+    printf("2R, torque limits from 6 check times: %d refinement passes, %d rows (12 before), "
+           "%d iterations (%d unrefined); the torques %.3g of their limits beyond them at "
+           "2 kHz\n", res.refine_passes, res.rows, res.iterations, once.iterations, excess);
+    check_true(res.status == 0 && res.refined && res.refine_passes >= 1 && res.rows > 12 &&
+                   excess <= 1e-4,
+               "2R, refined: %s, %d passes, %d rows; the torques hold at 2 kHz to %.3g "
+               "(1e-4)", res.status_name, res.refine_passes, res.rows, excess);
+    check_true(res.cost > once.cost, "2R: the refined optimum costs more (%.9g > %.9g)",
+               res.cost, once.cost);
+    count = poe_opt_dense_violation(&pb, x, 2000, dense, 4, &st);
+    check_true(st == POE_OK && count == 1 && strcmp(dense[0].label, "torque") == 0 &&
+                   fabs(dense[0].violation - fmax(excess, 0)) <= 1e-9 &&
+                   dense[0].tolerance == 1e-4 && dense[0].item == -1,
+               "2R: poe_opt_dense_violation: %d kind, %s %.6g (the independent %.6g)", count,
+               count ? dense[0].label : "", count ? dense[0].violation : 0, fmax(excess, 0));
+}
+
 /* A planar free-floating body: passive x, z and pitch, then two actuated
  * joints about y (a trunk with an arm and a leg). */
 static void floating_body(poe_model *m)
@@ -628,7 +735,7 @@ static void solve_flight(void)
     double worst = 0, scale = 0;
     floating_body(&m);
     flight_problem(&m, &pb);
-    check_derivatives("integrated passive joints", &pb);
+    check_derivatives("integrated passive joints", &pb, 0);
     poe_opt_options_defaults(&o);
     o.hessian = POE_HESSIAN_AUTO;
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve the flight");
@@ -794,7 +901,7 @@ static void solve_camel(void)
     int k, j;
     camel(&m);
     camel_problem(&m, &pb);
-    check_derivatives("closed chain", &pb);
+    check_derivatives("closed chain", &pb, 0);
     {
         poe_status st;
         poe_nlp *nlp = poe_nlp_create(&pb, &st, &why);
@@ -995,5 +1102,6 @@ int main(void)
     solve_camel();
     check_errors();
     solve_2r();
+    solve_refined();
     return check_summary("test_nlp");
 }

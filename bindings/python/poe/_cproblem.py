@@ -117,6 +117,9 @@ class Outcome:
     solve_time: float
     violation: float
     hessian: str
+    rows: int = 0
+    refine_passes: int = 0
+    refined: bool = True
 
 
 class CProblem:
@@ -271,7 +274,26 @@ class CProblem:
                           cost=res.cost, initial_cost=res.initial_cost, effort=res.effort,
                           initial_effort=res.initial_effort, iterations=res.iterations,
                           solve_time=res.solve_time, violation=res.violation,
-                          hessian=name.get(res.hessian, ""))
+                          hessian=name.get(res.hessian, ""), rows=res.rows,
+                          refine_passes=res.refine_passes, refined=bool(res.refined))
+
+    def dense_violation(self, x: Array, rate: float) -> Dict[str, float]:
+        """The largest violation of each limit kind along the motion of x on
+        a grid of `rate` Hz (poe_opt_dense_violation): relative to the
+        limit, or in m or rad for a Cartesian bound; a kind of one entry
+        of several (a [[cartesian]] entry) is named "kind N"."""
+        room = 64
+        out = ffi.new("poe_opt_dense[]", room)
+        st = ffi.new("poe_status *")
+        count = lib.poe_opt_dense_violation(self.pb, ffi.from_buffer(_DOUBLES, x), rate, out,
+                                            room, st)
+        if st[0] != lib.POE_OK:
+            raise_status(st[0], f"{self.source}: the dense check of the limits")
+        table: Dict[str, float] = {}
+        for e in out[0:min(count, room)]:
+            label = ffi.string(e.label).decode()
+            table[label if e.item < 0 else f"{label} {e.item}"] = float(e.violation)
+        return table
 
     def _nlp(self, no_wrench: Optional[bool] = None) -> Any:
         """A poe_nlp of the problem (the caller destroys it); `no_wrench`
