@@ -10,9 +10,11 @@
  * with J the effort of poe/effort.h (drive terms included when enabled) and
  * Phi = 1/2 sum_j terminal_weight_j (q_j(T) - terminal_target_j)^2.
  * Constraints, each optional: joint position limits as bounds on control
- * points (convex hull); velocity and torque limits at check_points times
- * t_k = k T / (K - 1), k = 0..K-1 (velocity rows skip t = 0 and t = T, where
- * qd = 0 by construction); zero torque on passive joints at the same times;
+ * points (convex hull); velocity, acceleration and jerk limits on the
+ * control points of the derivative's B-spline (convex hull, every instant)
+ * or at check_points times t_k = k T / (K - 1), k = 0..K-1 (sampled rows);
+ * torque limits at the check times, refined on a dense grid; zero torque
+ * on passive joints at the check times;
  * Cartesian constraints on a point of a link (and optionally its
  * orientation) at t = 0 or t = T. All derivatives are exact: spline basis,
  * RNEA derivatives, and dtau/dm = RNEA of the payload's unit inertia.
@@ -73,17 +75,30 @@ typedef struct poe_opt_cost {
     poe_real payload;  /* on the payload mass, subtracted [1/kg] */
 } poe_opt_cost;
 
-/* The constraints on joint positions, velocities and torques, from the
- * model's limits. */
+/* The constraints on the joints. Position limits come from the model;
+ * the others are given per joint (poe_opt_model_limits copies the model's
+ * velocity and effort limits), 0 or an infinity for none (a negative or
+ * NaN limit is refused). */
+#define POE_LIMITS_HULL    0 /* derivative limits by the convex hull of the derivative's
+                                control points: linear rows that bound every instant */
+#define POE_LIMITS_SAMPLED 1 /* derivative limits at the check times only */
 typedef struct poe_opt_limits {
-    int position, velocity, torque; /* 1: on */
-    int check_points;               /* K >= 2 check times of the velocity and torque rows */
-    int refine;                     /* passes of dense-grid refinement at most (0: none):
-                                       after a solve, the torques are checked on a grid of
-                                       at least 20 points per knot span, rows are added at
-                                       the violated local maxima and the problem is solved
-                                       again from the solution, until the torques hold
-                                       there to 1e-4 of their limits */
+    int      position;                     /* 1: the model's position limits */
+    poe_real velocity[POE_MAX_JOINTS];     /* |qd_j| [rad/s or m/s] */
+    poe_real acceleration[POE_MAX_JOINTS]; /* |qdd_j| [rad/s^2 or m/s^2] */
+    poe_real jerk[POE_MAX_JOINTS];         /* |d3q_j/dt3| [rad/s^3 or m/s^3] */
+    poe_real torque[POE_MAX_JOINTS];       /* |tau_j| [N m or N], actuated joints */
+    int      method;                       /* POE_LIMITS_HULL (the default) or _SAMPLED: how
+                                              velocity, acceleration and jerk are bounded */
+    int      check_points;                 /* K >= 2 check times t_k = k T / (K - 1) of the
+                                              sampled rows and the torque rows' first */
+    int      refine;                       /* passes of dense-grid refinement at most (0:
+                                              none): after a solve, the torques are checked
+                                              on a grid of at least 20 points per knot span
+                                              and 2000 per second, rows are added at the
+                                              violated local maxima and the problem is solved
+                                              again from the solution, until the torques hold
+                                              there to 1e-4 of their limits */
 } poe_opt_limits;
 
 /* A payload of fixed shape and free mass on one link. */
@@ -211,10 +226,16 @@ typedef struct poe_opt_result {
 
 /* Fills a problem with defaults for model m: cubic, 8 control points, fixed
  * ends at 0, T = 1 s fixed, effort weight 1, w = 1, 8 quadrature points, no
- * terminal cost, position limits on, other limits off, 50 check points, no
+ * terminal cost, position limits on, other limits none (by the hull when
+ * given), 50 check points, 10 refinement passes, no
  * payload (link -1), no drives, no Cartesian constraints, every joint a
  * B-spline (POE_PATH_SPLINES). */
 poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m);
+
+/* Copies model m's velocity limits (velocity) and effort limits (torque)
+ * into pb->limits, an infinite one as none. */
+poe_status poe_opt_model_limits(poe_opt_problem *pb, const poe_model *m, int velocity,
+                                int torque);
 
 /* Options: tol 1e-8, 3000 iterations, 600 s, silent, exact derivatives,
  * the limited-memory Hessian with the automatic history. The low-rank
@@ -299,8 +320,8 @@ poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
  * product at each quadrature node, so to about 1e-8 relative; 2: the same,
  * but Gauss-Newton's at an x where the whole matrix is not positive
  * definite, as poe_opt_solve uses it); the terminal cost Phi exactly;
- * the velocity rows exactly (they are linear in the control points, and
- * bilinear in them and 1/T when the duration is free); the torque and
+ * the sampled and hull derivative rows exactly (they are linear in the
+ * control points; with the duration free, in T as 1/T^r or T^r); the torque and
  * passive rows as the effort's curvature, by forward differences of the
  * exact vector-Jacobian product weighted by their multipliers. Cartesian
  * rows' curvature is left out: with them the matrix is not the Hessian of

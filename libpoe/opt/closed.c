@@ -521,7 +521,7 @@ static poe_status check(const poe_opt_problem *pb, const char **why)
     arm a, b;
     ptf cut;
     if (t->duration_min < t->duration_max || t->free_start || t->free_end ||
-        pb->payload.link >= 0 || pb->drives.enabled || pb->limits.velocity || pb->limits.torque ||
+        pb->payload.link >= 0 || pb->drives.enabled || poei_opt_has_limits(pb) ||
         pb->ncartesian || !t->rest_start || !t->rest_end)
         return poei_opt_refuse(why, "a closed chain supports a fixed duration and the effort "
                                     "only (no free ends or duration, payload, drives, limits "

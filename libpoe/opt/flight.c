@@ -421,11 +421,11 @@ static poe_status check(const poe_opt_problem *pb, const char **why)
 {
     const poe_opt_trajectory *t = &pb->trajectory;
     if (t->duration_min < t->duration_max || t->free_start || pb->payload.link >= 0 ||
-        pb->drives.enabled || pb->limits.velocity || pb->limits.torque || pb->ncartesian ||
+        pb->drives.enabled || poei_opt_has_limits(pb) || pb->ncartesian ||
         pb->integrated.steps < 0)
         return poei_opt_refuse(why, "integrated passive joints need a fixed duration and start, "
-                                    "and no payload, drives, velocity or torque limits or "
-                                    "Cartesian constraints", POE_ERR_ARGUMENT);
+                                    "and no payload, drives, velocity, acceleration, jerk or "
+                                    "torque limits or Cartesian constraints", POE_ERR_ARGUMENT);
     return poei_opt_check_joints(pb, why);
 }
 

@@ -253,11 +253,28 @@ typedef struct opt_path_ops {
 extern const opt_path_ops poei_opt_path_splines, poei_opt_path_integrated,
     poei_opt_path_closed_chain;
 extern const opt_term_ops poei_opt_effort, poei_opt_terminal, poei_opt_payload,
-    poei_opt_duration, poei_opt_joint_limits, poei_opt_velocity_rows, poei_opt_torque_rows,
-    poei_opt_passive_rows, poei_opt_cartesian_rows;
+    poei_opt_duration, poei_opt_joint_limits, poei_opt_velocity_rows, poei_opt_acceleration_rows,
+    poei_opt_jerk_rows, poei_opt_hull_velocity, poei_opt_hull_acceleration, poei_opt_hull_jerk,
+    poei_opt_torque_rows, poei_opt_passive_rows, poei_opt_cartesian_rows;
 
 /* The path of problem pb. */
 const opt_path_ops *poei_opt_path_of(const poe_opt_problem *pb);
+
+/* A limit of poe_opt_limits that bounds (> 0 and finite); one of limit[0 ..
+ * n - 1]; any velocity, acceleration, jerk or torque limit of pb
+ * (problem.c). */
+int poei_opt_limited(poe_real limit);
+int poei_opt_any_limit(const poe_real *limit, int n);
+int poei_opt_has_limits(const poe_opt_problem *pb);
+/* The limits of derivative order 1, 2, 3: velocity, acceleration, jerk. */
+const poe_real *poei_opt_derivative_limits(const poe_opt_problem *pb, int order);
+
+/* The dense check of the derivative limits of order r (refine.c): |q_j^(r)|
+ * against its limit on the count times s, each joint that is a B-spline
+ * with a limit tracked (relative to the limit), into out (labelled
+ * "velocity", "acceleration" or "jerk"; it does not refine). */
+poe_status poei_opt_derivative_dense(const opt_view *v, int order, const poe_real *s, int count,
+                                     opt_dense *out);
 
 /* The checks of every joint's ends, weights and boundary velocities
  * (problem.c), for the paths whose joints have them. */

@@ -63,6 +63,9 @@ static poe_status check_shape(const poe_opt_problem *pb, const char **why)
         return poei_opt_refuse(why, "quadrature_points out of range", POE_ERR_SIZE);
     if (pb->limits.check_points < 2 || pb->limits.check_points > 100000)
         return poei_opt_refuse(why, "check_points must be at least 2", POE_ERR_SIZE);
+    if (pb->limits.method != POE_LIMITS_HULL && pb->limits.method != POE_LIMITS_SAMPLED)
+        return poei_opt_refuse(why, "limits.method is not POE_LIMITS_HULL or _SAMPLED",
+                               POE_ERR_ARGUMENT);
     if (pb->limits.refine < 0 || pb->limits.refine > 1000)
         return poei_opt_refuse(why, "limits.refine (passes) must be within 0 .. 1000",
                                POE_ERR_ARGUMENT);
@@ -127,6 +130,61 @@ static poe_status check_payload(const poe_opt_problem *pb, const char **why)
     return POE_OK;
 }
 
+int poei_opt_limited(poe_real limit)
+{
+    return limit > 0 && isfinite(limit);
+}
+
+int poei_opt_any_limit(const poe_real *limit, int n)
+{
+    int j;
+    for (j = 0; j < n; ++j)
+        if (poei_opt_limited(limit[j]))
+            return 1;
+    return 0;
+}
+
+int poei_opt_has_limits(const poe_opt_problem *pb)
+{
+    const poe_opt_limits *l = &pb->limits;
+    const int n = pb->model->n;
+    return poei_opt_any_limit(l->velocity, n) || poei_opt_any_limit(l->acceleration, n) ||
+           poei_opt_any_limit(l->jerk, n) || poei_opt_any_limit(l->torque, n);
+}
+
+const poe_real *poei_opt_derivative_limits(const poe_opt_problem *pb, int order)
+{
+    return order == 1 ? pb->limits.velocity
+                      : (order == 2 ? pb->limits.acceleration : pb->limits.jerk);
+}
+
+/* Every limit 0, positive or infinite. */
+static poe_status check_limits(const poe_opt_problem *pb, const char **why)
+{
+    const poe_opt_limits *l = &pb->limits;
+    int j;
+    for (j = 0; j < pb->model->n; ++j)
+        if (!(l->velocity[j] >= 0) || !(l->acceleration[j] >= 0) || !(l->jerk[j] >= 0) ||
+            !(l->torque[j] >= 0))
+            return poei_opt_refuse(why, "a velocity, acceleration, jerk or torque limit is "
+                                        "negative or NaN (0 or an infinity: none)",
+                                   POE_ERR_LIMITS);
+    return POE_OK;
+}
+
+poe_status poe_opt_model_limits(poe_opt_problem *pb, const poe_model *m, int velocity,
+                                int torque)
+{
+    int j;
+    if (!pb || !m)
+        return POE_ERR_NULL;
+    for (j = 0; j < m->n; ++j) {
+        pb->limits.velocity[j] = velocity && isfinite(m->velocity[j]) ? m->velocity[j] : 0;
+        pb->limits.torque[j] = torque && isfinite(m->effort[j]) ? m->effort[j] : 0;
+    }
+    return POE_OK;
+}
+
 static poe_status check_cartesian(const poe_opt_problem *pb, const char **why)
 {
     int c;
@@ -164,7 +222,8 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
                                     "_CLOSED_CHAIN", POE_ERR_ARGUMENT);
     if ((st = check_shape(pb, why)) != POE_OK ||
         (st = poei_opt_path_of(pb)->check(pb, why)) != POE_OK ||
-        (st = check_payload(pb, why)) != POE_OK || (st = check_cartesian(pb, why)) != POE_OK)
+        (st = check_payload(pb, why)) != POE_OK || (st = check_cartesian(pb, why)) != POE_OK ||
+        (st = check_limits(pb, why)) != POE_OK)
         return st;
     return POE_OK;
 }

@@ -88,6 +88,39 @@ poe_status poei_opt_refine_grid(const poe_nlp *nlp, poe_real **s, int *count)
     return POE_OK;
 }
 
+poe_status poei_opt_derivative_dense(const opt_view *v, int order, const poe_real *s, int count,
+                                     opt_dense *out)
+{
+    static const char *const label[] = {"velocity", "acceleration", "jerk"};
+    const poe_real *L = poei_opt_derivative_limits(v->pb, order);
+    const int n = v->tr->n, p = v->tr->basis.degree;
+    const double Tr = pow((double)v->T, order);
+    poe_real B[4 * (POE_MAX_DEGREE + 1)];
+    opt_peaks peak[POE_MAX_JOINTS];
+    poe_status st;
+    int i, j, r, first;
+    out->label = label[order - 1];
+    out->item = -1;
+    out->tolerance = 0;
+    memset(peak, 0, sizeof peak);
+    for (i = 0; i < count; ++i) {
+        if ((st = poe_bspline_basis(&v->tr->basis, s[i], order, &first, B)) != POE_OK)
+            return st;
+        for (j = 0; j < n; ++j) {
+            double d = 0;
+            if (!v->spline[j] || !poei_opt_limited(L[j]))
+                continue;
+            for (r = 0; r <= p; ++r)
+                d += (double)(B[order * (p + 1) + r] * v->P[(first + r) * n + j]);
+            poei_opt_peaks_feed(&peak[j], s[i], fabs(d / Tr) / (double)L[j] - 1, j, out);
+        }
+    }
+    for (j = 0; j < n; ++j)
+        if (v->spline[j] && poei_opt_limited(L[j]))
+            poei_opt_peaks_end(&peak[j], j, out);
+    return POE_OK;
+}
+
 void poei_opt_checks_free(opt_checks *c)
 {
     free(c->entry);

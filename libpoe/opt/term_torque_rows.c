@@ -1,24 +1,28 @@
-/* Torque limits at the check times: -effort_j <= tau_j(t_k) <= effort_j
- * for every actuated joint with a finite effort limit in the model
- * (limits.torque), refined on a dense grid (nlp.h, opt_dense: rows added
- * where a torque exceeds its limit between them by more than 1e-4 of it).
- * The rows' machinery is torque_rows.c's. */
-#include <math.h>
+/* Torque limits at the check times: -L_j <= tau_j(t_k) <= L_j for every
+ * actuated joint with a torque limit L_j (limits.torque), refined on a
+ * dense grid (nlp.h, opt_dense: rows added where a torque exceeds its
+ * limit between them by more than 1e-4 of it). The rows' machinery is
+ * torque_rows.c's. */
 #include "torque_rows.h"
-
-static int applies(const poe_opt_problem *pb)
-{
-    return pb->limits.torque;
-}
 
 static int limited(const poe_opt_problem *pb, int j, double *lo, double *hi)
 {
-    const poe_model *m = pb->model;
-    if (m->passive[j] || !isfinite(m->effort[j]))
+    const poe_real L = pb->limits.torque[j];
+    if (pb->model->passive[j] || !poei_opt_limited(L))
         return 0;
-    *lo = -m->effort[j];
-    *hi = m->effort[j];
+    *lo = -L;
+    *hi = L;
     return 1;
+}
+
+static int applies(const poe_opt_problem *pb)
+{
+    double lo, hi;
+    int j;
+    for (j = 0; j < pb->model->n; ++j)
+        if (limited(pb, j, &lo, &hi))
+            return 1;
+    return 0;
 }
 
 static poe_status create(opt_build *b, void **self, const char **why)

@@ -494,7 +494,10 @@ static void all_features(void)
     rng_fill(&r, pb.trajectory.q_end, m.n, 1.0);
     pb.trajectory.duration = (poe_real)1.5, pb.trajectory.duration_min = (poe_real)0.5, pb.trajectory.duration_max = 5;
     pb.cost.terminal_weight[2] = 10, pb.cost.terminal_target[2] = 1;
-    pb.limits.velocity = pb.limits.torque = 1;
+    poe_opt_model_limits(&pb, &m, 1, 1);
+    for (j = 0; j < m.n; ++j)
+        pb.limits.acceleration[j] = 20, pb.limits.jerk[j] = 300;
+    pb.limits.jerk[1] = 0; /* none on joint 1 */
     pb.limits.check_points = 12;
     pb.payload.link = 5;
     {
@@ -522,6 +525,10 @@ static void all_features(void)
     check_hessian("Puma-like, every feature", &pb, 0);
     check_derivatives("Puma-like, every feature, refined", &pb, 1);
     check_hessian("Puma-like, every feature, refined", &pb, 1);
+    pb.limits.method = POE_LIMITS_SAMPLED;
+    check_derivatives("Puma-like, every feature, sampled limits", &pb, 0);
+    check_hessian("Puma-like, every feature, sampled limits", &pb, 0);
+    pb.limits.method = POE_LIMITS_HULL;
     pb.trajectory.rest_start = 1, pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 0;
     pb.trajectory.duration_min = pb.trajectory.duration_max = pb.trajectory.duration; /* fixed T, fixed ends */
     pb.trajectory.free_start = pb.trajectory.free_end = 0;
@@ -565,6 +572,18 @@ static void check_errors(void)
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "Cartesian with no axes");
     pb.trajectory.free_start = 0;
     pb.ncartesian = 0;
+    pb.limits.velocity[1] = -1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_LIMITS, "a negative velocity limit");
+    check_true(why && strstr(why, "negative") != NULL, "message names it: %s", why);
+    pb.limits.velocity[1] = (poe_real)NAN;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_LIMITS, "a NaN velocity limit");
+    pb.limits.velocity[1] = (poe_real)INFINITY; /* none */
+    check_status(poe_opt_check(&pb, &why), POE_OK, "an infinite velocity limit: none");
+    pb.limits.method = 7;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "limits.method 7");
+    pb.limits.method = POE_LIMITS_HULL, pb.limits.refine = -1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "limits.refine -1");
+    pb.limits.refine = 10;
     m.G[0].m = -1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_INERTIA, "bad model");
 }
@@ -588,7 +607,7 @@ static void solve_2r(void)
     pb.trajectory.q_end[0] = (poe_real)-1.5;
     pb.trajectory.q_end[1] = 1;
     pb.trajectory.duration = (poe_real)1.5;
-    pb.limits.velocity = pb.limits.torque = 1;
+    poe_opt_model_limits(&pb, &m, 1, 1);
     poe_opt_options_defaults(&o);
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve 2R");
     check_true(res.status == 0, "2R: Ipopt status %s", res.status_name);
@@ -608,26 +627,81 @@ static void solve_2r(void)
     check_true(res.violation < 1e-6, "2R: constraint violation %.3g", res.violation);
 }
 
-/* The largest |tau_j| / effort_j - 1 of a 2R solution at 2 kHz, from the
- * public trajectory and RNEA (not the torque rows' code). */
-static double torque_excess(const poe_model *m, const poe_opt_problem *pb, const poe_real *x)
+/* The largest |qd_j| / L_j - 1 and |tau_j| / L_j - 1 of a 2R solution at
+ * 2 kHz (the limits of pb), from the public trajectory and RNEA (not the
+ * rows' code). */
+static void excess_2k(const poe_model *m, const poe_opt_problem *pb, const poe_real *x,
+                      double *velocity, double *torque)
 {
     static poe_data d;
     poe_real P[64 * 2], q[2], qd[2], qdd[2], tau[2];
     const poe_real T = pb->trajectory.duration;
     const int N = (int)ceil((double)T * 2000) + 1;
     poe_trajectory tr;
-    double worst = -1;
     int k, j;
+    *velocity = *torque = -1;
     poe_opt_decode(pb, x, P, NULL, NULL);
     poe_trajectory_init(&tr, pb->trajectory.degree, pb->trajectory.control_points, 2, 0, 0);
     for (k = 0; k < N; ++k) {
         poe_trajectory_eval(&tr, P, T, T * (poe_real)k / (poe_real)(N - 1), q, qd, qdd, NULL);
         poe_rnea(m, &d, q, qd, qdd, tau);
-        for (j = 0; j < 2; ++j)
-            worst = fmax(worst, fabs((double)tau[j]) / (double)m->effort[j] - 1);
+        for (j = 0; j < 2; ++j) {
+            if (pb->limits.velocity[j] > 0)
+                *velocity = fmax(*velocity, fabs((double)qd[j]) / (double)pb->limits.velocity[j] - 1);
+            if (pb->limits.torque[j] > 0)
+                *torque = fmax(*torque, fabs((double)tau[j]) / (double)pb->limits.torque[j] - 1);
+        }
     }
-    return worst;
+}
+
+static double torque_excess(const poe_model *m, const poe_opt_problem *pb, const poe_real *x)
+{
+    double velocity, torque;
+    excess_2k(m, pb, x, &velocity, &torque);
+    return torque;
+}
+
+/* Velocity limits by the hull hold at every instant (to Ipopt's tolerance,
+ * 1e-8 of the limit); sampled at the check
+ * times they are exceeded between them, for a lower cost. */
+static void solve_hull(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result hull, sampled;
+    poe_opt_dense dense[2];
+    poe_status st;
+    const char *why;
+    poe_real x[64];
+    double vh, vs, torque;
+    int count;
+    planar_chain(2, &m);
+    poe_opt_problem_defaults(&pb, &m);
+    pb.trajectory.q_end[0] = (poe_real)-1.5;
+    pb.trajectory.q_end[1] = 1;
+    pb.trajectory.duration = (poe_real)1.5;
+    pb.limits.velocity[0] = pb.limits.velocity[1] = (poe_real)1.6;
+    pb.limits.check_points = 10;
+    poe_opt_options_defaults(&o);
+    pb.limits.method = POE_LIMITS_SAMPLED;
+    check_status(poe_opt_solve(&pb, &o, x, &sampled, &why), POE_OK, "2R, sampled velocity");
+    excess_2k(&m, &pb, x, &vs, &torque);
+    pb.limits.method = POE_LIMITS_HULL;
+    check_status(poe_opt_solve(&pb, &o, x, &hull, &why), POE_OK, "2R, hull velocity");
+    excess_2k(&m, &pb, x, &vh, &torque);
+    printf("2R, velocity limits 1.6 rad/s: sampled at 10 times, %d rows, cost %.6g, %.3g "
+           "beyond at 2 kHz; hull, %d rows, cost %.6g, %.3g\n", sampled.rows, sampled.cost, vs,
+           hull.rows, hull.cost, vh);
+    check_true(sampled.status == 0 && hull.status == 0 && vs > 1e-3 && vh <= 1e-7 &&
+                   hull.cost >= sampled.cost,
+               "2R: sampled velocity limits exceeded between the check times (%.3g), the "
+               "hull's not (%.3g), at a higher cost (%.9g >= %.9g)", vs, vh, hull.cost,
+               sampled.cost);
+    count = poe_opt_dense_violation(&pb, x, 2000, dense, 2, &st);
+    check_true(st == POE_OK && count == 1 && strcmp(dense[0].label, "velocity") == 0 &&
+                   dense[0].violation <= 1e-7,
+               "2R, hull: dense_violation %s %.3g", count ? dense[0].label : "", count ? dense[0].violation : -1);
 }
 
 /* Torque limits from few check times: the refinement adds rows until
@@ -650,7 +724,7 @@ static void solve_refined(void)
     pb.trajectory.q_end[0] = (poe_real)-1.5;
     pb.trajectory.q_end[1] = 1;
     pb.trajectory.duration = (poe_real)1.5;
-    pb.limits.torque = 1;
+    poe_opt_model_limits(&pb, &m, 0, 1);
     pb.limits.check_points = 6;
     poe_opt_options_defaults(&o);
     pb.limits.refine = 0;
@@ -766,9 +840,9 @@ static void solve_flight(void)
     o.hessian = 7;
     check_status(poe_opt_solve(&pb, &o, x2, &res, &why), POE_ERR_ARGUMENT,
                  "options.hessian out of range");
-    pb.limits.velocity = 1;
+    pb.limits.velocity[0] = 2;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "flight with velocity limits");
-    pb.limits.velocity = 0;
+    pb.limits.velocity[0] = 0;
     pb.payload.link = 4;
     pb.payload.unit.m = 1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "flight with a payload");
@@ -874,7 +948,7 @@ static void camel_errors(const poe_model *m, const poe_opt_problem *good)
     pb = *good, pb.closed.start[2] = (poe_real)NAN;
     nlp = poe_nlp_create(&pb, &st, &why);
     check_true(!nlp && st == POE_ERR_NONFINITE, "camel: NaN pose rejected");
-    pb = *good, pb.limits.velocity = 1;
+    pb = *good, pb.limits.velocity[0] = 2;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "camel with velocity rows");
     pb = *good, pb.closed.goal[1] = 3; /* out of both arms' reach */
     poe_opt_options_defaults(&o);
@@ -1019,7 +1093,7 @@ static void solve_hessians(void)
     poe_opt_problem_defaults(&pb, &m);
     pb.trajectory.q_end[0] = -1, pb.trajectory.q_end[1] = (poe_real)0.8, pb.trajectory.q_end[2] = (poe_real)0.5;
     pb.trajectory.duration = (poe_real)1.5, pb.trajectory.duration_min = (poe_real)0.5, pb.trajectory.duration_max = 4;
-    pb.limits.velocity = 1;
+    poe_opt_model_limits(&pb, &m, 1, 0);
     pb.limits.check_points = 20;
     {
         const poe_real Ic[6] = {(poe_real)0.001, 0, 0, (poe_real)0.001, 0, (poe_real)0.001};
@@ -1056,9 +1130,8 @@ static void solve_hessians(void)
                    names[h], res[h].cost, dx, res[1].cost);
     }
     /* torque limits that hold at the optimum: Newton's has their curvature */
-    pb.limits.torque = 1;
     for (k = 0; k < 3; ++k)
-        m.effort[k] = 60;
+        pb.limits.torque[k] = 60;
     for (h = 0; h < 2; ++h) {
         o.hessian = h;
         check_status(poe_opt_solve(&pb, &o, x[h], &res[h], &why), POE_OK, names[h]);
@@ -1103,5 +1176,6 @@ int main(void)
     check_errors();
     solve_2r();
     solve_refined();
+    solve_hull();
     return check_summary("test_nlp");
 }

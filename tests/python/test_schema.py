@@ -50,11 +50,13 @@ def test_a_file_without_keys_gets_the_c_defaults(tmp_path: Path) -> None:
                   "trajectory.free_end", "trajectory.rest_start", "trajectory.rest_end",
                   "trajectory.duration", "trajectory.duration_min", "trajectory.duration_max",
                   "cost.effort", "cost.quadrature_points", "cost.passive", "path",
-                  "integrated.steps", "limits.position", "limits.velocity", "limits.torque",
+                  "integrated.steps", "limits.position", "limits.method", "limits.refine",
                   "limits.check_points", "payload.link", "cost.payload", "drives.enabled",
                   "drives.coulomb_speed", "ncartesian"):
         assert get(pb, field) == get(want, field), field
-    for field in ("cost.weights", "cost.terminal_weight", "drives.armature", "drives.viscous",
+    for field in ("cost.weights", "cost.terminal_weight", "limits.velocity",
+                  "limits.acceleration", "limits.jerk", "limits.torque", "drives.armature",
+                  "drives.viscous",
                   "drives.coulomb", "trajectory.locked", "trajectory.start_velocity_set",
                   "trajectory.end_velocity_set"):
         assert list(get(pb, field))[:n] == list(get(want, field))[:n], field
@@ -77,7 +79,11 @@ def test_hessian_names_are_the_c_constants() -> None:
 def test_types_of_keys() -> None:
     joints = ("j1", "j2")
     assert _schema.type_error("solver.hessian", 3, joints, True) == "3, expected a string"
-    assert _schema.type_error("limits.torque", 1, joints, True) == "1, expected true or false"
+    assert _schema.type_error("limits.position", 1, joints, True) == "1, expected true or false"
+    assert _schema.type_error("limits.torque", True, joints, True) is None
+    assert _schema.type_error("limits.torque.j1", 40.0, joints, True) is None
+    assert _schema.type_error("limits.torque", "on", joints, True) == \
+        "'on', expected a finite number"
     assert _schema.type_error("trajectory.degree", 3.0, joints, True) == \
         "3.0, expected an integer"
     assert _schema.type_error("start.q", [0, 1], joints, True).endswith("e.g. start.q.j1)")

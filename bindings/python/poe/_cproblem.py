@@ -17,7 +17,7 @@ from ._geometry import store_transform
 from ._model import Model
 from ._poe_cffi import ffi, lib
 
-__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "CProblem", "Outcome", "defaults",
+__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "LIMIT_METHODS", "MAX_CARTESIAN", "CProblem", "Outcome", "defaults",
            "mark_passive", "passive", "require"]
 
 Array = NDArray[np.float64]
@@ -29,6 +29,11 @@ MAX_CARTESIAN = lib.POE_MAX_CARTESIAN if HAVE_OPTIMIZER else 0
 HESSIANS: Dict[str, int] = dict(sorted(
     ((name[len("POE_HESSIAN_"):].lower().replace("_", "-"), getattr(lib, name))
      for name in dir(lib) if name.startswith("POE_HESSIAN_")), key=lambda item: item[1]))
+
+
+#: [limits] method: the names of POE_LIMITS_HULL and POE_LIMITS_SAMPLED, by value.
+LIMIT_METHODS: Dict[int, str] = {lib.POE_LIMITS_HULL: "hull", lib.POE_LIMITS_SAMPLED: "sampled"} \
+    if HAVE_OPTIMIZER else {}
 
 
 def require() -> None:
@@ -66,9 +71,9 @@ def defaults() -> Dict[Tuple[str, str], Any]:
         ("cost", "payload"): float(pb.cost.payload),
         ("cost", "passive"): float(pb.cost.passive),
         ("limits", "position"): bool(pb.limits.position),
-        ("limits", "velocity"): bool(pb.limits.velocity),
-        ("limits", "torque"): bool(pb.limits.torque),
+        ("limits", "method"): LIMIT_METHODS[pb.limits.method],
         ("limits", "check_points"): pb.limits.check_points,
+        ("limits", "refine"): pb.limits.refine > 0,
         ("payload", "mass"): float(pb.payload.mass),
         ("drives", "armature"): float(pb.drives.armature[0]),
         ("drives", "viscous"): float(pb.drives.viscous[0]),
@@ -136,8 +141,7 @@ class CProblem:
         _check(lib.poe_opt_problem_defaults(pb, model._m), "poe_opt_problem_defaults")
         self._trajectory(s)
         self._cost(s)
-        pb.limits.position, pb.limits.velocity = int(s.position_limits), int(s.velocity_limits)
-        pb.limits.torque, pb.limits.check_points = int(s.torque_limits), s.check_points
+        self._limits(s)
         if s.payload is not None:
             self._payload(s.payload)
         pb.cost.payload = s.payload_weight
@@ -185,6 +189,16 @@ class CProblem:
                 given[j], value[j] = 1, v
         tr.duration, tr.duration_min, tr.duration_max = s.duration, s.duration_min, \
             s.duration_max
+
+    def _limits(self, s: Any) -> None:
+        lim = self.pb.limits
+        lim.position, lim.check_points = int(s.position_limits), s.check_points
+        lim.method = {name: code for code, name in LIMIT_METHODS.items()}[s.limit_method]
+        if not s.refine:  # else the C default's passes
+            lim.refine = 0
+        for j in range(self.model.nq):
+            lim.velocity[j], lim.acceleration[j] = s.velocity_limit[j], s.acceleration_limit[j]
+            lim.jerk[j], lim.torque[j] = s.jerk_limit[j], s.torque_limit[j]
 
     def _cost(self, s: Any) -> None:
         pb = self.pb

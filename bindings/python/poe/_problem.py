@@ -20,6 +20,8 @@ __all__ = ["Problem", "ProblemError"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 Progress = Callable[[int, float, float], Optional[bool]]
+#: The grid of Result.dense_violation [Hz].
+DENSE_RATE = 2000.0
 
 
 class Problem:
@@ -101,7 +103,9 @@ class Problem:
                       status_code=out.status_code, iterations=out.iterations,
                       solve_time=out.solve_time, violation=out.violation,
                       history=np.array(history).reshape(-1, 3), problem=self.source,
-                      wrench=s["wrench"], hessian=out.hessian)
+                      wrench=s["wrench"], hessian=out.hessian,
+                      dense_violation=self.c.dense_violation(x, DENSE_RATE), rows=out.rows,
+                      refine_passes=out.refine_passes, refined=out.refined)
 
     def initial_effort(self, internal_wrench: Optional[str] = None) -> float:
         """The effort J of the initial guess (without solving). For a closed

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from typing import Tuple, Union
+from typing import Dict, Mapping, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -31,6 +31,14 @@ class Result:
     solve_time [s], violation (max constraint violation); history: the
     (iteration, cost, violation) of every iteration; hessian: the one Ipopt
     used, "newton", "gauss-newton" or "limited-memory" ([solver] hessian).
+
+    How well the limits hold: dense_violation, by limit kind ("velocity",
+    "acceleration", "jerk", "torque", "cartesian N" for [[cartesian]] entry N),
+    the largest violation over a 2 kHz grid of the motion (relative to the
+    limit; m or rad for a Cartesian bound; 0: within it); rows, the
+    constraint rows of the last NLP solved; refine_passes, the solves the
+    dense-grid refinement added; refined, False when its pass limit came
+    before the torques held on its grid to 1e-4 of their limits.
 
     With a [closed_chain], control_points (m, 3) and spline() are the
     object's path (x, z, angle about y), and wrench (N, 3) is the internal
@@ -60,6 +68,10 @@ class Result:
     problem: str = ""
     wrench: Array = field(default_factory=lambda: np.zeros((0, 3)))
     hessian: str = ""
+    dense_violation: Dict[str, float] = field(default_factory=dict)
+    rows: int = 0
+    refine_passes: int = 0
+    refined: bool = True
 
     @property
     def success(self) -> bool:
@@ -81,7 +93,8 @@ class Result:
                  status_code=self.status_code, iterations=self.iterations,
                  solve_time=self.solve_time, violation=self.violation, history=self.history,
                  problem=self.problem, wrench=self.wrench,
-                 hessian=self.hessian)
+                 hessian=self.hessian, dense_violation=_table(self.dense_violation),
+                 rows=self.rows, refine_passes=self.refine_passes, refined=self.refined)
 
     @classmethod
     def load(cls, path: PathLike) -> "Result":
@@ -100,4 +113,15 @@ class Result:
                    violation=scalar("violation", float), history=get["history"],
                    problem=scalar("problem", str),
                    wrench=get.get("wrench", np.zeros((0, 3))),
-                   hessian=scalar("hessian", str) if "hessian" in get else "")
+                   hessian=scalar("hessian", str) if "hessian" in get else "",
+                   dense_violation={str(k): float(v) for k, v in
+                                    get.get("dense_violation", _table({}))},
+                   rows=scalar("rows", int) if "rows" in get else 0,
+                   refine_passes=scalar("refine_passes", int) if "refine_passes" in get else 0,
+                   refined=scalar("refined", bool) if "refined" in get else True)
+
+
+def _table(violations: Mapping[str, float]) -> np.ndarray:
+    """dense_violation as the .npz holds it: a structured array of (kind,
+    violation)."""
+    return np.array(list(violations.items()), dtype=[("kind", "U32"), ("violation", "f8")])

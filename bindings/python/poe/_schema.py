@@ -36,6 +36,7 @@ BOOLEAN = "boolean"
 STRING = "string"          # a name, a link or one of `choices`
 FILE = "file"              # a path, relative to the problem file
 JOINTS = "per-joint"       # a list in joint order, a table by joint name, or one number
+LIMITS = "limits"          # true (the URDF's), false, or per joint as JOINTS
 NAMES = "joint names"      # a list of joint names
 NUMBERS = "numbers"        # a list of `size` numbers
 ROWS = "rows"              # a list of lists of numbers (control points)
@@ -59,7 +60,7 @@ class Key:
 
     @property
     def per_joint(self) -> bool:
-        return self.kind == JOINTS
+        return self.kind in (JOINTS, LIMITS)
 
     @property
     def path(self) -> str:
@@ -109,9 +110,16 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("cost", "payload", NUMBER, c=True),
     Key("cost", "passive", NUMBER, c=True),
     Key("limits", "position", BOOLEAN, c=True),
-    Key("limits", "velocity", BOOLEAN, c=True),
-    Key("limits", "torque", BOOLEAN, c=True),
+    Key("limits", "velocity", LIMITS, fallback=False),
+    Key("limits", "acceleration", LIMITS, fallback=False),  # no URDF source: true is refused
+    Key("limits", "jerk", LIMITS, fallback=False),
+    Key("limits", "torque", LIMITS, fallback=False),
+    Key("limits", "velocity_scale", NUMBER, fallback=1.0),
+    Key("limits", "acceleration_scale", NUMBER, fallback=1.0),
+    Key("limits", "torque_scale", NUMBER, fallback=1.0),
+    Key("limits", "method", STRING, choices=("hull", "sampled"), c=True),
     Key("limits", "check_points", INTEGER, c=True),
+    Key("limits", "refine", BOOLEAN, c=True),
     Key("payload", "link", STRING),
     Key("payload", "mass", NUMBER, c=True),
     Key("payload", "bounds", NUMBERS, size=2),  # default: [mass, mass], a fixed mass
@@ -349,6 +357,8 @@ def type_error(path: str, value: Any, joints: Sequence[str], scalar: bool) -> Op
         ok, what = isinstance(value, bool), "true or false"
     elif k.kind == INTEGER:
         ok, what = isinstance(value, int) and not isinstance(value, bool), "an integer"
+    elif k.kind == LIMITS and isinstance(value, bool):
+        ok, what = True, ""
     elif scalar:
         ok = isinstance(value, (int, float)) and not isinstance(value, bool) and \
             math.isfinite(value)

@@ -14,7 +14,7 @@ from . import _blend, _cproblem
 from ._errors import ProblemError
 from ._geometry import rpy_matrix, transform_matrix
 from ._model import Model
-from ._schema import default, key, value
+from ._schema import TABLES, default, key, value
 
 __all__ = ["Settings", "read"]
 
@@ -128,9 +128,13 @@ class Settings:
     terminal_target: Array
     quadrature_points: int
     position_limits: bool
-    velocity_limits: bool
-    torque_limits: bool
+    velocity_limit: Array      # per joint, 0: none ([limits], scaled)
+    acceleration_limit: Array
+    jerk_limit: Array
+    torque_limit: Array
+    limit_method: str
     check_points: int
+    refine: bool
     options: Options
     payload: Optional[Payload] = None
     payload_weight: float = 0.0
@@ -186,6 +190,33 @@ class _Reader:
     def per_joint(self, table: str, name: str) -> Array:
         """A per-joint key, its default where not given."""
         return self.joints(table, name, self.get(table, name), default(table, name))
+
+    def limit(self, name: str, urdf: Optional[Array]) -> Array:
+        """A [limits] key: true (the URDF's `urdf`), false, or per joint (a
+        list, a table by joint name, one number), times its scale where it
+        has one; 0 for none (an infinite limit, a joint the table leaves out)."""
+        v, n = self.get("limits", name), self.model.nq
+        if v is True and urdf is None:
+            raise ProblemError(f"{self.where('limits', name)}: the URDF has no {name} limits; "
+                               "give them per joint [rad/s^k or m/s^k] or false")
+        if isinstance(v, bool):
+            out = np.array(urdf, dtype=float) if v else np.zeros(n)
+        else:
+            out = self.joints("limits", name, v, math.inf)
+            bad = [j for j in range(n) if not out[j] > 0]
+            if bad:
+                raise ProblemError(f"{self.where('limits', name)}: {out[bad[0]]:g} for joint "
+                                   f"'{self.model.joint_names[bad[0]]}': a limit must be "
+                                   "positive (for none, leave the joint out of a table by joint name)")
+        out[~np.isfinite(out)] = 0.0
+        scale = f"{name}_scale"
+        if scale in TABLES["limits"]:
+            factor = self.number("limits", scale, self.get("limits", scale))
+            if not factor > 0:
+                raise ProblemError(f"{self.where('limits', scale)}: {factor:g}, a scale must be "
+                                   "positive")
+            out *= factor
+        return out
 
     def names(self, table: str, name: str, v: Any) -> List[int]:
         joints = self.model.joint_names
@@ -282,9 +313,13 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
                                  list(q_end) if target is None else target, 0.0),
         quadrature_points=int(r.get("solver", "quadrature_points")),
         position_limits=bool(r.get("limits", "position")),
-        velocity_limits=bool(r.get("limits", "velocity")),
-        torque_limits=bool(r.get("limits", "torque")),
-        check_points=int(r.get("limits", "check_points")), options=options)
+        velocity_limit=r.limit("velocity", model.velocity_limit),
+        acceleration_limit=r.limit("acceleration", None),
+        jerk_limit=r.limit("jerk", None),
+        torque_limit=r.limit("torque", model.effort_limit),
+        limit_method=r.choice("limits", "method", r.get("limits", "method")),
+        check_points=int(r.get("limits", "check_points")),
+        refine=bool(r.get("limits", "refine")), options=options)
     if spec.get("payload") is not None:
         s.payload = _payload(r, spec["payload"])
     s.payload_weight = r.number("cost", "payload", r.get("cost", "payload"))

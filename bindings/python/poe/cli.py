@@ -85,8 +85,14 @@ def _run_solve(args: argparse.Namespace) -> int:
               f"  cost {result.initial_cost:.6g} -> {result.cost:.6g}"
               f"   (effort {result.initial_effort:.6g} -> {result.effort:.6g})\n"
               f"  duration {result.duration:.4g} s   payload {result.payload:.4g} kg"
-              f"   max constraint violation {result.violation:.2e}\n"
-              f"  wrote {args.output} ({result.t.size} samples at {args.rate:g} Hz)\n")
+              f"   max constraint violation {result.violation:.2e}\n")
+    if result.dense_violation:
+        table = "   ".join(f"{kind} {v:.2e}" for kind, v in result.dense_violation.items())
+        refined = "" if result.refined else "; the refinement stopped at its pass limit"
+        out.write(f"  limits on a 2 kHz grid, largest violation relative to the limit: {table}\n"
+                  f"  {result.rows} constraint rows, {result.refine_passes} refinement "
+                  f"passes{refined}\n")
+    out.write(f"  wrote {args.output} ({result.t.size} samples at {args.rate:g} Hz)\n")
     if args.verify:
         v = problem.playback.verify(result, args.verify_step)
         out.write(f"forward simulation (RK4, {args.verify_step * 1e3:g} ms, planned torques on the "
