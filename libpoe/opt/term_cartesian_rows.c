@@ -61,6 +61,13 @@ static void row_bounds(const void *self, double *gl, double *gu)
         gl[r] = gu[r] = 0;
 }
 
+static void row_entry(const void *self, int r, int *joint, int *entry)
+{
+    const cartesian_rows *t = self;
+    *joint = t->row[r].component;
+    *entry = t->row[r].constraint;
+}
+
 /* The control point of constraint c's end. */
 static int end_point(const opt_view *v, int c)
 {
@@ -176,6 +183,7 @@ const opt_term_ops poei_opt_cartesian_rows = {
     .destroy = destroy,
     .rows = rows,
     .row_bounds = row_bounds,
+    .row_entry = row_entry,
     .row_columns = row_columns,
     .constraints = constraints,
     .jacobian = jacobian,

@@ -168,6 +168,12 @@ static poe_real row_time(const void *self, int r)
 }
 
 /* Q / (L T^r) within [-1, 1] (T fixed); Q / L - T^r <= 0, Q / L + T^r >= 0. */
+static void row_entry(const void *self, int r, int *joint, int *entry)
+{
+    *joint = ((const hull_rows *)self)->row[r].joint;
+    (void)entry;
+}
+
 static void row_bounds(const void *self, double *gl, double *gu)
 {
     const hull_rows *t = self;
@@ -264,7 +270,8 @@ static poe_status dense(void *self, const opt_view *v, const poe_real *s, int co
     {                                                                                            \
         .name = label, .applies = applies_fn, .create = create_fn, .destroy = destroy,           \
         .rows = rows, .row_time = row_time, .row_bounds = row_bounds,                            \
-        .row_columns = row_columns, .constraints = constraints, .jacobian = jacobian,            \
+        .row_entry = row_entry, .row_columns = row_columns, .constraints = constraints,         \
+        .jacobian = jacobian,                                                                    \
         .curvature = OPT_CURVATURE_EXACT, .row_hessian = row_hessian,                            \
         .dense_entries = dense_entries, .dense = dense                                           \
     }

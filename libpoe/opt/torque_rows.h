@@ -17,6 +17,7 @@ void poei_opt_torque_rows_destroy(void *self);
 int poei_opt_torque_rows_count(const void *self);
 poe_real poei_opt_torque_rows_time(const void *self, int r);
 void poei_opt_torque_rows_bounds(const void *self, double *gl, double *gu);
+void poei_opt_torque_rows_entry(const void *self, int r, int *joint, int *entry);
 void poei_opt_torque_rows_columns(const void *self, const opt_view *v, int r, opt_columns *c);
 poe_status poei_opt_torque_rows_values(void *self, const opt_view *v, double *g);
 poe_status poei_opt_torque_rows_jacobian(void *self, const opt_view *v, const opt_structure *s,
@@ -40,6 +41,7 @@ poe_status poei_opt_torque_rows_refine(void *self, const opt_view *v, const opt_
         .name = label, .applies = applies_fn, .create = create_fn,                               \
         .destroy = poei_opt_torque_rows_destroy, .rows = poei_opt_torque_rows_count,             \
         .row_time = poei_opt_torque_rows_time, .row_bounds = poei_opt_torque_rows_bounds,        \
+        .row_entry = poei_opt_torque_rows_entry,                                                 \
         .row_columns = poei_opt_torque_rows_columns, .constraints = poei_opt_torque_rows_values, \
         .jacobian = poei_opt_torque_rows_jacobian, .curvature = OPT_CURVATURE_EXACT,             \
         .row_hessian = poei_opt_torque_rows_hessian, .rows_done = poei_opt_torque_rows_done,     \

@@ -53,15 +53,17 @@ def test_the_c_problem_gets_the_limits_per_joint(spec: Dict[str, Any], tmp_path:
 
 
 @pytest.mark.parametrize("limits, message", [
-    ({"acceleration": True}, "[limits] acceleration: the URDF has no acceleration limits"),
-    ({"jerk": True}, "[limits] jerk: the URDF has no jerk limits"),
-    ({"velocity": [2.0, -1.0]}, "[limits] velocity: -1 for joint 'j2': a limit must be positive"),
-    ({"torque": {"j1": 0.0}}, "[limits] torque: 0 for joint 'j1': a limit must be positive"),
-    ({"torque": {"elbow": 3.0}}, "[limits] torque: no joint named 'elbow'"),
-    ({"velocity": [1.0]}, "[limits] velocity: 1 values, the model has 2 joints"),
-    ({"velocity_scale": 0.0}, "[limits] velocity_scale: 0, a scale must be positive"),
-    ({"torque_scale": -2}, "[limits] torque_scale: -2, a scale must be positive"),
-    ({"method": "convex"}, "[limits] method: 'convex', expected 'hull' or 'sampled'"),
+    ({"acceleration": True}, "[limits] acceleration = true: a URDF has no acceleration limits"),
+    ({"jerk": True}, "[limits] jerk = true: a URDF has no jerk limits"),
+    ({"velocity": [2.0, -1.0]}, "[limits] velocity.j2 = -1.0 is not above 0"),
+    ({"torque": {"j1": 0.0}}, "[limits] torque.j1 = 0.0 is not above 0"),
+    ({"torque": {"elbow": 3.0}}, "[limits] torque.elbow: no joint named 'elbow'"),
+    ({"velocity": [1.0]}, "[limits] velocity = [1.0] has 1 values, the model has 2 joints"),
+    ({"velocity": "yes"}, '[limits] velocity = "yes" is not a boolean (true or false, without '
+                          'quotes) or limits per joint'),
+    ({"velocity_scale": 0.0}, "[limits] velocity_scale = 0.0 is not above 0"),
+    ({"torque_scale": -2}, "[limits] torque_scale = -2.0 is not above 0"),
+    ({"method": "convex"}, '[limits] method = "convex" is not "hull" or "sampled"'),
     ({"jerk_scale": 2.0}, "unknown key 'jerk_scale' in [limits]"),
 ])
 def test_bad_limits_are_refused(spec: Dict[str, Any], tmp_path: Path, limits: Dict[str, Any],
