@@ -1,14 +1,16 @@
 """The paper's examples: each problem of data/problems is solved
 again and compared with its golden (data/golden/motions, regenerated only by
 `make golden`), and the solution is re-checked outside the optimizer: the
-boundary conditions, the joint, velocity and torque limits on a grid 10x
-denser than the check times, the Cartesian constraint, and the effort
-recomputed with Pinocchio's torques and the trapezoid rule.
+boundary conditions, the joint limits, the velocity and torque limits on a
+2 kHz grid with Pinocchio's torques (and Result.dense_violation against
+them), the Cartesian constraint, and the effort recomputed with
+Pinocchio's torques and the trapezoid rule.
 
 Tolerances: control points to 1e-3 rad and costs to 1e-5 relative against
 the golden (a converged optimum to tol 1e-8 is reproducible to far better
-on one machine; the margin is for other compilers and CPUs); limits to 0.5%
-between check times (the constraints hold at the check times only); the
+on one machine; the margin is for other compilers and CPUs); velocity
+limits (by the hull: at every instant) to 1e-6 and torque limits (refined on
+a dense grid) to 1e-4 of the limit at 2 kHz; the
 effort to 1e-4 relative (Gauss-Legendre against a 20001-sample trapezoid of
 an independent torque, smoothed Coulomb friction included).
 """
@@ -28,6 +30,8 @@ from conftest import import_pinocchio
 ROOT = Path(__file__).resolve().parents[2]
 
 PROBLEMS = ["weightlifter", "weightlifter_free_start", "puma_1dof", "puma_3dof", "puma_6dof"]
+#: The shipped problems with velocity or torque limits.
+LIMITED = ["puma_1dof", "puma_3dof", "puma_6dof", "humanoid_dumbbell"]
 _solved: Dict[str, poe.Result] = {}
 
 
@@ -76,19 +80,12 @@ def recheck(name: str, path: Path, spec: dict, problem: poe.Problem, r: poe.Resu
         np.testing.assert_allclose(q0, problem.q_start, atol=1e-12)
     if not spec["trajectory"].get("free_end"):
         np.testing.assert_allclose(q1, problem.q_end, atol=1e-12)
-    # limits on a grid 10x denser than the check times
-    K = spec.get("limits", {}).get("check_points", 50)
-    t = np.linspace(0.0, r.duration, 10 * (K - 1) + 1)
-    q, qd, qdd = spline.sample(t)
-    assert (q >= model.lower - 1e-9).all() and (q <= model.upper + 1e-9).all()
+    # the limits on a 2 kHz grid
     pin_model = mgm.pinocchio_model(path, spec, r.payload)
-    tau = mgm.pinocchio_torque(pin_model, spec, names, q, qd, qdd)
-    if spec.get("limits", {}).get("velocity"):
-        assert (np.abs(qd) <= 1.005 * model.velocity_limit).all(), \
-            f"{name}: |qd| / limit up to {(np.abs(qd) / model.velocity_limit).max():.4f}"
-    if spec.get("limits", {}).get("torque"):
-        assert (np.abs(tau) <= 1.005 * model.effort_limit).all(), \
-            f"{name}: |tau| / limit up to {(np.abs(tau) / model.effort_limit).max():.4f}"
+    check_limits_at_2khz(name, problem, spec, r, pin_model)
+    t = np.linspace(0.0, r.duration, 2001)
+    q = spline.sample(t)[0]
+    assert (q >= model.lower - 1e-9).all() and (q <= model.upper + 1e-9).all()
     # locked joints do not move
     for j in spec["trajectory"].get("locked", []):
         k = names.index(j)
@@ -101,6 +98,46 @@ def recheck(name: str, path: Path, spec: dict, problem: poe.Problem, r: poe.Resu
     # the sampled torques of the result are these torques
     tr = mgm.pinocchio_torque(pin_model, spec, names, r.q, r.qd, r.qdd)
     np.testing.assert_allclose(r.tau, tr, rtol=1e-9, atol=1e-9 * np.abs(tr).max())
+
+
+def excess(values: np.ndarray, limit: np.ndarray) -> float:
+    """The largest |value_j| / limit_j - 1 over the joints with a limit (0
+    when within), as Result.dense_violation states it."""
+    on = limit > 0
+    return max(0.0, float((np.abs(values[:, on]) / limit[on]).max() - 1)) if on.any() else 0.0
+
+
+def check_limits_at_2khz(name: str, problem: poe.Problem, spec: dict, r: poe.Result,
+                         pin_model: object) -> None:
+    """The velocity and torque limits of the problem on the 2 kHz samples,
+    the torques by Pinocchio's RNEA (and the drive terms), and poe's
+    dense_violation the same."""
+    from tools import make_golden_motions as mgm
+    s = problem.c.settings
+    t = np.linspace(0.0, r.duration, int(np.ceil(2000 * r.duration)) + 1)
+    q, qd, qdd = r.spline().sample(t)
+    tau = mgm.pinocchio_torque(pin_model, spec, problem.model.joint_names, q, qd, qdd)
+    velocity, torque = excess(qd, s.velocity_limit), excess(tau, s.torque_limit)
+    assert velocity <= 1e-6, f"{name}: |qd| beyond its limit by {velocity:.3g} at 2 kHz"
+    assert torque <= 1e-4, f"{name}: |tau| beyond its limit by {torque:.3g} at 2 kHz"
+    if s.velocity_limit.any():
+        assert abs(r.dense_violation["velocity"] - velocity) <= 1e-7, (name, r.dense_violation)
+    if s.torque_limit.any():
+        assert abs(r.dense_violation["torque"] - torque) <= 1e-7, (name, r.dense_violation)
+
+
+@pytest.mark.parametrize("name", LIMITED)
+def test_limits_hold_at_2khz(name: str) -> None:
+    """Every shipped problem with limits: its 2 kHz samples within them
+    (Pinocchio's torques, not poe's)."""
+    from tools import make_golden_motions as mgm
+    import_pinocchio()
+    path = ROOT / "data" / "problems" / f"{name}.toml"
+    spec = tomllib.loads(path.read_text())
+    r = solve(name)
+    assert r.success and r.refined, (name, r.status, r.refined)
+    check_limits_at_2khz(name, poe.Problem.from_toml(path), spec, r,
+                         mgm.pinocchio_model(path, spec, r.payload))
 
 
 def test_weightlifter_cuts_the_effort_and_unloads_the_back() -> None:
@@ -153,8 +190,9 @@ def test_finite_difference_gradients_reach_the_same_optimum() -> None:
 def test_puma_lbfgs_reaches_the_golden_or_a_worse_optimum() -> None:
     """The paper's method, L-BFGS (the default), on the Puma files, which ask
     for Newton's Hessian: with all six joints free it reaches the golden's
-    optimum, re-checked as test_solution_rechecked does; with joint 4 alone a
-    local optimum no better than the golden's (48.1 kg against 50.1)."""
+    optimum, re-checked as test_solution_rechecked does; with joint 4 alone
+    the same optimum to 1e-5 (the refinement's rows differ: each solve holds
+    the torques to 1e-4 of their limits, not the same rows)."""
     for name in ("puma_6dof", "puma_1dof"):
         path = ROOT / "data" / "problems" / f"{name}.toml"
         spec = tomllib.loads(path.read_text())
@@ -170,4 +208,4 @@ def test_puma_lbfgs_reaches_the_golden_or_a_worse_optimum() -> None:
             assert newton.iterations < r.iterations, (newton.iterations, r.iterations)
             recheck(f"{name}, L-BFGS", path, spec, problem, r)
         else:
-            assert r.cost >= g["cost"] - 1e-7 * abs(g["cost"]), (r.cost, g["cost"])
+            assert abs(r.cost - g["cost"]) <= 1e-5 * abs(g["cost"]), (r.cost, g["cost"])
