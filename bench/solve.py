@@ -167,7 +167,9 @@ def contenders(name: str, exact: bool) -> Tuple[List[Contender], Dict[str, Any]]
     out.append(Contender("poe, finite differences", "L-BFGS", go_fd, time.perf_counter() - t0))
     specs.append(s_fd)
     t0 = time.perf_counter()
-    nlp = cc.SplineNLP(spec, path.parent)
+    refined = [(j, s) for kind, j, s in go.result.added_rows  # type: ignore[attr-defined]
+               if kind == "torque"]
+    nlp = cc.SplineNLP(spec, path.parent, torque_rows=refined)
     t_nlp = time.perf_counter() - t0
     info = {"spec": spec, "nlp": nlp, "path": path, "poe_specs": specs}
     hessians = ["limited-memory"] + (["exact"] if exact else [])

@@ -477,6 +477,17 @@ def _per_joint(names: Sequence[str], value: Any, default: float) -> np.ndarray:
     return out
 
 
+def _limits(names: Sequence[str], value: Any, urdf: Sequence[float]) -> np.ndarray:
+    """[limits] velocity or torque per joint: true (the URDF's), false, or
+    per joint; 0 for none."""
+    if isinstance(value, bool):
+        out = np.array(urdf, float) if value else np.zeros(len(names))
+    else:
+        out = _per_joint(names, value, np.inf)
+    out[~np.isfinite(out)] = 0.0
+    return out
+
+
 def _box_unit(size: Sequence[float]) -> np.ndarray:
     a, b, c = (float(v) for v in size)
     return np.diag([(b * b + c * c) / 12, (a * a + c * c) / 12, (a * a + b * b) / 12])
@@ -485,7 +496,8 @@ def _box_unit(size: Sequence[float]) -> np.ndarray:
 SUPPORTED = {"model": {"urdf", "gravity"},
              "trajectory": {"degree", "control_points", "duration", "duration_bounds", "locked"},
              "start": {"q"}, "goal": {"q"}, "cost": {"effort", "weights", "payload"},
-             "limits": {"position", "velocity", "torque", "check_points"},
+             "limits": {"position", "velocity", "torque", "velocity_scale", "torque_scale",
+                        "method", "check_points", "refine"},
              "payload": {"link", "mass", "bounds", "shape", "size", "offset"},
              "drives": {"armature", "viscous", "coulomb", "coulomb_speed"},
              # hessian is poe's choice of solver, not part of the problem (CasADi's:
@@ -501,8 +513,14 @@ class SplineNLP:
     then T if free, then the payload mass), the same cost effort J -
     payload_weight m with J by Gauss-Legendre on each knot span, the same
     bounds (joint limits on control points, locked joints fixed) and the same
-    constraint rows (per check time t_k = k T / (K - 1): velocity at interior
-    times, drive torque at all; in that order). Supports the keys of
+    constraint rows: velocity limits by the convex hull of the velocity's
+    B-spline control points (method "hull", the default: the differences
+    p (P_(i+1) - P_i) / (u_(i+p+1) - u_(i+1)) within v T, Piegl & Tiller
+    eq. 3.8; two rows Q/v -+ T with a free T) or at the interior check times
+    (method "sampled"), and the drive torque at the check times t_k = k T /
+    (K - 1) and at the (joint, s) of `torque_rows`: the rows poe's dense-grid
+    refinement added, so that this is the NLP poe ended with (the refine
+    key itself is poe's process, not part of the NLP). Supports the keys of
     SUPPORTED (not: Cartesian constraints, free ends, passive joints,
     terminal cost, initial guesses).
 
@@ -510,7 +528,8 @@ class SplineNLP:
     the URDF."""
 
     def __init__(self, spec: Mapping[str, Any], base: Path = Path("."),
-                 torque: Any = None) -> None:
+                 torque: Any = None,
+                 torque_rows: Sequence[Tuple[int, float]] = ()) -> None:
         for table, value in spec.items():
             if table not in SUPPORTED:
                 raise NotImplementedError(f"[{table}]: not in the CasADi formulation")
@@ -607,24 +626,41 @@ class SplineNLP:
         J = T * ca.sum2(ca.DM(ws).T * 0.5 * ca.sum1((ca.DM(self.w) * tau_nodes) ** 2))
         self.J = ca.Function("J", [x], [J])
         cost = self.effort_weight * J - self.payload_weight * mass
-        # constraints, per check time: velocity (interior times), torque
+        # constraints: velocity (the hull's rows, or per interior check time), torque
         gs, lbg, ubg = [], [], []
-        vel, trq = bool(g("limits", "velocity", False)), bool(g("limits", "torque", False))
-        vmax = np.array([j.velocity for j in self.robot.joints])
-        tmax = np.array([j.effort for j in self.robot.joints])
-        if vel or trq:
-            sk = np.arange(K) / (K - 1)
-            qk, qdk, qddk = states(sk)
-            tau_k = tau_f.map(K)(qk, qdk, qddk, mass) if trq else None
-            for k in range(K):
-                if vel and 0 < k < K - 1:
-                    for j in range(n):
-                        if np.isfinite(vmax[j]):
-                            gs.append(qdk[j, k]), lbg.append(-vmax[j]), ubg.append(vmax[j])
-                if trq:
-                    for j in range(n):
-                        if np.isfinite(tmax[j]):
-                            gs.append(tau_k[j, k]), lbg.append(-tmax[j]), ubg.append(tmax[j])
+        vmax = _limits(names, g("limits", "velocity", False),
+                       [j.velocity for j in self.robot.joints]) * \
+            float(g("limits", "velocity_scale", 1.0))
+        tmax = _limits(names, g("limits", "torque", False),
+                       [j.effort for j in self.robot.joints]) * \
+            float(g("limits", "torque_scale", 1.0))
+        hull = g("limits", "method", "hull") == "hull"
+        sk = np.arange(K) / (K - 1)
+        if hull and vmax.any():
+            for i in range(r - 1, m - r):  # the differences of the rest ends' repeats are 0
+                Q = p * (P[i + 1, :] - P[i, :]) / (U[i + p + 1] - U[i + 1])
+                for j in range(n):
+                    if vmax[j] > 0 and j not in locked:
+                        if self.free_T:
+                            gs += [Q[j] / vmax[j] - T, Q[j] / vmax[j] + T]
+                            lbg += [-np.inf, 0.0]
+                            ubg += [0.0, np.inf]
+                        else:
+                            gs.append(Q[j] / (vmax[j] * T)), lbg.append(-1.0), ubg.append(1.0)
+        if vmax.any() and not hull:
+            qdk = states(sk)[1]
+            for k in range(1, K - 1):
+                for j in range(n):
+                    if vmax[j] > 0:
+                        gs.append(qdk[j, k]), lbg.append(-vmax[j]), ubg.append(vmax[j])
+        if tmax.any():
+            times = list(sk) + [si for _, si in torque_rows]
+            joints = [[j for j in range(n) if tmax[j] > 0]] * K + [[j] for j, _ in torque_rows]
+            qk, qdk, qddk = states(np.array(times))
+            tau_k = tau_f.map(len(times))(qk, qdk, qddk, mass)
+            for k, js in enumerate(joints):
+                for j in js:
+                    gs.append(tau_k[j, k]), lbg.append(-tmax[j]), ubg.append(tmax[j])
         self.x, self.cost = x, cost
         self.g = ca.vertcat(*gs) if gs else ca.SX(0, 1)
         self.lbg, self.ubg = np.array(lbg), np.array(ubg)

@@ -177,6 +177,15 @@ typedef struct poe_opt_problem {
     poe_closed_chain   closed;     /* path == POE_PATH_CLOSED_CHAIN */
 } poe_opt_problem;
 
+/* A row the refinement added (poe_opt_options.added), as poe_nlp_row_info
+ * names it: its term's name ("torque rows"), joint (-1: none), entry (-1:
+ * none) and time s = t / T. */
+typedef struct poe_opt_added_row {
+    const char *term;
+    int         joint, entry;
+    poe_real    s;
+} poe_opt_added_row;
+
 typedef struct poe_opt_options {
     double tol;               /* Ipopt tol */
     int    max_iter;
@@ -194,6 +203,11 @@ typedef struct poe_opt_options {
     /* called at each iteration; return 0 to stop (status User_Requested_Stop) */
     int  (*progress)(void *user, int iter, double cost, double violation);
     void  *user;
+    struct poe_opt_added_row *added; /* NULL, or room for added_max: receives the rows the
+                                 dense-grid refinement added (poe_opt_result.added_rows of
+                                 them, the first added_max stored), for another solver to
+                                 build the NLP poe ended with */
+    int    added_max;
     int    hessian;           /* POE_HESSIAN_LIMITED_MEMORY by default (the paper's
                                  method). AUTO: NEWTON where poe_nlp_hessian_complete
                                  (every joint a B-spline, no Cartesian rows) and the
@@ -219,6 +233,7 @@ typedef struct poe_opt_result {
     int         hessian;       /* the Hessian used: a POE_HESSIAN_ value other than AUTO */
     int         rows;          /* constraint rows of the last NLP solved */
     int         refine_passes; /* solves after the first, each with rows added (limits.refine) */
+    int         added_rows;    /* rows those passes added */
     int         refined;       /* 1: every refined limit holds on the refinement's grid to its
                                   tolerance (or none is refined); 0: the pass limit came
                                   first, or a pass added no row */

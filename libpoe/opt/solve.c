@@ -485,9 +485,27 @@ static void carry_multipliers(session *s, const double *before, const int *offse
             s->lambda[poei_opt_nlp_row_number(s->nlp, t, local)] = before[offset[t] + local];
 }
 
+/* The rows of each term beyond the rows[t] it had before a refinement
+ * into the caller's o->added, and their count into res->added_rows. */
+static void record_added(session *s, const int *rows, poe_opt_result *res)
+{
+    int nterms, t, local;
+    const opt_term *term = poei_opt_nlp_terms(s->nlp, &nterms);
+    for (t = 0; t < nterms; ++t)
+        for (local = rows[t]; local < term[t].rows; ++local) {
+            const int k = res->added_rows++;
+            poe_opt_added_row *a;
+            if (!s->o->added || k >= s->o->added_max)
+                continue;
+            a = &s->o->added[k];
+            poe_nlp_row_info(s->nlp, poei_opt_nlp_row_number(s->nlp, t, local), &a->term,
+                             &a->joint, &a->entry, &a->s);
+        }
+}
+
 /* Rows at the dense checks' violations (opt_checks) and the session's
  * rows, bounds and multipliers for the next solve; *added: how many. */
-static poe_status add_rows(session *s, const opt_checks *c, int *added)
+static poe_status add_rows(session *s, const opt_checks *c, poe_opt_result *res, int *added)
 {
     int nterms, t, r, local;
     const opt_term *term = poei_opt_nlp_terms(s->nlp, &nterms);
@@ -515,6 +533,7 @@ static poe_status add_rows(session *s, const opt_checks *c, int *added)
     if (st == POE_OK) {
         carry_multipliers(s, before, offset, rows);
         poe_nlp_bounds(s->nlp, s->xl, s->xu, s->gl, s->gu);
+        record_added(s, rows, res);
     }
     free(before);
     free(offset);
@@ -540,7 +559,7 @@ static poe_status refine(session *s, int passes, poe_opt_result *res, int *again
     if (st == POE_OK) {
         res->refined = poei_opt_checks_hold(s->nlp, &c);
         if (!res->refined && res->refine_passes < passes && res->status >= 0 &&
-            res->status <= 1 && (st = add_rows(s, &c, &added)) == POE_OK)
+            res->status <= 1 && (st = add_rows(s, &c, res, &added)) == POE_OK)
             *again = added > 0;
     }
     poei_opt_checks_free(&c);

@@ -757,6 +757,8 @@ static void solve_refined(void)
     poe_opt_options o;
     poe_opt_result res, once;
     poe_opt_dense dense[4];
+    poe_opt_added_row added[64];
+    int k, ok = 1;
     poe_status st;
     const char *why;
     poe_real x[64];
@@ -778,7 +780,14 @@ static void solve_refined(void)
                "2R, 6 check times, no refinement: %s, the torques %.3g beyond their limits "
                "between them (refined %d)", once.status_name, excess, once.refined);
     pb.limits.refine = 10;
+    o.added = added;
+    o.added_max = 64;
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "2R, refined");
+    for (k = 0; k < res.added_rows && k < 64; ++k)
+        ok &= strcmp(added[k].term, "torque rows") == 0 && added[k].joint >= 0 &&
+              added[k].joint < 2 && added[k].s > 0 && added[k].s < 1;
+    check_true(res.added_rows == res.rows - 12 && ok, "2R: the %d rows added are reported "
+               "(torque rows of joints 0, 1 inside the motion)", res.added_rows);
     excess = torque_excess(&m, &pb, x);
     printf("2R, torque limits from 6 check times: %d refinement passes, %d rows (12 before), "
            "%d iterations (%d unrefined); the torques %.3g of their limits beyond them at "

@@ -127,3 +127,29 @@ def test_solve_prints_and_saves_the_dense_violation(spec: Dict[str, Any],
     assert r.rows > 0 and r.refined
     with np.load(tmp_path / "r.npz") as z:
         assert z["dense_violation"].dtype.names == ("kind", "violation")
+
+
+@pytest.mark.parametrize("free_duration", [False, True])
+def test_casadi_builds_the_nlp_poe_ended_with(spec: Dict[str, Any], tmp_path: Path,
+                                              free_duration: bool) -> None:
+    """tools/compare_casadi.py's formulation with the hull's rows and the
+    refinement's torque rows: as many rows as poe's last NLP, all holding at
+    poe's solution, and the same cost there."""
+    ca = pytest.importorskip("casadi")
+    from tools import compare_casadi as cc
+    s = copy.deepcopy(spec)
+    s["limits"].update(torque_scale=0.3, velocity=2.0, check_points=6)
+    if free_duration:
+        s["trajectory"]["duration_bounds"] = [0.8, 3.0]
+    r = poe.Problem.from_dict(s, tmp_path, "limits.toml").solve()
+    assert r.success and r.refine_passes >= 1
+    rows = [(j, si) for kind, j, si in r.added_rows if kind == "torque"]
+    assert len(rows) == len(r.added_rows) > 0
+    nlp = cc.SplineNLP(s, tmp_path, torque_rows=rows)
+    assert nlp.g.shape[0] == r.rows
+    x = np.concatenate([r.control_points[nlp.r:nlp.m - nlp.r].ravel()] +
+                       ([[r.duration]] if free_duration else []))
+    cost, g = ca.Function("f", [nlp.x], [nlp.cost, nlp.g])(x)
+    g = np.array(g).ravel()
+    assert abs(float(cost) - r.cost) <= 1e-6 * abs(r.cost)
+    assert (g >= nlp.lbg - 1e-6).all() and (g <= nlp.ubg + 1e-6).all()

@@ -6,7 +6,7 @@ problem file's (_schema)."""
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -158,6 +158,8 @@ class Outcome:
     rows: int = 0
     refine_passes: int = 0
     refined: bool = True
+    added: List[Tuple[str, int, float]] = field(default_factory=list)  # the refinement's
+    # rows: (kind, joint, s = t / T)
 
 
 class CProblem:
@@ -313,6 +315,9 @@ class CProblem:
         handle = ffi.new_handle(on_iteration)
         o.progress = lib.poepy_progress
         o.user = handle
+        room = 4096
+        added = ffi.new("poe_opt_added_row[]", room)
+        o.added, o.added_max = added, room
         x = np.zeros(lib.poe_opt_num_variables(self.pb))
         res = ffi.new("poe_opt_result *")
         why = ffi.new("char **")
@@ -326,7 +331,9 @@ class CProblem:
                           initial_effort=res.initial_effort, iterations=res.iterations,
                           solve_time=res.solve_time, violation=res.violation,
                           hessian=name.get(res.hessian, ""), rows=res.rows,
-                          refine_passes=res.refine_passes, refined=bool(res.refined))
+                          refine_passes=res.refine_passes, refined=bool(res.refined),
+                          added=[(ROW_KINDS.get(ffi.string(a.term).decode(), ""), a.joint,
+                                  float(a.s)) for a in added[0:min(res.added_rows, room)]])
 
     def dense_violation(self, x: Array, rate: float) -> Dict[str, float]:
         """The largest violation of each limit kind along the motion of x on

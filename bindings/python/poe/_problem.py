@@ -135,7 +135,8 @@ class Problem:
                       wrench=s["wrench"], hessian=out.hessian, violations=violated,
                       joint_types=self.model.joint_types,
                       dense_violation=self.c.dense_violation(x, DENSE_RATE), rows=out.rows,
-                      refine_passes=out.refine_passes, refined=out.refined)
+                      refine_passes=out.refine_passes, refined=out.refined,
+                      added_rows=tuple(out.added))
 
     def initial_effort(self, internal_wrench: Optional[str] = None) -> float:
         """The effort J of the initial guess (without solving). For a closed

@@ -43,7 +43,10 @@ class Result:
     limit; m or rad for a Cartesian bound; 0: within it); rows, the
     constraint rows of the last NLP solved; refine_passes, the solves the
     dense-grid refinement added; refined, False when its pass limit came
-    before the torques held on its grid to 1e-4 of their limits.
+    before the torques held on its grid to 1e-4 of their limits;
+    added_rows, the rows it added as (kind, joint, s = t / T), for another
+    solver to build the NLP poe ended with (not saved: the .npz has the
+    motion).
 
     With a [closed_chain], control_points (m, 3) and spline() are the
     object's path (x, z, angle about y), and wrench (N, 3) is the internal
@@ -79,6 +82,7 @@ class Result:
     rows: int = 0
     refine_passes: int = 0
     refined: bool = True
+    added_rows: Tuple[Tuple[str, int, float], ...] = ()
 
     @property
     def success(self) -> bool:
