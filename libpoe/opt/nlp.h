@@ -269,6 +269,51 @@ const opt_path_ops *poei_opt_path_of(const poe_opt_problem *pb);
 int poei_opt_limited(poe_real limit);
 int poei_opt_any_limit(const poe_real *limit, int n);
 int poei_opt_has_limits(const poe_opt_problem *pb);
+/* The terms with a table per derivative order (term_hull_rows.c,
+ * term_sampled_rows.c): from create(b, order, self, why), the create and
+ * the applies (limits of that order bounded by method) of each order. */
+#define OPT_PER_ORDER(create, method)                                                            \
+    static poe_status create_velocity(opt_build *b, void **self, const char **why)             \
+    {                                                                                            \
+        return create(b, 1, self, why);                                                          \
+    }                                                                                            \
+    static poe_status create_acceleration(opt_build *b, void **self, const char **why)         \
+    {                                                                                            \
+        return create(b, 2, self, why);                                                          \
+    }                                                                                            \
+    static poe_status create_jerk(opt_build *b, void **self, const char **why)                 \
+    {                                                                                            \
+        return create(b, 3, self, why);                                                          \
+    }                                                                                            \
+    static int limits_velocity(const poe_opt_problem *pb)                                        \
+    {                                                                                            \
+        return poei_opt_derivative_limited(pb, 1, method);                                       \
+    }                                                                                            \
+    static int limits_acceleration(const poe_opt_problem *pb)                                    \
+    {                                                                                            \
+        return poei_opt_derivative_limited(pb, 2, method);                                       \
+    }                                                                                            \
+    static int limits_jerk(const poe_opt_problem *pb)                                            \
+    {                                                                                            \
+        return poei_opt_derivative_limited(pb, 3, method);                                       \
+    }
+
+/* The table of such a term named label: its file's functions destroy,
+ * rows, row_time, row_bounds, row_entry, row_columns, constraints,
+ * jacobian, row_hessian (exact), dense_entries and dense. */
+#define OPT_ORDER_ROWS(label, applies_fn, create_fn)                                            \
+    {                                                                                            \
+        .name = label, .applies = applies_fn, .create = create_fn, .destroy = destroy,           \
+        .rows = rows, .row_time = row_time, .row_bounds = row_bounds, .row_entry = row_entry,    \
+        .row_columns = row_columns, .constraints = constraints, .jacobian = jacobian,            \
+        .curvature = OPT_CURVATURE_EXACT, .row_hessian = row_hessian,                            \
+        .dense_entries = dense_entries, .dense = dense                                           \
+    }
+
+/* Some limit of derivative order `order` of pb, bounded by method
+ * (POE_LIMITS_HULL or _SAMPLED). */
+int poei_opt_derivative_limited(const poe_opt_problem *pb, int order, int method);
+
 /* The limits of derivative order 1, 2, 3: velocity, acceleration, jerk. */
 const poe_real *poei_opt_derivative_limits(const poe_opt_problem *pb, int order);
 

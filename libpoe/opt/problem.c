@@ -158,6 +158,12 @@ const poe_real *poei_opt_derivative_limits(const poe_opt_problem *pb, int order)
                       : (order == 2 ? pb->limits.acceleration : pb->limits.jerk);
 }
 
+int poei_opt_derivative_limited(const poe_opt_problem *pb, int order, int method)
+{
+    return pb->limits.method == method &&
+           poei_opt_any_limit(poei_opt_derivative_limits(pb, order), pb->model->n);
+}
+
 /* Every limit 0, positive or infinite. */
 static poe_status check_limits(const poe_opt_problem *pb, const char **why)
 {

@@ -35,27 +35,6 @@ typedef struct hull_rows {
     int       count;
 } hull_rows;
 
-static int applies_order(const poe_opt_problem *pb, int order)
-{
-    return pb->limits.method == POE_LIMITS_HULL &&
-           poei_opt_any_limit(poei_opt_derivative_limits(pb, order), pb->model->n);
-}
-
-static int applies_velocity(const poe_opt_problem *pb)
-{
-    return applies_order(pb, 1);
-}
-
-static int applies_acceleration(const poe_opt_problem *pb)
-{
-    return applies_order(pb, 2);
-}
-
-static int applies_jerk(const poe_opt_problem *pb)
-{
-    return applies_order(pb, 3);
-}
-
 static void destroy(void *self)
 {
     hull_rows *t = self;
@@ -142,20 +121,7 @@ static poe_status create(opt_build *b, int order, void **self, const char **why)
     return POE_OK;
 }
 
-static poe_status create_velocity(opt_build *b, void **self, const char **why)
-{
-    return create(b, 1, self, why);
-}
-
-static poe_status create_acceleration(opt_build *b, void **self, const char **why)
-{
-    return create(b, 2, self, why);
-}
-
-static poe_status create_jerk(opt_build *b, void **self, const char **why)
-{
-    return create(b, 3, self, why);
-}
+OPT_PER_ORDER(create, POE_LIMITS_HULL)
 
 static int rows(const void *self)
 {
@@ -266,18 +232,9 @@ static poe_status dense(void *self, const opt_view *v, const poe_real *s, int co
     return poei_opt_derivative_dense(v, ((const hull_rows *)self)->order, s, count, out);
 }
 
-#define HULL_ROWS(label, applies_fn, create_fn)                                                 \
-    {                                                                                            \
-        .name = label, .applies = applies_fn, .create = create_fn, .destroy = destroy,           \
-        .rows = rows, .row_time = row_time, .row_bounds = row_bounds,                            \
-        .row_entry = row_entry, .row_columns = row_columns, .constraints = constraints,         \
-        .jacobian = jacobian,                                                                    \
-        .curvature = OPT_CURVATURE_EXACT, .row_hessian = row_hessian,                            \
-        .dense_entries = dense_entries, .dense = dense                                           \
-    }
-
 const opt_term_ops poei_opt_hull_velocity =
-    HULL_ROWS("velocity hull rows", applies_velocity, create_velocity);
+    OPT_ORDER_ROWS("velocity hull rows", limits_velocity, create_velocity);
 const opt_term_ops poei_opt_hull_acceleration =
-    HULL_ROWS("acceleration hull rows", applies_acceleration, create_acceleration);
-const opt_term_ops poei_opt_hull_jerk = HULL_ROWS("jerk hull rows", applies_jerk, create_jerk);
+    OPT_ORDER_ROWS("acceleration hull rows", limits_acceleration, create_acceleration);
+const opt_term_ops poei_opt_hull_jerk =
+    OPT_ORDER_ROWS("jerk hull rows", limits_jerk, create_jerk);

@@ -28,31 +28,6 @@ typedef struct sampled_rows {
     int          limited; /* some joint has limit rows */
 } sampled_rows;
 
-static int sampled(const poe_opt_problem *pb, int order)
-{
-    return pb->limits.method == POE_LIMITS_SAMPLED &&
-           poei_opt_any_limit(poei_opt_derivative_limits(pb, order), pb->model->n);
-}
-
-static int applies_velocity(const poe_opt_problem *pb)
-{
-    int j;
-    for (j = 0; j < pb->model->n; ++j)
-        if (pb->trajectory.start_velocity_set[j] || pb->trajectory.end_velocity_set[j])
-            return 1;
-    return sampled(pb, 1);
-}
-
-static int applies_acceleration(const poe_opt_problem *pb)
-{
-    return sampled(pb, 2);
-}
-
-static int applies_jerk(const poe_opt_problem *pb)
-{
-    return sampled(pb, 3);
-}
-
 static void destroy(void *self)
 {
     sampled_rows *t = self;
@@ -105,25 +80,22 @@ static poe_status create(opt_build *b, int order, void **self, const char **why)
         poei_opt_check_times(&t->pt, &b->v->tr->basis, K) != POE_OK)
         return poei_opt_refuse(why, "out of memory", POE_ERR_SIZE);
     t->order = order;
-    t->limited = sampled(b->pb, order);
+    t->limited = poei_opt_derivative_limited(b->pb, order, POE_LIMITS_SAMPLED);
     for (k = 0; k < K; ++k)
         rows_at(t, b->v, k);
     return POE_OK;
 }
 
-static poe_status create_velocity(opt_build *b, void **self, const char **why)
-{
-    return create(b, 1, self, why);
-}
+OPT_PER_ORDER(create, POE_LIMITS_SAMPLED)
 
-static poe_status create_acceleration(opt_build *b, void **self, const char **why)
+/* The velocity rows: sampled limits, or given end velocities. */
+static int applies_velocity(const poe_opt_problem *pb)
 {
-    return create(b, 2, self, why);
-}
-
-static poe_status create_jerk(opt_build *b, void **self, const char **why)
-{
-    return create(b, 3, self, why);
+    int j;
+    for (j = 0; j < pb->model->n; ++j)
+        if (pb->trajectory.start_velocity_set[j] || pb->trajectory.end_velocity_set[j])
+            return 1;
+    return limits_velocity(pb);
 }
 
 static int rows(const void *self)
@@ -249,18 +221,9 @@ static poe_status dense(void *self, const opt_view *v, const poe_real *s, int co
     return poei_opt_derivative_dense(v, t->order, s, count, out);
 }
 
-#define SAMPLED_ROWS(label, applies_fn, create_fn)                                              \
-    {                                                                                            \
-        .name = label, .applies = applies_fn, .create = create_fn, .destroy = destroy,           \
-        .rows = rows, .row_time = row_time, .row_bounds = row_bounds,                            \
-        .row_entry = row_entry, .row_columns = row_columns, .constraints = constraints,         \
-        .jacobian = jacobian,                                                                    \
-        .curvature = OPT_CURVATURE_EXACT, .row_hessian = row_hessian,                            \
-        .dense_entries = dense_entries, .dense = dense                                           \
-    }
-
 const opt_term_ops poei_opt_velocity_rows =
-    SAMPLED_ROWS("velocity rows", applies_velocity, create_velocity);
+    OPT_ORDER_ROWS("velocity rows", applies_velocity, create_velocity);
 const opt_term_ops poei_opt_acceleration_rows =
-    SAMPLED_ROWS("acceleration rows", applies_acceleration, create_acceleration);
-const opt_term_ops poei_opt_jerk_rows = SAMPLED_ROWS("jerk rows", applies_jerk, create_jerk);
+    OPT_ORDER_ROWS("acceleration rows", limits_acceleration, create_acceleration);
+const opt_term_ops poei_opt_jerk_rows =
+    OPT_ORDER_ROWS("jerk rows", limits_jerk, create_jerk);

@@ -632,6 +632,17 @@ static void check_errors(void)
     check_status(poe_opt_check(&pb, &why), POE_ERR_INERTIA, "bad model");
 }
 
+/* A planar 2R arm (m) swinging up in 1.5 s: the problem pb, no limits
+ * but the joints'. */
+static void swing_2r(poe_model *m, poe_opt_problem *pb)
+{
+    planar_chain(2, m);
+    poe_opt_problem_defaults(pb, m);
+    pb->trajectory.q_end[0] = (poe_real)-1.5;
+    pb->trajectory.q_end[1] = 1;
+    pb->trajectory.duration = (poe_real)1.5;
+}
+
 /* A planar 2R arm swinging up; the solution is re-checked. */
 static void solve_2r(void)
 {
@@ -644,13 +655,9 @@ static void solve_2r(void)
     poe_trajectory tr;
     static poe_data d;
     int k, ok = 1;
-    planar_chain(2, &m);
+    swing_2r(&m, &pb);
     m.velocity[0] = m.velocity[1] = 3;
     m.effort[0] = m.effort[1] = 60;
-    poe_opt_problem_defaults(&pb, &m);
-    pb.trajectory.q_end[0] = (poe_real)-1.5;
-    pb.trajectory.q_end[1] = 1;
-    pb.trajectory.duration = (poe_real)1.5;
     poe_opt_model_limits(&pb, &m, 1, 1);
     poe_opt_options_defaults(&o);
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve 2R");
@@ -720,11 +727,7 @@ static void solve_hull(void)
     poe_real x[64];
     double vh, vs, torque;
     int count;
-    planar_chain(2, &m);
-    poe_opt_problem_defaults(&pb, &m);
-    pb.trajectory.q_end[0] = (poe_real)-1.5;
-    pb.trajectory.q_end[1] = 1;
-    pb.trajectory.duration = (poe_real)1.5;
+    swing_2r(&m, &pb);
     pb.limits.velocity[0] = pb.limits.velocity[1] = (poe_real)1.6;
     pb.limits.check_points = 10;
     poe_opt_options_defaults(&o);
@@ -764,12 +767,8 @@ static void solve_refined(void)
     poe_real x[64];
     double excess;
     int count;
-    planar_chain(2, &m);
+    swing_2r(&m, &pb);
     m.effort[0] = m.effort[1] = 18;
-    poe_opt_problem_defaults(&pb, &m);
-    pb.trajectory.q_end[0] = (poe_real)-1.5;
-    pb.trajectory.q_end[1] = 1;
-    pb.trajectory.duration = (poe_real)1.5;
     poe_opt_model_limits(&pb, &m, 0, 1);
     pb.limits.check_points = 6;
     poe_opt_options_defaults(&o);
