@@ -410,7 +410,8 @@ def main() -> int:
     plan = [("weightlifter", args.runs, args.runs)]
     if not args.quick:
         exact = 0 if args.no_exact_puma else 1
-        plan += [("puma_6dof", args.puma_runs, exact), ("puma_1dof", args.puma_runs, exact)]
+        plan += [("puma_6dof", args.puma_runs, exact), ("puma_1dof", args.puma_runs, exact),
+                 ("ur5_move", args.puma_runs, exact)]
     else:
         plan = [("weightlifter", 3, 3)]
     results = []

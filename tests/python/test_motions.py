@@ -31,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 PROBLEMS = ["weightlifter", "weightlifter_free_start", "puma_1dof", "puma_3dof", "puma_6dof"]
 #: The shipped problems with velocity or torque limits.
-LIMITED = ["puma_1dof", "puma_3dof", "puma_6dof", "humanoid_dumbbell"]
+LIMITED = ["puma_1dof", "puma_3dof", "puma_6dof", "humanoid_dumbbell", "ur5_move"]
 _solved: Dict[str, poe.Result] = {}
 
 
