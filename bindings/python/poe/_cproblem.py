@@ -113,10 +113,12 @@ def _text(ipopt: Dict[str, Any]) -> bytes:
 
 
 #: The kinds of rows by the name of their term in the C NLP (poe_nlp_row_info);
-#: a Cartesian row is "position" or "rotation" by its component.
+#: a Cartesian row is "position" or "rotation" by its component. A hull row's
+#: value is a derivative control point over its limit (libpoe/opt/term_hull_rows.c).
 ROW_KINDS: Dict[str, str] = {"velocity rows": "velocity", "acceleration rows": "acceleration",
-                             "jerk rows": "jerk", "velocity hull rows": "velocity",
-                             "acceleration hull rows": "acceleration", "jerk hull rows": "jerk",
+                             "jerk rows": "jerk", "velocity hull rows": "velocity hull",
+                             "acceleration hull rows": "acceleration hull",
+                             "jerk hull rows": "jerk hull",
                              "torque rows": "torque", "passive rows": "passive",
                              "Cartesian rows": "cartesian"}
 
