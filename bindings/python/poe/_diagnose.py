@@ -44,14 +44,14 @@ def infeasible(c: CProblem) -> Tuple[List[str], List[str]]:
 def _travel(c: CProblem) -> List[str]:
     """A travel d under |qd| <= v takes at least d / v, whatever the path."""
     s, m = c.settings, c.model
-    if not s.velocity_limits or s.free_start or s.free_end:
+    if not s.velocity_limit.any() or s.free_start or s.free_end:
         return []
     skip = passive(m) if s.integrated else (False,) * m.nq
     T = s.duration_max
     out = []
     for j, name in enumerate(m.joint_names):
-        d, v = abs(float(s.q_end[j] - s.q_start[j])), float(m.velocity_limit[j])
-        if skip[j] or not math.isfinite(v) or d <= v * T * (1 + 1e-12):
+        d, v = abs(float(s.q_end[j] - s.q_start[j])), float(s.velocity_limit[j])
+        if skip[j] or not v > 0 or d <= v * T * (1 + 1e-12):
             continue
         pos, vel, _ = units(m.joint_types[j])
         allowed = f"[trajectory] duration_bounds allow at most {_g(T)} s" \
@@ -67,7 +67,7 @@ def _holding(c: CProblem) -> List[str]:
     g(q) + m g_unit(q), affine in the payload mass m; no mass within its
     bounds may need more than the effort limit of an actuated joint."""
     s, model = c.settings, c.model
-    if not s.torque_limits:
+    if not s.torque_limit.any():
         return []
     ends = []
     if s.rest_start and not s.free_start:
@@ -77,15 +77,14 @@ def _holding(c: CProblem) -> List[str]:
     p = s.payload
     low, high = (p.low, p.high) if p is not None else (0.0, 0.0)
     unit = c.loaded_model(1.0) if p is not None else model
-    actuated = [j for j, pas in enumerate(passive(model)) if not pas and
-                math.isfinite(model.effort_limit[j])]
+    actuated = [j for j, pas in enumerate(passive(model)) if not pas and s.torque_limit[j] > 0]
     out = []
     for table, q in ends:
         tau0 = model.gravity_torque(q)
         tau_u = unit.gravity_torque(q) - tau0 if p is not None else np.zeros_like(tau0)
         lo, hi = low, high  # the masses that every joint can hold here
         for j in actuated:
-            L = float(model.effort_limit[j])
+            L = float(s.torque_limit[j])
             a, b = float(tau0[j]), float(tau_u[j])
             if b == 0:
                 if abs(a) <= L * (1 + 1e-9):
@@ -104,7 +103,7 @@ def _holding(c: CProblem) -> List[str]:
                 out.append(f"[{table}] q: joint '{model.joint_names[j]}' needs "
                            f"{_g(abs(a + b * m_best))} {eff} to hold the {table} at rest "
                            f"(gravity{mass}), above its effort limit {_g(L)} {eff} "
-                           "([limits] torque = true)")
+                           "([limits] torque)")
                 break
     return out
 

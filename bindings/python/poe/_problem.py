@@ -21,6 +21,8 @@ __all__ = ["Problem", "ProblemError"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 Progress = Callable[[int, float, float], Optional[bool]]
+#: The grid of Result.dense_violation [Hz].
+DENSE_RATE = 2000.0
 
 
 class Problem:
@@ -136,7 +138,10 @@ class Problem:
                       solve_time=out.solve_time, violation=out.violation,
                       history=np.array(history).reshape(-1, 3), problem=self.file,
                       wrench=s["wrench"], hessian=out.hessian, violations=violated,
-                      joint_types=self.model.joint_types)
+                      joint_types=self.model.joint_types,
+                      dense_violation=self.c.dense_violation(x, DENSE_RATE), rows=out.rows,
+                      refine_passes=out.refine_passes, refined=out.refined,
+                      added_rows=tuple(out.added))
 
     def initial_effort(self, internal_wrench: Optional[str] = None) -> float:
         """The effort J of the initial guess (without solving). For a closed

@@ -40,6 +40,7 @@ BOOLEAN = "boolean"        # true or false
 STRING = "string"          # a name, a link or one of `choices`
 FILE = "file"              # a path, relative to the problem file
 JOINTS = "per-joint"       # a list in joint order, a table by joint name, or one number
+LIMITS = "limits"          # true (the URDF's), false, or per joint as JOINTS
 NAMES = "joint names"      # a list of joint names
 NUMBERS = "numbers"        # a list of `size` numbers (size 0: one or more)
 BOUNDS = "bounds"          # [min, max] with min <= max
@@ -72,7 +73,7 @@ class Key:
 
     @property
     def per_joint(self) -> bool:
-        return self.kind == JOINTS
+        return self.kind in (JOINTS, LIMITS)
 
     @property
     def path(self) -> str:
@@ -124,9 +125,17 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("cost", "payload", NUMBER, c=True),
     Key("cost", "passive", NUMBER, c=True, low=0),
     Key("limits", "position", BOOLEAN, c=True),
-    Key("limits", "velocity", BOOLEAN, c=True),
-    Key("limits", "torque", BOOLEAN, c=True),
+    # the limits: a given one must be positive; acceleration and jerk have no URDF source
+    Key("limits", "velocity", LIMITS, fallback=False, above=0),
+    Key("limits", "acceleration", LIMITS, fallback=False, above=0),
+    Key("limits", "jerk", LIMITS, fallback=False, above=0),
+    Key("limits", "torque", LIMITS, fallback=False, above=0),
+    Key("limits", "velocity_scale", NUMBER, fallback=1.0, above=0),
+    Key("limits", "acceleration_scale", NUMBER, fallback=1.0, above=0),
+    Key("limits", "torque_scale", NUMBER, fallback=1.0, above=0),
+    Key("limits", "method", STRING, choices=("hull", "sampled"), c=True),
     Key("limits", "check_points", INTEGER, c=True, low=2, high=100000),
+    Key("limits", "refine", BOOLEAN, c=True),
     Key("payload", "link", STRING),
     Key("payload", "mass", NUMBER, c=True, low=0),
     Key("payload", "bounds", BOUNDS, low=0),  # default: [mass, mass], a fixed mass
@@ -456,6 +465,13 @@ def _check_joints(k: Key, v: Any, joints: Sequence[str]) -> Dict[int, float]:
     return {i: x for i in range(len(joints))}
 
 
+def _check_limits(k: Key, v: Any, joints: Sequence[str]) -> Any:
+    """true or false, or per joint as _check_joints."""
+    if isinstance(v, str):
+        raise _Wrong(v, "is not a boolean (true or false, without quotes) or limits per joint")
+    return v if isinstance(v, bool) else _check_joints(k, v, joints)
+
+
 def _check_names(k: Key, v: Any, joints: Sequence[str]) -> List[int]:
     if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
         raise _Wrong(v, "is not a list of joint names")
@@ -500,7 +516,7 @@ def _check_table(k: Key, v: Any, joints: Sequence[str]) -> Dict[str, Any]:
 _CHECKERS: Dict[str, Callable[[Key, Any, Sequence[str]], Any]] = {
     NUMBER: lambda k, v, joints: _a_number(k, v), INTEGER: _check_integer,
     BOOLEAN: _check_boolean, STRING: _check_string, FILE: _check_string, JOINTS: _check_joints,
-    NAMES: _check_names, NUMBERS: _check_numbers, BOUNDS: _check_bounds, ROWS: _check_rows,
+    LIMITS: _check_limits, NAMES: _check_names, NUMBERS: _check_numbers, BOUNDS: _check_bounds, ROWS: _check_rows,
     TABLE: _check_table}
 
 
@@ -569,7 +585,7 @@ def type_error(path: str, value: Any, joints: Sequence[str], scalar: bool) -> Op
     k = key(table, name)
     if table in ARRAY_TABLES:
         rest = rest[1:]
-    lists = (JOINTS, NAMES, NUMBERS, BOUNDS, ROWS, TABLE)
+    lists = (JOINTS, LIMITS, NAMES, NUMBERS, BOUNDS, ROWS, TABLE)
     if rest and k.kind == TABLE:
         return None  # an option of [solver] ipopt: any value Ipopt takes
     if rest and k.kind in lists:  # an element: a number (a row of control points: numbers)

@@ -14,7 +14,7 @@ from . import _blend, _cproblem
 from ._errors import ProblemError
 from ._geometry import rpy_matrix, transform_matrix
 from ._model import Model
-from ._schema import Values, default, shown
+from ._schema import TABLES, Values, default, shown
 
 __all__ = ["Settings", "read"]
 
@@ -131,9 +131,13 @@ class Settings:
     terminal_target: Array
     quadrature_points: int
     position_limits: bool
-    velocity_limits: bool
-    torque_limits: bool
+    velocity_limit: Array      # per joint, 0: none ([limits], times their scales)
+    acceleration_limit: Array
+    jerk_limit: Array
+    torque_limit: Array
+    limit_method: str
     check_points: int
+    refine: bool
     options: Options
     payload: Optional[Payload] = None
     payload_weight: float = 0.0
@@ -170,6 +174,22 @@ class _Reader:
         v = self.get(table, name)
         return self.joints(v, default(table, name)) if isinstance(v, Mapping) else \
             np.full(self.model.nq, float(v))
+
+    def limit(self, name: str, urdf: Optional[Array]) -> Array:
+        """A [limits] key: true (the URDF's `urdf`), false, or per joint (a
+        table by joint name limits only the joints it names), times its
+        scale where it has one; 0 for none (an infinite URDF limit too)."""
+        v = self.get("limits", name)
+        if v is True and urdf is None:
+            raise ProblemError(f"{self.where('limits', name)} = true: a URDF has no {name} "
+                               "limits; give them per joint or false")
+        if isinstance(v, bool):
+            out = np.array(urdf, dtype=float) if v else np.zeros(self.model.nq)
+        else:
+            out = self.joints(v, 0.0)
+        out[~np.isfinite(out)] = 0.0
+        scale = f"{name}_scale"
+        return out * self.get("limits", scale) if scale in TABLES["limits"] else out
 
     def link(self, where: str, name: str) -> Tuple[int, Any]:
         """The carrying joint's link and the offset (a poe_transform) of
@@ -232,9 +252,12 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
         terminal_weight=r.per_joint("cost", "terminal_weight"),
         terminal_target=q_end.copy() if target is None else r.joints(target, 0.0),
         quadrature_points=r.get("solver", "quadrature_points"),
-        position_limits=r.get("limits", "position"), velocity_limits=r.get("limits", "velocity"),
-        torque_limits=r.get("limits", "torque"), check_points=r.get("limits", "check_points"),
-        options=_options(r))
+        position_limits=r.get("limits", "position"),
+        velocity_limit=r.limit("velocity", model.velocity_limit),
+        acceleration_limit=r.limit("acceleration", None), jerk_limit=r.limit("jerk", None),
+        torque_limit=r.limit("torque", model.effort_limit),
+        limit_method=r.get("limits", "method"), check_points=r.get("limits", "check_points"),
+        refine=r.get("limits", "refine"), options=_options(r))
     if not closed:
         _within_limits(r, s)
     if r.has("payload"):
