@@ -10,9 +10,11 @@
  * with J the effort of poe/effort.h (drive terms included when enabled) and
  * Phi = 1/2 sum_j terminal_weight_j (q_j(T) - terminal_target_j)^2.
  * Constraints, each optional: joint position limits as bounds on control
- * points (convex hull); velocity and torque limits at check_points times
- * t_k = k T / (K - 1), k = 0..K-1 (velocity rows skip t = 0 and t = T, where
- * qd = 0 by construction); zero torque on passive joints at the same times;
+ * points (convex hull); velocity, acceleration and jerk limits on the
+ * control points of the derivative's B-spline (convex hull, every instant)
+ * or at check_points times t_k = k T / (K - 1), k = 0..K-1 (sampled rows);
+ * torque limits at the check times, refined on a dense grid; zero torque
+ * on passive joints at the check times;
  * Cartesian constraints on a point of a link (and optionally its
  * orientation) at t = 0 or t = T. All derivatives are exact: spline basis,
  * RNEA derivatives, and dtau/dm = RNEA of the payload's unit inertia.
@@ -73,11 +75,30 @@ typedef struct poe_opt_cost {
     poe_real payload;  /* on the payload mass, subtracted [1/kg] */
 } poe_opt_cost;
 
-/* The constraints on joint positions, velocities and torques, from the
- * model's limits. */
+/* The constraints on the joints. Position limits come from the model;
+ * the others are given per joint (poe_opt_model_limits copies the model's
+ * velocity and effort limits), 0 or an infinity for none (a negative or
+ * NaN limit is refused). */
+#define POE_LIMITS_HULL    0 /* derivative limits by the convex hull of the derivative's
+                                control points: linear rows that bound every instant */
+#define POE_LIMITS_SAMPLED 1 /* derivative limits at the check times only */
 typedef struct poe_opt_limits {
-    int position, velocity, torque; /* 1: on */
-    int check_points;               /* K >= 2 check times of the velocity and torque rows */
+    int      position;                     /* 1: the model's position limits */
+    poe_real velocity[POE_MAX_JOINTS];     /* |qd_j| [rad/s or m/s] */
+    poe_real acceleration[POE_MAX_JOINTS]; /* |qdd_j| [rad/s^2 or m/s^2] */
+    poe_real jerk[POE_MAX_JOINTS];         /* |d3q_j/dt3| [rad/s^3 or m/s^3] */
+    poe_real torque[POE_MAX_JOINTS];       /* |tau_j| [N m or N], actuated joints */
+    int      method;                       /* POE_LIMITS_HULL (the default) or _SAMPLED: how
+                                              velocity, acceleration and jerk are bounded */
+    int      check_points;                 /* K >= 2 check times t_k = k T / (K - 1) of the
+                                              sampled rows and the torque rows' first */
+    int      refine;                       /* passes of dense-grid refinement at most (0:
+                                              none): after a solve, the torques are checked
+                                              on a grid of at least 20 points per knot span
+                                              and 2000 per second, rows are added at the
+                                              violated local maxima and the problem is solved
+                                              again from the solution, until the torques hold
+                                              there to 1e-4 of their limits */
 } poe_opt_limits;
 
 /* A payload of fixed shape and free mass on one link. */
@@ -156,6 +177,15 @@ typedef struct poe_opt_problem {
     poe_closed_chain   closed;     /* path == POE_PATH_CLOSED_CHAIN */
 } poe_opt_problem;
 
+/* A row the refinement added (poe_opt_options.added), as poe_nlp_row_info
+ * names it: its term's name ("torque rows"), joint (-1: none), entry (-1:
+ * none) and time s = t / T. */
+typedef struct poe_opt_added_row {
+    const char *term;
+    int         joint, entry;
+    poe_real    s;
+} poe_opt_added_row;
+
 typedef struct poe_opt_options {
     double tol;               /* Ipopt tol */
     int    max_iter;
@@ -173,6 +203,11 @@ typedef struct poe_opt_options {
     /* called at each iteration; return 0 to stop (status User_Requested_Stop) */
     int  (*progress)(void *user, int iter, double cost, double violation);
     void  *user;
+    struct poe_opt_added_row *added; /* NULL, or room for added_max: receives the rows the
+                                 dense-grid refinement added (poe_opt_result.added_rows of
+                                 them, the first added_max stored), for another solver to
+                                 build the NLP poe ended with */
+    int    added_max;
     int    hessian;           /* POE_HESSIAN_LIMITED_MEMORY by default (the paper's
                                  method). AUTO: NEWTON where poe_nlp_hessian_complete
                                  (every joint a B-spline, no Cartesian rows) and the
@@ -196,14 +231,26 @@ typedef struct poe_opt_result {
     double      solve_time;    /* wall clock [s] */
     double      duration, payload;
     int         hessian;       /* the Hessian used: a POE_HESSIAN_ value other than AUTO */
+    int         rows;          /* constraint rows of the last NLP solved */
+    int         refine_passes; /* solves after the first, each with rows added (limits.refine) */
+    int         added_rows;    /* rows those passes added */
+    int         refined;       /* 1: every refined limit holds on the refinement's grid to its
+                                  tolerance (or none is refined); 0: the pass limit came
+                                  first, or a pass added no row */
 } poe_opt_result;
 
 /* Fills a problem with defaults for model m: cubic, 8 control points, fixed
  * ends at 0, T = 1 s fixed, effort weight 1, w = 1, 8 quadrature points, no
- * terminal cost, position limits on, other limits off, 50 check points, no
+ * terminal cost, position limits on, other limits none (by the hull when
+ * given), 50 check points, 10 refinement passes, no
  * payload (link -1), no drives, no Cartesian constraints, every joint a
  * B-spline (POE_PATH_SPLINES). */
 poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m);
+
+/* Copies model m's velocity limits (velocity) and effort limits (torque)
+ * into pb->limits, an infinite one as none. */
+poe_status poe_opt_model_limits(poe_opt_problem *pb, const poe_model *m, int velocity,
+                                int torque);
 
 /* Options: tol 1e-8, 3000 iterations, 600 s, silent, exact derivatives,
  * the limited-memory Hessian with the automatic history. The low-rank
@@ -293,6 +340,23 @@ poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_option
                                  const poe_opt_refinement *r, poe_real *x, poe_opt_result *res,
                                  poe_opt_levels *levels, const char **why);
 
+/* The largest violation of one kind of limit along a motion
+ * (poe_opt_dense_violation). */
+typedef struct poe_opt_dense {
+    const char *label;     /* "velocity", "acceleration", "jerk", "torque", ... */
+    int         item;      /* which of that kind (a Cartesian entry), or -1 */
+    double      violation; /* the largest on the grid, relative to the limit (0: within it),
+                              or in m or rad for a Cartesian bound */
+    double      tolerance; /* what the solve holds it to (the refined kinds') */
+} poe_opt_dense;
+
+/* The dense check of a solution x of pb: for each limit kind of the
+ * problem, the largest violation over the grid t_k = k T / (N - 1), N =
+ * ceil(T rate) + 1 (rate in Hz, e.g. 2000). Returns the number of kinds
+ * (the first max go to out), 0 with *status set on failure. */
+int poe_opt_dense_violation(const poe_opt_problem *pb, const poe_real *x, double rate,
+                            poe_opt_dense *out, int max, poe_status *status);
+
 /* The trajectory of a solution x: control points P (m x n), the duration
  * and the payload mass (each may be NULL). */
 poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real *P,
@@ -349,8 +413,8 @@ poe_status poe_nlp_row_info(const poe_nlp *nlp, int r, const char **term, int *j
  * product at each quadrature node, so to about 1e-8 relative; 2: the same,
  * but Gauss-Newton's at an x where the whole matrix is not positive
  * definite, as poe_opt_solve uses it); the terminal cost Phi exactly;
- * the velocity rows exactly (they are linear in the control points, and
- * bilinear in them and 1/T when the duration is free); the torque and
+ * the sampled and hull derivative rows exactly (they are linear in the
+ * control points; with the duration free, in T as 1/T^r or T^r); the torque and
  * passive rows as the effort's curvature, by forward differences of the
  * exact vector-Jacobian product weighted by their multipliers. Cartesian
  * rows' curvature is left out: with them the matrix is not the Hessian of

@@ -122,11 +122,45 @@ static void check_row_order(const probe *p, const char *name)
     }
 }
 
+/* The NLP of pb; with refined, rows added by each term that refines (at
+ * three times, for joints 0, 2 and 3), as a refinement pass adds them. */
+static poe_nlp *create_nlp(const poe_opt_problem *pb, int refined, poe_status *st,
+                           const char **why)
+{
+    static const poe_real s[3] = {(poe_real)0.137, (poe_real)0.55, (poe_real)0.91};
+    static const int joint[3] = {0, 2, 3};
+    poe_nlp *nlp = poe_nlp_create(pb, st, why);
+    const opt_term *term;
+    opt_checks c;
+    int t, nterms, added, before;
+    if (!nlp || !refined)
+        return nlp;
+    term = poei_opt_nlp_terms(nlp, &nterms);
+    for (t = 0; t < nterms; ++t) {
+        opt_dense e;
+        if (!term[t].ops->refine || !term[t].ops->dense_entries(term[t].self))
+            continue;
+        memset(&e, 0, sizeof e);
+        e.count = e.max = 3;
+        e.s = (poe_real *)s;
+        e.index = (int *)joint;
+        c.count = 1;
+        c.entry = &e;
+        c.term = &t;
+        before = term[t].rows;
+        check_status(poei_opt_refine(nlp, &c, &added), POE_OK, "refine");
+        term = poei_opt_nlp_terms(nlp, &nterms);
+        check_true(added == 3 && term[t].rows == before + 3, "%s: 3 rows added (%d)",
+                   term[t].ops->name, added);
+    }
+    return nlp;
+}
+
 /* The exact cost gradient and constraint Jacobian against central
  * differences, the whole and term by term (libpoe/opt/nlp.h): each cost
  * term's gradient against differences of its cost alone, each row term's
  * Jacobian block (its rows); and the row order. */
-static void check_derivatives(const char *name, const poe_opt_problem *pb)
+static void check_derivatives(const char *name, const poe_opt_problem *pb, int refined)
 {
     poe_status st;
     const char *why;
@@ -135,7 +169,7 @@ static void check_derivatives(const char *name, const poe_opt_problem *pb)
     int k, t, nterms;
     rng r = {77};
     memset(&p, 0, sizeof p);
-    p.nlp = poe_nlp_create(pb, &st, &why);
+    p.nlp = create_nlp(pb, refined, &st, &why);
     check_true(p.nlp != NULL, "%s: create: %s (%s)", name, why, poe_status_string(st));
     if (!p.nlp)
         return;
@@ -264,11 +298,11 @@ static hessian_diff compare_hessian(int nx, int nh, const int *hr, const int *hc
  * curvature of the velocity, torque and passive rows against central
  * differences of the exact Jacobian's lambda^T J; and the structure
  * against both. */
-static void check_hessian(const char *name, const poe_opt_problem *pb)
+static void check_hessian(const char *name, const poe_opt_problem *pb, int refined)
 {
     poe_status st;
     const char *why;
-    poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
+    poe_nlp *nlp = create_nlp(pb, refined, &st, &why);
     poe_nlp_hessian *h = nlp ? poe_nlp_hessian_create(nlp, 0, &st, &why) : NULL;
     int nx, ng, nnz, nh, nr, k, z, a, b, r, jn, *row, *col, *hr, *hc, *in;
     double *x, *xs, *R, *Rp, *Rm, *JR, *H, *Hv, *fd, *lambda, *Jp, *Jm, *gp, *gm, f, sr = 0;
@@ -503,7 +537,10 @@ static void all_features(void)
     rng_fill(&r, pb.trajectory.q_end, m.n, 1.0);
     pb.trajectory.duration = (poe_real)1.5, pb.trajectory.duration_min = (poe_real)0.5, pb.trajectory.duration_max = 5;
     pb.cost.terminal_weight[2] = 10, pb.cost.terminal_target[2] = 1;
-    pb.limits.velocity = pb.limits.torque = 1;
+    poe_opt_model_limits(&pb, &m, 1, 1);
+    for (j = 0; j < m.n; ++j)
+        pb.limits.acceleration[j] = 20, pb.limits.jerk[j] = 300;
+    pb.limits.jerk[1] = 0; /* none on joint 1 */
     pb.limits.check_points = 12;
     pb.payload.link = 5;
     {
@@ -527,18 +564,24 @@ static void all_features(void)
     pb.trajectory.rest_start = 0; /* moving at t = 0, two velocities given */
     pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 1;
     pb.trajectory.start_velocity[0] = (poe_real)0.3, pb.trajectory.start_velocity[3] = (poe_real)-0.2;
-    check_derivatives("Puma-like, every feature", &pb);
-    check_hessian("Puma-like, every feature", &pb);
+    check_derivatives("Puma-like, every feature", &pb, 0);
+    check_hessian("Puma-like, every feature", &pb, 0);
+    check_derivatives("Puma-like, every feature, refined", &pb, 1);
+    check_hessian("Puma-like, every feature, refined", &pb, 1);
+    pb.limits.method = POE_LIMITS_SAMPLED;
+    check_derivatives("Puma-like, every feature, sampled limits", &pb, 0);
+    check_hessian("Puma-like, every feature, sampled limits", &pb, 0);
+    pb.limits.method = POE_LIMITS_HULL;
     check_row_info(&pb);
     pb.trajectory.rest_start = 1, pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 0;
     pb.trajectory.duration_min = pb.trajectory.duration_max = pb.trajectory.duration; /* fixed T, fixed ends */
     pb.trajectory.free_start = pb.trajectory.free_end = 0;
     pb.ncartesian = 0;
     pb.trajectory.degree = 3;
-    check_derivatives("Puma-like, fixed ends and duration", &pb);
-    check_hessian("Puma-like, fixed ends and duration", &pb);
+    check_derivatives("Puma-like, fixed ends and duration", &pb, 0);
+    check_hessian("Puma-like, fixed ends and duration", &pb, 0);
     pb.trajectory.free_end = 1, pb.trajectory.rest_end = 0; /* a moving free end */
-    check_hessian("Puma-like, a free end in motion", &pb);
+    check_hessian("Puma-like, a free end in motion", &pb, 0);
 }
 
 static void check_errors(void)
@@ -573,8 +616,31 @@ static void check_errors(void)
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "Cartesian with no axes");
     pb.trajectory.free_start = 0;
     pb.ncartesian = 0;
+    pb.limits.velocity[1] = -1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_LIMITS, "a negative velocity limit");
+    check_true(why && strstr(why, "negative") != NULL, "message names it: %s", why);
+    pb.limits.velocity[1] = (poe_real)NAN;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_LIMITS, "a NaN velocity limit");
+    pb.limits.velocity[1] = (poe_real)INFINITY; /* none */
+    check_status(poe_opt_check(&pb, &why), POE_OK, "an infinite velocity limit: none");
+    pb.limits.method = 7;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "limits.method 7");
+    pb.limits.method = POE_LIMITS_HULL, pb.limits.refine = -1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "limits.refine -1");
+    pb.limits.refine = 10;
     m.G[0].m = -1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_INERTIA, "bad model");
+}
+
+/* A planar 2R arm (m) swinging up in 1.5 s: the problem pb, no limits
+ * but the joints'. */
+static void swing_2r(poe_model *m, poe_opt_problem *pb)
+{
+    planar_chain(2, m);
+    poe_opt_problem_defaults(pb, m);
+    pb->trajectory.q_end[0] = (poe_real)-1.5;
+    pb->trajectory.q_end[1] = 1;
+    pb->trajectory.duration = (poe_real)1.5;
 }
 
 /* A planar 2R arm swinging up; the solution is re-checked. */
@@ -589,14 +655,10 @@ static void solve_2r(void)
     poe_trajectory tr;
     static poe_data d;
     int k, ok = 1;
-    planar_chain(2, &m);
+    swing_2r(&m, &pb);
     m.velocity[0] = m.velocity[1] = 3;
     m.effort[0] = m.effort[1] = 60;
-    poe_opt_problem_defaults(&pb, &m);
-    pb.trajectory.q_end[0] = (poe_real)-1.5;
-    pb.trajectory.q_end[1] = 1;
-    pb.trajectory.duration = (poe_real)1.5;
-    pb.limits.velocity = pb.limits.torque = 1;
+    poe_opt_model_limits(&pb, &m, 1, 1);
     poe_opt_options_defaults(&o);
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve 2R");
     check_true(res.status == 0, "2R: Ipopt status %s", res.status_name);
@@ -614,6 +676,133 @@ static void solve_2r(void)
     }
     check_true(ok, "2R: velocity and torque limits hold (1%%) on a dense grid");
     check_true(res.violation < 1e-6, "2R: constraint violation %.3g", res.violation);
+}
+
+/* The largest |qd_j| / L_j - 1 and |tau_j| / L_j - 1 of a 2R solution at
+ * 2 kHz (the limits of pb), from the public trajectory and RNEA (not the
+ * rows' code). */
+static void excess_2k(const poe_model *m, const poe_opt_problem *pb, const poe_real *x,
+                      double *velocity, double *torque)
+{
+    static poe_data d;
+    poe_real P[64 * 2], q[2], qd[2], qdd[2], tau[2];
+    const poe_real T = pb->trajectory.duration;
+    const int N = (int)ceil((double)T * 2000) + 1;
+    poe_trajectory tr;
+    int k, j;
+    *velocity = *torque = -1;
+    poe_opt_decode(pb, x, P, NULL, NULL);
+    poe_trajectory_init(&tr, pb->trajectory.degree, pb->trajectory.control_points, 2, 0, 0);
+    for (k = 0; k < N; ++k) {
+        poe_trajectory_eval(&tr, P, T, T * (poe_real)k / (poe_real)(N - 1), q, qd, qdd, NULL);
+        poe_rnea(m, &d, q, qd, qdd, tau);
+        for (j = 0; j < 2; ++j) {
+            if (pb->limits.velocity[j] > 0)
+                *velocity = fmax(*velocity, fabs((double)qd[j]) / (double)pb->limits.velocity[j] - 1);
+            if (pb->limits.torque[j] > 0)
+                *torque = fmax(*torque, fabs((double)tau[j]) / (double)pb->limits.torque[j] - 1);
+        }
+    }
+}
+
+static double torque_excess(const poe_model *m, const poe_opt_problem *pb, const poe_real *x)
+{
+    double velocity, torque;
+    excess_2k(m, pb, x, &velocity, &torque);
+    return torque;
+}
+
+/* Velocity limits by the hull hold at every instant (to Ipopt's tolerance,
+ * 1e-8 of the limit); sampled at the check
+ * times they are exceeded between them, for a lower cost. */
+static void solve_hull(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result hull, sampled;
+    poe_opt_dense dense[2];
+    poe_status st;
+    const char *why;
+    poe_real x[64];
+    double vh, vs, torque;
+    int count;
+    swing_2r(&m, &pb);
+    pb.limits.velocity[0] = pb.limits.velocity[1] = (poe_real)1.6;
+    pb.limits.check_points = 10;
+    poe_opt_options_defaults(&o);
+    pb.limits.method = POE_LIMITS_SAMPLED;
+    check_status(poe_opt_solve(&pb, &o, x, &sampled, &why), POE_OK, "2R, sampled velocity");
+    excess_2k(&m, &pb, x, &vs, &torque);
+    pb.limits.method = POE_LIMITS_HULL;
+    check_status(poe_opt_solve(&pb, &o, x, &hull, &why), POE_OK, "2R, hull velocity");
+    excess_2k(&m, &pb, x, &vh, &torque);
+    printf("2R, velocity limits 1.6 rad/s: sampled at 10 times, %d rows, cost %.6g, %.3g "
+           "beyond at 2 kHz; hull, %d rows, cost %.6g, %.3g\n", sampled.rows, sampled.cost, vs,
+           hull.rows, hull.cost, vh);
+    check_true(sampled.status == 0 && hull.status == 0 && vs > 1e-3 && vh <= 1e-7 &&
+                   hull.cost >= sampled.cost,
+               "2R: sampled velocity limits exceeded between the check times (%.3g), the "
+               "hull's not (%.3g), at a higher cost (%.9g >= %.9g)", vs, vh, hull.cost,
+               sampled.cost);
+    count = poe_opt_dense_violation(&pb, x, 2000, dense, 2, &st);
+    check_true(st == POE_OK && count == 1 && strcmp(dense[0].label, "velocity") == 0 &&
+                   dense[0].violation <= 1e-7,
+               "2R, hull: dense_violation %s %.3g", count ? dense[0].label : "", count ? dense[0].violation : -1);
+}
+
+/* Torque limits from few check times: the refinement adds rows until
+ * they hold on the dense grid; without it they do not. */
+static void solve_refined(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result res, once;
+    poe_opt_dense dense[4];
+    poe_opt_added_row added[64];
+    int k, ok = 1;
+    poe_status st;
+    const char *why;
+    poe_real x[64];
+    double excess;
+    int count;
+    swing_2r(&m, &pb);
+    m.effort[0] = m.effort[1] = 18;
+    poe_opt_model_limits(&pb, &m, 0, 1);
+    pb.limits.check_points = 6;
+    poe_opt_options_defaults(&o);
+    pb.limits.refine = 0;
+    check_status(poe_opt_solve(&pb, &o, x, &once, &why), POE_OK, "2R, 6 check times");
+    excess = torque_excess(&m, &pb, x);
+    check_true(once.status == 0 && !once.refined && once.refine_passes == 0 && excess > 1e-3,
+               "2R, 6 check times, no refinement: %s, the torques %.3g beyond their limits "
+               "between them (refined %d)", once.status_name, excess, once.refined);
+    pb.limits.refine = 10;
+    o.added = added;
+    o.added_max = 64;
+    check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "2R, refined");
+    for (k = 0; k < res.added_rows && k < 64; ++k)
+        ok &= strcmp(added[k].term, "torque rows") == 0 && added[k].joint >= 0 &&
+              added[k].joint < 2 && added[k].s > 0 && added[k].s < 1;
+    check_true(res.added_rows == res.rows - 12 && ok, "2R: the %d rows added are reported "
+               "(torque rows of joints 0, 1 inside the motion)", res.added_rows);
+    excess = torque_excess(&m, &pb, x);
+    printf("2R, torque limits from 6 check times: %d refinement passes, %d rows (12 before), "
+           "%d iterations (%d unrefined); the torques %.3g of their limits beyond them at "
+           "2 kHz\n", res.refine_passes, res.rows, res.iterations, once.iterations, excess);
+    check_true(res.status == 0 && res.refined && res.refine_passes >= 1 && res.rows > 12 &&
+                   excess <= 1e-4,
+               "2R, refined: %s, %d passes, %d rows; the torques hold at 2 kHz to %.3g "
+               "(1e-4)", res.status_name, res.refine_passes, res.rows, excess);
+    check_true(res.cost > once.cost, "2R: the refined optimum costs more (%.9g > %.9g)",
+               res.cost, once.cost);
+    count = poe_opt_dense_violation(&pb, x, 2000, dense, 4, &st);
+    check_true(st == POE_OK && count == 1 && strcmp(dense[0].label, "torque") == 0 &&
+                   fabs(dense[0].violation - fmax(excess, 0)) <= 1e-9 &&
+                   dense[0].tolerance == 1e-4 && dense[0].item == -1,
+               "2R: poe_opt_dense_violation: %d kind, %s %.6g (the independent %.6g)", count,
+               count ? dense[0].label : "", count ? dense[0].violation : 0, fmax(excess, 0));
 }
 
 /* A planar free-floating body: passive x, z and pitch, then two actuated
@@ -672,7 +861,7 @@ static void solve_flight(void)
     double worst = 0, scale = 0;
     floating_body(&m);
     flight_problem(&m, &pb);
-    check_derivatives("integrated passive joints", &pb);
+    check_derivatives("integrated passive joints", &pb, 0);
     poe_opt_options_defaults(&o);
     o.hessian = POE_HESSIAN_AUTO;
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve the flight");
@@ -703,9 +892,9 @@ static void solve_flight(void)
     o.hessian = 7;
     check_status(poe_opt_solve(&pb, &o, x2, &res, &why), POE_ERR_ARGUMENT,
                  "options.hessian out of range");
-    pb.limits.velocity = 1;
+    pb.limits.velocity[0] = 2;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "flight with velocity limits");
-    pb.limits.velocity = 0;
+    pb.limits.velocity[0] = 0;
     pb.payload.link = 4;
     pb.payload.unit.m = 1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "flight with a payload");
@@ -811,7 +1000,7 @@ static void camel_errors(const poe_model *m, const poe_opt_problem *good)
     pb = *good, pb.closed.start[2] = (poe_real)NAN;
     nlp = poe_nlp_create(&pb, &st, &why);
     check_true(!nlp && st == POE_ERR_NONFINITE, "camel: NaN pose rejected");
-    pb = *good, pb.limits.velocity = 1;
+    pb = *good, pb.limits.velocity[0] = 2;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "camel with velocity rows");
     pb = *good, pb.closed.goal[1] = 3; /* out of both arms' reach */
     poe_opt_options_defaults(&o);
@@ -838,7 +1027,7 @@ static void solve_camel(void)
     int k, j;
     camel(&m);
     camel_problem(&m, &pb);
-    check_derivatives("closed chain", &pb);
+    check_derivatives("closed chain", &pb, 0);
     {
         poe_status st;
         poe_nlp *nlp = poe_nlp_create(&pb, &st, &why);
@@ -956,7 +1145,7 @@ static void solve_hessians(void)
     poe_opt_problem_defaults(&pb, &m);
     pb.trajectory.q_end[0] = -1, pb.trajectory.q_end[1] = (poe_real)0.8, pb.trajectory.q_end[2] = (poe_real)0.5;
     pb.trajectory.duration = (poe_real)1.5, pb.trajectory.duration_min = (poe_real)0.5, pb.trajectory.duration_max = 4;
-    pb.limits.velocity = 1;
+    poe_opt_model_limits(&pb, &m, 1, 0);
     pb.limits.check_points = 20;
     {
         const poe_real Ic[6] = {(poe_real)0.001, 0, 0, (poe_real)0.001, 0, (poe_real)0.001};
@@ -993,9 +1182,8 @@ static void solve_hessians(void)
                    names[h], res[h].cost, dx, res[1].cost);
     }
     /* torque limits that hold at the optimum: Newton's has their curvature */
-    pb.limits.torque = 1;
     for (k = 0; k < 3; ++k)
-        m.effort[k] = 60;
+        pb.limits.torque[k] = 60;
     for (h = 0; h < 2; ++h) {
         o.hessian = h;
         check_status(poe_opt_solve(&pb, &o, x[h], &res[h], &why), POE_OK, names[h]);
@@ -1039,5 +1227,7 @@ int main(void)
     solve_camel();
     check_errors();
     solve_2r();
+    solve_refined();
+    solve_hull();
     return check_summary("test_nlp");
 }

@@ -1,4 +1,4 @@
-/* Refinement by knot insertion (refine.c, poe_opt_solve_refined): on a
+/* Refinement by knot insertion (refine_knots.c, poe_opt_solve_refined): on a
  * planar 2R swing with velocity and torque limits, each level has
  * 2 (m - p) + p control points and starts at the coarser level's cost (the
  * same motion: only the quadrature of the effort differs), ends at or below
@@ -23,7 +23,7 @@ static void swing(poe_model *m, poe_opt_problem *pb)
     pb->trajectory.q_end[1] = 1;
     pb->trajectory.duration = (poe_real)1.5;
     pb->trajectory.control_points = 6;
-    pb->limits.velocity = pb->limits.torque = 1;
+    poe_opt_model_limits(pb, m, 1, 1);
 }
 
 /* Every level against the one before it. */

@@ -68,8 +68,8 @@ def test_refined_levels_start_where_the_coarser_ended() -> None:
         assert L["cost"][k] <= L["initial_cost"][k] * (1 + 1e-9), L
     assert r.cost == L["cost"][-1] and r.success
     # the refined motion: the ends of the problem, at rest
-    np.testing.assert_allclose(r.q[0], [-1.0, 0.5], atol=1e-12)
-    np.testing.assert_allclose(r.q[-1], [3.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(r.q[0], spec["start"]["q"], atol=1e-12)
+    np.testing.assert_allclose(r.q[-1], spec["goal"]["q"], atol=1e-12)
     np.testing.assert_allclose(r.qd[[0, -1]], 0.0, atol=1e-9)
 
 

@@ -87,7 +87,7 @@ def solve_start(task: Dict[str, Any]) -> Dict[str, Any]:
         if task["solved"] is None:
             x, out = c.solve(never_stop, task["start"], max_iter=task["max_iter"])
         else:
-            r = c.settings.refine
+            r = c.settings.refinement
             x, out = c.solve_refined(never_stop, r.tol, r.max_points, solved=task["solved"],
                                      max_iter=task["max_iter"])
         return {"x": x, "outcome": out, "error": ""}
@@ -220,7 +220,7 @@ def solve(c: CProblem, spec: Mapping[str, Any], base: Path, *, workers: Optional
                   "start": None if st.control_points is None else
                   (c.variables(st.control_points), st.duration)} for st in starts]
         runner.run(tasks, screened)
-        best = _best(records, refined_count(len(starts))) if s.refine is not None else []
+        best = _best(records, refined_count(len(starts))) if s.refinement is not None else []
         total += len(best)
 
         def refined(i: int, res: Dict[str, Any]) -> None:

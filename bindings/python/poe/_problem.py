@@ -22,6 +22,8 @@ __all__ = ["Problem", "ProblemError"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 Progress = Callable[[int, float, float], Optional[bool]]
+#: The grid of Result.dense_violation [Hz].
+DENSE_RATE = 2000.0
 
 
 class Problem:
@@ -37,6 +39,11 @@ class Problem:
 
     def __init__(self, model: Model, spec: Mapping[str, Any], source: str = "<dict>") -> None:
         _cproblem.require()
+        if model.mimic_joints:
+            raise ProblemError(
+                f"{source}: the model has mimic joints ({', '.join(model.mimic_joints)}), which "
+                "the optimizer cannot plan yet (it has no couplings between joints); remove "
+                "their <mimic> elements to plan every joint on its own")
         self.model = model
         self.source = source
         # what a result records: the file, absolute, so that it is found
@@ -117,7 +124,7 @@ class Problem:
             history.append((it, cost, violation))
             return progress is None or progress(it, cost, violation) is not False
 
-        refine, search = self.settings.refine, self.settings.search
+        refine, search = self.settings.refinement, self.settings.search
         records: List[_multistart.StartRecord] = []
         if search.starts > 1:
             x, out, records = _multistart.solve(self.c, self.spec, self.base, workers=workers,
@@ -135,6 +142,7 @@ class Problem:
             s = self.playback.samples(x, rate)
             violated = () if out.status_code in SUCCESS else \
                 tuple(_diagnose.violated(self.c, x, s["duration"]))
+            dense = self.c.dense_violation(x, DENSE_RATE)
         return Result(t=s["t"], q=s["q"], qd=s["qd"], qdd=s["qdd"], tau=s["tau"],
                       joint_names=self.model.joint_names, control_points=s["control_points"],
                       degree=self.degree, duration=s["duration"], payload=s["payload"],
@@ -145,6 +153,9 @@ class Problem:
                       history=np.array(history).reshape(-1, 3), problem=self.file,
                       wrench=s["wrench"], hessian=out.hessian, violations=violated,
                       joint_types=self.model.joint_types,
+                      dense_violation=dense, rows=out.rows,
+                      refine_passes=out.refine_passes, refined=out.refined,
+                      added_rows=tuple(out.added),
                       levels=np.array([tuple(vars(level).values()) for level in out.levels],
                                       dtype=LEVELS),
                       converged=out.converged, starts=_start_rows(records))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import MISSING, dataclass, field, fields
-from typing import BinaryIO, Tuple, Union
+from typing import BinaryIO, Dict, Mapping, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -48,6 +48,17 @@ class Result:
     violated most, named (kind, joint or entry, time, value, bounds);
     joint_types: "revolute", "continuous" or "prismatic" per joint.
 
+    How well the limits hold: dense_violation, by limit kind ("velocity",
+    "acceleration", "jerk", "torque", "cartesian N" for [[cartesian]] entry N),
+    the largest violation over a 2 kHz grid of the motion (relative to the
+    limit; m or rad for a Cartesian bound; 0: within it); rows, the
+    constraint rows of the last NLP solved; refine_passes, the solves the
+    dense-grid refinement added; refined, False when its pass limit came
+    before the torques held on its grid to 1e-4 of their limits;
+    added_rows, the rows it added as (kind, joint, s = t / T), for another
+    solver to build the NLP poe ended with (not saved: the .npz has the
+    motion).
+
     levels (LEVELS): each level of the solve, coarsest first (control
     points, status, cost at its start and end, effort, violation,
     iterations, time), and converged: whether the last change of the cost
@@ -85,6 +96,11 @@ class Result:
     hessian: str = ""
     violations: Tuple[str, ...] = ()
     joint_types: Tuple[str, ...] = ()
+    dense_violation: Dict[str, float] = field(default_factory=dict)
+    rows: int = 0
+    refine_passes: int = 0
+    refined: bool = True
+    added_rows: Tuple[Tuple[str, int, float], ...] = ()
     levels: NDArray[np.void] = field(default_factory=lambda: np.zeros(0, LEVELS))
     converged: bool = False
     starts: NDArray[np.void] = field(default_factory=lambda: np.zeros(0, STARTS))
@@ -111,8 +127,10 @@ class Result:
                       solve_time=self.solve_time, violation=self.violation,
                       history=self.history, problem=self.problem, wrench=self.wrench,
                       hessian=self.hessian, violations=np.array(self.violations, dtype=str),
-                      joint_types=np.array(self.joint_types, dtype=str), levels=self.levels,
-                      converged=self.converged, starts=self.starts)
+                      joint_types=np.array(self.joint_types, dtype=str),
+                      dense_violation=_table(self.dense_violation), rows=self.rows,
+                      refine_passes=self.refine_passes, refined=self.refined,
+                      levels=self.levels, converged=self.converged, starts=self.starts)
         if hasattr(path, "write"):
             np.savez(path, **arrays)
             return
@@ -151,6 +169,17 @@ class Result:
                    wrench=get.get("wrench", np.zeros((0, 3))),
                    hessian=scalar("hessian", str) if "hessian" in get else "",
                    violations=strings("violations"), joint_types=strings("joint_types"),
+                   dense_violation={str(k): float(v) for k, v in
+                                    get.get("dense_violation", _table({}))},
+                   rows=scalar("rows", int) if "rows" in get else 0,
+                   refine_passes=scalar("refine_passes", int) if "refine_passes" in get else 0,
+                   refined=scalar("refined", bool) if "refined" in get else True,
                    levels=get.get("levels", np.zeros(0, LEVELS)),
                    converged=scalar("converged", bool) if "converged" in get else False,
                    starts=get.get("starts", np.zeros(0, STARTS)))
+
+
+def _table(violations: Mapping[str, float]) -> np.ndarray:
+    """dense_violation as the .npz holds it: a structured array of (kind,
+    violation)."""
+    return np.array(list(violations.items()), dtype=[("kind", "U32"), ("violation", "f8")])

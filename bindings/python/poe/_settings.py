@@ -15,7 +15,7 @@ from . import _blend, _cproblem
 from ._errors import ModelError, ProblemError
 from ._geometry import rpy_matrix, transform_matrix
 from ._model import Model
-from ._schema import Values, check, check_tables, default, key, shown
+from ._schema import TABLES, Values, check, check_tables, default, key, shown
 
 __all__ = ["Refinement", "Search", "Settings", "model_of", "read"]
 
@@ -150,9 +150,13 @@ class Settings:
     terminal_target: Array
     quadrature_points: int
     position_limits: bool
-    velocity_limits: bool
-    torque_limits: bool
+    velocity_limit: Array      # per joint, 0: none ([limits], times their scales)
+    acceleration_limit: Array
+    jerk_limit: Array
+    torque_limit: Array
+    limit_method: str
     check_points: int
+    refine: bool
     options: Options
     payload: Optional[Payload] = None
     payload_weight: float = 0.0
@@ -160,7 +164,7 @@ class Settings:
     cartesian: List[Cartesian] = field(default_factory=list)
     closed: Optional[ClosedChain] = None
     initial: Optional[Initial] = None
-    refine: Optional[Refinement] = None
+    refinement: Optional[Refinement] = None  # [trajectory] refine
     search: Search = field(default_factory=Search)
 
 
@@ -191,6 +195,22 @@ class _Reader:
         v = self.get(table, name)
         return self.joints(v, default(table, name)) if isinstance(v, Mapping) else \
             np.full(self.model.nq, float(v))
+
+    def limit(self, name: str, urdf: Optional[Array]) -> Array:
+        """A [limits] key: true (the URDF's `urdf`), false, or per joint (a
+        table by joint name limits only the joints it names), times its
+        scale where it has one; 0 for none (an infinite URDF limit too)."""
+        v = self.get("limits", name)
+        if v is True and urdf is None:
+            raise ProblemError(f"{self.where('limits', name)} = true: a URDF has no {name} "
+                               "limits; give them per joint or false")
+        if isinstance(v, bool):
+            out = np.array(urdf, dtype=float) if v else np.zeros(self.model.nq)
+        else:
+            out = self.joints(v, 0.0)
+        out[~np.isfinite(out)] = 0.0
+        scale = f"{name}_scale"
+        return out * self.get("limits", scale) if scale in TABLES["limits"] else out
 
     def link(self, where: str, name: str) -> Tuple[int, Any]:
         """The carrying joint's link and the offset (a poe_transform) of
@@ -243,7 +263,7 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
                            "unless [trajectory] free_end = true")
     q_start, q_end = r.per_joint("start", "q"), r.per_joint("goal", "q")
     degree = r.get("trajectory", "degree")
-    control_points, refine = _refinement(r, degree)
+    control_points, refinement = _refinement(r, degree)
     least = degree + 1 + (degree == 5)
     if control_points < least:
         raise ProblemError(f"{r.where('trajectory', 'control_points')} = {control_points} is "
@@ -275,9 +295,12 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
         terminal_weight=r.per_joint("cost", "terminal_weight"),
         terminal_target=q_end.copy() if target is None else r.joints(target, 0.0),
         quadrature_points=r.get("solver", "quadrature_points"),
-        position_limits=r.get("limits", "position"), velocity_limits=r.get("limits", "velocity"),
-        torque_limits=r.get("limits", "torque"), check_points=r.get("limits", "check_points"),
-        options=_options(r))
+        position_limits=r.get("limits", "position"),
+        velocity_limit=r.limit("velocity", model.velocity_limit),
+        acceleration_limit=r.limit("acceleration", None), jerk_limit=r.limit("jerk", None),
+        torque_limit=r.limit("torque", model.effort_limit),
+        limit_method=r.get("limits", "method"), check_points=r.get("limits", "check_points"),
+        refine=r.get("limits", "refine"), options=_options(r))
     if not closed:
         _within_limits(r, s)
     if r.has("payload"):
@@ -292,9 +315,9 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
         s.closed = _closed(r)
     if r.has("initial"):
         s.initial = _initial(r, s, spec["initial"])
-    s.refine = refine
+    s.refinement = refinement
     s.search = Search(**{name: r.get("solver", name) for name in ("starts", "seed", "workers")})
-    if refine is not None and closed:
+    if refinement is not None and closed:
         raise ProblemError(f"{r.where('trajectory', 'control_points')}: a closed chain is not "
                            "refined (its object's path starts from the straight line only): "
                            "give a number, without refine")

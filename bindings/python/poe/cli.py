@@ -144,7 +144,7 @@ def _run_solve(args: argparse.Namespace) -> int:
     result = problem.solve(progress=progress, rate=args.rate, max_iter=args.max_iter,
                            workers=args.workers, scheduler=args.scheduler, on_start=on_start)
     result.save(args.output)
-    refine, search = problem.settings.refine, problem.settings.search
+    refine, search = problem.settings.refinement, problem.settings.search
     for line in _solve_report.starts_table(result, search.seed) + _solve_report.levels_table(
             result, refine and refine.tol, refine and refine.max_points):
         out.write(line + "\n")
@@ -153,8 +153,14 @@ def _run_solve(args: argparse.Namespace) -> int:
               f"  cost {result.initial_cost:.6g} -> {result.cost:.6g}"
               f"   (effort {result.initial_effort:.6g} -> {result.effort:.6g})\n"
               f"  duration {result.duration:.4g} s   payload {result.payload:.4g} kg"
-              f"   max constraint violation {result.violation:.2e}\n"
-              f"  wrote {args.output} ({result.t.size} samples at {args.rate:g} Hz)\n")
+              f"   max constraint violation {result.violation:.2e}\n")
+    if result.dense_violation:
+        table = "   ".join(f"{kind} {v:.2e}" for kind, v in result.dense_violation.items())
+        refined = "" if result.refined else "; the refinement stopped at its pass limit"
+        out.write(f"  limits on a 2 kHz grid, largest violation relative to the limit: {table}\n"
+                  f"  {result.rows} constraint rows, {result.refine_passes} refinement "
+                  f"passes{refined}\n")
+    out.write(f"  wrote {args.output} ({result.t.size} samples at {args.rate:g} Hz)\n")
     if result.violations:
         out.write("  the constraints violated most at the last iterate:\n")
         out.writelines(f"    {v}\n" for v in result.violations)
@@ -305,7 +311,7 @@ def _add_render(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> R
     p.add_argument("--snapshots", type=int, default=6, help="snapshots in the strip (default 6)")
     p.add_argument("--view", default="auto",
                    help=f"{', '.join(render.VIEWS)} (side: x-z, front: y-z, top: x-y); auto "
-                        "(default): side for a motion in the x-z plane, else iso")
+                        "(default): the motion's principal plane")
     p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
     p.add_argument("--speed", type=float, default=1.0,
                    help="playback speed, 1 = real time (default)")
@@ -316,7 +322,8 @@ def _add_render(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> R
                    help="draw OTHER.npz beside RESULT.npz (OTHER on the left / on top); the "
                         "word 'initial' draws the initial guess of RESULT's problem file")
     p.add_argument("--trail", nargs="?", const="", metavar="LINK",
-                   help="draw a faint trail of LINK (default: the last link, the end effector)")
+                   help="draw a faint trail of LINK (default: the payload's link, else the last "
+                        "link, the end effector)")
     p.add_argument("--model", metavar="MODEL.urdf", help="URDF overriding the problem file's")
     p.add_argument("--codec", default="auto",
                    help="h264 (an ffmpeg with libx264, e.g. PyPI imageio-ffmpeg; browsers play "
