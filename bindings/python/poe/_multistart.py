@@ -43,7 +43,9 @@ SAME = 1e-6
 @dataclass
 class StartRecord:
     """What became of one start: its screening solve's outcome, and the
-    refined one's if it was refined (else None)."""
+    refined one's if it was refined (else None). Its final outcome is the
+    refined one where that succeeded: a refinement that fails at a finer
+    level leaves the start its screened optimum."""
     index: int
     kind: str
     screened: Optional[Outcome]
@@ -51,8 +53,13 @@ class StartRecord:
     error: str = ""
 
     @property
+    def kept_refined(self) -> bool:
+        return feasible(self.refined) or (self.refined is not None and
+                                          not feasible(self.screened))
+
+    @property
     def final(self) -> Optional[Outcome]:
-        return self.refined if self.refined is not None else self.screened
+        return self.refined if self.kept_refined else self.screened
 
 
 def feasible(out: Optional[Outcome]) -> bool:
@@ -243,7 +250,7 @@ def solve(c: CProblem, spec: Mapping[str, Any], base: Path, *, workers: Optional
         raise RuntimeError(f"{c.source}: every start failed; the first: {records[0].error}")
     out = pick.final
     assert out is not None and pick.screened is not None
-    x = xs[(pick.index, pick.refined is not None)]
+    x = xs[(pick.index, pick.kept_refined)]
     if not out.levels:
         out.levels = [out.level()]
     # the cost of the start's own guess, before its screening solve

@@ -51,9 +51,8 @@ def starts_table(r: Result, seed: int) -> List[str]:
         good = of[of["feasible"]]
         out.append(f"  {kind:10s}  {of.size:6d}  {good.size:8d}  {_spread(good['cost'])}")
     refined = st[~np.isnan(st["refined_cost"])]
-    best = min(refined["refined_cost"]) if refined.size else None
     for s in refined:
-        kept = "   (kept)" if s["refined_cost"] == best else ""
+        kept = "   (kept)" if s["refined_cost"] == r.cost else ""
         out.append(f"  refined: start {s['start']} ({s['kind']}) {s['cost']:.6g} -> "
                    f"{s['refined_cost']:.6g} at {s['control_points']} control points{kept}")
     return out
@@ -61,7 +60,7 @@ def starts_table(r: Result, seed: int) -> List[str]:
 
 def start_line(record: Any, done: int, total: int) -> str:
     """One finished start (or refinement) as the solve goes."""
-    out = record.final
+    out = record.refined if record.refined is not None else record.screened
     what = "refined" if record.refined is not None else "start"
     if out is None:
         return f"  {what} {record.index} ({record.kind}) [{done}/{total}]: {record.error}"
