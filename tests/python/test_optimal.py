@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import poe
-from poe import _starts
+from poe import _cproblem, _multistart, _starts
 
 ROOT = Path(__file__).resolve().parents[2]
 PROBLEMS = ROOT / "data" / "problems"
@@ -145,6 +145,22 @@ def test_multistart_refines_the_best_starts() -> None:
     assert r.cost == min(refined["refined_cost"]) and r.control_points.shape == (21, 2)
     assert list(r.levels["control_points"]) == [12, 21]
     assert r.levels["initial_cost"][1] == pytest.approx(r.levels["cost"][0], rel=1e-5)
+
+
+def test_a_failed_refinement_keeps_the_screened_optimum() -> None:
+    def outcome(code: int, cost: float, points: int) -> Any:
+        return _cproblem.Outcome("", code, cost, cost, cost, cost, 9, 0.1, 0.0, "",
+                                 control_points=points)
+
+    # start 0 refined fine; start 1 screened best, but its refinement ran
+    # out of iterations (-1): its 12-point optimum is still the best
+    a = _multistart.StartRecord(0, "line", outcome(0, 130.0, 12), outcome(0, 120.0, 21))
+    b = _multistart.StartRecord(1, "via", outcome(0, 100.0, 12), outcome(-1, 90.0, 21))
+    c = _multistart.StartRecord(2, "warp", outcome(-1, 80.0, 12))
+    assert a.kept_refined and a.final is a.refined
+    assert not b.kept_refined and b.final is b.screened
+    assert not _multistart.feasible(c.final)
+    assert _multistart._best([a, b, c], 2) == [b, a]
 
 
 # ---------------------------------------------------------------- poe solve
