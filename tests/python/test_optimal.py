@@ -19,6 +19,7 @@ import pytest
 
 import poe
 from poe import _cproblem, _multistart, _starts
+from test_problem import _toml
 
 ROOT = Path(__file__).resolve().parents[2]
 PROBLEMS = ROOT / "data" / "problems"
@@ -200,18 +201,3 @@ def test_poe_solve_on_a_dask_cluster(tmp_path: Path) -> None:
     assert r.cost == local.cost  # the same starts, wherever they run
     np.testing.assert_array_equal(r.starts["cost"], local.starts["cost"])
 
-
-def _toml(spec: Dict[str, Any]) -> str:
-    """The problem dict as TOML (tables of scalars, lists and inline tables)."""
-    def value(v: Any) -> str:
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, str):
-            return f'"{v}"'
-        if isinstance(v, dict):
-            return "{ " + ", ".join(f"{k} = {value(x)}" for k, x in v.items()) + " }"
-        if isinstance(v, list):
-            return "[" + ", ".join(value(x) for x in v) + "]"
-        return repr(v)
-    return "".join(f"[{t}]\n" + "".join(f"{k} = {value(v)}\n" for k, v in body.items())
-                   for t, body in spec.items())
