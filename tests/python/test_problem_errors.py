@@ -122,6 +122,15 @@ BATTERY: List[Tuple[str, Edit, str]] = [
     ("trajectory.duration", lambda s: s["trajectory"].update(duration=0.2),
      "joint 'j1' travels 1 rad from [start] q to [goal] q, which takes at least 0.25 s at its "
      "velocity limit 4 rad/s, but [trajectory] duration is 0.2 s"),
+    ("limits.acceleration", lambda s: s["limits"].update(acceleration=10.0)
+     or s["trajectory"].update(duration=0.5),
+     "joint 'j1' travels 1 rad from [start] q to [goal] q, which takes at least 0.6325 s at its "
+     "acceleration limit 10 rad/s², but [trajectory] duration is 0.5 s"),
+    ("limits.acceleration", lambda s: s["limits"].update(acceleration=20.0)
+     or s["trajectory"].update(duration=0.4),
+     "joint 'j1' travels 1 rad from [start] q to [goal] q, which takes at least 0.45 s at its "
+     "velocity limit 4 rad/s and acceleration limit 20 rad/s², but [trajectory] duration is "
+     "0.4 s"),
     ("payload.mass", lambda s: s.update(payload={"link": "tip", "mass": 10.0}),
      "[start] q: joint 'j1' needs 100.1 N m to hold the start at rest (gravity and the payload "
      "of 10 kg), above its effort limit 40 N m"),

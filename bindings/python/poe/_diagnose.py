@@ -42,24 +42,43 @@ def infeasible(c: CProblem) -> Tuple[List[str], List[str]]:
 
 
 def _travel(c: CProblem) -> List[str]:
-    """A travel d under |qd| <= v takes at least d / v, whatever the path."""
+    """The shortest time a joint's travel d can take, whatever the path:
+    d / v under |qd| <= v; between two ends at rest under |qdd| <= a too,
+    the bang-bang time 2 sqrt(d / a), or d / v + v / a when the joint
+    reaches v (d > v^2 / a) and cruises."""
     s, m = c.settings, c.model
-    if not s.velocity_limit.any() or s.free_start or s.free_end:
+    rest = s.rest_start and s.rest_end
+    accel = s.acceleration_limit if rest else np.zeros(m.nq)
+    if not (s.velocity_limit.any() or accel.any()) or s.free_start or s.free_end:
         return []
     skip = passive(m) if s.integrated else (False,) * m.nq
     T = s.duration_max
+    allowed = f"[trajectory] duration_bounds allow at most {_g(T)} s" \
+        if s.duration_min < s.duration_max else f"[trajectory] duration is {_g(T)} s"
     out = []
     for j, name in enumerate(m.joint_names):
-        d, v = abs(float(s.q_end[j] - s.q_start[j])), float(s.velocity_limit[j])
-        if skip[j] or not v > 0 or d <= v * T * (1 + 1e-12):
+        d = abs(float(s.q_end[j] - s.q_start[j]))
+        v, a = float(s.velocity_limit[j]), float(accel[j])
+        t, by = _shortest(d, v, a, m.joint_types[j])
+        if skip[j] or t <= T * (1 + 1e-12):
             continue
-        pos, vel, _ = units(m.joint_types[j])
-        allowed = f"[trajectory] duration_bounds allow at most {_g(T)} s" \
-            if s.duration_min < s.duration_max else f"[trajectory] duration is {_g(T)} s"
+        pos = units(m.joint_types[j])[0]
         out.append(f"joint '{name}' travels {_g(d)} {pos} from [start] q to [goal] q, "
-                   f"which takes at least {_g(d / v)} s at its velocity limit {_g(v)} {vel}, "
-                   f"but {allowed}")
+                   f"which takes at least {_g(t)} s at its {by}, but {allowed}")
     return out
+
+
+def _shortest(d: float, v: float, a: float, joint_type: str) -> Tuple[float, str]:
+    """The least time for a travel d from rest to rest under the velocity
+    limit v and the acceleration limit a (0: none), and the limits named."""
+    pos, vel, _ = units(joint_type)
+    acc = f"{pos}/s²"
+    vs, as_ = f"velocity limit {_g(v)} {vel}", f"acceleration limit {_g(a)} {acc}"
+    if not a > 0:
+        return (d / v, vs) if v > 0 else (0.0, "")
+    if v > 0 and d > v * v / a:
+        return d / v + v / a, f"{vs} and {as_}"
+    return 2.0 * math.sqrt(d / a), as_
 
 
 def _holding(c: CProblem) -> List[str]:
