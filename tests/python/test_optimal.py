@@ -90,6 +90,19 @@ def test_a_fixed_count_is_one_level() -> None:
     assert r.starts.size == 1 and r.starts["kind"][0] == "line" and r.starts["feasible"][0]
 
 
+def test_refinement_is_refused_where_it_cannot_run() -> None:
+    spec = swing()
+    spec["trajectory"].update(control_points="auto", degree=5, refine={"max_points": 6})
+    with pytest.raises(poe.ProblemError, match=r"\[trajectory\] refine.max_points = 6 "
+                                               r"leaves no level of degree 5"):
+        problem(spec)
+    camel = tomllib.loads((PROBLEMS / "rising_camel.toml").read_text())
+    camel["model"]["urdf"] = str((PROBLEMS / camel["model"]["urdf"]).resolve())
+    camel["trajectory"]["control_points"] = "auto"
+    with pytest.raises(poe.ProblemError, match=r"control_points: a closed chain is not refined"):
+        problem(camel)
+
+
 # ---------------------------------------------------------------- starts
 
 def test_starts_are_reproducible_within_the_limits() -> None:
