@@ -4,8 +4,10 @@
 "auto" (refinement by knot insertion to [trajectory] refine's defaults),
 and with "auto" and [solver] starts = STARTS (seed 0, two workers): the
 cost, effort, the levels' control points, whether converged, the wall
-time and the worst dense-grid violation of the limits
-(Result.dense_violation; 0: within them).
+time, the worst dense-grid violation of the limits
+(Result.dense_violation; 0: within them) and the gap to the problem's
+anchor (data/anchors.json: the best optimum found without poe), where
+there is one.
 
     python3 -m bench.optimal [--starts N] [NAME ...]
 
@@ -16,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import json
 import sys
 import time
 from pathlib import Path
@@ -27,6 +30,15 @@ from poe._schema import read_toml
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "data" / "problems"
 NAMES = ("weightlifter", "planar2r_swing", "planar3r_swing", "planar5r_swing", "panda_move")
+ANCHORS = ROOT / "data" / "anchors.json"
+
+
+def anchors() -> Dict[str, float]:
+    """The best effort known without poe, by problem (bench/anchors)."""
+    if not ANCHORS.exists():
+        return {}
+    return {p["problem"]: float(p["best"]["effort"])
+            for p in json.loads(ANCHORS.read_text())["problems"] if p.get("best")}
 
 
 def solve(name: str, auto: bool, starts: int) -> Dict[str, Any]:
@@ -42,8 +54,9 @@ def solve(name: str, auto: bool, starts: int) -> Dict[str, Any]:
 
 def rows(names: Sequence[str], starts: int) -> List[str]:
     out = ["| problem | solve | cost | effort J | control points | converged | wall [s] | "
-           "worst limit |",
-           "|---|---|---|---|---|---|---|---|"]
+           "worst limit | anchor |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    best = anchors()
     for name in names:
         for label, auto, n in (("as shipped", False, 1), ('"auto"', True, 1),
                                (f'"auto", {starts} starts', True, starts)):
@@ -51,8 +64,11 @@ def rows(names: Sequence[str], starts: int) -> List[str]:
             r = got["result"]
             worst = max(r.dense_violation.values(), default=0.0)
             points = " → ".join(str(m) for m in r.levels["control_points"])
+            gap = f"{100 * (r.effort / best[name] - 1):+.1f} % of {best[name]:.6g}" \
+                if name in best else "—"
             out.append(f"| {name} | {label} | {r.cost:.6g} | {r.effort:.6g} | {points} | "
-                       f"{'yes' if r.converged else '—'} | {got['wall']:.1f} | {worst:.1e} |")
+                       f"{'yes' if r.converged else '—'} | {got['wall']:.1f} | {worst:.1e} | "
+                       f"{gap} |")
             print(out[-1], file=sys.stderr, flush=True)
     return out
 
