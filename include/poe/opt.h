@@ -6,9 +6,12 @@
  * then the payload mass if there is a payload. Cost:
  *
  *   cost.effort J(P, T) + cost.passive Jp(P, T) + Phi(q(T)) - cost.payload m_payload
+ *     + Jv + Ja + Jj + cost.duration T
  *
- * with J the effort of poe/effort.h (drive terms included when enabled) and
- * Phi = 1/2 sum_j terminal_weight_j (q_j(T) - terminal_target_j)^2.
+ * with J the effort of poe/effort.h (drive terms included when enabled),
+ * Phi = 1/2 sum_j terminal_weight_j (q_j(T) - terminal_target_j)^2 and
+ * Jv, Ja, Jj = sum_j w_j integral_0^T 1/2 (d^r q_j/dt^r)^2 dt for r = 1, 2, 3
+ * with the weights w_j of cost.velocity, cost.acceleration, cost.jerk.
  * Constraints, each optional: joint position limits as bounds on control
  * points (convex hull); velocity and torque limits at check_points times
  * t_k = k T / (K - 1), k = 0..K-1 (velocity rows skip t = 0 and t = T, where
@@ -71,6 +74,11 @@ typedef struct poe_opt_cost {
     poe_real passive;  /* on Jp = integral 1/2 |tau_passive|^2 dt: with the zero-torque rows
                           at the check times, it keeps the passive torques small between them */
     poe_real payload;  /* on the payload mass, subtracted [1/kg] */
+    poe_real velocity[POE_MAX_JOINTS];     /* w_j of Jv = sum_j w_j integral 1/2 qd_j^2 dt */
+    poe_real acceleration[POE_MAX_JOINTS]; /* of Ja, the same of qdd_j */
+    poe_real jerk[POE_MAX_JOINTS];         /* of Jj, the same of the third derivative */
+    poe_real duration; /* on T [1/s], with a free duration: effort traded for time (and the
+                          minimum time with no other cost) */
 } poe_opt_cost;
 
 /* The constraints on joint positions, velocities and torques, from the

@@ -141,7 +141,8 @@ static poe_status create(opt_build *b, void **self, const char **why)
 }
 
 static const opt_term_ops *const terms[] = {
-    &poei_opt_effort,        &poei_opt_terminal,   &poei_opt_duration,
+    &poei_opt_effort,        &poei_opt_terminal,   &poei_opt_velocity_cost,
+    &poei_opt_acceleration_cost, &poei_opt_jerk_cost, &poei_opt_duration,
     &poei_opt_payload,       &poei_opt_joint_limits, &poei_opt_velocity_rows,
     &poei_opt_torque_rows,   &poei_opt_passive_rows, &poei_opt_cartesian_rows,
     NULL};

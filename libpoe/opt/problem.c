@@ -123,6 +123,31 @@ static poe_status check_payload(const poe_opt_problem *pb, const char **why)
     return POE_OK;
 }
 
+/* The weights of the derivative costs and of the duration. */
+static poe_status check_costs(const poe_opt_problem *pb, const char **why)
+{
+    const poe_opt_cost *c = &pb->cost;
+    int j, weighted = 0;
+    for (j = 0; j < pb->model->n; ++j) {
+        if (!(c->velocity[j] >= 0 && c->acceleration[j] >= 0 && c->jerk[j] >= 0) ||
+            !isfinite(c->velocity[j] + c->acceleration[j] + c->jerk[j]))
+            return poei_opt_refuse(why, "the weights cost.velocity, cost.acceleration and "
+                                        "cost.jerk must be finite and >= 0", POE_ERR_ARGUMENT);
+        weighted |= c->velocity[j] != 0 || c->acceleration[j] != 0 || c->jerk[j] != 0;
+    }
+    if (weighted && pb->path != POE_PATH_SPLINES)
+        return poei_opt_refuse(why, "the costs on the joints' velocity, acceleration and jerk "
+                                    "need every joint a B-spline (POE_PATH_SPLINES)",
+                               POE_ERR_ARGUMENT);
+    if (!(c->duration >= 0) || !isfinite(c->duration))
+        return poei_opt_refuse(why, "the duration weight (cost.duration) must be finite and "
+                                    ">= 0", POE_ERR_ARGUMENT);
+    if (c->duration != 0 && !(pb->trajectory.duration_min < pb->trajectory.duration_max))
+        return poei_opt_refuse(why, "a duration weight (cost.duration) needs a free duration "
+                                    "(duration_min < duration_max)", POE_ERR_ARGUMENT);
+    return POE_OK;
+}
+
 static poe_status check_cartesian(const poe_opt_problem *pb, const char **why)
 {
     int c;
@@ -160,7 +185,8 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
                                     "_CLOSED_CHAIN", POE_ERR_ARGUMENT);
     if ((st = check_shape(pb, why)) != POE_OK ||
         (st = poei_opt_path_of(pb)->check(pb, why)) != POE_OK ||
-        (st = check_payload(pb, why)) != POE_OK || (st = check_cartesian(pb, why)) != POE_OK)
+        (st = check_payload(pb, why)) != POE_OK || (st = check_costs(pb, why)) != POE_OK ||
+        (st = check_cartesian(pb, why)) != POE_OK)
         return st;
     return POE_OK;
 }

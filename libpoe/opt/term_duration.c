@@ -1,8 +1,8 @@
 /* The duration T as a variable, when the problem gives it bounds
  * (trajectory.duration_min < duration_max): one more variable after the
- * path's, within the bounds, starting at trajectory.duration. The terms
- * whose values depend on T read it from the view and give their own
- * derivatives with respect to it. */
+ * path's, within the bounds, starting at trajectory.duration, and its cost
+ * cost.duration T (linear). The terms whose values depend on T read it from
+ * the view and give their own derivatives with respect to it. */
 #include <stddef.h>
 #include "nlp.h"
 
@@ -39,6 +39,16 @@ static poe_status unpack(void *self, const double *x, opt_view *v)
     return v->T > 0 ? POE_OK : POE_ERR_ARGUMENT;
 }
 
+static poe_status cost(void *self, const opt_view *v, double *f, poe_real *gP, double *grad)
+{
+    (void)self;
+    (void)gP;
+    *f += (double)(v->pb->cost.duration * v->T);
+    if (grad)
+        grad[v->ixT] += (double)v->pb->cost.duration;
+    return POE_OK;
+}
+
 const opt_term_ops poei_opt_duration = {
     .name = "duration",
     .applies = applies,
@@ -46,5 +56,6 @@ const opt_term_ops poei_opt_duration = {
     .bounds = bounds,
     .initial = initial,
     .unpack = unpack,
+    .cost = cost,
     .curvature = OPT_CURVATURE_NONE,
 };

@@ -181,13 +181,16 @@ static void check_derivatives(const char *name, const poe_opt_problem *pb)
 /* The residuals R_k,j = sqrt(dt_k omega_j^2) tau_j(t_k) of the effort at x,
  * computed here from the public pieces (poe_opt_decode, the trajectory,
  * RNEA with the payload added to its link, the drive terms) on the
- * quadrature of poe/effort.h; sum 1/2 R^2 = cost.effort J +
- * cost.passive Jp. Returns their number. */
+ * quadrature of poe/effort.h, and those of the derivative costs,
+ * sqrt(dt_k w_j) times the derivative (exact on that quadrature); sum 1/2
+ * R^2 = cost.effort J + cost.passive Jp + Jv + Ja + Jj. Returns their
+ * number. */
 static int residuals(const poe_opt_problem *pb, const double *x, int nx, double *R)
 {
     static poe_model lm;
     static poe_data d;
-    poe_real xr[512], P[POE_MAX_CONTROL_POINTS * 8], T, mass, q[8], qd[8], qdd[8], tau[8];
+    poe_real xr[512], P[POE_MAX_CONTROL_POINTS * 8], T, mass, q[8], qd[8], qdd[8], qddd[8];
+    poe_real tau[8];
     const poe_real *gx, *gw;
     poe_trajectory tr;
     poe_actuators act;
@@ -226,6 +229,13 @@ static int residuals(const poe_opt_problem *pb, const double *x, int nx, double 
                                                 : (double)(pb->cost.effort * pb->cost.weights[j] *
                                                            pb->cost.weights[j]);
                 R[count++] = sqrt(dt * w2) * (double)tau[j];
+            }
+            /* the derivative costs: sqrt(dt w_j) d^r q_j / dt^r */
+            poe_trajectory_eval(&tr, P, T, (poe_real)(u * (double)T), q, qd, qdd, qddd);
+            for (j = 0; j < lm.n; ++j) {
+                R[count++] = sqrt(dt * (double)pb->cost.velocity[j]) * (double)qd[j];
+                R[count++] = sqrt(dt * (double)pb->cost.acceleration[j]) * (double)qdd[j];
+                R[count++] = sqrt(dt * (double)pb->cost.jerk[j]) * (double)qddd[j];
             }
         }
     }
@@ -311,11 +321,11 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
     nr = residuals(pb, x, nx, R);
     {
         double phi = 0, J;
-        poe_real P[POE_MAX_CONTROL_POINTS * 8], xr[512], mass;
+        poe_real P[POE_MAX_CONTROL_POINTS * 8], xr[512], mass, T;
         const int n = pb->model->n, last = pb->trajectory.control_points - 1;
         for (k = 0; k < nx; ++k)
             xr[k] = (poe_real)x[k];
-        poe_opt_decode(pb, xr, P, NULL, &mass);
+        poe_opt_decode(pb, xr, P, &T, &mass);
         for (k = 0; k < n; ++k) {
             const double e = (double)(P[last * n + k] - pb->cost.terminal_target[k]);
             phi += (double)pb->cost.terminal_weight[k] * e * e / 2;
@@ -323,7 +333,7 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
         for (k = 0; k < nr; ++k)
             sr += R[k] * R[k] / 2;
         poe_nlp_cost(nlp, x, &f, NULL);
-        J = f - phi + (double)(pb->cost.payload * mass);
+        J = f - phi + (double)(pb->cost.payload * mass) - (double)(pb->cost.duration * T);
         check_true(fabs(sr - J) <= 1e-9 * fabs(J), "%s: the residuals' 1/2 |R|^2 %.12g = "
                    "the effort terms of the cost %.12g", name, sr, J);
     }
@@ -481,13 +491,23 @@ static void all_features(void)
     pb.cartesian[1].link = 3, pb.cartesian[1].at_end = 1;
     pb.cartesian[1].position_axes = 5, pb.cartesian[1].rotation_axes = 2; /* x, z; about y */
     tf_from_axis_angle(&r, 1.0, (const double[3]){0.1, -0.3, 0.5}, &pb.cartesian[1].target);
+    for (j = 0; j < m.n; ++j) { /* the derivative costs, per joint */
+        pb.cost.velocity[j] = (poe_real)(0.5 + 0.1 * j);
+        pb.cost.acceleration[j] = (poe_real)(j % 2 ? 0.02 : 0.05);
+        pb.cost.jerk[j] = (poe_real)(j < 3 ? 1e-3 : 0);
+    }
+    pb.cost.duration = 3;
     pb.trajectory.rest_start = 0; /* moving at t = 0, two velocities given */
     pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 1;
     pb.trajectory.start_velocity[0] = (poe_real)0.3, pb.trajectory.start_velocity[3] = (poe_real)-0.2;
     check_derivatives("Puma-like, every feature", &pb);
     check_hessian("Puma-like, every feature", &pb);
+    pb.cost.effort = pb.cost.passive = 0; /* the derivative costs (and the duration's) alone */
+    check_hessian("Puma-like, the derivative costs", &pb);
+    pb.cost.effort = 1, pb.cost.passive = (poe_real)0.7;
     pb.trajectory.rest_start = 1, pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 0;
     pb.trajectory.duration_min = pb.trajectory.duration_max = pb.trajectory.duration; /* fixed T, fixed ends */
+    pb.cost.duration = 0;
     pb.trajectory.free_start = pb.trajectory.free_end = 0;
     pb.ncartesian = 0;
     pb.trajectory.degree = 3;
@@ -570,6 +590,99 @@ static void solve_2r(void)
     }
     check_true(ok, "2R: velocity and torque limits hold (1%%) on a dense grid");
     check_true(res.violation < 1e-6, "2R: constraint violation %.3g", res.violation);
+}
+
+/* The derivative costs' optima in closed form: rest to rest with the jerk
+ * cost alone on a quintic, Flash & Hogan's minimum-jerk polynomial
+ * q = q0 + (q1 - q0)(10 s^3 - 15 s^4 + 6 s^5), s = t / T, whose squared
+ * jerk integrates to 720 (q1 - q0)^2 / T^5; with the acceleration cost
+ * alone on a cubic, q0 + (q1 - q0)(3 s^2 - 2 s^3), 12 (q1 - q0)^2 / T^3.
+ * Both are in the B-splines' space, so the solve must end on them. Then
+ * the minimum time: no effort, a weight on T and velocity limits. */
+static void solve_derivative_costs(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result res;
+    const char *why;
+    poe_real x[128], P[64 * 2], q[2], qd[2];
+    poe_trajectory tr;
+    const double dq[2] = {1, -0.5}, T = 2;
+    double worst, want, vmax;
+    int k, j, order;
+    planar_chain(2, &m);
+    for (order = 2; order <= 3; ++order) {
+        const char *name = order == 3 ? "jerk" : "acceleration";
+        poe_opt_problem_defaults(&pb, &m);
+        pb.trajectory.degree = order == 3 ? 5 : 3;
+        pb.trajectory.control_points = 12;
+        pb.trajectory.duration = pb.trajectory.duration_min = pb.trajectory.duration_max = T;
+        pb.cost.effort = 0;
+        for (j = 0; j < 2; ++j) {
+            pb.trajectory.q_end[j] = (poe_real)dq[j];
+            if (order == 3)
+                pb.cost.jerk[j] = 1;
+            else
+                pb.cost.acceleration[j] = 1;
+        }
+        poe_opt_options_defaults(&o);
+        o.hessian = POE_HESSIAN_AUTO;
+        o.tol = 1e-12;
+        check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, name);
+        want = (order == 3 ? 720 / pow(T, 5) : 12 / pow(T, 3)) * (dq[0] * dq[0] + dq[1] * dq[1]) / 2;
+        poe_opt_decode(&pb, x, P, NULL, NULL);
+        poe_trajectory_init(&tr, pb.trajectory.degree, 12, 2, 0, 0);
+        worst = 0;
+        for (k = 0; k <= 200; ++k) {
+            const double u = k / 200.0;
+            const double shape = order == 3 ? u * u * u * (10 - 15 * u + 6 * u * u)
+                                            : u * u * (3 - 2 * u);
+            poe_trajectory_eval(&tr, P, (poe_real)T, (poe_real)(u * T), q, NULL, NULL, NULL);
+            for (j = 0; j < 2; ++j)
+                worst = fmax(worst, fabs((double)q[j] - dq[j] * shape));
+        }
+        printf("minimum %s: %s in %d iterations; cost %.12g (closed form %.12g), %.2g rad from "
+               "the polynomial\n", name, res.status_name, res.iterations, res.cost, want, worst);
+        check_true(res.status == 0 && res.hessian == POE_HESSIAN_NEWTON,
+                   "minimum %s: Newton's Hessian (%d), status %s", name, res.hessian,
+                   res.status_name);
+        check_true(fabs(res.cost - want) <= 1e-9 * want && worst < 1e-7,
+                   "minimum %s: cost %.12g vs %.12g, %.3g rad from the closed form", name,
+                   res.cost, want, worst);
+    }
+    /* the minimum time under velocity limits, a little acceleration cost */
+    for (j = 0; j < 2; ++j)
+        m.velocity[j] = 2;
+    poe_opt_problem_defaults(&pb, &m);
+    pb.cost.effort = 0;
+    pb.cost.duration = 1;
+    pb.cost.acceleration[0] = pb.cost.acceleration[1] = (poe_real)1e-4;
+    pb.trajectory.q_end[0] = 1, pb.trajectory.q_end[1] = (poe_real)-0.5;
+    pb.trajectory.duration = 2, pb.trajectory.duration_min = (poe_real)0.1;
+    pb.trajectory.duration_max = 5;
+    pb.limits.velocity = 1;
+    poe_opt_options_defaults(&o);
+    o.hessian = POE_HESSIAN_AUTO;
+    check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "minimum time");
+    poe_opt_decode(&pb, x, P, NULL, NULL);
+    poe_trajectory_init(&tr, pb.trajectory.degree, pb.trajectory.control_points, 2, 0, 0);
+    vmax = 0;
+    for (k = 0; k < pb.limits.check_points; ++k) {
+        const poe_real t = res.duration * (poe_real)k / (poe_real)(pb.limits.check_points - 1);
+        poe_trajectory_eval(&tr, P, res.duration, t, q, qd, NULL, NULL);
+        vmax = fmax(vmax, fmax(fabs((double)qd[0]), fabs((double)qd[1])));
+    }
+    printf("minimum time: %s in %d iterations, T = %.6g s, max |qd| %.9g at the check times\n",
+           res.status_name, res.iterations, res.duration, vmax);
+    check_true(res.status == 0 && res.duration > 0.5 && res.duration < 1.5 &&
+                   fabs(vmax - 2) < 1e-6,
+               "minimum time: %s, T = %.6g s (1 rad at 2 rad/s: > 0.5), the velocity limit "
+               "active (%.9g)", res.status_name, res.duration, vmax);
+    pb.trajectory.duration_max = pb.trajectory.duration_min = pb.trajectory.duration;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "a duration weight, fixed T");
+    pb.cost.duration = 0, pb.cost.jerk[1] = -1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "a negative jerk weight");
 }
 
 /* A planar free-floating body: passive x, z and pitch, then two actuated
@@ -989,6 +1102,7 @@ int main(void)
 {
     solve_hessians();
     all_features();
+    solve_derivative_costs();
     solve_locked();
     solve_throw();
     solve_flight();

@@ -65,6 +65,10 @@ def defaults() -> Dict[Tuple[str, str], Any]:
         ("cost", "terminal_weight"): float(pb.cost.terminal_weight[0]),
         ("cost", "payload"): float(pb.cost.payload),
         ("cost", "passive"): float(pb.cost.passive),
+        ("cost", "velocity"): float(pb.cost.velocity[0]),
+        ("cost", "acceleration"): float(pb.cost.acceleration[0]),
+        ("cost", "jerk"): float(pb.cost.jerk[0]),
+        ("cost", "duration"): float(pb.cost.duration),
         ("limits", "position"): bool(pb.limits.position),
         ("limits", "velocity"): bool(pb.limits.velocity),
         ("limits", "torque"): bool(pb.limits.torque),
@@ -186,9 +190,13 @@ class CProblem:
     def _cost(self, s: Any) -> None:
         pb = self.pb
         pb.cost.effort, pb.cost.passive = s.effort_weight, s.passive_weight
+        pb.cost.duration = s.duration_weight
         for j in range(self.model.nq):
             pb.cost.weights[j], pb.cost.terminal_weight[j] = s.weight[j], s.terminal_weight[j]
             pb.cost.terminal_target[j] = s.terminal_target[j]
+            pb.cost.velocity[j], pb.cost.acceleration[j] = s.velocity_weight[j], \
+                s.acceleration_weight[j]
+            pb.cost.jerk[j] = s.jerk_weight[j]
         pb.cost.quadrature_points = s.quadrature_points
 
     def _payload(self, p: Any) -> None:

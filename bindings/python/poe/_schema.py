@@ -108,6 +108,10 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("cost", "terminal_target", JOINTS),  # default: the goal's q
     Key("cost", "payload", NUMBER, c=True),
     Key("cost", "passive", NUMBER, c=True),
+    Key("cost", "velocity", JOINTS, c=True),
+    Key("cost", "acceleration", JOINTS, c=True),
+    Key("cost", "jerk", JOINTS, c=True),
+    Key("cost", "duration", NUMBER, c=True),
     Key("limits", "position", BOOLEAN, c=True),
     Key("limits", "velocity", BOOLEAN, c=True),
     Key("limits", "torque", BOOLEAN, c=True),

@@ -134,6 +134,10 @@ class Settings:
     options: Options
     payload: Optional[Payload] = None
     payload_weight: float = 0.0
+    velocity_weight: Array = field(default_factory=lambda: np.zeros(0))
+    acceleration_weight: Array = field(default_factory=lambda: np.zeros(0))
+    jerk_weight: Array = field(default_factory=lambda: np.zeros(0))
+    duration_weight: float = 0.0
     drives: Optional[Drives] = None
     cartesian: List[Cartesian] = field(default_factory=list)
     closed: Optional[ClosedChain] = None
@@ -288,6 +292,9 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
     if spec.get("payload") is not None:
         s.payload = _payload(r, spec["payload"])
     s.payload_weight = r.number("cost", "payload", r.get("cost", "payload"))
+    s.velocity_weight, s.acceleration_weight, s.jerk_weight = (
+        r.per_joint("cost", name) for name in ("velocity", "acceleration", "jerk"))
+    s.duration_weight = r.number("cost", "duration", r.get("cost", "duration"))
     if "drives" in spec:
         s.drives = Drives(**drives, coulomb_speed=r.number(
             "drives", "coulomb_speed", r.get("drives", "coulomb_speed")))
