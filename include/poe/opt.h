@@ -16,9 +16,11 @@
  * points (convex hull); velocity and torque limits at check_points times
  * t_k = k T / (K - 1), k = 0..K-1 (velocity rows skip t = 0 and t = T, where
  * qd = 0 by construction); zero torque on passive joints at the same times;
- * Cartesian constraints on a point of a link (and optionally its
- * orientation) at t = 0 or t = T. All derivatives are exact: spline basis,
- * RNEA derivatives, and dtau/dm = RNEA of the payload's unit inertia.
+ * Cartesian entries on a point of a link: waypoints (its position and
+ * optionally its link's orientation at an instant) and path constraints
+ * (bounds on its position and on a link axis' tilt over an interval).
+ * All derivatives are exact: spline basis, RNEA derivatives, forward
+ * kinematics, and dtau/dm = RNEA of the payload's unit inertia.
  *
  * Payload model: a rigid body of fixed shape whose inertia scales with its
  * mass, m * payload.unit (the inertia of 1 kg of it in the link's frame),
@@ -31,18 +33,45 @@
 
 #include "poe/poe.h"
 
-#define POE_MAX_CARTESIAN 4
+/* When a Cartesian entry applies (poe_cartesian.when): at an instant (a
+ * waypoint: the point at a target) or over an interval (a path constraint:
+ * bounds on the point and on a tilt). */
+#define POE_CARTESIAN_START    0 /* t = 0 */
+#define POE_CARTESIAN_END      1 /* t = T */
+#define POE_CARTESIAN_TIME     2 /* t = time[0] [s], in [0, T] (a fixed duration) */
+#define POE_CARTESIAN_FRACTION 3 /* t = time[0] T, time[0] in [0, 1] */
+#define POE_CARTESIAN_DURING   4 /* time[0] <= t <= time[1] [s] (a fixed duration) */
+#define POE_CARTESIAN_DURING_FRACTION 5 /* time[0] T <= t <= time[1] T, in [0, 1] */
 
+/* A point of a link and, at an instant, where it must be (its components
+ * position_axes) with the link's orientation (the components
+ * rotation_axes of log(target.R^T R)); or, over an interval, bounds on its
+ * position (base frame) and on the angle between a link axis and `up`. At
+ * an end that is fixed (not free_start, free_end) an instant holds there
+ * already or the problem is refused; elsewhere its rows are equalities at
+ * that instant. An interval's rows are at the check times inside it and
+ * its ends, and more where the solve finds the bounds violated between
+ * them (libpoe/opt/term_cartesian_path.c). */
 typedef struct poe_cartesian {
     int           link;         /* the link carrying the point */
     poe_real      point[3];     /* the point in the link frame [m] */
+    int           when;         /* POE_CARTESIAN_START .. _DURING_FRACTION */
+    poe_real      time[2];      /* the instant (time[0]) or the interval, as `when` says */
+    /* an instant */
     poe_transform target;       /* target.p: where the point must be (base frame) [m];
                                    target.R: the link's axes */
     int           position_axes;/* bits 0, 1, 2: constrain x, y, z of the point (7: all) */
     int           rotation_axes;/* bits 0, 1, 2: components of log(target.R^T R) (0: none,
                                    7: the whole orientation); a planar problem names only
                                    the axes that can move, so that no row is identically 0 */
-    int           at_end;       /* 0: at t = 0 (needs a free start), 1: at t = T (free end) */
+    /* an interval */
+    int           lower_axes, upper_axes; /* bits 0, 1, 2: x, y, z of the point bounded */
+    poe_real      lower[3], upper[3];     /* lower[a] <= point_a <= upper[a] (base frame) [m] */
+    poe_real      tilt;         /* 0: none; in (0, pi): the angle between R axis (the link's
+                                   axis in the base frame) and up stays <= tilt [rad], as
+                                   up . R axis >= cos(tilt) */
+    poe_real      axis[3];      /* a direction in the link frame (normalized here) */
+    poe_real      up[3];        /* a direction in the base frame (normalized here) */
 } poe_cartesian;
 
 /* The paths: the variables' B-splines, their ends and the duration. */
@@ -155,8 +184,9 @@ typedef struct poe_opt_problem {
     poe_opt_trajectory trajectory;
     poe_opt_cost       cost;
     poe_opt_limits     limits;
-    int                ncartesian; /* Cartesian constraints at an end */
-    poe_cartesian      cartesian[POE_MAX_CARTESIAN];
+    int                ncartesian; /* Cartesian entries (waypoints, path constraints) */
+    const poe_cartesian *cartesian;/* ncartesian of them (caller-owned, read while an NLP of
+                                      the problem lives) */
     poe_opt_payload    payload;
     poe_opt_drives     drives;
     int                path;       /* POE_PATH_SPLINES, _INTEGRATED or _CLOSED_CHAIN */
@@ -183,10 +213,8 @@ typedef struct poe_opt_options {
     void  *user;
     int    hessian;           /* POE_HESSIAN_LIMITED_MEMORY by default (the paper's
                                  method). AUTO: NEWTON where poe_nlp_hessian_complete
-                                 (every joint a B-spline, no Cartesian rows) and the
-                                 gradients exact; else LIMITED_MEMORY.
-                                 GAUSS_NEWTON and NEWTON with Cartesian rows leave their
-                                 curvature out (poe_nlp_hessian_values) */
+                                 (every joint a B-spline) and the gradients exact; else
+                                 LIMITED_MEMORY */
 } poe_opt_options;
 
 #define POE_HESSIAN_AUTO           0
@@ -226,6 +254,14 @@ int poe_opt_num_variables(const poe_opt_problem *pb);
 /* Checks the problem; on failure *why (may be NULL) receives a static
  * message naming the problem. */
 poe_status poe_opt_check(const poe_opt_problem *pb, const char **why);
+
+/* How far Cartesian entry c is from holding where the motion cannot move
+ * it, at a fixed start or end (m or rad: the largest of its components'
+ * distances from their targets, or outside their bounds): *gap, and *end
+ * the end where it is above POE_CARTESIAN_FIXED_GAP, 0 (the start) or 1
+ * (the end), which poe_opt_check refuses, or -1 (it holds). */
+#define POE_CARTESIAN_FIXED_GAP 1e-6
+poe_status poe_opt_cartesian_gap(const poe_opt_problem *pb, int c, double *gap, int *end);
 
 /* Solves; x (poe_opt_num_variables values) receives the iterate Ipopt ends
  * on, whatever its status. Returns a poe_status for a problem that cannot be
@@ -279,13 +315,14 @@ poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
  * product at each quadrature node, so to about 1e-8 relative; 2: the same,
  * but Gauss-Newton's at an x where the whole matrix is not positive
  * definite, as poe_opt_solve uses it); the terminal cost Phi exactly;
- * the velocity rows exactly (they are linear in the control points, and
- * bilinear in them and 1/T when the duration is free); the torque and
- * passive rows as the effort's curvature, by forward differences of the
- * exact vector-Jacobian product weighted by their multipliers. Cartesian
- * rows' curvature is left out: with them the matrix is not the Hessian of
- * the Lagrangian, which poe_nlp_hessian_complete tells. Not for integrated passive joints
- * (POE_ERR_ARGUMENT). The lower triangle, as sparse (row, col) pairs with
+ * the derivative costs exactly (quadratic forms, a Gauss-Newton part and
+ * the curvature of T's powers); the velocity rows exactly (they are linear
+ * in the control points, and bilinear in them and 1/T when the duration is
+ * free); the torque and passive rows as the effort's curvature, by forward
+ * differences of the exact vector-Jacobian product weighted by their
+ * multipliers; the Cartesian rows' position and tilt exactly, their
+ * orientation residual by forward differences of the exact lambda^T J (about
+ * 1e-8 relative). Not for integrated passive joints (POE_ERR_ARGUMENT). The lower triangle, as sparse (row, col) pairs with
  * row >= col; the band of the B-spline basis: control points less than
  * degree + 1 apart, and T and the payload mass with everything. */
 typedef struct poe_nlp_hessian poe_nlp_hessian;
@@ -298,8 +335,8 @@ poe_status poe_nlp_hessian_structure(const poe_nlp_hessian *h, int *row, int *co
  * obj_factor alone is wanted */
 poe_status poe_nlp_hessian_values(poe_nlp_hessian *h, const double *x, double obj_factor,
                                   const double *lambda, double *values);
-/* 1 when the matrix above has the whole curvature of the constraints (no
- * Cartesian rows) and the effort's is all it approximates. */
+/* 1 when the matrix above has the whole curvature of the constraints and
+ * the effort's is all it approximates (every joint a B-spline). */
 int        poe_nlp_hessian_complete(const poe_nlp *nlp);
 /* With second_order 2: how many evaluations gave Newton's matrix and how
  * many Gauss-Newton's. */

@@ -200,7 +200,8 @@ extern const opt_path_ops poei_opt_path_splines, poei_opt_path_integrated,
     poei_opt_path_closed_chain;
 extern const opt_term_ops poei_opt_effort, poei_opt_terminal, poei_opt_payload,
     poei_opt_duration, poei_opt_joint_limits, poei_opt_velocity_rows, poei_opt_torque_rows,
-    poei_opt_passive_rows, poei_opt_cartesian_rows, poei_opt_velocity_cost,
+    poei_opt_passive_rows, poei_opt_cartesian_waypoints, poei_opt_cartesian_path,
+    poei_opt_velocity_cost,
     poei_opt_acceleration_cost, poei_opt_jerk_cost;
 
 /* The path of problem pb. */

@@ -5,7 +5,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "nlp.h"
+#include "cartesian_rows.h"
 
 poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m)
 {
@@ -148,25 +148,178 @@ static poe_status check_costs(const poe_opt_problem *pb, const char **why)
     return POE_OK;
 }
 
+/* A direction: finite and not 0. */
+static int direction(const poe_real a[3])
+{
+    return isfinite(a[0] + a[1] + a[2]) && (a[0] != 0 || a[1] != 0 || a[2] != 0);
+}
+
+/* An instant entry's time and axes. */
+static poe_status check_instant(const poe_opt_problem *pb, const poe_cartesian *k,
+                                const char **why)
+{
+    const poe_opt_trajectory *t = &pb->trajectory;
+    if (k->when == POE_CARTESIAN_TIME &&
+        (t->duration_min < t->duration_max || !(k->time[0] >= 0 && k->time[0] <= t->duration)))
+        return poei_opt_refuse(why, "a Cartesian waypoint's time must lie in [0, T] with a "
+                                    "fixed duration (with a free one: a fraction of T)",
+                               POE_ERR_ARGUMENT);
+    if (k->when == POE_CARTESIAN_FRACTION && !(k->time[0] >= 0 && k->time[0] <= 1))
+        return poei_opt_refuse(why, "a Cartesian waypoint's fraction of T must lie in [0, 1]",
+                               POE_ERR_ARGUMENT);
+    if (k->position_axes < 0 || k->position_axes > 7 || k->rotation_axes < 0 ||
+        k->rotation_axes > 7 || (k->position_axes == 0 && k->rotation_axes == 0))
+        return poei_opt_refuse(why, "a Cartesian waypoint's axes must be bit masks 0..7, not "
+                                    "both 0", POE_ERR_ARGUMENT);
+    if (!isfinite(k->target.p[0] + k->target.p[1] + k->target.p[2]))
+        return poei_opt_refuse(why, "a Cartesian waypoint's target is not finite",
+                               POE_ERR_NONFINITE);
+    return POE_OK;
+}
+
+/* A path constraint's interval and bounds. */
+static poe_status check_interval(const poe_opt_problem *pb, const poe_cartesian *k,
+                                 const char **why)
+{
+    const poe_opt_trajectory *t = &pb->trajectory;
+    const poe_real end = k->when == POE_CARTESIAN_DURING ? t->duration : 1;
+    int a;
+    if (k->when == POE_CARTESIAN_DURING && t->duration_min < t->duration_max)
+        return poei_opt_refuse(why, "a Cartesian path constraint's interval in seconds needs a "
+                                    "fixed duration (with a free one: fractions of T)",
+                               POE_ERR_ARGUMENT);
+    if (!(k->time[0] >= 0 && k->time[0] < k->time[1] && k->time[1] <= end))
+        return poei_opt_refuse(why, "a Cartesian path constraint's interval must be [t0, t1] "
+                                    "with 0 <= t0 < t1 <= T", POE_ERR_ARGUMENT);
+    if (k->lower_axes < 0 || k->lower_axes > 7 || k->upper_axes < 0 || k->upper_axes > 7 ||
+        (k->lower_axes == 0 && k->upper_axes == 0 && k->tilt == 0))
+        return poei_opt_refuse(why, "a Cartesian path constraint needs bounds (bit masks 0..7) "
+                                    "or a tilt", POE_ERR_ARGUMENT);
+    for (a = 0; a < 3; ++a)
+        if (((k->lower_axes >> a) & 1 && !isfinite(k->lower[a])) ||
+            ((k->upper_axes >> a) & 1 && !isfinite(k->upper[a])) ||
+            ((k->lower_axes & k->upper_axes) >> a & 1 && k->lower[a] > k->upper[a]))
+            return poei_opt_refuse(why, "a Cartesian path constraint's bounds must be finite, "
+                                        "lower <= upper", POE_ERR_ARGUMENT);
+    if (k->tilt != 0 && (!(k->tilt > 0 && k->tilt < (poe_real)3.14159265358979) ||
+                         !direction(k->axis) || !direction(k->up)))
+        return poei_opt_refuse(why, "a Cartesian tilt must be in (0, pi) rad, with an axis and "
+                                    "an up direction (finite, not 0)", POE_ERR_ARGUMENT);
+    return POE_OK;
+}
+
+/* The gap of entry k at the fixed configuration q of time s: how far
+ * the instant's components are from their targets, or the interval's
+ * outside their bounds (m or rad; 0 when the entry is not at s). */
+static poe_status gap_at(const poe_opt_problem *pb, poe_data *d, const poe_cartesian *k,
+                         poe_real s, const poe_real *q, double *gap)
+{
+    poe_real value[OPT_COMPONENTS], s0, s1;
+    poe_status st;
+    int a;
+    *gap = 0;
+    if (k->when <= POE_CARTESIAN_FRACTION) {
+        if (poei_opt_cartesian_instant(pb, k) != s)
+            return POE_OK;
+    } else {
+        poei_opt_cartesian_interval(pb, k, &s0, &s1);
+        if (s < s0 || s > s1)
+            return POE_OK;
+    }
+    if ((st = poei_opt_cartesian_values(pb->model, d, k, q, value)) != POE_OK)
+        return st;
+    for (a = 0; a < 3; ++a) {
+        const double x = (double)value[OPT_POINT_X + a];
+        if (k->when <= POE_CARTESIAN_FRACTION) {
+            if ((k->position_axes >> a) & 1)
+                *gap = fmax(*gap, fabs(x - (double)k->target.p[a]));
+            if ((k->rotation_axes >> a) & 1)
+                *gap = fmax(*gap, fabs((double)value[OPT_ROTATION + a]));
+            continue;
+        }
+        if ((k->lower_axes >> a) & 1)
+            *gap = fmax(*gap, (double)k->lower[a] - x);
+        if ((k->upper_axes >> a) & 1)
+            *gap = fmax(*gap, x - (double)k->upper[a]);
+    }
+    if (k->when > POE_CARTESIAN_FRACTION && k->tilt > 0)
+        *gap = fmax(*gap, acos(fmax(-1, fmin(1, (double)value[OPT_TILT]))) - (double)k->tilt);
+    return POE_OK;
+}
+
+poe_status poe_opt_cartesian_gap(const poe_opt_problem *pb, int c, double *gap, int *end)
+{
+    poe_data *d;
+    poe_status st = POE_OK;
+    double g;
+    int e;
+    if (!pb || !pb->model || !gap || !end || c < 0 || c >= pb->ncartesian || !pb->cartesian)
+        return POE_ERR_ARGUMENT;
+    *gap = 0;
+    *end = -1;
+    if (pb->cartesian[c].link < 0 || pb->cartesian[c].link >= pb->model->n)
+        return POE_ERR_SIZE;
+    if (!(d = malloc(sizeof *d)))
+        return POE_ERR_SIZE;
+    for (e = 0; e < 2 && st == POE_OK; ++e) {
+        if (!poei_opt_cartesian_fixed(pb, (poe_real)e))
+            continue;
+        st = gap_at(pb, d, &pb->cartesian[c], (poe_real)e,
+                    e ? pb->trajectory.q_end : pb->trajectory.q_start, &g);
+        if (st == POE_OK && g > *gap) {
+            *gap = g;
+            *end = g > POE_CARTESIAN_FIXED_GAP ? e : -1;
+        }
+    }
+    free(d);
+    return st;
+}
+
+/* The entries at a fixed start or end hold there: nothing can move the
+ * point at that instant. */
+static poe_status check_fixed_ends(const poe_opt_problem *pb, const char **why)
+{
+    poe_status st = POE_OK;
+    double gap;
+    int c, end;
+    for (c = 0; c < pb->ncartesian && st == POE_OK; ++c) {
+        if ((st = poe_opt_cartesian_gap(pb, c, &gap, &end)) != POE_OK)
+            return poei_opt_refuse(why, "the Cartesian entries at the fixed ends", st);
+        if (end >= 0)
+            return poei_opt_refuse(why, end ? "a Cartesian entry at the end is not met by the "
+                                              "fixed end configuration (free the end, or move "
+                                              "the goal)"
+                                            : "a Cartesian entry at the start is not met by the "
+                                              "fixed start configuration (free the start, or "
+                                              "move it)", POE_ERR_ARGUMENT);
+    }
+    return st;
+}
+
 static poe_status check_cartesian(const poe_opt_problem *pb, const char **why)
 {
+    poe_status st;
     int c;
-    if (pb->ncartesian < 0 || pb->ncartesian > POE_MAX_CARTESIAN)
-        return poei_opt_refuse(why, "too many Cartesian constraints", POE_ERR_SIZE);
+    if (pb->ncartesian < 0 || (pb->ncartesian > 0 && !pb->cartesian))
+        return poei_opt_refuse(why, "ncartesian Cartesian entries, and no array of them",
+                               POE_ERR_NULL);
     for (c = 0; c < pb->ncartesian; ++c) {
         const poe_cartesian *k = &pb->cartesian[c];
         if (k->link < 0 || k->link >= pb->model->n)
-            return poei_opt_refuse(why, "a Cartesian constraint names a link the model does "
-                                        "not have", POE_ERR_SIZE);
-        if (k->at_end ? !pb->trajectory.free_end : !pb->trajectory.free_start)
-            return poei_opt_refuse(why, "a Cartesian constraint at an end needs that end to be "
-                                        "free", POE_ERR_ARGUMENT);
-        if (k->position_axes < 0 || k->position_axes > 7 || k->rotation_axes < 0 ||
-            k->rotation_axes > 7 || (k->position_axes == 0 && k->rotation_axes == 0))
-            return poei_opt_refuse(why, "a Cartesian constraint's axes must be bit masks 0..7, "
-                                        "not both 0", POE_ERR_ARGUMENT);
+            return poei_opt_refuse(why, "a Cartesian entry names a link the model does not "
+                                        "have", POE_ERR_SIZE);
+        if (!isfinite(k->point[0] + k->point[1] + k->point[2]))
+            return poei_opt_refuse(why, "a Cartesian entry's point is not finite",
+                                   POE_ERR_NONFINITE);
+        if (k->when < POE_CARTESIAN_START || k->when > POE_CARTESIAN_DURING_FRACTION)
+            return poei_opt_refuse(why, "a Cartesian entry's `when` is not a POE_CARTESIAN_ "
+                                        "value", POE_ERR_ARGUMENT);
+        st = k->when <= POE_CARTESIAN_FRACTION ? check_instant(pb, k, why)
+                                               : check_interval(pb, k, why);
+        if (st != POE_OK)
+            return st;
     }
-    return POE_OK;
+    return pb->ncartesian > 0 ? check_fixed_ends(pb, why) : POE_OK;
 }
 
 poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)

@@ -1,11 +1,13 @@
 /* The optimizer's NLP: exact cost gradient and constraint Jacobian against
  * central differences with every feature on (free ends and duration,
- * payload, drives, velocity and torque limits, a passive joint, Cartesian
- * position and orientation constraints), the whole and term by term (each
- * cost term's gradient, each row term's Jacobian block); the Hessians of hessian.c against
- * J_R^T J_R from central differences of independently computed residuals
- * (Gauss-Newton), central differences of the exact gradient (Newton) and
- * of lambda^T J (the velocity, torque and passive rows); then Ipopt solves small problems (a 3R
+ * payload, drives, velocity and torque limits, a passive joint, the
+ * derivative and duration costs, Cartesian waypoints with position and
+ * orientation, path constraints with bounds and tilts), the whole and term
+ * by term (each cost term's gradient, each row term's Jacobian block); the
+ * Hessians of hessian.c against J_R^T J_R from central differences of
+ * independently computed residuals (Gauss-Newton), central differences of
+ * the exact gradient (Newton) and of lambda^T J (the rows: all, and term by
+ * term); then Ipopt solves small problems (a 3R
  * arm with every Hessian, a planar 2R problem whose constraints are checked
  * on the result, ...). */
 #include <stdlib.h>
@@ -271,17 +273,18 @@ static hessian_diff compare_hessian(int nx, int nh, const int *hr, const int *hc
 
 /* The Gauss-Newton Hessian (hessian.c) against J_R^T J_R with J_R the
  * central differences of the residuals above, plus Phi's diagonal; the
- * curvature of the velocity, torque and passive rows against central
- * differences of the exact Jacobian's lambda^T J; and the structure
- * against both. */
+ * rows' curvature (all, then each row term's) against central differences
+ * of the exact Jacobian's lambda^T J; and the structure against both. */
 static void check_hessian(const char *name, const poe_opt_problem *pb)
 {
     poe_status st;
     const char *why;
     poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
     poe_nlp_hessian *h = nlp ? poe_nlp_hessian_create(nlp, 0, &st, &why) : NULL;
-    int nx, ng, nnz, nh, nr, k, z, a, b, r, jn, *row, *col, *hr, *hc, *in;
-    double *x, *xs, *R, *Rp, *Rm, *JR, *H, *Hv, *fd, *lambda, *Jp, *Jm, *gp, *gm, f, sr = 0;
+    int nx, ng, nnz, nh, nr, k, z, a, b, r, jn, t, nterms, *row, *col, *hr, *hc, *in;
+    double *x, *xs, *R, *Rp, *Rm, *JR, *H, *Hv, *fd, *lambda, *lambda_t, *Jp, *Jm, *gp, *gm, f;
+    double sr = 0;
+    const opt_term *term;
     hessian_diff d;
     check_true(h != NULL, "%s: Hessian: %s (%s)", name, why, poe_status_string(st));
     if (!h) {
@@ -295,6 +298,7 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
     JR = calloc((size_t)nx * 20000, sizeof *R);
     H = calloc((size_t)(nx * nx), sizeof *H), fd = calloc((size_t)(nx * nx), sizeof *H);
     Hv = calloc((size_t)nh + 1, sizeof *H), lambda = calloc((size_t)ng + 1, sizeof *H);
+    lambda_t = calloc((size_t)ng + 1, sizeof *H);
     Jp = calloc((size_t)nnz + 1, sizeof *H), Jm = calloc((size_t)nnz + 1, sizeof *H);
     gp = calloc((size_t)nx, sizeof *H), gm = calloc((size_t)nx, sizeof *H);
     row = calloc((size_t)nnz + 1, sizeof *row), col = calloc((size_t)nnz + 1, sizeof *row);
@@ -371,27 +375,35 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
                "%s: Gauss-Newton Hessian (%d x %d, %d nonzeros) vs J_R^T J_R by central "
                "differences: %.3g of %.3g, %.3g outside the structure", name, nx, nx, nh,
                d.worst, d.scale, d.outside);
-    /* the velocity, torque and passive rows: d/dx (lambda^T J) */
+    /* the rows' curvature, d/dx (lambda^T J): all rows, then term by term */
     poe_nlp_jacobian_structure(nlp, row, col);
-    memset(fd, 0, sizeof(double) * (size_t)(nx * nx));
-    for (k = 0; k < nx; ++k) {
-        const double hh = 1e-6 * (1 + fabs(x[k]));
-        memcpy(xs, x, sizeof(double) * (size_t)nx);
-        xs[k] += hh;
-        poe_nlp_jacobian(nlp, xs, Jp);
-        xs[k] -= 2 * hh;
-        poe_nlp_jacobian(nlp, xs, Jm);
-        memset(gp, 0, sizeof(double) * (size_t)nx);
-        for (z = 0; z < nnz; ++z)
-            gp[col[z]] += lambda[row[z]] * (Jp[z] - Jm[z]) / (2 * hh);
-        for (a = k; a < nx; ++a)
-            fd[a * nx + k] = gp[a];
+    term = poei_opt_nlp_terms(nlp, &nterms);
+    for (t = -1; t < nterms; ++t) {
+        if (t >= 0 && (!term[t].rows || term[t].ops->curvature != OPT_CURVATURE_EXACT))
+            continue;
+        for (r = 0; r < ng; ++r)
+            lambda_t[r] = t < 0 || poei_opt_nlp_row(nlp, r, &jn) == &term[t] ? lambda[r] : 0;
+        memset(fd, 0, sizeof(double) * (size_t)(nx * nx));
+        for (k = 0; k < nx; ++k) {
+            const double hh = 1e-6 * (1 + fabs(x[k]));
+            memcpy(xs, x, sizeof(double) * (size_t)nx);
+            xs[k] += hh;
+            poe_nlp_jacobian(nlp, xs, Jp);
+            xs[k] -= 2 * hh;
+            poe_nlp_jacobian(nlp, xs, Jm);
+            memset(gp, 0, sizeof(double) * (size_t)nx);
+            for (z = 0; z < nnz; ++z)
+                gp[col[z]] += lambda_t[row[z]] * (Jp[z] - Jm[z]) / (2 * hh);
+            for (a = k; a < nx; ++a)
+                fd[a * nx + k] = gp[a];
+        }
+        check_status(poe_nlp_hessian_values(h, x, 0, lambda_t, Hv), POE_OK, "Hessian values");
+        d = compare_hessian(nx, nh, hr, hc, Hv, in, fd, H);
+        check_true(d.worst <= 1e-6 * (1 + d.scale) && d.outside <= 1e-9 * (1 + d.scale),
+                   "%s: %s curvature vs central differences of lambda^T J: %.3g of %.3g, %.3g "
+                   "outside the structure", name, t < 0 ? "the rows'" : term[t].ops->name,
+                   d.worst, d.scale, d.outside);
     }
-    check_status(poe_nlp_hessian_values(h, x, 0, lambda, Hv), POE_OK, "Hessian values");
-    d = compare_hessian(nx, nh, hr, hc, Hv, in, fd, H);
-    check_true(d.worst <= 1e-6 * (1 + d.scale) && d.outside <= 1e-9 * (1 + d.scale),
-               "%s: the rows' curvature vs central differences of lambda^T J: %.3g of "
-               "%.3g, %.3g outside the structure", name, d.worst, d.scale, d.outside);
     /* Newton's: the whole Hessian of the cost, against central differences
      * of its exact gradient (the residual curvature comes from forward
      * differences inside, about 1e-8 relative) */
@@ -443,7 +455,8 @@ static void check_hessian(const char *name, const poe_opt_problem *pb)
         poe_nlp_hessian_destroy(h2);
     }
     free(x), free(xs), free(R), free(Rp), free(Rm), free(JR), free(H), free(fd), free(Hv);
-    free(lambda), free(Jp), free(Jm), free(gp), free(gm), free(row), free(col), free(hr);
+    free(lambda), free(lambda_t), free(Jp), free(Jm), free(gp), free(gm), free(row), free(col);
+    free(hr);
     free(hc), free(in);
     poe_nlp_hessian_destroy(h);
     poe_nlp_destroy(nlp);
@@ -453,6 +466,7 @@ static void all_features(void)
 {
     static poe_model m;
     poe_opt_problem pb;
+    poe_cartesian cart[5];
     rng r = {5};
     int j;
     puma_like(&m);
@@ -483,20 +497,28 @@ static void all_features(void)
     for (j = 0; j < m.n; ++j)
         pb.drives.armature[j] = (poe_real)0.3, pb.drives.viscous[j] = 2, pb.drives.coulomb[j] = 1;
     pb.drives.coulomb_speed = (poe_real)0.3;
-    pb.ncartesian = 2;
-    pb.cartesian[0].link = 5, pb.cartesian[0].at_end = 0;
-    pb.cartesian[0].position_axes = 7, pb.cartesian[0].rotation_axes = 7;
-    pb.cartesian[0].point[2] = (poe_real)0.1;
-    tf_from_axis_angle(&r, 1.0, (const double[3]){0.3, 0.2, 0.4}, &pb.cartesian[0].target);
-    pb.cartesian[1].link = 3, pb.cartesian[1].at_end = 1;
-    pb.cartesian[1].position_axes = 5, pb.cartesian[1].rotation_axes = 2; /* x, z; about y */
-    tf_from_axis_angle(&r, 1.0, (const double[3]){0.1, -0.3, 0.5}, &pb.cartesian[1].target);
-    for (j = 0; j < m.n; ++j) { /* the derivative costs, per joint */
-        pb.cost.velocity[j] = (poe_real)(0.5 + 0.1 * j);
-        pb.cost.acceleration[j] = (poe_real)(j % 2 ? 0.02 : 0.05);
-        pb.cost.jerk[j] = (poe_real)(j < 3 ? 1e-3 : 0);
-    }
-    pb.cost.duration = 3;
+    memset(cart, 0, sizeof cart);
+    pb.ncartesian = 5, pb.cartesian = cart;
+    cart[0].link = 5, cart[0].when = POE_CARTESIAN_START;
+    cart[0].position_axes = 7, cart[0].rotation_axes = 7;
+    cart[0].point[2] = (poe_real)0.1;
+    tf_from_axis_angle(&r, 1.0, (const double[3]){0.3, 0.2, 0.4}, &cart[0].target);
+    cart[1].link = 3, cart[1].when = POE_CARTESIAN_END;
+    cart[1].position_axes = 5, cart[1].rotation_axes = 2; /* x, z; about y */
+    tf_from_axis_angle(&r, 1.0, (const double[3]){0.1, -0.3, 0.5}, &cart[1].target);
+    cart[2].link = 5, cart[2].when = POE_CARTESIAN_FRACTION, cart[2].time[0] = (poe_real)0.37;
+    cart[2].position_axes = 7, cart[2].rotation_axes = 7; /* a waypoint inside a span */
+    cart[2].point[0] = (poe_real)0.05, cart[2].point[2] = (poe_real)0.1;
+    tf_from_axis_angle(&r, 1.0, (const double[3]){-0.2, 0.4, 0.3}, &cart[2].target);
+    cart[3].link = 4, cart[3].when = POE_CARTESIAN_DURING_FRACTION; /* a path constraint */
+    cart[3].time[0] = (poe_real)0.1, cart[3].time[1] = (poe_real)0.8;
+    cart[3].point[1] = (poe_real)0.07;
+    cart[3].lower_axes = 4, cart[3].lower[2] = (poe_real)-0.2;
+    cart[3].upper_axes = 3, cart[3].upper[0] = cart[3].upper[1] = 1;
+    cart[3].tilt = (poe_real)0.5, cart[3].axis[2] = 1;
+    cart[3].up[1] = (poe_real)0.3, cart[3].up[2] = 1;
+    cart[4].link = 2, cart[4].when = POE_CARTESIAN_DURING_FRACTION; /* a tilt alone, all along */
+    cart[4].time[1] = 1, cart[4].tilt = 3, cart[4].axis[0] = 1, cart[4].up[2] = -1;
     pb.trajectory.rest_start = 0; /* moving at t = 0, two velocities given */
     pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 1;
     pb.trajectory.start_velocity[0] = (poe_real)0.3, pb.trajectory.start_velocity[3] = (poe_real)-0.2;
@@ -509,12 +531,77 @@ static void all_features(void)
     pb.trajectory.duration_min = pb.trajectory.duration_max = pb.trajectory.duration; /* fixed T, fixed ends */
     pb.cost.duration = 0;
     pb.trajectory.free_start = pb.trajectory.free_end = 0;
-    pb.ncartesian = 0;
+    pb.cartesian = cart + 2, pb.ncartesian = 3; /* the waypoint inside, the path constraints */
+    cart[3].when = POE_CARTESIAN_DURING, cart[3].time[0] = (poe_real)0.15;
+    cart[3].time[1] = (poe_real)1.2;
     pb.trajectory.degree = 3;
     check_derivatives("Puma-like, fixed ends and duration", &pb);
     check_hessian("Puma-like, fixed ends and duration", &pb);
     pb.trajectory.free_end = 1, pb.trajectory.rest_end = 0; /* a moving free end */
     check_hessian("Puma-like, a free end in motion", &pb);
+}
+
+/* The Cartesian entries a problem refuses, each with its status. */
+static void cartesian_errors(poe_opt_problem *pb)
+{
+    poe_cartesian k[1];
+    const char *why;
+    memset(k, 0, sizeof k);
+    pb->trajectory.duration_min = pb->trajectory.duration_max = pb->trajectory.duration = 1;
+    pb->ncartesian = 1, pb->cartesian = NULL;
+    check_status(poe_opt_check(pb, &why), POE_ERR_NULL, "Cartesian entries without an array");
+    pb->cartesian = k;
+    k[0].link = 1, k[0].position_axes = 7;
+    check_status(poe_opt_check(pb, &why), POE_ERR_ARGUMENT, "a waypoint a fixed start misses");
+    check_true(strstr(why, "start") != NULL, "the message names the start: %s", why);
+    {
+        double gap = -1;
+        int end = -2;
+        check_status(poe_opt_cartesian_gap(pb, 0, &gap, &end), POE_OK, "the gap");
+        check_true(fabs(gap - 0.4) < 1e-12 && end == 0, "the gap at the start: %.17g m (0.4), "
+                   "end %d", gap, end);
+        k[0].position_axes = 1, k[0].target.p[0] = (poe_real)(0.4 + 1e-7);
+        check_status(poe_opt_cartesian_gap(pb, 0, &gap, &end), POE_OK, "a small gap");
+        check_true(fabs(gap - 1e-7) < 1e-12 && end == -1, "a gap of 1e-7 m holds: %.3g, %d",
+                   gap, end);
+        k[0].position_axes = 7, k[0].target.p[0] = 0;
+    }
+    k[0].position_axes = 1, k[0].target.p[0] = (poe_real)0.4; /* link 1 is at x = 0.4 there */
+    check_status(poe_opt_check(pb, &why), POE_OK, "a waypoint a fixed start meets");
+    pb->trajectory.free_start = 1, k[0].position_axes = 0;
+    check_status(poe_opt_check(pb, &why), POE_ERR_ARGUMENT, "Cartesian with no axes");
+    pb->trajectory.free_start = 0, k[0].position_axes = 7;
+    k[0].when = POE_CARTESIAN_TIME, k[0].time[0] = 2;
+    check_status(poe_opt_check(pb, &why), POE_ERR_ARGUMENT, "a waypoint after T");
+    k[0].when = POE_CARTESIAN_FRACTION, k[0].time[0] = (poe_real)-0.1;
+    check_status(poe_opt_check(pb, &why), POE_ERR_ARGUMENT, "a negative fraction");
+    k[0].time[0] = (poe_real)0.5, k[0].link = 7;
+    check_status(poe_opt_check(pb, &why), POE_ERR_SIZE, "a link the model lacks");
+    k[0].link = 1, k[0].when = 9;
+    check_status(poe_opt_check(pb, &why), POE_ERR_ARGUMENT, "a `when` out of range");
+    k[0].when = POE_CARTESIAN_DURING, k[0].time[0] = (poe_real)0.5, k[0].time[1] = (poe_real)0.2;
+    k[0].upper_axes = 4, k[0].upper[2] = 1;
+    check_status(poe_opt_check(pb, &why), POE_ERR_ARGUMENT, "an interval backwards");
+    k[0].time[0] = (poe_real)0.1, k[0].time[1] = (poe_real)0.9;
+    check_status(poe_opt_check(pb, &why), POE_OK, "a path constraint");
+    k[0].lower_axes = 4, k[0].lower[2] = 2;
+    check_status(poe_opt_check(pb, &why), POE_ERR_ARGUMENT, "lower above upper");
+    k[0].lower_axes = k[0].upper_axes = 0;
+    check_status(poe_opt_check(pb, &why), POE_ERR_ARGUMENT, "a path constraint with no bound");
+    k[0].tilt = (poe_real)0.2, k[0].axis[2] = 1;
+    check_status(poe_opt_check(pb, &why), POE_ERR_ARGUMENT, "a tilt without up");
+    k[0].up[2] = 1, k[0].tilt = 4;
+    check_status(poe_opt_check(pb, &why), POE_ERR_ARGUMENT, "a tilt above pi");
+    k[0].tilt = (poe_real)0.2, k[0].time[0] = 0;
+    k[0].axis[2] = 0, k[0].axis[0] = 1; /* link 1's x axis is horizontal at the fixed start */
+    check_status(poe_opt_check(pb, &why), POE_ERR_ARGUMENT, "a tilt the fixed start breaks");
+    pb->trajectory.duration_min = (poe_real)0.5, pb->trajectory.duration_max = 2;
+    k[0].time[0] = (poe_real)0.1;
+    check_status(poe_opt_check(pb, &why), POE_ERR_ARGUMENT, "seconds with a free duration");
+    k[0].when = POE_CARTESIAN_DURING_FRACTION;
+    check_status(poe_opt_check(pb, &why), POE_OK, "fractions with a free duration");
+    pb->trajectory.duration_min = pb->trajectory.duration_max = 1;
+    pb->ncartesian = 0, pb->cartesian = NULL;
 }
 
 static void check_errors(void)
@@ -543,12 +630,7 @@ static void check_errors(void)
     pb.payload.unit.m = 1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_LIMITS, "infeasible payload bounds");
     pb.payload.link = -1;
-    pb.ncartesian = 1, pb.cartesian[0].link = 1, pb.cartesian[0].position_axes = 7;
-    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "Cartesian at a fixed end");
-    pb.trajectory.free_start = 1, pb.cartesian[0].position_axes = 0;
-    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "Cartesian with no axes");
-    pb.trajectory.free_start = 0;
-    pb.ncartesian = 0;
+    cartesian_errors(&pb);
     m.G[0].m = -1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_INERTIA, "bad model");
 }
@@ -683,6 +765,127 @@ static void solve_derivative_costs(void)
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "a duration weight, fixed T");
     pb.cost.duration = 0, pb.cost.jerk[1] = -1;
     check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "a negative jerk weight");
+}
+
+/* The point (0, 0, 0.1) of the Puma-like arm's last link and the angle of
+ * its z axis from straight down, at q. */
+static void puma_hand(const poe_model *m, poe_data *d, const poe_real *q, double p[3], double *tilt)
+{
+    const poe_transform *X;
+    int a;
+    poe_forward_kinematics(m, d, q);
+    X = &d->X[5];
+    for (a = 0; a < 3; ++a)
+        p[a] = (double)(X->p[a] + X->R[a][2] * (poe_real)0.1);
+    *tilt = acos(fmax(-1, fmin(1, -(double)X->R[2][2])));
+}
+
+/* The highest hand and its largest tilt along the solution x (N + 1 times,
+ * the ends included), and the hand at s. */
+static void hand_extremes(const poe_opt_problem *pb, const poe_real *x, int N, double s,
+                          double *zmax, double *tmax, double at[3])
+{
+    static poe_data d;
+    poe_real P[POE_MAX_CONTROL_POINTS * 6], q[6], T;
+    poe_trajectory tr;
+    double p[3], tilt;
+    int k;
+    poe_opt_decode(pb, x, P, &T, NULL);
+    poe_trajectory_init(&tr, pb->trajectory.degree, pb->trajectory.control_points, 6, 0, 0);
+    *zmax = -INFINITY, *tmax = 0;
+    for (k = 0; k <= N; ++k) {
+        poe_trajectory_eval(&tr, P, T, T * (poe_real)k / (poe_real)N, q, NULL, NULL, NULL);
+        puma_hand(pb->model, &d, q, p, &tilt);
+        *zmax = fmax(*zmax, p[2]);
+        *tmax = fmax(*tmax, tilt);
+    }
+    poe_trajectory_eval(&tr, P, T, T * (poe_real)s, q, NULL, NULL, NULL);
+    puma_hand(pb->model, &d, q, at, &tilt);
+}
+
+/* Cartesian rows in a solve: the Puma-like arm from rest to rest through a
+ * waypoint at half time (a point reached by another configuration), then
+ * also with the hand kept below a height and its axis within a tilt of
+ * straight down that the first motion breaks. The waypoint holds to 1e-6 m,
+ * the bounds at every check time and actively; Newton's Hessian (now
+ * complete with Cartesian rows) ends at a point L-BFGS keeps. */
+static void solve_cartesian(void)
+{
+    static poe_model m;
+    static poe_data d;
+    static const char *names[] = {"Newton (auto)", "L-BFGS"};
+    const poe_real q1[6] = {1, -0.5, 0.8, 0.3, -0.4, 0.6}, qm[6] = {0.2, -1.1, 1.4, 0.6, 0.5, 0};
+    const int N = 2000;
+    poe_opt_problem pb;
+    poe_opt_options o;
+    poe_opt_result res[2];
+    poe_cartesian k[2];
+    static poe_real x[2][512];
+    double target[3], p0[3], p1[3], at[3], t0, t1, zmax, tmax, zhigh, tilt, gap;
+    const char *why;
+    int h, j, a;
+    puma_like(&m);
+    poe_opt_problem_defaults(&pb, &m);
+    for (j = 0; j < 6; ++j)
+        pb.trajectory.q_end[j] = q1[j];
+    pb.trajectory.duration = 2, pb.trajectory.control_points = 10;
+    for (j = 0; j < 6; ++j) /* the wrist joints hardly cost effort: smooth them */
+        pb.cost.acceleration[j] = (poe_real)1e-2;
+    memset(k, 0, sizeof k);
+    puma_hand(&m, &d, qm, target, &tilt);
+    puma_hand(&m, &d, pb.trajectory.q_start, p0, &t0);
+    puma_hand(&m, &d, q1, p1, &t1);
+    k[0].link = 5, k[0].point[2] = (poe_real)0.1, k[0].position_axes = 7;
+    k[0].when = POE_CARTESIAN_FRACTION, k[0].time[0] = (poe_real)0.5;
+    for (a = 0; a < 3; ++a)
+        k[0].target.p[a] = (poe_real)target[a];
+    pb.cartesian = k, pb.ncartesian = 1;
+    poe_opt_options_defaults(&o);
+    o.hessian = POE_HESSIAN_AUTO;
+    check_status(poe_opt_solve(&pb, &o, x[0], &res[0], &why), POE_OK, "a waypoint");
+    hand_extremes(&pb, x[0], N, 0.5, &zmax, &tmax, at);
+    gap = fmax(fabs(at[0] - target[0]), fmax(fabs(at[1] - target[1]), fabs(at[2] - target[2])));
+    printf("Puma-like through a waypoint: %s in %d iterations (%s), %.3f s; %.2g m from it; "
+           "highest hand %.4f m, largest tilt %.4f rad\n", res[0].status_name,
+           res[0].iterations, res[0].hessian == POE_HESSIAN_NEWTON ? "Newton" : "not Newton",
+           res[0].solve_time, gap, zmax, tmax);
+    check_true(res[0].status == 0 && res[0].hessian == POE_HESSIAN_NEWTON && gap < 1e-6,
+               "a waypoint: %s, Newton's Hessian (%d), %.3g m from it", res[0].status_name,
+               res[0].hessian, gap);
+    /* the hand below zhigh, its axis within tilt of straight down: bounds the
+     * first motion breaks and the ends and the waypoint keep */
+    zhigh = zmax + 0.5 * (fmax(fmax(p0[2], p1[2]), target[2]) - zmax);
+    tilt = fmax(fmax(t0, t1), fmax(tilt, 0.9 * tmax));
+    k[1].link = 5, k[1].point[2] = (poe_real)0.1, k[1].when = POE_CARTESIAN_DURING_FRACTION;
+    k[1].time[1] = 1, k[1].upper_axes = 4, k[1].upper[2] = (poe_real)zhigh;
+    k[1].tilt = (poe_real)tilt, k[1].axis[2] = 1, k[1].up[2] = -1;
+    pb.ncartesian = 2;
+    for (h = 0; h < 2; ++h) {
+        o.hessian = h ? POE_HESSIAN_LIMITED_MEMORY : POE_HESSIAN_AUTO;
+        check_status(poe_opt_solve(&pb, &o, x[h], &res[h], &why), POE_OK, names[h]);
+        hand_extremes(&pb, x[h], pb.limits.check_points - 1, 0.5, &zmax, &tmax, at);
+        gap = fmax(fabs(at[0] - target[0]), fmax(fabs(at[1] - target[1]),
+                                                 fabs(at[2] - target[2])));
+        printf("Puma-like, waypoint, height <= %.4f m, tilt <= %.4f rad, %s: %s in %d "
+               "iterations, %.3f s; cost %.10g; at the check times: highest %.6f, tilt %.6f; "
+               "%.2g m from the waypoint\n", zhigh, tilt, names[h], res[h].status_name,
+               res[h].iterations, res[h].solve_time, res[h].cost, zmax, tmax, gap);
+        check_true(res[h].status == 0 && gap < 1e-6 && zmax < zhigh + 1e-7 &&
+                       tmax < tilt + 1e-7 && (fabs(zmax - zhigh) < 1e-6 || fabs(tmax - tilt) < 1e-6),
+                   "%s: %s; at the check times the bounds hold and one is active (highest "
+                   "%.9f <= %.9f, tilt %.9f <= %.9f), the waypoint %.3g m", names[h],
+                   res[h].status_name, zmax, zhigh, tmax, tilt, gap);
+    }
+    /* the optima may differ (Newton's was lower here): L-BFGS from Newton's
+     * stays there */
+    pb.trajectory.initial = x[0];
+    check_status(poe_opt_solve(&pb, &o, x[1], &res[1], &why), POE_OK, "L-BFGS from Newton's");
+    printf("Puma-like, L-BFGS from Newton's optimum: %s in %d iterations, cost %.10g\n",
+           res[1].status_name, res[1].iterations, res[1].cost);
+    check_true(res[0].hessian == POE_HESSIAN_NEWTON && res[1].status == 0 &&
+                   fabs(res[0].cost - res[1].cost) <= 1e-7 * fabs(res[0].cost),
+               "with Cartesian rows auto picks Newton's (%d), whose optimum L-BFGS keeps "
+               "(%.10g, %.10g)", res[0].hessian, res[0].cost, res[1].cost);
 }
 
 /* A planar free-floating body: passive x, z and pitch, then two actuated
@@ -1103,6 +1306,7 @@ int main(void)
     solve_hessians();
     all_features();
     solve_derivative_costs();
+    solve_cartesian();
     solve_locked();
     solve_throw();
     solve_flight();

@@ -129,7 +129,7 @@ BAD: list = [
     (lambda s: s.update(payload={"link": "nowhere"}), "no link named 'nowhere'"),
     (lambda s: s.update(payload={"link": "tip", "shape": "sphere"}), "'sphere'"),
     (lambda s: s.update(cartesian=[{"link": "tip", "position": [1, 0, 0]}]),
-     "needs that end to be free"),
+     "is 0.1 m from its target at the start, which is fixed"),
     (lambda s: s.update(cartesian=[{"link": "tip", "position": [1, 0, 0], "axes": "xw"}]),
      "letters of 'xyz'"),
     (lambda s: s["solver"].update(gradient="numeric"), "'exact' or 'finite-difference'"),

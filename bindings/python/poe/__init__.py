@@ -22,9 +22,10 @@ from ._model import Model
 from ._playback import Playback
 from ._problem import Problem
 from ._result import Result
+from ._settings import Cartesian
 from ._spline import BSpline, effort
 from ._version import __version__
 
-__all__ = ["BSpline", "Model", "ModelError", "Playback", "Problem", "ProblemError", "Result",
+__all__ = ["BSpline", "Cartesian", "Model", "ModelError", "Playback", "Problem", "ProblemError", "Result",
            "effort", "examples", "status_string", "dataset", "primitives", "sweep",
            "__version__"]

@@ -13,17 +13,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._errors import ProblemError, raise_status
-from ._geometry import store_transform
+from ._geometry import store_transform, transform_matrix
 from ._model import Model
 from ._poe_cffi import ffi, lib
 
-__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "CProblem", "Outcome", "defaults",
-           "mark_passive", "passive", "require"]
+__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "CProblem", "Outcome", "defaults", "mark_passive",
+           "passive", "require"]
 
 Array = NDArray[np.float64]
 _DOUBLES = ffi.typeof("double[]")
 HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
-MAX_CARTESIAN = lib.POE_MAX_CARTESIAN if HAVE_OPTIMIZER else 0
 #: [solver] hessian: the names of poe/opt.h's POE_HESSIAN_ constants
 #: (POE_HESSIAN_LIMITED_MEMORY: "limited-memory"), in their order.
 HESSIANS: Dict[str, int] = dict(sorted(
@@ -102,6 +101,11 @@ def passive(model: Model) -> Tuple[bool, ...]:
     return tuple(bool(model._m.passive[j]) for j in range(model.nq))
 
 
+def _mask(axes: str) -> int:
+    """'xz' -> the bit mask 0b101."""
+    return sum(1 << "xyz".index(a) for a in axes)
+
+
 def _text(ipopt: Dict[str, Any]) -> bytes:
     """Ipopt options as poe_opt_options.ipopt's lines "name value"."""
     return "".join(f"{k} {str(v).lower() if isinstance(v, bool) else v}\n"
@@ -149,9 +153,13 @@ class CProblem:
                 pb.drives.viscous[j] = s.drives.viscous[j]
                 pb.drives.coulomb[j] = s.drives.coulomb[j]
             pb.drives.coulomb_speed = s.drives.coulomb_speed
-        for c, item in enumerate(s.cartesian):
-            self._cartesian(pb.cartesian[c], item)
-        pb.ncartesian = len(s.cartesian)
+        if s.cartesian:
+            entries = ffi.new("poe_cartesian[]", len(s.cartesian))
+            self._keep.append(entries)
+            for c, item in enumerate(s.cartesian):
+                self._cartesian(entries[c], item)
+            pb.cartesian, pb.ncartesian = entries, len(s.cartesian)
+            self._fixed_ends(s.cartesian)
         if s.closed is not None:
             self._closed(s.closed)
         if s.initial is not None:
@@ -210,16 +218,50 @@ class CProblem:
         pb.payload.link = p.link
         pb.payload.mass, pb.payload.min, pb.payload.max = p.mass, p.low, p.high
 
-    @staticmethod
-    def _cartesian(k: Any, c: Any) -> None:
-        k.link = c.link
+    def _cartesian(self, k: Any, c: Any) -> None:
+        """The poe_cartesian k of the entry c (_settings.Cartesian): its
+        point, axes and orientation moved from the URDF link's frame to the
+        frame of the link that carries it; its times as fractions of T."""
+        link, offset = self.model._frame(c.link)
+        F = transform_matrix(offset)
+        k.link = link
+        point, axis = F[:3, :3] @ c.point + F[:3, 3], F[:3, :3] @ c.axis
         for i in range(3):
-            k.point[i] = float(c.point[i])
-        H = np.eye(4)
-        H[:3, :3], H[:3, 3] = c.rotation, c.position
-        store_transform(ffi.addressof(k, "target"), H)
-        k.position_axes, k.rotation_axes, k.at_end = c.position_axes, c.rotation_axes, \
-            int(c.at_end)
+            k.point[i], k.axis[i], k.up[i] = point[i], axis[i], c.up[i]
+        if c.waypoint:
+            k.when, k.time[0] = lib.POE_CARTESIAN_FRACTION, c.at
+            H = np.eye(4)
+            if c.rotation is not None:  # the URDF frame's axes: the link's are R_t R_off^T
+                H[:3, :3] = c.rotation @ F[:3, :3].T
+            if c.position is not None:
+                H[:3, 3] = c.position
+            store_transform(ffi.addressof(k, "target"), H)
+            k.position_axes, k.rotation_axes = _mask(c.axes), _mask(c.rotation_axes)
+            return
+        k.when = lib.POE_CARTESIAN_DURING_FRACTION
+        k.time[0], k.time[1] = c.during
+        k.lower_axes, k.upper_axes = _mask("".join(c.lower)), _mask("".join(c.upper))
+        for i, a in enumerate("xyz"):
+            k.lower[i], k.upper[i] = c.lower.get(a, 0.0), c.upper.get(a, 0.0)
+        k.tilt = c.tilt or 0.0
+
+    def _fixed_ends(self, entries: Sequence[Any]) -> None:
+        """ProblemError naming the entry and its gap where one at a fixed
+        start or end does not hold there (poe_opt_cartesian_gap)."""
+        gap, end = ffi.new("double *"), ffi.new("int *")
+        for c, e in enumerate(entries):
+            _check(lib.poe_opt_cartesian_gap(self.pb, c, gap, end), "poe_opt_cartesian_gap")
+            if end[0] >= 0:
+                which, flag, q = (("end", "free_end", "goal") if end[0] else
+                                  ("start", "free_start", "start"))
+                what = "from its target" if e.waypoint else "outside its bounds"
+                metres = e.position is not None or bool(e.lower or e.upper)
+                radians = e.rotation is not None or e.tilt is not None
+                unit = "m" if not radians else ("rad" if not metres else "m or rad")
+                raise ProblemError(
+                    f"{self.source}: [[cartesian]] {e.number} (link '{e.link}') is {gap[0]:.6g} "
+                    f"{unit} {what} at the {which}, which is fixed: the [{q}] q there must "
+                    f"meet it, or set [trajectory] {flag} = true")
 
     def _closed(self, c: Any) -> None:
         k = self.pb.closed

@@ -26,7 +26,8 @@ class Problem:
     """An optimal-motion problem: minimize effort_weight * J + Phi(q(T)) -
     payload_weight * m_payload over B-spline joint paths (and the duration
     and payload mass when free), subject to joint, velocity, torque,
-    passive-joint and Cartesian constraints (poe/opt.h; docs/problems.md).
+    passive-joint and Cartesian constraints (poe/opt.h; docs/problems.md):
+    `cartesian` lists the waypoints and path constraints (poe.Cartesian).
 
     Build it with Problem.from_toml(path) (or from_dict); solve() runs
     Ipopt with exact gradients and returns a Result; `playback` samples
@@ -48,6 +49,8 @@ class Problem:
         self.closed = s.closed is not None  # a [closed_chain]
         # the control points of [initial], if any
         self.initial_control_points = s.initial.control_points if s.initial else None
+        # the [[cartesian]] entries: waypoints and path constraints (poe.Cartesian)
+        self.cartesian = list(s.cartesian)
 
     @classmethod
     def from_toml(cls, path: PathLike) -> "Problem":

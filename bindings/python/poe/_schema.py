@@ -40,6 +40,8 @@ NAMES = "joint names"      # a list of joint names
 NUMBERS = "numbers"        # a list of `size` numbers
 ROWS = "rows"              # a list of lists of numbers (control points)
 TABLE = "table"            # a table of anything (Ipopt's options)
+INSTANT = "instant"        # "start", "end" or a time [s]
+INTERVAL = "interval"      # "all" or [t0, t1] [s]
 
 
 @dataclass(frozen=True)
@@ -132,7 +134,15 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("cartesian", "rpy", NUMBERS, size=3),
     Key("cartesian", "axes", STRING, fallback="xyz"),
     Key("cartesian", "rotation_axes", STRING, fallback="xyz"),
-    Key("cartesian", "at", STRING, choices=("start", "end"), fallback="start"),
+    Key("cartesian", "at", INSTANT, choices=("start", "end"), fallback="start"),
+    Key("cartesian", "at_fraction", NUMBER),
+    Key("cartesian", "during", INTERVAL, choices=("all",)),
+    Key("cartesian", "during_fraction", NUMBERS, size=2),
+    Key("cartesian", "lower", TABLE),
+    Key("cartesian", "upper", TABLE),
+    Key("cartesian", "tilt", NUMBER),
+    Key("cartesian", "axis", NUMBERS, size=3, fallback=(0.0, 0.0, 1.0)),
+    Key("cartesian", "up", NUMBERS, size=3, fallback=(0.0, 0.0, 1.0)),
     Key("initial", "control_points", ROWS),
     Key("initial", "primitives", FILE),
     Key("initial", "weights", NUMBERS),
@@ -349,6 +359,8 @@ def type_error(path: str, value: Any, joints: Sequence[str], scalar: bool) -> Op
     k = key(table, name)
     if k.kind in (STRING, FILE):
         ok, what = isinstance(value, str), "a string"
+    elif k.kind in (INSTANT, INTERVAL) and isinstance(value, str):
+        ok, what = value in k.choices, " or ".join(repr(c) for c in k.choices)
     elif k.kind == BOOLEAN:
         ok, what = isinstance(value, bool), "true or false"
     elif k.kind == INTEGER:

@@ -16,7 +16,7 @@ from ._geometry import rpy_matrix, transform_matrix
 from ._model import Model
 from ._schema import default, key, value
 
-__all__ = ["Settings", "read"]
+__all__ = ["Cartesian", "Settings", "read"]
 
 Array = NDArray[np.float64]
 
@@ -44,18 +44,45 @@ class Drives:
     coulomb_speed: float
 
 
+AXES = "xyz"
+
+
 @dataclass
 class Cartesian:
-    """One [[cartesian]]: a point on a joint's link (in the link's frame) at
-    `position` (base frame) with the link's axes at `rotation`, the
-    constrained axes as bit masks, at the end or the start."""
-    link: int
+    """One [[cartesian]] entry (docs/problems.md), as its file gives it:
+    `number` its place there (from 1), the URDF `link` and the `point` in
+    that link's frame [m]. A waypoint has `at`, its instant as a fraction
+    of T (start 0, end 1), with `position` (base frame [m]; its
+    components `axes`, e.g. "xz") and/or `rotation`, the link frame's axes
+    there (3x3; its components `rotation_axes`). A path constraint has
+    `during`, its interval as fractions of T, with `lower` and `upper`, the
+    bounds by axis ("x", "y", "z": [m], base frame), and `tilt` [rad], the
+    largest angle between the link's `axis` (in its frame) and `up` (base
+    frame), or None. `times(T)` gives either in seconds."""
+    number: int
+    link: str
     point: Array
-    position: Array
-    rotation: Array
-    position_axes: int
-    rotation_axes: int
-    at_end: bool
+    at: Optional[float] = None
+    position: Optional[Array] = None
+    axes: str = ""
+    rotation: Optional[Array] = None
+    rotation_axes: str = ""
+    during: Optional[Tuple[float, float]] = None
+    lower: Dict[str, float] = field(default_factory=dict)
+    upper: Dict[str, float] = field(default_factory=dict)
+    tilt: Optional[float] = None
+    axis: Array = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    up: Array = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+
+    @property
+    def waypoint(self) -> bool:
+        """True for a waypoint, False for a path constraint."""
+        return self.at is not None
+
+    def times(self, duration: float) -> Tuple[float, float]:
+        """The instant (twice) or the interval [s] of a motion of `duration` [s]."""
+        s0, s1 = (self.at, self.at) if self.at is not None else self.during  # type: ignore
+        return s0 * duration, s1 * duration
 
 
 @dataclass
@@ -220,12 +247,12 @@ class _Reader:
         except KeyError as e:
             raise ProblemError(f"{self.where(table, 'link')}: {e.args[0]}") from None
 
-    def axes(self, text: Any, name: str) -> int:
-        """'xz' -> the bit mask 0b101."""
-        if not isinstance(text, str) or not text or any(c not in "xyz" for c in text):
+    def axes(self, text: Any, name: str) -> str:
+        """'zx' -> 'xz', the axes named, checked."""
+        if not isinstance(text, str) or not text or any(c not in AXES for c in text):
             raise ProblemError(f"{self.where('cartesian', name)}: {text!r}, expected letters "
                                "of 'xyz'")
-        return sum(1 << "xyz".index(c) for c in set(text))
+        return "".join(a for a in AXES if a in text)
 
 
 def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
@@ -298,7 +325,8 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
     if "drives" in spec:
         s.drives = Drives(**drives, coulomb_speed=r.number(
             "drives", "coulomb_speed", r.get("drives", "coulomb_speed")))
-    s.cartesian = _cartesians(r, spec.get("cartesian", []))
+    s.cartesian = _cartesians(r, spec.get("cartesian", []), (duration, duration_min,
+                                                             duration_max))
     if "closed_chain" in spec:
         s.closed = _closed(r, spec["closed_chain"])
     if "initial" in spec:
@@ -345,36 +373,131 @@ def _payload(r: _Reader, p: Mapping[str, Any]) -> Payload:
                    low=r.number("payload", "bounds", lo), high=r.number("payload", "bounds", hi))
 
 
-def _cartesians(r: _Reader, items: Any) -> List[Cartesian]:
+_WAYPOINT_KEYS = ("position", "rpy", "axes", "rotation_axes", "at", "at_fraction")
+_PATH_KEYS = ("during", "during_fraction", "lower", "upper", "tilt", "axis", "up")
+
+
+def _cartesians(r: _Reader, items: Any, duration: Tuple[float, float, float]) -> \
+        List[Cartesian]:
+    """The [[cartesian]] entries; `duration` (T, min, max) of the problem."""
     if isinstance(items, Mapping):
         items = [items]
-    if len(items) > _cproblem.MAX_CARTESIAN:
-        raise ProblemError(f"{r.source}: more than {_cproblem.MAX_CARTESIAN} [[cartesian]]")
     out = []
     for c, item in enumerate(items):
-        get = lambda name: item.get(name, default("cartesian", name))  # noqa: E731
-        if "link" not in item or "position" not in item:
-            raise ProblemError(f"{r.source}: [[cartesian]] {c + 1} needs link and position")
-        link, offset = r.link("cartesian", item["link"])
+        where = f"{r.source}: [[cartesian]] {c + 1}"
+        if "link" not in item:
+            raise ProblemError(f"{where}: needs link")
+        link, _ = r.link("cartesian", item["link"])
         if link < 0:
             raise ProblemError(f"{r.where('cartesian', 'link')}: '{item['link']}' is fixed to "
                                "the base")
-        F = transform_matrix(offset)
-        point = np.array([float(v) for v in get("point")])
-        position = np.array([r.number("cartesian", "position", v) for v in item["position"]])
-        R_t = np.eye(3)
-        position_axes, rotation_axes = r.axes(get("axes"), "axes"), 0
-        if "rpy" in item:  # the URDF frame's axes: the link's are R_t R_off^T
-            rotation_axes = r.axes(get("rotation_axes"), "rotation_axes")
-            R_t = rpy_matrix([r.number("cartesian", "rpy", v) for v in item["rpy"]])
-            R_t = R_t @ F[:3, :3].T
-        elif "rotation_axes" in item:
-            raise ProblemError(f"{r.where('cartesian', 'rotation_axes')}: needs rpy")
-        at = r.choice("cartesian", "at", get("at"))
-        out.append(Cartesian(link=link, point=F[:3, :3] @ point + F[:3, 3], position=position,
-                             rotation=R_t, position_axes=position_axes,
-                             rotation_axes=rotation_axes, at_end=at == "end"))
+        point = np.array([r.number("cartesian", "point", v)
+                          for v in item.get("point", default("cartesian", "point"))])
+        waypoint = [k for k in _WAYPOINT_KEYS if k in item]
+        path = [k for k in _PATH_KEYS if k in item]
+        if waypoint and path:
+            raise ProblemError(f"{where}: {', '.join(waypoint)} make a waypoint and "
+                               f"{', '.join(path)} a path constraint: one entry is one of them")
+        entry = Cartesian(number=c + 1, link=item["link"], point=point)
+        if path:
+            _path(r, item, entry, where, duration)
+        else:
+            _waypoint(r, item, entry, where, duration)
+        out.append(entry)
     return out
+
+
+def _fraction(where: str, t: float, duration: Tuple[float, float, float], name: str) -> float:
+    """Time t [s] as a fraction of the (fixed) duration."""
+    T, lo, hi = duration
+    if lo < hi:
+        raise ProblemError(f"{where}: {name} in seconds needs a fixed duration; with "
+                           f"duration_bounds give {name}_fraction")
+    if not 0 <= t <= T:
+        raise ProblemError(f"{where}: {name} {t:g} s is outside the motion [0, {T:g}] s")
+    return t / T
+
+
+def _waypoint(r: _Reader, item: Mapping[str, Any], e: Cartesian, where: str,
+              duration: Tuple[float, float, float]) -> None:
+    get = lambda name: item.get(name, default("cartesian", name))  # noqa: E731
+    if "position" not in item and "rpy" not in item:
+        raise ProblemError(f"{where}: a waypoint needs position (or rpy)")
+    if "position" in item:
+        e.position = np.array([r.number("cartesian", "position", v) for v in item["position"]])
+        e.axes = r.axes(get("axes"), "axes")
+    elif "axes" in item:
+        raise ProblemError(f"{r.where('cartesian', 'axes')}: needs position")
+    if "rpy" in item:
+        e.rotation = rpy_matrix([r.number("cartesian", "rpy", v) for v in item["rpy"]])
+        e.rotation_axes = r.axes(get("rotation_axes"), "rotation_axes")
+    elif "rotation_axes" in item:
+        raise ProblemError(f"{r.where('cartesian', 'rotation_axes')}: needs rpy")
+    if "at" in item and "at_fraction" in item:
+        raise ProblemError(f"{where}: give at or at_fraction, not both")
+    if "at_fraction" in item:
+        e.at = r.number("cartesian", "at_fraction", item["at_fraction"])
+        if not 0 <= e.at <= 1:
+            raise ProblemError(f"{r.where('cartesian', 'at_fraction')}: {e.at:g}, expected a "
+                               "fraction of T in [0, 1]")
+        return
+    at = get("at")
+    if isinstance(at, str):
+        e.at = 0.0 if r.choice("cartesian", "at", at) == "start" else 1.0
+    else:
+        e.at = _fraction(where, r.number("cartesian", "at", at), duration, "at")
+
+
+def _path(r: _Reader, item: Mapping[str, Any], e: Cartesian, where: str,
+          duration: Tuple[float, float, float]) -> None:
+    if "during" in item and "during_fraction" in item:
+        raise ProblemError(f"{where}: give during or during_fraction, not both")
+    if "during_fraction" in item:
+        name, span = "during_fraction", item["during_fraction"]
+    else:
+        name, span = "during", item.get("during", "all")
+    if span == "all":
+        e.during = (0.0, 1.0)
+    elif not isinstance(span, list) or len(span) != 2:
+        raise ProblemError(f"{r.where('cartesian', name)}: {span!r}, expected [t0, t1]"
+                           + (' or "all"' if name == "during" else ""))
+    else:
+        t0, t1 = (r.number("cartesian", name, t) for t in span)
+        if not t0 < t1:
+            raise ProblemError(f"{r.where('cartesian', name)}: [{t0:g}, {t1:g}] must have t0 < "
+                               "t1")
+        if name == "during":
+            t0, t1 = (_fraction(where, t, duration, "during") for t in (t0, t1))
+        elif not 0 <= t0 < t1 <= 1:
+            raise ProblemError(f"{r.where('cartesian', name)}: [{t0:g}, {t1:g}], expected "
+                               "fractions of T in [0, 1]")
+        e.during = (t0, t1)
+    for side in ("lower", "upper"):
+        bounds = item.get(side, {})
+        if not isinstance(bounds, Mapping) or any(a not in AXES for a in bounds):
+            raise ProblemError(f"{r.where('cartesian', side)}: {bounds!r}, expected a table "
+                               "of axes x, y, z, e.g. { z = 0.3 }")
+        setattr(e, side, {a: r.number("cartesian", side, v) for a, v in bounds.items()})
+    for a in AXES:
+        if a in e.lower and a in e.upper and e.lower[a] > e.upper[a]:
+            raise ProblemError(f"{where}: lower {a} = {e.lower[a]:g} is above upper "
+                               f"{a} = {e.upper[a]:g}")
+    if "tilt" in item:
+        e.tilt = r.number("cartesian", "tilt", item["tilt"])
+        if not 0 < e.tilt < math.pi:
+            raise ProblemError(f"{r.where('cartesian', 'tilt')}: {e.tilt:g}, expected an angle "
+                               "in (0, pi) rad")
+        for name in ("axis", "up"):
+            v = np.array([r.number("cartesian", name, x)
+                          for x in item.get(name, default("cartesian", name))])
+            if v.shape != (3,) or not np.any(v):
+                raise ProblemError(f"{r.where('cartesian', name)}: expected a direction [x, y, "
+                                   "z], not 0")
+            setattr(e, name, v / np.linalg.norm(v))
+    elif "axis" in item or "up" in item:
+        raise ProblemError(f"{where}: axis and up are the tilt's: needs tilt")
+    if not e.lower and not e.upper and e.tilt is None:
+        raise ProblemError(f"{where}: a path constraint needs lower, upper or tilt")
 
 
 def _closed(r: _Reader, c: Mapping[str, Any]) -> ClosedChain:

@@ -1,0 +1,180 @@
+"""The costs on the joints' derivatives and the duration, and the
+[[cartesian]] entries (waypoints, path constraints) of problem files:
+their keys reach the C problem, bad values name their key, and solves
+keep them, checked with Pinocchio's forward kinematics."""
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import pytest
+
+import poe
+from conftest import import_pinocchio
+
+TWO_LINK = """<robot name="two"><link name="base"/>
+<link name="a"><inertial><origin xyz="0.25 0 0"/><mass value="2"/>
+  <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.05"/></inertial></link>
+<link name="b"><inertial><origin xyz="0.2 0 0"/><mass value="1"/>
+  <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial></link>
+<link name="tip"/>
+<joint name="j1" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 1 0"/>
+  <limit lower="-2" upper="2" velocity="4" effort="40"/></joint>
+<joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.5 0 0"/>
+  <axis xyz="0 1 0"/><limit lower="-2.5" upper="2.5" velocity="4" effort="30"/></joint>
+<joint name="tool" type="fixed"><parent link="b"/><child link="tip"/><origin xyz="0.4 0 0"
+  rpy="0 0.3 0"/></joint></robot>"""
+
+
+@pytest.fixture()
+def arm(tmp_path: Path) -> dict:
+    (tmp_path / "two.urdf").write_text(TWO_LINK)
+    return {"model": {"urdf": "two.urdf"},
+            "trajectory": {"degree": 3, "control_points": 9, "duration": 1.2},
+            "start": {"q": [0.0, 0.0]}, "goal": {"q": {"j1": -1.0, "j2": 1.2}},
+            "solver": {"tol": 1e-9, "hessian": "auto"}}
+
+
+def build(spec: dict, base: Path) -> poe.Problem:
+    return poe.Problem.from_dict(spec, base, "test.toml")
+
+
+def tip(pin, model, data, q: np.ndarray) -> tuple:
+    """The tip's position and its x axis by Pinocchio."""
+    pin.framesForwardKinematics(model, data, q)
+    M = data.oMf[model.getFrameId("tip")]
+    return M.translation.copy(), M.rotation[:, 0].copy()
+
+
+def test_cost_keys_reach_the_c_problem(arm: dict, tmp_path: Path) -> None:
+    arm["cost"] = {"velocity": {"j2": 0.5}, "acceleration": [0.1, 0.2], "jerk": 1e-3,
+                   "duration": 2.0}
+    arm["trajectory"]["duration_bounds"] = [0.5, 3.0]
+    c = build(arm, tmp_path).c.pb.cost
+    assert list(c.velocity)[:2] == [0.0, 0.5] and list(c.acceleration)[:2] == [0.1, 0.2]
+    assert list(c.jerk)[:2] == [1e-3, 1e-3] and c.duration == 2.0
+
+
+def test_minimum_time_trades_effort_for_duration(arm: dict, tmp_path: Path) -> None:
+    """A weight on T shortens the motion, more with a larger weight, until
+    the velocity limits (4 rad/s) bind."""
+    arm["trajectory"]["duration_bounds"] = [0.2, 3.0]
+    arm["limits"] = {"velocity": True}
+    durations = []
+    for w in (1.0, 100.0):
+        arm["cost"] = {"duration": w, "acceleration": 1e-4}
+        r = build(arm, tmp_path).solve()
+        assert r.success and r.hessian == "newton", r.status
+        durations.append(r.duration)
+    assert durations[0] > durations[1] > 0.2, durations
+    assert np.abs(r.qd).max() <= 4 * (1 + 1e-3)
+
+
+def test_waypoint_and_plane_hold_by_pinocchio(arm: dict, tmp_path: Path) -> None:
+    """The tip through a waypoint in the middle of the motion (both ends
+    fixed), at a time in seconds and again at a fraction of a free T, then
+    also kept above a height that the first motion dips under (started
+    from that motion: from the straight line the optimum over the top, in
+    another basin, is found): Pinocchio's forward kinematics finds the
+    waypoint to 1e-6 m and the bound at every check time, active."""
+    pin = import_pinocchio()
+    model = pin.buildModelFromUrdf(str(tmp_path / "two.urdf"))
+    data = model.createData()
+    via = np.array([0.75, 0.0, 0.25])
+    arm["limits"] = {"check_points": 40}
+    times = np.linspace(0, 1, arm["limits"]["check_points"])
+    for free in (False, True):
+        spec = copy.deepcopy(arm)
+        spec["cartesian"] = [{"link": "tip", "position": via.tolist(), "axes": "xz",
+                              "at": 0.6}]
+        if free:
+            spec["trajectory"]["duration_bounds"] = [0.8, 2.0]
+            spec["cartesian"][0] = {"link": "tip", "position": via.tolist(), "axes": "xz",
+                                    "at_fraction": 0.5}
+            spec["cost"] = {"duration": 10.0}
+        for bound in (None, "above"):
+            problem = build(spec, tmp_path)
+            r = problem.solve()
+            assert r.success and r.hessian == "newton", r.status
+            t_via = problem.cartesian[0].times(r.duration)[0]
+            assert t_via == pytest.approx(0.6 if not free else 0.5 * r.duration)
+            p, _ = tip(pin, model, data, r.spline().sample(t_via)[0])
+            assert np.abs(p[[0, 2]] - via[[0, 2]]).max() < 1e-6, (p, via)
+            heights = [tip(pin, model, data, r.spline().sample(s * r.duration)[0])[0][2]
+                       for s in times]
+            if bound is None:  # above the lowest, below the ends and the waypoint
+                ends = min(heights[0], heights[-1], via[2])
+                assert min(heights) < ends - 0.05, (heights, ends)
+                low = (min(heights) + ends) / 2
+                spec["cartesian"].append({"link": "tip", "during": "all", "lower": {"z": low}})
+                spec["initial"] = {"control_points": r.control_points.tolist()}
+                continue
+            assert [e.waypoint for e in problem.cartesian] == [True, False]
+            assert low - 1e-7 <= min(heights) < low + 1e-6, (min(heights), low)
+
+
+def test_tilt_holds_at_the_check_times(arm: dict, tmp_path: Path) -> None:
+    """The tip's x axis (its URDF frame is pitched 0.3 rad on the link)
+    within 1 rad of the horizontal (1, 0, 0), which the free motion
+    breaks."""
+    pin = import_pinocchio()
+    model = pin.buildModelFromUrdf(str(tmp_path / "two.urdf"))
+    data = model.createData()
+    arm["goal"]["q"] = {"j1": -0.3, "j2": 0.3}
+    arm["cartesian"] = [{"link": "tip", "tilt": 1.0, "axis": [1, 0, 0], "up": [2, 0, 0]}]
+    arm["limits"] = {"check_points": 30}
+    problem = build(arm, tmp_path)
+    r = problem.solve()
+    assert r.success, r.status
+    angles = [math.acos(np.clip(tip(pin, model, data, r.spline().sample(t)[0])[1][0], -1, 1))
+              for t in np.linspace(0, r.duration, 30)]
+    assert max(angles) <= 1.0 + 1e-7 and max(angles) > 1.0 - 1e-6, max(angles)
+    free = build({k: v for k, v in arm.items() if k != "cartesian"}, tmp_path).solve()
+    free_angles = [math.acos(np.clip(tip(pin, model, data, q)[1][0], -1, 1)) for q in free.q]
+    assert max(free_angles) > 1.05, max(free_angles)
+
+
+Edit = Callable[[dict], None]
+BAD: list = [
+    (lambda s: s["cost"].update(jerk=-1.0), "cost.jerk must be finite and >= 0"),
+    (lambda s: s["cost"].update(duration=1.0), "needs a free duration"),
+    (lambda s: s["cartesian"][0].update(lower={"z": 0.1}), "make a waypoint and lower a path"),
+    (lambda s: s["cartesian"][0].update(at=5.0), "at 5 s is outside the motion [0, 1.2] s"),
+    (lambda s: s["cartesian"][0].update(at="middle"), "'middle', expected 'start' or 'end'"),
+    (lambda s: (s["cartesian"][0].pop("at"), s["cartesian"][0].update(at_fraction=1.5)),
+     "expected a fraction of T in [0, 1]"),
+    (lambda s: s["cartesian"][0].update(at_fraction=0.5), "give at or at_fraction, not both"),
+    (lambda s: (s["trajectory"].update(duration_bounds=[1.0, 2.0]),
+                s["cartesian"][0].update(at=0.5)), "with duration_bounds give at_fraction"),
+    (lambda s: s["cartesian"][0].update(at="end", axes="x"),
+     "m from its target at the end, which is fixed: the [goal] q"),
+    (lambda s: s["cartesian"][0].pop("position"), "a waypoint needs position (or rpy)"),
+    (lambda s: s["cartesian"][1].update(during=[1.0, 0.5]), "must have t0 < t1"),
+    (lambda s: s["cartesian"][1].update(during="most"), "expected [t0, t1] or \"all\""),
+    (lambda s: s["cartesian"][1].update(upper={"w": 1.0}), "a table of axes x, y, z"),
+    (lambda s: s["cartesian"][1].update(lower={"z": 0.9}), "lower z = 0.9 is above upper"),
+    (lambda s: s["cartesian"][1].update(tilt=4.0), "expected an angle in (0, pi) rad"),
+    (lambda s: s["cartesian"][1].update(up=[0, 0, 0], tilt=0.5), "expected a direction"),
+    (lambda s: s["cartesian"][1].update(axis=[1, 0, 0]), "needs tilt"),
+    (lambda s: s["cartesian"][1].pop("upper"), "needs lower, upper or tilt"),
+    (lambda s: s["cartesian"][1].update(upper={"z": -0.1}),
+     "is 0.441268 m outside its bounds at the end, which is fixed"),
+    (lambda s: s["cartesian"][1].update(during_fraction=[0, 1]),
+     "give during or during_fraction, not both"),
+    (lambda s: s["cartesian"][1].update(foo=1), "unknown key 'foo' in [cartesian]"),
+]
+
+
+@pytest.mark.parametrize("edit,message", BAD, ids=[m for _, m in BAD])
+def test_bad_entry(arm: dict, tmp_path: Path, edit: Edit, message: str) -> None:
+    spec = copy.deepcopy(arm)
+    spec["cost"] = {}
+    spec["cartesian"] = [{"link": "tip", "position": [0.6, 0.0, 0.4], "axes": "xz", "at": 0.6},
+                         {"link": "tip", "during": [0.0, 1.2], "upper": {"z": 0.55}}]
+    edit(spec)
+    with pytest.raises(poe.ProblemError) as e:
+        build(spec, tmp_path)
+    assert message in str(e.value), str(e.value)
