@@ -41,33 +41,11 @@ void poei_opt_cartesian_rows_free(opt_cartesian_rows *c)
     free(c->Hq);
 }
 
-/* Appends time s to pt. */
-static poe_status points_add(opt_points *pt, const poe_bspline *b, poe_real s)
-{
-    const size_t p1 = (size_t)b->degree + 1, total = (size_t)pt->count + 1;
-    poe_real *ps = realloc(pt->s, sizeof(poe_real) * total);
-    int *first = ps ? realloc(pt->first, sizeof(int) * total) : NULL;
-    poe_real *B = first ? realloc(pt->B, sizeof(poe_real) * total * 3 * p1) : NULL;
-    if (ps)
-        pt->s = ps;
-    if (first)
-        pt->first = first;
-    if (!B)
-        return POE_ERR_SIZE;
-    pt->B = B;
-    pt->s[pt->count] = s;
-    if (poe_bspline_basis(b, s, 2, &pt->first[pt->count], B + (size_t)pt->count * 3 * p1) !=
-        POE_OK)
-        return POE_ERR_ARGUMENT;
-    ++pt->count;
-    return POE_OK;
-}
-
 poe_status poei_opt_cartesian_time(opt_cartesian_rows *c, const poe_bspline *b, poe_real s,
                                    int *point)
 {
     *point = c->pt.count;
-    return points_add(&c->pt, b, s);
+    return poei_opt_points_add(&c->pt, b, &s, 1);
 }
 
 poe_status poei_opt_cartesian_row(opt_cartesian_rows *c, int point, int entry, int component,

@@ -124,35 +124,40 @@ static void check_row_order(const probe *p, const char *name)
     }
 }
 
-/* The NLP of pb; with refined, rows added by each term that refines (at
- * three times, for joints 0, 2 and 3), as a refinement pass adds them. */
+/* The NLP of pb; with refined, rows added by each term that refines (for
+ * each of its entries, at three times, for joints 0, 2 and 3 of the torque
+ * rows, the x and z bounds of a path constraint and the tilt where it has
+ * them), as a refinement pass adds them. */
 static poe_nlp *create_nlp(const poe_opt_problem *pb, int refined, poe_status *st,
                            const char **why)
 {
     static const poe_real s[3] = {(poe_real)0.137, (poe_real)0.55, (poe_real)0.91};
-    static const int joint[3] = {0, 2, 3};
+    static const int index[2][3] = {{0, 2, 3}, {0, 2, 6}};
     poe_nlp *nlp = poe_nlp_create(pb, st, why);
     const opt_term *term;
     opt_checks c;
-    int t, nterms, added, before;
+    opt_dense e[8];
+    int t, k, nterms, added, before, term_of[8];
     if (!nlp || !refined)
         return nlp;
     term = poei_opt_nlp_terms(nlp, &nterms);
     for (t = 0; t < nterms; ++t) {
-        opt_dense e;
-        if (!term[t].ops->refine || !term[t].ops->dense_entries(term[t].self))
+        const int cartesian = term[t].ops == &poei_opt_cartesian_path;
+        if (!term[t].ops->refine || !(c.count = term[t].ops->dense_entries(term[t].self)))
             continue;
-        memset(&e, 0, sizeof e);
-        e.count = e.max = 3;
-        e.s = (poe_real *)s;
-        e.index = (int *)joint;
-        c.count = 1;
-        c.entry = &e;
-        c.term = &t;
+        memset(e, 0, sizeof e);
+        for (k = 0; k < c.count && k < 8; ++k) {
+            e[k].count = e[k].max = 3;
+            e[k].s = (poe_real *)s;
+            e[k].index = (int *)index[cartesian];
+            term_of[k] = t;
+        }
+        c.entry = e;
+        c.term = term_of;
         before = term[t].rows;
         check_status(poei_opt_refine(nlp, &c, &added), POE_OK, "refine");
         term = poei_opt_nlp_terms(nlp, &nterms);
-        check_true(added == 3 && term[t].rows == before + 3, "%s: 3 rows added (%d)",
+        check_true(added >= 3 && term[t].rows == before + added, "%s: rows added (%d)",
                    term[t].ops->name, added);
     }
     return nlp;
@@ -914,15 +919,15 @@ static void hand_extremes(const poe_opt_problem *pb, const poe_real *x, int N, d
  * waypoint at half time (a point reached by another configuration), then
  * also with the hand kept below a height and its axis within a tilt of
  * straight down that the first motion breaks. The waypoint holds to 1e-6 m,
- * the bounds at every check time and actively; Newton's Hessian (now
- * complete with Cartesian rows) ends at a point L-BFGS keeps. */
+ * the bounds at 2 kHz to 1e-5 (refined), the height actively; Newton's
+ * Hessian (complete with Cartesian rows) ends at a point L-BFGS keeps. */
 static void solve_cartesian(void)
 {
     static poe_model m;
     static poe_data d;
     static const char *names[] = {"Newton (auto)", "L-BFGS"};
     const poe_real q1[6] = {1, -0.5, 0.8, 0.3, -0.4, 0.6}, qm[6] = {0.2, -1.1, 1.4, 0.6, 0.5, 0};
-    const int N = 2000;
+    const int N = 2000; /* samples per second */
     poe_opt_problem pb;
     poe_opt_options o;
     poe_opt_result res[2];
@@ -968,20 +973,32 @@ static void solve_cartesian(void)
     k[1].tilt = (poe_real)tilt, k[1].axis[2] = 1, k[1].up[2] = -1;
     pb.ncartesian = 2;
     for (h = 0; h < 2; ++h) {
+        poe_opt_dense dense[2];
+        poe_status st;
+        int count;
         o.hessian = h ? POE_HESSIAN_LIMITED_MEMORY : POE_HESSIAN_AUTO;
         check_status(poe_opt_solve(&pb, &o, x[h], &res[h], &why), POE_OK, names[h]);
-        hand_extremes(&pb, x[h], pb.limits.check_points - 1, 0.5, &zmax, &tmax, at);
+        hand_extremes(&pb, x[h], N * 2, 0.5, &zmax, &tmax, at); /* 2 kHz */
         gap = fmax(fabs(at[0] - target[0]), fmax(fabs(at[1] - target[1]),
                                                  fabs(at[2] - target[2])));
+        count = poe_opt_dense_violation(&pb, x[h], 2000, dense, 2, &st);
         printf("Puma-like, waypoint, height <= %.4f m, tilt <= %.4f rad, %s: %s in %d "
-               "iterations, %.3f s; cost %.10g; at the check times: highest %.6f, tilt %.6f; "
-               "%.2g m from the waypoint\n", zhigh, tilt, names[h], res[h].status_name,
-               res[h].iterations, res[h].solve_time, res[h].cost, zmax, tmax, gap);
-        check_true(res[h].status == 0 && gap < 1e-6 && zmax < zhigh + 1e-7 &&
-                       tmax < tilt + 1e-7 && (fabs(zmax - zhigh) < 1e-6 || fabs(tmax - tilt) < 1e-6),
-                   "%s: %s; at the check times the bounds hold and one is active (highest "
-                   "%.9f <= %.9f, tilt %.9f <= %.9f), the waypoint %.3g m", names[h],
-                   res[h].status_name, zmax, zhigh, tmax, tilt, gap);
+               "iterations, %d refinement passes (%d rows), %.3f s; cost %.10g; at 2 kHz: "
+               "highest %.7f, tilt %.6f; %.2g m from the waypoint\n", zhigh, tilt, names[h],
+               res[h].status_name, res[h].iterations, res[h].refine_passes, res[h].rows,
+               res[h].solve_time, res[h].cost, zmax, tmax, gap);
+        check_true(res[h].status == 0 && res[h].refined && gap < 1e-6 && zmax < zhigh + 1e-5 &&
+                       tmax < tilt + 1e-5 && zmax > zhigh - 1e-5,
+                   "%s: %s, refined %d; at 2 kHz the bounds hold to 1e-5 and the height is "
+                   "active (highest %.9f <= %.9f, tilt %.9f <= %.9f), the waypoint %.3g m",
+                   names[h], res[h].status_name, res[h].refined, zmax, zhigh, tmax, tilt, gap);
+        check_true(st == POE_OK && count == 1 && strcmp(dense[0].label, "cartesian") == 0 &&
+                       dense[0].item == 1 && dense[0].tolerance == 1e-5 &&
+                       fabs(dense[0].violation - fmax(0, fmax(zmax - zhigh, tmax - tilt))) <
+                           1e-9,
+                   "%s: poe_opt_dense_violation of the path constraint (entry %d): %.3g, as "
+                   "the independent check's %.3g", names[h], count ? dense[0].item : -1,
+                   count ? dense[0].violation : -1, fmax(0, fmax(zmax - zhigh, tmax - tilt)));
     }
     /* the optima may differ (Newton's was lower here): L-BFGS from Newton's
      * stays there */
