@@ -79,13 +79,12 @@ def test_waypoint_and_plane_hold_by_pinocchio(arm: dict, tmp_path: Path) -> None
     also kept above a height that the first motion dips under (started
     from that motion: from the straight line the optimum over the top, in
     another basin, is found): Pinocchio's forward kinematics finds the
-    waypoint to 1e-6 m and the bound at every check time, active."""
+    waypoint to 1e-6 m and the bound on a 2 kHz grid to 1e-5 m, active."""
     pin = import_pinocchio()
     model = pin.buildModelFromUrdf(str(tmp_path / "two.urdf"))
     data = model.createData()
     via = np.array([0.75, 0.0, 0.25])
     arm["limits"] = {"check_points": 40}
-    times = np.linspace(0, 1, arm["limits"]["check_points"])
     for free in (False, True):
         spec = copy.deepcopy(arm)
         spec["cartesian"] = [{"link": "tip", "position": via.tolist(), "axes": "xz",
@@ -103,8 +102,8 @@ def test_waypoint_and_plane_hold_by_pinocchio(arm: dict, tmp_path: Path) -> None
             assert t_via == pytest.approx(0.6 if not free else 0.5 * r.duration)
             p, _ = tip(pin, model, data, r.spline().sample(t_via)[0])
             assert np.abs(p[[0, 2]] - via[[0, 2]]).max() < 1e-6, (p, via)
-            heights = [tip(pin, model, data, r.spline().sample(s * r.duration)[0])[0][2]
-                       for s in times]
+            times = np.linspace(0, r.duration, int(np.ceil(2000 * r.duration)) + 1)
+            heights = [tip(pin, model, data, r.spline().sample(t)[0])[0][2] for t in times]
             if bound is None:  # above the lowest, below the ends and the waypoint
                 ends = min(heights[0], heights[-1], via[2])
                 assert min(heights) < ends - 0.05, (heights, ends)
@@ -113,13 +112,13 @@ def test_waypoint_and_plane_hold_by_pinocchio(arm: dict, tmp_path: Path) -> None
                 spec["initial"] = {"control_points": r.control_points.tolist()}
                 continue
             assert [e.waypoint for e in problem.cartesian] == [True, False]
-            assert low - 1e-7 <= min(heights) < low + 1e-6, (min(heights), low)
+            assert low - 1e-5 <= min(heights) < low + 1e-5, (min(heights), low)
 
 
-def test_tilt_holds_at_the_check_times(arm: dict, tmp_path: Path) -> None:
+def test_tilt_holds_on_a_dense_grid(arm: dict, tmp_path: Path) -> None:
     """The tip's x axis (its URDF frame is pitched 0.3 rad on the link)
     within 1 rad of the horizontal (1, 0, 0), which the free motion
-    breaks."""
+    breaks: on a 2 kHz grid to 1e-5 rad, active."""
     pin = import_pinocchio()
     model = pin.buildModelFromUrdf(str(tmp_path / "two.urdf"))
     data = model.createData()
@@ -130,8 +129,8 @@ def test_tilt_holds_at_the_check_times(arm: dict, tmp_path: Path) -> None:
     r = problem.solve()
     assert r.success, r.status
     angles = [math.acos(np.clip(tip(pin, model, data, r.spline().sample(t)[0])[1][0], -1, 1))
-              for t in np.linspace(0, r.duration, 30)]
-    assert max(angles) <= 1.0 + 1e-7 and max(angles) > 1.0 - 1e-6, max(angles)
+              for t in np.linspace(0, r.duration, int(np.ceil(2000 * r.duration)) + 1)]
+    assert 1.0 - 1e-5 < max(angles) <= 1.0 + 1e-5, max(angles)
     free = build({k: v for k, v in arm.items() if k != "cartesian"}, tmp_path).solve()
     free_angles = [math.acos(np.clip(tip(pin, model, data, q)[1][0], -1, 1)) for q in free.q]
     assert max(free_angles) > 1.05, max(free_angles)
