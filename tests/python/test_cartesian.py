@@ -6,14 +6,17 @@ from __future__ import annotations
 
 import copy
 import math
+import tomllib
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 import pytest
 
 import poe
 from conftest import import_pinocchio
+
+ROOT = Path(__file__).resolve().parents[2]
 
 TWO_LINK = """<robot name="two"><link name="base"/>
 <link name="a"><inertial><origin xyz="0.25 0 0"/><mass value="2"/>
@@ -177,3 +180,49 @@ def test_bad_entry(arm: dict, tmp_path: Path, edit: Edit, message: str) -> None:
     with pytest.raises(poe.ProblemError) as e:
         build(spec, tmp_path)
     assert message in str(e.value), str(e.value)
+
+
+def test_panda_cup_holds_by_pinocchio() -> None:
+    """data/problems/panda_cup.toml: solved, the waypoint held at its
+    instant to 1e-6 m, and on a 2 kHz grid, by Pinocchio's forward
+    kinematics and RNEA (the cup as an inertia on its link), the cup's
+    bottom above the table to 1e-5 m, its axis within 5 degrees of up to
+    1e-5 rad, the speeds and accelerations within their limits (1e-6 of
+    them) and the torques within the URDF's (1e-4)."""
+    pin = import_pinocchio()
+    from tools import make_golden_motions as mgm  # Pinocchio at import
+    path = ROOT / "data" / "problems" / "panda_cup.toml"
+    spec = tomllib.loads(path.read_text())
+    problem = poe.Problem.from_toml(path)
+    r = problem.solve()
+    assert r.status == "Solve_Succeeded" and r.hessian == "newton", r.status
+    names = problem.model.joint_names
+    model = mgm.pinocchio_model(path, spec, r.payload)
+    data = model.createData()
+    idx = [model.getJointId(n) - 1 for n in names]
+    frame = model.getFrameId("panda_hand_tcp")
+
+    def tcp(q: np.ndarray) -> Any:
+        qp = np.zeros(model.nq)
+        qp[idx] = q
+        pin.framesForwardKinematics(model, data, qp)
+        return data.oMf[frame]
+
+    via, plane, upright = spec["cartesian"]
+    M = tcp(r.spline().sample(via["at"])[0])
+    assert np.abs(M.translation - via["position"]).max() < 1e-6, M.translation
+    t = np.linspace(0, r.duration, int(np.ceil(2000 * r.duration)) + 1)
+    q, qd, qdd = r.spline().sample(t)
+    bottom, tilt = np.empty(t.size), np.empty(t.size)
+    for k in range(t.size):
+        M = tcp(q[k])
+        bottom[k] = (M.rotation @ plane["point"] + M.translation)[2]
+        tilt[k] = math.acos(np.clip(M.rotation @ upright["axis"] @ upright["up"], -1, 1))
+    assert bottom.min() >= plane["lower"]["z"] - 1e-5, bottom.min()
+    assert tilt.max() <= upright["tilt"] + 1e-5, tilt.max()
+    arm = slice(0, 7)  # the fingers are locked
+    acceleration = np.array([spec["limits"]["acceleration"][n] for n in names[arm]])
+    assert (np.abs(qd[:, arm]) / problem.model.velocity_limit[arm]).max() <= 1 + 1e-6
+    assert (np.abs(qdd[:, arm]) / acceleration).max() <= 1 + 1e-6
+    tau = mgm.pinocchio_torque(model, spec, names, q, qd, qdd)
+    assert (np.abs(tau[:, arm]) / problem.model.effort_limit[arm]).max() <= 1 + 1e-4
