@@ -69,6 +69,19 @@ poe_status poei_opt_cartesian_row(opt_cartesian_rows *c, int point, int entry, i
     return POE_OK;
 }
 
+int poei_opt_cartesian_is_instant(const poe_cartesian *k)
+{
+    return k->when <= POE_CARTESIAN_FRACTION;
+}
+
+int poei_opt_cartesian_count(const poe_opt_problem *pb, int instants)
+{
+    int k, count = 0;
+    for (k = 0; k < pb->ncartesian; ++k)
+        count += poei_opt_cartesian_is_instant(&pb->cartesian[k]) == instants;
+    return count;
+}
+
 poe_real poei_opt_cartesian_instant(const poe_opt_problem *pb, const poe_cartesian *k)
 {
     switch (k->when) {

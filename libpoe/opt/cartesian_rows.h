@@ -56,6 +56,11 @@ poe_status poei_opt_cartesian_time(opt_cartesian_rows *c, const poe_bspline *b, 
 poe_status poei_opt_cartesian_row(opt_cartesian_rows *c, int point, int entry, int component,
                                   double lo, double hi);
 
+/* Entry k is an instant (a waypoint), not an interval; the number of
+ * pb's entries that are instants (instants 1) or intervals (0). */
+int poei_opt_cartesian_is_instant(const poe_cartesian *k);
+int poei_opt_cartesian_count(const poe_opt_problem *pb, int instants);
+
 /* The time s of an instant entry k, and the interval [s0, s1] of a path
  * constraint (fractions of T). */
 poe_real poei_opt_cartesian_instant(const poe_opt_problem *pb, const poe_cartesian *k);
@@ -83,5 +88,13 @@ poe_status poei_opt_cartesian_rows_hessian(void *self, const opt_view *v, const 
                                            int r, double lambda, double *values);
 poe_status poei_opt_cartesian_rows_done(void *self, const opt_view *v, const opt_hessian *h,
                                         double *values);
+
+/* The operations of a term on its rows, in its table of operations. */
+#define POEI_OPT_CARTESIAN_ROWS_OPS                                                               \
+    .rows = poei_opt_cartesian_rows_count, .row_time = poei_opt_cartesian_rows_time,             \
+    .row_bounds = poei_opt_cartesian_rows_bounds, .row_columns = poei_opt_cartesian_rows_columns, \
+    .constraints = poei_opt_cartesian_rows_values, .jacobian = poei_opt_cartesian_rows_jacobian,  \
+    .curvature = OPT_CURVATURE_EXACT, .row_hessian = poei_opt_cartesian_rows_hessian,             \
+    .rows_done = poei_opt_cartesian_rows_done
 
 #endif

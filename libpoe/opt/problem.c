@@ -225,7 +225,7 @@ static poe_status gap_at(const poe_opt_problem *pb, poe_data *d, const poe_carte
     poe_status st;
     int a;
     *gap = 0;
-    if (k->when <= POE_CARTESIAN_FRACTION) {
+    if (poei_opt_cartesian_is_instant(k)) {
         if (poei_opt_cartesian_instant(pb, k) != s)
             return POE_OK;
     } else {
@@ -237,7 +237,7 @@ static poe_status gap_at(const poe_opt_problem *pb, poe_data *d, const poe_carte
         return st;
     for (a = 0; a < 3; ++a) {
         const double x = (double)value[OPT_POINT_X + a];
-        if (k->when <= POE_CARTESIAN_FRACTION) {
+        if (poei_opt_cartesian_is_instant(k)) {
             if ((k->position_axes >> a) & 1)
                 *gap = fmax(*gap, fabs(x - (double)k->target.p[a]));
             if ((k->rotation_axes >> a) & 1)
@@ -249,7 +249,7 @@ static poe_status gap_at(const poe_opt_problem *pb, poe_data *d, const poe_carte
         if ((k->upper_axes >> a) & 1)
             *gap = fmax(*gap, x - (double)k->upper[a]);
     }
-    if (k->when > POE_CARTESIAN_FRACTION && k->tilt > 0)
+    if (!poei_opt_cartesian_is_instant(k) && k->tilt > 0)
         *gap = fmax(*gap, acos(fmax(-1, fmin(1, (double)value[OPT_TILT]))) - (double)k->tilt);
     return POE_OK;
 }
@@ -376,7 +376,7 @@ static poe_status check_cartesian(const poe_opt_problem *pb, const char **why)
         if (k->when < POE_CARTESIAN_START || k->when > POE_CARTESIAN_DURING_FRACTION)
             return poei_opt_refuse(why, "a Cartesian entry's `when` is not a POE_CARTESIAN_ "
                                         "value", POE_ERR_ARGUMENT);
-        st = k->when <= POE_CARTESIAN_FRACTION ? check_instant(pb, k, why)
+        st = poei_opt_cartesian_is_instant(k) ? check_instant(pb, k, why)
                                                : check_interval(pb, k, why);
         if (st != POE_OK)
             return st;

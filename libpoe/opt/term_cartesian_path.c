@@ -22,18 +22,9 @@ typedef struct path_rows {
     int                entries, *entry;
 } path_rows;
 
-static int interval(const poe_cartesian *k)
-{
-    return k->when >= POE_CARTESIAN_DURING;
-}
-
 static int applies(const poe_opt_problem *pb)
 {
-    int k;
-    for (k = 0; k < pb->ncartesian; ++k)
-        if (interval(&pb->cartesian[k]))
-            return 1;
-    return 0;
+    return poei_opt_cartesian_count(pb, 0) > 0;
 }
 
 static void destroy(void *self)
@@ -110,7 +101,7 @@ static poe_status create(opt_build *b, void **self, const char **why)
         !(t->entry = malloc(sizeof(int) * (size_t)pb->ncartesian)))
         return poei_opt_refuse(why, "out of memory", POE_ERR_SIZE);
     for (e = 0; e < pb->ncartesian; ++e) {
-        if (!interval(&pb->cartesian[e]))
+        if (poei_opt_cartesian_is_instant(&pb->cartesian[e]))
             continue;
         t->entry[t->entries++] = e;
         if (rows_of(&t->rows, b->v, e) != POE_OK)
@@ -226,15 +217,7 @@ const opt_term_ops poei_opt_cartesian_path = {
     .applies = applies,
     .create = create,
     .destroy = destroy,
-    .rows = poei_opt_cartesian_rows_count,
-    .row_time = poei_opt_cartesian_rows_time,
-    .row_bounds = poei_opt_cartesian_rows_bounds,
-    .row_columns = poei_opt_cartesian_rows_columns,
-    .constraints = poei_opt_cartesian_rows_values,
-    .jacobian = poei_opt_cartesian_rows_jacobian,
-    .curvature = OPT_CURVATURE_EXACT,
-    .row_hessian = poei_opt_cartesian_rows_hessian,
-    .rows_done = poei_opt_cartesian_rows_done,
+    POEI_OPT_CARTESIAN_ROWS_OPS,
     .dense_entries = dense_entries,
     .dense = dense,
     .refine = refine,

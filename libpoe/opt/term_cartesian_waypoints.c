@@ -9,19 +9,9 @@
 #include <stdlib.h>
 #include "cartesian_rows.h"
 
-/* Entry k is an instant. */
-static int instant(const poe_cartesian *k)
-{
-    return k->when <= POE_CARTESIAN_FRACTION;
-}
-
 static int applies(const poe_opt_problem *pb)
 {
-    int k;
-    for (k = 0; k < pb->ncartesian; ++k)
-        if (instant(&pb->cartesian[k]))
-            return 1;
-    return 0;
+    return poei_opt_cartesian_count(pb, 1) > 0;
 }
 
 static void destroy(void *self)
@@ -61,7 +51,7 @@ static poe_status create(opt_build *b, void **self, const char **why)
         return poei_opt_refuse(why, "out of memory", POE_ERR_SIZE);
     for (e = 0; e < pb->ncartesian; ++e) {
         const poe_real s = poei_opt_cartesian_instant(pb, &pb->cartesian[e]);
-        if (!instant(&pb->cartesian[e]) || poei_opt_cartesian_fixed(pb, s))
+        if (!poei_opt_cartesian_is_instant(&pb->cartesian[e]) || poei_opt_cartesian_fixed(pb, s))
             continue;
         if ((st = rows_of(c, b->v, e, s)) != POE_OK)
             return poei_opt_refuse(why, "out of memory", st);
@@ -74,13 +64,5 @@ const opt_term_ops poei_opt_cartesian_waypoints = {
     .applies = applies,
     .create = create,
     .destroy = destroy,
-    .rows = poei_opt_cartesian_rows_count,
-    .row_time = poei_opt_cartesian_rows_time,
-    .row_bounds = poei_opt_cartesian_rows_bounds,
-    .row_columns = poei_opt_cartesian_rows_columns,
-    .constraints = poei_opt_cartesian_rows_values,
-    .jacobian = poei_opt_cartesian_rows_jacobian,
-    .curvature = OPT_CURVATURE_EXACT,
-    .row_hessian = poei_opt_cartesian_rows_hessian,
-    .rows_done = poei_opt_cartesian_rows_done,
+    POEI_OPT_CARTESIAN_ROWS_OPS,
 };

@@ -19,7 +19,8 @@
  * p and proportional to T^e, e = 1/2 - r, its Hessian is the Gauss-Newton
  * matrix (dR/dx)^T dR/dx,
  *
- *   d2/dp2 = w_j T^(1-2r) G,  d2/dp dT = e w_j T^-2r G p_j,  d2/dT2 = e^2 w_j T^(-1-2r) p_j^T G p_j,
+ *   d2/dp2 = w_j T^(1-2r) G,   d2/dp dT = e w_j T^-2r G p_j,
+ *   d2/dT2 = e^2 w_j T^(-1-2r) p_j^T G p_j,
  *
  * plus the residual curvature R d2R/dx2, nonzero only with a free duration:
  * e w_j T^-2r G p_j in (p, T) and e (e - 1) w_j T^(-1-2r) p_j^T G p_j in

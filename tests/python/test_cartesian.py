@@ -14,22 +14,15 @@ import numpy as np
 import pytest
 
 import poe
+import test_problem
 from conftest import import_pinocchio
 
 ROOT = Path(__file__).resolve().parents[2]
 
-TWO_LINK = """<robot name="two"><link name="base"/>
-<link name="a"><inertial><origin xyz="0.25 0 0"/><mass value="2"/>
-  <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.05"/></inertial></link>
-<link name="b"><inertial><origin xyz="0.2 0 0"/><mass value="1"/>
-  <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial></link>
-<link name="tip"/>
-<joint name="j1" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 1 0"/>
-  <limit lower="-2" upper="2" velocity="4" effort="40"/></joint>
-<joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.5 0 0"/>
-  <axis xyz="0 1 0"/><limit lower="-2.5" upper="2.5" velocity="4" effort="30"/></joint>
-<joint name="tool" type="fixed"><parent link="b"/><child link="tip"/><origin xyz="0.4 0 0"
-  rpy="0 0.3 0"/></joint></robot>"""
+# test_problem's arm, its tool frame pitched 0.3 rad on the last link
+TWO_LINK = test_problem.TWO_LINK.replace('<origin xyz="0.4 0 0"/>',
+                                         '<origin xyz="0.4 0 0" rpy="0 0.3 0"/>')
+assert "0.3 0" in TWO_LINK
 
 
 @pytest.fixture()
