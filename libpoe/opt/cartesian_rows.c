@@ -258,6 +258,13 @@ void poei_opt_cartesian_rows_bounds(const void *self, double *gl, double *gu)
     }
 }
 
+void poei_opt_cartesian_rows_entry(const void *self, int r, int *joint, int *entry)
+{
+    const opt_cartesian_rows *c = self;
+    *joint = c->row[r].component;
+    *entry = c->row[r].entry;
+}
+
 /* Joint l is on the chain from the base to link k. */
 static int on_chain(const poe_model *m, int link, int l)
 {

@@ -79,6 +79,8 @@ poe_status poei_opt_cartesian_values(const poe_model *m, poe_data *d, const poe_
 int poei_opt_cartesian_rows_count(const void *self);
 poe_real poei_opt_cartesian_rows_time(const void *self, int r);
 void poei_opt_cartesian_rows_bounds(const void *self, double *gl, double *gu);
+/* row_entry: the row's component (as the joint) and its entry */
+void poei_opt_cartesian_rows_entry(const void *self, int r, int *joint, int *entry);
 void poei_opt_cartesian_rows_columns(const void *self, const opt_view *v, int r,
                                      opt_columns *c);
 poe_status poei_opt_cartesian_rows_values(void *self, const opt_view *v, double *g);
@@ -92,7 +94,8 @@ poe_status poei_opt_cartesian_rows_done(void *self, const opt_view *v, const opt
 /* The operations of a term on its rows, in its table of operations. */
 #define POEI_OPT_CARTESIAN_ROWS_OPS                                                               \
     .rows = poei_opt_cartesian_rows_count, .row_time = poei_opt_cartesian_rows_time,             \
-    .row_bounds = poei_opt_cartesian_rows_bounds, .row_columns = poei_opt_cartesian_rows_columns, \
+    .row_bounds = poei_opt_cartesian_rows_bounds, .row_entry = poei_opt_cartesian_rows_entry,     \
+    .row_columns = poei_opt_cartesian_rows_columns,                                               \
     .constraints = poei_opt_cartesian_rows_values, .jacobian = poei_opt_cartesian_rows_jacobian,  \
     .curvature = OPT_CURVATURE_EXACT, .row_hessian = poei_opt_cartesian_rows_hessian,             \
     .rows_done = poei_opt_cartesian_rows_done

@@ -109,6 +109,12 @@ void poei_opt_torque_rows_bounds(const void *self, double *gl, double *gu)
     }
 }
 
+void poei_opt_torque_rows_entry(const void *self, int r, int *joint, int *entry)
+{
+    *joint = ((const torque_rows *)self)->row[r].joint;
+    (void)entry;
+}
+
 /* Every joint's control points of the span, then T and the mass. */
 void poei_opt_torque_rows_columns(const void *self, const opt_view *v, int r, opt_columns *c)
 {

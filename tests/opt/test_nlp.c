@@ -16,6 +16,7 @@
 #include "../check.h"
 #include "../models.h"
 #include "../../libpoe/opt/nlp.h" /* the NLP's terms */
+#include "../../libpoe/opt/cartesian_rows.h" /* a waypoint's instant */
 
 /* An NLP's derivatives at a point away from its initial guess: x, and
  * the Jacobian's exact values, its structure and its central differences. */
@@ -501,6 +502,57 @@ static void check_hessian(const char *name, const poe_opt_problem *pb, int refin
     poe_nlp_destroy(nlp);
 }
 
+/* poe_nlp_row_info names every row as its term lists it: of the Puma-like
+ * problem with every feature, a torque row for each actuated joint and a
+ * passive row for joint 4 at each check time s_k = k / (K - 1), a waypoint
+ * row per constrained component at the waypoint's instant, and a path row
+ * per bound (and the tilt) at times within the entry's interval. */
+static void check_row_info(const poe_opt_problem *pb)
+{
+    poe_status st;
+    const char *why, *term;
+    poe_nlp *nlp = poe_nlp_create(pb, &st, &why);
+    const int K = pb->limits.check_points, n = pb->model->n;
+    int r, joint, entry, local, torque = 0, passive = 0, cartesian = 0, path = 0, ok = 1;
+    poe_real s;
+    check_true(nlp != NULL, "row info: create: %s", why);
+    if (!nlp)
+        return;
+    for (r = 0; r < poe_nlp_num_constraints(nlp); ++r) {
+        const opt_term *tm = poei_opt_nlp_row(nlp, r, &local);
+        st = poe_nlp_row_info(nlp, r, &term, &joint, &entry, &s);
+        ok &= st == POE_OK && term == tm->ops->name;
+        if (tm->ops == &poei_opt_torque_rows || tm->ops == &poei_opt_passive_rows) {
+            const double k = floor((double)s * (K - 1) + 0.5);
+            ok &= joint >= 0 && joint < n && entry == -1 && fabs((double)s - k / (K - 1)) < 1e-12;
+            ok &= (tm->ops == &poei_opt_passive_rows) == (joint == 4);
+            torque += tm->ops == &poei_opt_torque_rows;
+            passive += tm->ops == &poei_opt_passive_rows;
+        } else if (tm->ops == &poei_opt_cartesian_waypoints) {
+            const poe_cartesian *c = &pb->cartesian[entry >= 0 && entry < 3 ? entry : 0];
+            ok &= entry >= 0 && entry < 3 && joint >= 0 && joint < 6 &&
+                  ((c->position_axes | c->rotation_axes << 3) & (1 << joint)) &&
+                  s == poei_opt_cartesian_instant(pb, c);
+            ++cartesian;
+        } else if (tm->ops == &poei_opt_cartesian_path) {
+            /* entry 3: lower z, upper x and y, the tilt; entry 4: the tilt */
+            const int comps = entry == 3 ? 0x47 : 0x40;
+            ok &= (entry == 3 || entry == 4) && joint >= 0 && (comps & (1 << joint)) &&
+                  s >= pb->cartesian[entry].time[0] && s <= pb->cartesian[entry].time[1];
+            path += 1;
+        } else if (tm->ops == &poei_opt_velocity_rows) {
+            ok &= joint >= 0 && joint < n && entry == -1 && s >= 0 && s <= 1;
+        }
+    }
+    check_true(ok, "row info: every row's term, joint, entry and time as its term has them");
+    check_true(torque == K * (n - 1) && passive == K && cartesian == 15 && path > 0,
+               "row info: %d torque rows (%d), %d passive (%d), %d waypoint rows (15), %d path",
+               torque, K * (n - 1), passive, K, cartesian, path);
+    check_true(poe_nlp_row_info(nlp, r, &term, &joint, &entry, &s) == POE_ERR_SIZE,
+               "row info: no row %d", r);
+    poe_nlp_destroy(nlp);
+}
+
 static void all_features(void)
 {
     static poe_model m;
@@ -575,6 +627,7 @@ static void all_features(void)
     check_derivatives("Puma-like, every feature, sampled limits", &pb, 0);
     check_hessian("Puma-like, every feature, sampled limits", &pb, 0);
     pb.limits.method = POE_LIMITS_HULL;
+    check_row_info(&pb);
     pb.trajectory.rest_start = 1, pb.trajectory.start_velocity_set[0] = pb.trajectory.start_velocity_set[3] = 0;
     pb.trajectory.duration_min = pb.trajectory.duration_max = pb.trajectory.duration; /* fixed T, fixed ends */
     pb.cost.duration = 0;
@@ -695,6 +748,17 @@ static void check_errors(void)
     check_status(poe_opt_check(&pb, &why), POE_ERR_INERTIA, "bad model");
 }
 
+/* A planar 2R arm (m) swinging up in 1.5 s: the problem pb, no limits
+ * but the joints'. */
+static void swing_2r(poe_model *m, poe_opt_problem *pb)
+{
+    planar_chain(2, m);
+    poe_opt_problem_defaults(pb, m);
+    pb->trajectory.q_end[0] = (poe_real)-1.5;
+    pb->trajectory.q_end[1] = 1;
+    pb->trajectory.duration = (poe_real)1.5;
+}
+
 /* A planar 2R arm swinging up; the solution is re-checked. */
 static void solve_2r(void)
 {
@@ -707,13 +771,9 @@ static void solve_2r(void)
     poe_trajectory tr;
     static poe_data d;
     int k, ok = 1;
-    planar_chain(2, &m);
+    swing_2r(&m, &pb);
     m.velocity[0] = m.velocity[1] = 3;
     m.effort[0] = m.effort[1] = 60;
-    poe_opt_problem_defaults(&pb, &m);
-    pb.trajectory.q_end[0] = (poe_real)-1.5;
-    pb.trajectory.q_end[1] = 1;
-    pb.trajectory.duration = (poe_real)1.5;
     poe_opt_model_limits(&pb, &m, 1, 1);
     poe_opt_options_defaults(&o);
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve 2R");
@@ -783,11 +843,7 @@ static void solve_hull(void)
     poe_real x[64];
     double vh, vs, torque;
     int count;
-    planar_chain(2, &m);
-    poe_opt_problem_defaults(&pb, &m);
-    pb.trajectory.q_end[0] = (poe_real)-1.5;
-    pb.trajectory.q_end[1] = 1;
-    pb.trajectory.duration = (poe_real)1.5;
+    swing_2r(&m, &pb);
     pb.limits.velocity[0] = pb.limits.velocity[1] = (poe_real)1.6;
     pb.limits.check_points = 10;
     poe_opt_options_defaults(&o);
@@ -820,17 +876,15 @@ static void solve_refined(void)
     poe_opt_options o;
     poe_opt_result res, once;
     poe_opt_dense dense[4];
+    poe_opt_added_row added[64];
+    int k, ok = 1;
     poe_status st;
     const char *why;
     poe_real x[64];
     double excess;
     int count;
-    planar_chain(2, &m);
+    swing_2r(&m, &pb);
     m.effort[0] = m.effort[1] = 18;
-    poe_opt_problem_defaults(&pb, &m);
-    pb.trajectory.q_end[0] = (poe_real)-1.5;
-    pb.trajectory.q_end[1] = 1;
-    pb.trajectory.duration = (poe_real)1.5;
     poe_opt_model_limits(&pb, &m, 0, 1);
     pb.limits.check_points = 6;
     poe_opt_options_defaults(&o);
@@ -841,7 +895,14 @@ static void solve_refined(void)
                "2R, 6 check times, no refinement: %s, the torques %.3g beyond their limits "
                "between them (refined %d)", once.status_name, excess, once.refined);
     pb.limits.refine = 10;
+    o.added = added;
+    o.added_max = 64;
     check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "2R, refined");
+    for (k = 0; k < res.added_rows && k < 64; ++k)
+        ok &= strcmp(added[k].term, "torque rows") == 0 && added[k].joint >= 0 &&
+              added[k].joint < 2 && added[k].s > 0 && added[k].s < 1;
+    check_true(res.added_rows == res.rows - 12 && ok, "2R: the %d rows added are reported "
+               "(torque rows of joints 0, 1 inside the motion)", res.added_rows);
     excess = torque_excess(&m, &pb, x);
     printf("2R, torque limits from 6 check times: %d refinement passes, %d rows (12 before), "
            "%d iterations (%d unrefined); the torques %.3g of their limits beyond them at "

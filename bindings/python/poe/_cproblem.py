@@ -6,7 +6,7 @@ problem file's (_schema)."""
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -17,12 +17,15 @@ from ._geometry import store_transform, transform_matrix
 from ._model import Model
 from ._poe_cffi import ffi, lib
 
-__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "LIMIT_METHODS", "CProblem", "Outcome", "defaults",
+__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "LIMIT_METHODS", "MAX_CONTROL_POINTS",
+           "MAX_GAUSS_POINTS", "ROW_KINDS", "CProblem", "Outcome", "Row", "defaults",
            "mark_passive", "passive", "require"]
 
 Array = NDArray[np.float64]
 _DOUBLES = ffi.typeof("double[]")
 HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
+MAX_CONTROL_POINTS = lib.POE_MAX_CONTROL_POINTS
+MAX_GAUSS_POINTS = lib.POE_MAX_GAUSS_POINTS
 #: [solver] hessian: the names of poe/opt.h's POE_HESSIAN_ constants
 #: (POE_HESSIAN_LIMITED_MEMORY: "limited-memory"), in their order.
 HESSIANS: Dict[str, int] = dict(sorted(
@@ -117,6 +120,40 @@ def _text(ipopt: Dict[str, Any]) -> bytes:
                    for k, v in ipopt.items()).encode()
 
 
+#: The kinds of rows by the name of their term in the C NLP (poe_nlp_row_info);
+#: a Cartesian row is "position", "rotation" or "tilt" by its component.
+ROW_KINDS: Dict[str, str] = {"velocity rows": "velocity", "acceleration rows": "acceleration",
+                             "jerk rows": "jerk", "velocity hull rows": "velocity",
+                             "acceleration hull rows": "acceleration", "jerk hull rows": "jerk",
+                             "torque rows": "torque", "passive rows": "passive",
+                             "Cartesian waypoints": "cartesian",
+                             "Cartesian path constraints": "cartesian"}
+#: A Cartesian row's kind and axis by its component (cartesian_rows.h).
+_CARTESIAN_COMPONENTS = [("position", a) for a in range(3)] + \
+    [("rotation", a) for a in range(3)] + [("tilt", -1)]
+
+
+@dataclass
+class Row:
+    """One constraint row of the NLP at an iterate: its kind ("velocity",
+    "torque", "passive", "position", "rotation", "tilt", or the C term's
+    name), its joint (the axis 0..2 of a Cartesian row; -1: none), its entry
+    (the [[cartesian]] entry's index; -1: none), its time as a fraction
+    s = t / T (-1: none), its value and bounds."""
+    kind: str
+    joint: int
+    entry: int
+    s: float
+    value: float
+    low: float
+    high: float
+
+    @property
+    def excess(self) -> float:
+        """How far the value is outside its bounds (0 inside)."""
+        return max(self.low - self.value, self.value - self.high, 0.0)
+
+
 @dataclass
 class Outcome:
     """What poe_opt_solve reports (poe_opt_result)."""
@@ -133,6 +170,8 @@ class Outcome:
     rows: int = 0
     refine_passes: int = 0
     refined: bool = True
+    added: List[Tuple[str, int, float]] = field(default_factory=list)  # the refinement's
+    # rows: (kind, joint, s = t / T)
 
 
 class CProblem:
@@ -174,7 +213,7 @@ class CProblem:
         why = ffi.new("char **")
         st = lib.poe_opt_check(pb, ffi.cast("const char **", why))
         if st != lib.POE_OK:
-            raise ProblemError(f"{source}: {ffi.string(why[0]).decode()} (poe_status {st})")
+            raise ProblemError(f"{source}: {ffi.string(why[0]).decode()}")
         d = pb.drives
         self._actuators = ffi.new("poe_actuators *", {
             "armature": d.armature, "viscous": d.viscous, "coulomb": d.coulomb,
@@ -319,33 +358,43 @@ class CProblem:
 
     # ------------------------------------------------------------ solving
 
-    def solve(self, on_iteration: Callable[[int, float, float], bool]) -> Tuple[Array, Outcome]:
+    def solve(self, on_iteration: Callable[[int, float, float], bool],
+              max_iter: Optional[int] = None) -> Tuple[Array, Outcome]:
         """poe_opt_solve: the variables Ipopt ends on and its report;
-        `on_iteration(iteration, cost, violation)` returns False to stop."""
+        `on_iteration(iteration, cost, violation)` returns False to stop;
+        `max_iter` overrides the settings'."""
         o = self._options()
+        if max_iter is not None:
+            o.max_iter = max_iter
         handle = ffi.new_handle(on_iteration)
         o.progress = lib.poepy_progress
         o.user = handle
+        room = 4096
+        added = ffi.new("poe_opt_added_row[]", room)
+        o.added, o.added_max = added, room
         x = np.zeros(lib.poe_opt_num_variables(self.pb))
         res = ffi.new("poe_opt_result *")
         why = ffi.new("char **")
         st = lib.poe_opt_solve(self.pb, o, ffi.from_buffer(_DOUBLES, x), res,
                                ffi.cast("const char **", why))
         if st != lib.POE_OK:
-            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status {st})")
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()}")
         name = {code: key for key, code in HESSIANS.items()}
         return x, Outcome(status=ffi.string(res.status_name).decode(), status_code=res.status,
                           cost=res.cost, initial_cost=res.initial_cost, effort=res.effort,
                           initial_effort=res.initial_effort, iterations=res.iterations,
                           solve_time=res.solve_time, violation=res.violation,
                           hessian=name.get(res.hessian, ""), rows=res.rows,
-                          refine_passes=res.refine_passes, refined=bool(res.refined))
+                          refine_passes=res.refine_passes, refined=bool(res.refined),
+                          added=[(ROW_KINDS.get(ffi.string(a.term).decode(), ""), a.joint,
+                                  float(a.s)) for a in added[0:min(res.added_rows, room)]])
 
     def dense_violation(self, x: Array, rate: float) -> Dict[str, float]:
         """The largest violation of each limit kind along the motion of x on
         a grid of `rate` Hz (poe_opt_dense_violation): relative to the
         limit, or in m or rad for a Cartesian bound; a kind of one entry
-        of several (a [[cartesian]] entry) is named "kind N"."""
+        of several (a [[cartesian]] entry) is named "kind N", N its
+        number in the file (from 1)."""
         room = 64
         out = ffi.new("poe_opt_dense[]", room)
         st = ffi.new("poe_status *")
@@ -356,7 +405,7 @@ class CProblem:
         table: Dict[str, float] = {}
         for e in out[0:min(count, room)]:
             label = ffi.string(e.label).decode()
-            table[label if e.item < 0 else f"{label} {e.item}"] = float(e.violation)
+            table[label if e.item < 0 else f"{label} {e.item + 1}"] = float(e.violation)
         return table
 
     def _nlp(self, no_wrench: Optional[bool] = None) -> Any:
@@ -371,9 +420,37 @@ class CProblem:
         finally:
             self.pb.closed.no_wrench = kept
         if nlp == ffi.NULL:
-            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status "
-                               f"{st[0]})")
+            raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()}")
         return nlp
+
+    def rows(self, x: Array) -> List[Row]:
+        """The constraint rows of the NLP at the variables x (empty where
+        they cannot be evaluated at x)."""
+        nlp = self._nlp()
+        try:
+            nx, ng = lib.poe_nlp_num_variables(nlp), lib.poe_nlp_num_constraints(nlp)
+            g, gl, gu, xl, xu = (np.zeros(k) for k in (ng, ng, ng, nx, nx))
+            buf = lambda a: ffi.from_buffer(_DOUBLES, a)  # noqa: E731
+            if lib.poe_nlp_bounds(nlp, buf(xl), buf(xu), buf(gl), buf(gu)) != lib.POE_OK or \
+                    lib.poe_nlp_constraints(nlp, buf(np.ascontiguousarray(x)), buf(g)) != \
+                    lib.POE_OK:
+                return []
+            term, joint, entry = ffi.new("char **"), ffi.new("int *"), ffi.new("int *")
+            s = ffi.new("double *")
+            out = []
+            for r in range(ng):
+                _check(lib.poe_nlp_row_info(nlp, r, ffi.cast("const char **", term), joint,
+                                            entry, s), "poe_nlp_row_info")
+                name = ffi.string(term[0]).decode()
+                kind = ROW_KINDS.get(name, name)
+                j = joint[0]
+                if kind == "cartesian":
+                    kind, j = _CARTESIAN_COMPONENTS[j]
+                out.append(Row(kind, j, entry[0], float(s[0]), float(g[r]), float(gl[r]),
+                               float(gu[r])))
+            return out
+        finally:
+            lib.poe_nlp_destroy(nlp)
 
     @staticmethod
     def _start(nlp: Any) -> Array:

@@ -14,7 +14,7 @@ from . import _blend, _cproblem
 from ._errors import ProblemError
 from ._geometry import rpy_matrix, transform_matrix
 from ._model import Model
-from ._schema import TABLES, default, key, value
+from ._schema import TABLES, Values, default, shown
 
 __all__ = ["Cartesian", "Settings", "read"]
 
@@ -155,7 +155,7 @@ class Settings:
     terminal_target: Array
     quadrature_points: int
     position_limits: bool
-    velocity_limit: Array      # per joint, 0: none ([limits], scaled)
+    velocity_limit: Array      # per joint, 0: none ([limits], times their scales)
     acceleration_limit: Array
     jerk_limit: Array
     torque_limit: Array
@@ -182,263 +182,215 @@ def box_unit_inertia(size: Sequence[float]) -> Array:
 
 
 class _Reader:
-    """The values of one problem dict, each checked where it is read."""
+    """The checked values of one problem dict (_schema.Values) on its model."""
 
     def __init__(self, model: Model, spec: Mapping[str, Any], source: str) -> None:
         self.model, self.spec, self.source = model, spec, source
+        self.values = Values(spec, source, model.joint_names)
+        self.get, self.has, self.where = self.values.get, self.values.has, self.values.where
 
-    def get(self, table: str, name: str) -> Any:
-        return value(self.spec, table, name)
-
-    def where(self, table: str, name: str) -> str:
-        return f"{self.source}: [{table}] {name}"
-
-    def number(self, table: str, name: str, v: Any) -> float:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ProblemError(f"{self.where(table, name)}: {v!r} is not a finite number")
-        return float(v)
-
-    def joints(self, table: str, name: str, v: Any, fill: float) -> Array:
-        """A per-joint value: a list in joint order, a table by joint name
-        (unnamed joints get `fill`), or one number for all."""
-        n, names = self.model.nq, self.model.joint_names
-        out = np.full(n, float(fill))
-        if isinstance(v, Mapping):
-            for joint, x in v.items():
-                if joint not in names:
-                    raise ProblemError(f"{self.where(table, name)}: no joint named '{joint}' "
-                                       f"(joints: {', '.join(names)})")
-                out[names.index(joint)] = self.number(table, name, x)
-        elif isinstance(v, (list, tuple)):
-            if len(v) != n:
-                raise ProblemError(f"{self.where(table, name)}: {len(v)} values, the model "
-                                   f"has {n} joints ({', '.join(names)})")
-            out[:] = [self.number(table, name, x) for x in v]
-        else:
-            out[:] = self.number(table, name, v)
+    def joints(self, given: Mapping[int, float], fill: float) -> Array:
+        """A per-joint value in joint order: the joints `given` sets, `fill`
+        for the others."""
+        out = np.full(self.model.nq, float(fill))
+        for j, x in given.items():
+            out[j] = x
         return out
 
     def per_joint(self, table: str, name: str) -> Array:
-        """A per-joint key, its default where not given."""
-        return self.joints(table, name, self.get(table, name), default(table, name))
+        """A per-joint key, its default where the file does not set it."""
+        v = self.get(table, name)
+        return self.joints(v, default(table, name)) if isinstance(v, Mapping) else \
+            np.full(self.model.nq, float(v))
 
     def limit(self, name: str, urdf: Optional[Array]) -> Array:
         """A [limits] key: true (the URDF's `urdf`), false, or per joint (a
-        list, a table by joint name, one number), times its scale where it
-        has one; 0 for none (an infinite limit, a joint the table leaves out)."""
-        v, n = self.get("limits", name), self.model.nq
+        table by joint name limits only the joints it names), times its
+        scale where it has one; 0 for none (an infinite URDF limit too)."""
+        v = self.get("limits", name)
         if v is True and urdf is None:
-            raise ProblemError(f"{self.where('limits', name)}: the URDF has no {name} limits; "
-                               "give them per joint [rad/s^k or m/s^k] or false")
+            raise ProblemError(f"{self.where('limits', name)} = true: a URDF has no {name} "
+                               "limits; give them per joint or false")
         if isinstance(v, bool):
-            out = np.array(urdf, dtype=float) if v else np.zeros(n)
+            out = np.array(urdf, dtype=float) if v else np.zeros(self.model.nq)
         else:
-            out = self.joints("limits", name, v, math.inf)
-            bad = [j for j in range(n) if not out[j] > 0]
-            if bad:
-                raise ProblemError(f"{self.where('limits', name)}: {out[bad[0]]:g} for joint "
-                                   f"'{self.model.joint_names[bad[0]]}': a limit must be "
-                                   "positive (for none, leave the joint out of a table by joint name)")
+            out = self.joints(v, 0.0)
         out[~np.isfinite(out)] = 0.0
         scale = f"{name}_scale"
-        if scale in TABLES["limits"]:
-            factor = self.number("limits", scale, self.get("limits", scale))
-            if not factor > 0:
-                raise ProblemError(f"{self.where('limits', scale)}: {factor:g}, a scale must be "
-                                   "positive")
-            out *= factor
-        return out
+        return out * self.get("limits", scale) if scale in TABLES["limits"] else out
 
-    def names(self, table: str, name: str, v: Any) -> List[int]:
-        joints = self.model.joint_names
-        if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
-            raise ProblemError(f"{self.where(table, name)}: expected a list of joint names")
-        out = []
-        for joint in v:
-            if joint not in joints:
-                raise ProblemError(f"{self.where(table, name)}: no joint named '{joint}' "
-                                   f"(joints: {', '.join(joints)})")
-            out.append(joints.index(joint))
-        return out
-
-    def choice(self, table: str, name: str, v: Any) -> Any:
-        """One of the key's choices."""
-        choices = key(table, name).choices
-        if v not in choices or isinstance(v, bool):
-            listed = [repr(c) for c in choices]
-            raise ProblemError(f"{self.where(table, name)}: {v!r}, expected "
-                               f"{', '.join(listed[:-1])} or {listed[-1]}")
-        return v
-
-    def link(self, table: str, name: Any) -> Tuple[int, Any]:
+    def link(self, where: str, name: str) -> Tuple[int, Any]:
         """The carrying joint's link and the offset (a poe_transform) of
         URDF link `name`."""
         try:
             return self.model._frame(name)
         except KeyError as e:
-            raise ProblemError(f"{self.where(table, 'link')}: {e.args[0]}") from None
+            raise ProblemError(f"{where}: {e.args[0]}") from None
 
-    def axes(self, text: Any, name: str) -> str:
+    @staticmethod
+    def axes(text: str, where: str) -> str:
         """'zx' -> 'xz', the axes named, checked."""
-        if not isinstance(text, str) or not text or any(c not in AXES for c in text):
-            raise ProblemError(f"{self.where('cartesian', name)}: {text!r}, expected letters "
-                               "of 'xyz'")
+        if any(c not in AXES for c in text):
+            raise ProblemError(f"{where} = {shown(text)} is not letters of 'xyz'")
         return "".join(a for a in AXES if a in text)
 
 
 def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
     """The Settings of the problem dict `spec` (tables and keys already
     checked by _schema.check_tables) on `model`; marks the model's passive
-    joints. Raises ProblemError naming the key."""
+    joints. Raises ProblemError naming the file, the key, the joint, the
+    value and the bound."""
     r = _Reader(model, spec, source)
-    passive = r.names("model", "passive", r.get("model", "passive") or [])
-    _cproblem.mark_passive(model, passive)
+    _cproblem.mark_passive(model, r.get("model", "passive") or [])
+    closed = r.has("closed_chain")
+    free_start, free_end = r.get("trajectory", "free_start"), r.get("trajectory", "free_end")
+    if not closed and not free_end and not r.has("goal", "q"):
+        raise ProblemError(f"{r.where('goal', 'q')} is required (where the motion ends), "
+                           "unless [trajectory] free_end = true")
     q_start, q_end = r.per_joint("start", "q"), r.per_joint("goal", "q")
-    drives = {k: r.per_joint("drives", k) for k in ("armature", "viscous", "coulomb")}
-    options = _options(r, spec.get("solver", {}))
-    degree, control_points = int(r.get("trajectory", "degree")), \
-        int(r.get("trajectory", "control_points"))
-    free_start = bool(r.get("trajectory", "free_start"))
-    free_end = bool(r.get("trajectory", "free_end"))
-    locked = r.names("trajectory", "locked", r.get("trajectory", "locked") or [])
-    mode = r.choice("trajectory", "passive", r.get("trajectory", "passive"))
+    degree, control_points = r.get("trajectory", "degree"), r.get("trajectory", "control_points")
+    least = degree + 1 + (degree == 5)
+    if control_points < least:
+        raise ProblemError(f"{r.where('trajectory', 'control_points')} = {control_points} is "
+                           f"below the minimum {least} of degree {degree}")
+    mode = r.get("trajectory", "passive")
     integrated = mode == "integrate" and any(_cproblem.passive(model))
+    duration = r.get("trajectory", "duration")
     flight_steps = 0
     if integrated:
-        step = r.number("trajectory", "integration_step", r.get("trajectory", "integration_step"))
-        if step <= 0:
-            raise ProblemError(f"{r.where('trajectory', 'integration_step')}: must be positive")
-        T = r.number("trajectory", "duration", r.get("trajectory", "duration"))
-        flight_steps = max(1, int(math.ceil(T / step - 1e-9)))
-    velocities = []
-    for table in ("start", "goal"):
-        qd = spec.get(table, {}).get("qd")
-        given: Dict[int, float] = {}
-        if qd is not None:
-            names = list(qd) if isinstance(qd, Mapping) else list(model.joint_names)
-            v = r.joints(table, "qd", qd, 0.0)
-            given = {model.joint_names.index(name): float(v[model.joint_names.index(name)])
-                     for name in names}
-        velocities.append(given)
-    duration = duration_min = duration_max = r.number("trajectory", "duration",
-                                                      r.get("trajectory", "duration"))
-    bounds = r.get("trajectory", "duration_bounds")
-    if bounds is not None:
-        if not isinstance(bounds, list) or len(bounds) != 2:
-            raise ProblemError(f"{r.where('trajectory', 'duration_bounds')}: expected [min, max]")
-        duration_min, duration_max = (r.number("trajectory", "duration_bounds", b)
-                                      for b in bounds)
+        flight_steps = max(1, int(math.ceil(duration / r.get("trajectory", "integration_step")
+                                            - 1e-9)))
+    velocities = [dict(r.get(table, "qd") or {}) for table in ("start", "goal")]
+    duration_min = duration_max = duration
+    if r.has("trajectory", "duration_bounds"):
+        duration_min, duration_max = r.get("trajectory", "duration_bounds")
+        if not duration_min <= duration <= duration_max:
+            raise ProblemError(f"{r.where('trajectory', 'duration')} = {shown(duration)} is "
+                               f"outside duration_bounds {shown([duration_min, duration_max])}")
     target = r.get("cost", "terminal_target")
     s = Settings(
         degree=degree, control_points=control_points, free_start=free_start, free_end=free_end,
-        q_start=q_start, q_end=q_end, locked=locked, integrated=integrated,
-        flight_steps=flight_steps, rest_start=bool(r.get("trajectory", "rest_start")),
-        rest_end=bool(r.get("trajectory", "rest_end")), start_velocity=velocities[0],
-        end_velocity=velocities[1], duration=duration, duration_min=duration_min,
-        duration_max=duration_max,
-        effort_weight=r.number("cost", "effort", r.get("cost", "effort")),
-        passive_weight=r.number("cost", "passive", r.get("cost", "passive")),
+        q_start=q_start, q_end=q_end, locked=r.get("trajectory", "locked") or [],
+        integrated=integrated, flight_steps=flight_steps,
+        rest_start=r.get("trajectory", "rest_start"), rest_end=r.get("trajectory", "rest_end"),
+        start_velocity=velocities[0], end_velocity=velocities[1], duration=duration,
+        duration_min=duration_min, duration_max=duration_max,
+        effort_weight=r.get("cost", "effort"), passive_weight=r.get("cost", "passive"),
         weight=r.per_joint("cost", "weights"),
         terminal_weight=r.per_joint("cost", "terminal_weight"),
-        terminal_target=r.joints("cost", "terminal_target",
-                                 list(q_end) if target is None else target, 0.0),
-        quadrature_points=int(r.get("solver", "quadrature_points")),
-        position_limits=bool(r.get("limits", "position")),
+        terminal_target=q_end.copy() if target is None else r.joints(target, 0.0),
+        quadrature_points=r.get("solver", "quadrature_points"),
+        position_limits=r.get("limits", "position"),
         velocity_limit=r.limit("velocity", model.velocity_limit),
-        acceleration_limit=r.limit("acceleration", None),
-        jerk_limit=r.limit("jerk", None),
+        acceleration_limit=r.limit("acceleration", None), jerk_limit=r.limit("jerk", None),
         torque_limit=r.limit("torque", model.effort_limit),
-        limit_method=r.choice("limits", "method", r.get("limits", "method")),
-        check_points=int(r.get("limits", "check_points")),
-        refine=bool(r.get("limits", "refine")), options=options)
-    if spec.get("payload") is not None:
-        s.payload = _payload(r, spec["payload"])
-    s.payload_weight = r.number("cost", "payload", r.get("cost", "payload"))
+        limit_method=r.get("limits", "method"), check_points=r.get("limits", "check_points"),
+        refine=r.get("limits", "refine"), options=_options(r))
+    if not closed:
+        _within_limits(r, s)
+    if r.has("payload"):
+        s.payload = _payload(r)
+    s.payload_weight = r.get("cost", "payload")
     s.velocity_weight, s.acceleration_weight, s.jerk_weight = (
         r.per_joint("cost", name) for name in ("velocity", "acceleration", "jerk"))
-    s.duration_weight = r.number("cost", "duration", r.get("cost", "duration"))
-    if "drives" in spec:
-        s.drives = Drives(**drives, coulomb_speed=r.number(
-            "drives", "coulomb_speed", r.get("drives", "coulomb_speed")))
-    s.cartesian = _cartesians(r, spec.get("cartesian", []), (duration, duration_min,
-                                                             duration_max))
-    if "closed_chain" in spec:
-        s.closed = _closed(r, spec["closed_chain"])
-    if "initial" in spec:
+    s.duration_weight = r.get("cost", "duration")
+    if r.has("drives"):
+        s.drives = Drives(**{k: r.per_joint("drives", k) for k in ("armature", "viscous",
+                                                                     "coulomb")},
+                          coulomb_speed=r.get("drives", "coulomb_speed"))
+    s.cartesian = _cartesians(r, (duration, duration_min, duration_max))
+    if closed:
+        s.closed = _closed(r)
+    if r.has("initial"):
         s.initial = _initial(r, s, spec["initial"])
     return s
 
 
-def _options(r: _Reader, solver: Mapping[str, Any]) -> Options:
-    get = lambda name: solver.get(name, default("solver", name))  # noqa: E731
-    gradient = r.choice("solver", "gradient", get("gradient"))
-    hessian = r.choice("solver", "hessian", get("hessian"))
-    extra = solver.get("ipopt", {})
-    if not isinstance(extra, Mapping):
-        raise ProblemError(f"{r.where('solver', 'ipopt')}: expected a table of Ipopt options")
-    return Options(tol=float(get("tol")), max_iter=int(get("max_iter")),
-                   max_time=float(get("max_time")), print_level=int(get("print_level")),
-                   gradient=gradient, derivative_test=bool(get("derivative_test")),
-                   lbfgs_history=int(get("lbfgs_history")), hessian=hessian, ipopt=dict(extra))
+def _within_limits(r: _Reader, s: Settings) -> None:
+    """The fixed ends (and a free end's initial guess) within the joint
+    limits, and locked joints ending where they start; the error names the
+    joint, its value and the limit."""
+    m = r.model
+    for table, q in (("start", s.q_start), ("goal", s.q_end)):
+        for j, name in enumerate(m.joint_names):
+            if not s.position_limits:
+                break
+            for side, limit, out in (("lower", m.lower[j], q[j] < m.lower[j]),
+                                     ("upper", m.upper[j], q[j] > m.upper[j])):
+                if out:
+                    raise ProblemError(
+                        f"{r.where(table, 'q')}.{name} = {shown(float(q[j]))} is "
+                        f"{'below' if side == 'lower' else 'above'} the joint's {side} limit "
+                        f"{shown(float(limit))}")
+    for j in s.locked:
+        if s.q_end[j] != s.q_start[j]:
+            name = m.joint_names[j]
+            raise ProblemError(f"{r.where('trajectory', 'locked')}: joint '{name}' is locked at "
+                               f"[start] q.{name} = {shown(float(s.q_start[j]))} but [goal] "
+                               f"q.{name} = {shown(float(s.q_end[j]))}: a locked joint must end "
+                               "where it starts")
 
 
-def _payload(r: _Reader, p: Mapping[str, Any]) -> Payload:
-    get = lambda name: p.get(name, default("payload", name))  # noqa: E731
-    if "link" not in p:
-        raise ProblemError(f"{r.where('payload', 'link')}: required")
-    link, offset = r.link("payload", p["link"])
+def _options(r: _Reader) -> Options:
+    get = lambda name: r.get("solver", name)  # noqa: E731
+    return Options(tol=get("tol"), max_iter=get("max_iter"), max_time=get("max_time"),
+                   print_level=get("print_level"), gradient=get("gradient"),
+                   derivative_test=get("derivative_test"), lbfgs_history=get("lbfgs_history"),
+                   hessian=get("hessian"), ipopt=dict(get("ipopt") or {}))
+
+
+def _payload(r: _Reader) -> Payload:
+    get = lambda name: r.get("payload", name)  # noqa: E731
+    if not r.has("payload", "link"):
+        raise ProblemError(f"{r.where('payload', 'link')} is required")
+    link, offset = r.link(r.where("payload", "link"), get("link"))
     if link < 0:
-        raise ProblemError(f"{r.where('payload', 'link')}: '{p['link']}' is fixed to the base: "
-                           "a payload there moves nothing")
-    shape = r.choice("payload", "shape", get("shape"))
+        raise ProblemError(f"{r.where('payload', 'link')} = {shown(get('link'))} is fixed to "
+                           "the base: a payload there moves nothing")
+    shape = get("shape")
     Ic = np.zeros(6)  # a point mass
     if shape in ("plate", "box"):
-        size = p.get("size")
-        if not isinstance(size, list) or len(size) != 3:
+        if not r.has("payload", "size"):
             raise ProblemError(f"{r.where('payload', 'size')}: a {shape} needs [a, b, c] in m")
-        Ic = box_unit_inertia([r.number("payload", "size", x) for x in size])
+        Ic = box_unit_inertia(get("size"))
     # the payload's centre in the carrying link's frame: offset o within
     # the URDF link's frame F, F itself at (R_F, p_F) on the link
     F = transform_matrix(offset)
     com = F.copy()
-    com[:3, 3] = F[:3, 3] + F[:3, :3] @ np.array([float(x) for x in get("offset")])
-    mass = r.number("payload", "mass", get("mass"))
-    lo, hi = p.get("bounds", [mass, mass])
-    return Payload(link=link, com=com, inertia=Ic, mass=mass,
-                   low=r.number("payload", "bounds", lo), high=r.number("payload", "bounds", hi))
+    com[:3, 3] = F[:3, 3] + F[:3, :3] @ np.array(get("offset"), dtype=float)
+    mass = get("mass")
+    lo, hi = get("bounds") if r.has("payload", "bounds") else (mass, mass)
+    if not lo <= mass <= hi:
+        raise ProblemError(f"{r.where('payload', 'mass')} = {shown(mass)} is outside the "
+                           f"payload bounds {shown([lo, hi])}")
+    return Payload(link=link, com=com, inertia=Ic, mass=mass, low=lo, high=hi)
 
 
 _WAYPOINT_KEYS = ("position", "rpy", "axes", "rotation_axes", "at", "at_fraction")
 _PATH_KEYS = ("during", "during_fraction", "lower", "upper", "tilt", "axis", "up")
 
 
-def _cartesians(r: _Reader, items: Any, duration: Tuple[float, float, float]) -> \
-        List[Cartesian]:
-    """The [[cartesian]] entries; `duration` (T, min, max) of the problem."""
-    if isinstance(items, Mapping):
-        items = [items]
+def _cartesians(r: _Reader, duration: Tuple[float, float, float]) -> List[Cartesian]:
+    """The [[cartesian]] entries (their values checked by kind);
+    `duration` (T, min, max) of the problem."""
     out = []
-    for c, item in enumerate(items):
-        where = f"{r.source}: [[cartesian]] {c + 1}"
+    for c, item in enumerate(r.values.items("cartesian")):
+        where = lambda name: r.where("cartesian", name, c)  # noqa: E731
         if "link" not in item:
-            raise ProblemError(f"{where}: needs link")
-        link, _ = r.link("cartesian", item["link"])
+            raise ProblemError(f"{where('link')} is required")
+        link, _ = r.link(where("link"), item["link"])
         if link < 0:
-            raise ProblemError(f"{r.where('cartesian', 'link')}: '{item['link']}' is fixed to "
-                               "the base")
-        point = np.array([r.number("cartesian", "point", v)
-                          for v in item.get("point", default("cartesian", "point"))])
+            raise ProblemError(f"{where('link')} = {shown(item['link'])} is fixed to the base")
         waypoint = [k for k in _WAYPOINT_KEYS if k in item]
         path = [k for k in _PATH_KEYS if k in item]
         if waypoint and path:
-            raise ProblemError(f"{where}: {', '.join(waypoint)} make a waypoint and "
-                               f"{', '.join(path)} a path constraint: one entry is one of them")
-        entry = Cartesian(number=c + 1, link=item["link"], point=point)
-        if path:
-            _path(r, item, entry, where, duration)
-        else:
-            _waypoint(r, item, entry, where, duration)
-        out.append(entry)
+            raise ProblemError(f"{r.source}: [[cartesian]] {c + 1}: {', '.join(waypoint)} "
+                               f"make a waypoint and {', '.join(path)} a path constraint: one "
+                               "entry is one of them")
+        e = Cartesian(number=c + 1, link=item["link"],
+                      point=np.array(item.get("point", default("cartesian", "point")), float))
+        (_path if path else _waypoint)(r, item, e, where, duration)
+        out.append(e)
     return out
 
 
@@ -446,176 +398,139 @@ def _fraction(where: str, t: float, duration: Tuple[float, float, float], name: 
     """Time t [s] as a fraction of the (fixed) duration."""
     T, lo, hi = duration
     if lo < hi:
-        raise ProblemError(f"{where}: {name} in seconds needs a fixed duration; with "
-                           f"duration_bounds give {name}_fraction")
-    if not 0 <= t <= T:
-        raise ProblemError(f"{where}: {name} {t:g} s is outside the motion [0, {T:g}] s")
+        raise ProblemError(f"{where} = {shown(t)}: a time in seconds needs a fixed duration; "
+                           f"with duration_bounds give {name}_fraction")
+    if not t <= T:
+        raise ProblemError(f"{where} = {shown(t)} is after the motion's end, {shown(T)} s")
     return t / T
 
 
-def _waypoint(r: _Reader, item: Mapping[str, Any], e: Cartesian, where: str,
+def _waypoint(r: _Reader, item: Mapping[str, Any], e: Cartesian, where: Any,
               duration: Tuple[float, float, float]) -> None:
     get = lambda name: item.get(name, default("cartesian", name))  # noqa: E731
     if "position" not in item and "rpy" not in item:
-        raise ProblemError(f"{where}: a waypoint needs position (or rpy)")
+        raise ProblemError(f"{where('position')} is required (or rpy): a waypoint needs one")
     if "position" in item:
-        e.position = np.array([r.number("cartesian", "position", v) for v in item["position"]])
-        e.axes = r.axes(get("axes"), "axes")
+        e.position = np.array(item["position"], dtype=float)
+        e.axes = r.axes(get("axes"), where("axes"))
     elif "axes" in item:
-        raise ProblemError(f"{r.where('cartesian', 'axes')}: needs position")
+        raise ProblemError(f"{where('axes')} needs position")
     if "rpy" in item:
-        e.rotation = rpy_matrix([r.number("cartesian", "rpy", v) for v in item["rpy"]])
-        e.rotation_axes = r.axes(get("rotation_axes"), "rotation_axes")
+        e.rotation = rpy_matrix(item["rpy"])
+        e.rotation_axes = r.axes(get("rotation_axes"), where("rotation_axes"))
     elif "rotation_axes" in item:
-        raise ProblemError(f"{r.where('cartesian', 'rotation_axes')}: needs rpy")
+        raise ProblemError(f"{where('rotation_axes')} needs rpy")
     if "at" in item and "at_fraction" in item:
-        raise ProblemError(f"{where}: give at or at_fraction, not both")
+        raise ProblemError(f"{where('at_fraction')}: give at or at_fraction, not both")
     if "at_fraction" in item:
-        e.at = r.number("cartesian", "at_fraction", item["at_fraction"])
-        if not 0 <= e.at <= 1:
-            raise ProblemError(f"{r.where('cartesian', 'at_fraction')}: {e.at:g}, expected a "
-                               "fraction of T in [0, 1]")
-        return
-    at = get("at")
-    if isinstance(at, str):
-        e.at = 0.0 if r.choice("cartesian", "at", at) == "start" else 1.0
+        e.at = item["at_fraction"]
+    elif isinstance(get("at"), str):
+        e.at = 0.0 if get("at") == "start" else 1.0
     else:
-        e.at = _fraction(where, r.number("cartesian", "at", at), duration, "at")
+        e.at = _fraction(where("at"), get("at"), duration, "at")
 
 
-def _path(r: _Reader, item: Mapping[str, Any], e: Cartesian, where: str,
+def _path(r: _Reader, item: Mapping[str, Any], e: Cartesian, where: Any,
           duration: Tuple[float, float, float]) -> None:
     if "during" in item and "during_fraction" in item:
-        raise ProblemError(f"{where}: give during or during_fraction, not both")
-    if "during_fraction" in item:
-        name, span = "during_fraction", item["during_fraction"]
-    else:
-        name, span = "during", item.get("during", "all")
+        raise ProblemError(f"{where('during_fraction')}: give during or during_fraction, not "
+                           "both")
+    span = item.get("during_fraction", item.get("during", default("cartesian", "during")))
     if span == "all":
         e.during = (0.0, 1.0)
-    elif not isinstance(span, list) or len(span) != 2:
-        raise ProblemError(f"{r.where('cartesian', name)}: {span!r}, expected [t0, t1]"
-                           + (' or "all"' if name == "during" else ""))
+    elif "during_fraction" in item:
+        e.during = span
     else:
-        t0, t1 = (r.number("cartesian", name, t) for t in span)
-        if not t0 < t1:
-            raise ProblemError(f"{r.where('cartesian', name)}: [{t0:g}, {t1:g}] must have t0 < "
-                               "t1")
-        if name == "during":
-            t0, t1 = (_fraction(where, t, duration, "during") for t in (t0, t1))
-        elif not 0 <= t0 < t1 <= 1:
-            raise ProblemError(f"{r.where('cartesian', name)}: [{t0:g}, {t1:g}], expected "
-                               "fractions of T in [0, 1]")
-        e.during = (t0, t1)
-    for side in ("lower", "upper"):
-        bounds = item.get(side, {})
-        if not isinstance(bounds, Mapping) or any(a not in AXES for a in bounds):
-            raise ProblemError(f"{r.where('cartesian', side)}: {bounds!r}, expected a table "
-                               "of axes x, y, z, e.g. { z = 0.3 }")
-        setattr(e, side, {a: r.number("cartesian", side, v) for a, v in bounds.items()})
+        e.during = (_fraction(where("during"), span[0], duration, "during"),
+                    _fraction(where("during"), span[1], duration, "during"))
+    e.lower, e.upper = dict(item.get("lower", {})), dict(item.get("upper", {}))
     for a in AXES:
         if a in e.lower and a in e.upper and e.lower[a] > e.upper[a]:
-            raise ProblemError(f"{where}: lower {a} = {e.lower[a]:g} is above upper "
-                               f"{a} = {e.upper[a]:g}")
+            raise ProblemError(f"{where('lower')}.{a} = {shown(e.lower[a])} is above "
+                               f"upper.{a} = {shown(e.upper[a])}")
     if "tilt" in item:
-        e.tilt = r.number("cartesian", "tilt", item["tilt"])
-        if not 0 < e.tilt < math.pi:
-            raise ProblemError(f"{r.where('cartesian', 'tilt')}: {e.tilt:g}, expected an angle "
-                               "in (0, pi) rad")
+        e.tilt = item["tilt"]
         for name in ("axis", "up"):
-            v = np.array([r.number("cartesian", name, x)
-                          for x in item.get(name, default("cartesian", name))])
-            if v.shape != (3,) or not np.any(v):
-                raise ProblemError(f"{r.where('cartesian', name)}: expected a direction [x, y, "
-                                   "z], not 0")
+            v = np.array(item.get(name, default("cartesian", name)), dtype=float)
+            if not np.any(v):
+                raise ProblemError(f"{where(name)} = {shown(list(v))} is not a direction")
             setattr(e, name, v / np.linalg.norm(v))
     elif "axis" in item or "up" in item:
-        raise ProblemError(f"{where}: axis and up are the tilt's: needs tilt")
+        raise ProblemError(f"{where('axis' if 'axis' in item else 'up')} belongs to a tilt: "
+                           "needs tilt")
     if not e.lower and not e.upper and e.tilt is None:
-        raise ProblemError(f"{where}: a path constraint needs lower, upper or tilt")
+        raise ProblemError(f"{r.source}: [[cartesian]] {e.number}: a path constraint needs "
+                           "lower, upper or tilt")
 
 
-def _closed(r: _Reader, c: Mapping[str, Any]) -> ClosedChain:
+def _closed(r: _Reader) -> ClosedChain:
     """[closed_chain]: two planar 3R arms holding one object."""
+    get = lambda name: r.get("closed_chain", name)  # noqa: E731
     where = lambda name: r.where("closed_chain", name)  # noqa: E731
     for name in ("arm_a", "arm_b", "object", "grasp_b", "hand_b", "start", "goal"):
-        if name not in c:
-            raise ProblemError(f"{where(name)}: required")
+        if not r.has("closed_chain", name):
+            raise ProblemError(f"{where(name)} is required")
     arms = {}
     for name in ("arm_a", "arm_b"):
-        joints = r.names("closed_chain", name, c[name])
+        joints = get(name)
         if len(joints) != 3:
             raise ProblemError(f"{where(name)}: {len(joints)} joints, expected 3 (shoulder, "
                                "elbow, wrist)")
         arms[name] = joints
 
     def frame(name: str, carrier: int) -> Array:
-        """URDF link c[name] as a 4x4 in the frame of joint `carrier`'s link."""
-        link, T = r.link("closed_chain", c[name])
+        """URDF link get(name) as a 4x4 in the frame of joint `carrier`'s link."""
+        link, T = r.link(where(name), get(name))
         if link != carrier:
-            raise ProblemError(f"{where(name)}: '{c[name]}' is not fixed to the link of "
+            raise ProblemError(f"{where(name)}: '{get(name)}' is not fixed to the link of "
                                f"joint '{r.model.joint_names[carrier]}'")
         return transform_matrix(T)
 
     obj = frame("object", arms["arm_a"][2])
     grasp_b = np.linalg.solve(obj, frame("grasp_b", arms["arm_a"][2]))
     end_b = frame("hand_b", arms["arm_b"][2])
-    elbows = []
-    for name in ("elbow_a", "elbow_b"):
-        v = c.get(name, default("closed_chain", name))
-        if v not in key("closed_chain", name).choices or isinstance(v, bool):
-            raise ProblemError(f"{where(name)}: {v!r}, expected 1 or -1")
-        elbows.append(int(v))
-    poses = []
-    for name in ("start", "goal"):
-        pose = c[name]
-        if not isinstance(pose, list) or len(pose) != 3:
-            raise ProblemError(f"{where(name)}: expected [x, z, angle]")
-        poses.append(np.array([r.number("closed_chain", name, v) for v in pose]))
-    margin = default("closed_chain", "elbow_margin")
-    if "elbow_margin" in c:
-        margin = r.number("closed_chain", "elbow_margin", c["elbow_margin"])
-        if not 0 < margin < math.pi / 2:
-            raise ProblemError(f"{where('elbow_margin')}: must be in (0, pi/2) rad")
-    wrench = r.choice("closed_chain", "internal_wrench",
-                      c.get("internal_wrench", default("closed_chain", "internal_wrench")))
     return ClosedChain(arm_a=arms["arm_a"], arm_b=arms["arm_b"], object=obj, grasp_b=grasp_b,
-                       end_b=end_b, elbow_a=elbows[0], elbow_b=elbows[1], start=poses[0],
-                       goal=poses[1], elbow_margin=margin, no_wrench=wrench == "none")
+                       end_b=end_b, elbow_a=get("elbow_a"), elbow_b=get("elbow_b"),
+                       start=np.array(get("start")), goal=np.array(get("goal")),
+                       elbow_margin=get("elbow_margin"),
+                       no_wrench=get("internal_wrench") == "none")
 
 
 def _initial(r: _Reader, s: Settings, init: Mapping[str, Any]) -> Initial:
     """[initial] control points (m, n), or the blend of [initial]
     primitives (poe.primitives): the trajectory variables they give."""
     n, m = r.model.nq, s.control_points
-    if "primitives" in init:
-        if "control_points" in init:
-            raise ProblemError(f"{r.where('initial', 'primitives')}: give control_points or "
-                               "primitives, not both")
+    where = lambda name: r.where("initial", name)  # noqa: E731
+    if r.has("initial", "primitives"):
+        if r.has("initial", "control_points"):
+            raise ProblemError(f"{where('primitives')}: give control_points or primitives, "
+                               "not both")
         try:
             P = _blend.initial_control_points(init, r.source, r.model, r.spec, s.degree,
                                               s.control_points, s.q_start, s.q_end)
         except ValueError as e:
             raise ProblemError(str(e)) from None
-    elif "weights" in init:
-        raise ProblemError(f"{r.where('initial', 'weights')}: weights of what? needs primitives")
+    elif r.has("initial", "weights"):
+        raise ProblemError(f"{where('weights')}: weights of what? needs primitives")
+    elif r.has("initial", "control_points"):
+        P = r.get("initial", "control_points")
     else:
-        P = np.asarray(init.get("control_points"), dtype=np.float64)
+        raise ProblemError(f"{r.source}: [initial] needs control_points or primitives")
     if P.shape != (m, n):
-        raise ProblemError(f"{r.where('initial', 'control_points')}: shape {P.shape}, expected "
+        raise ProblemError(f"{where('control_points')}: shape {P.shape}, expected "
                            f"({m}, {n}) (control_points x joints)")
     k = (s.degree + 1) // 2
     a, b = (k if s.rest_start else 1), (k if s.rest_end else 1)
     start, end = P[0], P[-1]
     if not (np.allclose(P[:a], start) and np.allclose(P[m - b:], end)):
-        raise ProblemError(f"{r.where('initial', 'control_points')}: the first {a} and the "
+        raise ProblemError(f"{where('control_points')}: the first {a} and the "
                            f"last {b} rows must repeat (rest at an end at rest)")
     rows = ([start] if s.free_start else []) + list(P[a:m - b]) + ([end] if s.free_end else [])
     if not s.free_start and not np.allclose(start, s.q_start):
-        raise ProblemError(f"{r.where('initial', 'control_points')}: the first row differs "
+        raise ProblemError(f"{where('control_points')}: the first row differs "
                            "from [start] q, which is fixed")
     if not s.free_end and not np.allclose(end, s.q_end):
-        raise ProblemError(f"{r.where('initial', 'control_points')}: the last row differs "
+        raise ProblemError(f"{where('control_points')}: the last row differs "
                            "from [goal] q, which is fixed")
     return Initial(control_points=P, variables=[float(v) for row in rows for v in row],
                    start=start if s.free_start else None, end=end if s.free_end else None)
