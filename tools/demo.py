@@ -40,8 +40,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "data" / "problems"
 
 #: The demo's problems, in order: NAME is data/problems/NAME.toml.
-DEMO = ["weightlifter", "weightlifter_free_start", "puma_1dof", "puma_3dof", "puma_6dof", "panda_cup",
-        "humanoid_dumbbell", "rising_camel", "diver"]
+DEMO = ["weightlifter", "weightlifter_free_start", "puma_1dof", "puma_3dof", "puma_6dof",
+        "panda_cup", "humanoid_dumbbell", "rising_camel", "diver"]
 
 # What the demo needs: Python modules (pip name) and programs.
 MODULES = {"numpy": "numpy", "cffi": "cffi", "setuptools": "setuptools", "cv2":

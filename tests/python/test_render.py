@@ -284,6 +284,33 @@ def test_targets_of_the_problem_are_drawn(tmp_path: Path) -> None:
     assert drawn["with"] > 0.001 and drawn["without"] == 0.0, drawn
 
 
+def test_waypoint_and_plane_of_the_panda_cup_are_drawn() -> None:
+    """panda_cup.toml's waypoint (the tool point at 1.25 s) is a target and
+    its table bound (z >= 0.15 m all along) a plane, drawn from the side as
+    a line at that height; at_fraction and during_fraction scale by T."""
+    spec = poe._schema.read_toml(PROBLEMS / "panda_cup.toml")[0]
+    target, plane = _marks.marks(spec, 2.5)
+    assert target.kind == "target" and target.t0 == target.t1 == 1.25 and len(target.free) == 0
+    np.testing.assert_allclose(target.points, [[0.55, 0.0, 0.45]])
+    assert plane.kind == "plane" and (plane.t0, plane.t1) == (0.0, 2.5)
+    np.testing.assert_allclose(plane.points, [[0.0, 0.0, 0.15]])
+    np.testing.assert_allclose(plane.free, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    waypoint, bound = spec["cartesian"][0], spec["cartesian"][1]
+    assert _marks.marks({"cartesian": [{**waypoint, "at_fraction": 0.2}]}, 2.5)[0].t0 == 0.5
+    (top,) = _marks.marks({"cartesian": [{"link": "l", "during_fraction": [0.2, 0.6],
+                                          "upper": {"x": 0.8}}]}, 2.5)
+    assert top.kind == "plane" and (top.t0, top.t1) == (0.5, 1.5) and top.points[0, 0] == 0.8
+    fig = _figure.figure(MODELS / "panda.urdf", None, spec, 2.5)
+    m = still(fig, np.zeros(fig.model.nq))
+    stage = _scene.stage([m], [fig], [m.t], "side", None)
+    cam = stage.camera((0, 0, 300, 300))
+    img = np.full((300, 300, 3), 255, np.uint8)
+    _draw.draw_marks(cv2, img, [plane], cam, 0.0, _draw.Style(300), 1.0)
+    _, v = (cam.px(plane.points)[0] / _scene.ONE).round().astype(int)
+    assert colour_fraction(img[v - 2:v + 3], _draw.MARK, 30) > 0.5, "no line at z = 0.15 m"
+    assert colour_fraction(img[:v - 3], _draw.MARK, 30) == 0.0, "marks above the plane"
+
+
 def bad_inputs(tmp: Path, lifter: Path) -> Dict[str, List[Any]]:
     (tmp / "text.npz").write_text("not a zip")
     np.savez(tmp / "keys.npz", t=np.linspace(0, 1, 5))

@@ -161,11 +161,19 @@ def draw_figure(cv2: Any, img: Any, sc: Scene, px: Dict[str, Any], f: int, st: S
 def draw_marks(cv2: Any, img: Any, marks: List[Mark], cam: Camera, t: float, st: Style,
                span: float) -> None:
     """The problem's marks at time t: a target as a ring with a cross (bold
-    at its instant), and a thin line along each axis it leaves free."""
+    at its instant), and a thin line along each axis it leaves free; a
+    plane as the outline of a square of side 2 span in it (a line where the
+    view sees it edge on), bold over its interval."""
     r = max(4, st.dot * 2)
     for m in marks:
         now = m.t0 - 1e-9 <= t <= m.t1 + 1e-9
         width = max(1, st.line // 2) * (2 if now else 1)
+        if m.kind == "plane":
+            u, v = span * m.free[0], span * m.free[1]
+            p = m.points[0]
+            corners = cam.px(np.array([p - u - v, p + u - v, p + u + v, p - u + v]))
+            cv2.polylines(img, [corners.reshape(-1, 1, 2)], True, MARK, width, cv2.LINE_AA, SHIFT)
+            continue
         c = tuple(cam.px(m.points)[0])
         for d in m.free:
             ends = cam.px(np.array([m.points[0] - span * d, m.points[0] + span * d]))

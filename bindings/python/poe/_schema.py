@@ -559,8 +559,8 @@ def _check_axis_bounds(k: Key, v: Any, joints: Sequence[str]) -> Dict[str, float
 _CHECKERS: Dict[str, Callable[[Key, Any, Sequence[str]], Any]] = {
     NUMBER: lambda k, v, joints: _a_number(k, v), INTEGER: _check_integer,
     BOOLEAN: _check_boolean, STRING: _check_string, FILE: _check_string, JOINTS: _check_joints,
-    LIMITS: _check_limits, NAMES: _check_names, NUMBERS: _check_numbers, BOUNDS: _check_bounds, ROWS: _check_rows,
-    TABLE: _check_table, INSTANT: _check_instant, INTERVAL: _check_interval,
+    LIMITS: _check_limits, NAMES: _check_names, NUMBERS: _check_numbers, BOUNDS: _check_bounds,
+    ROWS: _check_rows, TABLE: _check_table, INSTANT: _check_instant, INTERVAL: _check_interval,
     AXIS_BOUNDS: _check_axis_bounds}
 
 

@@ -13,8 +13,10 @@ link) when the result carries one, every held object (a massive link fixed
 at the end of a chain, e.g. the barbell: its equivalent solid box, with a
 weight plate at each end when it is a rod), all drawn from the farthest to
 the nearest; a fixed base on a column, a ground line at z = min(0, the
-lowest point), the targets of the problem's [[cartesian]] entries (a ring
-with a cross, bold at its instant; a line along the axes it leaves free),
+lowest point), the targets of the problem's [[cartesian]] waypoints (a ring
+with a cross, bold at its instant; a line along the axes it leaves free)
+and the planes of its path bounds (`lower = { z = 0.15 }`: a square outline
+in the plane, a line in a view that sees it edge on, bold over its interval),
 the time and the effort so far (the integral of 1/2 |tau|^2 dt up to t from
 the result's t and tau, passive joints left out, unweighted) as text, and
 optionally a faint trail of a link. Views are orthographic projections of
