@@ -180,8 +180,9 @@ def test_panda_cup_holds_by_pinocchio() -> None:
     instant to 1e-6 m, and on a 2 kHz grid, by Pinocchio's forward
     kinematics and RNEA (the cup as an inertia on its link), the cup's
     bottom above the table to 1e-5 m, its axis within 5 degrees of up to
-    1e-5 rad, the speeds and accelerations within their limits (1e-6 of
-    them) and the torques within the URDF's (1e-4)."""
+    1e-5 rad (as Result.dense_violation says), the speeds and
+    accelerations within their limits (1e-6 of them) and the torques within
+    the URDF's (1e-4)."""
     pin = import_pinocchio()
     from tools import make_golden_motions as mgm  # Pinocchio at import
     path = ROOT / "data" / "problems" / "panda_cup.toml"
@@ -213,6 +214,12 @@ def test_panda_cup_holds_by_pinocchio() -> None:
         tilt[k] = math.acos(np.clip(M.rotation @ upright["axis"] @ upright["up"], -1, 1))
     assert bottom.min() >= plane["lower"]["z"] - 1e-5, bottom.min()
     assert tilt.max() <= upright["tilt"] + 1e-5, tilt.max()
+    # what the result reports of the same grid: the path bounds, not the waypoint
+    assert r.dense_violation["cartesian 2"] == pytest.approx(
+        max(plane["lower"]["z"] - bottom.min(), 0.0), abs=1e-8), r.dense_violation
+    assert r.dense_violation["cartesian 3"] == pytest.approx(
+        max(tilt.max() - upright["tilt"], 0.0), abs=1e-8), r.dense_violation
+    assert "cartesian 1" not in r.dense_violation
     arm = slice(0, 7)  # the fingers are locked
     acceleration = np.array([spec["limits"]["acceleration"][n] for n in names[arm]])
     assert (np.abs(qd[:, arm]) / problem.model.velocity_limit[arm]).max() <= 1 + 1e-6
