@@ -34,8 +34,7 @@ def arm(tmp_path: Path) -> dict:
             "solver": {"tol": 1e-9, "hessian": "auto"}}
 
 
-def build(spec: dict, base: Path) -> poe.Problem:
-    return poe.Problem.from_dict(spec, base, "test.toml")
+build = test_problem.build
 
 
 def tip(pin, model, data, q: np.ndarray) -> tuple:
@@ -134,25 +133,29 @@ def test_tilt_holds_on_a_dense_grid(arm: dict, tmp_path: Path) -> None:
 
 Edit = Callable[[dict], None]
 BAD: list = [
-    (lambda s: s["cost"].update(jerk=-1.0), "cost.jerk must be finite and >= 0"),
+    (lambda s: s["cost"].update(jerk=-1.0), "[cost] jerk = -1.0 is below the minimum 0"),
     (lambda s: s["cost"].update(duration=1.0), "needs a free duration"),
     (lambda s: s["cartesian"][0].update(lower={"z": 0.1}), "make a waypoint and lower a path"),
-    (lambda s: s["cartesian"][0].update(at=5.0), "at 5 s is outside the motion [0, 1.2] s"),
-    (lambda s: s["cartesian"][0].update(at="middle"), "'middle', expected 'start' or 'end'"),
+    (lambda s: s["cartesian"][0].update(at=5.0), "at = 5.0 is after the motion's end, 1.2 s"),
+    (lambda s: s["cartesian"][0].update(at="middle"),
+     'at = "middle" is not "start", "end" or a time [s]'),
     (lambda s: (s["cartesian"][0].pop("at"), s["cartesian"][0].update(at_fraction=1.5)),
-     "expected a fraction of T in [0, 1]"),
+     "at_fraction = 1.5 is above the maximum 1"),
     (lambda s: s["cartesian"][0].update(at_fraction=0.5), "give at or at_fraction, not both"),
     (lambda s: (s["trajectory"].update(duration_bounds=[1.0, 2.0]),
                 s["cartesian"][0].update(at=0.5)), "with duration_bounds give at_fraction"),
     (lambda s: s["cartesian"][0].update(at="end", axes="x"),
      "m from its target at the end, which is fixed: the [goal] q"),
-    (lambda s: s["cartesian"][0].pop("position"), "a waypoint needs position (or rpy)"),
-    (lambda s: s["cartesian"][1].update(during=[1.0, 0.5]), "must have t0 < t1"),
-    (lambda s: s["cartesian"][1].update(during="most"), "expected [t0, t1] or \"all\""),
-    (lambda s: s["cartesian"][1].update(upper={"w": 1.0}), "a table of axes x, y, z"),
-    (lambda s: s["cartesian"][1].update(lower={"z": 0.9}), "lower z = 0.9 is above upper"),
-    (lambda s: s["cartesian"][1].update(tilt=4.0), "expected an angle in (0, pi) rad"),
-    (lambda s: s["cartesian"][1].update(up=[0, 0, 0], tilt=0.5), "expected a direction"),
+    (lambda s: s["cartesian"][0].pop("position"),
+     "position is required (or rpy): a waypoint needs one"),
+    (lambda s: s["cartesian"][1].update(during=[1.0, 0.5]),
+     "during = [1.0, 0.5] is not [t0, t1] with t0 < t1"),
+    (lambda s: s["cartesian"][1].update(during="most"), 'during = "most" is not [t0, t1] or "all"'),
+    (lambda s: s["cartesian"][1].update(upper={"w": 1.0}), "upper.w: is not an axis x, y or z"),
+    (lambda s: s["cartesian"][1].update(lower={"z": 0.9}), "lower.z = 0.9 is above upper.z = 0.55"),
+    (lambda s: s["cartesian"][1].update(tilt=4.0), "tilt = 4.0 is not below 3.14159"),
+    (lambda s: s["cartesian"][1].update(up=[0, 0, 0], tilt=0.5),
+     "up = [0, 0, 0] is not a direction"),
     (lambda s: s["cartesian"][1].update(axis=[1, 0, 0]), "needs tilt"),
     (lambda s: s["cartesian"][1].pop("upper"), "needs lower, upper or tilt"),
     (lambda s: s["cartesian"][1].update(upper={"z": -0.1}),

@@ -453,7 +453,8 @@ def _check_string(k: Key, v: Any, joints: Sequence[str]) -> str:
         raise _Wrong(v, "is not a file path" if k.kind == FILE else "is not a string")
     if k.choices and v not in k.choices:
         listed = [shown(c) for c in k.choices]
-        raise _Wrong(v, f"is not {', '.join(listed[:-1])} or {listed[-1]}")
+        raise _Wrong(v, f"is not {' or '.join(listed)}" if len(listed) < 3 else
+                     f"is not {', '.join(listed[:-1])} or {listed[-1]}")
     return v
 
 
@@ -530,18 +531,21 @@ def _check_table(k: Key, v: Any, joints: Sequence[str]) -> Dict[str, Any]:
 
 def _check_instant(k: Key, v: Any, joints: Sequence[str]) -> Any:
     """One of the choices, or a time."""
-    if isinstance(v, str):
-        return _check_string(k, v, joints)
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise _Wrong(v, f"is not {' or '.join(shown(c) for c in k.choices)} or a time [s]")
+    if isinstance(v, str) and v in k.choices:
+        return v
+    if isinstance(v, (bool, str)) or not isinstance(v, (int, float)):
+        raise _Wrong(v, f"is not {', '.join(shown(c) for c in k.choices)} or a time [s]")
     return _a_number(k, v)
 
 
 def _check_interval(k: Key, v: Any, joints: Sequence[str]) -> Any:
     """One of the choices, or [t0, t1] with t0 < t1."""
-    if isinstance(v, str) and k.choices:
-        return _check_string(k, v, joints)
-    t0, t1 = _numbers(k, v, 2, "[t0, t1]" + "".join(f" or {shown(c)}" for c in k.choices))
+    what = "[t0, t1]" + "".join(f" or {shown(c)}" for c in k.choices)
+    if isinstance(v, str):
+        if v in k.choices:
+            return v
+        raise _Wrong(v, f"is not {what}")
+    t0, t1 = _numbers(k, v, 2, what)
     if not t0 < t1:
         raise _Wrong(v, "is not [t0, t1] with t0 < t1")
     return t0, t1
