@@ -152,10 +152,10 @@ def _reach(c: CProblem, i: int) -> Tuple[str, str]:
     of reach."""
     s, model = c.settings, c.model
     k = s.cartesian[i]
-    if k.position_axes == 0:
+    if k.position is None or not k.axes:
         return "", ""
-    link = k.link_name
-    chain, S, p0 = _chain(model, link, k.link_point)
+    link = k.link
+    chain, S, p0 = _chain(model, link, k.point)
     lower, upper = (model.lower, model.upper) if s.position_limits else \
         (np.full(model.nq, -np.inf), np.full(model.nq, np.inf))
     pivots, travel = [], 0.0
@@ -171,7 +171,7 @@ def _reach(c: CProblem, i: int) -> Tuple[str, str]:
     points = pivots + [p0]
     L = travel + sum(float(np.linalg.norm(b - a)) for a, b in zip(points, points[1:]))
     base = points[0]
-    axes = [a for a in range(3) if k.position_axes & (1 << a)]
+    axes = ["xyz".index(a) for a in k.axes]
     d = float(np.linalg.norm((k.position - base)[axes]))
     where = f"[[cartesian]] {i + 1} position"
     target = shown([float(x) for x in k.position])
@@ -182,7 +182,7 @@ def _reach(c: CProblem, i: int) -> Tuple[str, str]:
     if d > L * (1 + 1e-9) + 1e-12:
         return "error", (f"{where} = {target} is {_g(d)} m from {anchor}, out of the reach "
                          f"of link '{link}': its point stays within {_g(L)} m of it")
-    reach = _sampled_reach(model, link, k.link_point, base, axes, lower, upper)
+    reach = _sampled_reach(model, link, k.point, base, axes, lower, upper)
     if d > reach:
         return "warning", (f"{where} = {target} is {_g(d)} m from {anchor}, farther than link "
                            f"'{link}' gets in any of {_REACH_SAMPLES} configurations within "
@@ -216,13 +216,20 @@ def violated(c: CProblem, x: Array, duration: float, count: int = 5) -> List[str
 
 def _row_text(c: CProblem, r: Row, T: float) -> str:
     s, model = c.settings, c.model
-    if r.kind in ("position", "rotation"):
+    if r.kind in ("position", "rotation", "tilt"):
         k = s.cartesian[r.entry]
-        unit, what = ("m", f"{'xyz'[r.joint]}") if r.kind == "position" else \
-            ("rad", f"about {'xyz'[r.joint]}")
-        t = T if k.at_end else 0.0
-        return (f"[[cartesian]] {r.entry + 1} {r.kind} {what} at t = {_g(t)} s: "
-                f"{_g(abs(r.value))} {unit} off its target")
+        where = f"[[cartesian]] {r.entry + 1} {r.kind}"
+        if r.kind == "tilt":  # up . R axis >= cos(tilt)
+            angle = math.acos(max(-1.0, min(1.0, r.value)))
+            return (f"{where} at t = {_g(r.s * T)} s: {_g(angle)} rad from up, limit "
+                    f"{_g(k.tilt)} rad")
+        what = f" {'xyz'[r.joint]}" if r.kind == "position" else f" about {'xyz'[r.joint]}"
+        if k.waypoint:
+            off = r.value - r.low if r.kind == "position" else r.value
+            return (f"{where}{what} at t = {_g(r.s * T)} s: {_g(abs(off))} "
+                    f"{'m' if r.kind == 'position' else 'rad'} off its target")
+        return (f"{where}{what} at t = {_g(r.s * T)} s: {_g(r.value)} m, bounds "
+                f"[{_g(r.low)}, {_g(r.high)}] m")
     if r.joint < 0:  # a row of no joint (a closed chain's reach)
         return f"{r.kind} row: {_g(r.value)}, limit [{_g(r.low)}, {_g(r.high)}]"
     t = r.s * T

@@ -46,6 +46,9 @@ NUMBERS = "numbers"        # a list of `size` numbers (size 0: one or more)
 BOUNDS = "bounds"          # [min, max] with min <= max
 ROWS = "rows"              # a list of lists of numbers (control points)
 TABLE = "table"            # a table of strings, numbers and booleans (Ipopt's options)
+INSTANT = "instant"        # one of `choices` ("start", "end") or a time [s] >= 0
+INTERVAL = "interval"      # one of `choices` ("all") or [t0, t1] [s] with 0 <= t0 < t1
+AXIS_BOUNDS = "axis bounds"  # a table of numbers by axis x, y, z, e.g. { z = 0.3 }
 
 
 @dataclass(frozen=True)
@@ -124,6 +127,10 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("cost", "terminal_target", JOINTS),  # default: the goal's q
     Key("cost", "payload", NUMBER, c=True),
     Key("cost", "passive", NUMBER, c=True, low=0),
+    Key("cost", "velocity", JOINTS, c=True, low=0),
+    Key("cost", "acceleration", JOINTS, c=True, low=0),
+    Key("cost", "jerk", JOINTS, c=True, low=0),
+    Key("cost", "duration", NUMBER, c=True, low=0),
     Key("limits", "position", BOOLEAN, c=True),
     # the limits: a given one must be positive; acceleration and jerk have no URDF source
     Key("limits", "velocity", LIMITS, fallback=False, above=0),
@@ -152,7 +159,15 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("cartesian", "rpy", NUMBERS, size=3, form="[roll, pitch, yaw]"),
     Key("cartesian", "axes", STRING, fallback="xyz"),
     Key("cartesian", "rotation_axes", STRING, fallback="xyz"),
-    Key("cartesian", "at", STRING, choices=("start", "end"), fallback="start"),
+    Key("cartesian", "at", INSTANT, choices=("start", "end"), fallback="start", low=0),
+    Key("cartesian", "at_fraction", NUMBER, low=0, high=1),
+    Key("cartesian", "during", INTERVAL, choices=("all",), fallback="all", low=0),
+    Key("cartesian", "during_fraction", INTERVAL, low=0, high=1),
+    Key("cartesian", "lower", AXIS_BOUNDS),
+    Key("cartesian", "upper", AXIS_BOUNDS),
+    Key("cartesian", "tilt", NUMBER, above=0, below=math.pi),
+    Key("cartesian", "axis", NUMBERS, size=3, fallback=(0.0, 0.0, 1.0), form="[x, y, z]"),
+    Key("cartesian", "up", NUMBERS, size=3, fallback=(0.0, 0.0, 1.0), form="[x, y, z]"),
     Key("initial", "control_points", ROWS),
     Key("initial", "primitives", FILE),
     Key("initial", "weights", NUMBERS),
@@ -438,7 +453,8 @@ def _check_string(k: Key, v: Any, joints: Sequence[str]) -> str:
         raise _Wrong(v, "is not a file path" if k.kind == FILE else "is not a string")
     if k.choices and v not in k.choices:
         listed = [shown(c) for c in k.choices]
-        raise _Wrong(v, f"is not {', '.join(listed[:-1])} or {listed[-1]}")
+        raise _Wrong(v, f"is not {' or '.join(listed)}" if len(listed) < 3 else
+                     f"is not {', '.join(listed[:-1])} or {listed[-1]}")
     return v
 
 
@@ -513,11 +529,43 @@ def _check_table(k: Key, v: Any, joints: Sequence[str]) -> Dict[str, Any]:
     return dict(v)
 
 
+def _check_instant(k: Key, v: Any, joints: Sequence[str]) -> Any:
+    """One of the choices, or a time."""
+    if isinstance(v, str) and v in k.choices:
+        return v
+    if isinstance(v, (bool, str)) or not isinstance(v, (int, float)):
+        raise _Wrong(v, f"is not {', '.join(shown(c) for c in k.choices)} or a time [s]")
+    return _a_number(k, v)
+
+
+def _check_interval(k: Key, v: Any, joints: Sequence[str]) -> Any:
+    """One of the choices, or [t0, t1] with t0 < t1."""
+    what = "[t0, t1]" + "".join(f" or {shown(c)}" for c in k.choices)
+    if isinstance(v, str):
+        if v in k.choices:
+            return v
+        raise _Wrong(v, f"is not {what}")
+    t0, t1 = _numbers(k, v, 2, what)
+    if not t0 < t1:
+        raise _Wrong(v, "is not [t0, t1] with t0 < t1")
+    return t0, t1
+
+
+def _check_axis_bounds(k: Key, v: Any, joints: Sequence[str]) -> Dict[str, float]:
+    if not isinstance(v, Mapping) or not v:
+        raise _Wrong(v, "is not a table of bounds by axis, e.g. { z = 0.3 }")
+    for axis in v:
+        if axis not in ("x", "y", "z"):
+            raise _Wrong(_UNSHOWN, "is not an axis x, y or z", axis)
+    return {a: _a_number(k, x, a) for a, x in v.items()}
+
+
 _CHECKERS: Dict[str, Callable[[Key, Any, Sequence[str]], Any]] = {
     NUMBER: lambda k, v, joints: _a_number(k, v), INTEGER: _check_integer,
     BOOLEAN: _check_boolean, STRING: _check_string, FILE: _check_string, JOINTS: _check_joints,
-    LIMITS: _check_limits, NAMES: _check_names, NUMBERS: _check_numbers, BOUNDS: _check_bounds, ROWS: _check_rows,
-    TABLE: _check_table}
+    LIMITS: _check_limits, NAMES: _check_names, NUMBERS: _check_numbers, BOUNDS: _check_bounds,
+    ROWS: _check_rows, TABLE: _check_table, INSTANT: _check_instant, INTERVAL: _check_interval,
+    AXIS_BOUNDS: _check_axis_bounds}
 
 
 def check(k: Key, v: Any, where: str, joints: Sequence[str] = ()) -> Any:
@@ -585,7 +633,7 @@ def type_error(path: str, value: Any, joints: Sequence[str], scalar: bool) -> Op
     k = key(table, name)
     if table in ARRAY_TABLES:
         rest = rest[1:]
-    lists = (JOINTS, LIMITS, NAMES, NUMBERS, BOUNDS, ROWS, TABLE)
+    lists = (JOINTS, LIMITS, NAMES, NUMBERS, BOUNDS, ROWS, TABLE, INTERVAL, AXIS_BOUNDS)
     if rest and k.kind == TABLE:
         return None  # an option of [solver] ipopt: any value Ipopt takes
     if rest and k.kind in lists:  # an element: a number (a row of control points: numbers)

@@ -16,7 +16,7 @@ from ._geometry import rpy_matrix, transform_matrix
 from ._model import Model
 from ._schema import TABLES, Values, default, shown
 
-__all__ = ["Settings", "read"]
+__all__ = ["Cartesian", "Settings", "read"]
 
 Array = NDArray[np.float64]
 
@@ -44,21 +44,45 @@ class Drives:
     coulomb_speed: float
 
 
+AXES = "xyz"
+
+
 @dataclass
 class Cartesian:
-    """One [[cartesian]]: a point on a joint's link (in the link's frame) at
-    `position` (base frame) with the link's axes at `rotation`, the
-    constrained axes as bit masks, at the end or the start; the URDF link
-    and the point in its frame, as the file gives them."""
-    link: int
+    """One [[cartesian]] entry (docs/problems.md), as its file gives it:
+    `number` its place there (from 1), the URDF `link` and the `point` in
+    that link's frame [m]. A waypoint has `at`, its instant as a fraction
+    of T (start 0, end 1), with `position` (base frame [m]; its
+    components `axes`, e.g. "xz") and/or `rotation`, the link frame's axes
+    there (3x3; its components `rotation_axes`). A path constraint has
+    `during`, its interval as fractions of T, with `lower` and `upper`, the
+    bounds by axis ("x", "y", "z": [m], base frame), and `tilt` [rad], the
+    largest angle between the link's `axis` (in its frame) and `up` (base
+    frame), or None. `times(T)` gives either in seconds."""
+    number: int
+    link: str
     point: Array
-    position: Array
-    rotation: Array
-    position_axes: int
-    rotation_axes: int
-    at_end: bool
-    link_name: str
-    link_point: Array
+    at: Optional[float] = None
+    position: Optional[Array] = None
+    axes: str = ""
+    rotation: Optional[Array] = None
+    rotation_axes: str = ""
+    during: Optional[Tuple[float, float]] = None
+    lower: Dict[str, float] = field(default_factory=dict)
+    upper: Dict[str, float] = field(default_factory=dict)
+    tilt: Optional[float] = None
+    axis: Array = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    up: Array = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+
+    @property
+    def waypoint(self) -> bool:
+        """True for a waypoint, False for a path constraint."""
+        return self.at is not None
+
+    def times(self, duration: float) -> Tuple[float, float]:
+        """The instant (twice) or the interval [s] of a motion of `duration` [s]."""
+        s0, s1 = (self.at, self.at) if self.at is not None else self.during  # type: ignore
+        return s0 * duration, s1 * duration
 
 
 @dataclass
@@ -141,6 +165,10 @@ class Settings:
     options: Options
     payload: Optional[Payload] = None
     payload_weight: float = 0.0
+    velocity_weight: Array = field(default_factory=lambda: np.zeros(0))
+    acceleration_weight: Array = field(default_factory=lambda: np.zeros(0))
+    jerk_weight: Array = field(default_factory=lambda: np.zeros(0))
+    duration_weight: float = 0.0
     drives: Optional[Drives] = None
     cartesian: List[Cartesian] = field(default_factory=list)
     closed: Optional[ClosedChain] = None
@@ -200,11 +228,11 @@ class _Reader:
             raise ProblemError(f"{where}: {e.args[0]}") from None
 
     @staticmethod
-    def axes(text: str, where: str) -> int:
-        """'xz' -> the bit mask 0b101."""
-        if any(c not in "xyz" for c in text):
+    def axes(text: str, where: str) -> str:
+        """'zx' -> 'xz', the axes named, checked."""
+        if any(c not in AXES for c in text):
             raise ProblemError(f"{where} = {shown(text)} is not letters of 'xyz'")
-        return sum(1 << "xyz".index(c) for c in set(text))
+        return "".join(a for a in AXES if a in text)
 
 
 def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
@@ -263,11 +291,14 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
     if r.has("payload"):
         s.payload = _payload(r)
     s.payload_weight = r.get("cost", "payload")
+    s.velocity_weight, s.acceleration_weight, s.jerk_weight = (
+        r.per_joint("cost", name) for name in ("velocity", "acceleration", "jerk"))
+    s.duration_weight = r.get("cost", "duration")
     if r.has("drives"):
         s.drives = Drives(**{k: r.per_joint("drives", k) for k in ("armature", "viscous",
                                                                      "coulomb")},
                           coulomb_speed=r.get("drives", "coulomb_speed"))
-    s.cartesian = _cartesians(r)
+    s.cartesian = _cartesians(r, (duration, duration_min, duration_max))
     if closed:
         s.closed = _closed(r)
     if r.has("initial"):
@@ -335,42 +366,101 @@ def _payload(r: _Reader) -> Payload:
     return Payload(link=link, com=com, inertia=Ic, mass=mass, low=lo, high=hi)
 
 
-def _cartesians(r: _Reader) -> List[Cartesian]:
-    items = r.values.items("cartesian")
-    if len(items) > _cproblem.MAX_CARTESIAN:
-        raise ProblemError(f"{r.source}: {len(items)} [[cartesian]], at most "
-                           f"{_cproblem.MAX_CARTESIAN}")
+_WAYPOINT_KEYS = ("position", "rpy", "axes", "rotation_axes", "at", "at_fraction")
+_PATH_KEYS = ("during", "during_fraction", "lower", "upper", "tilt", "axis", "up")
+
+
+def _cartesians(r: _Reader, duration: Tuple[float, float, float]) -> List[Cartesian]:
+    """The [[cartesian]] entries (their values checked by kind);
+    `duration` (T, min, max) of the problem."""
     out = []
-    for c, item in enumerate(items):
-        get = lambda name: item.get(name, default("cartesian", name))  # noqa: E731
+    for c, item in enumerate(r.values.items("cartesian")):
         where = lambda name: r.where("cartesian", name, c)  # noqa: E731
-        for name in ("link", "position"):
-            if name not in item:
-                raise ProblemError(f"{where(name)} is required")
-        link, offset = r.link(where("link"), item["link"])
+        if "link" not in item:
+            raise ProblemError(f"{where('link')} is required")
+        link, _ = r.link(where("link"), item["link"])
         if link < 0:
             raise ProblemError(f"{where('link')} = {shown(item['link'])} is fixed to the base")
-        F = transform_matrix(offset)
-        point = np.array(get("point"), dtype=float)
-        R_t = np.eye(3)
-        position_axes, rotation_axes = r.axes(get("axes"), where("axes")), 0
-        if "rpy" in item:  # the URDF frame's axes: the link's are R_t R_off^T
-            rotation_axes = r.axes(get("rotation_axes"), where("rotation_axes"))
-            R_t = rpy_matrix(item["rpy"]) @ F[:3, :3].T
-        elif "rotation_axes" in item:
-            raise ProblemError(f"{where('rotation_axes')} needs rpy")
-        at_end = get("at") == "end"
-        if not (r.get("trajectory", "free_end") if at_end else r.get("trajectory",
-                                                                       "free_start")):
-            end = "free_end" if at_end else "free_start"
-            raise ProblemError(f"{where('at')} = {shown(get('at'))}: a Cartesian constraint "
-                               f"at the {get('at')} needs that end to be free ([trajectory] "
-                               f"{end} = true)")
-        out.append(Cartesian(link=link, point=F[:3, :3] @ point + F[:3, 3],
-                             position=np.array(item["position"], dtype=float), rotation=R_t,
-                             position_axes=position_axes, rotation_axes=rotation_axes,
-                             at_end=at_end, link_name=item["link"], link_point=point))
+        waypoint = [k for k in _WAYPOINT_KEYS if k in item]
+        path = [k for k in _PATH_KEYS if k in item]
+        if waypoint and path:
+            raise ProblemError(f"{r.source}: [[cartesian]] {c + 1}: {', '.join(waypoint)} "
+                               f"make a waypoint and {', '.join(path)} a path constraint: one "
+                               "entry is one of them")
+        e = Cartesian(number=c + 1, link=item["link"],
+                      point=np.array(item.get("point", default("cartesian", "point")), float))
+        (_path if path else _waypoint)(r, item, e, where, duration)
+        out.append(e)
     return out
+
+
+def _fraction(where: str, t: float, duration: Tuple[float, float, float], name: str) -> float:
+    """Time t [s] as a fraction of the (fixed) duration."""
+    T, lo, hi = duration
+    if lo < hi:
+        raise ProblemError(f"{where} = {shown(t)}: a time in seconds needs a fixed duration; "
+                           f"with duration_bounds give {name}_fraction")
+    if not t <= T:
+        raise ProblemError(f"{where} = {shown(t)} is after the motion's end, {shown(T)} s")
+    return t / T
+
+
+def _waypoint(r: _Reader, item: Mapping[str, Any], e: Cartesian, where: Any,
+              duration: Tuple[float, float, float]) -> None:
+    get = lambda name: item.get(name, default("cartesian", name))  # noqa: E731
+    if "position" not in item and "rpy" not in item:
+        raise ProblemError(f"{where('position')} is required (or rpy): a waypoint needs one")
+    if "position" in item:
+        e.position = np.array(item["position"], dtype=float)
+        e.axes = r.axes(get("axes"), where("axes"))
+    elif "axes" in item:
+        raise ProblemError(f"{where('axes')} needs position")
+    if "rpy" in item:
+        e.rotation = rpy_matrix(item["rpy"])
+        e.rotation_axes = r.axes(get("rotation_axes"), where("rotation_axes"))
+    elif "rotation_axes" in item:
+        raise ProblemError(f"{where('rotation_axes')} needs rpy")
+    if "at" in item and "at_fraction" in item:
+        raise ProblemError(f"{where('at_fraction')}: give at or at_fraction, not both")
+    if "at_fraction" in item:
+        e.at = item["at_fraction"]
+    elif isinstance(get("at"), str):
+        e.at = 0.0 if get("at") == "start" else 1.0
+    else:
+        e.at = _fraction(where("at"), get("at"), duration, "at")
+
+
+def _path(r: _Reader, item: Mapping[str, Any], e: Cartesian, where: Any,
+          duration: Tuple[float, float, float]) -> None:
+    if "during" in item and "during_fraction" in item:
+        raise ProblemError(f"{where('during_fraction')}: give during or during_fraction, not "
+                           "both")
+    span = item.get("during_fraction", item.get("during", default("cartesian", "during")))
+    if span == "all":
+        e.during = (0.0, 1.0)
+    elif "during_fraction" in item:
+        e.during = span
+    else:
+        e.during = (_fraction(where("during"), span[0], duration, "during"),
+                    _fraction(where("during"), span[1], duration, "during"))
+    e.lower, e.upper = dict(item.get("lower", {})), dict(item.get("upper", {}))
+    for a in AXES:
+        if a in e.lower and a in e.upper and e.lower[a] > e.upper[a]:
+            raise ProblemError(f"{where('lower')}.{a} = {shown(e.lower[a])} is above "
+                               f"upper.{a} = {shown(e.upper[a])}")
+    if "tilt" in item:
+        e.tilt = item["tilt"]
+        for name in ("axis", "up"):
+            v = np.array(item.get(name, default("cartesian", name)), dtype=float)
+            if not np.any(v):
+                raise ProblemError(f"{where(name)} = {shown(list(v))} is not a direction")
+            setattr(e, name, v / np.linalg.norm(v))
+    elif "axis" in item or "up" in item:
+        raise ProblemError(f"{where('axis' if 'axis' in item else 'up')} belongs to a tilt: "
+                           "needs tilt")
+    if not e.lower and not e.upper and e.tilt is None:
+        raise ProblemError(f"{r.source}: [[cartesian]] {e.number}: a path constraint needs "
+                           "lower, upper or tilt")
 
 
 def _closed(r: _Reader) -> ClosedChain:
