@@ -229,3 +229,42 @@ def test_panda_cup_holds_by_pinocchio() -> None:
     assert (np.abs(qdd[:, arm]) / acceleration).max() <= 1 + 1e-6
     tau = mgm.pinocchio_torque(model, spec, names, q, qd, qdd)
     assert (np.abs(tau[:, arm]) / problem.model.effort_limit[arm]).max() <= 1 + 1e-4
+
+
+def test_a_free_end_at_a_pose_is_seeded_by_inverse_kinematics() -> None:
+    """The Panda cup with its goal given as the tool point's pose at the
+    end (free end, no [goal] q): the guess ends where inverse kinematics
+    puts the tool point at that pose, by Pinocchio's forward kinematics to
+    1e-8, the fingers still at their start; the solve ends at the pose."""
+    pin = import_pinocchio()
+    path = ROOT / "data" / "problems" / "panda_cup.toml"
+    spec = tomllib.loads(path.read_text())
+    model = pin.buildModelFromUrdf(str(path.parent / spec["model"]["urdf"]))
+    data = model.createData()
+    frame = model.getFrameId("panda_hand_tcp")
+    problem = poe.Problem.from_toml(path)
+    names = problem.model.joint_names
+    idx = [model.getJointId(n) - 1 for n in names]
+
+    def tcp(q: np.ndarray) -> Any:
+        qp = np.zeros(model.nq)
+        qp[idx] = q
+        pin.framesForwardKinematics(model, data, qp)
+        return data.oMf[frame]
+
+    goal = tcp(problem.q_end)
+    del spec["goal"]
+    spec["trajectory"]["free_end"] = True
+    spec["cartesian"] = [{"link": "panda_hand_tcp", "at": "end",
+                          "position": goal.translation.tolist(),
+                          "rpy": pin.rpy.matrixToRpy(goal.rotation).tolist()}]
+    seeded = poe.Problem.from_dict(spec, path.parent, "cup_pose.toml")
+    M = tcp(seeded.q_end)
+    assert np.abs(M.translation - goal.translation).max() < 1e-8
+    assert np.abs(M.rotation - goal.rotation).max() < 1e-8
+    np.testing.assert_array_equal(seeded.q_end[7:], problem.q_start[7:])
+    r = seeded.solve()
+    assert r.success, r.status
+    M = tcp(r.q[-1])
+    assert np.abs(M.translation - goal.translation).max() < 1e-6
+    assert np.abs(M.rotation - goal.rotation).max() < 1e-6

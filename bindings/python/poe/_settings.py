@@ -248,6 +248,9 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
         raise ProblemError(f"{r.where('goal', 'q')} is required (where the motion ends), "
                            "unless [trajectory] free_end = true")
     q_start, q_end = r.per_joint("start", "q"), r.per_joint("goal", "q")
+    goal = q_end.copy()
+    if free_end and not r.has("goal", "q"):  # the guess: stay (or _seed_end)
+        q_end = q_start.copy()
     degree, control_points = r.get("trajectory", "degree"), r.get("trajectory", "control_points")
     least = degree + 1 + (degree == 5)
     if control_points < least:
@@ -278,7 +281,7 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
         effort_weight=r.get("cost", "effort"), passive_weight=r.get("cost", "passive"),
         weight=r.per_joint("cost", "weights"),
         terminal_weight=r.per_joint("cost", "terminal_weight"),
-        terminal_target=q_end.copy() if target is None else r.joints(target, 0.0),
+        terminal_target=goal if target is None else r.joints(target, 0.0),
         quadrature_points=r.get("solver", "quadrature_points"),
         position_limits=r.get("limits", "position"),
         velocity_limit=r.limit("velocity", model.velocity_limit),
@@ -299,11 +302,40 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
                                                                      "coulomb")},
                           coulomb_speed=r.get("drives", "coulomb_speed"))
     s.cartesian = _cartesians(r, (duration, duration_min, duration_max))
+    if free_end and not r.has("goal", "q") and not r.has("initial"):
+        _seed_end(r, s)
     if closed:
         s.closed = _closed(r)
     if r.has("initial"):
         s.initial = _initial(r, s, spec["initial"])
     return s
+
+
+def _seed_end(r: _Reader, s: Settings) -> None:
+    """A free end without [goal] q starts its guess where inverse
+    kinematics from [start] q puts a waypoint at the end that fixes the
+    whole position (and the whole orientation, if it gives one), rather
+    than at [start] q. Locked joints keep their start; the seed is kept
+    only if it still reaches the target then."""
+    full = 0b111
+    for c in s.cartesian:
+        if c.at != 1.0 or c.position is None or c.axes != full:
+            continue
+        pose = c.rotation is not None and c.rotation_axes == full
+        target: Array = c.position
+        if pose:
+            target = np.eye(4)
+            target[:3, :3], target[:3, 3] = c.rotation, c.position - c.rotation @ c.point
+        ik = r.model.inverse_kinematics(c.link, target, s.q_start, point=None if pose else c.point)
+        q = ik.q.copy()
+        q[s.locked] = s.q_start[s.locked]
+        T = r.model.frame_pose(q, c.link)
+        error = np.linalg.norm(T[:3, :3] @ c.point + T[:3, 3] - c.position)
+        if pose:
+            error += np.linalg.norm(T[:3, :3] - c.rotation)
+        if ik.success and error < 1e-8:
+            s.q_end = q
+        return
 
 
 def _within_limits(r: _Reader, s: Settings) -> None:
