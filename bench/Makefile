@@ -11,6 +11,8 @@
 #   make -C bench sweep    poe sweep: cases/s with 1 and 2 workers, warm starts, primitives
 #   make -C bench overhead
 #                          the Python front end: inverse_dynamics vs pin.rnea, batch vs loop
+#   make -C bench anchors  reference optima of minimum-effort problems without poe
+#                          (collocation multi-start, Crocoddyl), data/anchors.json
 #   make -C bench POE_OPT=-O3
 #                          poe built with OPT=-O3 instead of the top-level default (its own
 #                          build directories; prints the table, leaves RESULTS.md alone)
@@ -70,7 +72,8 @@ endif
 MISSING += $(if $(shell command -v cmake 2>/dev/null),,cmake)
 MISSING := $(strip $(MISSING))
 
-.PHONY: all harness check time count results profile poe effort python solve examples sweep overhead clean
+.PHONY: all harness check time count results profile poe effort python solve examples sweep overhead \
+        anchors clean
 .DEFAULT_GOAL := all
 
 # Always delegated: the top-level Makefile knows when libpoe is out of date.
@@ -136,14 +139,36 @@ overhead: python
 	        $(if $(POE_OPT),,--results RESULTS.md); \
 	else echo "bench: overhead skipped, missing: the PyPI package pin"; fi
 
+# Reference optima (issue 3/6): bench/anchors/run.py solves the minimum-effort
+# problems of its PLANS without poe (CasADi collocation multi-start; Crocoddyl
+# on the Panda, in a venv of its own: Crocoddyl's wheel needs the Pinocchio it
+# was built with, which is not the pin of tools/setup.sh), checks every motion
+# with Pinocchio, runs poe beside them, and writes data/anchors.json. Not
+# pinned: the multi-start uses two workers. About 10 minutes on 2 cores.
+CROC_VENV ?= $(ROOT)/build/venv-croc
+CROC_PY   := $(CROC_VENV)/bin/python
+$(CROC_PY):
+	@echo "bench: building Crocoddyl's venv in $(CROC_VENV) (PyPI)"
+	@$(PYTHON) -m venv $(CROC_VENV)
+	@$(CROC_PY) -m pip install --quiet --disable-pip-version-check "crocoddyl==3.2.0" \
+	    "pin==3.9.0" "libpinocchio==3.9.0" "cmeel-urdfdom<5" "cmeel-tinyxml2<11" \
+	  || { rm -rf $(CROC_VENV); exit 1; }
+anchors: python $(CROC_PY)
+	@rm -f $(DIR)/anchors.md
+	@echo "bench: anchors (collocation multi-start, Crocoddyl, poe; $$(nproc) cores, not pinned)"
+	@PYTHONPATH=$(abspath $(SOLVE_PY)) nice $(PYTHON) anchors/run.py --croc-python $(CROC_PY) \
+	    $(if $(POE_OPT),,--json $(ROOT)/data/anchors.json) --out $(DIR)/anchors.md
+	@if [ -s $(DIR)/anchors.md ] && [ -z "$(POE_OPT)" ]; then \
+	    $(PYTHON) results.py RESULTS.md "Anchors: reference optima (issue 3/6)" $(DIR)/anchors.md; fi
+
 ifneq ($(MISSING),)
-all: effort solve examples sweep overhead
+all: effort solve examples sweep overhead anchors
 harness check time count results profile:
 	@echo "bench: skipped, missing: $(MISSING)."
 	@echo "bench: install with: pip install pin cmeel-eigen cmeel-urdfdom-headers (and apt-get install cmake valgrind)"
 else
 
-all: results effort solve examples sweep overhead
+all: results effort solve examples sweep overhead anchors
 
 
 $(HARNESS_DIR)/CMakeCache.txt: CMakeLists.txt | poe
