@@ -25,7 +25,7 @@ against 5e6 for the motion).
 
 Limits: the joint and velocity limits are bounds at the points and rows
 on the motion at the fractions `between` of each interval; the torque
-limits are rows at the Gauss points. The ends: q0 and q1 at rest (and
+limits are rows at the Gauss points and the nodes. The ends: q0 and q1 at rest (and
 a = 0 there for quintic problems). Ipopt with CasADi's exact Hessian.
 
 These paths are piecewise polynomials with breakpoints every h / 2, not
@@ -143,6 +143,10 @@ class Collocation:
             if trq:
                 rows.add(ca.vec(tauf[trq, :]), -np.tile(task.tmax[trq], N),
                          np.tile(task.tmax[trq], N), "torque", np.tile(trq, N))
+        if trq:  # and at the nodes, which no Gauss point is near enough (the ends' jumps)
+            rows.add(ca.vec(tau.map(N + 1)(Q[:, ::2], V[:, ::2], A[:, ::2])[trq, :]),
+                     -np.tile(task.tmax[trq], N + 1), np.tile(task.tmax[trq], N + 1),
+                     "torque", np.tile(trq, N + 1))
         pos = [j for j in task.free if np.isfinite(task.lower[j]) or np.isfinite(task.upper[j])]
         vel = [j for j in task.free if np.isfinite(task.vmax[j])]
         for f in between:

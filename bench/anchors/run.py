@@ -78,7 +78,7 @@ PLANS = {
     "planar3r_swing": Plan(30, 100, 64, 3),
     "planar5r_swing": Plan(30, 80, 32, 3),
     "weightlifter": Plan(30, 100, 16, 2),
-    "panda_move": Plan(24, 48, 8, 2, croc=True),
+    "panda_move": Plan(24, 64, 8, 1, croc=True),
 }
 QUICK = {"planar2r_swing": Plan(20, 40, 4, 1), "panda_move": Plan(10, 20, 2, 1, croc=True)}
 
