@@ -144,7 +144,7 @@ overhead: python
 # on the Panda, in a venv of its own: Crocoddyl's wheel needs the Pinocchio it
 # was built with, which is not the pin of tools/setup.sh), checks every motion
 # with Pinocchio, runs poe beside them, and writes data/anchors.json. Not
-# pinned: the multi-start uses two workers. About 10 minutes on 2 cores.
+# pinned: the multi-start uses two workers. About 30 minutes on 2 cores.
 CROC_VENV ?= $(ROOT)/build/venv-croc
 CROC_PY   := $(CROC_VENV)/bin/python
 $(CROC_PY):

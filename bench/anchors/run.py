@@ -271,7 +271,7 @@ def table(problems: List[Dict[str, Any]]) -> str:
         "",
         "| problem | anchor J | method | its wall [s] | collocation: coarse starts "
         "(line / best / distinct optima) | Crocoddyl J | poe J: file's m | m = 10 | 20 | 30 | "
-        "poe (file's m) / anchor |",
+        "gap: poe (file's m) above anchor |",
         "|---|---:|---|---:|---|---:|---:|---:|---:|---:|---:|"]
     for p in problems:
         e = p["entries"]
@@ -297,7 +297,7 @@ def table(problems: List[Dict[str, Any]]) -> str:
             how = best["method"] + (f", N = {best['settings']['fine_intervals']}"
                                     if best["method"] == "collocation" else "")
             head = f"| {best['effort']:.4g} | {how} | {best['wall']:.3g} |"
-            ratio = f"{file_poe['effort'] / best['effort']:.2f}"
+            ratio = f"{100 * (file_poe['effort'] / best['effort'] - 1):.0f} %"
         lines.append(
             f"| {p['problem']} {head} {st['converged']}/{col['settings']['starts']} converged: "
             f"{fmt(st['line'])} / {fmt(st['best'])} / {st['distinct']} | "
@@ -318,7 +318,7 @@ def table(problems: List[Dict[str, Any]]) -> str:
                          f"{x['effort']:.6g} | {v['position']:.1e} | {v['velocity']:.1e} | "
                          f"{v['torque']:.1e} | {max(v['ends'], v['end_speed']):.1e} | "
                          f"{x['wall']:.3g} |")
-    lines += ["", f"Regenerate: `{COMMAND}` (about 10 minutes on 2 cores; "
+    lines += ["", f"Regenerate: `{COMMAND}` (about 30 minutes on 2 cores; "
               "Crocoddyl's venv is built under build/venv-croc when missing)."]
     return "\n".join(lines)
 
@@ -336,15 +336,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--out", type=Path, help="write the RESULTS.md section body here")
     ap.add_argument("--croc-python", help="the Python of Crocoddyl's venv (none: no Crocoddyl)")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--only", nargs="*", help="these problems only")
+    ap.add_argument("--only", nargs="*", help="these problems only (the others' entries of "
+                    "--json are kept)")
     ap.add_argument("--quick", action="store_true", help="a few seconds: a smoke run")
     args = ap.parse_args(argv)
     plans = QUICK if args.quick else PLANS
     names = [n for n in plans if not args.only or n in args.only]
-    t0 = time.perf_counter()
     problems = []
     for name in names:
         plan = plans[name]
+        started = time.perf_counter()
         task = Task.from_toml(problem_path(name))
         checker = verify.Checker(task)
         print(f"anchors: {name} ...", file=sys.stderr, flush=True)
@@ -354,6 +355,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         entries += poe_runs(task, checker)
         best = best_anchor(entries)
         problems.append({"problem": name, "file": f"data/problems/{name}.toml",
+                         "wall": time.perf_counter() - started,
                          "best": None if best is None else
                          {"effort": best["effort"], "method": best["method"]},
                          "entries": entries})
@@ -361,6 +363,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(f"  {e['method']:12s} {e['effort']:12.6g} {e['wall']:8.2f} s "
                   f"{'' if e['within_limits'] else 'outside its limits'}",
                   file=sys.stderr, flush=True)
+    if args.only and args.json and args.json.exists():  # the other problems as they were
+        old = {p["problem"]: p for p in json.loads(args.json.read_text())["problems"]}
+        old.update({p["problem"]: p for p in problems})
+        problems = [old[n] for n in PLANS if n in old]
     body = table(problems)
     print(body)
     doc = {"description": "Reference optima (anchors) of minimum-effort problems, found "
@@ -368,8 +374,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                           "(bench/anchors/run.py). effort: J recomputed by Pinocchio on a "
                           "2 kHz grid; effort_method: the method's own value.",
            "command": COMMAND, "generated": datetime.date.today().isoformat(),
-           "machine": cpu_name(), "versions": versions(),
-           "wall": time.perf_counter() - t0, "problems": problems}
+           "machine": cpu_name(), "versions": versions(), "problems": problems}
     if args.json:
         args.json.write_text(json.dumps(doc, indent=1) + "\n")
     if args.out:

@@ -36,7 +36,7 @@ import collocation as co  # noqa: E402
 PROBLEMS = ROOT / "data" / "problems"
 NEW = ["planar2r_swing", "planar3r_swing", "planar5r_swing", "panda_move"]
 
-pytestmark = pytest.mark.skipif(not poe._problem.HAVE_OPTIMIZER,
+pytestmark = pytest.mark.skipif(not hasattr(poe._poe_cffi.lib, "poe_opt_solve"),
                                 reason="poe was built without Ipopt (no poe.Problem.solve)")
 
 
