@@ -51,7 +51,7 @@ IPOPT_CFLAGS := $(if $(HAVE_IPOPT),$(shell pkg-config --cflags ipopt))
 IPOPT_LIBS   := $(if $(HAVE_IPOPT),$(shell pkg-config --libs ipopt))
 
 SRC   := $(wildcard libpoe/*.c)
-HDR   := $(wildcard include/poe/*.h) libpoe/lie.h
+HDR   := $(wildcard include/poe/*.h) libpoe/lie.h libpoe/internal.h
 OBJ   := $(SRC:libpoe/%.c=$(BUILD)/obj/%.o)
 PIC   := $(SRC:libpoe/%.c=$(BUILD)/pic/%.o)
 CTESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(wildcard tests/test_*.c))
@@ -77,10 +77,10 @@ $(BUILD)/libpoe.a: $(OBJ)
 	rm -f $@ && ar rcs $@ $^
 $(BUILD)/libpoe.so: $(PIC)
 	$(CC) -shared -o $@ $^ -lm
-$(BUILD)/obj $(BUILD)/pic $(BUILD)/tests $(BUILD)/opt:
+$(BUILD)/obj $(BUILD)/pic $(BUILD)/tests $(BUILD)/opt $(BUILD)/glue:
 	mkdir -p $@
 
-$(BUILD)/opt/%.o: libpoe/opt/%.c $(HDR) include/poe/opt.h | $(BUILD)/opt
+$(BUILD)/opt/%.o: libpoe/opt/%.c $(HDR) include/poe/opt.h $(wildcard libpoe/opt/*.h) | $(BUILD)/opt
 	$(CC) $(CPPFLAGS_POE) $(IPOPT_CFLAGS) $(CFLAGS_POE) -fPIC -c $< -o $@
 $(BUILD)/libpoe_opt.a: $(OPT_OBJ)
 	rm -f $@ && ar rcs $@ $^
@@ -98,6 +98,19 @@ $(BUILD)/tests/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a |
 	  -DFUZZ_NAME='"fuzz_$*"' -DFUZZ_DIRS='"tests/fuzz/corpus/$* tests/fuzz/regressions/$*"' \
 	  $< $(BUILD)/libpoe.a -lm -o $@
 
+# The glue of the Python package (bindings/python/glue) as C: compiled with
+# the core's flags (and POE_LANES) and linked with it into the test program
+# tests/python/test_glue.c; double only, as the package is.
+GLUE_OBJ := $(patsubst bindings/python/glue/%.c,$(BUILD)/glue/%.o,$(wildcard bindings/python/glue/*.c))
+GLUE_TEST := $(if $(filter 1,$(FLOAT)),,$(BUILD)/tests/python_glue)
+$(BUILD)/glue/%.o: bindings/python/glue/%.c $(wildcard bindings/python/glue/*.h) $(HDR) \
+                   libpoe/rnea_lanes.c | $(BUILD)/glue
+	$(CC) $(CPPFLAGS_POE) -Ilibpoe $(CFLAGS_POE) -pthread -c $< -o $@
+$(BUILD)/tests/python_glue: tests/python/test_glue.c tests/check.h tests/models.h $(GLUE_OBJ) \
+                            $(BUILD)/libpoe.a | $(BUILD)/tests
+	$(CC) $(CPPFLAGS_POE) -Itests -Ibindings/python/glue $(CFLAGS_POE) $< $(GLUE_OBJ) \
+	  $(BUILD)/libpoe.a -pthread -lm -o $@
+
 # The servo loop example closes the loop around a simulated arm and checks
 # that it tracks (examples/servo_loop.c).
 SERVO_HDR := examples/servo/puma762.h examples/servo/io.h examples/servo/plant.h \
@@ -105,15 +118,17 @@ SERVO_HDR := examples/servo/puma762.h examples/servo/io.h examples/servo/plant.h
 SERVO := $(BUILD)/examples/servo_loop
 $(SERVO): $(SERVO_HDR)
 
-# The C suite: the test programs, the fuzz replays, the servo loop, and the
-# checks of the cross, firmware and install builds.
-C_PROGRAMS = $(CTESTS) $(OPT_TESTS) $(FUZZ_REPLAY) $(SERVO)
-C_SUITE = $(C_PROGRAMS) tests/check_cross.sh tests/check_servo_firmware.sh tests/check_install.sh
-test-c: $(C_PROGRAMS)
-	@sh tests/run_tests.sh $(C_SUITE)
+# The C suite: the test programs, the Python glue's, the fuzz replays, the
+# servo loop, the symbols the libraries export, and the checks of the cross,
+# firmware and install builds.
+C_PROGRAMS = $(CTESTS) $(OPT_TESTS) $(GLUE_TEST) $(FUZZ_REPLAY) $(SERVO)
+C_SUITE = $(C_PROGRAMS) tests/check_exports.sh tests/check_cross.sh tests/check_servo_firmware.sh \
+          tests/check_install.sh
+test-c: $(C_PROGRAMS) $(BUILD)/libpoe.a $(BUILD)/libpoe.so
+	@BUILD=$(BUILD) sh tests/run_tests.sh $(C_SUITE)
 
 # make test: the C suite, then the Python tests, in one sum.
-test: $(C_PROGRAMS) $(BUILD)/libpoe.a
+test: $(C_PROGRAMS) $(BUILD)/libpoe.a $(BUILD)/libpoe.so
 	@$(PYTEST_ENV) sh tests/run_tests.sh $(C_SUITE) tests/python/run.sh
 
 # The Python front end (bindings/python) built into $(BUILD)/python and tested
@@ -189,8 +204,11 @@ $(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(BUILD)/libpoe.a
 fuzz-merge: fuzz-build
 	@sh tests/fuzz/run.sh --merge $(FUZZ_BUILD) build/cc-double/python 0 $(FUZZ_TARGETS) urdf
 
-# Cross builds for Cortex-M: float on an M4F, double on an M7.
-# tests/check_cross.sh checks what the objects reference.
+# Cross builds for Cortex-M (Debian's gcc-arm-none-eabi and
+# libnewlib-arm-none-eabi): float on an M4F, double on an M7, where doubles
+# are in hardware (on the M4 they are software, __aeabi_d*).
+# -fno-math-errno lets sqrtf be the vsqrt instruction (-ffreestanding would
+# make it a call). tests/check_cross.sh checks what the objects reference.
 CROSS_CC ?= arm-none-eabi-gcc
 CROSS_M4F := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 CROSS_M7  := -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16
@@ -256,8 +274,8 @@ FA_BUILD := build/float-accuracy
 float-accuracy:
 	@$(MAKE) -s --no-print-directory BUILD=$(FA_BUILD)/double FLOAT=0 $(FA_BUILD)/double/float_accuracy
 	@$(MAKE) -s --no-print-directory BUILD=$(FA_BUILD)/float FLOAT=1 $(FA_BUILD)/float/float_accuracy
-	python3 bench/float_accuracy.py $(FA_BUILD)/double/float_accuracy $(FA_BUILD)/float/float_accuracy \
-	  $(FA_BUILD)
+	python3 -m bench.float_accuracy $(FA_BUILD)/double/float_accuracy \
+	  $(FA_BUILD)/float/float_accuracy $(FA_BUILD)
 $(BUILD)/float_accuracy: bench/float_accuracy.c tests/golden.h examples/servo/path.h $(BUILD)/libpoe.a
 	$(CC) $(CPPFLAGS_POE) -Itests -Iexamples $(CFLAGS_POE) $< $(BUILD)/libpoe.a -lm -o $@
 

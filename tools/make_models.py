@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """Write the URDF models of the paper's robots into data/models/.
 
-Every number comes from ../shared/MODEL-DATA.md, which names its sources;
+Every number comes from docs/model_data.md, which names its sources;
 [P] published, [D] arithmetic on published values, [E] estimate.
 
 weightlifter.urdf
     A planar 5R lifter (ankle, knee, hip, shoulder, elbow; all about the
     medio-lateral y axis, motion in the x-z plane), foot fixed to the
     ground. Segment lengths, masses, centres of mass and inertias: the
-    worked case of MODEL-DATA.md section 2 — de Leva (1996), J Biomech
+    worked case of docs/model_data.md section 2 — de Leva (1996), J Biomech
     29:1223, Table 4 (males) [P], scaled to 80 kg, 1.78 m with left and
     right summed [D]. The inertia about the two axes the table does not give
     is taken equal to the transverse one, the longitudinal one a fifth of it
@@ -34,7 +34,7 @@ puma762.urdf
 diver.urdf
     A planar diver (Bobrow et al. 2001, section 3.4) joined to the world by
     three passive joints: x and z translations and the pitch rotation of the
-    trunk. Four segments of MODEL-DATA.md section 3 [D], with the 80 kg,
+    trunk. Four segments of docs/model_data.md section 3 [D], with the 80 kg,
     1.78 m worked case of section 2: arms (both, straight, shoulder to MET3
     0.366 H = 0.651 m, 9.88 % = 7.90 kg, centre 46.9 % from the shoulder,
     r 27.9 %), trunk+head (hip to shoulder 0.527 m, 40.32 kg, centre
@@ -47,7 +47,7 @@ diver.urdf
 
 humanoid.urdf
     The upper body of a humanoid like KIST's (Bobrow et al. 2001, section
-    3.3; no link data of it were found, MODEL-DATA.md section 4): a fixed
+    3.3; no link data of it were found, docs/model_data.md section 4): a fixed
     pelvis, a 2-DOF waist (pitch, roll) at the omphalion, a 2-DOF neck
     (pitch, yaw) at the cervicale, two 7-DOF arms (shoulder flexion,
     abduction, rotation; elbow; wrist pronation, flexion, deviation). Masses
@@ -57,7 +57,9 @@ humanoid.urdf
     from the same table [P] (longitudinal ones [E]); shoulder centres 0.36 m
     above the waist and 0.178 m to each side (0.2 H apart) [E]. Limits and
     peak torques human-like [E]: shoulder 120, elbow 80, wrist 20, waist 250,
-    neck 30 N m. Zero angles: upright, arms hanging.
+    neck 30 N m. Zero angles: upright, arms hanging. <visual> primitives for
+    poe render [E]: a torso box 0.32 m wide, a head sphere, cylinders for the
+    arms, flat boxes for the hands, a pelvis box.
 
 camel.urdf
     The rising camel (Bobrow et al. 2001, section 3.2): two planar 3R arms
@@ -100,6 +102,18 @@ def inertial(link: ET.Element, mass: float, com: tuple[float, float, float],
                   iyz="0", izz=f"{izz:.6g}")
 
 
+def visual(link: ET.Element, kind: str, size: tuple[float, ...],
+           xyz: tuple[float, float, float]) -> None:
+    """A <visual> primitive for drawing (poe render): box (x, y, z edges),
+    cylinder (radius, length along z) or sphere (radius) [m] at xyz."""
+    el = ET.SubElement(link, "visual")
+    ET.SubElement(el, "origin", xyz=" ".join(f"{v:.6g}" for v in xyz), rpy="0 0 0")
+    names = {"box": ("size",), "cylinder": ("radius", "length"), "sphere": ("radius",)}[kind]
+    values = [" ".join(f"{v:.6g}" for v in size)] if kind == "box" else \
+        [f"{v:.6g}" for v in size]
+    ET.SubElement(ET.SubElement(el, "geometry"), kind, dict(zip(names, values)))
+
+
 def joint(robot: ET.Element, name: str, kind: str, parent: str, child: str,
           xyz: tuple[float, float, float], rpy: tuple[float, float, float] = (0, 0, 0),
           axis: tuple[float, float, float] = (0, 0, 1), limit: tuple[float, ...] | None = None,
@@ -131,7 +145,7 @@ def weightlifter() -> ET.Element:
     robot = ET.Element("robot", name="weightlifter")
     ET.SubElement(robot, "link", name="foot")
     # (name, length, mass, com from the first joint, transverse inertia at the
-    # com, direction: +1 up the body, -1 down the arm), MODEL-DATA.md sec. 2
+    # com, direction: +1 up the body, -1 down the arm), docs/model_data.md sec. 2
     segments = [
         ("shanks", 0.450, 6.93, 0.252, 0.085, +1),
         ("thighs", 0.432, 22.66, 0.255, 0.457, +1),
@@ -190,8 +204,16 @@ def camel() -> ET.Element:
 
 def humanoid() -> ET.Element:
     robot = ET.Element("robot", name="humanoid")
-    ET.SubElement(robot, "link", name="pelvis")
+    pelvis = ET.SubElement(robot, "link", name="pelvis")
     speed = 6.0  # rad/s [E]
+    # what poe render draws of each body [E]: a pelvis and a torso 0.32 m
+    # wide, a head 0.2 m across on a neck, arms as cylinders, flat hands
+    visual(pelvis, "box", (0.18, 0.30, 0.14), (0, 0, -0.07))
+    shapes = {"torso": [("box", (0.20, 0.32, 0.40), (0, 0, 0.20))],
+              "head": [("sphere", (0.10,), (0, 0, 0.12)), ("cylinder", (0.05, 0.08), (0, 0, 0.0))],
+              "upper_arm": [("cylinder", (0.045, 0.288), (0, 0, -0.144))],
+              "forearm": [("cylinder", (0.038, 0.275), (0, 0, -0.1375))],
+              "hand": [("box", (0.08, 0.03, 0.15), (0, 0, -0.075))]}
 
     def massless(name: str) -> None:
         ET.SubElement(robot, "link", name=name)
@@ -201,6 +223,9 @@ def humanoid() -> ET.Element:
         link = ET.SubElement(robot, "link", name=name)
         it, il = mass * (r_trans * length) ** 2, mass * (r_long * length) ** 2
         inertial(link, mass, com, it, it, il)
+        for kind, size, xyz in shapes[name.split("_", 1)[1] if name[:2] in ("r_", "l_")
+                                      else name]:
+            visual(link, kind, size, xyz)
 
     def rev(name: str, parent: str, child: str, xyz: tuple[float, float, float],
             axis: tuple[float, float, float], lo: float, hi: float, effort: float) -> None:
@@ -287,10 +312,10 @@ def diver() -> ET.Element:
 
 def puma762() -> ET.Element:
     robot = ET.Element("robot", name="puma762")
-    s = math.sqrt((0.650 / 0.4318) * (0.600 / 0.4318))  # 1.45, MODEL-DATA.md 1c
+    s = math.sqrt((0.650 / 0.4318) * (0.600 / 0.4318))  # 1.45, docs/model_data.md 1c
     base = ET.SubElement(robot, "link", name="base")
     inertial(base, 1.0, (0, 0, 0), 0.01, 0.01, 0.01)
-    # modified DH (alpha_{i-1}, a_{i-1}, d_i), Riley's Puma 762, MODEL-DATA.md 1
+    # modified DH (alpha_{i-1}, a_{i-1}, d_i), Riley's Puma 762, docs/model_data.md 1
     dh = [(0, 0, 0), (-90, 0, 0), (0, 0.650, 0.190), (-90, 0, 0.600), (90, 0, 0), (-90, 0, 0)]
     # Puma 560 link data (Corke): mass, com (link frame), principal inertias
     m560 = [0.0, 17.4, 4.8, 0.82, 0.34, 0.09]
@@ -356,7 +381,7 @@ def main() -> None:
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "data/models")
     out.mkdir(parents=True, exist_ok=True)
     write(weightlifter(), out / "weightlifter.urdf",
-          "Planar 5R weightlifter, 80 kg, 1.78 m (de Leva 1996 via ../shared/MODEL-DATA.md), "
+          "Planar 5R weightlifter, 80 kg, 1.78 m (de Leva 1996 via docs/model_data.md), "
           "40 kg barbell.")
     write(camel(), out / "camel.urdf",
           "The rising camel: two planar 3R arms and a 55 kg object, a closed chain cut at arm "
@@ -366,7 +391,7 @@ def main() -> None:
           "80 kg, 1.78 m (see tools/make_models.py).")
     write(diver(), out / "diver.urdf",
           "Planar diver on three passive joints (x, z, pitch); segments from "
-          "../shared/MODEL-DATA.md section 3 (see tools/make_models.py).")
+          "docs/model_data.md section 3 (see tools/make_models.py).")
     write(puma762(), out / "puma762.urdf",
           "Puma 762-class arm: Riley's 762 geometry, Puma 560 inertias scaled by 1.45 "
           "(see tools/make_models.py for every source and estimate).")

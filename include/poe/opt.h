@@ -5,21 +5,23 @@
  * interior control points, free end), then the duration T if it is free,
  * then the payload mass if there is a payload. Cost:
  *
- *   effort_weight J(P, T) + passive_weight Jp(P, T) + Phi(q(T)) - payload_weight m_payload
+ *   cost.effort J(P, T) + cost.passive Jp(P, T) + Phi(q(T)) - cost.payload m_payload
  *
  * with J the effort of poe/effort.h (drive terms included when enabled) and
  * Phi = 1/2 sum_j terminal_weight_j (q_j(T) - terminal_target_j)^2.
  * Constraints, each optional: joint position limits as bounds on control
- * points (convex hull); velocity and torque limits at check_points times
- * t_k = k T / (K - 1), k = 0..K-1 (velocity rows skip t = 0 and t = T, where
- * qd = 0 by construction); zero torque on passive joints at the same times;
+ * points (convex hull); velocity, acceleration and jerk limits on the
+ * control points of the derivative's B-spline (convex hull, every instant)
+ * or at check_points times t_k = k T / (K - 1), k = 0..K-1 (sampled rows);
+ * torque limits at the check times, refined on a dense grid; zero torque
+ * on passive joints at the check times;
  * Cartesian constraints on a point of a link (and optionally its
  * orientation) at t = 0 or t = T. All derivatives are exact: spline basis,
  * RNEA derivatives, and dtau/dm = RNEA of the payload's unit inertia.
  *
  * Payload model: a rigid body of fixed shape whose inertia scales with its
- * mass, m * payload_unit (the inertia of 1 kg of it in the link's frame),
- * added to link payload_link; since RNEA is linear in the inertia,
+ * mass, m * payload.unit (the inertia of 1 kg of it in the link's frame),
+ * added to link payload.link; since RNEA is linear in the inertia,
  * tau = tau_0 + m tau_unit, and the mass is one more variable.
  *
  * This library allocates (Ipopt does); the core (libpoe) stays free of it. */
@@ -42,37 +44,8 @@ typedef struct poe_cartesian {
     int           at_end;       /* 0: at t = 0 (needs a free start), 1: at t = T (free end) */
 } poe_cartesian;
 
-/* A closed chain of two planar 3R arms holding one object (libpoe/opt/
- * closed.c; docs/closed_chains.md). All six joints turn about y and the
- * motion is in the x-z plane. The object is fixed to arm A's last link; the
- * loop is cut where arm B holds it. The variables are the object's path, a
- * rest-to-rest B-spline of its planar pose (x, z, angle about y): both
- * arms follow it by closed-form inverse kinematics, so the loop is closed
- * at every instant. The wrench (force x, force z, moment about y, in the
- * base frame) arm B applies to the object at the cut — the internal force
- * that the over-actuated pair leaves free — is a B-spline on the same
- * basis, optimized exactly for each path (the torques are linear in it: a
- * linear least-squares problem). Reach rows keep both elbows away from
- * stretched and folded at the effort's quadrature nodes. */
-typedef struct poe_closed_chain {
-    int           active;
-    int           arm_a[3], arm_b[3]; /* joint indices: shoulder, elbow, wrist (a chain) */
-    poe_transform object;  /* the object's frame in arm A's last link frame */
-    poe_transform grasp_b; /* where arm B holds the object, in the object frame */
-    poe_transform end_b;   /* the frame of arm B's last link that is held there */
-    int           elbow_a, elbow_b; /* inverse kinematics branch: the sign of the
-                                       elbow's relative angle (+1 or -1) */
-    poe_real      start[3], goal[3]; /* the object's pose (x, z, angle) at 0 and T */
-    poe_real      elbow_margin; /* keep both elbows this far [rad] from stretched and
-                                   folded (at the effort's quadrature nodes); 0: 0.1 */
-    int           no_wrench;    /* 1: arm B applies no wrench to the object, arm A carries
-                                   it alone (the internal force's starting guess in the
-                                   paper); 0: the best internal wrench for the path */
-} poe_closed_chain;
-
-typedef struct poe_opt_problem {
-    const poe_model *model;     /* validated; gravity, limits and passive flags come from it */
-    /* trajectory */
+/* The paths: the variables' B-splines, their ends and the duration. */
+typedef struct poe_opt_trajectory {
     int            degree;          /* 3 or 5 */
     int            control_points;  /* per joint, the repeated ends included */
     int            free_start, free_end;
@@ -89,38 +62,129 @@ typedef struct poe_opt_problem {
                                    or m/s]: equality constraints on qd_j(0), qd_j(T) */
     poe_real       duration;    /* T [s], the initial guess when free */
     poe_real       duration_min, duration_max; /* T free within them when min < max */
-    /* cost */
-    poe_real       effort_weight;
-    poe_real       weight[POE_MAX_JOINTS];     /* w_j in J */
-    int            quadrature_points;          /* Gauss-Legendre points per knot span */
-    poe_real       terminal_weight[POE_MAX_JOINTS], terminal_target[POE_MAX_JOINTS];
-    poe_real       passive_weight; /* weight on Jp = integral 1/2 |tau_passive|^2 dt: with
-                                   the zero-torque rows at the check times, it keeps the
-                                   passive torques small between them too */
-    int            passive_integrate; /* 1: the passive joints are not B-splines held to zero
-                                   torque at the check times but integrated (RK4) from their
-                                   start and start_velocity under zero torque: the hybrid
-                                   dynamics (libpoe/opt/flight.c); J is integrated with them.
-                                   Needs a fixed duration and start, no drives, velocity or
-                                   torque limits or Cartesian constraints */
-    int            flight_steps;   /* RK4 steps over [0, T]; 0: T / 5 ms */
-    poe_closed_chain closed;       /* a closed chain (then the trajectory's degree, control
-                                   points and duration are the object path's, and only the
-                                   effort and the duration's value are used) */
-    /* constraints */
-    int            position_limits, velocity_limits, torque_limits;
-    int            check_points;   /* K >= 2 */
-    int            ncartesian;
-    poe_cartesian  cartesian[POE_MAX_CARTESIAN];
-    /* payload */
-    int            payload_link;   /* -1: none */
-    poe_inertia    payload_unit;
-    poe_real       payload_mass, payload_min, payload_max, payload_weight;
-    /* drives: armature and friction (poe/actuator.h) in torques and effort */
-    int            drives;
-    poe_real       armature[POE_MAX_JOINTS], viscous[POE_MAX_JOINTS], coulomb[POE_MAX_JOINTS];
-    poe_real       coulomb_eps;
+} poe_opt_trajectory;
+
+/* The weights of the cost (see the top of the file). */
+typedef struct poe_opt_cost {
+    poe_real effort;                          /* on J */
+    poe_real weights[POE_MAX_JOINTS];         /* w_j inside J */
+    int      quadrature_points;               /* Gauss-Legendre points per knot span */
+    poe_real terminal_weight[POE_MAX_JOINTS], terminal_target[POE_MAX_JOINTS]; /* Phi */
+    poe_real passive;  /* on Jp = integral 1/2 |tau_passive|^2 dt: with the zero-torque rows
+                          at the check times, it keeps the passive torques small between them */
+    poe_real payload;  /* on the payload mass, subtracted [1/kg] */
+} poe_opt_cost;
+
+/* The constraints on the joints. Position limits come from the model;
+ * the others are given per joint (poe_opt_model_limits copies the model's
+ * velocity and effort limits), 0 or an infinity for none (a negative or
+ * NaN limit is refused). */
+#define POE_LIMITS_HULL    0 /* derivative limits by the convex hull of the derivative's
+                                control points: linear rows that bound every instant */
+#define POE_LIMITS_SAMPLED 1 /* derivative limits at the check times only */
+typedef struct poe_opt_limits {
+    int      position;                     /* 1: the model's position limits */
+    poe_real velocity[POE_MAX_JOINTS];     /* |qd_j| [rad/s or m/s] */
+    poe_real acceleration[POE_MAX_JOINTS]; /* |qdd_j| [rad/s^2 or m/s^2] */
+    poe_real jerk[POE_MAX_JOINTS];         /* |d3q_j/dt3| [rad/s^3 or m/s^3] */
+    poe_real torque[POE_MAX_JOINTS];       /* |tau_j| [N m or N], actuated joints */
+    int      method;                       /* POE_LIMITS_HULL (the default) or _SAMPLED: how
+                                              velocity, acceleration and jerk are bounded */
+    int      check_points;                 /* K >= 2 check times t_k = k T / (K - 1) of the
+                                              sampled rows and the torque rows' first */
+    int      refine;                       /* passes of dense-grid refinement at most (0:
+                                              none): after a solve, the torques are checked
+                                              on a grid of at least 20 points per knot span
+                                              and 2000 per second, rows are added at the
+                                              violated local maxima and the problem is solved
+                                              again from the solution, until the torques hold
+                                              there to 1e-4 of their limits */
+} poe_opt_limits;
+
+/* A payload of fixed shape and free mass on one link. */
+typedef struct poe_opt_payload {
+    int         link;             /* -1: none */
+    poe_inertia unit;             /* the inertia of 1 kg of it in the link's frame */
+    poe_real    mass, min, max;   /* [kg]: the initial mass and its bounds */
+} poe_opt_payload;
+
+/* Armature and friction (poe/actuator.h) in the torques and the effort. */
+typedef struct poe_opt_drives {
+    int      enabled;
+    poe_real armature[POE_MAX_JOINTS], viscous[POE_MAX_JOINTS], coulomb[POE_MAX_JOINTS];
+    poe_real coulomb_speed;      /* the tanh smoothing speed [rad/s or m/s] */
+} poe_opt_drives;
+
+/* How the variables become the motion (poe_opt_problem.path). */
+#define POE_PATH_SPLINES          0 /* every joint a B-spline (the default) */
+#define POE_PATH_INTEGRATED       1 /* the passive joints integrated (RK4) from their start
+                                       and start_velocity under zero torque, the hybrid
+                                       dynamics (libpoe/opt/flight.c), the actuated ones
+                                       B-splines; J is integrated with them. Needs a fixed
+                                       duration and start, no payload, drives, velocity or
+                                       torque limits or Cartesian constraints */
+#define POE_PATH_CLOSED_CHAIN     2 /* a closed chain (poe_closed_chain): the variables are
+                                       the object's path; the trajectory's degree, control
+                                       points and duration are its, and only the effort's
+                                       weights are used */
+
+/* The settings of POE_PATH_INTEGRATED. */
+typedef struct poe_opt_integrated {
+    int steps;                   /* RK4 steps over [0, T]; 0: T / 5 ms */
+} poe_opt_integrated;
+
+/* The settings of POE_PATH_CLOSED_CHAIN: two planar 3R arms holding one
+ * object (libpoe/opt/closed.c; docs/closed_chains.md). All six joints turn
+ * about y and the motion is in the x-z plane. The object is fixed to arm
+ * A's last link; the loop is cut where arm B holds it. The variables are
+ * the object's path, a rest-to-rest B-spline of its planar pose (x, z,
+ * angle about y): both arms follow it by closed-form inverse kinematics, so
+ * the loop is closed at every instant. The wrench (force x, force z, moment
+ * about y, in the base frame) arm B applies to the object at the cut — the
+ * internal force that the over-actuated pair leaves free — is a B-spline on
+ * the same basis, optimized exactly for each path (the torques are linear
+ * in it: a linear least-squares problem). Reach rows keep both elbows away
+ * from stretched and folded at the effort's quadrature nodes. */
+typedef struct poe_closed_chain {
+    int           arm_a[3], arm_b[3]; /* joint indices: shoulder, elbow, wrist (a chain) */
+    poe_transform object;  /* the object's frame in arm A's last link frame */
+    poe_transform grasp_b; /* where arm B holds the object, in the object frame */
+    poe_transform end_b;   /* the frame of arm B's last link that is held there */
+    int           elbow_a, elbow_b; /* inverse kinematics branch: the sign of the
+                                       elbow's relative angle (+1 or -1) */
+    poe_real      start[3], goal[3]; /* the object's pose (x, z, angle) at 0 and T */
+    poe_real      elbow_margin; /* keep both elbows this far [rad] from stretched and
+                                   folded (at the effort's quadrature nodes); 0: 0.1 */
+    int           no_wrench;    /* 1: arm B applies no wrench to the object, arm A carries
+                                   it alone (the internal force's starting guess in the
+                                   paper); 0: the best internal wrench for the path */
+} poe_closed_chain;
+
+/* The problem: what every parameterization shares, then the
+ * parameterization and its own settings. */
+typedef struct poe_opt_problem {
+    const poe_model   *model;      /* validated; gravity, limits and passive flags come
+                                      from it */
+    poe_opt_trajectory trajectory;
+    poe_opt_cost       cost;
+    poe_opt_limits     limits;
+    int                ncartesian; /* Cartesian constraints at an end */
+    poe_cartesian      cartesian[POE_MAX_CARTESIAN];
+    poe_opt_payload    payload;
+    poe_opt_drives     drives;
+    int                path;       /* POE_PATH_SPLINES, _INTEGRATED or _CLOSED_CHAIN */
+    poe_opt_integrated integrated; /* path == POE_PATH_INTEGRATED */
+    poe_closed_chain   closed;     /* path == POE_PATH_CLOSED_CHAIN */
 } poe_opt_problem;
+
+/* A row the refinement added (poe_opt_options.added), as poe_nlp_row_info
+ * names it: its term's name ("torque rows"), joint (-1: none), entry (-1:
+ * none) and time s = t / T. */
+typedef struct poe_opt_added_row {
+    const char *term;
+    int         joint, entry;
+    poe_real    s;
+} poe_opt_added_row;
 
 typedef struct poe_opt_options {
     double tol;               /* Ipopt tol */
@@ -132,18 +196,22 @@ typedef struct poe_opt_options {
     int    derivative_test;   /* 1: Ipopt's first-order derivative test */
     int    lbfgs_history;     /* pairs kept by the limited-memory quasi-Newton Hessian (the
                                  paper's method); 0 (the default): twice the number of
-                                 variables, at least 50 and at most 200 (fewer than the
-                                 variables left the 72-variable humanoid unconverged after
-                                 2000 iterations; twice as many converges in 146) */
+                                 variables, at least 50 and at most 200 (bench/README.md
+                                 has the measurements behind it) */
     const char *ipopt;        /* NULL, or more Ipopt options: lines "name value" (an integer,
                                  a number or a string, tried in that order) */
     /* called at each iteration; return 0 to stop (status User_Requested_Stop) */
     int  (*progress)(void *user, int iter, double cost, double violation);
     void  *user;
+    struct poe_opt_added_row *added; /* NULL, or room for added_max: receives the rows the
+                                 dense-grid refinement added (poe_opt_result.added_rows of
+                                 them, the first added_max stored), for another solver to
+                                 build the NLP poe ended with */
+    int    added_max;
     int    hessian;           /* POE_HESSIAN_LIMITED_MEMORY by default (the paper's
                                  method). AUTO: NEWTON where poe_nlp_hessian_complete
-                                 (no Cartesian rows), the gradients exact, no passive
-                                 joint integrated and no closed chain; else LIMITED_MEMORY.
+                                 (every joint a B-spline, no Cartesian rows) and the
+                                 gradients exact; else LIMITED_MEMORY.
                                  GAUSS_NEWTON and NEWTON with Cartesian rows leave their
                                  curvature out (poe_nlp_hessian_values) */
 } poe_opt_options;
@@ -162,19 +230,33 @@ typedef struct poe_opt_result {
     int         iterations;
     double      solve_time;    /* wall clock [s] */
     double      duration, payload;
-    int         hessian;       /* the Hessian used: POE_HESSIAN_LIMITED_MEMORY or _GAUSS_NEWTON */
+    int         hessian;       /* the Hessian used: a POE_HESSIAN_ value other than AUTO */
+    int         rows;          /* constraint rows of the last NLP solved */
+    int         refine_passes; /* solves after the first, each with rows added (limits.refine) */
+    int         added_rows;    /* rows those passes added */
+    int         refined;       /* 1: every refined limit holds on the refinement's grid to its
+                                  tolerance (or none is refined); 0: the pass limit came
+                                  first, or a pass added no row */
 } poe_opt_result;
-
-/* Options: tol 1e-8, 3000 iterations, 600 s, silent, exact derivatives,
- * automatic history. The low-rank quasi-Newton update is folded into the factored
- * KKT system (Ipopt's limited_memory_aug_solver = extended): one solve per
- * step instead of two per stored pair, about 5x faster per iteration here. */
 
 /* Fills a problem with defaults for model m: cubic, 8 control points, fixed
  * ends at 0, T = 1 s fixed, effort weight 1, w = 1, 8 quadrature points, no
- * terminal cost, position limits on, other limits off, 50 check points, no
- * payload (link -1), no drives, no Cartesian constraints. */
+ * terminal cost, position limits on, other limits none (by the hull when
+ * given), 50 check points, 10 refinement passes, no
+ * payload (link -1), no drives, no Cartesian constraints, every joint a
+ * B-spline (POE_PATH_SPLINES). */
 poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m);
+
+/* Copies model m's velocity limits (velocity) and effort limits (torque)
+ * into pb->limits, an infinite one as none. */
+poe_status poe_opt_model_limits(poe_opt_problem *pb, const poe_model *m, int velocity,
+                                int torque);
+
+/* Options: tol 1e-8, 3000 iterations, 600 s, silent, exact derivatives,
+ * the limited-memory Hessian with the automatic history. The low-rank
+ * quasi-Newton update is folded into the factored KKT system (Ipopt's
+ * limited_memory_aug_solver = extended): one solve per step instead of two
+ * per stored pair. */
 poe_status poe_opt_options_defaults(poe_opt_options *o);
 
 /* The number of variables of the problem, -1 if it is invalid. */
@@ -190,12 +272,29 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why);
 poe_status poe_opt_solve(const poe_opt_problem *pb, const poe_opt_options *o, poe_real *x,
                          poe_opt_result *res, const char **why);
 
+/* The largest violation of one kind of limit along a motion
+ * (poe_opt_dense_violation). */
+typedef struct poe_opt_dense {
+    const char *label;     /* "velocity", "acceleration", "jerk", "torque", ... */
+    int         item;      /* which of that kind (a Cartesian entry), or -1 */
+    double      violation; /* the largest on the grid, relative to the limit (0: within it),
+                              or in m or rad for a Cartesian bound */
+    double      tolerance; /* what the solve holds it to (the refined kinds') */
+} poe_opt_dense;
+
+/* The dense check of a solution x of pb: for each limit kind of the
+ * problem, the largest violation over the grid t_k = k T / (N - 1), N =
+ * ceil(T rate) + 1 (rate in Hz, e.g. 2000). Returns the number of kinds
+ * (the first max go to out), 0 with *status set on failure. */
+int poe_opt_dense_violation(const poe_opt_problem *pb, const poe_real *x, double rate,
+                            poe_opt_dense *out, int max, poe_status *status);
+
 /* The trajectory of a solution x: control points P (m x n), the duration
  * and the payload mass (each may be NULL). */
 poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real *P,
                           poe_real *duration, poe_real *payload);
 
-/* With passive_integrate: the motion of a solution x at the integration
+/* With POE_PATH_INTEGRATED: the motion of a solution x at the integration
  * grid, t_k = k T / steps for k = 0..steps: t (steps + 1 values), q, qd,
  * qdd, tau ((steps + 1) x n each; tau is 0 on the passive joints up to
  * rounding). *count receives steps + 1; the arrays must hold max rows. */
@@ -227,6 +326,16 @@ poe_status poe_nlp_jacobian(poe_nlp *nlp, const double *x, double *values);
 /* the effort J alone at x */
 poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
 
+/* What row r constrains, for naming a violated one: *term the name of its
+ * term ("velocity rows", "torque rows", "passive rows", "Cartesian rows",
+ * ...), *joint its joint (a Cartesian row's component: 0..2 the position's
+ * x, y, z, 3..5 the rotation's; -1: none), *entry the Cartesian constraint
+ * it belongs to (-1: none) and *s its time as a fraction t / T of the
+ * duration (-1: a row at an end, or at no one time). POE_ERR_SIZE when r
+ * is not a row. */
+poe_status poe_nlp_row_info(const poe_nlp *nlp, int r, const char **term, int *joint,
+                            int *entry, poe_real *s);
+
 /* A Hessian of the Lagrangian L = obj_factor f + sum_r lambda_r g_r for
  * Ipopt (libpoe/opt/hessian.c): the effort terms J and Jp are nonlinear
  * least squares, integral 1/2 |R(t)|^2 with R = (weights) tau, and enter by
@@ -236,8 +345,8 @@ poe_status poe_nlp_effort(poe_nlp *nlp, const double *x, double *J);
  * product at each quadrature node, so to about 1e-8 relative; 2: the same,
  * but Gauss-Newton's at an x where the whole matrix is not positive
  * definite, as poe_opt_solve uses it); the terminal cost Phi exactly;
- * the velocity rows exactly (they are linear in the control points, and
- * bilinear in them and 1/T when the duration is free); the torque and
+ * the sampled and hull derivative rows exactly (they are linear in the
+ * control points; with the duration free, in T as 1/T^r or T^r); the torque and
  * passive rows as the effort's curvature, by forward differences of the
  * exact vector-Jacobian product weighted by their multipliers. Cartesian
  * rows' curvature is left out: with them the matrix is not the Hessian of

@@ -1,4 +1,4 @@
-"""The rising camel (issue 5/8): a closed chain of two planar 3R arms holding
+"""The rising camel: a closed chain of two planar 3R arms holding
 one 55 kg object (data/problems/rising_camel.toml, docs/closed_chains.md),
 solved and re-checked outside the optimizer against Pinocchio:
 
@@ -165,18 +165,18 @@ def test_result_round_trip(tmp_path: Path) -> None:
 def test_no_replay_for_closed_chains() -> None:
     p, r = solved()
     with pytest.raises(poe.ProblemError, match="closed chain"):
-        p.verify(r)
+        p.playback.verify(r)
 
 
 @pytest.mark.parametrize("change, message", [
     ({"arm_a": ["a_shoulder", "a_elbow"]}, "expected 3"),
     ({"arm_b": ["b_shoulder", "b_elbow", "nope"]}, "no joint named 'nope'"),
-    ({"elbow_a": 0}, "expected 1 or -1"),
+    ({"elbow_a": 0}, "elbow_a = 0 is not 1 or -1"),
     ({"object": "b_hand"}, "not fixed to the link"),
-    ({"start": [0.0, 0.3]}, r"expected \[x, z, angle\]"),
+    ({"start": [0.0, 0.3]}, r"start = \[0.0, 0.3\] is not \[x, z, angle\]"),
     ({"goal": [0.0, float("nan"), 0.0]}, "not a finite number"),
-    ({"internal_wrench": "some"}, "expected 'best' or 'none'"),
-    ({"elbow_margin": 2.0}, r"must be in \(0, pi/2\)"),
+    ({"internal_wrench": "some"}, 'is not "best" or "none"'),
+    ({"elbow_margin": 2.0}, "elbow_margin = 2.0 is not below 1.5708"),
     ({"arm_a": ["a_elbow", "a_shoulder", "a_wrist"]}, "must be a chain"),
 ])
 def test_bad_closed_chain(change: dict, message: str) -> None:

@@ -1,4 +1,4 @@
-"""Problem files, results and `poe solve` (issue 4/8): every bad input names
+"""Problem files, results and `poe solve`: every bad input names
 its problem; the CLI writes the result format of docs/problems.md."""
 from __future__ import annotations
 
@@ -118,24 +118,28 @@ BAD: list = [
     (lambda s: s["trajectory"].update(degre=3), "unknown key 'degre'"),
     (lambda s: s["model"].update(urdf="missing.urdf"), "missing.urdf"),
     (lambda s: s.pop("model"), "[model] urdf is required"),
-    (lambda s: s["goal"].update(q={"elbow": 1.0}), "no joint named 'elbow'"),
+    (lambda s: s["goal"].update(q={"elbow": 1.0}), "[goal] q.elbow: no joint named 'elbow'"),
     (lambda s: s["start"].update(q=[0.0, 0.0, 0.0]), "3 values, the model has 2 joints"),
-    (lambda s: s["start"].update(q=[3.0, 0.0]), "start configuration is outside the joint limits"),
-    (lambda s: s["trajectory"].update(degree=4), "degree must be 3 or 5"),
-    (lambda s: s["trajectory"].update(duration=-1.0), "duration must be positive"),
-    (lambda s: s["trajectory"].update(duration_bounds=[2.0, 3.0]), "contain the initial duration"),
+    (lambda s: s["start"].update(q=[3.0, 0.0]),
+     "test.toml: [start] q.j1 = 3.0 is above the joint's upper limit 2.0"),
+    (lambda s: s["trajectory"].update(degree=4), "[trajectory] degree = 4 is not 3 or 5"),
+    (lambda s: s["trajectory"].update(duration=-1.0), "duration = -1.0 is not above 0"),
+    (lambda s: s["trajectory"].update(duration_bounds=[2.0, 3.0]),
+     "duration = 1.2 is outside duration_bounds [2.0, 3.0]"),
     (lambda s: s.update(payload={"link": "tip", "mass": 5.0, "bounds": [6.0, 1.0]}),
-     "payload bounds"),
+     "[payload] bounds = [6.0, 1.0] is not [min, max]: its min 6.0 is above its max 1.0"),
     (lambda s: s.update(payload={"link": "nowhere"}), "no link named 'nowhere'"),
-    (lambda s: s.update(payload={"link": "tip", "shape": "sphere"}), "'sphere'"),
+    (lambda s: s.update(payload={"link": "tip", "shape": "sphere"}),
+     'shape = "sphere" is not "point", "plate" or "box"'),
     (lambda s: s.update(cartesian=[{"link": "tip", "position": [1, 0, 0]}]),
      "needs that end to be free"),
     (lambda s: s.update(cartesian=[{"link": "tip", "position": [1, 0, 0], "axes": "xw"}]),
      "letters of 'xyz'"),
-    (lambda s: s["solver"].update(gradient="numeric"), "'exact' or 'finite-difference'"),
-    (lambda s: s["trajectory"].update(locked=["j1"]), "locked joint must end where it starts"),
+    (lambda s: s["solver"].update(gradient="numeric"), '"exact" or "finite-difference"'),
+    (lambda s: s["trajectory"].update(locked=["j1"]),
+     "joint 'j1' is locked at [start] q.j1 = 0.0 but [goal] q.j1 = -1.0"),
     (lambda s: s.update(initial={"control_points": [[0.0, 0.0]] * 3}), "shape (3, 2)"),
-    (lambda s: s["goal"].update(q=[float("nan"), 0.0]), "not a finite number"),
+    (lambda s: s["goal"].update(q=[float("nan"), 0.0]), "[goal] q.j1 = nan is not a finite number"),
 ]
 
 

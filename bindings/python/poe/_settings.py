@@ -1,0 +1,446 @@
+"""A problem file's values, checked and in the model's terms (joint and link
+indices, SI units, arrays in joint order): what _cproblem writes into the C
+optimizer's problem. Each error names the file, the table and the key."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import _blend, _cproblem
+from ._errors import ProblemError
+from ._geometry import rpy_matrix, transform_matrix
+from ._model import Model
+from ._schema import TABLES, Values, default, shown
+
+__all__ = ["Settings", "read"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class Payload:
+    """[payload]: the carrying joint's link, the pose `com` (4x4, in that
+    link's frame) of the centre of mass and the axes of `inertia`, the
+    rotational inertia of 1 kg of it (Ixx, Ixy, Ixz, Iyy, Iyz, Izz) [kg m^2],
+    and the mass [kg] with its bounds."""
+    link: int
+    com: Array
+    inertia: Array
+    mass: float
+    low: float
+    high: float
+
+
+@dataclass
+class Drives:
+    """[drives]: per joint (n,) each; coulomb_speed the tanh smoothing [rad/s]."""
+    armature: Array
+    viscous: Array
+    coulomb: Array
+    coulomb_speed: float
+
+
+@dataclass
+class Cartesian:
+    """One [[cartesian]]: a point on a joint's link (in the link's frame) at
+    `position` (base frame) with the link's axes at `rotation`, the
+    constrained axes as bit masks, at the end or the start; the URDF link
+    and the point in its frame, as the file gives them."""
+    link: int
+    point: Array
+    position: Array
+    rotation: Array
+    position_axes: int
+    rotation_axes: int
+    at_end: bool
+    link_name: str
+    link_point: Array
+
+
+@dataclass
+class ClosedChain:
+    """[closed_chain] (docs/closed_chains.md): the arms' joints, the frames
+    (4x4) of the object on arm A's last link, of arm B's grasp on the object
+    and of arm B's last link held there, the elbow branches, the object's
+    planar poses, the elbow margin (0: the C default) and the wrench mode."""
+    arm_a: List[int]
+    arm_b: List[int]
+    object: Array
+    grasp_b: Array
+    end_b: Array
+    elbow_a: int
+    elbow_b: int
+    start: Array
+    goal: Array
+    elbow_margin: float
+    no_wrench: bool
+
+
+@dataclass
+class Initial:
+    """[initial]: the control points (m, n), the trajectory variables they
+    give, and the ends they set where an end is free (else None)."""
+    control_points: Array
+    variables: List[float]
+    start: Optional[Array]
+    end: Optional[Array]
+
+
+@dataclass
+class Options:
+    """[solver]: Ipopt's options."""
+    tol: float
+    max_iter: int
+    max_time: float
+    print_level: int
+    gradient: str
+    derivative_test: bool
+    lbfgs_history: int
+    hessian: str
+    ipopt: Dict[str, Any]
+
+
+@dataclass
+class Settings:
+    """Everything a problem file sets, checked (see docs/problems.md); its
+    passive joints are marked on the model (_cproblem.passive)."""
+    degree: int
+    control_points: int
+    free_start: bool
+    free_end: bool
+    q_start: Array
+    q_end: Array
+    locked: List[int]
+    integrated: bool
+    flight_steps: int
+    rest_start: bool
+    rest_end: bool
+    start_velocity: Dict[int, float]
+    end_velocity: Dict[int, float]
+    duration: float
+    duration_min: float
+    duration_max: float
+    effort_weight: float
+    passive_weight: float
+    weight: Array
+    terminal_weight: Array
+    terminal_target: Array
+    quadrature_points: int
+    position_limits: bool
+    velocity_limit: Array      # per joint, 0: none ([limits], times their scales)
+    acceleration_limit: Array
+    jerk_limit: Array
+    torque_limit: Array
+    limit_method: str
+    check_points: int
+    refine: bool
+    options: Options
+    payload: Optional[Payload] = None
+    payload_weight: float = 0.0
+    drives: Optional[Drives] = None
+    cartesian: List[Cartesian] = field(default_factory=list)
+    closed: Optional[ClosedChain] = None
+    initial: Optional[Initial] = None
+
+
+def box_unit_inertia(size: Sequence[float]) -> Array:
+    """(Ixx, Ixy, Ixz, Iyy, Iyz, Izz) of a 1 kg solid box a x b x c about its centre."""
+    a, b, c = (float(s) for s in size)
+    return np.array([(b * b + c * c) / 12, 0, 0, (a * a + c * c) / 12, 0, (a * a + b * b) / 12])
+
+
+class _Reader:
+    """The checked values of one problem dict (_schema.Values) on its model."""
+
+    def __init__(self, model: Model, spec: Mapping[str, Any], source: str) -> None:
+        self.model, self.spec, self.source = model, spec, source
+        self.values = Values(spec, source, model.joint_names)
+        self.get, self.has, self.where = self.values.get, self.values.has, self.values.where
+
+    def joints(self, given: Mapping[int, float], fill: float) -> Array:
+        """A per-joint value in joint order: the joints `given` sets, `fill`
+        for the others."""
+        out = np.full(self.model.nq, float(fill))
+        for j, x in given.items():
+            out[j] = x
+        return out
+
+    def per_joint(self, table: str, name: str) -> Array:
+        """A per-joint key, its default where the file does not set it."""
+        v = self.get(table, name)
+        return self.joints(v, default(table, name)) if isinstance(v, Mapping) else \
+            np.full(self.model.nq, float(v))
+
+    def limit(self, name: str, urdf: Optional[Array]) -> Array:
+        """A [limits] key: true (the URDF's `urdf`), false, or per joint (a
+        table by joint name limits only the joints it names), times its
+        scale where it has one; 0 for none (an infinite URDF limit too)."""
+        v = self.get("limits", name)
+        if v is True and urdf is None:
+            raise ProblemError(f"{self.where('limits', name)} = true: a URDF has no {name} "
+                               "limits; give them per joint or false")
+        if isinstance(v, bool):
+            out = np.array(urdf, dtype=float) if v else np.zeros(self.model.nq)
+        else:
+            out = self.joints(v, 0.0)
+        out[~np.isfinite(out)] = 0.0
+        scale = f"{name}_scale"
+        return out * self.get("limits", scale) if scale in TABLES["limits"] else out
+
+    def link(self, where: str, name: str) -> Tuple[int, Any]:
+        """The carrying joint's link and the offset (a poe_transform) of
+        URDF link `name`."""
+        try:
+            return self.model._frame(name)
+        except KeyError as e:
+            raise ProblemError(f"{where}: {e.args[0]}") from None
+
+    @staticmethod
+    def axes(text: str, where: str) -> int:
+        """'xz' -> the bit mask 0b101."""
+        if any(c not in "xyz" for c in text):
+            raise ProblemError(f"{where} = {shown(text)} is not letters of 'xyz'")
+        return sum(1 << "xyz".index(c) for c in set(text))
+
+
+def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
+    """The Settings of the problem dict `spec` (tables and keys already
+    checked by _schema.check_tables) on `model`; marks the model's passive
+    joints. Raises ProblemError naming the file, the key, the joint, the
+    value and the bound."""
+    r = _Reader(model, spec, source)
+    _cproblem.mark_passive(model, r.get("model", "passive") or [])
+    closed = r.has("closed_chain")
+    free_start, free_end = r.get("trajectory", "free_start"), r.get("trajectory", "free_end")
+    if not closed and not free_end and not r.has("goal", "q"):
+        raise ProblemError(f"{r.where('goal', 'q')} is required (where the motion ends), "
+                           "unless [trajectory] free_end = true")
+    q_start, q_end = r.per_joint("start", "q"), r.per_joint("goal", "q")
+    degree, control_points = r.get("trajectory", "degree"), r.get("trajectory", "control_points")
+    least = degree + 1 + (degree == 5)
+    if control_points < least:
+        raise ProblemError(f"{r.where('trajectory', 'control_points')} = {control_points} is "
+                           f"below the minimum {least} of degree {degree}")
+    mode = r.get("trajectory", "passive")
+    integrated = mode == "integrate" and any(_cproblem.passive(model))
+    duration = r.get("trajectory", "duration")
+    flight_steps = 0
+    if integrated:
+        flight_steps = max(1, int(math.ceil(duration / r.get("trajectory", "integration_step")
+                                            - 1e-9)))
+    velocities = [dict(r.get(table, "qd") or {}) for table in ("start", "goal")]
+    duration_min = duration_max = duration
+    if r.has("trajectory", "duration_bounds"):
+        duration_min, duration_max = r.get("trajectory", "duration_bounds")
+        if not duration_min <= duration <= duration_max:
+            raise ProblemError(f"{r.where('trajectory', 'duration')} = {shown(duration)} is "
+                               f"outside duration_bounds {shown([duration_min, duration_max])}")
+    target = r.get("cost", "terminal_target")
+    s = Settings(
+        degree=degree, control_points=control_points, free_start=free_start, free_end=free_end,
+        q_start=q_start, q_end=q_end, locked=r.get("trajectory", "locked") or [],
+        integrated=integrated, flight_steps=flight_steps,
+        rest_start=r.get("trajectory", "rest_start"), rest_end=r.get("trajectory", "rest_end"),
+        start_velocity=velocities[0], end_velocity=velocities[1], duration=duration,
+        duration_min=duration_min, duration_max=duration_max,
+        effort_weight=r.get("cost", "effort"), passive_weight=r.get("cost", "passive"),
+        weight=r.per_joint("cost", "weights"),
+        terminal_weight=r.per_joint("cost", "terminal_weight"),
+        terminal_target=q_end.copy() if target is None else r.joints(target, 0.0),
+        quadrature_points=r.get("solver", "quadrature_points"),
+        position_limits=r.get("limits", "position"),
+        velocity_limit=r.limit("velocity", model.velocity_limit),
+        acceleration_limit=r.limit("acceleration", None), jerk_limit=r.limit("jerk", None),
+        torque_limit=r.limit("torque", model.effort_limit),
+        limit_method=r.get("limits", "method"), check_points=r.get("limits", "check_points"),
+        refine=r.get("limits", "refine"), options=_options(r))
+    if not closed:
+        _within_limits(r, s)
+    if r.has("payload"):
+        s.payload = _payload(r)
+    s.payload_weight = r.get("cost", "payload")
+    if r.has("drives"):
+        s.drives = Drives(**{k: r.per_joint("drives", k) for k in ("armature", "viscous",
+                                                                     "coulomb")},
+                          coulomb_speed=r.get("drives", "coulomb_speed"))
+    s.cartesian = _cartesians(r)
+    if closed:
+        s.closed = _closed(r)
+    if r.has("initial"):
+        s.initial = _initial(r, s, spec["initial"])
+    return s
+
+
+def _within_limits(r: _Reader, s: Settings) -> None:
+    """The fixed ends (and a free end's initial guess) within the joint
+    limits, and locked joints ending where they start; the error names the
+    joint, its value and the limit."""
+    m = r.model
+    for table, q in (("start", s.q_start), ("goal", s.q_end)):
+        for j, name in enumerate(m.joint_names):
+            if not s.position_limits:
+                break
+            for side, limit, out in (("lower", m.lower[j], q[j] < m.lower[j]),
+                                     ("upper", m.upper[j], q[j] > m.upper[j])):
+                if out:
+                    raise ProblemError(
+                        f"{r.where(table, 'q')}.{name} = {shown(float(q[j]))} is "
+                        f"{'below' if side == 'lower' else 'above'} the joint's {side} limit "
+                        f"{shown(float(limit))}")
+    for j in s.locked:
+        if s.q_end[j] != s.q_start[j]:
+            name = m.joint_names[j]
+            raise ProblemError(f"{r.where('trajectory', 'locked')}: joint '{name}' is locked at "
+                               f"[start] q.{name} = {shown(float(s.q_start[j]))} but [goal] "
+                               f"q.{name} = {shown(float(s.q_end[j]))}: a locked joint must end "
+                               "where it starts")
+
+
+def _options(r: _Reader) -> Options:
+    get = lambda name: r.get("solver", name)  # noqa: E731
+    return Options(tol=get("tol"), max_iter=get("max_iter"), max_time=get("max_time"),
+                   print_level=get("print_level"), gradient=get("gradient"),
+                   derivative_test=get("derivative_test"), lbfgs_history=get("lbfgs_history"),
+                   hessian=get("hessian"), ipopt=dict(get("ipopt") or {}))
+
+
+def _payload(r: _Reader) -> Payload:
+    get = lambda name: r.get("payload", name)  # noqa: E731
+    if not r.has("payload", "link"):
+        raise ProblemError(f"{r.where('payload', 'link')} is required")
+    link, offset = r.link(r.where("payload", "link"), get("link"))
+    if link < 0:
+        raise ProblemError(f"{r.where('payload', 'link')} = {shown(get('link'))} is fixed to "
+                           "the base: a payload there moves nothing")
+    shape = get("shape")
+    Ic = np.zeros(6)  # a point mass
+    if shape in ("plate", "box"):
+        if not r.has("payload", "size"):
+            raise ProblemError(f"{r.where('payload', 'size')}: a {shape} needs [a, b, c] in m")
+        Ic = box_unit_inertia(get("size"))
+    # the payload's centre in the carrying link's frame: offset o within
+    # the URDF link's frame F, F itself at (R_F, p_F) on the link
+    F = transform_matrix(offset)
+    com = F.copy()
+    com[:3, 3] = F[:3, 3] + F[:3, :3] @ np.array(get("offset"), dtype=float)
+    mass = get("mass")
+    lo, hi = get("bounds") if r.has("payload", "bounds") else (mass, mass)
+    if not lo <= mass <= hi:
+        raise ProblemError(f"{r.where('payload', 'mass')} = {shown(mass)} is outside the "
+                           f"payload bounds {shown([lo, hi])}")
+    return Payload(link=link, com=com, inertia=Ic, mass=mass, low=lo, high=hi)
+
+
+def _cartesians(r: _Reader) -> List[Cartesian]:
+    items = r.values.items("cartesian")
+    if len(items) > _cproblem.MAX_CARTESIAN:
+        raise ProblemError(f"{r.source}: {len(items)} [[cartesian]], at most "
+                           f"{_cproblem.MAX_CARTESIAN}")
+    out = []
+    for c, item in enumerate(items):
+        get = lambda name: item.get(name, default("cartesian", name))  # noqa: E731
+        where = lambda name: r.where("cartesian", name, c)  # noqa: E731
+        for name in ("link", "position"):
+            if name not in item:
+                raise ProblemError(f"{where(name)} is required")
+        link, offset = r.link(where("link"), item["link"])
+        if link < 0:
+            raise ProblemError(f"{where('link')} = {shown(item['link'])} is fixed to the base")
+        F = transform_matrix(offset)
+        point = np.array(get("point"), dtype=float)
+        R_t = np.eye(3)
+        position_axes, rotation_axes = r.axes(get("axes"), where("axes")), 0
+        if "rpy" in item:  # the URDF frame's axes: the link's are R_t R_off^T
+            rotation_axes = r.axes(get("rotation_axes"), where("rotation_axes"))
+            R_t = rpy_matrix(item["rpy"]) @ F[:3, :3].T
+        elif "rotation_axes" in item:
+            raise ProblemError(f"{where('rotation_axes')} needs rpy")
+        at_end = get("at") == "end"
+        if not (r.get("trajectory", "free_end") if at_end else r.get("trajectory",
+                                                                       "free_start")):
+            end = "free_end" if at_end else "free_start"
+            raise ProblemError(f"{where('at')} = {shown(get('at'))}: a Cartesian constraint "
+                               f"at the {get('at')} needs that end to be free ([trajectory] "
+                               f"{end} = true)")
+        out.append(Cartesian(link=link, point=F[:3, :3] @ point + F[:3, 3],
+                             position=np.array(item["position"], dtype=float), rotation=R_t,
+                             position_axes=position_axes, rotation_axes=rotation_axes,
+                             at_end=at_end, link_name=item["link"], link_point=point))
+    return out
+
+
+def _closed(r: _Reader) -> ClosedChain:
+    """[closed_chain]: two planar 3R arms holding one object."""
+    get = lambda name: r.get("closed_chain", name)  # noqa: E731
+    where = lambda name: r.where("closed_chain", name)  # noqa: E731
+    for name in ("arm_a", "arm_b", "object", "grasp_b", "hand_b", "start", "goal"):
+        if not r.has("closed_chain", name):
+            raise ProblemError(f"{where(name)} is required")
+    arms = {}
+    for name in ("arm_a", "arm_b"):
+        joints = get(name)
+        if len(joints) != 3:
+            raise ProblemError(f"{where(name)}: {len(joints)} joints, expected 3 (shoulder, "
+                               "elbow, wrist)")
+        arms[name] = joints
+
+    def frame(name: str, carrier: int) -> Array:
+        """URDF link get(name) as a 4x4 in the frame of joint `carrier`'s link."""
+        link, T = r.link(where(name), get(name))
+        if link != carrier:
+            raise ProblemError(f"{where(name)}: '{get(name)}' is not fixed to the link of "
+                               f"joint '{r.model.joint_names[carrier]}'")
+        return transform_matrix(T)
+
+    obj = frame("object", arms["arm_a"][2])
+    grasp_b = np.linalg.solve(obj, frame("grasp_b", arms["arm_a"][2]))
+    end_b = frame("hand_b", arms["arm_b"][2])
+    return ClosedChain(arm_a=arms["arm_a"], arm_b=arms["arm_b"], object=obj, grasp_b=grasp_b,
+                       end_b=end_b, elbow_a=get("elbow_a"), elbow_b=get("elbow_b"),
+                       start=np.array(get("start")), goal=np.array(get("goal")),
+                       elbow_margin=get("elbow_margin"),
+                       no_wrench=get("internal_wrench") == "none")
+
+
+def _initial(r: _Reader, s: Settings, init: Mapping[str, Any]) -> Initial:
+    """[initial] control points (m, n), or the blend of [initial]
+    primitives (poe.primitives): the trajectory variables they give."""
+    n, m = r.model.nq, s.control_points
+    where = lambda name: r.where("initial", name)  # noqa: E731
+    if r.has("initial", "primitives"):
+        if r.has("initial", "control_points"):
+            raise ProblemError(f"{where('primitives')}: give control_points or primitives, "
+                               "not both")
+        try:
+            P = _blend.initial_control_points(init, r.source, r.model, r.spec, s.degree,
+                                              s.control_points, s.q_start, s.q_end)
+        except ValueError as e:
+            raise ProblemError(str(e)) from None
+    elif r.has("initial", "weights"):
+        raise ProblemError(f"{where('weights')}: weights of what? needs primitives")
+    elif r.has("initial", "control_points"):
+        P = r.get("initial", "control_points")
+    else:
+        raise ProblemError(f"{r.source}: [initial] needs control_points or primitives")
+    if P.shape != (m, n):
+        raise ProblemError(f"{where('control_points')}: shape {P.shape}, expected "
+                           f"({m}, {n}) (control_points x joints)")
+    k = (s.degree + 1) // 2
+    a, b = (k if s.rest_start else 1), (k if s.rest_end else 1)
+    start, end = P[0], P[-1]
+    if not (np.allclose(P[:a], start) and np.allclose(P[m - b:], end)):
+        raise ProblemError(f"{where('control_points')}: the first {a} and the "
+                           f"last {b} rows must repeat (rest at an end at rest)")
+    rows = ([start] if s.free_start else []) + list(P[a:m - b]) + ([end] if s.free_end else [])
+    if not s.free_start and not np.allclose(start, s.q_start):
+        raise ProblemError(f"{where('control_points')}: the first row differs "
+                           "from [start] q, which is fixed")
+    if not s.free_end and not np.allclose(end, s.q_end):
+        raise ProblemError(f"{where('control_points')}: the last row differs "
+                           "from [goal] q, which is fixed")
+    return Initial(control_points=P, variables=[float(v) for row in rows for v in row],
+                   start=start if s.free_start else None, end=end if s.free_end else None)
