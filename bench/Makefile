@@ -165,7 +165,7 @@ anchors: python $(CROC_PY)
 	@PYTHONPATH=$(abspath $(SOLVE_PY)) nice $(PYTHON) anchors/run.py --croc-python $(CROC_PY) \
 	    $(if $(POE_OPT),,--json $(ROOT)/data/anchors.json) --out $(DIR)/anchors.md
 	@if [ -s $(DIR)/anchors.md ] && [ -z "$(POE_OPT)" ]; then \
-	    $(PYTHON) results.py RESULTS.md "Anchors: reference optima (issue 3/6)" $(DIR)/anchors.md; fi
+	    cd $(abspath $(ROOT)) && $(SECTION) "Anchors: reference optima (issue 3/6)" $(ABS_DIR)/anchors.md; fi
 
 ifneq ($(MISSING),)
 all: effort solve examples sweep overhead anchors
