@@ -22,7 +22,7 @@ file's control points and 10, 20 and 30, checked the same way: the gap
 issue 3/6 is about.
 
     python3 bench/anchors/run.py [--json data/anchors.json] [--out BODY.md]
-        [--croc-python PYTHON] [--workers 2] [--only NAME ...] [--quick]
+        [--croc-python PYTHON] [--workers 2] [--only NAME ...] [--quick] [--table]
 
 `make -C bench anchors` runs it (and builds Crocoddyl's venv when missing).
 Needs casadi, pin and the poe package on PYTHONPATH.
@@ -252,7 +252,8 @@ def best_anchor(entries: List[Dict[str, Any]]) -> Optional[Dict[str, Any]]:
     return min(ok, key=lambda e: e["effort"]) if ok else None
 
 
-def table(problems: List[Dict[str, Any]]) -> str:
+def table(doc: Dict[str, Any]) -> str:
+    problems = doc["problems"]
     lines = [
         "Reference optima of minimum-effort problems, found without poe "
         "(`bench/anchors/`, written to `data/anchors.json`), beside today's `poe solve` "
@@ -305,21 +306,23 @@ def table(problems: List[Dict[str, Any]]) -> str:
             f"{file_poe['effort']:.4g}{mark(file_poe)} (m = "
             f"{file_poe['settings']['control_points']}) | "
             + " | ".join(poe_cell(m) for m in POE_POINTS) + f" | {ratio} |")
-    lines += ["", "Limits of each entry (largest violation on the 2 kHz grid; velocity and "
-              "torque relative to the limit, positions and ends in rad):", "",
+    lines += ["", "Limits of the anchors (largest violation on the 2 kHz grid; velocity and "
+              "torque relative to the limit, positions and ends in rad; poe's are in "
+              "`data/anchors.json`):", "",
               "| problem | method | J (method's own) | J (Pinocchio) | position | velocity | "
               "torque | ends | wall [s] |", "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     for p in problems:
-        for x in p["entries"]:
+        for x in (x for x in p["entries"] if x["method"] != "poe"):
             v = x["violation"]
-            what = x["method"] + (f" m = {x['settings']['control_points']}"
-                                  if x["method"] == "poe" else "")
-            lines.append(f"| {p['problem']} | {what} | {x['effort_method']:.6g} | "
+            lines.append(f"| {p['problem']} | {x['method']} | {x['effort_method']:.6g} | "
                          f"{x['effort']:.6g} | {v['position']:.1e} | {v['velocity']:.1e} | "
                          f"{v['torque']:.1e} | {max(v['ends'], v['end_speed']):.1e} | "
                          f"{x['wall']:.3g} |")
-    lines += ["", f"Regenerate: `{COMMAND}` (about 30 minutes on 2 cores; "
-              "Crocoddyl's venv is built under build/venv-croc when missing)."]
+    lines += ["", f"From `data/anchors.json`, written on {doc['generated']} ({doc['machine']}, "
+              + ", ".join(f"{k} {v}" for k, v in sorted(doc["versions"].items()))
+              + f"). Regenerate: `{COMMAND}` (about 30 minutes on 2 cores; Crocoddyl's venv is "
+              "built under build/venv-croc when missing); this table alone from the file: "
+              "`bench/anchors/run.py --table --json data/anchors.json`."]
     return "\n".join(lines)
 
 
@@ -339,7 +342,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--only", nargs="*", help="these problems only (the others' entries of "
                     "--json are kept)")
     ap.add_argument("--quick", action="store_true", help="a few seconds: a smoke run")
+    ap.add_argument("--table", action="store_true", help="solve nothing: the table of the "
+                    "anchors in --json, to --out and stdout")
     args = ap.parse_args(argv)
+    if args.table:
+        if not args.json:
+            ap.error("--table reads the anchors of --json")
+        body = table(json.loads(args.json.read_text()))
+        print(body)
+        if args.out:
+            args.out.write_text(body + "\n")
+        return 0
     plans = QUICK if args.quick else PLANS
     names = [n for n in plans if not args.only or n in args.only]
     problems = []
@@ -367,14 +380,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         old = {p["problem"]: p for p in json.loads(args.json.read_text())["problems"]}
         old.update({p["problem"]: p for p in problems})
         problems = [old[n] for n in PLANS if n in old]
-    body = table(problems)
-    print(body)
     doc = {"description": "Reference optima (anchors) of minimum-effort problems, found "
                           "without poe, and poe's straight-line solves beside them "
                           "(bench/anchors/run.py). effort: J recomputed by Pinocchio on a "
                           "2 kHz grid; effort_method: the method's own value.",
            "command": COMMAND, "generated": datetime.date.today().isoformat(),
            "machine": cpu_name(), "versions": versions(), "problems": problems}
+    body = table(doc)
+    print(body)
     if args.json:
         args.json.write_text(json.dumps(doc, indent=1) + "\n")
     if args.out:
