@@ -145,7 +145,7 @@ overhead: python
 	    $(BENCH_PY) $(PYTHON) -m bench.python_overhead $(if $(POE_OPT),,--results $(RESULTS)); \
 	else echo "bench: overhead skipped, missing: the PyPI package pin"; fi
 
-# Reference optima (issue 3/6): bench/anchors/run.py solves the minimum-effort
+# Reference optima: bench/anchors/run.py solves the minimum-effort
 # problems of its PLANS without poe (CasADi collocation multi-start; Crocoddyl
 # on the Panda, in a venv of its own: Crocoddyl's wheel needs the Pinocchio it
 # was built with, which is not the pin of tools/setup.sh), checks every motion
@@ -165,7 +165,7 @@ anchors: python $(CROC_PY)
 	@PYTHONPATH=$(abspath $(SOLVE_PY)) nice $(PYTHON) anchors/run.py --croc-python $(CROC_PY) \
 	    $(if $(POE_OPT),,--json $(ROOT)/data/anchors.json) --out $(DIR)/anchors.md
 	@if [ -s $(DIR)/anchors.md ] && [ -z "$(POE_OPT)" ]; then \
-	    cd $(abspath $(ROOT)) && $(SECTION) "Anchors: reference optima (issue 3/6)" $(ABS_DIR)/anchors.md; fi
+	    cd $(abspath $(ROOT)) && $(SECTION) "Anchors: reference optima" $(ABS_DIR)/anchors.md; fi
 
 ifneq ($(MISSING),)
 all: effort solve examples sweep overhead anchors

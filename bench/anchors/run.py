@@ -19,7 +19,7 @@ Every anchor's motion is checked by Pinocchio (verify.py): its effort
 recomputed by pin.rnea on a 2 kHz grid, its limits on the same grid. Beside
 them, today's poe solve of the problem (the straight-line start) with the
 file's control points and 10, 20 and 30, checked the same way: the gap
-issue 3/6 is about.
+a multi-start and a refined spline are to close.
 
     python3 bench/anchors/run.py [--json data/anchors.json] [--out BODY.md]
         [--croc-python PYTHON] [--workers 2] [--only NAME ...] [--quick] [--table]
@@ -56,7 +56,6 @@ from task import ROOT, Task  # noqa: E402
 import collocation as co  # noqa: E402
 import verify  # noqa: E402
 
-SECTION = "Anchors: reference optima (issue 3/6)"
 COMMAND = "make -C bench anchors"
 POE_POINTS = (10, 20, 30)
 SAME = 1e-4   # two optima are the same when their costs agree to this, relative
@@ -333,14 +332,41 @@ def versions() -> Dict[str, str]:
             "numpy": np.__version__}
 
 
+def document(problems: List[Dict[str, Any]]) -> Dict[str, Any]:
+    return {"description": "Reference optima (anchors) of minimum-effort problems, found "
+                           "without poe, and poe's straight-line solves beside them "
+                           "(bench/anchors/run.py). effort: J recomputed by Pinocchio on a "
+                           "2 kHz grid; effort_method: the method's own value; generated: "
+                           "when each problem was solved (UTC).",
+            "command": COMMAND, "generated": datetime.date.today().isoformat(),
+            "machine": cpu_name(), "versions": versions(), "problems": problems}
+
+
+def write(path: Path, problems: List[Dict[str, Any]]) -> Dict[str, Any]:
+    """The problems solved into the anchors of path: the others as they were."""
+    kept = {p["problem"]: p for p in json.loads(path.read_text())["problems"]} \
+        if path.exists() else {}
+    kept.update({p["problem"]: p for p in problems})
+    doc = document([kept[n] for n in PLANS if n in kept])
+    path.write_text(json.dumps(doc, indent=1) + "\n")
+    return doc
+
+
+def emit(body: str, out: Optional[Path]) -> int:
+    """The table to stdout and to out (the RESULTS.md section's body)."""
+    print(body)
+    if out:
+        out.write_text(body + "\n")
+    return 0
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--json", type=Path, help="write the anchors here (data/anchors.json)")
     ap.add_argument("--out", type=Path, help="write the RESULTS.md section body here")
     ap.add_argument("--croc-python", help="the Python of Crocoddyl's venv (none: no Crocoddyl)")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--only", nargs="*", help="these problems only (the others' entries of "
-                    "--json are kept)")
+    ap.add_argument("--only", nargs="*", help="these problems only")
     ap.add_argument("--quick", action="store_true", help="a few seconds: a smoke run")
     ap.add_argument("--table", action="store_true", help="solve nothing: the table of the "
                     "anchors in --json, to --out and stdout")
@@ -348,11 +374,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.table:
         if not args.json:
             ap.error("--table reads the anchors of --json")
-        body = table(json.loads(args.json.read_text()))
-        print(body)
-        if args.out:
-            args.out.write_text(body + "\n")
-        return 0
+        return emit(table(json.loads(args.json.read_text())), args.out)
     plans = QUICK if args.quick else PLANS
     names = [n for n in plans if not args.only or n in args.only]
     problems = []
@@ -368,6 +390,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         entries += poe_runs(task, checker)
         best = best_anchor(entries)
         problems.append({"problem": name, "file": f"data/problems/{name}.toml",
+                         "generated": datetime.datetime.now(datetime.timezone.utc)
+                         .isoformat(timespec="minutes"),
                          "wall": time.perf_counter() - started,
                          "best": None if best is None else
                          {"effort": best["effort"], "method": best["method"]},
@@ -376,23 +400,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(f"  {e['method']:12s} {e['effort']:12.6g} {e['wall']:8.2f} s "
                   f"{'' if e['within_limits'] else 'outside its limits'}",
                   file=sys.stderr, flush=True)
-    if args.only and args.json and args.json.exists():  # the other problems as they were
-        old = {p["problem"]: p for p in json.loads(args.json.read_text())["problems"]}
-        old.update({p["problem"]: p for p in problems})
-        problems = [old[n] for n in PLANS if n in old]
-    doc = {"description": "Reference optima (anchors) of minimum-effort problems, found "
-                          "without poe, and poe's straight-line solves beside them "
-                          "(bench/anchors/run.py). effort: J recomputed by Pinocchio on a "
-                          "2 kHz grid; effort_method: the method's own value.",
-           "command": COMMAND, "generated": datetime.date.today().isoformat(),
-           "machine": cpu_name(), "versions": versions(), "problems": problems}
-    body = table(doc)
-    print(body)
-    if args.json:
-        args.json.write_text(json.dumps(doc, indent=1) + "\n")
-    if args.out:
-        args.out.write_text(body + "\n")
-    return 0
+        if args.json:  # after each problem: an interrupted run keeps the finished ones
+            write(args.json, problems)
+    return emit(table(write(args.json, problems) if args.json else document(problems)), args.out)
 
 
 if __name__ == "__main__":

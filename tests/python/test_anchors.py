@@ -1,10 +1,17 @@
-"""The reference optima's machinery (bench/anchors/, issue 3/6) at a small
+"""poe's optima against the reference optima of data/anchors.json (found
+without poe by bench/anchors/), and that machinery at a small
 size: the new problem files solve in poe and read the same in the anchors;
 the collocation's cost is the effort of the motion it returns, as Pinocchio
 recomputes it on a dense grid; tightened limits hold at the rows' times;
 the initial guesses are reproducible and start and end where the problem does; the shooting
 check reproduces a held posture. Crocoddyl is not needed (its venv is the
 bench's). Skipped if casadi is not installed.
+
+Against the anchors: poe's solve of each problem file, its effort recomputed
+by Pinocchio on the 2 kHz grid, keeps the limits, is no worse than the run
+that wrote data/anchors.json recorded (1e-3 relative: other compilers'
+rounding), and is not below the anchor by more than 2 % (else the anchor is
+no longer the best known optimum: regenerate it, `make -C bench anchors`).
 
 Tolerances: the effort to 2e-3 relative (4-point Gauss-Legendre on 16
 intervals against a 2 kHz trapezoid of an independent RNEA); ends to 1e-7
@@ -25,6 +32,8 @@ except ImportError as e:
     pytest.skip(f"casadi is not importable ({e}; pip install casadi, as tools/setup.sh "
                 "does): no anchors", allow_module_level=True)
 
+import json  # noqa: E402
+
 import poe  # noqa: E402
 from conftest import import_pinocchio  # noqa: E402
 
@@ -35,6 +44,7 @@ import collocation as co  # noqa: E402
 
 PROBLEMS = ROOT / "data" / "problems"
 NEW = ["planar2r_swing", "planar3r_swing", "planar5r_swing", "panda_move"]
+ANCHORS = json.loads((ROOT / "data" / "anchors.json").read_text())["problems"]
 
 pytestmark = pytest.mark.skipif(not hasattr(poe._poe_cffi.lib, "poe_opt_solve"),
                                 reason="poe was built without Ipopt (no poe.Problem.solve)")
@@ -51,6 +61,30 @@ def test_problem_file_solves_and_reads_alike(name: str) -> None:
     np.testing.assert_allclose(r.q[0], task.q0, atol=1e-12)
     np.testing.assert_allclose(r.q[-1], task.q1, atol=1e-12)
     assert np.all(np.isfinite(task.vmax[task.free])) and np.all(np.isfinite(task.tmax))
+
+
+@pytest.mark.parametrize("anchored", ANCHORS, ids=[p["problem"] for p in ANCHORS])
+def test_poe_is_no_worse_than_recorded_beside_the_anchor(anchored: dict) -> None:
+    import_pinocchio()
+    import verify
+    path = ROOT / anchored["file"]
+    task = Task.from_toml(path)
+    recorded = next(e for e in anchored["entries"]
+                    if e["method"] == "poe" and e["settings"]["file"])
+    assert recorded["settings"]["control_points"] == task.spec["trajectory"]["control_points"]
+    anchor = anchored["best"]
+    assert anchor is not None and anchor["method"] != "poe", anchored["problem"]
+    r = poe.Problem.from_toml(path).solve()
+    assert r.success, f"{anchored['problem']}: {r.status}"
+    tg = verify.grid(task)
+    check = verify.Checker(task).check([(tg, *r.spline().sample(tg))])
+    assert not verify.violates(check), check
+    assert check["effort"] <= recorded["effort"] * (1 + 1e-3), (
+        f"{anchored['problem']}: poe's effort {check['effort']:.6g} is above the "
+        f"{recorded['effort']:.6g} recorded beside the anchor {anchor['effort']:.6g}")
+    assert check["effort"] >= anchor["effort"] * (1 - 2e-2), (
+        f"{anchored['problem']}: poe's effort {check['effort']:.6g} is below the anchor "
+        f"{anchor['effort']:.6g} ({anchor['method']}): regenerate data/anchors.json")
 
 
 @pytest.fixture(scope="module")
