@@ -115,13 +115,31 @@ BATTERY: List[Tuple[str, Edit, str]] = [
     ("cartesian.axes", lambda s: free_end(s, {"position": [0.5, 0, 0.5], "axes": "xw"}),
      '[[cartesian]] 1 axes = "xw" is not letters of \'xyz\''),
     ("cartesian.at", lambda s: s.update(cartesian=[{"link": "tip", "position": [0.5, 0, 0.5],
+                                                    "at": 5.0}]),
+     "[[cartesian]] 1 at = 5.0 is after the motion's end, 1.2 s"),
+    ("cartesian.at", lambda s: s.update(cartesian=[{"link": "tip", "position": [0.5, 0, 0.5],
                                                     "at": "end"}]),
-     '[[cartesian]] 1 at = "end": a Cartesian constraint at the end needs that end to be free'),
+     "[[cartesian]] 1 (link 'tip') is 0.162178 m from its target at the end, which is fixed: "
+     "the [goal] q there must meet it, or set [trajectory] free_end = true"),
+    ("cartesian.during", lambda s: s.update(cartesian=[{"link": "tip", "during": [1.0, 0.5],
+                                                        "lower": {"z": 0.1}}]),
+     "[[cartesian]] 1 during = [1.0, 0.5] is not [t0, t1] with t0 < t1"),
+    ("cartesian.lower", lambda s: s.update(cartesian=[{"link": "tip", "lower": {"w": 0.1}}]),
+     "[[cartesian]] 1 lower.w: is not an axis x, y or z"),
     ("closed_chain.elbow_a", lambda s: s.update(closed_chain={"elbow_a": 2}),
      "[closed_chain] elbow_a = 2 is not 1 or -1"),
     ("trajectory.duration", lambda s: s["trajectory"].update(duration=0.2),
      "joint 'j1' travels 1 rad from [start] q to [goal] q, which takes at least 0.25 s at its "
      "velocity limit 4 rad/s, but [trajectory] duration is 0.2 s"),
+    ("limits.acceleration", lambda s: s["limits"].update(acceleration=10.0)
+     or s["trajectory"].update(duration=0.5),
+     "joint 'j1' travels 1 rad from [start] q to [goal] q, which takes at least 0.6325 s at its "
+     "acceleration limit 10 rad/s², but [trajectory] duration is 0.5 s"),
+    ("limits.acceleration", lambda s: s["limits"].update(acceleration=20.0)
+     or s["trajectory"].update(duration=0.4),
+     "joint 'j1' travels 1 rad from [start] q to [goal] q, which takes at least 0.45 s at its "
+     "velocity limit 4 rad/s and acceleration limit 20 rad/s², but [trajectory] duration is "
+     "0.4 s"),
     ("payload.mass", lambda s: s.update(payload={"link": "tip", "mass": 10.0}),
      "[start] q: joint 'j1' needs 100.1 N m to hold the start at rest (gravity and the payload "
      "of 10 kg), above its effort limit 40 N m"),

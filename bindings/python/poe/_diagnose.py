@@ -42,24 +42,43 @@ def infeasible(c: CProblem) -> Tuple[List[str], List[str]]:
 
 
 def _travel(c: CProblem) -> List[str]:
-    """A travel d under |qd| <= v takes at least d / v, whatever the path."""
+    """The shortest time a joint's travel d can take, whatever the path:
+    d / v under |qd| <= v; between two ends at rest under |qdd| <= a too,
+    the bang-bang time 2 sqrt(d / a), or d / v + v / a when the joint
+    reaches v (d > v^2 / a) and cruises."""
     s, m = c.settings, c.model
-    if not s.velocity_limit.any() or s.free_start or s.free_end:
+    rest = s.rest_start and s.rest_end
+    accel = s.acceleration_limit if rest else np.zeros(m.nq)
+    if not (s.velocity_limit.any() or accel.any()) or s.free_start or s.free_end:
         return []
     skip = passive(m) if s.integrated else (False,) * m.nq
     T = s.duration_max
+    allowed = f"[trajectory] duration_bounds allow at most {_g(T)} s" \
+        if s.duration_min < s.duration_max else f"[trajectory] duration is {_g(T)} s"
     out = []
     for j, name in enumerate(m.joint_names):
-        d, v = abs(float(s.q_end[j] - s.q_start[j])), float(s.velocity_limit[j])
-        if skip[j] or not v > 0 or d <= v * T * (1 + 1e-12):
+        d = abs(float(s.q_end[j] - s.q_start[j]))
+        v, a = float(s.velocity_limit[j]), float(accel[j])
+        t, by = _shortest(d, v, a, m.joint_types[j])
+        if skip[j] or t <= T * (1 + 1e-12):
             continue
-        pos, vel, _ = units(m.joint_types[j])
-        allowed = f"[trajectory] duration_bounds allow at most {_g(T)} s" \
-            if s.duration_min < s.duration_max else f"[trajectory] duration is {_g(T)} s"
+        pos = units(m.joint_types[j])[0]
         out.append(f"joint '{name}' travels {_g(d)} {pos} from [start] q to [goal] q, "
-                   f"which takes at least {_g(d / v)} s at its velocity limit {_g(v)} {vel}, "
-                   f"but {allowed}")
+                   f"which takes at least {_g(t)} s at its {by}, but {allowed}")
     return out
+
+
+def _shortest(d: float, v: float, a: float, joint_type: str) -> Tuple[float, str]:
+    """The least time for a travel d from rest to rest under the velocity
+    limit v and the acceleration limit a (0: none), and the limits named."""
+    pos, vel, _ = units(joint_type)
+    acc = f"{pos}/s²"
+    vs, as_ = f"velocity limit {_g(v)} {vel}", f"acceleration limit {_g(a)} {acc}"
+    if not a > 0:
+        return (d / v, vs) if v > 0 else (0.0, "")
+    if v > 0 and d > v * v / a:
+        return d / v + v / a, f"{vs} and {as_}"
+    return 2.0 * math.sqrt(d / a), as_
 
 
 def _holding(c: CProblem) -> List[str]:
@@ -133,10 +152,10 @@ def _reach(c: CProblem, i: int) -> Tuple[str, str]:
     of reach."""
     s, model = c.settings, c.model
     k = s.cartesian[i]
-    if k.position_axes == 0:
+    if k.position is None or not k.axes:
         return "", ""
-    link = k.link_name
-    chain, S, p0 = _chain(model, link, k.link_point)
+    link = k.link
+    chain, S, p0 = _chain(model, link, k.point)
     lower, upper = (model.lower, model.upper) if s.position_limits else \
         (np.full(model.nq, -np.inf), np.full(model.nq, np.inf))
     pivots, travel = [], 0.0
@@ -152,7 +171,7 @@ def _reach(c: CProblem, i: int) -> Tuple[str, str]:
     points = pivots + [p0]
     L = travel + sum(float(np.linalg.norm(b - a)) for a, b in zip(points, points[1:]))
     base = points[0]
-    axes = [a for a in range(3) if k.position_axes & (1 << a)]
+    axes = ["xyz".index(a) for a in k.axes]
     d = float(np.linalg.norm((k.position - base)[axes]))
     where = f"[[cartesian]] {i + 1} position"
     target = shown([float(x) for x in k.position])
@@ -163,7 +182,7 @@ def _reach(c: CProblem, i: int) -> Tuple[str, str]:
     if d > L * (1 + 1e-9) + 1e-12:
         return "error", (f"{where} = {target} is {_g(d)} m from {anchor}, out of the reach "
                          f"of link '{link}': its point stays within {_g(L)} m of it")
-    reach = _sampled_reach(model, link, k.link_point, base, axes, lower, upper)
+    reach = _sampled_reach(model, link, k.point, base, axes, lower, upper)
     if d > reach:
         return "warning", (f"{where} = {target} is {_g(d)} m from {anchor}, farther than link "
                            f"'{link}' gets in any of {_REACH_SAMPLES} configurations within "
@@ -197,13 +216,20 @@ def violated(c: CProblem, x: Array, duration: float, count: int = 5) -> List[str
 
 def _row_text(c: CProblem, r: Row, T: float) -> str:
     s, model = c.settings, c.model
-    if r.kind in ("position", "rotation"):
+    if r.kind in ("position", "rotation", "tilt"):
         k = s.cartesian[r.entry]
-        unit, what = ("m", f"{'xyz'[r.joint]}") if r.kind == "position" else \
-            ("rad", f"about {'xyz'[r.joint]}")
-        t = T if k.at_end else 0.0
-        return (f"[[cartesian]] {r.entry + 1} {r.kind} {what} at t = {_g(t)} s: "
-                f"{_g(abs(r.value))} {unit} off its target")
+        where = f"[[cartesian]] {r.entry + 1} {r.kind}"
+        if r.kind == "tilt":  # up . R axis >= cos(tilt)
+            angle = math.acos(max(-1.0, min(1.0, r.value)))
+            return (f"{where} at t = {_g(r.s * T)} s: {_g(angle)} rad from up, limit "
+                    f"{_g(k.tilt)} rad")
+        what = f" {'xyz'[r.joint]}" if r.kind == "position" else f" about {'xyz'[r.joint]}"
+        if k.waypoint:
+            off = r.value - r.low if r.kind == "position" else r.value
+            return (f"{where}{what} at t = {_g(r.s * T)} s: {_g(abs(off))} "
+                    f"{'m' if r.kind == 'position' else 'rad'} off its target")
+        return (f"{where}{what} at t = {_g(r.s * T)} s: {_g(r.value)} m, bounds "
+                f"[{_g(r.low)}, {_g(r.high)}] m")
     if r.joint < 0:  # a row of no joint (a closed chain's reach)
         return f"{r.kind} row: {_g(r.value)}, limit [{_g(r.low)}, {_g(r.high)}]"
     t = r.s * T
