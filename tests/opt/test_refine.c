@@ -53,23 +53,31 @@ static void check_levels(const char *name, const poe_opt_levels *lv, int degree)
     }
 }
 
+/* poe_opt_solve_refined with the default options and the automatic
+ * Hessian. */
+static poe_status solve_refined(const poe_opt_problem *pb, const poe_opt_refinement *r,
+                                poe_real *x, poe_opt_result *res, poe_opt_levels *lv)
+{
+    poe_opt_options o;
+    const char *why;
+    poe_opt_options_defaults(&o);
+    o.hessian = POE_HESSIAN_AUTO;
+    return poe_opt_solve_refined(pb, &o, r, x, res, lv, &why);
+}
+
 static void refine_swing(void)
 {
     static poe_model m;
     static poe_data d;
     static poe_real x[MAXX], P[64 * 2];
     poe_opt_problem pb, last;
-    poe_opt_options o;
     poe_opt_refinement r = {0, 27};
     poe_opt_result res;
     poe_opt_levels lv = {0};
     poe_trajectory tr;
-    const char *why;
     int k, ok = 1;
     swing(&m, &pb);
-    poe_opt_options_defaults(&o);
-    o.hessian = POE_HESSIAN_AUTO;
-    check_status(poe_opt_solve_refined(&pb, &o, &r, x, &res, &lv, &why), POE_OK, "refine 2R");
+    check_status(solve_refined(&pb, &r, x, &res, &lv), POE_OK, "refine 2R");
     check_true(lv.count == 4 && lv.level[3].control_points == 27,
                "2R: 6 -> 9 -> 15 -> 27 control points with tol 0 (%d levels)", lv.count);
     check_true(!lv.converged, "2R: tol 0 does not converge");
@@ -98,7 +106,7 @@ static void refine_swing(void)
     /* a tolerance that one level reaches: it stops there */
     lv.count = 0;
     r.tol = 0.05;
-    check_status(poe_opt_solve_refined(&pb, &o, &r, x, &res, &lv, &why), POE_OK, "tol 5%");
+    check_status(solve_refined(&pb, &r, x, &res, &lv), POE_OK, "tol 5%");
     check_true(lv.converged && lv.count >= 2, "2R: converged to 5%% (%d levels)", lv.count);
     for (k = 1; k < lv.count; ++k) {
         const double change = fabs(lv.level[k].cost - lv.level[k - 1].cost) /
@@ -152,11 +160,9 @@ static void refine_payload(void)
     const poe_real Ic[6] = {(poe_real)0.001, 0, 0, (poe_real)0.001, 0, (poe_real)0.001};
     const poe_transform tip = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {(poe_real)0.4, 0, 0}};
     poe_opt_problem pb;
-    poe_opt_options o;
     poe_opt_refinement r = {0, 15};
     poe_opt_result res;
     poe_opt_levels lv = {0};
-    const char *why;
     swing(&m, &pb);
     pb.trajectory.duration_min = 1;
     pb.trajectory.duration_max = 3;
@@ -166,9 +172,7 @@ static void refine_payload(void)
     pb.payload.min = 0;
     pb.payload.max = 5;
     pb.cost.payload = 200;
-    poe_opt_options_defaults(&o);
-    o.hessian = POE_HESSIAN_AUTO;
-    check_status(poe_opt_solve_refined(&pb, &o, &r, x, &res, &lv, &why), POE_OK,
+    check_status(solve_refined(&pb, &r, x, &res, &lv), POE_OK,
                  "refine with a free duration and a payload");
     check_true(lv.count == 3, "payload: 6 -> 9 -> 15 (%d levels)", lv.count);
     check_levels("payload", &lv, 3);
