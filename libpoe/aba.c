@@ -1,155 +1,161 @@
 /* Articulated body algorithm (Featherstone, "Rigid Body Dynamics
- * Algorithms", table 7.1) in link frames with (w, v) twists. The transform
- * from parent p to link i is X = Ad_{T^-1}, T = T_{p,i}; wrenches go back
- * with X^T. Gravity enters as the base acceleration (0, -g). */
+ * Algorithms", table 7.1) with every quantity in the base frame, as
+ * Featherstone's section 7.3 allows and Pinocchio's Convention::WORLD does:
+ * the articulated inertia of a child then adds to its parent's without a
+ * change of frame, which in link frames is the most expensive step.
+ * Base-frame symbols as in rnea_derivatives.c: s_i = Ad_{X_i} S_i,
+ * v_i = v_p + s_i qd_i, and a_i = a_p + c_i + s_i qdd_i with the
+ * velocity-product acceleration c_i = (v_p x s_i) qd_i; gravity enters as
+ * the base acceleration a_{-1} = (0, -g). The articulated inertias IA_i are
+ * symmetric 6x6 matrices, stored in full (row-major) so that their
+ * products run over contiguous rows. */
 #include "poe/aba.h"
-#include "poe/inertia.h"
 #include "internal.h"
 #include "lie.h"
 
-/* 3x3 blocks below are row-major poe_real[9]. */
-static void m3_mul(const poe_real A[9], const poe_real B[9], poe_real C[9])
+/* A = the 6x6 matrix of I on (w, v) twists, [Io [h]; [h]^T m 1]. */
+static void inertia_matrix(const poe_inertia *restrict I, poe_real *restrict A)
 {
-    int i, j;
-    for (i = 0; i < 3; ++i)
-        for (j = 0; j < 3; ++j)
-            C[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
-}
-
-/* C = R A R^T */
-static void m3_rotate(const poe_transform *T, const poe_real A[9], poe_real C[9])
-{
-    poe_real RA[9];
-    int i, j;
-    for (i = 0; i < 3; ++i)
-        for (j = 0; j < 3; ++j)
-            RA[3 * i + j] = T->R[i][0] * A[j] + T->R[i][1] * A[3 + j] + T->R[i][2] * A[6 + j];
-    for (i = 0; i < 3; ++i)
-        for (j = 0; j < 3; ++j)
-            C[3 * i + j] = RA[3 * i] * T->R[j][0] + RA[3 * i + 1] * T->R[j][1] +
-                           RA[3 * i + 2] * T->R[j][2];
-}
-
-/* P += X^T Ia X, X = Ad_{T^-1}. With Ia = [A B; B^T C] and its blocks
- * rotated by R (A' = R A R^T, ...), X^T Ia X = L^T Ia' L, L = [1 0; -[p] 1]:
- *   [ A' - B'[p] + [p]B'^T - [p]C'[p]    B' + [p]C' ]
- *   [ B'^T - C'[p]                       C'         ]                      */
-static void congruence_add(const poe_transform *T, const poe_real Ia[36], poe_real P[36])
-{
-    poe_real A[9], B[9], C[9], Ar[9], Br[9], Cr[9], Px[9], BP[9], PC[9], PCP[9];
-    const poe_real *p = T->p;
-    int i, j;
-    for (i = 0; i < 3; ++i)
-        for (j = 0; j < 3; ++j) {
-            A[3 * i + j] = Ia[6 * i + j];
-            B[3 * i + j] = Ia[6 * i + j + 3];
-            C[3 * i + j] = Ia[6 * (i + 3) + j + 3];
+    int r, c;
+    for (r = 0; r < 3; ++r) {
+        for (c = 0; c < 3; ++c) {
+            A[6 * r + c] = I->I[SYM[r][c]];
+            A[6 * (r + 3) + c + 3] = r == c ? I->m : 0;
         }
-    m3_rotate(T, A, Ar);
-    m3_rotate(T, B, Br);
-    m3_rotate(T, C, Cr);
-    Px[0] = 0;     Px[1] = -p[2]; Px[2] = p[1];
-    Px[3] = p[2];  Px[4] = 0;     Px[5] = -p[0];
-    Px[6] = -p[1]; Px[7] = p[0];  Px[8] = 0;
-    m3_mul(Br, Px, BP);
-    m3_mul(Px, Cr, PC);
-    m3_mul(PC, Px, PCP);
-    for (i = 0; i < 3; ++i)
-        for (j = 0; j < 3; ++j) {
-            /* [p] B'^T = -(B' [p])^T */
-            P[6 * i + j] += Ar[3 * i + j] - BP[3 * i + j] - BP[3 * j + i] - PCP[3 * i + j];
-            P[6 * i + j + 3] += Br[3 * i + j] + PC[3 * i + j];
-            P[6 * (i + 3) + j] += Br[3 * j + i] + PC[3 * j + i];
-            P[6 * (i + 3) + j + 3] += Cr[3 * i + j];
-        }
+    }
+    A[6 * 0 + 3] = A[6 * 1 + 4] = A[6 * 2 + 5] = 0;
+    A[6 * 0 + 4] = -I->h[2];
+    A[6 * 0 + 5] = I->h[1];
+    A[6 * 1 + 3] = I->h[2];
+    A[6 * 1 + 5] = -I->h[0];
+    A[6 * 2 + 3] = -I->h[1];
+    A[6 * 2 + 4] = I->h[0];
+    for (r = 0; r < 3; ++r)
+        for (c = 0; c < 3; ++c)
+            A[6 * (c + 3) + r] = A[6 * r + c + 3];
 }
 
-static void m6_apply(const poe_real A[36], const poe_real x[6], poe_real out[6])
+/* out = A x for a symmetric 6x6 A: the sum of its rows weighted by x (its
+ * rows are its columns). */
+static void sym6_apply(const poe_real *restrict A, const poe_real *restrict x,
+                       poe_real *restrict out)
 {
-    int i;
-    for (i = 0; i < 6; ++i)
-        out[i] = v6_dot(A + 6 * i, x);
+    int r, c;
+    for (r = 0; r < 6; ++r)
+        out[r] = A[r] * x[0];
+    for (c = 1; c < 6; ++c)
+        for (r = 0; r < 6; ++r)
+            out[r] += A[6 * c + r] * x[c];
+}
+
+/* P += A - U (w U)^T: the articulated inertia A of a child, less its
+ * joint's direction (U = A s, w = 1/D), added to its parent's P. */
+static void sym6_project_add(const poe_real *restrict A, const poe_real *restrict U, poe_real w,
+                             poe_real *restrict P)
+{
+    int r, c;
+    for (r = 0; r < 6; ++r) {
+        const poe_real wU = w * U[r];
+        for (c = 0; c < 6; ++c)
+            P[6 * r + c] += A[6 * r + c] - wU * U[c];
+    }
+}
+
+/* Pass 1, base to leaves: poses, screws, twists, the velocity-product
+ * accelerations c_i, the link inertias in the base frame (d->Ic, the
+ * composites' start) and as the articulated inertias' start, and the bias
+ * wrenches pA_i = v_i x* I_i v_i - fext_i. */
+static void velocities(const poe_model *m, poe_data *d, const poe_real *q, const poe_real *qd,
+                       const poe_real *fext)
+{
+    const poe_real zero[6] = {0, 0, 0, 0, 0, 0};
+    int i, k;
+    for (i = 0; i < m->n; ++i) {
+        const int p = m->parent[i];
+        const poe_real *vp = p < 0 ? zero : d->v[p], *s;
+        poe_real *v = d->v[i], *c = d->c[i], h[6];
+        joint_pose(m, d, i, q[i]);
+        s = d->s[i];
+        twist_ad(vp, s, c);
+        for (k = 0; k < 6; ++k) {
+            c[k] *= qd[i];
+            v[k] = vp[k] + s[k] * qd[i];
+        }
+        inertia_transform(&d->X[i], &m->G[i], &d->Ic[i]);
+        inertia_matrix(&d->Ic[i], d->IA[i]);
+        inertia_apply(&d->Ic[i], v, h);
+        wrench_cross(v, h, d->pA[i]);
+        if (fext) {
+            poe_real f[6];
+            wrench_to_parent(&d->X[i], fext + 6 * i, f);
+            for (k = 0; k < 6; ++k)
+                d->pA[i][k] -= f[k];
+        }
+    }
+}
+
+/* Pass 2, leaves to base: the articulated inertias and bias wrenches, and
+ * beside them the composite inertias Ic_i of the subtrees. The pivot
+ * D_i = s_i . IA_i s_i is a Schur complement of the mass matrix, and one
+ * below POEI_TOL_SINGULAR times its diagonal entry M_ii = s_i . Ic_i s_i is
+ * rounding noise (a singular or numerically singular mass matrix: joints
+ * that move the same bodies the same way), which would give accelerations
+ * without a correct digit. */
+static poe_status articulated(const poe_model *m, poe_data *d, const poe_real *tau)
+{
+    const poe_real tol = POEI_TOL_SINGULAR(m->n);
+    int i, k;
+    for (i = m->n - 1; i >= 0; --i) {
+        const int p = m->parent[i];
+        const poe_real *s = d->s[i];
+        poe_real *U = d->U[i], D, Mii, IcS[6];
+        sym6_apply(d->IA[i], s, U);
+        D = v6_dot(s, U);
+        inertia_apply(&d->Ic[i], s, IcS);
+        Mii = v6_dot(s, IcS);
+        if (!(D > tol * Mii) || !(D > 0))
+            return isfinite(D) && isfinite(Mii) ? POE_ERR_SINGULAR : POE_ERR_NONFINITE;
+        d->Dinv[i] = 1 / D;
+        d->u[i] = tau[i] - v6_dot(s, d->pA[i]);
+        if (p >= 0) {
+            /* pA_p += pA_i + IA^a_i c_i + U_i u_i / D_i, with the articulated
+             * inertia less the joint's direction IA^a = IA - U U^T / D, so
+             * IA^a c = IA c - U (U . c) / D. */
+            poe_real Iac[6], wu;
+            sym6_apply(d->IA[i], d->c[i], Iac);
+            wu = (d->u[i] - v6_dot(U, d->c[i])) * d->Dinv[i];
+            for (k = 0; k < 6; ++k)
+                d->pA[p][k] += d->pA[i][k] + Iac[k] + U[k] * wu;
+            sym6_project_add(d->IA[i], U, d->Dinv[i], d->IA[p]);
+            inertia_add_to(&d->Ic[i], &d->Ic[p]);
+        }
+    }
+    return POE_OK;
 }
 
 poe_status poe_aba_fext(const poe_model *m, poe_data *d, const poe_real *q, const poe_real *qd,
                         const poe_real *tau, const poe_real *fext, poe_real *qdd)
 {
-    const poe_real zero[6] = {0, 0, 0, 0, 0, 0};
-    poe_real a0[6] = {0, 0, 0, 0, 0, 0};
+    const poe_real a0[6] = {0, 0, 0, -m->gravity[0], -m->gravity[1], -m->gravity[2]};
     poe_status st;
-    int i, k, r;
+    int i, k;
     if ((st = poei_check_dynamics(m, d, q, qd, tau, fext, qdd)) != POE_OK)
         return st;
-    for (k = 0; k < 3; ++k)
-        a0[3 + k] = -m->gravity[k];
-    d->linearized = 0; /* d->Ic below: an earlier linearization is void */
-
-    /* Pass 1: twists, velocity-product accelerations c_i, and the isolated
-     * bodies' inertias and bias wrenches pA_i = V_i x* G_i V_i - fext_i. */
+    d->linearized = 0; /* s, v, a and Ic change: an earlier linearization is void */
+    velocities(m, d, q, qd, fext);
+    if ((st = articulated(m, d, tau)) != POE_OK)
+        return st;
+    /* Pass 3, base to leaves: a_i = a_p + c_i + s_i qdd_i with
+     * qdd_i = (u_i - U_i . (a_p + c_i)) / D_i. */
     for (i = 0; i < m->n; ++i) {
         const int p = m->parent[i];
-        poe_real Sqd[6], GV[6];
-        joint_transform(&m->M[i], m->S[i], q[i], &d->T[i]);
-        twist_Ad_inv(&d->T[i], p < 0 ? zero : d->V[p], d->V[i]);
+        const poe_real *ap = p < 0 ? a0 : d->a[p];
+        poe_real *a = d->a[i];
         for (k = 0; k < 6; ++k)
-            Sqd[k] = m->S[i][k] * qd[i];
-        twist_ad(d->V[i], Sqd, d->c[i]);
-        v6_add(Sqd, d->V[i]);
-        poe_inertia_matrix(&m->G[i], d->IA[i]);
-        d->Ic[i] = m->G[i];
-        inertia_apply(&m->G[i], d->V[i], GV);
-        wrench_cross(d->V[i], GV, d->pA[i]);
-        if (fext)
-            for (k = 0; k < 6; ++k)
-                d->pA[i][k] -= fext[6 * i + k];
-    }
-    /* Pass 2: articulated inertias, leaves to base. Beside them, the
-     * composite inertias Ic_i of the subtrees in link frames: the pivot
-     * D_i = S_i^T IA_i S_i is a Schur complement of the mass matrix, and
-     * one below POEI_TOL_SINGULAR times its diagonal entry
-     * M_ii = S_i^T Ic_i S_i is rounding noise (a singular or numerically
-     * singular mass matrix: joints that move the same bodies the same way),
-     * which would give accelerations without a correct digit. */
-    for (i = m->n - 1; i >= 0; --i) {
-        const int p = m->parent[i];
-        const poe_real *S = m->S[i];
-        poe_real D, Mii, IcS[6];
-        m6_apply(d->IA[i], S, d->U[i]);
-        D = v6_dot(S, d->U[i]);
-        inertia_apply(&d->Ic[i], S, IcS);
-        Mii = v6_dot(S, IcS);
-        if (!(D > POEI_TOL_SINGULAR(m->n) * Mii) || !(D > 0))
-            return isfinite(D) && isfinite(Mii) ? POE_ERR_SINGULAR : POE_ERR_NONFINITE;
-        if (p >= 0) {
-            poe_inertia Icp;
-            inertia_transform(&d->T[i], &d->Ic[i], &Icp);
-            inertia_add_to(&Icp, &d->Ic[p]);
-        }
-        d->Dinv[i] = 1 / D;
-        d->u[i] = tau[i] - v6_dot(S, d->pA[i]);
-        if (p >= 0) {
-            poe_real pa[6], Iac[6], Wp[6];
-            const poe_real *U = d->U[i];
-            for (k = 0; k < 6; ++k)
-                for (r = 0; r < 6; ++r)
-                    d->IA[i][6 * k + r] -= U[k] * U[r] * d->Dinv[i];
-            m6_apply(d->IA[i], d->c[i], Iac);
-            for (k = 0; k < 6; ++k)
-                pa[k] = d->pA[i][k] + Iac[k] + U[k] * d->u[i] * d->Dinv[i];
-            congruence_add(&d->T[i], d->IA[i], d->IA[p]);
-            wrench_to_parent(&d->T[i], pa, Wp);
-            v6_add(Wp, d->pA[p]);
-        }
-    }
-    /* Pass 3: accelerations, base to leaves. */
-    for (i = 0; i < m->n; ++i) {
-        const int p = m->parent[i];
-        poe_real *A = d->Vd[i];
-        twist_Ad_inv(&d->T[i], p < 0 ? a0 : d->Vd[p], A);
-        v6_add(d->c[i], A);
-        qdd[i] = (d->u[i] - v6_dot(d->U[i], A)) * d->Dinv[i];
+            a[k] = ap[k] + d->c[i][k];
+        qdd[i] = (d->u[i] - v6_dot(d->U[i], a)) * d->Dinv[i];
         for (k = 0; k < 6; ++k)
-            A[k] += m->S[i][k] * qdd[i];
+            a[k] += d->s[i][k] * qdd[i];
     }
     return poei_all_finite(qdd, m->n) ? POE_OK : POE_ERR_NONFINITE;
 }

@@ -19,19 +19,19 @@ typedef struct poe_data {
     poe_transform X[POE_N];     /* T_{0,i}(q): pose of link i in the base frame */
     poe_real s[POE_N][6];       /* Ad_{X_i} S_i: joint screws in the base frame */
 
-    /* RNEA in link frames (paper, Figure 1) and ABA (out for poe_rnea:
-     * V, Vd, W; for poe_aba: V, Vd). */
+    /* RNEA in link frames (paper, Figure 1; out for poe_rnea: V, Vd, W). */
     poe_real V[POE_N][6];       /* link twist in its own frame */
     poe_real Vd[POE_N][6];      /* its time derivative (gravity included as base acceleration) */
     poe_real W[POE_N][6];       /* wrench joint i transmits to link i, in frame i */
 
-    /* ABA (Featherstone, "Rigid Body Dynamics Algorithms", table 7.1) */
+    /* ABA (Featherstone, "Rigid Body Dynamics Algorithms", table 7.1) in
+     * the base frame; it also writes X, s, v, a (out: v, a) and Ic. */
     poe_real IA[POE_N][36];     /* articulated inertia, 6x6 row-major */
     poe_real pA[POE_N][6];      /* articulated bias force */
-    poe_real U[POE_N][6];       /* IA_i S_i */
-    poe_real c[POE_N][6];       /* velocity-product acceleration ad_{V_i} S_i qd_i */
-    poe_real Dinv[POE_N];       /* 1 / (S_i^T IA_i S_i) */
-    poe_real u[POE_N];          /* tau_i - S_i^T pA_i */
+    poe_real U[POE_N][6];       /* IA_i s_i */
+    poe_real c[POE_N][6];       /* velocity-product acceleration (v_parent x s_i) qd_i */
+    poe_real Dinv[POE_N];       /* 1 / (s_i^T IA_i s_i) */
+    poe_real u[POE_N];          /* tau_i - s_i^T pA_i */
 
     /* Base-frame recursions (CRBA, RNEA derivatives) */
     poe_real v[POE_N][6];       /* twist of link i in the base frame */
@@ -40,7 +40,7 @@ typedef struct poe_data {
     poe_real hl[POE_N][6];      /* its momentum Il_i v_i */
     poe_real h[POE_N][6];       /* momentum of the subtree of i */
     poe_real f[POE_N][6];       /* wrench on the subtree of i, base frame */
-    poe_inertia Ic[POE_N];      /* composite inertia of the subtree of i, base frame (ABA: frame i) */
+    poe_inertia Ic[POE_N];      /* composite inertia of the subtree of i, base frame */
     poe_real Bw[POE_N][6];      /* d/dt Ic: its angular block, packed symmetric (see rnea_derivatives.c) */
     poe_real dv[POE_N][6];      /* c_i = v_{parent} x s_i */
     poe_real da[POE_N][6];      /* g_i = v_{parent} x c_i + a_{parent} x s_i */
