@@ -7,58 +7,71 @@
  * v_i = v_p + s_i qd_i, and a_i = a_p + c_i + s_i qdd_i with the
  * velocity-product acceleration c_i = (v_p x s_i) qd_i; gravity enters as
  * the base acceleration a_{-1} = (0, -g). The articulated inertias IA_i are
- * symmetric 6x6 matrices, stored in full (row-major) so that their
- * products run over contiguous rows. */
+ * symmetric 6x6 matrices, of which 21 entries are stored. */
 #include "poe/aba.h"
 #include "internal.h"
 #include "lie.h"
 
-/* A = the 6x6 matrix of I on (w, v) twists, [Io [h]; [h]^T m 1]. */
-static void inertia_matrix(const poe_inertia *restrict I, poe_real *restrict A)
+/* A symmetric 6x6 matrix [A B; B^T C] is stored in 21 entries: A and C
+ * packed symmetric (xx, xy, xz, yy, yz, zz, as SYM), B row-major:
+ * A at 0, B at 6, C at 15. */
+
+/* The 6x6 matrix of I on (w, v) twists, [Io [h]; [h]^T m 1]. */
+static void inertia_matrix(const poe_inertia *restrict I, poe_real *restrict P)
 {
-    int r, c;
-    for (r = 0; r < 3; ++r) {
-        for (c = 0; c < 3; ++c) {
-            A[6 * r + c] = I->I[SYM[r][c]];
-            A[6 * (r + 3) + c + 3] = r == c ? I->m : 0;
-        }
-    }
-    A[6 * 0 + 3] = A[6 * 1 + 4] = A[6 * 2 + 5] = 0;
-    A[6 * 0 + 4] = -I->h[2];
-    A[6 * 0 + 5] = I->h[1];
-    A[6 * 1 + 3] = I->h[2];
-    A[6 * 1 + 5] = -I->h[0];
-    A[6 * 2 + 3] = -I->h[1];
-    A[6 * 2 + 4] = I->h[0];
-    for (r = 0; r < 3; ++r)
-        for (c = 0; c < 3; ++c)
-            A[6 * (c + 3) + r] = A[6 * r + c + 3];
+    const poe_real *h = I->h;
+    int k;
+    for (k = 0; k < 6; ++k)
+        P[k] = I->I[k];
+    P[6] = 0;
+    P[7] = -h[2];
+    P[8] = h[1];
+    P[9] = h[2];
+    P[10] = 0;
+    P[11] = -h[0];
+    P[12] = -h[1];
+    P[13] = h[0];
+    P[14] = 0;
+    P[15] = P[18] = P[20] = I->m;
+    P[16] = P[17] = P[19] = 0;
 }
 
-/* out = A x for a symmetric 6x6 A: the sum of its rows weighted by x (its
- * rows are its columns). */
-static void sym6_apply(const poe_real *restrict A, const poe_real *restrict x,
-                       poe_real *restrict out)
+/* out = P x and out2 = P x2 for a symmetric 6x6 P (21 entries). */
+static void sym6_apply2(const poe_real *restrict P, const poe_real *restrict x,
+                        const poe_real *restrict x2, poe_real *restrict out,
+                        poe_real *restrict out2)
 {
+    const poe_real *B = P + 6;
+    int r;
+    sym_apply(P, x, out);
+    sym_apply(P, x2, out2);
+    sym_apply(P + 15, x + 3, out + 3);
+    sym_apply(P + 15, x2 + 3, out2 + 3);
+    for (r = 0; r < 3; ++r) {
+        out[r] += B[3 * r] * x[3] + B[3 * r + 1] * x[4] + B[3 * r + 2] * x[5];
+        out2[r] += B[3 * r] * x2[3] + B[3 * r + 1] * x2[4] + B[3 * r + 2] * x2[5];
+        out[3 + r] += B[r] * x[0] + B[3 + r] * x[1] + B[6 + r] * x[2];
+        out2[3 + r] += B[r] * x2[0] + B[3 + r] * x2[1] + B[6 + r] * x2[2];
+    }
+}
+
+/* Q += P - U (w U)^T: the articulated inertia P of a child, less its
+ * joint's direction (U = P s, w = 1/D), added to its parent's Q. */
+static void sym6_project_add(const poe_real *restrict P, const poe_real *restrict U, poe_real w,
+                             poe_real *restrict Q)
+{
+    poe_real wU[6];
     int r, c;
     for (r = 0; r < 6; ++r)
-        out[r] = A[r] * x[0];
-    for (c = 1; c < 6; ++c)
-        for (r = 0; r < 6; ++r)
-            out[r] += A[6 * c + r] * x[c];
-}
-
-/* P += A - U (w U)^T: the articulated inertia A of a child, less its
- * joint's direction (U = A s, w = 1/D), added to its parent's P. */
-static void sym6_project_add(const poe_real *restrict A, const poe_real *restrict U, poe_real w,
-                             poe_real *restrict P)
-{
-    int r, c;
-    for (r = 0; r < 6; ++r) {
-        const poe_real wU = w * U[r];
-        for (c = 0; c < 6; ++c)
-            P[6 * r + c] += A[6 * r + c] - wU * U[c];
-    }
+        wU[r] = w * U[r];
+    for (r = 0; r < 3; ++r)
+        for (c = r; c < 3; ++c) {
+            Q[SYM[r][c]] += P[SYM[r][c]] - wU[r] * U[c];
+            Q[15 + SYM[r][c]] += P[15 + SYM[r][c]] - wU[3 + r] * U[3 + c];
+        }
+    for (r = 0; r < 3; ++r)
+        for (c = 0; c < 3; ++c)
+            Q[6 + 3 * r + c] += P[6 + 3 * r + c] - wU[r] * U[3 + c];
 }
 
 /* Pass 1, base to leaves: poses, screws, twists, the velocity-product
@@ -108,8 +121,8 @@ static poe_status articulated(const poe_model *m, poe_data *d, const poe_real *t
     for (i = m->n - 1; i >= 0; --i) {
         const int p = m->parent[i];
         const poe_real *s = d->s[i];
-        poe_real *U = d->U[i], D, Mii, IcS[6];
-        sym6_apply(d->IA[i], s, U);
+        poe_real *U = d->U[i], D, Mii, IcS[6], Iac[6];
+        sym6_apply2(d->IA[i], s, d->c[i], U, Iac);
         D = v6_dot(s, U);
         inertia_apply(&d->Ic[i], s, IcS);
         Mii = v6_dot(s, IcS);
@@ -121,9 +134,7 @@ static poe_status articulated(const poe_model *m, poe_data *d, const poe_real *t
             /* pA_p += pA_i + IA^a_i c_i + U_i u_i / D_i, with the articulated
              * inertia less the joint's direction IA^a = IA - U U^T / D, so
              * IA^a c = IA c - U (U . c) / D. */
-            poe_real Iac[6], wu;
-            sym6_apply(d->IA[i], d->c[i], Iac);
-            wu = (d->u[i] - v6_dot(U, d->c[i])) * d->Dinv[i];
+            const poe_real wu = (d->u[i] - v6_dot(U, d->c[i])) * d->Dinv[i];
             for (k = 0; k < 6; ++k)
                 d->pA[p][k] += d->pA[i][k] + Iac[k] + U[k] * wu;
             sym6_project_add(d->IA[i], U, d->Dinv[i], d->IA[p]);

@@ -26,7 +26,7 @@ typedef struct poe_data {
 
     /* ABA (Featherstone, "Rigid Body Dynamics Algorithms", table 7.1) in
      * the base frame; it also writes X, s, v, a (out: v, a) and Ic. */
-    poe_real IA[POE_N][36];     /* articulated inertia, 6x6 row-major */
+    poe_real IA[POE_N][21];     /* articulated inertia: the upper triangle of a symmetric 6x6, by rows */
     poe_real pA[POE_N][6];      /* articulated bias force */
     poe_real U[POE_N][6];       /* IA_i s_i */
     poe_real c[POE_N][6];       /* velocity-product acceleration (v_parent x s_i) qd_i */
