@@ -138,38 +138,59 @@ static inline void screw_exp(const poe_real S[6], poe_real q, poe_real s, poe_re
         T->p[k] = q * v[k] + c1 * wv[k] + qs * wwv[k];
 }
 
-/* T_{parent,i}(q) = M exp([S] q). Most joints of real robots turn about a
- * coordinate axis of their frame (S = (+-e_k, 0)), which makes exp([S] q) a
- * plane rotation of two columns of M; prismatic joints (S = (0, v)) only
- * translate. Both shortcuts give what screw_exp and tf_mul would, with a
- * fifth of the arithmetic. */
-static inline void joint_transform(const poe_transform *restrict M, const poe_real S[6],
-                                   poe_real q, poe_transform *restrict T)
+/* Joint kinds: most joints of real robots turn about a coordinate axis of
+ * their frame (S = (+-e_k, 0), kind k = 0, 1, 2), which the kernels below
+ * exploit; prismatic joints (S = (0, v)) only translate. */
+enum { JOINT_PRISMATIC = -2, JOINT_SCREW = -1 };
+
+static inline int joint_kind(const poe_real S[6])
 {
     const poe_real *w = S, *v = S + 3;
-    const poe_real sq = SIN(q), cq = COS(q); /* one sincos */
-    int i, k;
-    if (w[0] == 0 && w[1] == 0 && w[2] == 0) { /* R = R_M, p = p_M + R_M v q */
+    if (w[0] == 0 && w[1] == 0 && w[2] == 0)
+        return JOINT_PRISMATIC;
+    if (v[0] != 0 || v[1] != 0 || v[2] != 0)
+        return JOINT_SCREW;
+    return w[1] == 0 && w[2] == 0   ? 0
+           : w[0] == 0 && w[2] == 0 ? 1
+           : w[0] == 0 && w[1] == 0 ? 2
+                                    : JOINT_SCREW;
+}
+
+/* R = R_M with its columns a, b = k+1, k+2 (cyclic) turned by the angle
+ * whose cosine is c and sine s: R_M Rot_k. */
+static inline void turn_columns(const poe_real (*restrict RM)[3], int k, poe_real c, poe_real s,
+                                poe_real (*restrict R)[3])
+{
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    int i;
+    for (i = 0; i < 3; ++i) {
+        const poe_real ma = RM[i][a], mb = RM[i][b];
+        R[i][k] = RM[i][k];
+        R[i][a] = c * ma + s * mb;
+        R[i][b] = c * mb - s * ma;
+    }
+}
+
+/* T_{parent,i}(q) = M exp([S] q) for a joint of the given kind, given
+ * sq = sin q and cq = cos q: about +-e_k, exp([S] q) is a plane rotation of
+ * two columns of M; a prismatic joint translates M by R_M v q. Both give
+ * what screw_exp and tf_mul would, with a fifth of the arithmetic. */
+static inline void joint_transform_sc(const poe_transform *restrict M, const poe_real S[6],
+                                      int kind, poe_real q, poe_real sq, poe_real cq,
+                                      poe_transform *restrict T)
+{
+    const poe_real *v = S + 3;
+    int i;
+    if (kind == JOINT_PRISMATIC) { /* R = R_M, p = p_M + R_M v q */
         *T = *M;
         for (i = 0; i < 3; ++i)
             T->p[i] += (M->R[i][0] * v[0] + M->R[i][1] * v[1] + M->R[i][2] * v[2]) * q;
         return;
     }
-    k = v[0] != 0 || v[1] != 0 || v[2] != 0 ? -1
-        : w[1] == 0 && w[2] == 0            ? 0
-        : w[0] == 0 && w[2] == 0            ? 1
-        : w[0] == 0 && w[1] == 0            ? 2
-                                            : -1;
-    if (k >= 0) { /* about +-e_k: columns a, b = k+1, k+2 (cyclic) turn by w_k q */
-        const int a = (k + 1) % 3, b = (k + 2) % 3;
-        const poe_real c = cq, s = w[k] * sq;
-        for (i = 0; i < 3; ++i) {
-            const poe_real ma = M->R[i][a], mb = M->R[i][b];
-            T->R[i][k] = M->R[i][k];
-            T->R[i][a] = c * ma + s * mb;
-            T->R[i][b] = c * mb - s * ma;
+    if (kind >= 0) {
+        turn_columns(M->R, kind, cq, S[kind] * sq, T->R);
+        for (i = 0; i < 3; ++i)
             T->p[i] = M->p[i];
-        }
         return;
     }
     {
@@ -177,6 +198,15 @@ static inline void joint_transform(const poe_transform *restrict M, const poe_re
         screw_exp(S, q, sq, cq, &E);
         tf_mul(M, &E, T);
     }
+}
+
+/* T_{parent,i}(q) = M exp([S] q). sin q and cos q come first, before the
+ * branches on the kind, so that the compiler makes them one sincos. */
+static inline void joint_transform(const poe_transform *restrict M, const poe_real S[6],
+                                   poe_real q, poe_transform *restrict T)
+{
+    const poe_real sq = SIN(q), cq = COS(q);
+    joint_transform_sc(M, S, joint_kind(S), q, sq, cq, T);
 }
 
 /* out = Ad_T V = (R w, p x R w + R v) */
@@ -190,34 +220,54 @@ static inline void twist_Ad(const poe_transform *restrict T, const poe_real *res
 
 /* s = Ad_X S; for a revolute joint about +-e_k through the origin,
  * R w = +-(column k of R) and s = (R w, p x R w) needs no product. */
-static inline void screw_to_base(const poe_transform *restrict X, const poe_real S[6],
+static inline void screw_to_base(const poe_transform *restrict X, const poe_real S[6], int kind,
                                  poe_real *restrict s)
 {
-    const poe_real *w = S, *v = S + 3;
-    int k = -1;
-    if (v[0] == 0 && v[1] == 0 && v[2] == 0)
-        k = w[1] == 0 && w[2] == 0 ? 0 : (w[0] == 0 && w[2] == 0 ? 1 : (w[0] == 0 && w[1] == 0 ? 2 : -1));
-    if (k < 0) {
+    if (kind < 0) {
         twist_Ad(X, S, s);
         return;
     }
-    s[0] = w[k] * X->R[0][k];
-    s[1] = w[k] * X->R[1][k];
-    s[2] = w[k] * X->R[2][k];
+    s[0] = S[kind] * X->R[0][kind];
+    s[1] = S[kind] * X->R[1][kind];
+    s[2] = S[kind] * X->R[2][kind];
     v3_cross(X->p, s, s + 3);
 }
 
+static inline int rotation_is_identity(const poe_real (*R)[3])
+{
+    return R[0][0] == 1 && R[1][1] == 1 && R[2][2] == 1 && R[0][1] == 0 && R[0][2] == 0 &&
+           R[1][0] == 0 && R[1][2] == 0 && R[2][0] == 0 && R[2][1] == 0;
+}
+
+/* X = A (Rot_k, p): the columns of R_A turned as by turn_columns, and
+ * R_A p + p_A. */
+static inline void tf_mul_turn(const poe_transform *restrict A, const poe_real p[3], int k,
+                               poe_real c, poe_real s, poe_transform *restrict X)
+{
+    int r;
+    turn_columns(A->R, k, c, s, X->R);
+    for (r = 0; r < 3; ++r)
+        X->p[r] = A->R[r][0] * p[0] + A->R[r][1] * p[1] + A->R[r][2] * p[2] + A->p[r];
+}
+
 /* Forward kinematics of joint i, its parent's done: d->T[i] = M_i exp([S_i] q),
- * d->X[i] = T_{0,i} and d->s[i] = Ad_{X_i} S_i. */
+ * d->X[i] = T_{0,i} and d->s[i] = Ad_{X_i} S_i. About +-e_k with R_M = 1
+ * (URDF joints without a rotation of their frame), R_{0,i} = R_{0,p}
+ * Rot_k(q) is a plane rotation of two columns of R_{0,p}. */
 static inline void joint_pose(const poe_model *m, poe_data *d, int i, poe_real q)
 {
-    const int p = m->parent[i];
-    joint_transform(&m->M[i], m->S[i], q, &d->T[i]);
+    const poe_real sq = SIN(q), cq = COS(q); /* first: see joint_transform */
+    const int p = m->parent[i], kind = joint_kind(m->S[i]);
+    const poe_transform *M = &m->M[i];
+    poe_transform *T = &d->T[i], *X = &d->X[i];
+    joint_transform_sc(M, m->S[i], kind, q, sq, cq, T);
     if (p < 0)
-        d->X[i] = d->T[i];
+        *X = *T;
+    else if (kind >= 0 && rotation_is_identity(M->R)) /* R_{0,i} = R_{0,p} Rot_k(q) */
+        tf_mul_turn(&d->X[p], M->p, kind, cq, m->S[i][kind] * sq, X);
     else
-        tf_mul(&d->X[p], &d->T[i], &d->X[i]);
-    screw_to_base(&d->X[i], m->S[i], d->s[i]);
+        tf_mul(&d->X[p], T, X);
+    screw_to_base(X, m->S[i], kind, d->s[i]);
 }
 
 /* out = Ad_{T^-1} V = (R^T w, R^T (v - p x w)) */

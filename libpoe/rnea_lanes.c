@@ -13,20 +13,6 @@
 
 typedef poe_real lanes[L]; /* one value per state */
 
-/* Joint kinds, as joint_transform (lie.h) tells them apart. */
-enum { KIND_PRISMATIC = -2, KIND_SCREW = -1 }; /* else 0, 1, 2: about +-e_k */
-
-static int joint_kind(const poe_real S[6])
-{
-    const poe_real *w = S, *v = S + 3;
-    if (w[0] == 0 && w[1] == 0 && w[2] == 0)
-        return KIND_PRISMATIC;
-    if (v[0] != 0 || v[1] != 0 || v[2] != 0)
-        return KIND_SCREW;
-    return w[1] == 0 && w[2] == 0 ? 0 : w[0] == 0 && w[2] == 0 ? 1 : w[0] == 0 && w[1] == 0 ? 2
-                                                                                      : KIND_SCREW;
-}
-
 /* sin q and cos q for every lane. In double, a polynomial that the compiler
  * vectorizes (libm's sin and cos are scalar calls, which would take half of the
  * time): q reduced to r in [-pi/4, pi/4] by the nearest multiple n pi/2 of
@@ -127,7 +113,7 @@ static void lanes_joint_transform(const poe_transform *restrict M, const poe_rea
     const int kind = joint_kind(S);
     lanes sq, cq;
     int i, j, l;
-    if (kind == KIND_PRISMATIC) { /* R = R_M, p = p_M + R_M v q */
+    if (kind == JOINT_PRISMATIC) { /* R = R_M, p = p_M + R_M v q */
         for (i = 0; i < 3; ++i) {
             const poe_real Rv = M->R[i][0] * v[0] + M->R[i][1] * v[1] + M->R[i][2] * v[2];
             const poe_real r0 = M->R[i][0], r1 = M->R[i][1], r2 = M->R[i][2], pi = M->p[i];
