@@ -8,12 +8,126 @@
 #include "internal.h"
 #include "lie.h"
 
+/* out = Ad_{T^-1} V for T = (Rot_k, p), Rot_k the rotation about e_k of
+ * cosine c and sine s: (Rot_k^T w, Rot_k^T (v - p x w)), where Rot_k^T
+ * turns components a, b = k+1, k+2 (cyclic) by -s. */
+static inline void twist_Ad_inv_turn(int k, poe_real c, poe_real s, const poe_real *restrict p,
+                                     const poe_real *restrict V, poe_real *restrict out)
+{
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    poe_real u[3];
+    v3_cross(V, p, u); /* -p x w */
+    u[0] += V[3];
+    u[1] += V[4];
+    u[2] += V[5];
+    out[k] = V[k];
+    out[a] = c * V[a] + s * V[b];
+    out[b] = c * V[b] - s * V[a];
+    out[3 + k] = u[k];
+    out[3 + a] = c * u[a] + s * u[b];
+    out[3 + b] = c * u[b] - s * u[a];
+}
+
+/* V += S qd and Vd += S qdd + [V, S qd] (V before its update: [S qd, S qd]
+ * = 0) for S = (sk e_k, 0): [V, e_k] = (w x e_k, v x e_k), and
+ * x x e_k = (x_b, -x_a) in components a, b = k+1, k+2 (cyclic). */
+static inline void joint_rates_axis(int k, poe_real sk, poe_real qd, poe_real qdd,
+                                    poe_real *restrict V, poe_real *restrict Vd)
+{
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    const poe_real w = sk * qd;
+    Vd[a] += w * V[b];
+    Vd[b] -= w * V[a];
+    Vd[3 + a] += w * V[3 + b];
+    Vd[3 + b] -= w * V[3 + a];
+    Vd[k] += sk * qdd;
+    V[k] += w;
+}
+
+/* out = (Ad_{T^-1})^T F for T = (Rot_k, p), as wrench_to_parent. */
+static inline void wrench_to_parent_turn(int k, poe_real c, poe_real s,
+                                         const poe_real *restrict p, const poe_real *restrict F,
+                                         poe_real *restrict out)
+{
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    out[k] = F[k];
+    out[a] = c * F[a] - s * F[b];
+    out[b] = s * F[a] + c * F[b];
+    out[3 + k] = F[3 + k];
+    out[3 + a] = c * F[3 + a] - s * F[3 + b];
+    out[3 + b] = s * F[3 + a] + c * F[3 + b];
+    v3_cross_add(p, out + 3, out);
+}
+
+/* How a joint's steps specialize: about e_k (0, 1, 2) with R_M = 1 or not,
+ * or any screw. */
+enum { SCREW = 6 };
+
+static int joint_code(const poe_model *m, int i, int kind)
+{
+    return kind < 0 ? SCREW : 2 * kind + rotation_is_identity(m->M[i].R);
+}
+
+/* The forward step of a joint about sk e_k (turn: R_M = 1, so that T's
+ * rotation is Rot_k, of cosine T_aa and sine T_ba): V_i and Vd_i from the
+ * parent's Vp and Vdp. */
+static inline void forward_axis(int k, int turn, const poe_transform *restrict T, poe_real sk,
+                                const poe_real *restrict Vp, const poe_real *restrict Vdp,
+                                poe_real qd, poe_real qdd, poe_real *restrict V,
+                                poe_real *restrict Vd)
+{
+    if (turn) {
+        const int a = (k + 1) % 3, b = (k + 2) % 3;
+        const poe_real c = T->R[a][a], s = T->R[b][a];
+        twist_Ad_inv_turn(k, c, s, T->p, Vp, V);
+        twist_Ad_inv_turn(k, c, s, T->p, Vdp, Vd);
+    } else {
+        twist_Ad_inv(T, Vp, V);
+        twist_Ad_inv(T, Vdp, Vd);
+    }
+    joint_rates_axis(k, sk, qd, qdd, V, Vd);
+}
+
+/* The same for any screw S. */
+static inline void forward_screw(const poe_transform *restrict T, const poe_real *restrict S,
+                                 const poe_real *restrict Vp, const poe_real *restrict Vdp,
+                                 poe_real qd, poe_real qdd, poe_real *restrict V,
+                                 poe_real *restrict Vd)
+{
+    poe_real Sqd[6], bracket[6];
+    int k;
+    twist_Ad_inv(T, Vp, V);
+    twist_Ad_inv(T, Vdp, Vd);
+    for (k = 0; k < 6; ++k)
+        Sqd[k] = S[k] * qd;
+    twist_ad(V, Sqd, bracket);
+    for (k = 0; k < 6; ++k) {
+        V[k] += Sqd[k];
+        Vd[k] += S[k] * qdd + bracket[k];
+    }
+}
+
+/* Wp += (Ad_{T^-1})^T W, T's rotation Rot_k if turn. */
+static inline void backward_axis(int k, int turn, const poe_transform *restrict T,
+                                 const poe_real *restrict W, poe_real *restrict Wp)
+{
+    poe_real F[6];
+    if (turn) {
+        const int a = (k + 1) % 3, b = (k + 2) % 3;
+        wrench_to_parent_turn(k, T->R[a][a], T->R[b][a], T->p, W, F);
+    } else {
+        wrench_to_parent(T, W, F);
+    }
+    v6_add(F, Wp);
+}
+
 poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
                          const poe_real *qd, const poe_real *qdd, const poe_real *fext,
                          poe_real *tau)
 {
     const poe_real V0[6] = {0, 0, 0, 0, 0, 0};
     poe_real Vd0[6], GV[6];
+    int code[POE_MAX_JOINTS];
     poe_status st;
     int i, k;
     if ((st = poei_check_dynamics(m, d, q, qd, qdd, fext, tau)) != POE_OK)
@@ -27,17 +141,20 @@ poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
      * Vd_i = S_i qdd_i + Ad_{T^-1} Vd_{i-1} + [Ad_{T^-1} V_{i-1}, S_i qd_i]. */
     for (i = 0; i < m->n; ++i) {
         const int p = m->parent[i];
-        const poe_real *S = m->S[i];
-        poe_real *V = d->V[i], *Vd = d->Vd[i], Sqd[6], bracket[6];
-        joint_transform(&m->M[i], S, q[i], &d->T[i]);
-        twist_Ad_inv(&d->T[i], p < 0 ? V0 : d->V[p], V);
-        twist_Ad_inv(&d->T[i], p < 0 ? Vd0 : d->Vd[p], Vd);
-        for (k = 0; k < 6; ++k)
-            Sqd[k] = S[k] * qd[i];
-        twist_ad(V, Sqd, bracket); /* [Ad V_{i-1}, S qd] = [V_i, S qd]: S qd commutes with itself */
-        for (k = 0; k < 6; ++k) {
-            V[k] += Sqd[k];
-            Vd[k] += S[k] * qdd[i] + bracket[k];
+        const poe_real *S = m->S[i], *Vp = p < 0 ? V0 : d->V[p], *Vdp = p < 0 ? Vd0 : d->Vd[p];
+        const poe_real sq = SIN(q[i]), cq = COS(q[i]); /* first: see joint_transform */
+        const int kind = joint_kind(S);
+        const poe_transform *T = &d->T[i];
+        poe_real *V = d->V[i], *Vd = d->Vd[i];
+        joint_transform_sc(&m->M[i], S, kind, q[i], sq, cq, &d->T[i]);
+        switch (code[i] = joint_code(m, i, kind)) { /* axis and turn as constants */
+        case 0: forward_axis(0, 0, T, S[0], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
+        case 1: forward_axis(0, 1, T, S[0], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
+        case 2: forward_axis(1, 0, T, S[1], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
+        case 3: forward_axis(1, 1, T, S[1], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
+        case 4: forward_axis(2, 0, T, S[2], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
+        case 5: forward_axis(2, 1, T, S[2], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
+        default: forward_screw(T, S, Vp, Vdp, qd[i], qdd[i], V, Vd); break;
         }
         /* W_i starts as the body's own wrench J_i Vd_i - ad*_{V_i} (J_i V_i) */
         inertia_apply(&m->G[i], Vd, d->W[i]);
@@ -54,11 +171,16 @@ poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
      * reaches i, all of W_i is in. */
     for (i = m->n - 1; i >= 0; --i) {
         const int p = m->parent[i];
-        tau[i] = v6_dot(m->S[i], d->W[i]);
-        if (p >= 0) {
-            poe_real Wp[6];
-            wrench_to_parent(&d->T[i], d->W[i], Wp);
-            v6_add(Wp, d->W[p]);
+        const poe_transform *T = &d->T[i];
+        const poe_real *S = m->S[i], *W = d->W[i];
+        tau[i] = code[i] == SCREW ? v6_dot(S, W) : S[code[i] / 2] * W[code[i] / 2];
+        if (p < 0)
+            continue;
+        switch (code[i]) {
+        case 1: backward_axis(0, 1, T, W, d->W[p]); break;
+        case 3: backward_axis(1, 1, T, W, d->W[p]); break;
+        case 5: backward_axis(2, 1, T, W, d->W[p]); break;
+        default: backward_axis(0, 0, T, W, d->W[p]); break;
         }
     }
     return poei_all_finite(tau, m->n) ? POE_OK : POE_ERR_NONFINITE;
