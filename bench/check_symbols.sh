@@ -8,7 +8,7 @@ undef=$(nm -C -u "$bin") || exit 1
 defined=$(nm -C --defined-only "$bin") || exit 1
 status=0
 for f in 'pinocchio::impl::rnea<' 'pinocchio::impl::computeRNEADerivatives<' \
-         'pinocchio::crba<' 'pinocchio::aba<'; do
+         'pinocchio::crba<' 'pinocchio::aba<' 'pinocchio::impl::computeABADerivatives<'; do
     if ! printf '%s\n' "$undef" | grep -qF "$f"; then
         echo "bench: $bin does not call the precompiled ${f%<} of libpinocchio_default.so" >&2
         status=1

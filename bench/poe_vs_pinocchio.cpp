@@ -37,6 +37,7 @@
 
 #include <sched.h>
 
+#include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/model.hpp>
@@ -192,7 +193,10 @@ struct Bench {
     // reads the raw column, Pinocchio a Ref to the same memory).
     Eigen::MatrixXd Q, QD, QDD, TAU;
     // poe outputs
-    std::vector<double> tau, qdd, dq, dqd, dqdd, M;
+    std::vector<double> tau, qdd, dq, dqd, dqdd, M, Minv;
+    // Pinocchio's dqdd/dq and dqdd/dqd: its Data holds them row-major, but
+    // the wheel instantiates computeABADerivatives for column-major outputs.
+    Eigen::MatrixXd pin_ddq_dq, pin_ddq_dv;
 
     VecRef q(int k) const { return VecRef(Q.col(k)); }
     VecRef qd(int k) const { return VecRef(QD.col(k)); }
@@ -237,6 +241,9 @@ std::unique_ptr<Bench> make_bench(const std::string &name, const std::string &de
     b->dqd.assign(n * n, 0);
     b->dqdd.assign(n * n, 0);
     b->M.assign(n * n, 0);
+    b->Minv.assign(n * n, 0);
+    b->pin_ddq_dq.setZero(n, n);
+    b->pin_ddq_dv.setZero(n, n);
     return b;
 }
 
@@ -280,9 +287,9 @@ std::vector<std::unique_ptr<Bench>> make_models(const std::string &robots)
 
 // CRBA and ABA twice: Pinocchio's LOCAL (default) and WORLD conventions, two
 // different implementations; poe's call is the same in both.
-enum Algo { RNEA, RNEA_DERIV, CRBA, CRBA_WORLD, ABA, ABA_WORLD, ALGO_COUNT };
+enum Algo { RNEA, RNEA_DERIV, CRBA, CRBA_WORLD, ABA, ABA_WORLD, ABA_DERIV, ALGO_COUNT };
 const char *const kAlgoName[ALGO_COUNT] = {"rnea", "rnea_derivatives", "crba", "crba_world",
-                                           "aba", "aba_world"};
+                                           "aba", "aba_world", "aba_derivatives"};
 
 // Accumulates poe's status codes so that a failing call is noticed (and the
 // calls cannot be dropped as dead code).
@@ -307,12 +314,17 @@ inline void poe_call(Bench &b, Algo a, int k)
     case ABA_WORLD:
         g_poe_status |= poe_aba(b.poe.get(), b.pdata.get(), q, qd, b.TAU.col(k).data(), b.qdd.data());
         break;
+    case ABA_DERIV:
+        g_poe_status |= poe_aba_derivatives(b.poe.get(), b.pdata.get(), q, qd, b.TAU.col(k).data(),
+                                            b.dq.data(), b.dqd.data(), b.Minv.data());
+        break;
     default:
         break;
     }
 }
 
-// Pinocchio's outputs stay in its Data: tau, (dtau_dq, dtau_dv, M), M, ddq.
+// Pinocchio's outputs stay in its Data: tau, (dtau_dq, dtau_dv, M), M, ddq,
+// Minv (with ddq_dq and ddq_dv in the Bench).
 inline void pin_call(Bench &b, Algo a, int k)
 {
     const pinocchio::Model &m = b.pm;
@@ -336,6 +348,10 @@ inline void pin_call(Bench &b, Algo a, int k)
         break;
     case ABA_WORLD:
         pinocchio::aba(m, d, b.q(k), b.qd(k), b.tau_in(k), pinocchio::Convention::WORLD);
+        break;
+    case ABA_DERIV:
+        pinocchio::computeABADerivatives(m, d, b.q(k), b.qd(k), b.tau_in(k), MatRef(b.pin_ddq_dq),
+                                         MatRef(b.pin_ddq_dv), RowMatRef(d.Minv));
         break;
     default:
         break;
@@ -365,6 +381,7 @@ void run_calls(Bench &b, Algo a, long calls, int *idx)
         CASE(CRBA_WORLD)
         CASE(ABA)
         CASE(ABA_WORLD)
+        CASE(ABA_DERIV)
 #undef CASE
     default:
         break;
@@ -392,9 +409,10 @@ double rel_diff(const A &a, const B &b, bool upper = false)
 bool check(Bench &b)
 {
     const int n = b.n;
-    enum { TAU, DQ, DQD, MD, MC, MCW, QDD, QDDW, NQ };
-    const char *const what[NQ] = {"tau",    "dtau_dq",      "dtau_dqd", "dtau_dqdd",
-                                  "crba_M", "crba_world_M", "aba_qdd",  "aba_world_qdd"};
+    enum { TAU, DQ, DQD, MD, MC, MCW, QDD, QDDW, ADQ, ADQD, AMINV, NQ };
+    const char *const what[NQ] = {"tau",           "dtau_dq",       "dtau_dqd", "dtau_dqdd",
+                                  "crba_M",        "crba_world_M",  "aba_qdd",  "aba_world_qdd",
+                                  "aba_dqdd_dq",   "aba_dqdd_dqd",  "aba_Minv"};
     double worst[NQ] = {0};
     using RowMap = Eigen::Map<const RowMajor>;
     using VecMap = Eigen::Map<const Eigen::VectorXd>;
@@ -422,6 +440,11 @@ bool check(Bench &b)
             case ABA_WORLD:
                 worst[a == ABA ? QDD : QDDW] = std::max(worst[a == ABA ? QDD : QDDW],
                                                         rel_diff(VecMap(b.qdd.data(), n), d.ddq));
+                break;
+            case ABA_DERIV:
+                worst[ADQ] = std::max(worst[ADQ], rel_diff(RowMap(b.dq.data(), n, n), b.pin_ddq_dq));
+                worst[ADQD] = std::max(worst[ADQD], rel_diff(RowMap(b.dqd.data(), n, n), b.pin_ddq_dv));
+                worst[AMINV] = std::max(worst[AMINV], rel_diff(RowMap(b.Minv.data(), n, n), d.Minv, true));
                 break;
             default:
                 break;

@@ -28,7 +28,8 @@ from results import rewrite
 
 HEADING = "## Core dynamics vs Pinocchio (issue 1/8)"
 ALGOS = {"rnea": "RNEA", "rnea_derivatives": "RNEA derivatives", "crba": "CRBA, LOCAL",
-         "crba_world": "CRBA, WORLD", "aba": "ABA, LOCAL", "aba_world": "ABA, WORLD"}
+         "crba_world": "CRBA, WORLD", "aba": "ABA, LOCAL", "aba_world": "ABA, WORLD",
+         "aba_derivatives": "ABA derivatives"}
 PIN_CALL = {
     "rnea": "`pinocchio::rnea`",
     "rnea_derivatives": "`computeRNEADerivatives` (dtau_dq, dtau_dv, M)",
@@ -36,6 +37,7 @@ PIN_CALL = {
     "crba_world": "`crba(..., Convention::WORLD)` (upper triangle)",
     "aba": "`aba(..., Convention::LOCAL)` (the default)",
     "aba_world": "`aba(..., Convention::WORLD)`",
+    "aba_derivatives": "`computeABADerivatives` (ddq_dq, ddq_dv, Minv)",
 }
 POE_CALL = {
     "rnea": "`poe_rnea`",
@@ -44,6 +46,7 @@ POE_CALL = {
     "crba_world": "`poe_crba`",
     "aba": "`poe_aba`",
     "aba_world": "`poe_aba`",
+    "aba_derivatives": "`poe_aba_derivatives` (dqdd_dq, dqdd_dqd, Minv)",
 }
 def read_records(path: Path) -> dict:
     rec = {"info": {}, "model": [], "check": [], "time": []}
@@ -157,7 +160,8 @@ Models — loaded from URDF by Pinocchio; the harness builds the identical poe
 model from Pinocchio's (`parent = parents[i] - 1`, `M_i = jointPlacements[i]`,
 screws from the joint axes, inertias about the joint-frame origin) and checks,
 before timing, that both libraries agree on tau, dtau/dq, dtau/dqd, M (CRBA and
-the derivatives) and ABA's qdd for every state of the pool (abort above 1e-8):
+the derivatives), ABA's qdd and its derivatives dqdd/dq, dqdd/dqd and M^-1 for
+every state of the pool (abort above 1e-8):
 {chr(10).join(model_lines)}
 
 Calls, on the same pool of {pool} random states (q, qd, qdd uniform in

@@ -147,11 +147,13 @@ static poe_status articulated(const poe_model *m, poe_data *d, const poe_real *t
 poe_status poe_aba_fext(const poe_model *m, poe_data *d, const poe_real *q, const poe_real *qd,
                         const poe_real *tau, const poe_real *fext, poe_real *qdd)
 {
-    const poe_real a0[6] = {0, 0, 0, -m->gravity[0], -m->gravity[1], -m->gravity[2]};
+    poe_real a0[6] = {0, 0, 0, 0, 0, 0};
     poe_status st;
     int i, k;
     if ((st = poei_check_dynamics(m, d, q, qd, tau, fext, qdd)) != POE_OK)
         return st;
+    for (k = 0; k < 3; ++k)
+        a0[3 + k] = -m->gravity[k];
     d->linearized = 0; /* s, v, a and Ic change: an earlier linearization is void */
     velocities(m, d, q, qd, fext);
     if ((st = articulated(m, d, tau)) != POE_OK)

@@ -128,6 +128,14 @@ POEI_HIDDEN void poei_rnea_linearize_core(const poe_model *m, poe_data *d, const
                                           const poe_real *qd, const poe_real *qdd,
                                           const poe_real *fext, poe_real *tau);
 
+/* Moves the linearization in d (poe_rnea_linearize, with its composites)
+ * from the accelerations qdd it was made at to qdd + dqdd: the
+ * accelerations a_i, the vectors g_i and the subtree wrenches W_i, which
+ * are all that depend on qdd (rnea_derivatives.c). Uses d->sigma and d->Y
+ * as scratch. */
+POEI_HIDDEN void poei_rnea_linearization_add_qdd(const poe_model *m, poe_data *d,
+                                                 const poe_real *dqdd);
+
 /* poe_rnea_linearization_vjp after either linearization. */
 POEI_HIDDEN void poei_rnea_vjp_core(const poe_model *m, poe_data *d, const poe_real *g,
                                     poe_real *gq, poe_real *gqd, poe_real *gqdd);

@@ -203,6 +203,33 @@ poe_status poe_rnea_linearize(const poe_model *m, poe_data *d, const poe_real *q
     return POE_OK;
 }
 
+void poei_rnea_linearization_add_qdd(const poe_model *m, poe_data *d, const poe_real *dqdd)
+{
+    const poe_real zero[6] = {0, 0, 0, 0, 0, 0};
+    int i, k;
+    /* base to leaves: Delta a_i = Delta a_p + s_i dqdd_i (in d->sigma),
+     * g_i = v_p x c_i + a_p x s_i, and the links' Delta f_i = I_i Delta a_i
+     * (in d->Y) */
+    for (i = 0; i < m->n; ++i) {
+        const int p = m->parent[i];
+        const poe_real *dap = p < 0 ? zero : d->sigma[p];
+        poe_real *da = d->sigma[i], t[6];
+        for (k = 0; k < 6; ++k)
+            da[k] = dap[k] + d->s[i][k] * dqdd[i];
+        v6_add(da, d->a[i]);
+        twist_ad(dap, d->s[i], t);
+        v6_add(t, d->da[i]);
+        inertia_apply(&d->Il[i], da, d->Y[i]);
+    }
+    /* leaves to base: the subtree sums W_i (d->f) */
+    for (i = m->n - 1; i >= 0; --i) {
+        const int p = m->parent[i];
+        v6_add(d->Y[i], d->f[i]);
+        if (p >= 0)
+            v6_add(d->Y[i], d->Y[p]);
+    }
+}
+
 static poe_status check_linearized(const poe_model *m, const poe_data *d)
 {
     poe_status st;

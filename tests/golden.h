@@ -96,8 +96,8 @@ static inline void golden_to_real(const golden_record *r, poe_real *x)
 
 /* The records of one state, in the order of the file. */
 typedef struct golden_state {
-    golden_record q, qd, qdd, tau, dtau_dq, dtau_dqd, mass, aba_tau, aba_qdd, poses,
-        jacobian_link, jac[3]; /* jac: spatial, body, world */
+    golden_record q, qd, qdd, tau, dtau_dq, dtau_dqd, mass, aba_tau, aba_qdd, aba_dqdd_dq,
+        aba_dqdd_dqd, aba_minv, poses, jacobian_link, jac[3]; /* jac: spatial, body, world */
 } golden_state;
 
 /* Reads the next state into s; 1 on success. */
@@ -107,7 +107,10 @@ static inline int golden_read_state(FILE *f, golden_state *s)
            golden_read(f, "qdd", &s->qdd) && golden_read(f, "tau", &s->tau) &&
            golden_read(f, "dtau_dq", &s->dtau_dq) && golden_read(f, "dtau_dqd", &s->dtau_dqd) &&
            golden_read(f, "mass", &s->mass) && golden_read(f, "aba_tau", &s->aba_tau) &&
-           golden_read(f, "aba_qdd", &s->aba_qdd) && golden_read(f, "poses", &s->poses) &&
+           golden_read(f, "aba_qdd", &s->aba_qdd) &&
+           golden_read(f, "aba_dqdd_dq", &s->aba_dqdd_dq) &&
+           golden_read(f, "aba_dqdd_dqd", &s->aba_dqdd_dqd) &&
+           golden_read(f, "aba_minv", &s->aba_minv) && golden_read(f, "poses", &s->poses) &&
            golden_read(f, "jacobian_link", &s->jacobian_link) &&
            golden_read(f, "jac_spatial", &s->jac[0]) && golden_read(f, "jac_body", &s->jac[1]) &&
            golden_read(f, "jac_world", &s->jac[2]);

@@ -4,9 +4,10 @@
 Each golden file holds a model in poe's parameterization (parent, M_i, unit
 screw S_i, ten inertial parameters) and, for a few random states, what
 Pinocchio (PyPI `pin`, an independent implementation) computes for it: RNEA,
-its derivatives, the mass matrix, ABA, link poses and Jacobians. The C tests
-of each algorithm (tests/test_rnea.c, test_rnea_derivatives.c, test_crba.c,
-test_aba.c, test_kinematics.c, through golden_check_all of tests/golden.h)
+its derivatives, the mass matrix, ABA and its derivatives, link poses and
+Jacobians. The C tests of each algorithm (tests/test_rnea.c,
+test_rnea_derivatives.c, test_crba.c, test_aba.c, test_aba_derivatives.c,
+test_kinematics.c, through golden_check_all of tests/golden.h)
 load the model, recompute their part with poe and compare.
 
 Models:
@@ -22,7 +23,8 @@ File format: a header line, then records `key count v1 ... vcount`, one per
 line. Model records: n, gravity, parent, M (n x 12: R row-major, then p),
 S (n x 6: w, v), inertia (n x 10: m, h, Ixx Ixy Ixz Iyy Iyz Izz about the
 link origin). Then `states K` and K blocks of: q, qd, qdd, tau, dtau_dq,
-dtau_dqd, mass (n x n row-major), aba_tau, aba_qdd, poses (n x 12),
+dtau_dqd, mass (n x n row-major), aba_tau, aba_qdd, aba_dqdd_dq,
+aba_dqdd_dqd, aba_minv (n x n: computeABADerivatives at aba_tau), poses (n x 12),
 jacobian_link (1), jac_spatial, jac_body, jac_world (6 x n, rows (w, v)).
 """
 from __future__ import annotations
@@ -155,6 +157,10 @@ def golden(name: str, model: pin.Model) -> str:
         record(out, "mass", np.triu(M) + np.triu(M, 1).T)
         record(out, "aba_tau", tau)
         record(out, "aba_qdd", pin.aba(model, data, q, qd, tau))
+        dqdd_dq, dqdd_dqd, Minv = pin.computeABADerivatives(model, data, q, qd, tau)
+        record(out, "aba_dqdd_dq", dqdd_dq)
+        record(out, "aba_dqdd_dqd", dqdd_dqd)
+        record(out, "aba_minv", np.triu(Minv) + np.triu(Minv, 1).T)
         pin.forwardKinematics(model, data, q)
         record(out, "poses", [pose12(data.oMi[i]) for i in range(1, n + 1)])
         link = n  # the last joint, the deepest of each model

@@ -20,6 +20,7 @@
 #include "poe/rnea_derivatives.h"
 #include "poe/crba.h"
 #include "poe/aba.h"
+#include "poe/aba_derivatives.h"
 #include "poe/cholesky.h"
 #include "poe/forward_dynamics.h"
 #include "poe/gauss.h"

@@ -1,0 +1,193 @@
+/* Derivatives of forward dynamics, by the route Pinocchio's
+ * computeABADerivatives takes (Carpentier & Mansard, "Analytical
+ * derivatives of rigid body dynamics algorithms", RSS 2018): inverse
+ * dynamics undoes forward dynamics, RNEA(q, qd, qdd(q, qd, tau)) = tau for
+ * all (q, qd, tau), so differentiating both sides gives
+ *   dqdd/dq = -M^-1 dtau/dq,  dqdd/dqd = -M^-1 dtau/dqd,  dqdd/dtau = M^-1,
+ * with the derivatives of RNEA (rnea_derivatives.c) at the accelerations
+ * qdd. Those come from the same linearization: RNEA is affine in qdd,
+ * tau = M qdd + b, so one linearization at qdd = 0 gives b and, from its
+ * composite inertias, M; then qdd = M^-1 (tau - b), and the linearization
+ * moves to qdd (poei_rnea_linearization_add_qdd) for the matrices.
+ *
+ * M^-1 is applied through M = L^T L factored in the sparsity of the tree
+ * (Featherstone, "Rigid Body Dynamics Algorithms", 6.5): eliminating the
+ * joints from the leaves to the base, L_ij is nonzero only for j = i or an
+ * ancestor of i, without fill-in, so that M^-1 X costs O(n d) row
+ * operations on X for a tree of depth d, each over the columns of one
+ * subtree of the base. */
+#include "poe/aba_derivatives.h"
+#include "poe/rnea_derivatives.h"
+#include "internal.h"
+#include "lie.h"
+
+/* The lower triangle of M, entries (i, j) with j = i or an ancestor of i,
+ * from the composites of a linearization: M_ij = s_j . Ic_i s_i. */
+static void mass_matrix(const poe_model *m, const poe_data *d, poe_real *M)
+{
+    const int n = m->n;
+    int i, j;
+    for (i = 0; i < n; ++i) {
+        poe_real beta[6];
+        inertia_apply(&d->Ic[i], d->s[i], beta);
+        for (j = i; j >= 0; j = m->parent[j])
+            M[i * n + j] = v6_dot(beta, d->s[j]);
+    }
+}
+
+/* H = L^T L in place: H (n x n, row-major) receives L in the entries
+ * (i, j), j = i or an ancestor of i, of its lower triangle (Featherstone's
+ * table 6.3). A pivot not above POEI_TOL_SINGULAR times its diagonal entry
+ * of H is rounding noise (as in poe_cholesky). */
+static poe_status ltl_factor(const poe_model *m, poe_real *H)
+{
+    const int n = m->n;
+    const poe_real tol = POEI_TOL_SINGULAR(n);
+    poe_real diag[POE_MAX_JOINTS];
+    int i, j, k;
+    for (k = 0; k < n; ++k)
+        diag[k] = H[k * n + k];
+    for (k = n - 1; k >= 0; --k) {
+        const poe_real pivot = H[k * n + k];
+        poe_real Lkk;
+        if (!(pivot > tol * diag[k]) || !(pivot > 0))
+            return isfinite(pivot) ? POE_ERR_SINGULAR : POE_ERR_NONFINITE;
+        Lkk = SQRT(pivot);
+        H[k * n + k] = Lkk;
+        for (i = m->parent[k]; i >= 0; i = m->parent[i])
+            H[k * n + i] /= Lkk;
+        for (i = m->parent[k]; i >= 0; i = m->parent[i])
+            for (j = i; j >= 0; j = m->parent[j])
+                H[i * n + j] -= H[k * n + i] * H[k * n + j];
+    }
+    return POE_OK;
+}
+
+/* x -= l y over the entries a..b (rows of one matrix: they do not
+ * overlap) */
+static void row_axpy(int a, int b, poe_real l, const poe_real *restrict y, poe_real *restrict x)
+{
+    int k;
+    for (k = a; k <= b; ++k)
+        x[k] -= l * y[k];
+}
+
+static void row_scale(int a, int b, poe_real r, poe_real *x)
+{
+    int k;
+    for (k = a; k <= b; ++k)
+        x[k] *= r;
+}
+
+/* The columns of M^-1 X that can be nonzero in the row of joint k, X n x n
+ * of the tree's pattern (dtau/dq, dtau/dqd, the identity): those of the
+ * subtree of k's root, root[k]..last[root[k]] (a joint's subtree lies
+ * between its index and last[] of it; a fixed base decouples the
+ * subtrees of its children: M and X are block diagonal). */
+static void subtree_spans(const poe_model *m, int *root, int *last)
+{
+    int k;
+    for (k = 0; k < m->n; ++k) {
+        root[k] = m->parent[k] < 0 ? k : root[m->parent[k]];
+        last[k] = k;
+    }
+    for (k = m->n - 1; k > 0; --k)
+        if (m->parent[k] >= 0 && last[k] > last[m->parent[k]])
+            last[m->parent[k]] = last[k];
+}
+
+/* X = M^-1 X in place for M = L^T L (L from ltl_factor), X of n rows of n
+ * values and of the tree's pattern: L^T Z = X from the leaves to the base,
+ * then L X = Z from the base to the leaves, as operations on rows, over the
+ * columns subtree_spans gives. For X = 1 the row of k in Z is nonzero only
+ * in the columns of k's subtree, k..last[k]. */
+static void ltl_solve(const poe_model *m, const poe_real *L, const int *root, const int *last,
+                      int identity, poe_real *X)
+{
+    const int n = m->n;
+    int i, k;
+    for (k = n - 1; k >= 0; --k) {
+        const int a = identity ? k : root[k], b = last[identity ? k : root[k]];
+        poe_real *xk = X + k * n;
+        row_scale(a, b, 1 / L[k * n + k], xk);
+        for (i = m->parent[k]; i >= 0; i = m->parent[i])
+            row_axpy(a, b, L[k * n + i], xk, X + i * n);
+    }
+    for (k = 0; k < n; ++k) {
+        const int a = root[k], b = last[root[k]];
+        poe_real *xk = X + k * n;
+        for (i = m->parent[k]; i >= 0; i = m->parent[i])
+            row_axpy(a, b, L[k * n + i], X + i * n, xk);
+        row_scale(a, b, 1 / L[k * n + k], xk);
+    }
+}
+
+/* x = M^-1 x for a vector x. */
+static void ltl_solve_vector(const poe_model *m, const poe_real *L, poe_real *x)
+{
+    const int n = m->n;
+    int i, k;
+    for (k = n - 1; k >= 0; --k) {
+        x[k] /= L[k * n + k];
+        for (i = m->parent[k]; i >= 0; i = m->parent[i])
+            x[i] -= L[k * n + i] * x[k];
+    }
+    for (k = 0; k < n; ++k) {
+        for (i = m->parent[k]; i >= 0; i = m->parent[i])
+            x[k] -= L[k * n + i] * x[i];
+        x[k] /= L[k * n + k];
+    }
+}
+
+poe_status poe_aba_derivatives_fext(const poe_model *m, poe_data *d, const poe_real *q,
+                                    const poe_real *qd, const poe_real *tau,
+                                    const poe_real *fext, poe_real *qdd, poe_real *dqdd_dq,
+                                    poe_real *dqdd_dqd, poe_real *Minv)
+{
+    const poe_real zero[POE_MAX_JOINTS] = {0};
+    poe_real a[POE_MAX_JOINTS];
+    int root[POE_MAX_JOINTS], last[POE_MAX_JOINTS];
+    poe_status st;
+    int i, n;
+    if (!dqdd_dq || !dqdd_dqd || !Minv)
+        return POE_ERR_NULL;
+    if ((st = poei_check_dynamics(m, d, q, qd, tau, fext, tau)) != POE_OK ||
+        (st = poe_rnea_linearize(m, d, q, qd, zero, fext, a)) != POE_OK)
+        return st;
+    n = m->n;
+    mass_matrix(m, d, d->Mq);
+    if ((st = ltl_factor(m, d->Mq)) != POE_OK)
+        return st;
+    for (i = 0; i < n; ++i) /* qdd = M^-1 (tau - b), b = RNEA(q, qd, 0) */
+        a[i] = tau[i] - a[i];
+    ltl_solve_vector(m, d->Mq, a);
+    if (!poei_all_finite(a, n))
+        return POE_ERR_NONFINITE;
+    poei_rnea_linearization_add_qdd(m, d, a);
+    /* Minv receives dtau/dqdd = M, then the identity */
+    if ((st = poe_rnea_linearization_matrices(m, d, dqdd_dq, dqdd_dqd, Minv)) != POE_OK)
+        return st;
+    for (i = 0; i < n * n; ++i) {
+        dqdd_dq[i] = -dqdd_dq[i];
+        dqdd_dqd[i] = -dqdd_dqd[i];
+        Minv[i] = (poe_real)(i % (n + 1) == 0);
+    }
+    subtree_spans(m, root, last);
+    ltl_solve(m, d->Mq, root, last, 0, dqdd_dq);
+    ltl_solve(m, d->Mq, root, last, 0, dqdd_dqd);
+    ltl_solve(m, d->Mq, root, last, 1, Minv);
+    if (qdd)
+        for (i = 0; i < n; ++i)
+            qdd[i] = a[i];
+    return poei_all_finite(dqdd_dq, n * n) && poei_all_finite(dqdd_dqd, n * n) &&
+                   poei_all_finite(Minv, n * n)
+               ? POE_OK
+               : POE_ERR_NONFINITE;
+}
+
+poe_status poe_aba_derivatives(const poe_model *m, poe_data *d, const poe_real *q,
+                               const poe_real *qd, const poe_real *tau, poe_real *dqdd_dq,
+                               poe_real *dqdd_dqd, poe_real *Minv)
+{
+    return poe_aba_derivatives_fext(m, d, q, qd, tau, NULL, NULL, dqdd_dq, dqdd_dqd, Minv);
+}
