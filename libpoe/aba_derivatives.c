@@ -79,11 +79,11 @@ static void row_scale(int a, int b, poe_real r, poe_real *x)
         x[k] *= r;
 }
 
-/* The columns of M^-1 X that can be nonzero in the row of joint k, X n x n
- * of the tree's pattern (dtau/dq, dtau/dqd, the identity): those of the
- * subtree of k's root, root[k]..last[root[k]] (a joint's subtree lies
- * between its index and last[] of it; a fixed base decouples the
- * subtrees of its children: M and X are block diagonal). */
+/* The spans of columns that the solves below visit: root[k], the root of
+ * k's subtree, and last[k], the largest index in k's subtree, which lies
+ * between k and last[k]; a fixed base decouples the subtrees of its
+ * children (M, dtau/dx and M^-1 are block diagonal), so that a row of k is
+ * zero outside root[k]..last[root[k]]. */
 static void subtree_spans(const poe_model *m, int *root, int *last)
 {
     int k;
@@ -96,25 +96,32 @@ static void subtree_spans(const poe_model *m, int *root, int *last)
             last[m->parent[k]] = last[k];
 }
 
-/* X = M^-1 X in place for M = L^T L (L from ltl_factor), X of n rows of n
- * values and of the tree's pattern: L^T Z = X from the leaves to the base,
- * then L X = Z from the base to the leaves, as operations on rows, over the
- * columns subtree_spans gives. For X = 1 the row of k in Z is nonzero only
- * in the columns of k's subtree, k..last[k]. */
+/* X = sign M^-1 X in place for M = L^T L (L from ltl_factor), X n x n with
+ * the tree's pattern: its row k nonzero in the columns of k's ancestors
+ * and subtree at most (dtau/dq, dtau/dqd), or, if identity, X = 1. L^T Z =
+ * X from the leaves to the base, then L X = Z from the base to the leaves,
+ * as operations on rows. The row of k in Z keeps the pattern of X (a
+ * descendant adds its own, within it), so that the first pass visits the
+ * columns root[k]..last[k] (identity: k..last[k]); the second fills the
+ * block root[k]..last[root[k]], or for X = 1, whose M^-1 is symmetric, its
+ * part k..last[root[k]] right of the diagonal (which needs only the same
+ * part of the ancestors' rows). The first pass leaves sign Z (its row of
+ * k scaled by sign / L_kk, the rows it updates by the same sign), which
+ * the second, linear, turns into sign X. */
 static void ltl_solve(const poe_model *m, const poe_real *L, const int *root, const int *last,
-                      int identity, poe_real *X)
+                      int identity, poe_real sign, poe_real *X)
 {
     const int n = m->n;
     int i, k;
     for (k = n - 1; k >= 0; --k) {
-        const int a = identity ? k : root[k], b = last[identity ? k : root[k]];
+        const int a = identity ? k : root[k], b = last[k];
         poe_real *xk = X + k * n;
-        row_scale(a, b, 1 / L[k * n + k], xk);
+        row_scale(a, b, sign / L[k * n + k], xk);
         for (i = m->parent[k]; i >= 0; i = m->parent[i])
-            row_axpy(a, b, L[k * n + i], xk, X + i * n);
+            row_axpy(a, b, sign * L[k * n + i], xk, X + i * n);
     }
     for (k = 0; k < n; ++k) {
-        const int a = root[k], b = last[root[k]];
+        const int a = identity ? k : root[k], b = last[root[k]];
         poe_real *xk = X + k * n;
         for (i = m->parent[k]; i >= 0; i = m->parent[i])
             row_axpy(a, b, L[k * n + i], X + i * n, xk);
@@ -148,7 +155,7 @@ poe_status poe_aba_derivatives_fext(const poe_model *m, poe_data *d, const poe_r
     poe_real a[POE_MAX_JOINTS];
     int root[POE_MAX_JOINTS], last[POE_MAX_JOINTS];
     poe_status st;
-    int i, n;
+    int i, k, n;
     if (!dqdd_dq || !dqdd_dqd || !Minv)
         return POE_ERR_NULL;
     if ((st = poei_check_dynamics(m, d, q, qd, tau, fext, tau)) != POE_OK ||
@@ -164,18 +171,19 @@ poe_status poe_aba_derivatives_fext(const poe_model *m, poe_data *d, const poe_r
     if (!poei_all_finite(a, n))
         return POE_ERR_NONFINITE;
     poei_rnea_linearization_add_qdd(m, d, a);
-    /* Minv receives dtau/dqdd = M, then the identity */
-    if ((st = poe_rnea_linearization_matrices(m, d, dqdd_dq, dqdd_dqd, Minv)) != POE_OK)
-        return st;
-    for (i = 0; i < n * n; ++i) {
-        dqdd_dq[i] = -dqdd_dq[i];
-        dqdd_dqd[i] = -dqdd_dqd[i];
-        Minv[i] = (poe_real)(i % (n + 1) == 0);
-    }
+    /* checked as the results below; Minv receives M, then the identity */
+    poei_rnea_matrices(m, d, dqdd_dq, dqdd_dqd, Minv);
+    for (i = 0; i < n * n; ++i)
+        Minv[i] = 0;
+    for (i = 0; i < n; ++i)
+        Minv[i * n + i] = 1;
     subtree_spans(m, root, last);
-    ltl_solve(m, d->Mq, root, last, 0, dqdd_dq);
-    ltl_solve(m, d->Mq, root, last, 0, dqdd_dqd);
-    ltl_solve(m, d->Mq, root, last, 1, Minv);
+    ltl_solve(m, d->Mq, root, last, 0, -1, dqdd_dq);
+    ltl_solve(m, d->Mq, root, last, 0, -1, dqdd_dqd);
+    ltl_solve(m, d->Mq, root, last, 1, 1, Minv);
+    for (i = 0; i < n; ++i) /* the lower triangle of M^-1 from its upper */
+        for (k = 0; k < i; ++k)
+            Minv[i * n + k] = Minv[k * n + i];
     if (qdd)
         for (i = 0; i < n; ++i)
             qdd[i] = a[i];

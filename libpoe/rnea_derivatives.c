@@ -278,16 +278,11 @@ static void joint_vectors(const poe_data *restrict d, int i, poe_real *restrict 
     }
 }
 
-poe_status poe_rnea_linearization_matrices(const poe_model *m, const poe_data *d,
-                                           poe_real *dq, poe_real *dqd, poe_real *dqdd)
+void poei_rnea_matrices(const poe_model *m, const poe_data *d, poe_real *dq, poe_real *dqd,
+                        poe_real *dqdd)
 {
-    poe_status st;
-    int i, j, k, n;
-    if ((st = check_linearized(m, d)) != POE_OK)
-        return st;
-    if (!dq || !dqd || !dqdd)
-        return POE_ERR_NULL;
-    n = m->n;
+    const int n = m->n;
+    int i, j, k;
     for (k = 0; k < n * n; ++k)
         dq[k] = dqd[k] = dqdd[k] = 0;
     for (i = 0; i < n; ++i) {
@@ -306,6 +301,19 @@ poe_status poe_rnea_linearization_matrices(const poe_model *m, const poe_data *d
             }
         }
     }
+}
+
+poe_status poe_rnea_linearization_matrices(const poe_model *m, const poe_data *d,
+                                           poe_real *dq, poe_real *dqd, poe_real *dqdd)
+{
+    poe_status st;
+    int n;
+    if ((st = check_linearized(m, d)) != POE_OK)
+        return st;
+    if (!dq || !dqd || !dqdd)
+        return POE_ERR_NULL;
+    n = m->n;
+    poei_rnea_matrices(m, d, dq, dqd, dqdd);
     return poei_all_finite(dq, n * n) && poei_all_finite(dqd, n * n) && poei_all_finite(dqdd, n * n)
                ? POE_OK
                : POE_ERR_NONFINITE;
