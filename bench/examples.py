@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
-"""The paper's examples at full size (issues 4/8 and 5/8): every problem file
+"""The paper's examples at full size: every problem file
 of data/problems solved, with its solve time, iterations, effort before and
 after, payload and duration, and the open-loop replay check of
 Problem.verify (RK4 + ABA, the planned torques, zero passive torque) where it
 applies.
 
-    python3 bench/examples.py [--runs 3] [--out BODY.md] [NAME ...]
+    python3 -m bench.examples [--runs 3] [--out BODY.md] [NAME ...]
 
 Wall time: the median of --runs solves (1 for problems over 5 s). --out
 writes the RESULTS.md section body (bench/Makefile hands it to results.py).
@@ -44,7 +44,7 @@ def row(name: str, runs: int) -> str:
     replay = "closed chain: n/a"
     if not problem.closed:
         step = 6.25e-5 if name.startswith("weightlifter") else 1e-3
-        check = problem.verify(result, dt=step)
+        check = problem.playback.verify(result, dt=step)
         worst = int(np.argmax(check["max_deviation"]))
         replay = (f"{check['max_deviation'][worst]:.2g} ({check['joint_names'][worst]}, "
                   f"step {step:g} s)")

@@ -1,4 +1,4 @@
-"""The rising camel (issue 5/8): a closed chain of two planar 3R arms holding
+"""The rising camel: a closed chain of two planar 3R arms holding
 one 55 kg object (data/problems/rising_camel.toml, docs/closed_chains.md),
 solved and re-checked outside the optimizer against Pinocchio:
 
@@ -165,7 +165,7 @@ def test_result_round_trip(tmp_path: Path) -> None:
 def test_no_replay_for_closed_chains() -> None:
     p, r = solved()
     with pytest.raises(poe.ProblemError, match="closed chain"):
-        p.verify(r)
+        p.playback.verify(r)
 
 
 @pytest.mark.parametrize("change, message", [
