@@ -30,6 +30,7 @@ BATCHED: List[Callable[..., Any]] = [
     lambda m, q, qd, qdd: m.inverse_dynamics(q, qd, qdd),
     lambda m, q, qd, qdd: m.inverse_dynamics_derivatives(q, qd, qdd),
     lambda m, q, qd, qdd: m.forward_dynamics(q, qd, qdd),
+    lambda m, q, qd, qdd: m.forward_dynamics_derivatives(q, qd, qdd),
     lambda m, q, qd, qdd: m.gravity_torque(q),
     lambda m, q, qd, qdd: m.mass_matrix(q),
     lambda m, q, qd, qdd: m.frame_pose(q, m.link_names[-1]),
@@ -71,6 +72,8 @@ def test_shapes(tree: poe.Model) -> None:
     assert tree.jacobian(q, "base").shape == (6, n)
     Q = np.zeros((3, n))
     assert all(x.shape == (3, n, n) for x in tree.inverse_dynamics_derivatives(Q, Q, Q))
+    assert all(x.shape == (n, n) for x in tree.forward_dynamics_derivatives(q, q, q))
+    assert all(x.shape == (3, n, n) for x in tree.forward_dynamics_derivatives(Q, Q, Q))
     assert tree.frame_pose(Q, "base").shape == (3, 4, 4)
 
 
@@ -100,6 +103,25 @@ def test_derivatives_by_central_differences(tree: poe.Model) -> None:
              - tree.inverse_dynamics(np.tile(q, (tree.nq, 1)), qd - E,
                                      np.tile(qdd, (tree.nq, 1)))).T / (2 * h)
     np.testing.assert_allclose(dqd, fd_qd, atol=1e-6 * max(1, np.abs(dqd).max()))
+
+
+def test_forward_dynamics_derivatives(tree: poe.Model) -> None:
+    """dqdd/dq, dqdd/dqd by central differences of forward_dynamics,
+    Minv the inverse of mass_matrix, and dqdd/dq = -Minv dtau/dq at the
+    accelerations forward_dynamics gives."""
+    q, qd, tau = (s[0] for s in states(tree, 1, 8))
+    dq, dqd, Minv = tree.forward_dynamics_derivatives(q, qd, tau)
+    n, h = tree.nq, 1e-6
+    E = np.eye(n) * h
+    Q, Qd, T = (np.tile(x, (n, 1)) for x in (q, qd, tau))
+    fd_q = (tree.forward_dynamics(q + E, Qd, T) - tree.forward_dynamics(q - E, Qd, T)).T / (2 * h)
+    np.testing.assert_allclose(dq, fd_q, atol=1e-6 * max(1, np.abs(dq).max()))
+    fd_qd = (tree.forward_dynamics(Q, qd + E, T) - tree.forward_dynamics(Q, qd - E, T)).T / (2 * h)
+    np.testing.assert_allclose(dqd, fd_qd, atol=1e-6 * max(1, np.abs(dqd).max()))
+    np.testing.assert_allclose(Minv @ tree.mass_matrix(q), np.eye(n), atol=1e-9)
+    qdd = tree.forward_dynamics(q, qd, tau)
+    np.testing.assert_allclose(dq, -Minv @ tree.inverse_dynamics_derivatives(q, qd, qdd)[0],
+                               atol=1e-9 * max(1, np.abs(dq).max()))
 
 
 def test_jacobian_frames_agree(tree: poe.Model) -> None:

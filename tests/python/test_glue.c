@@ -111,6 +111,12 @@ static void test_rows(const poe_model *m, poepy_lock *l, poe_data *d)
     poepy_rnea(l, m, d, N, q, qd, qdd, want);
     check_true(poepy_aba(l, m, d, N, q, qd, want, got) == 0, "poepy_aba ok");
     check_near("poepy_aba undoes poepy_rnea", got, qdd, N * n, 1e-9);
+    check_true(poepy_aba_derivatives(l, m, d, N, q, qd, qdd, got, got + N * n * n,
+                                     got + 2 * N * n * n) == 0, "poepy_aba_derivatives ok");
+    for (r = 0; r < N; ++r)
+        poe_aba_derivatives(m, d, q + r * n, qd + r * n, qdd + r * n, want + r * n * n,
+                            want + (N + r) * n * n, want + (2 * N + r) * n * n);
+    check_near("poepy_aba_derivatives", got, want, 3 * N * n * n, 0);
 
     tf_from_axis_angle(&(rng){7}, 1.0, point, &offset);
     check_true(poepy_frame_pose(l, m, d, N, q, -1, &offset, got) == 0, "poepy_frame_pose ok");

@@ -16,6 +16,7 @@ METHODS: Dict[str, Callable[..., Any]] = {
     "inverse_dynamics": lambda m, a, b, c: m.inverse_dynamics(a, b, c),
     "inverse_dynamics_derivatives": lambda m, a, b, c: m.inverse_dynamics_derivatives(a, b, c),
     "forward_dynamics": lambda m, a, b, c: m.forward_dynamics(a, b, c),
+    "forward_dynamics_derivatives": lambda m, a, b, c: m.forward_dynamics_derivatives(a, b, c),
 }
 ONE_ARG: Dict[str, Callable[..., Any]] = {
     "gravity_torque": lambda m, q: m.gravity_torque(q),
@@ -24,7 +25,7 @@ ONE_ARG: Dict[str, Callable[..., Any]] = {
     "jacobian": lambda m, q: m.jacobian(q, "tool"),
 }
 NAMES = {"inverse_dynamics": ("q", "qd", "qdd"), "inverse_dynamics_derivatives": ("q", "qd", "qdd"),
-         "forward_dynamics": ("q", "qd", "tau")}
+         "forward_dynamics": ("q", "qd", "tau"), "forward_dynamics_derivatives": ("q", "qd", "tau")}
 
 
 @pytest.mark.parametrize("method", list(METHODS))

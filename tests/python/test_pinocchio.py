@@ -50,6 +50,11 @@ def compare(model: poe.Model, ref: PinRef, seed: int, states: int = STATES,
             assert_close(model.forward_dynamics(q, qd, tau),
                          ref.back(pin.aba(pm, pd, qp, vp, ref.v(tau))),
                          f"{at}: forward_dynamics")
+            fq, fv, fM = model.forward_dynamics_derivatives(q, qd, tau)
+            pq, pv, pM = pin.computeABADerivatives(pm, pd, qp, vp, ref.v(tau))
+            assert_close(fq, ref.back(pq), f"{at}: dqdd_dq")
+            assert_close(fv, ref.back(pv), f"{at}: dqdd_dqd")
+            assert_close(fM, ref.back(ref.symmetric(pM)), f"{at}: Minv")
         assert_close(model.gravity_torque(q), ref.back(pin.computeGeneralizedGravity(pm, pd, qp)),
                      f"{at}: gravity_torque")
 

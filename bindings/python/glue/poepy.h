@@ -31,7 +31,8 @@ void poepy_lock_free(poepy_lock *l);
 void poepy_set_gravity(poepy_lock *l, poe_model *m, const double g[3]);
 
 /* The loops over N states: tau (N x n) = RNEA, gravity torque; the
- * derivatives and the mass matrix (N x n x n each); qdd = ABA; the pose H
+ * derivatives and the mass matrix (N x n x n each); qdd = ABA and its
+ * derivatives (N x n x n each: dqdd/dq, dqdd/dqd, M^-1); the pose H
  * (N x 4 x 4) and the Jacobian J (N x 6 x n) of the frame `offset` on link
  * `link` (-1: the base). Each returns 0 or a failure code. */
 long long poepy_rnea(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
@@ -45,6 +46,9 @@ long long poepy_crba(poepy_lock *l, const poe_model *m, poe_data *d, int N, cons
                      double *M);
 long long poepy_aba(poepy_lock *l, const poe_model *m, poe_data *d, int N, const double *q,
                     const double *qd, const double *tau, double *qdd);
+long long poepy_aba_derivatives(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                                const double *q, const double *qd, const double *tau,
+                                double *dqdd_dq, double *dqdd_dqd, double *Minv);
 long long poepy_frame_pose(poepy_lock *l, const poe_model *m, poe_data *d, int N,
                            const double *q, int link, const poe_transform *offset, double *H);
 /* `point` in the frame `offset` (NULL: its origin); frame POE_FRAME_BODY is

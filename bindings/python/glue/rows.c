@@ -36,7 +36,7 @@ static long long check_row(const double *a, const double *b, const double *c, in
 
 /* The algorithms of the one-call-per-row loop, their inputs (n values
  * each per row; unused ones NULL) and outputs (n or n x n per row). */
-typedef enum { RNEA, GRAVITY, DERIVATIVES, CRBA, ABA } algorithm;
+typedef enum { RNEA, GRAVITY, DERIVATIVES, CRBA, ABA, ABA_DERIVATIVES } algorithm;
 typedef struct rows_io {
     const double *in[3];
     double *out[3];
@@ -57,6 +57,9 @@ static inline poe_status row(algorithm a, const poe_model *m, poe_data *d, const
                                     out[1] + oo, out[2] + oo);
     case CRBA: return poe_crba(m, d, in[0] + o, out[0] + oo);
     case ABA: return poe_aba(m, d, in[0] + o, in[1] + o, in[2] + o, out[0] + o);
+    case ABA_DERIVATIVES:
+        return poe_aba_derivatives(m, d, in[0] + o, in[1] + o, in[2] + o, out[0] + oo,
+                                   out[1] + oo, out[2] + oo);
     }
     return POE_ERR_ARGUMENT;
 }
@@ -208,6 +211,14 @@ long long poepy_aba(poepy_lock *l, const poe_model *m, poe_data *d, int N, const
 {
     const rows_io x = {{q, qd, tau}, {qdd, NULL, NULL}};
     LOCKED(l, rows(ABA, m, d, &x, 0, N));
+}
+
+long long poepy_aba_derivatives(poepy_lock *l, const poe_model *m, poe_data *d, int N,
+                                const double *q, const double *qd, const double *tau,
+                                double *dqdd_dq, double *dqdd_dqd, double *Minv)
+{
+    const rows_io x = {{q, qd, tau}, {dqdd_dq, dqdd_dqd, Minv}};
+    LOCKED(l, rows(ABA_DERIVATIVES, m, d, &x, 0, N));
 }
 
 long long poepy_frame_pose(poepy_lock *l, const poe_model *m, poe_data *d, int N,

@@ -557,6 +557,32 @@ class Model:
             self._fail(code, "forward_dynamics", ("q", "qd", "tau"), q.ndim == 2)
         return qdd
 
+    def forward_dynamics_derivatives(self, q: ArrayLike, qd: ArrayLike,
+                                     tau: ArrayLike) -> Tuple[Array, Array, Array]:
+        """The partial derivatives (dqdd_dq, dqdd_dqd, Minv) of
+        forward_dynamics, exact (poe_aba_derivatives); entry [i, j] is
+        d qdd_i / d x_j, and Minv = M(q)^-1 = dqdd/dtau. Each (n, n), or
+        (N, n, n) for (N, n) inputs. Raises ModelError where
+        forward_dynamics does.
+
+        >>> import numpy as np, poe
+        >>> arm = poe.Model.from_urdf_string(poe.examples.TWO_LINK_URDF)
+        >>> q, qd, tau = np.array([0.3, -0.2]), np.array([1.0, 2.0]), np.array([0.5, -1.0])
+        >>> dq, dqd, Minv = arm.forward_dynamics_derivatives(q, qd, tau)
+        >>> np.allclose(Minv @ arm.mass_matrix(q), np.eye(2))
+        True
+        """
+        (q, qd, tau), rows = self._states(("q", q), ("qd", qd), ("tau", tau))
+        shape = q.shape + (self._n,)
+        dq, dqd, Minv = np.empty(shape), np.empty(shape), np.empty(shape)
+        b = [self._buffer(x, name) for x, name in ((q, "q"), (qd, "qd"), (tau, "tau"))]
+        code = lib.poepy_aba_derivatives(self._mu, self._m, self._d, rows, *b,
+                                         _fb(_DOUBLES, dq), _fb(_DOUBLES, dqd),
+                                         _fb(_DOUBLES, Minv))
+        if code:
+            self._fail(code, "forward_dynamics_derivatives", ("q", "qd", "tau"), q.ndim == 2)
+        return dq, dqd, Minv
+
     def _frame(self, link_name: str) -> Tuple[int, Any]:
         try:
             return self._frames[link_name]
