@@ -4,9 +4,10 @@
 Measures, side by side in one process, on the UR5 of example-robot-data
 (6R, loaded from the same URDF by both libraries):
 
-1. one state: `model.inverse_dynamics(q, qd, qdd)` against Pinocchio's own
-   binding `pin.rnea(model, data, q, qd, qdd)` (float64 arrays of shape (6,),
-   the same ones for both; target: poe within 2x of Pinocchio);
+1. one state: `model.inverse_dynamics(q, qd, qdd)`, `model.forward_dynamics(q,
+   qd, tau)` and `model.mass_matrix(q)` against Pinocchio's own binding
+   `pin.rnea`, `pin.aba`, `pin.crba` (float64 arrays of shape (6,), the same
+   ones for both; target: poe at most 1.0x Pinocchio);
 2. 10,000 states: the batch form `model.inverse_dynamics(Q, Qd, Qdd)` with
    (10000, 6) arrays (the loop in C) against a Python loop of single calls
    over the same rows, `for i in range(N): tau[i] = model.inverse_dynamics(
@@ -145,17 +146,24 @@ def measure(batches: int) -> dict:
     err = float(np.abs(batch - ref).max() / np.abs(ref).max())
     assert err < 1e-9, f"poe and Pinocchio disagree: {err:.2e}"
 
-    def poe_one() -> object:
-        return model.inverse_dynamics(q, qd, qdd)
-
-    def pin_one() -> object:
-        return pin.rnea(pm, pd, q, qd, qdd)
-
-    for f in (poe_one, pin_one):  # warm-up
-        per_call(f, 20000)
-    calls = max(calibrate(poe_one), calibrate(pin_one))
-    t_poe, t_pin, r_single = duel(lambda: per_call(poe_one, calls),
-                                  lambda: per_call(pin_one, calls), batches)
+    tau1 = model.inverse_dynamics(q, qd, qdd)
+    err = max(err, float(np.abs(model.forward_dynamics(q, qd, tau1) - qdd).max()
+                         / np.abs(qdd).max()))
+    singles = []  # (poe call, Pinocchio call, poe s, pin s, ratio)
+    for poe_name, pin_name, poe_one, pin_one in (
+            ("model.inverse_dynamics(q, qd, qdd)", "pin.rnea(model, data, q, qd, qdd)",
+             lambda: model.inverse_dynamics(q, qd, qdd), lambda: pin.rnea(pm, pd, q, qd, qdd)),
+            ("model.forward_dynamics(q, qd, tau)", "pin.aba(model, data, q, qd, tau)",
+             lambda: model.forward_dynamics(q, qd, tau1), lambda: pin.aba(pm, pd, q, qd, tau1)),
+            ("model.mass_matrix(q)", "pin.crba(model, data, q)",
+             lambda: model.mass_matrix(q), lambda: pin.crba(pm, pd, q))):
+        for f in (poe_one, pin_one):  # warm-up
+            per_call(f, 20000)
+        calls = max(calibrate(poe_one), calibrate(pin_one))
+        t1, t2, r = duel(lambda: per_call(poe_one, calls), lambda: per_call(pin_one, calls),
+                         batches)
+        singles.append((poe_name, pin_name, t1, t2, r))
+    t_poe, t_pin, r_single = singles[0][2:]
 
     def poe_batch() -> float:
         t0 = time.perf_counter()
@@ -228,7 +236,7 @@ def measure(batches: int) -> dict:
     kernel = (ffi_string(lib.poepy_batch_kernel()) if hasattr(lib, "poepy_batch_kernel")
               else "poe_rnea row by row")
     return dict(
-        where=where, calls=calls, batches=batches, loops=loops, err=err,
+        where=where, calls=calls, batches=batches, loops=loops, err=err, singles=singles,
         t_poe=t_poe, t_pin=t_pin, r_single=r_single, t_batch=t_batch, t_loop=t_loop,
         r_loop=r_loop, t_rows=t_rows, r_rows=r_rows, t_pin_loop=t_pin_loop,
         r_pin_loop=r_pin_loop, pin_version=pin.__version__, numpy=np.__version__,
@@ -249,14 +257,16 @@ def section(r: dict) -> str:
         cffi_version = cffi.__version__
     except ImportError:  # pragma: no cover
         cffi_version = "?"
-    ok1 = "met" if r["r_single"] <= 2 else "NOT met"
     ok2 = "met" if r["r_loop"] >= 20 else "NOT met"
     rows = [
         ("measurement (UR5, 6R)", "time", "ratio", "target"),
         ("---", "---:", "---:", "---"),
-        ("`model.inverse_dynamics(q, qd, qdd)`, one state", f"{r['t_poe'] * us:.2f} µs", "", ""),
-        ("`pin.rnea(model, data, q, qd, qdd)`, one state", f"{r['t_pin'] * us:.2f} µs",
-         f"poe / pin = {r['r_single']:.2f}", f"≤ 2: {ok1}"),
+    ]
+    for poe_name, pin_name, t1, t2, ratio in r["singles"]:
+        rows += [(f"`{poe_name}`, one state", f"{t1 * us:.2f} µs", "", ""),
+                 (f"`{pin_name}`, one state", f"{t2 * us:.2f} µs", f"poe / pin = {ratio:.2f}",
+                  f"≤ 1: {'met' if ratio <= 1 else 'NOT met'}")]
+    rows += [
         ("batch `model.inverse_dynamics(Q, Qd, Qdd)`, (10000, 6)",
          f"{r['t_batch'] * us:.3f} µs / state", "", ""),
         ("Python loop `tau[i] = model.inverse_dynamics(Q[i], Qd[i], Qdd[i])`",
@@ -293,13 +303,18 @@ rerun it to refresh this section (it rewrites the section, numbers and all).
 
 Times are medians over batches; ratios the medians of the ratios of neighbouring
 batches, the two contenders alternating (single calls: {r['batches']} batches of
-{r['calls']} calls; 10,000 states: {r['loops']} passes each). Before timing, the batch
-result agrees with Pinocchio's to {r['err']:.1e} relative.
+~2 ms; 10,000 states: {r['loops']} passes each). Before timing, the batch
+result agrees with Pinocchio's to {r['err']:.1e} relative (and forward_dynamics
+undoes inverse_dynamics to that).
 
-What the times are made of: a single call is ~{r['t_poe'] * us:.1f} µs, nearly all of
-it Python (four `ffi.from_buffer`, the shape and dtype checks, the output allocation,
-the cffi call) around one C `poe_rnea` (~0.4 µs on this arm, see "Core dynamics vs
-Pinocchio"). The batch form runs `poe_rnea_lanes` (libpoe/rnea_lanes.c): the same
+What the times are made of: a single call is ~{r['t_poe'] * us:.1f} µs, of which the C
+`poe_rnea` is about a third (see "Core dynamics vs Pinocchio"): one state goes through
+`poe._fastcall` (bindings/python/fastcall/fastcall.c), one CPython function that takes
+the three arrays through the buffer protocol, allocates the result and calls the glue's
+loop (the Model's lock, the finiteness checks, the core) with the GIL released; through
+cffi, four `ffi.from_buffer` and the checks in Python had cost more than the C itself.
+Anything but one float64 state (batches, sequences, errors) takes the cffi path. The
+batch form runs `poe_rnea_lanes` (libpoe/rnea_lanes.c): the same
 recursions on 8 states per pass, stored side by side so that the compiler vectorizes
 every step, with a vectorized sine and cosine; the glue copies each pass's states in
 and out and redoes a failing pass row by row, for the error report. The extension

@@ -56,6 +56,32 @@ def test_batch_equals_loop(tree: poe.Model, k: int) -> None:
         np.testing.assert_array_equal(batch, np.stack(single))
 
 
+def test_single_state_paths_agree(tree: poe.Model) -> None:
+    """One float64 state takes the fast path (poe._fastcall), anything else
+    the general one: the same numbers either way, bit for bit."""
+    import array
+    q, qd, qdd = (s[0] for s in states(tree, 1, 9))
+    one = [x.reshape(1, -1) for x in (q, qd, qdd)]  # (1, n): the general path
+    for f in (lambda m, a, b, c: m.inverse_dynamics(a, b, c),
+              lambda m, a, b, c: m.forward_dynamics(a, b, c),
+              lambda m, a, b, c: m.mass_matrix(a)):
+        fast = f(tree, q, qd, qdd)
+        np.testing.assert_array_equal(fast, f(tree, *one)[0])
+        np.testing.assert_array_equal(fast, f(tree, *(list(x) for x in (q, qd, qdd))))
+        np.testing.assert_array_equal(fast, f(tree, *(array.array("d", x) for x in (q, qd, qdd))))
+        ro = [x.copy() for x in (q, qd, qdd)]
+        for x in ro:
+            x.flags.writeable = False
+        np.testing.assert_array_equal(fast, f(tree, *ro))
+        assert fast.flags.writeable and fast.flags.c_contiguous
+        assert f(tree, q, qd, qdd) is not fast  # a new array each call
+    wide = np.zeros((tree.nq, 2))
+    with pytest.raises(ValueError, match="not C-contiguous"):
+        tree.inverse_dynamics(wide[:, 0], qd, qdd)
+    with pytest.raises(ValueError, match="dtype float32"):
+        tree.mass_matrix(q.astype(np.float32))
+
+
 def test_empty_batch(tree: poe.Model) -> None:
     z = np.zeros((0, tree.nq))
     assert tree.inverse_dynamics(z, z, z).shape == (0, tree.nq)

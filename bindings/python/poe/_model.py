@@ -7,7 +7,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _urdf
+from . import _fastcall, _urdf
 from ._errors import ModelError, raise_status, status_string
 from ._export import export_c
 from ._geometry import set_transform
@@ -35,6 +35,17 @@ def _check_config() -> None:
 
 
 _check_config()
+
+
+def _address(x: Any) -> int:
+    return int(ffi.cast("uintptr_t", x))
+
+
+# The fast path of one state (fastcall/fastcall.c): the glue's loops.
+_fastcall.setup(np.empty, _address(ffi.addressof(lib, "poepy_rnea")),
+                _address(ffi.addressof(lib, "poepy_aba")),
+                _address(ffi.addressof(lib, "poepy_crba")))
+_fast_rnea, _fast_aba, _fast_crba = _fastcall.rnea, _fastcall.aba, _fastcall.crba
 
 
 def _new_lock() -> Any:
@@ -207,6 +218,7 @@ class Model:
         self._mu = _new_lock()
         self._n = len(dofs)
         self._shape = (self._n,)
+        self._bind()
         self._name = robot.name
         self._source = src
         self._joint_names = tuple(j.name for j in dofs)
@@ -272,8 +284,14 @@ class Model:
         other._m = ffi.new("poe_model *", self._m[0])
         other._d = ffi.new("poe_data *")
         other._mu = _new_lock()
+        other._bind()
         other._views()
         return other
+
+    def _bind(self) -> None:
+        """The C objects for the fast path of one state (_fastcall)."""
+        self._fast = _fastcall.bind(_address(self._mu), _address(self._m), _address(self._d),
+                                    self._n)
 
     def __repr__(self) -> str:
         return (f"<poe.Model '{self._name}' from {self._source}: {self._n} joints, "
@@ -450,13 +468,10 @@ class Model:
         >>> arm.inverse_dynamics(np.zeros((5, 2)), np.zeros((5, 2)), np.zeros((5, 2))).shape
         (5, 2)
         """
-        s = self._shape
-        if (type(q) is _ND and type(qd) is _ND and type(qdd) is _ND and q.dtype is F64
-                and qd.dtype is F64 and qdd.dtype is F64 and q.shape == s and qd.shape == s
-                and qdd.shape == s):
-            rows = 1
-        else:
-            (q, qd, qdd), rows = self._states(("q", q), ("qd", qd), ("qdd", qdd))
+        tau = _fast_rnea(self._fast, q, qd, qdd)  # one float64 state: all in C
+        if tau is not None:
+            return tau
+        (q, qd, qdd), rows = self._states(("q", q), ("qd", qd), ("qdd", qdd))
         tau = np.empty(q.shape)
         try:
             bq, bqd, bqdd = _fb(_DOUBLES, q), _fb(_DOUBLES, qd), _fb(_DOUBLES, qdd)
@@ -519,6 +534,9 @@ class Model:
         array([[0.6666, 0.2083],
                [0.2083, 0.0833]])
         """
+        M = _fast_crba(self._fast, q)  # one float64 state: all in C
+        if M is not None:
+            return M
         q, rows, bq = self._q(q)
         M = np.empty(q.shape + (self._n,))
         code = lib.poepy_crba(self._mu, self._m, self._d, rows, bq, _fb(_DOUBLES, M))
@@ -539,13 +557,10 @@ class Model:
         >>> np.allclose(arm.forward_dynamics(q, qd, tau), qdd)
         True
         """
-        s = self._shape
-        if (type(q) is _ND and type(qd) is _ND and type(tau) is _ND and q.dtype is F64
-                and qd.dtype is F64 and tau.dtype is F64 and q.shape == s and qd.shape == s
-                and tau.shape == s):
-            rows = 1
-        else:
-            (q, qd, tau), rows = self._states(("q", q), ("qd", qd), ("tau", tau))
+        qdd = _fast_aba(self._fast, q, qd, tau)  # one float64 state: all in C
+        if qdd is not None:
+            return qdd
+        (q, qd, tau), rows = self._states(("q", q), ("qd", qd), ("tau", tau))
         qdd = np.empty(q.shape)
         try:
             bq, bqd, btau = _fb(_DOUBLES, q), _fb(_DOUBLES, qd), _fb(_DOUBLES, tau)
