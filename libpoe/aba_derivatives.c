@@ -153,7 +153,7 @@ poe_status poe_aba_derivatives_fext(const poe_model *m, poe_data *d, const poe_r
 {
     const poe_real zero[POE_MAX_JOINTS] = {0};
     poe_real a[POE_MAX_JOINTS];
-    int root[POE_MAX_JOINTS], last[POE_MAX_JOINTS];
+    int root[POE_MAX_JOINTS] = {0}, last[POE_MAX_JOINTS] = {0}; /* subtree_spans fills them */
     poe_status st;
     int i, k, n;
     if (!dqdd_dq || !dqdd_dqd || !Minv)
