@@ -250,20 +250,31 @@ static inline void tf_mul_turn(const poe_transform *restrict A, const poe_real p
         X->p[r] = A->R[r][0] * p[0] + A->R[r][1] * p[1] + A->R[r][2] * p[2] + A->p[r];
 }
 
+/* How the steps of a joint specialize: 2 k + 1 for a joint about +-e_k
+ * whose frame has no rotation of its own (R_M = 1, most URDF joints:
+ * T_{p,i} = (Rot_k(q), p_M)), 2 k about +-e_k otherwise, JOINT_CODE_SCREW
+ * for any other screw. */
+enum { JOINT_CODE_SCREW = 6 };
+
+static inline int joint_code(int kind, const poe_transform *M)
+{
+    return kind < 0 ? JOINT_CODE_SCREW : 2 * kind + rotation_is_identity(M->R);
+}
+
 /* Forward kinematics of joint i, its parent's done: d->T[i] = M_i exp([S_i] q),
- * d->X[i] = T_{0,i} and d->s[i] = Ad_{X_i} S_i. About +-e_k with R_M = 1
- * (URDF joints without a rotation of their frame), R_{0,i} = R_{0,p}
- * Rot_k(q) is a plane rotation of two columns of R_{0,p}. */
+ * d->X[i] = T_{0,i} and d->s[i] = Ad_{X_i} S_i. With R_M = 1 about +-e_k, R_{0,i} = R_{0,p} Rot_k(q) is a plane rotation
+ * of two columns of R_{0,p}. */
 static inline void joint_pose(const poe_model *m, poe_data *d, int i, poe_real q)
 {
     const poe_real sq = SIN(q), cq = COS(q); /* first: see joint_transform */
     const int p = m->parent[i], kind = joint_kind(m->S[i]);
     const poe_transform *M = &m->M[i];
+    const int code = joint_code(kind, M);
     poe_transform *T = &d->T[i], *X = &d->X[i];
     joint_transform_sc(M, m->S[i], kind, q, sq, cq, T);
     if (p < 0)
         *X = *T;
-    else if (kind >= 0 && rotation_is_identity(M->R)) /* R_{0,i} = R_{0,p} Rot_k(q) */
+    else if (code != JOINT_CODE_SCREW && code % 2)
         tf_mul_turn(&d->X[p], M->p, kind, cq, m->S[i][kind] * sq, X);
     else
         tf_mul(&d->X[p], T, X);

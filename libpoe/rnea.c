@@ -59,15 +59,6 @@ static inline void wrench_to_parent_turn(int k, poe_real c, poe_real s,
     v3_cross_add(p, out + 3, out);
 }
 
-/* How a joint's steps specialize: about e_k (0, 1, 2) with R_M = 1 or not,
- * or any screw. */
-enum { SCREW = 6 };
-
-static int joint_code(const poe_model *m, int i, int kind)
-{
-    return kind < 0 ? SCREW : 2 * kind + rotation_is_identity(m->M[i].R);
-}
-
 /* The forward step of a joint about sk e_k (turn: R_M = 1, so that T's
  * rotation is Rot_k, of cosine T_aa and sine T_ba): V_i and Vd_i from the
  * parent's Vp and Vdp. */
@@ -147,7 +138,7 @@ poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
         const poe_transform *T = &d->T[i];
         poe_real *V = d->V[i], *Vd = d->Vd[i];
         joint_transform_sc(&m->M[i], S, kind, q[i], sq, cq, &d->T[i]);
-        switch (code[i] = joint_code(m, i, kind)) { /* axis and turn as constants */
+        switch (code[i] = joint_code(kind, &m->M[i])) { /* axis and turn as constants */
         case 0: forward_axis(0, 0, T, S[0], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
         case 1: forward_axis(0, 1, T, S[0], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
         case 2: forward_axis(1, 0, T, S[1], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
@@ -173,7 +164,7 @@ poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
         const int p = m->parent[i];
         const poe_transform *T = &d->T[i];
         const poe_real *S = m->S[i], *W = d->W[i];
-        tau[i] = code[i] == SCREW ? v6_dot(S, W) : S[code[i] / 2] * W[code[i] / 2];
+        tau[i] = code[i] == JOINT_CODE_SCREW ? v6_dot(S, W) : S[code[i] / 2] * W[code[i] / 2];
         if (p < 0)
             continue;
         switch (code[i]) {
