@@ -171,8 +171,9 @@ poe_status poe_aba_derivatives_fext(const poe_model *m, poe_data *d, const poe_r
     if (!poei_all_finite(a, n))
         return POE_ERR_NONFINITE;
     poei_rnea_linearization_add_qdd(m, d, a);
-    /* checked as the results below; Minv receives M, then the identity */
-    poei_rnea_matrices(m, d, dqdd_dq, dqdd_dqd, Minv);
+    /* Minv receives M, then the identity */
+    if (!poei_rnea_matrices(m, d, dqdd_dq, dqdd_dqd, Minv))
+        return POE_ERR_NONFINITE;
     for (i = 0; i < n * n; ++i)
         Minv[i] = 0;
     for (i = 0; i < n; ++i)

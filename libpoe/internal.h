@@ -137,9 +137,10 @@ POEI_HIDDEN void poei_rnea_linearization_add_qdd(const poe_model *m, poe_data *d
                                                  const poe_real *dqdd);
 
 /* poe_rnea_linearization_matrices after poe_rnea_linearize, without its
- * checks. */
-POEI_HIDDEN void poei_rnea_matrices(const poe_model *m, const poe_data *d, poe_real *dq,
-                                    poe_real *dqd, poe_real *dqdd);
+ * checks on entry; 1 if every entry is finite (as poei_all_finite of
+ * each matrix), else 0. */
+POEI_HIDDEN int poei_rnea_matrices(const poe_model *m, const poe_data *d, poe_real *dq,
+                                   poe_real *dqd, poe_real *dqdd);
 
 /* poe_rnea_linearization_vjp after either linearization. */
 POEI_HIDDEN void poei_rnea_vjp_core(const poe_model *m, poe_data *d, const poe_real *g,

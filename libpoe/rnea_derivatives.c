@@ -278,10 +278,11 @@ static void joint_vectors(const poe_data *restrict d, int i, poe_real *restrict 
     }
 }
 
-void poei_rnea_matrices(const poe_model *m, const poe_data *d, poe_real *dq, poe_real *dqd,
-                        poe_real *dqdd)
+int poei_rnea_matrices(const poe_model *m, const poe_data *d, poe_real *dq, poe_real *dqd,
+                       poe_real *dqdd)
 {
     const int n = m->n;
+    poe_real sum = 0; /* of the entries written: NaN or Inf if one is (poei_all_finite) */
     int i, j, k;
     for (k = 0; k < n * n; ++k)
         dq[k] = dqd[k] = dqdd[k] = 0;
@@ -291,32 +292,33 @@ void poei_rnea_matrices(const poe_model *m, const poe_data *d, poe_real *dq, poe
         for (j = i; j >= 0; j = m->parent[j]) {
             const poe_real *sj = d->s[j];
             const poe_real Mij = v6_dot(beta, sj);
-            dq[i * n + j] = v3_dot(alpha, d->dv[j]) + v6_dot(beta, d->da[j]);
-            dqd[i * n + j] = v3_dot(alpha, sj) + 2 * v6_dot(beta, d->dv[j]);
+            const poe_real a = v3_dot(alpha, d->dv[j]) + v6_dot(beta, d->da[j]);
+            const poe_real b = v3_dot(alpha, sj) + 2 * v6_dot(beta, d->dv[j]);
+            dq[i * n + j] = a;
+            dqd[i * n + j] = b;
             dqdd[i * n + j] = Mij;
+            sum += a + b + Mij;
             if (j != i) {
-                dq[j * n + i] = v6_dot(sj, Gq);
-                dqd[j * n + i] = v6_dot(sj, Gv);
+                const poe_real c = v6_dot(sj, Gq), e = v6_dot(sj, Gv);
+                dq[j * n + i] = c;
+                dqd[j * n + i] = e;
                 dqdd[j * n + i] = Mij;
+                sum += c + e;
             }
         }
     }
+    return isfinite(sum);
 }
 
 poe_status poe_rnea_linearization_matrices(const poe_model *m, const poe_data *d,
                                            poe_real *dq, poe_real *dqd, poe_real *dqdd)
 {
     poe_status st;
-    int n;
     if ((st = check_linearized(m, d)) != POE_OK)
         return st;
     if (!dq || !dqd || !dqdd)
         return POE_ERR_NULL;
-    n = m->n;
-    poei_rnea_matrices(m, d, dq, dqd, dqdd);
-    return poei_all_finite(dq, n * n) && poei_all_finite(dqd, n * n) && poei_all_finite(dqdd, n * n)
-               ? POE_OK
-               : POE_ERR_NONFINITE;
+    return poei_rnea_matrices(m, d, dq, dqd, dqdd) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 /* The adjoint wrenches of link k (see the top): y = I sigma, and z, which
