@@ -428,6 +428,35 @@ static inline units scale_units(const poe_model *base, int a, int b, poe_model *
     return u;
 }
 
+/* An inverse or forward dynamics call with external wrenches: poe_rnea_fext
+ * (x: qdd, out: tau) or poe_aba_fext (x: tau, out: qdd). */
+typedef poe_status (*dynamics_fext)(const poe_model *m, poe_data *d, const poe_real *q,
+                                    const poe_real *qd, const poe_real *x, const poe_real *fext,
+                                    poe_real *out);
+
+/* d out / d (q, qd or x: which = 0, 1, 2) of f by central differences with
+ * the step FD_STEP, n x n row-major; the error is O(h^2). */
+static inline void central_differences(dynamics_fext f, const poe_model *m, poe_data *d,
+                                       const poe_real *q, const poe_real *qd, const poe_real *x,
+                                       const poe_real *fext, int which, poe_real *out)
+{
+    const int n = m->n;
+    poe_real in[3][POE_MAX_JOINTS], yp[POE_MAX_JOINTS], ym[POE_MAX_JOINTS];
+    int i, j;
+    for (j = 0; j < n; ++j) {
+        const double h = FD_STEP;
+        memcpy(in[0], q, sizeof(poe_real) * n);
+        memcpy(in[1], qd, sizeof(poe_real) * n);
+        memcpy(in[2], x, sizeof(poe_real) * n);
+        in[which][j] = (poe_real)(in[which][j] + h);
+        f(m, d, in[0], in[1], in[2], fext, yp);
+        in[which][j] = (poe_real)(in[which][j] - 2 * h);
+        f(m, d, in[0], in[1], in[2], fext, ym);
+        for (i = 0; i < n; ++i)
+            out[i * n + j] = (poe_real)((yp[i] - ym[i]) / (2 * h));
+    }
+}
+
 /* A forward dynamics solver under test: qdd for tau (poe_aba, or CRBA and
  * Cholesky). */
 typedef poe_status (*fd_solver)(const poe_model *m, poe_data *d, const poe_real *q,

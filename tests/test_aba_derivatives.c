@@ -13,27 +13,6 @@
 static poe_data data;
 static poe_real dq[N * N], dqd[N * N], Minv[N * N], fd[N * N], M[N * N], I[N * N];
 
-/* d qdd / d x by central differences of poe_aba_fext; x is q, qd or tau. */
-static void fd_aba(const poe_model *m, const poe_real *q, const poe_real *qd,
-                   const poe_real *tau, const poe_real *fext, int which, poe_real *out)
-{
-    const int n = m->n;
-    poe_real x[3][N], ap[N], am[N];
-    int i, j;
-    for (j = 0; j < n; ++j) {
-        const double h = FD_STEP;
-        memcpy(x[0], q, sizeof(poe_real) * n);
-        memcpy(x[1], qd, sizeof(poe_real) * n);
-        memcpy(x[2], tau, sizeof(poe_real) * n);
-        x[which][j] = (poe_real)(x[which][j] + h);
-        poe_aba_fext(m, &data, x[0], x[1], x[2], fext, ap);
-        x[which][j] = (poe_real)(x[which][j] - 2 * h);
-        poe_aba_fext(m, &data, x[0], x[1], x[2], fext, am);
-        for (i = 0; i < n; ++i)
-            out[i * n + j] = (poe_real)((ap[i] - am[i]) / (2 * h));
-    }
-}
-
 /* max |a - b| / max |b| over n values */
 static double rel_error(const poe_real *a, const poe_real *b, int n)
 {
@@ -74,7 +53,7 @@ static void check_model(const char *name, const poe_model *m, rng *r, int with_f
         noise = rel_error(qdd2, qdd, n) / FD_STEP;
         for (w = 0; w < 3; ++w) {
             static const char *const of[3] = {"dqdd/dq", "dqdd/dqd", "M^-1 (dqdd/dtau)"};
-            fd_aba(m, q, qd, tau, fext, w, fd);
+            central_differences(poe_aba_fext, m, &data, q, qd, tau, fext, w, fd);
             snprintf(what, sizeof what, "%s: %s vs central differences", name, of[w]);
             check_near_r(what, w == 0 ? dq : w == 1 ? dqd : Minv, fd, n * n, TOL_FD + noise);
         }

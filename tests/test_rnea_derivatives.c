@@ -14,27 +14,6 @@
 static poe_data data;
 static poe_real dq[N * N], dqd[N * N], dqdd[N * N], fd[N * N], M[N * N];
 
-/* d tau / d x by central differences of poe_rnea_fext; x is q, qd or qdd. */
-static void fd_rnea(const poe_model *m, const poe_real *q, const poe_real *qd,
-                    const poe_real *qdd, const poe_real *fext, int which, poe_real *out)
-{
-    const int n = m->n;
-    poe_real x[3][N], tp[N], tm[N];
-    int i, j;
-    for (j = 0; j < n; ++j) {
-        const double h = FD_STEP;
-        memcpy(x[0], q, sizeof(poe_real) * n);
-        memcpy(x[1], qd, sizeof(poe_real) * n);
-        memcpy(x[2], qdd, sizeof(poe_real) * n);
-        x[which][j] = (poe_real)(x[which][j] + h);
-        poe_rnea_fext(m, &data, x[0], x[1], x[2], fext, tp);
-        x[which][j] = (poe_real)(x[which][j] - 2 * h);
-        poe_rnea_fext(m, &data, x[0], x[1], x[2], fext, tm);
-        for (i = 0; i < n; ++i)
-            out[i * n + j] = (poe_real)((tp[i] - tm[i]) / (2 * h));
-    }
-}
-
 /* dtau/dq, dtau/dqd and dtau/dqdd against central differences of RNEA,
  * and the vector-Jacobian products against g^T times them. */
 static void check_model(const char *name, const poe_model *m, rng *r, int with_fext)
@@ -52,13 +31,13 @@ static void check_model(const char *name, const poe_model *m, rng *r, int with_f
         poe_rnea_fext(m, &data, q, qd, qdd, fext, tau);
         snprintf(what, sizeof what, "%s: derivative pass tau = rnea", name);
         check_near_r(what, tau2, tau, n, TOL_ID * 10);
-        fd_rnea(m, q, qd, qdd, fext, 0, fd);
+        central_differences(poe_rnea_fext, m, &data, q, qd, qdd, fext, 0, fd);
         snprintf(what, sizeof what, "%s: dtau/dq vs central differences", name);
         check_near_r(what, dq, fd, n * n, TOL_FD);
-        fd_rnea(m, q, qd, qdd, fext, 1, fd);
+        central_differences(poe_rnea_fext, m, &data, q, qd, qdd, fext, 1, fd);
         snprintf(what, sizeof what, "%s: dtau/dqd vs central differences", name);
         check_near_r(what, dqd, fd, n * n, TOL_FD);
-        fd_rnea(m, q, qd, qdd, fext, 2, fd);
+        central_differences(poe_rnea_fext, m, &data, q, qd, qdd, fext, 2, fd);
         snprintf(what, sizeof what, "%s: dtau/dqdd vs central differences", name);
         check_near_r(what, dqdd, fd, n * n, TOL_FD);
 

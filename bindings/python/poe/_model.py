@@ -512,16 +512,21 @@ class Model:
         >>> np.allclose(M, arm.mass_matrix(np.zeros(2)))
         True
         """
-        (q, qd, qdd), rows = self._states(("q", q), ("qd", qd), ("qdd", qdd))
-        shape = q.shape + (self._n,)
-        dq, dqd, dqdd = np.empty(shape), np.empty(shape), np.empty(shape)
-        b = [self._buffer(x, name) for x, name in ((q, "q"), (qd, "qd"), (qdd, "qdd"))]
-        code = lib.poepy_rnea_derivatives(self._mu, self._m, self._d, rows, *b,
-                                          _fb(_DOUBLES, dq), _fb(_DOUBLES, dqd),
-                                          _fb(_DOUBLES, dqdd))
+        return self._matrices(lib.poepy_rnea_derivatives, "inverse_dynamics_derivatives",
+                              ("q", q), ("qd", qd), ("qdd", qdd))
+
+    def _matrices(self, loop: Any, what: str, *named: Tuple[str, Any]) -> Tuple[Array, Array,
+                                                                                 Array]:
+        """The glue loop `loop` on the three named states, giving three n x n
+        matrices per state."""
+        (a, b, c), rows = self._states(*named)
+        shape = a.shape + (self._n,)
+        out = np.empty(shape), np.empty(shape), np.empty(shape)
+        bufs = [self._buffer(x, name) for x, (name, _) in zip((a, b, c), named)]
+        code = loop(self._mu, self._m, self._d, rows, *bufs, *(_fb(_DOUBLES, x) for x in out))
         if code:
-            self._fail(code, "inverse_dynamics_derivatives", ("q", "qd", "qdd"), q.ndim == 2)
-        return dq, dqd, dqdd
+            self._fail(code, what, tuple(name for name, _ in named), a.ndim == 2)
+        return out
 
     def mass_matrix(self, q: ArrayLike) -> Array:
         """The joint-space mass matrix M(q) [kg m^2, kg m or kg], symmetric
@@ -587,16 +592,8 @@ class Model:
         >>> np.allclose(Minv @ arm.mass_matrix(q), np.eye(2))
         True
         """
-        (q, qd, tau), rows = self._states(("q", q), ("qd", qd), ("tau", tau))
-        shape = q.shape + (self._n,)
-        dq, dqd, Minv = np.empty(shape), np.empty(shape), np.empty(shape)
-        b = [self._buffer(x, name) for x, name in ((q, "q"), (qd, "qd"), (tau, "tau"))]
-        code = lib.poepy_aba_derivatives(self._mu, self._m, self._d, rows, *b,
-                                         _fb(_DOUBLES, dq), _fb(_DOUBLES, dqd),
-                                         _fb(_DOUBLES, Minv))
-        if code:
-            self._fail(code, "forward_dynamics_derivatives", ("q", "qd", "tau"), q.ndim == 2)
-        return dq, dqd, Minv
+        return self._matrices(lib.poepy_aba_derivatives, "forward_dynamics_derivatives",
+                              ("q", q), ("qd", qd), ("tau", tau))
 
     def _frame(self, link_name: str) -> Tuple[int, Any]:
         try:
