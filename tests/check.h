@@ -12,8 +12,8 @@
 #ifdef POE_FLOAT
 /* From the float accuracy table of docs/testing.md (make float-accuracy:
  * the float build against the double build over 10000 random states):
- * TOL_GOLDEN 1.5 times its largest error on the tests' models (ABA on
- * the planar 5R, 6.8e-4); TOL_ID twice the largest of one RNEA, derivative
+ * TOL_GOLDEN about three times its largest error on the tests' models
+ * (ABA on the planar 5R, 3.6e-4); TOL_ID twice the largest of one RNEA, derivative
  * or CRBA result (1.5e-5), since an identity compares two; TOL_FD the
  * rounding of a central difference, RNEA's error (at most 2.4e-6 of
  * max |tau|) over FD_STEP, 8e-4 of max |tau|, with room where the

@@ -25,11 +25,12 @@ typedef struct poe_data {
     poe_real W[POE_N][6];       /* wrench joint i transmits to link i, in frame i */
 
     /* ABA (Featherstone, "Rigid Body Dynamics Algorithms", table 7.1) in
-     * the base frame; it also writes X, s, v, a (out: v, a) and Ic. */
-    poe_real IA[POE_N][21];     /* articulated inertia: the upper triangle of a symmetric 6x6, by rows */
+     * frames at each link's origin with the base's axes (see aba.c); it
+     * also writes T, X, s, and v, a and Ic in those frames. */
+    poe_real IA[POE_N][21];     /* articulated inertia: a symmetric 6x6 (aba.c) */
     poe_real pA[POE_N][6];      /* articulated bias force */
     poe_real U[POE_N][6];       /* IA_i s_i */
-    poe_real c[POE_N][6];       /* velocity-product acceleration (v_parent x s_i) qd_i */
+    poe_real c[POE_N][6];       /* velocity-product acceleration (v_i x s_i) qd_i */
     poe_real Dinv[POE_N];       /* 1 / (s_i^T IA_i s_i) */
     poe_real u[POE_N];          /* tau_i - s_i^T pA_i */
 
@@ -40,7 +41,7 @@ typedef struct poe_data {
     poe_real hl[POE_N][6];      /* its momentum Il_i v_i */
     poe_real h[POE_N][6];       /* momentum of the subtree of i */
     poe_real f[POE_N][6];       /* wrench on the subtree of i, base frame */
-    poe_inertia Ic[POE_N];      /* composite inertia of the subtree of i, base frame */
+    poe_inertia Ic[POE_N];      /* composite inertia of the subtree of i, base frame (ABA: see above) */
     poe_real Bw[POE_N][6];      /* d/dt Ic: its angular block, packed symmetric (see rnea_derivatives.c) */
     poe_real dv[POE_N][6];      /* c_i = v_{parent} x s_i */
     poe_real da[POE_N][6];      /* g_i = v_{parent} x c_i + a_{parent} x s_i */
