@@ -75,11 +75,11 @@ def test_single_state_paths_agree(tree: poe.Model) -> None:
         np.testing.assert_array_equal(fast, f(tree, *ro))
         assert fast.flags.writeable and fast.flags.c_contiguous
         assert f(tree, q, qd, qdd) is not fast  # a new array each call
-    wide = np.zeros((tree.nq, 2))
-    with pytest.raises(ValueError, match="not C-contiguous"):
-        tree.inverse_dynamics(wide[:, 0], qd, qdd)
-    with pytest.raises(ValueError, match="dtype float32"):
-        tree.mass_matrix(q.astype(np.float32))
+    wide = np.stack([q, q], axis=1)  # a strided view and float32: converted, then computed
+    np.testing.assert_array_equal(tree.inverse_dynamics(wide[:, 0], qd, qdd),
+                                  tree.inverse_dynamics(q, qd, qdd))
+    q32 = q.astype(np.float32)
+    np.testing.assert_array_equal(tree.mass_matrix(q32), tree.mass_matrix(q32.astype(np.float64)))
 
 
 def test_empty_batch(tree: poe.Model) -> None:
