@@ -6,7 +6,7 @@ problem file's (_schema)."""
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -17,7 +17,7 @@ from ._geometry import store_transform
 from ._model import Model
 from ._poe_cffi import ffi, lib
 
-__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "MAX_CONTROL_POINTS",
+__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "LIMIT_METHODS", "MAX_CARTESIAN", "MAX_CONTROL_POINTS",
            "MAX_GAUSS_POINTS", "ROW_KINDS", "CProblem", "Outcome", "Row", "defaults",
            "mark_passive", "passive", "require"]
 
@@ -32,6 +32,11 @@ MAX_GAUSS_POINTS = lib.POE_MAX_GAUSS_POINTS
 HESSIANS: Dict[str, int] = dict(sorted(
     ((name[len("POE_HESSIAN_"):].lower().replace("_", "-"), getattr(lib, name))
      for name in dir(lib) if name.startswith("POE_HESSIAN_")), key=lambda item: item[1]))
+
+
+#: [limits] method: the names of POE_LIMITS_HULL and POE_LIMITS_SAMPLED, by value.
+LIMIT_METHODS: Dict[int, str] = {lib.POE_LIMITS_HULL: "hull", lib.POE_LIMITS_SAMPLED: "sampled"} \
+    if HAVE_OPTIMIZER else {}
 
 
 def require() -> None:
@@ -69,9 +74,9 @@ def defaults() -> Dict[Tuple[str, str], Any]:
         ("cost", "payload"): float(pb.cost.payload),
         ("cost", "passive"): float(pb.cost.passive),
         ("limits", "position"): bool(pb.limits.position),
-        ("limits", "velocity"): bool(pb.limits.velocity),
-        ("limits", "torque"): bool(pb.limits.torque),
+        ("limits", "method"): LIMIT_METHODS[pb.limits.method],
         ("limits", "check_points"): pb.limits.check_points,
+        ("limits", "refine"): pb.limits.refine > 0,
         ("payload", "mass"): float(pb.payload.mass),
         ("drives", "armature"): float(pb.drives.armature[0]),
         ("drives", "viscous"): float(pb.drives.viscous[0]),
@@ -108,9 +113,14 @@ def _text(ipopt: Dict[str, Any]) -> bytes:
 
 
 #: The kinds of rows by the name of their term in the C NLP (poe_nlp_row_info);
-#: a Cartesian row is "position" or "rotation" by its component.
-ROW_KINDS: Dict[str, str] = {"velocity rows": "velocity", "torque rows": "torque",
-                             "passive rows": "passive", "Cartesian rows": "cartesian"}
+#: a Cartesian row is "position" or "rotation" by its component. A hull row's
+#: value is a derivative control point over its limit (libpoe/opt/term_hull_rows.c).
+ROW_KINDS: Dict[str, str] = {"velocity rows": "velocity", "acceleration rows": "acceleration",
+                             "jerk rows": "jerk", "velocity hull rows": "velocity hull",
+                             "acceleration hull rows": "acceleration hull",
+                             "jerk hull rows": "jerk hull",
+                             "torque rows": "torque", "passive rows": "passive",
+                             "Cartesian rows": "cartesian"}
 
 
 @dataclass
@@ -147,6 +157,11 @@ class Outcome:
     solve_time: float
     violation: float
     hessian: str
+    rows: int = 0
+    refine_passes: int = 0
+    refined: bool = True
+    added: List[Tuple[str, int, float]] = field(default_factory=list)  # the refinement's
+    # rows: (kind, joint, s = t / T)
 
 
 class CProblem:
@@ -163,8 +178,7 @@ class CProblem:
         _check(lib.poe_opt_problem_defaults(pb, model._m), "poe_opt_problem_defaults")
         self._trajectory(s)
         self._cost(s)
-        pb.limits.position, pb.limits.velocity = int(s.position_limits), int(s.velocity_limits)
-        pb.limits.torque, pb.limits.check_points = int(s.torque_limits), s.check_points
+        self._limits(s)
         if s.payload is not None:
             self._payload(s.payload)
         pb.cost.payload = s.payload_weight
@@ -212,6 +226,16 @@ class CProblem:
                 given[j], value[j] = 1, v
         tr.duration, tr.duration_min, tr.duration_max = s.duration, s.duration_min, \
             s.duration_max
+
+    def _limits(self, s: Any) -> None:
+        lim = self.pb.limits
+        lim.position, lim.check_points = int(s.position_limits), s.check_points
+        lim.method = {name: code for code, name in LIMIT_METHODS.items()}[s.limit_method]
+        if not s.refine:  # else the C default's passes
+            lim.refine = 0
+        for j in range(self.model.nq):
+            lim.velocity[j], lim.acceleration[j] = s.velocity_limit[j], s.acceleration_limit[j]
+            lim.jerk[j], lim.torque[j] = s.jerk_limit[j], s.torque_limit[j]
 
     def _cost(self, s: Any) -> None:
         pb = self.pb
@@ -293,6 +317,9 @@ class CProblem:
         handle = ffi.new_handle(on_iteration)
         o.progress = lib.poepy_progress
         o.user = handle
+        room = 4096
+        added = ffi.new("poe_opt_added_row[]", room)
+        o.added, o.added_max = added, room
         x = np.zeros(lib.poe_opt_num_variables(self.pb))
         res = ffi.new("poe_opt_result *")
         why = ffi.new("char **")
@@ -305,7 +332,28 @@ class CProblem:
                           cost=res.cost, initial_cost=res.initial_cost, effort=res.effort,
                           initial_effort=res.initial_effort, iterations=res.iterations,
                           solve_time=res.solve_time, violation=res.violation,
-                          hessian=name.get(res.hessian, ""))
+                          hessian=name.get(res.hessian, ""), rows=res.rows,
+                          refine_passes=res.refine_passes, refined=bool(res.refined),
+                          added=[(ROW_KINDS.get(ffi.string(a.term).decode(), ""), a.joint,
+                                  float(a.s)) for a in added[0:min(res.added_rows, room)]])
+
+    def dense_violation(self, x: Array, rate: float) -> Dict[str, float]:
+        """The largest violation of each limit kind along the motion of x on
+        a grid of `rate` Hz (poe_opt_dense_violation): relative to the
+        limit, or in m or rad for a Cartesian bound; a kind of one entry
+        of several (a [[cartesian]] entry) is named "kind N"."""
+        room = 64
+        out = ffi.new("poe_opt_dense[]", room)
+        st = ffi.new("poe_status *")
+        count = lib.poe_opt_dense_violation(self.pb, ffi.from_buffer(_DOUBLES, x), rate, out,
+                                            room, st)
+        if st[0] != lib.POE_OK:
+            raise_status(st[0], f"{self.source}: the dense check of the limits")
+        table: Dict[str, float] = {}
+        for e in out[0:min(count, room)]:
+            label = ffi.string(e.label).decode()
+            table[label if e.item < 0 else f"{label} {e.item}"] = float(e.violation)
+        return table
 
     def _nlp(self, no_wrench: Optional[bool] = None) -> Any:
         """A poe_nlp of the problem (the caller destroys it); `no_wrench`
