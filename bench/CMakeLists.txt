@@ -1,4 +1,4 @@
-# The poe-vs-Pinocchio harness (issue 1/8). Configured by bench/Makefile:
+# The poe-vs-Pinocchio harness. Configured by bench/Makefile:
 #   cmake -S bench -B build/bench -DCMAKE_PREFIX_PATH=$(python3 -m cmeel cmake) \
 #         -DPOE_ROOT=<repo> -DPOE_LIB=<repo>/build/cc-double/libpoe.a
 # The imported Pinocchio targets carry the Boost/variant compile definitions

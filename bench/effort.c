@@ -1,5 +1,5 @@
 /* bench/effort.c - the effort J = integral 1/2 |tau|^2 dt and its exact
- * gradient for a 6R arm (issue 3/8), against the same gradient by central
+ * gradient for a 6R arm, against the same gradient by central
  * differences of J (the paper's foil). The arm is the UR5 of
  * data/golden/ur5.txt; cubic B-spline with 10 control points per joint
  * (6 x 6 free interior ones, fixed ends) and a free duration, 8

@@ -1,6 +1,5 @@
-// poe_vs_pinocchio - times poe against Pinocchio, side by side in one process
-// (issue 1/8). See bench/README.md for the method and bench/RESULTS.md for
-// the numbers.
+// poe_vs_pinocchio - times poe against Pinocchio, side by side in one process.
+// See bench/README.md for the method and bench/RESULTS.md for the numbers.
 //
 // Every model is loaded from a URDF of example-robot-data by Pinocchio, and
 // the identical poe model is built here from Pinocchio's model. Both
