@@ -16,7 +16,7 @@ import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, List
+from typing import Any, Callable, Dict, List, Sequence
 
 import numpy as np
 import pytest
@@ -52,6 +52,20 @@ def assert_close(actual: np.ndarray, expected: np.ndarray, what: str, tol: float
     err = float(np.max(np.abs(actual - expected))) if expected.size else 0.0
     assert err <= tol * scale, (f"{what}: worst error {err:.3e} > tolerance {tol:g} x scale "
                                 f"{scale:.3g}")
+
+
+
+def central_differences(f: Callable[..., np.ndarray], args: Sequence[np.ndarray], k: int,
+                        h: float = 1e-6) -> np.ndarray:
+    """d f(*args) / d args[k] by central differences: column j from steps of
+    +-h in entry j of args[k]. f takes batches (N, n) of each argument: one
+    call each side, the other arguments repeated."""
+    n = len(args[k])
+    E = np.eye(n) * h
+    tiled = [np.tile(a, (n, 1)) for a in args]
+    plus, minus = list(tiled), list(tiled)
+    plus[k], minus[k] = args[k] + E, args[k] - E
+    return (f(*plus) - f(*minus)).T / (2 * h)
 
 
 _robots: Dict[str, Path] = {}

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import poe
-from conftest import assert_close
+from conftest import assert_close, central_differences
 from urdfgen import random_urdf
 
 
@@ -119,16 +119,9 @@ def test_identities(tree: poe.Model) -> None:
 def test_derivatives_by_central_differences(tree: poe.Model) -> None:
     q, qd, qdd = (s[0] for s in states(tree, 1, 6))
     dq, dqd, _ = tree.inverse_dynamics_derivatives(q, qd, qdd)
-    h = 1e-6
-    E = np.eye(tree.nq) * h
-    fd_q = (tree.inverse_dynamics(q + E, np.tile(qd, (tree.nq, 1)), np.tile(qdd, (tree.nq, 1)))
-            - tree.inverse_dynamics(q - E, np.tile(qd, (tree.nq, 1)),
-                                    np.tile(qdd, (tree.nq, 1)))).T / (2 * h)
-    np.testing.assert_allclose(dq, fd_q, atol=1e-6 * max(1, np.abs(dq).max()))
-    fd_qd = (tree.inverse_dynamics(np.tile(q, (tree.nq, 1)), qd + E, np.tile(qdd, (tree.nq, 1)))
-             - tree.inverse_dynamics(np.tile(q, (tree.nq, 1)), qd - E,
-                                     np.tile(qdd, (tree.nq, 1)))).T / (2 * h)
-    np.testing.assert_allclose(dqd, fd_qd, atol=1e-6 * max(1, np.abs(dqd).max()))
+    for k, d in ((0, dq), (1, dqd)):
+        fd = central_differences(tree.inverse_dynamics, (q, qd, qdd), k)
+        np.testing.assert_allclose(d, fd, atol=1e-6 * max(1, np.abs(d).max()))
 
 
 def test_forward_dynamics_derivatives(tree: poe.Model) -> None:
@@ -137,14 +130,10 @@ def test_forward_dynamics_derivatives(tree: poe.Model) -> None:
     accelerations forward_dynamics gives."""
     q, qd, tau = (s[0] for s in states(tree, 1, 8))
     dq, dqd, Minv = tree.forward_dynamics_derivatives(q, qd, tau)
-    n, h = tree.nq, 1e-6
-    E = np.eye(n) * h
-    Q, Qd, T = (np.tile(x, (n, 1)) for x in (q, qd, tau))
-    fd_q = (tree.forward_dynamics(q + E, Qd, T) - tree.forward_dynamics(q - E, Qd, T)).T / (2 * h)
-    np.testing.assert_allclose(dq, fd_q, atol=1e-6 * max(1, np.abs(dq).max()))
-    fd_qd = (tree.forward_dynamics(Q, qd + E, T) - tree.forward_dynamics(Q, qd - E, T)).T / (2 * h)
-    np.testing.assert_allclose(dqd, fd_qd, atol=1e-6 * max(1, np.abs(dqd).max()))
-    np.testing.assert_allclose(Minv @ tree.mass_matrix(q), np.eye(n), atol=1e-9)
+    for k, d in ((0, dq), (1, dqd)):
+        fd = central_differences(tree.forward_dynamics, (q, qd, tau), k)
+        np.testing.assert_allclose(d, fd, atol=1e-6 * max(1, np.abs(d).max()))
+    np.testing.assert_allclose(Minv @ tree.mass_matrix(q), np.eye(tree.nq), atol=1e-9)
     qdd = tree.forward_dynamics(q, qd, tau)
     np.testing.assert_allclose(dq, -Minv @ tree.inverse_dynamics_derivatives(q, qd, qdd)[0],
                                atol=1e-9 * max(1, np.abs(dq).max()))

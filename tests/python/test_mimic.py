@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import poe
-from conftest import assert_close, import_pinocchio
+from conftest import assert_close, central_differences, import_pinocchio
 
 INERTIA = '<inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.03" iyz="0.002" izz="0.04"/>'
 
@@ -122,13 +122,10 @@ def test_identities_of_the_reduced_dynamics() -> None:
         assert_close(np.array([w[2, 1], w[0, 2], w[1, 0]]), J[:3, j], f"dR/dq_{j}", 1e-7)
     fq, fqd, Minv = m.forward_dynamics_derivatives(q, qd, tau)
     assert_close(Minv @ m.mass_matrix(q), np.eye(n), "Minv M = 1", 1e-10)
-    for j in range(n):
-        e = np.zeros(n)
-        e[j] = h
-        fd = (m.forward_dynamics(q + e, qd, tau) - m.forward_dynamics(q - e, qd, tau)) / (2 * h)
-        assert_close(fq[:, j], fd, f"dqdd/dq column {j} vs central differences", 1e-6)
-        fd = (m.forward_dynamics(q, qd + e, tau) - m.forward_dynamics(q, qd - e, tau)) / (2 * h)
-        assert_close(fqd[:, j], fd, f"dqdd/dqd column {j} vs central differences", 1e-6)
+    assert_close(fq, central_differences(m.forward_dynamics, (q, qd, tau), 0),
+                 "dqdd/dq vs central differences", 1e-6)
+    assert_close(fqd, central_differences(m.forward_dynamics, (q, qd, tau), 1),
+                 "dqdd/dqd vs central differences", 1e-6)
     # virtual work: the reduced torques do the tree's power
     tree = poe.Model.from_urdf_string(TREE.replace("<mimic", "<ignored"))
     Gc, b = m.coupling
