@@ -83,6 +83,29 @@ static void test_rnea(const poe_model *m, poepy_lock *l, poe_data *d)
     check_near("poepy_rnea after the repair", tau, want, ROWS * n, 1e-12);
 }
 
+/* A glue loop of three n x n matrices per state (the derivatives) against
+ * the core's call on each of N states of q, qd, qdd. */
+typedef long long (*glue_matrices_fn)(poepy_lock *, const poe_model *, poe_data *, int,
+                                      const double *, const double *, const double *, double *,
+                                      double *, double *);
+typedef poe_status (*core_matrices_fn)(const poe_model *, poe_data *, const poe_real *,
+                                       const poe_real *, const poe_real *, poe_real *,
+                                       poe_real *, poe_real *);
+
+static void test_matrices(const char *what, glue_matrices_fn glue, core_matrices_fn core,
+                          const poe_model *m, poepy_lock *l, poe_data *d)
+{
+    enum { N = 5 };
+    const int n = m->n, nn = n * n;
+    static double got[N * N_MAX * N_MAX * 3], want[N * N_MAX * N_MAX * 3];
+    int r;
+    check_true(glue(l, m, d, N, q, qd, qdd, got, got + N * nn, got + 2 * N * nn) == 0, what);
+    for (r = 0; r < N; ++r)
+        core(m, d, q + r * n, qd + r * n, qdd + r * n, want + r * nn, want + (N + r) * nn,
+             want + (2 * N + r) * nn);
+    check_near(what, got, want, 3 * N * nn, 0);
+}
+
 static void test_rows(const poe_model *m, poepy_lock *l, poe_data *d)
 {
     enum { N = 5 };
@@ -96,12 +119,8 @@ static void test_rows(const poe_model *m, poepy_lock *l, poe_data *d)
         poe_gravity_torque(m, d, q + r * n, want + r * n);
     check_near("poepy_gravity_torque", got, want, N * n, 0);
 
-    check_true(poepy_rnea_derivatives(l, m, d, N, q, qd, qdd, got, got + N * n * n,
-                                      got + 2 * N * n * n) == 0, "poepy_rnea_derivatives ok");
-    for (r = 0; r < N; ++r)
-        poe_rnea_derivatives(m, d, q + r * n, qd + r * n, qdd + r * n, want + r * n * n,
-                             want + (N + r) * n * n, want + (2 * N + r) * n * n);
-    check_near("poepy_rnea_derivatives", got, want, 3 * N * n * n, 0);
+    test_matrices("poepy_rnea_derivatives", poepy_rnea_derivatives, poe_rnea_derivatives, m, l,
+                  d);
 
     check_true(poepy_crba(l, m, d, N, q, got) == 0, "poepy_crba ok");
     for (r = 0; r < N; ++r)
@@ -112,12 +131,7 @@ static void test_rows(const poe_model *m, poepy_lock *l, poe_data *d)
     poepy_rnea(l, m, d, N, q, qd, qdd, want);
     check_true(poepy_aba(l, m, d, N, q, qd, want, got) == 0, "poepy_aba ok");
     check_near("poepy_aba undoes poepy_rnea", got, qdd, N * n, 1e-9);
-    check_true(poepy_aba_derivatives(l, m, d, N, q, qd, qdd, got, got + N * n * n,
-                                     got + 2 * N * n * n) == 0, "poepy_aba_derivatives ok");
-    for (r = 0; r < N; ++r)
-        poe_aba_derivatives(m, d, q + r * n, qd + r * n, qdd + r * n, want + r * n * n,
-                            want + (N + r) * n * n, want + (2 * N + r) * n * n);
-    check_near("poepy_aba_derivatives", got, want, 3 * N * n * n, 0);
+    test_matrices("poepy_aba_derivatives", poepy_aba_derivatives, poe_aba_derivatives, m, l, d);
 
     tf_from_axis_angle(&(rng){7}, 1.0, point, &offset);
     check_true(poepy_frame_pose(l, m, d, N, q, -1, &offset, got) == 0, "poepy_frame_pose ok");
