@@ -203,6 +203,33 @@ poe_status poe_rnea_linearize(const poe_model *m, poe_data *d, const poe_real *q
     return POE_OK;
 }
 
+void poei_rnea_linearization_add_qdd(const poe_model *m, poe_data *d, const poe_real *dqdd)
+{
+    const poe_real zero[6] = {0, 0, 0, 0, 0, 0};
+    int i, k;
+    /* base to leaves: Delta a_i = Delta a_p + s_i dqdd_i (in d->sigma),
+     * g_i = v_p x c_i + a_p x s_i, and the links' Delta f_i = I_i Delta a_i
+     * (in d->Y) */
+    for (i = 0; i < m->n; ++i) {
+        const int p = m->parent[i];
+        const poe_real *dap = p < 0 ? zero : d->sigma[p];
+        poe_real *da = d->sigma[i], t[6];
+        for (k = 0; k < 6; ++k)
+            da[k] = dap[k] + d->s[i][k] * dqdd[i];
+        v6_add(da, d->a[i]);
+        twist_ad(dap, d->s[i], t);
+        v6_add(t, d->da[i]);
+        inertia_apply(&d->Il[i], da, d->Y[i]);
+    }
+    /* leaves to base: the subtree sums W_i (d->f) */
+    for (i = m->n - 1; i >= 0; --i) {
+        const int p = m->parent[i];
+        v6_add(d->Y[i], d->f[i]);
+        if (p >= 0)
+            v6_add(d->Y[i], d->Y[p]);
+    }
+}
+
 static poe_status check_linearized(const poe_model *m, const poe_data *d)
 {
     poe_status st;
@@ -251,16 +278,12 @@ static void joint_vectors(const poe_data *restrict d, int i, poe_real *restrict 
     }
 }
 
-poe_status poe_rnea_linearization_matrices(const poe_model *m, const poe_data *d,
-                                           poe_real *dq, poe_real *dqd, poe_real *dqdd)
+int poei_rnea_matrices(const poe_model *m, const poe_data *d, poe_real *dq, poe_real *dqd,
+                       poe_real *dqdd)
 {
-    poe_status st;
-    int i, j, k, n;
-    if ((st = check_linearized(m, d)) != POE_OK)
-        return st;
-    if (!dq || !dqd || !dqdd)
-        return POE_ERR_NULL;
-    n = m->n;
+    const int n = m->n;
+    poe_real sum = 0; /* of the entries written: NaN or Inf if one is (poei_all_finite) */
+    int i, j, k;
     for (k = 0; k < n * n; ++k)
         dq[k] = dqd[k] = dqdd[k] = 0;
     for (i = 0; i < n; ++i) {
@@ -269,19 +292,33 @@ poe_status poe_rnea_linearization_matrices(const poe_model *m, const poe_data *d
         for (j = i; j >= 0; j = m->parent[j]) {
             const poe_real *sj = d->s[j];
             const poe_real Mij = v6_dot(beta, sj);
-            dq[i * n + j] = v3_dot(alpha, d->dv[j]) + v6_dot(beta, d->da[j]);
-            dqd[i * n + j] = v3_dot(alpha, sj) + 2 * v6_dot(beta, d->dv[j]);
+            const poe_real a = v3_dot(alpha, d->dv[j]) + v6_dot(beta, d->da[j]);
+            const poe_real b = v3_dot(alpha, sj) + 2 * v6_dot(beta, d->dv[j]);
+            dq[i * n + j] = a;
+            dqd[i * n + j] = b;
             dqdd[i * n + j] = Mij;
+            sum += a + b + Mij;
             if (j != i) {
-                dq[j * n + i] = v6_dot(sj, Gq);
-                dqd[j * n + i] = v6_dot(sj, Gv);
+                const poe_real c = v6_dot(sj, Gq), e = v6_dot(sj, Gv);
+                dq[j * n + i] = c;
+                dqd[j * n + i] = e;
                 dqdd[j * n + i] = Mij;
+                sum += c + e;
             }
         }
     }
-    return poei_all_finite(dq, n * n) && poei_all_finite(dqd, n * n) && poei_all_finite(dqdd, n * n)
-               ? POE_OK
-               : POE_ERR_NONFINITE;
+    return isfinite(sum);
+}
+
+poe_status poe_rnea_linearization_matrices(const poe_model *m, const poe_data *d,
+                                           poe_real *dq, poe_real *dqd, poe_real *dqdd)
+{
+    poe_status st;
+    if ((st = check_linearized(m, d)) != POE_OK)
+        return st;
+    if (!dq || !dqd || !dqdd)
+        return POE_ERR_NULL;
+    return poei_rnea_matrices(m, d, dq, dqd, dqdd) ? POE_OK : POE_ERR_NONFINITE;
 }
 
 /* The adjoint wrenches of link k (see the top): y = I sigma, and z, which

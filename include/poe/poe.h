@@ -21,6 +21,7 @@
 #include "poe/crba.h"
 #include "poe/center_of_mass.h"
 #include "poe/aba.h"
+#include "poe/aba_derivatives.h"
 #include "poe/cholesky.h"
 #include "poe/forward_dynamics.h"
 #include "poe/gauss.h"

@@ -191,6 +191,14 @@ class CoupledModel(Model, coupled=True):
                              "not positive definite: a joint moves no mass") from None
         return np.linalg.solve(M, (tau_a - bias)[..., None])[..., 0]
 
+    def forward_dynamics_derivatives(self, q: ArrayLike, qd: ArrayLike,
+                                     tau: ArrayLike) -> Tuple[Array, Array, Array]:
+        # RNEA(q, qd, qdd(q, qd, tau)) = tau: dqdd/dx = -M^-1 dtau/dx at qdd
+        qdd = self.forward_dynamics(q, qd, tau)
+        dq, dqd, M = self.inverse_dynamics_derivatives(q, qd, qdd)
+        Minv = np.linalg.inv(M)
+        return -Minv @ dq, -Minv @ dqd, Minv
+
     def frame_pose(self, q: ArrayLike, link_name: str) -> Array:
         (qt,), _ = self._tree(("q", q), offset=(True,))
         return super().frame_pose(qt, link_name)
