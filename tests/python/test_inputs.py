@@ -34,7 +34,7 @@ def test_nan_names_argument_and_index(arm: poe.Model, method: str, which: int) -
     args = [np.zeros(N) for _ in range(3)]
     args[which][1] = np.nan
     name = NAMES[method][which]
-    with pytest.raises(ValueError, match=rf"{method}: {name}\[1\] is not finite"):
+    with pytest.raises(ValueError, match=rf"{method}: {name}\[1\] is not finite$"):
         METHODS[method](arm, *args)
 
 

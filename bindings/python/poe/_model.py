@@ -344,17 +344,17 @@ class Model:
                              (code >> 32) - 1)
         if st == lib.POE_ERR_NONFINITE and arg >= 0:
             raise ValueError(f"{what}: {names[arg]}{f'[{row}]' if batch else ''}[{col}] is not "
-                             f"finite (poe_status {st}: {status_string(st)})")
+                             "finite")
         at = f" at row {row}" if batch else ""
         if st == lib.POE_ERR_NONFINITE:
             raise ValueError(f"{what}: the result is not finite{at}, an overflow: are the inputs "
-                             f"huge? (poe_status {st}: {status_string(st)})")
+                             "huge?")
         if st == lib.POE_ERR_SINGULAR:
             massless = [self._joint_names[i] for i in range(self._n)
                         if self._subtree_massless(i)]
             hint = (f"; joints carrying no mass: {', '.join(massless)}" if massless else "")
             raise ModelError(f"{what}{at}: an articulated inertia about a joint axis is not "
-                             f"positive{hint} (poe_status {st}: {status_string(st)})")
+                             f"positive{hint}")
         raise_status(st, f"{what}{at}")
 
     def _subtree_massless(self, i: int) -> bool:
