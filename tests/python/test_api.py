@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import poe
-from conftest import assert_close
+from conftest import assert_close, central_differences
 from urdfgen import random_urdf
 
 
@@ -30,6 +30,7 @@ BATCHED: List[Callable[..., Any]] = [
     lambda m, q, qd, qdd: m.inverse_dynamics(q, qd, qdd),
     lambda m, q, qd, qdd: m.inverse_dynamics_derivatives(q, qd, qdd),
     lambda m, q, qd, qdd: m.forward_dynamics(q, qd, qdd),
+    lambda m, q, qd, qdd: m.forward_dynamics_derivatives(q, qd, qdd),
     lambda m, q, qd, qdd: m.gravity_torque(q),
     lambda m, q, qd, qdd: m.mass_matrix(q),
     lambda m, q, qd, qdd: m.frame_pose(q, m.link_names[-1]),
@@ -55,6 +56,32 @@ def test_batch_equals_loop(tree: poe.Model, k: int) -> None:
         np.testing.assert_array_equal(batch, np.stack(single))
 
 
+def test_single_state_paths_agree(tree: poe.Model) -> None:
+    """One float64 state takes the fast path (poe._fastcall), anything else
+    the general one: the same numbers either way, bit for bit."""
+    import array
+    q, qd, qdd = (s[0] for s in states(tree, 1, 9))
+    one = [x.reshape(1, -1) for x in (q, qd, qdd)]  # (1, n): the general path
+    for f in (lambda m, a, b, c: m.inverse_dynamics(a, b, c),
+              lambda m, a, b, c: m.forward_dynamics(a, b, c),
+              lambda m, a, b, c: m.mass_matrix(a)):
+        fast = f(tree, q, qd, qdd)
+        np.testing.assert_array_equal(fast, f(tree, *one)[0])
+        np.testing.assert_array_equal(fast, f(tree, *(list(x) for x in (q, qd, qdd))))
+        np.testing.assert_array_equal(fast, f(tree, *(array.array("d", x) for x in (q, qd, qdd))))
+        ro = [x.copy() for x in (q, qd, qdd)]
+        for x in ro:
+            x.flags.writeable = False
+        np.testing.assert_array_equal(fast, f(tree, *ro))
+        assert fast.flags.writeable and fast.flags.c_contiguous
+        assert f(tree, q, qd, qdd) is not fast  # a new array each call
+    wide = np.stack([q, q], axis=1)  # a strided view and float32: converted, then computed
+    np.testing.assert_array_equal(tree.inverse_dynamics(wide[:, 0], qd, qdd),
+                                  tree.inverse_dynamics(q, qd, qdd))
+    q32 = q.astype(np.float32)
+    np.testing.assert_array_equal(tree.mass_matrix(q32), tree.mass_matrix(q32.astype(np.float64)))
+
+
 def test_empty_batch(tree: poe.Model) -> None:
     z = np.zeros((0, tree.nq))
     assert tree.inverse_dynamics(z, z, z).shape == (0, tree.nq)
@@ -71,6 +98,8 @@ def test_shapes(tree: poe.Model) -> None:
     assert tree.jacobian(q, "base").shape == (6, n)
     Q = np.zeros((3, n))
     assert all(x.shape == (3, n, n) for x in tree.inverse_dynamics_derivatives(Q, Q, Q))
+    assert all(x.shape == (n, n) for x in tree.forward_dynamics_derivatives(q, q, q))
+    assert all(x.shape == (3, n, n) for x in tree.forward_dynamics_derivatives(Q, Q, Q))
     assert tree.frame_pose(Q, "base").shape == (3, 4, 4)
 
 
@@ -90,16 +119,24 @@ def test_identities(tree: poe.Model) -> None:
 def test_derivatives_by_central_differences(tree: poe.Model) -> None:
     q, qd, qdd = (s[0] for s in states(tree, 1, 6))
     dq, dqd, _ = tree.inverse_dynamics_derivatives(q, qd, qdd)
-    h = 1e-6
-    E = np.eye(tree.nq) * h
-    fd_q = (tree.inverse_dynamics(q + E, np.tile(qd, (tree.nq, 1)), np.tile(qdd, (tree.nq, 1)))
-            - tree.inverse_dynamics(q - E, np.tile(qd, (tree.nq, 1)),
-                                    np.tile(qdd, (tree.nq, 1)))).T / (2 * h)
-    np.testing.assert_allclose(dq, fd_q, atol=1e-6 * max(1, np.abs(dq).max()))
-    fd_qd = (tree.inverse_dynamics(np.tile(q, (tree.nq, 1)), qd + E, np.tile(qdd, (tree.nq, 1)))
-             - tree.inverse_dynamics(np.tile(q, (tree.nq, 1)), qd - E,
-                                     np.tile(qdd, (tree.nq, 1)))).T / (2 * h)
-    np.testing.assert_allclose(dqd, fd_qd, atol=1e-6 * max(1, np.abs(dqd).max()))
+    for k, d in ((0, dq), (1, dqd)):
+        fd = central_differences(tree.inverse_dynamics, (q, qd, qdd), k)
+        np.testing.assert_allclose(d, fd, atol=1e-6 * max(1, np.abs(d).max()))
+
+
+def test_forward_dynamics_derivatives(tree: poe.Model) -> None:
+    """dqdd/dq, dqdd/dqd by central differences of forward_dynamics,
+    Minv the inverse of mass_matrix, and dqdd/dq = -Minv dtau/dq at the
+    accelerations forward_dynamics gives."""
+    q, qd, tau = (s[0] for s in states(tree, 1, 8))
+    dq, dqd, Minv = tree.forward_dynamics_derivatives(q, qd, tau)
+    for k, d in ((0, dq), (1, dqd)):
+        fd = central_differences(tree.forward_dynamics, (q, qd, tau), k)
+        np.testing.assert_allclose(d, fd, atol=1e-6 * max(1, np.abs(d).max()))
+    np.testing.assert_allclose(Minv @ tree.mass_matrix(q), np.eye(tree.nq), atol=1e-9)
+    qdd = tree.forward_dynamics(q, qd, tau)
+    np.testing.assert_allclose(dq, -Minv @ tree.inverse_dynamics_derivatives(q, qd, qdd)[0],
+                               atol=1e-9 * max(1, np.abs(dq).max()))
 
 
 def test_jacobian_frames_agree(tree: poe.Model) -> None:

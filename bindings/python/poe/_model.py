@@ -7,7 +7,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _urdf
+from . import _fastcall, _urdf
 from ._args import as_states, link_wrenches, real_array
 from ._cmodel import build
 from ._errors import ModelError, raise_status, status_string
@@ -35,6 +35,17 @@ def _check_config() -> None:
 
 
 _check_config()
+
+
+def _address(x: Any) -> int:
+    return int(ffi.cast("uintptr_t", x))
+
+
+# The fast path of one state (fastcall/fastcall.c): the glue's loops.
+_fastcall.setup(np.empty, _address(ffi.addressof(lib, "poepy_rnea")),
+                _address(ffi.addressof(lib, "poepy_aba")),
+                _address(ffi.addressof(lib, "poepy_crba")))
+_fast_rnea, _fast_aba, _fast_crba = _fastcall.rnea, _fastcall.aba, _fastcall.crba
 
 
 def _new_lock() -> Any:
@@ -155,6 +166,7 @@ class Model:
         self._mu = _new_lock()
         self._n = len(c.dofs)
         self._shape = (self._n,)
+        self._bind()
         self._name = robot.name
         self._source = robot.source
         self._joint_names = tuple(j.name for j in c.dofs)
@@ -193,7 +205,13 @@ class Model:
         other._m = ffi.new("poe_model *", self._m[0])
         other._d = ffi.new("poe_data *")
         other._mu = _new_lock()
+        other._bind()
         return other
+
+    def _bind(self) -> None:
+        """The C objects for the fast path of one state (_fastcall)."""
+        self._fast = _fastcall.bind(_address(self._mu), _address(self._m), _address(self._d),
+                                    self._n)
 
     def __repr__(self) -> str:
         mimic = len(self.mimic_joints)
@@ -326,17 +344,17 @@ class Model:
                              (code >> 32) - 1)
         if st == lib.POE_ERR_NONFINITE and arg >= 0:
             raise ValueError(f"{what}: {names[arg]}{f'[{row}]' if batch else ''}[{col}] is not "
-                             f"finite (poe_status {st}: {status_string(st)})")
+                             "finite")
         at = f" at row {row}" if batch else ""
         if st == lib.POE_ERR_NONFINITE:
             raise ValueError(f"{what}: the result is not finite{at}, an overflow: are the inputs "
-                             f"huge? (poe_status {st}: {status_string(st)})")
+                             "huge?")
         if st == lib.POE_ERR_SINGULAR:
             massless = [self._joint_names[i] for i in range(self._n)
                         if self._subtree_massless(i)]
             hint = (f"; joints carrying no mass: {', '.join(massless)}" if massless else "")
             raise ModelError(f"{what}{at}: an articulated inertia about a joint axis is not "
-                             f"positive{hint} (poe_status {st}: {status_string(st)})")
+                             f"positive{hint}")
         raise_status(st, f"{what}{at}")
 
     def _subtree_massless(self, i: int) -> bool:
@@ -381,18 +399,11 @@ class Model:
         """
         if fext is not None:
             return self._rnea_fext(q, qd, qdd, fext)
-        s = self._shape
-        if (type(q) is _ND and type(qd) is _ND and type(qdd) is _ND and q.dtype is F64
-                and qd.dtype is F64 and qdd.dtype is F64 and q.shape == s and qd.shape == s
-                and qdd.shape == s):
-            rows = 1
-        else:
-            (q, qd, qdd), rows = self._states(("q", q), ("qd", qd), ("qdd", qdd))
-        try:
-            bq, bqd, bqdd = _fb(_DOUBLES, q), _fb(_DOUBLES, qd), _fb(_DOUBLES, qdd)
-        except ValueError:  # a strided view: converted
-            (q, qd, qdd), rows = self._states(("q", q), ("qd", qd), ("qdd", qdd))
-            bq, bqd, bqdd = _fb(_DOUBLES, q), _fb(_DOUBLES, qd), _fb(_DOUBLES, qdd)
+        tau = _fast_rnea(self._fast, q, qd, qdd)  # one float64 state: all in C
+        if tau is not None:
+            return tau
+        (q, qd, qdd), rows = self._states(("q", q), ("qd", qd), ("qdd", qdd))
+        bq, bqd, bqdd = _fb(_DOUBLES, q), _fb(_DOUBLES, qd), _fb(_DOUBLES, qdd)
         tau = np.empty(q.shape)
         code = lib.poepy_rnea(self._mu, self._m, self._d, rows, bq, bqd, bqdd, _fb(_DOUBLES, tau))
         if code:
@@ -441,16 +452,21 @@ class Model:
         >>> np.allclose(M, arm.mass_matrix(np.zeros(2)))
         True
         """
-        (q, qd, qdd), rows = self._states(("q", q), ("qd", qd), ("qdd", qdd))
-        shape = q.shape + (self._n,)
-        dq, dqd, dqdd = np.empty(shape), np.empty(shape), np.empty(shape)
-        b = [_fb(_DOUBLES, x) for x in (q, qd, qdd)]
-        code = lib.poepy_rnea_derivatives(self._mu, self._m, self._d, rows, *b,
-                                          _fb(_DOUBLES, dq), _fb(_DOUBLES, dqd),
-                                          _fb(_DOUBLES, dqdd))
+        return self._matrices(lib.poepy_rnea_derivatives, "inverse_dynamics_derivatives",
+                              ("q", q), ("qd", qd), ("qdd", qdd))
+
+    def _matrices(self, loop: Any, what: str, *named: Tuple[str, Any]) -> Tuple[Array, Array,
+                                                                                 Array]:
+        """The glue loop `loop` on the three named states, giving three n x n
+        matrices per state."""
+        (a, b, c), rows = self._states(*named)
+        shape = a.shape + (self._n,)
+        out = np.empty(shape), np.empty(shape), np.empty(shape)
+        code = loop(self._mu, self._m, self._d, rows, *(_fb(_DOUBLES, x) for x in (a, b, c)),
+                    *(_fb(_DOUBLES, x) for x in out))
         if code:
-            self._fail(code, "inverse_dynamics_derivatives", ("q", "qd", "qdd"), q.ndim == 2)
-        return dq, dqd, dqdd
+            self._fail(code, what, tuple(name for name, _ in named), a.ndim == 2)
+        return out
 
     def mass_matrix(self, q: ArrayLike) -> Array:
         """The joint-space mass matrix M(q) [kg m^2, kg m or kg], symmetric
@@ -463,6 +479,9 @@ class Model:
         array([[0.6666, 0.2083],
                [0.2083, 0.0833]])
         """
+        M = _fast_crba(self._fast, q)  # one float64 state: all in C
+        if M is not None:
+            return M
         q, rows, bq = self._q(q)
         M = np.empty(q.shape + (self._n,))
         code = lib.poepy_crba(self._mu, self._m, self._d, rows, bq, _fb(_DOUBLES, M))
@@ -483,23 +502,34 @@ class Model:
         >>> np.allclose(arm.forward_dynamics(q, qd, tau), qdd)
         True
         """
-        s = self._shape
-        if (type(q) is _ND and type(qd) is _ND and type(tau) is _ND and q.dtype is F64
-                and qd.dtype is F64 and tau.dtype is F64 and q.shape == s and qd.shape == s
-                and tau.shape == s):
-            rows = 1
-        else:
-            (q, qd, tau), rows = self._states(("q", q), ("qd", qd), ("tau", tau))
-        try:
-            bq, bqd, btau = _fb(_DOUBLES, q), _fb(_DOUBLES, qd), _fb(_DOUBLES, tau)
-        except ValueError:  # a strided view: converted
-            (q, qd, tau), rows = self._states(("q", q), ("qd", qd), ("tau", tau))
-            bq, bqd, btau = _fb(_DOUBLES, q), _fb(_DOUBLES, qd), _fb(_DOUBLES, tau)
+        qdd = _fast_aba(self._fast, q, qd, tau)  # one float64 state: all in C
+        if qdd is not None:
+            return qdd
+        (q, qd, tau), rows = self._states(("q", q), ("qd", qd), ("tau", tau))
+        bq, bqd, btau = _fb(_DOUBLES, q), _fb(_DOUBLES, qd), _fb(_DOUBLES, tau)
         qdd = np.empty(q.shape)
         code = lib.poepy_aba(self._mu, self._m, self._d, rows, bq, bqd, btau, _fb(_DOUBLES, qdd))
         if code:
             self._fail(code, "forward_dynamics", ("q", "qd", "tau"), q.ndim == 2)
         return qdd
+
+    def forward_dynamics_derivatives(self, q: ArrayLike, qd: ArrayLike,
+                                     tau: ArrayLike) -> Tuple[Array, Array, Array]:
+        """The partial derivatives (dqdd_dq, dqdd_dqd, Minv) of
+        forward_dynamics, exact (poe_aba_derivatives); entry [i, j] is
+        d qdd_i / d x_j, and Minv = M(q)^-1 = dqdd/dtau. Each (n, n), or
+        (N, n, n) for (N, n) inputs. Raises ModelError where
+        forward_dynamics does.
+
+        >>> import numpy as np, poe
+        >>> arm = poe.Model.from_urdf_string(poe.examples.TWO_LINK_URDF)
+        >>> q, qd, tau = np.array([0.3, -0.2]), np.array([1.0, 2.0]), np.array([0.5, -1.0])
+        >>> dq, dqd, Minv = arm.forward_dynamics_derivatives(q, qd, tau)
+        >>> np.allclose(Minv @ arm.mass_matrix(q), np.eye(2))
+        True
+        """
+        return self._matrices(lib.poepy_aba_derivatives, "forward_dynamics_derivatives",
+                              ("q", q), ("qd", qd), ("tau", tau))
 
     def _frame(self, link_name: str) -> Tuple[int, Any]:
         try:
