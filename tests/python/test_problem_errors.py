@@ -35,6 +35,13 @@ def free_end(s: dict, cartesian: dict) -> None:
     s["cartesian"] = [{"link": "tip", "at": "end", **cartesian}]
 
 
+def quintic(s: dict, payload: dict) -> None:
+    """A quintic rests with qdd = 0 at its ends: the drives hold gravity there
+    (a cubic's acceleration is free: it may start by falling)."""
+    s["trajectory"].update(degree=5, control_points=8)
+    s["payload"] = payload
+
+
 Edit = Callable[[dict], None]
 # (the key broken, as a dotted path; the edit; what the one line must say)
 BATTERY: List[Tuple[str, Edit, str]] = [
@@ -56,6 +63,19 @@ BATTERY: List[Tuple[str, Edit, str]] = [
      "[limits] check_points = 1 is below the minimum 2"),
     ("trajectory.control_points", lambda s: s["trajectory"].update(degree=5, control_points=6),
      "[trajectory] control_points = 6 is below the minimum 7 of degree 5"),
+    ("trajectory.control_points", lambda s: s["trajectory"].update(control_points="many"),
+     '[trajectory] control_points = "many" is not an integer or "auto"'),
+    ("trajectory.refine", lambda s: s["trajectory"].update(refine={"tol": -0.1}),
+     "[trajectory] refine.tol = -0.1 is below the minimum 0"),
+    ("trajectory.refine", lambda s: s["trajectory"].update(refine={"levels": 3}),
+     "[trajectory] refine.levels: unknown key (known: tol, max_points)"),
+    ("trajectory.refine", lambda s: s["trajectory"].update(control_points=20,
+                                                           refine={"max_points": 12}),
+     "[trajectory] refine.max_points = 12 is below control_points = 20"),
+    ("trajectory.refine", lambda s: s["trajectory"].update(refine={"max_points": 99}),
+     "[trajectory] refine.max_points = 99 is above the maximum 64"),
+    ("solver.starts", lambda s: s.update(solver={"starts": 0}),
+     "[solver] starts = 0 is below the minimum 1"),
     ("trajectory.duration", lambda s: s["trajectory"].update(duration=math.nan),
      "[trajectory] duration = nan is not a finite number"),
     ("trajectory.duration", lambda s: s["trajectory"].update(duration=0.0),
@@ -140,7 +160,7 @@ BATTERY: List[Tuple[str, Edit, str]] = [
      "joint 'j1' travels 1 rad from [start] q to [goal] q, which takes at least 0.45 s at its "
      "velocity limit 4 rad/s and acceleration limit 20 rad/s², but [trajectory] duration is "
      "0.4 s"),
-    ("payload.mass", lambda s: s.update(payload={"link": "tip", "mass": 10.0}),
+    ("payload.mass", lambda s: quintic(s, {"link": "tip", "mass": 10.0}),
      "[start] q: joint 'j1' needs 100.1 N m to hold the start at rest (gravity and the payload "
      "of 10 kg), above its effort limit 40 N m"),
     ("cartesian.position", lambda s: free_end(s, {"position": [2.0, 0.0, 0.0]}),
@@ -245,9 +265,11 @@ def test_the_torque_check_takes_the_best_payload_mass(tmp_path: Path) -> None:
     be held; the message gives the mass that needs the least torque."""
     (tmp_path / "two.urdf").write_text(TWO_LINK)
     spec = arm()
-    spec["payload"] = {"link": "tip", "mass": 1.0, "bounds": [0.0, 20.0]}
+    quintic(spec, {"link": "tip", "mass": 1.0, "bounds": [0.0, 20.0]})
     assert poe.Problem.from_dict(spec, tmp_path).check() == []
     spec["payload"] = {"link": "tip", "mass": 10.0, "bounds": [8.0, 20.0]}
+    cubic = {**spec, "trajectory": {**spec["trajectory"], "degree": 3}}
+    assert poe.Problem.from_dict(cubic, tmp_path).check() == []  # it may fall
     with pytest.raises(poe.ProblemError) as e:
         poe.Problem.from_dict(spec, tmp_path).check()
     model = poe.Model.from_urdf(tmp_path / "two.urdf")

@@ -84,9 +84,11 @@ def _shortest(d: float, v: float, a: float, joint_type: str) -> Tuple[float, str
 def _holding(c: CProblem) -> List[str]:
     """At an end at rest the drives hold gravity (and the payload): tau =
     g(q) + m g_unit(q), affine in the payload mass m; no mass within its
-    bounds may need more than the effort limit of an actuated joint."""
+    bounds may need more than the effort limit of an actuated joint. Only
+    a quintic is at rest with qdd = 0 too: a cubic's acceleration there is
+    free (the arm may start by falling), so its torque is not g alone."""
     s, model = c.settings, c.model
-    if not s.torque_limit.any():
+    if not s.torque_limit.any() or s.degree != 5:
         return []
     ends = []
     if s.rest_start and not s.free_start:

@@ -10,12 +10,13 @@ from typing import Any, Callable, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _cproblem, _diagnose, _schema, _settings
+from . import _cproblem, _diagnose, _multistart, _schema, _settings
 from ._cproblem import CProblem
-from ._errors import ModelError, ProblemError, ProblemWarning
+from ._errors import ProblemError, ProblemWarning
 from ._model import Model
 from ._playback import Playback
-from ._result import SUCCESS, Result
+from ._result import LEVELS, STARTS, SUCCESS, Result
+from ._starts import own_kind
 
 __all__ = ["Problem", "ProblemError"]
 
@@ -50,6 +51,7 @@ class Problem:
         # from any working directory
         self.file = os.path.abspath(source) if os.path.isfile(source) else source
         self.spec = spec
+        self.base = Path(".")  # where the files of `spec` are (from_dict's base)
         self.settings = _settings.read(model, spec, source)
         self.c = CProblem(model, self.settings, source)
         self.playback = Playback(self.c)
@@ -76,24 +78,10 @@ class Problem:
                   source: str = "<dict>") -> "Problem":
         """The problem of a dict shaped like the TOML file; [model] urdf is
         relative to `base`."""
-        _schema.check_tables(spec, source)
-        if "urdf" not in spec.get("model", {}):
-            raise ProblemError(f"{source}: [model] urdf is required")
-        where = lambda name: f"{source}: [model] {name}"  # noqa: E731
-        urdf = Path(base) / _schema.check(_schema.key("model", "urdf"), spec["model"]["urdf"],
-                                          where("urdf"))
-        try:
-            model = Model.from_urdf(urdf)
-        except ModelError as e:
-            raise ModelError(f"{where('urdf')}: {e}") from None
-        init = spec.get("initial")
-        if isinstance(init, Mapping) and isinstance(init.get("primitives"), str):
-            spec = {**spec, "initial": {**init, "primitives": str(Path(base) /
-                                                                  init["primitives"])}}
-        if "gravity" in spec["model"]:
-            model.gravity = _schema.check(_schema.key("model", "gravity"),
-                                          spec["model"]["gravity"], where("gravity"))
-        return cls(model, spec, source)
+        model, spec = _settings.model_of(spec, base, source)
+        problem = cls(model, spec, source)
+        problem.base = Path(base)
+        return problem
 
     @property
     def passive(self) -> Tuple[bool, ...]:
@@ -113,13 +101,24 @@ class Problem:
         return [f"{self.source}: {w}" for w in warnings]
 
     def solve(self, progress: Optional[Progress] = None, rate: float = 200.0,
-              max_iter: Optional[int] = None) -> Result:
+              max_iter: Optional[int] = None, *, workers: Optional[int] = None,
+              scheduler: Optional[str] = None, client: Any = None,
+              on_start: Optional[_multistart.Done] = None) -> Result:
         """Solves the problem with Ipopt, after check() (its warnings as
         ProblemWarning); `progress(iteration, cost, violation)` is called at
         every iteration (return False to stop). The motion is sampled at
         `rate` Hz (at least 200 samples). `max_iter` overrides [solver]
         max_iter. A result that did not converge names the constraint rows
-        left violated most (Result.violations)."""
+        left violated most (Result.violations).
+
+        With [trajectory] control_points = "auto" (or refine) the solve is
+        refined level by level (Result.levels); with [solver] starts > 1,
+        several initial guesses are solved on `workers` processes
+        (overriding [solver] workers; a script that starts them needs the
+        `if __name__ == "__main__":` guard) or on the Dask cluster of
+        `scheduler` (an address) or `client`, the best feasible kept
+        (Result.starts); on_start(record, done, total) is called as each
+        start finishes, and `progress` is not."""
         for w in self.check():
             warnings.warn(w, ProblemWarning, stacklevel=2)
         history: List[Tuple[int, float, float]] = []
@@ -128,10 +127,25 @@ class Problem:
             history.append((it, cost, violation))
             return progress is None or progress(it, cost, violation) is not False
 
-        x, out = self.c.solve(on_iteration, max_iter)
-        s = self.playback.samples(x, rate)
-        violated = () if out.status_code in SUCCESS else \
-            tuple(_diagnose.violated(self.c, x, s["duration"]))
+        refine, search = self.settings.refinement, self.settings.search
+        records: List[_multistart.StartRecord] = []
+        if search.starts > 1:
+            x, out, records = _multistart.solve(self.c, self.spec, self.base, workers=workers,
+                                                scheduler=scheduler, client=client,
+                                                on_start=on_start, max_iter=max_iter)
+        elif refine is not None:
+            x, out = self.c.solve_refined(on_iteration, refine.tol, refine.max_points,
+                                          max_iter=max_iter)
+        else:
+            x, out = self.c.solve(on_iteration, max_iter=max_iter)
+            out.levels = [out.level()]
+        if not records:
+            records = [_multistart.StartRecord(0, own_kind(self.settings, self.spec), out)]
+        with self.c.at(out.control_points):
+            s = self.playback.samples(x, rate)
+            violated = () if out.status_code in SUCCESS else \
+                tuple(_diagnose.violated(self.c, x, s["duration"]))
+            dense = self.c.dense_violation(x, DENSE_RATE)
         return Result(t=s["t"], q=s["q"], qd=s["qd"], qdd=s["qdd"], tau=s["tau"],
                       joint_names=self.model.joint_names, control_points=s["control_points"],
                       degree=self.degree, duration=s["duration"], payload=s["payload"],
@@ -142,9 +156,12 @@ class Problem:
                       history=np.array(history).reshape(-1, 3), problem=self.file,
                       wrench=s["wrench"], hessian=out.hessian, violations=violated,
                       joint_types=self.model.joint_types,
-                      dense_violation=self.c.dense_violation(x, DENSE_RATE), rows=out.rows,
+                      dense_violation=dense, rows=out.rows,
                       refine_passes=out.refine_passes, refined=out.refined,
-                      added_rows=tuple(out.added))
+                      added_rows=tuple(out.added),
+                      levels=np.array([tuple(vars(level).values()) for level in out.levels],
+                                      dtype=LEVELS),
+                      converged=out.converged, starts=_start_rows(records))
 
     def initial_effort(self, internal_wrench: Optional[str] = None) -> float:
         """The effort J of the initial guess (without solving). For a closed
@@ -156,3 +173,17 @@ class Problem:
             raise ValueError("internal_wrench: 'best' or 'none', for a closed chain only")
         return self.c.initial_effort(None if internal_wrench is None else
                                      internal_wrench == "none")
+
+
+def _start_rows(records: List[_multistart.StartRecord]) -> np.ndarray:
+    """Result.starts (STARTS) of the records of a solve's starts."""
+    rows = []
+    for r in records:
+        s, f = r.screened, r.refined
+        rows.append((r.index, r.kind, s.status if s else "error", s.status_code if s else -1000,
+                     _multistart.feasible(r.final), s.cost if s else np.nan,
+                     s.effort if s else np.nan, s.violation if s else np.nan,
+                     s.iterations if s else 0, s.solve_time if s else 0.0,
+                     f.cost if f else np.nan, (f or s).control_points if s else 0))
+    return np.array(rows, dtype=STARTS)
+

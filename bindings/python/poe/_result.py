@@ -11,12 +11,23 @@ from numpy.typing import NDArray
 
 from ._spline import BSpline
 
-__all__ = ["Result", "SUCCESS"]
+__all__ = ["LEVELS", "Result", "STARTS", "SUCCESS"]
 
 Array = NDArray[np.float64]
 PathLike = Union[str, "os.PathLike[str]"]
 #: Ipopt's statuses of a converged solve: Solve_Succeeded, Solved_To_Acceptable_Level.
 SUCCESS = (0, 1)
+#: Result.levels: one row per level of the solve (one without refinement).
+LEVELS = np.dtype([("control_points", "i8"), ("status_code", "i8"), ("initial_cost", "f8"),
+                   ("cost", "f8"), ("effort", "f8"), ("violation", "f8"), ("iterations", "i8"),
+                   ("solve_time", "f8")])
+#: Result.starts: one row per initial guess; `cost` and `status_code` its
+#: screening solve's, `refined_cost` (NaN: not refined) and
+#: `control_points` where its refinement ended.
+STARTS = np.dtype([("start", "i8"), ("kind", "U16"), ("status", "U40"), ("status_code", "i8"),
+                   ("feasible", "?"), ("cost", "f8"), ("effort", "f8"), ("violation", "f8"),
+                   ("iterations", "i8"), ("solve_time", "f8"), ("refined_cost", "f8"),
+                   ("control_points", "i8")])
 
 
 @dataclass
@@ -47,6 +58,13 @@ class Result:
     added_rows, the rows it added as (kind, joint, s = t / T), for another
     solver to build the NLP poe ended with (not saved: the .npz has the
     motion).
+
+    levels (LEVELS): each level of the solve, coarsest first (control
+    points, status, cost at its start and end, effort, violation,
+    iterations, time), and converged: whether the last change of the cost
+    was within [trajectory] refine's tol; starts (STARTS): every initial
+    guess of [solver] starts, its kind, status, cost and refined cost, so
+    that the spread shows.
 
     With a [closed_chain], control_points (m, 3) and spline() are the
     object's path (x, z, angle about y), and wrench (N, 3) is the internal
@@ -83,6 +101,9 @@ class Result:
     refine_passes: int = 0
     refined: bool = True
     added_rows: Tuple[Tuple[str, int, float], ...] = ()
+    levels: NDArray[np.void] = field(default_factory=lambda: np.zeros(0, LEVELS))
+    converged: bool = False
+    starts: NDArray[np.void] = field(default_factory=lambda: np.zeros(0, STARTS))
 
     @property
     def success(self) -> bool:
@@ -108,7 +129,8 @@ class Result:
                       hessian=self.hessian, violations=np.array(self.violations, dtype=str),
                       joint_types=np.array(self.joint_types, dtype=str),
                       dense_violation=_table(self.dense_violation), rows=self.rows,
-                      refine_passes=self.refine_passes, refined=self.refined)
+                      refine_passes=self.refine_passes, refined=self.refined,
+                      levels=self.levels, converged=self.converged, starts=self.starts)
         if hasattr(path, "write"):
             np.savez(path, **arrays)
             return
@@ -151,7 +173,10 @@ class Result:
                                     get.get("dense_violation", _table({}))},
                    rows=scalar("rows", int) if "rows" in get else 0,
                    refine_passes=scalar("refine_passes", int) if "refine_passes" in get else 0,
-                   refined=scalar("refined", bool) if "refined" in get else True)
+                   refined=scalar("refined", bool) if "refined" in get else True,
+                   levels=get.get("levels", np.zeros(0, LEVELS)),
+                   converged=scalar("converged", bool) if "converged" in get else False,
+                   starts=get.get("starts", np.zeros(0, STARTS)))
 
 
 def _table(violations: Mapping[str, float]) -> np.ndarray:

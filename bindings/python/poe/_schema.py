@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 from . import _cproblem
 from ._errors import ProblemError, SweepError
 
-__all__ = ["Key", "TABLES", "FILE_KEYS", "Values", "key", "default", "check", "shown",
+__all__ = ["Key", "TABLES", "FILE_KEYS", "REFINE", "Values", "key", "default", "check", "shown",
            "read_toml", "check_tables", "split_key", "get_key", "set_key", "type_error"]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -46,6 +46,8 @@ NUMBERS = "numbers"        # a list of `size` numbers (size 0: one or more)
 BOUNDS = "bounds"          # [min, max] with min <= max
 ROWS = "rows"              # a list of lists of numbers (control points)
 TABLE = "table"            # a table of strings, numbers and booleans (Ipopt's options)
+COUNT = "count"            # an integer within the range, or "auto"
+REFINEMENT = "refinement"  # { tol = number >= 0, max_points = integer }, defaults REFINE
 INSTANT = "instant"        # one of `choices` ("start", "end") or a time [s] >= 0
 INTERVAL = "interval"      # one of `choices` ("all") or [t0, t1] [s] with 0 <= t0 < t1
 AXIS_BOUNDS = "axis bounds"  # a table of numbers by axis x, y, z, e.g. { z = 0.3 }
@@ -103,8 +105,10 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("model", "gravity", NUMBERS, size=3, form="[gx, gy, gz]"),
     Key("model", "passive", NAMES),
     Key("trajectory", "degree", INTEGER, choices=(3, 5), c=True),
-    Key("trajectory", "control_points", INTEGER, c=True, low=4,
-        high=_cproblem.MAX_CONTROL_POINTS),  # and at least degree + 1 (+ 1 when quintic)
+    # at least degree + 1 (+ 1 when quintic); "auto": the coarsest level of refine
+    Key("trajectory", "control_points", COUNT, c=True, low=4,
+        high=_cproblem.MAX_CONTROL_POINTS),
+    Key("trajectory", "refine", REFINEMENT),
     Key("trajectory", "duration", NUMBER, c=True, above=0),
     Key("trajectory", "duration_bounds", BOUNDS, above=0),  # default: the duration, fixed
     Key("trajectory", "free_start", BOOLEAN, c=True),
@@ -193,7 +197,13 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("solver", "lbfgs_history", INTEGER, c=True, low=0),
     Key("solver", "hessian", STRING, choices=tuple(_cproblem.HESSIANS), c=True),
     Key("solver", "ipopt", TABLE),
+    Key("solver", "starts", INTEGER, fallback=1, low=1),
+    Key("solver", "seed", INTEGER, fallback=0, low=0),
+    Key("solver", "workers", INTEGER, fallback=0, low=0),  # 0: one per CPU (at most per start)
 )
+#: [trajectory] refine's keys and their defaults: the relative change of the
+#: cost that ends the refinement, the most control points.
+REFINE: Dict[str, Any] = {"tol": 0.005, "max_points": 40}
 ARRAY_TABLES = ("cartesian",)
 #: The keys that name files: paths relative to the problem file.
 FILE_KEYS: Tuple[str, ...] = tuple(k.path for keys in TABLES.values() for k in keys.values()
@@ -448,6 +458,31 @@ def _check_integer(k: Key, v: Any, joints: Sequence[str]) -> int:
     return int(_range(k, v))
 
 
+def _check_count(k: Key, v: Any, joints: Sequence[str]) -> Union[int, str]:
+    if v == "auto":
+        return v
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise _Wrong(v, 'is not an integer or "auto"')
+    return int(_range(k, v))
+
+
+def _check_refinement(k: Key, v: Any, joints: Sequence[str]) -> Dict[str, Any]:
+    """The table with REFINE's defaults where it does not give a key."""
+    if not isinstance(v, Mapping):
+        raise _Wrong(v, "is not a table { tol = ..., max_points = ... }")
+    for name in v:
+        if name not in REFINE:
+            raise _Wrong(_UNSHOWN, f"unknown key (known: {', '.join(REFINE)})", name)
+    tol, most = v.get("tol", REFINE["tol"]), v.get("max_points", REFINE["max_points"])
+    try:
+        most = _check_integer(Key(k.table, k.name, INTEGER, low=4,
+                                  high=_cproblem.MAX_CONTROL_POINTS), most, joints)
+    except _Wrong as e:
+        raise _Wrong(e.value, e.what, "max_points") from None
+    return {"tol": _a_number(Key(k.table, k.name, NUMBER, low=0), tol, "tol"),
+            "max_points": most}
+
+
 def _check_string(k: Key, v: Any, joints: Sequence[str]) -> str:
     if not isinstance(v, str) or not v:
         raise _Wrong(v, "is not a file path" if k.kind == FILE else "is not a string")
@@ -565,7 +600,7 @@ _CHECKERS: Dict[str, Callable[[Key, Any, Sequence[str]], Any]] = {
     BOOLEAN: _check_boolean, STRING: _check_string, FILE: _check_string, JOINTS: _check_joints,
     LIMITS: _check_limits, NAMES: _check_names, NUMBERS: _check_numbers, BOUNDS: _check_bounds,
     ROWS: _check_rows, TABLE: _check_table, INSTANT: _check_instant, INTERVAL: _check_interval,
-    AXIS_BOUNDS: _check_axis_bounds}
+    AXIS_BOUNDS: _check_axis_bounds, COUNT: _check_count, REFINEMENT: _check_refinement}
 
 
 def check(k: Key, v: Any, where: str, joints: Sequence[str] = ()) -> Any:
@@ -636,6 +671,8 @@ def type_error(path: str, value: Any, joints: Sequence[str], scalar: bool) -> Op
     lists = (JOINTS, LIMITS, NAMES, NUMBERS, BOUNDS, ROWS, TABLE, INTERVAL, AXIS_BOUNDS)
     if rest and k.kind == TABLE:
         return None  # an option of [solver] ipopt: any value Ipopt takes
+    if rest and k.kind == REFINEMENT:
+        value, rest = {rest[0]: value}, []
     if rest and k.kind in lists:  # an element: a number (a row of control points: numbers)
         row = k.kind == ROWS and len(rest) == 1
         k = Key(table, name, NUMBERS if row else NUMBER, low=k.low, above=k.above, high=k.high,

@@ -5,18 +5,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from . import _blend, _cproblem
-from ._errors import ProblemError
+from ._errors import ModelError, ProblemError
 from ._geometry import rpy_matrix, transform_matrix
 from ._model import Model
-from ._schema import TABLES, Values, default, shown
+from ._schema import TABLES, Values, check, check_tables, default, key, shown
 
-__all__ = ["Cartesian", "Settings", "read"]
+__all__ = ["Cartesian", "Refinement", "Search", "Settings", "model_of", "read"]
 
 Array = NDArray[np.float64]
 
@@ -129,6 +130,24 @@ class Options:
 
 
 @dataclass
+class Refinement:
+    """[trajectory] refine (with control_points = "auto", or a number to
+    start from): the relative change of the cost that ends it and the most
+    control points (poe_opt_solve_refined)."""
+    tol: float
+    max_points: int
+
+
+@dataclass
+class Search:
+    """[solver] starts (initial guesses solved, the best kept), the seed of
+    their draws, and the worker processes (0: one per CPU)."""
+    starts: int = 1
+    seed: int = 0
+    workers: int = 0
+
+
+@dataclass
 class Settings:
     """Everything a problem file sets, checked (see docs/problems.md); its
     passive joints are marked on the model (_cproblem.passive)."""
@@ -173,6 +192,8 @@ class Settings:
     cartesian: List[Cartesian] = field(default_factory=list)
     closed: Optional[ClosedChain] = None
     initial: Optional[Initial] = None
+    refinement: Optional[Refinement] = None  # [trajectory] refine
+    search: Search = field(default_factory=Search)
 
 
 def box_unit_inertia(size: Sequence[float]) -> Array:
@@ -235,6 +256,27 @@ class _Reader:
         return "".join(a for a in AXES if a in text)
 
 
+def model_of(spec: Mapping[str, Any], base: Any, source: str) -> Tuple[Model, Mapping[str, Any]]:
+    """The model of a problem dict (its tables and keys checked; [model]
+    urdf relative to `base`, with its gravity) and the dict with its
+    primitives file relative to `base` too."""
+    check_tables(spec, source)
+    if "urdf" not in spec.get("model", {}):
+        raise ProblemError(f"{source}: [model] urdf is required")
+    where = lambda name: f"{source}: [model] {name}"  # noqa: E731
+    urdf = Path(base) / check(key("model", "urdf"), spec["model"]["urdf"], where("urdf"))
+    try:
+        model = Model.from_urdf(urdf)
+    except ModelError as e:
+        raise ModelError(f"{where('urdf')}: {e}") from None
+    init = spec.get("initial")
+    if isinstance(init, Mapping) and isinstance(init.get("primitives"), str):
+        spec = {**spec, "initial": {**init, "primitives": str(Path(base) / init["primitives"])}}
+    if "gravity" in spec["model"]:
+        model.gravity = check(key("model", "gravity"), spec["model"]["gravity"], where("gravity"))
+    return model, spec
+
+
 def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
     """The Settings of the problem dict `spec` (tables and keys already
     checked by _schema.check_tables) on `model`; marks the model's passive
@@ -251,7 +293,8 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
     goal = q_end.copy()
     if free_end and not r.has("goal", "q"):  # the guess: stay (or _seed_end)
         q_end = q_start.copy()
-    degree, control_points = r.get("trajectory", "degree"), r.get("trajectory", "control_points")
+    degree = r.get("trajectory", "degree")
+    control_points, refinement = _refinement(r, degree)
     least = degree + 1 + (degree == 5)
     if control_points < least:
         raise ProblemError(f"{r.where('trajectory', 'control_points')} = {control_points} is "
@@ -308,7 +351,32 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
         s.closed = _closed(r)
     if r.has("initial"):
         s.initial = _initial(r, s, spec["initial"])
+    s.refinement = refinement
+    s.search = Search(**{name: r.get("solver", name) for name in ("starts", "seed", "workers")})
+    if refinement is not None and closed:
+        raise ProblemError(f"{r.where('trajectory', 'control_points')}: a closed chain is not "
+                           "refined (its object's path starts from the straight line only): "
+                           "give a number, without refine")
     return s
+
+
+def _refinement(r: _Reader, degree: int) -> Tuple[int, Optional[Refinement]]:
+    """[trajectory] control_points and refine: the control points of the
+    (first) solve, and the refinement when "auto" or refine asks for one."""
+    m = r.get("trajectory", "control_points")
+    if m != "auto" and not r.has("trajectory", "refine"):
+        return m, None
+    table = r.get("trajectory", "refine") or check(key("trajectory", "refine"), {}, "")
+    most = table["max_points"]
+    if m == "auto":
+        m = _cproblem.refine_start(degree, most)
+        if m < 0:
+            raise ProblemError(f"{r.where('trajectory', 'refine')}.max_points = {most} leaves "
+                               f"no level of degree {degree}")
+    elif m > most:
+        raise ProblemError(f"{r.where('trajectory', 'refine')}.max_points = {most} is below "
+                           f"control_points = {m}")
+    return m, Refinement(tol=table["tol"], max_points=most)
 
 
 def _seed_end(r: _Reader, s: Settings) -> None:
