@@ -13,6 +13,7 @@
 #include "poe/bspline.h"
 #include "poe/config.h"
 #include "poe/data.h"
+#include "poe/loops.h"
 #include "poe/model.h"
 
 /* Not exported from a shared library (ELF visibility; elsewhere the
@@ -127,6 +128,15 @@ POEI_HIDDEN void poei_bspline_span_ders(const poe_bspline *b, int i, poe_real t,
 POEI_HIDDEN void poei_rnea_linearize_core(const poe_model *m, poe_data *d, const poe_real *q,
                                           const poe_real *qd, const poe_real *qdd,
                                           const poe_real *fext, poe_real *tau);
+
+/* After forward kinematics at q, any of the loops' closure error e, its
+ * derivative dedq, the Jacobian J, the velocity nu = J qd and the bias
+ * acceleration dJ/dt qd (loop.c; NULL: not wanted; qd is read for nu and
+ * bias only). The loops are checked (poe_loops_check). */
+POEI_HIDDEN poe_status poei_loops_eval(const poe_model *m, const poe_data *d,
+                                       const poe_loop *loops, int count, const poe_real *qd,
+                                       poe_real *e, poe_real *dedq, poe_real *J, poe_real *nu,
+                                       poe_real *bias);
 
 /* poe_rnea_linearization_vjp after either linearization. */
 POEI_HIDDEN void poei_rnea_vjp_core(const poe_model *m, poe_data *d, const poe_real *g,

@@ -22,6 +22,8 @@
 #include "poe/aba.h"
 #include "poe/cholesky.h"
 #include "poe/forward_dynamics.h"
+#include "poe/loops.h"
+#include "poe/constrained_dynamics.h"
 #include "poe/gauss.h"
 #include "poe/bspline.h"
 #include "poe/trajectory.h"
