@@ -69,6 +69,40 @@ camel.urdf
     ("object_grasp_b"): the loop that a problem's [closed_chain] closes.
     Zero angles: both arms straight up.
 
+fourbar.urdf
+    A planar crank-rocker four-bar in the x-z plane (joints about y): a
+    ground link of 0.6 m between the crank's pivot (the origin) and the
+    rocker's, a crank of 0.2 m (1 kg), a coupler of 0.5 m (2 kg) and a rocker
+    of 0.4 m (1.5 kg), uniform rods [E] (Grashof: 0.2 + 0.6 <= 0.5 + 0.4, so
+    the crank turns fully). The tree is the chain crank-coupler and the
+    rocker; the loop is cut where the coupler's end ("coupler_end") meets
+    the rocker's ("rocker_end"), a revolute cut (x and z held). Zero angles:
+    every link along +x.
+
+fivebar.urdf
+    A planar five-bar parallel robot in the x-z plane: two motors on the
+    base 0.2 m apart, proximal links of 0.25 m (0.8 kg), distal links of
+    0.35 m (0.6 kg) [E], and a 0.5 kg gripper plate ("platform", its frame
+    "tool" at the end-effector) hinged to arm A's distal link. The tree is
+    arm A (motor_a, elbow_a, wrist) and arm B (motor_b, elbow_b); the loop
+    welds the plate to arm B's distal end ("b_tip") in the plane (x, z and
+    the rotation about y held): two motors, three passive joints. Zero
+    angles: every link along +z.
+
+dual_arm.urdf
+    Two UR5-class six-joint arms 0.9 m apart, facing each other, holding a
+    box. Geometry and link masses: Universal Robots' published UR5
+    kinematics and masses, as in ur_description (shoulder 0.089159 m,
+    offsets 0.13585 and 0.1197 m, upper arm 0.425 m, forearm 0.39225 m,
+    wrists 0.093, 0.09465 and 0.0823 m; 3.7, 8.393, 2.275, 1.219, 1.219,
+    0.1879 kg) [P]; inertias of uniform cylinders of radius 0.06 m along each
+    link [E] (ur_description's wrist inertias, 0.22 kg m^2 on a 1.2 kg link,
+    are not physical); torque limits 150 N m (base, shoulder, elbow) and 28
+    N m (wrists) [P]. The 2 kg box (0.3 x 0.2 x 0.2 m, [E]) is fixed to arm
+    A's tool flange ("a_tool", z along the tool axis); arm B's flange
+    ("b_tool") holds its far end ("box_grasp_b", z pointing back into the
+    box): a 6-D loop. Zero angles: both arms stretched up.
+
 Usage: python3 tools/make_models.py [OUTDIR]   (default data/models)
 """
 from __future__ import annotations
@@ -318,6 +352,97 @@ def puma762() -> ET.Element:
     return robot
 
 
+def rod(robot: ET.Element, name: str, mass: float, length: float, along: int,
+        radius: float = 0.02) -> None:
+    """A link that is a uniform rod (a cylinder of `radius`) from its
+    origin along axis `along` (0 x, 1 y, 2 z)."""
+    link = ET.SubElement(robot, "link", name=name)
+    transverse = mass * (3 * radius**2 + length**2) / 12
+    moments = [transverse] * 3
+    moments[along] = mass * radius**2 / 2
+    com = [0.0, 0.0, 0.0]
+    com[along] = length / 2
+    inertial(link, mass, (com[0], com[1], com[2]), *moments)
+
+
+def frame(robot: ET.Element, name: str, parent: str, xyz: tuple[float, float, float],
+          rpy: tuple[float, float, float] = (0, 0, 0)) -> None:
+    """A massless frame fixed to `parent`."""
+    ET.SubElement(robot, "link", name=name)
+    joint(robot, f"{name}_mount", "fixed", parent, name, xyz, rpy=rpy)
+
+
+def fourbar() -> ET.Element:
+    robot = ET.Element("robot", name="fourbar")
+    ET.SubElement(robot, "link", name="ground")
+    y = (0, 1, 0)
+    rod(robot, "crank", 1.0, 0.2, 0)
+    joint(robot, "crank_joint", "revolute", "ground", "crank", (0, 0, 0), axis=y,
+          limit=(-20.0, 20.0, 20.0, 50.0))
+    rod(robot, "coupler", 2.0, 0.5, 0)
+    joint(robot, "coupler_joint", "revolute", "crank", "coupler", (0.2, 0, 0), axis=y,
+          limit=(-3.1, 3.1, 40.0, 50.0))
+    frame(robot, "coupler_end", "coupler", (0.5, 0, 0))
+    rod(robot, "rocker", 1.5, 0.4, 0)
+    joint(robot, "rocker_joint", "revolute", "ground", "rocker", (0.6, 0, 0), axis=y,
+          limit=(-3.1, 3.1, 40.0, 50.0))
+    frame(robot, "rocker_end", "rocker", (0.4, 0, 0))
+    return robot
+
+
+def fivebar() -> ET.Element:
+    robot = ET.Element("robot", name="fivebar")
+    ET.SubElement(robot, "link", name="base")
+    y = (0, 1, 0)
+    for side, x in (("a", -0.1), ("b", 0.1)):
+        rod(robot, f"{side}_proximal", 0.8, 0.25, 2)
+        joint(robot, f"motor_{side}", "revolute", "base", f"{side}_proximal", (x, 0, 0), axis=y,
+              limit=(-2.5, 2.5, 10.0, 6.0))
+        rod(robot, f"{side}_distal", 0.6, 0.35, 2)
+        joint(robot, f"elbow_{side}", "revolute", f"{side}_proximal", f"{side}_distal",
+              (0, 0, 0.25), axis=y, limit=(-3.0, 3.0, 20.0, 6.0))
+    plate = ET.SubElement(robot, "link", name="platform")
+    inertial(plate, 0.5, (0, 0, 0), 5e-4, 5e-4, 5e-4)
+    joint(robot, "wrist", "revolute", "a_distal", "platform", (0, 0, 0.35), axis=y,
+          limit=(-3.1, 3.1, 20.0, 6.0))
+    frame(robot, "tool", "platform", (0, 0, 0))
+    frame(robot, "b_tip", "b_distal", (0, 0, 0.35))
+    return robot
+
+
+def dual_arm() -> ET.Element:
+    robot = ET.Element("robot", name="dual_arm")
+    ET.SubElement(robot, "link", name="world")
+    half_pi = math.pi / 2
+    # (joint, parent origin xyz, rpy, axis, limit [N m]); link (mass, length, axis of the rod)
+    chain = [("shoulder_pan", (0, 0, 0.089159), (0, 0, 0), (0, 0, 1), 150.0),
+             ("shoulder_lift", (0, 0.13585, 0), (0, half_pi, 0), (0, 1, 0), 150.0),
+             ("elbow", (0, -0.1197, 0.425), (0, 0, 0), (0, 1, 0), 150.0),
+             ("wrist_1", (0, 0, 0.39225), (0, half_pi, 0), (0, 1, 0), 28.0),
+             ("wrist_2", (0, 0.093, 0), (0, 0, 0), (0, 0, 1), 28.0),
+             ("wrist_3", (0, 0, 0.09465), (0, 0, 0), (0, 1, 0), 28.0)]
+    links = [("shoulder", 3.7, 0.1, 2), ("upper_arm", 8.393, 0.425, 2), ("forearm", 2.275, 0.39225, 2),
+             ("wrist_1", 1.219, 0.093, 1), ("wrist_2", 1.219, 0.09465, 2), ("wrist_3", 0.1879, 0.0823, 1)]
+    for side, x, yaw in (("a", -0.45, 0.0), ("b", 0.45, math.pi)):
+        ET.SubElement(robot, "link", name=f"{side}_base")
+        joint(robot, f"{side}_mount", "fixed", "world", f"{side}_base", (x, 0, 0), rpy=(0, 0, yaw))
+        parent = f"{side}_base"
+        for (jname, xyz, rpy, axis, effort), (lname, mass, length, along) in zip(chain, links):
+            rod(robot, f"{side}_{lname}", mass, length, along, radius=0.06)
+            joint(robot, f"{side}_{jname}", "revolute", parent, f"{side}_{lname}", xyz, rpy=rpy,
+                  axis=axis, limit=(-2 * math.pi, 2 * math.pi, 3.15, effort))
+            parent = f"{side}_{lname}"
+        # the flange: z along the tool axis (wrist 3's y)
+        frame(robot, f"{side}_tool", parent, (0, 0.0823, 0), rpy=(-half_pi, 0, 0))
+    box = ET.SubElement(robot, "link", name="box")
+    m, (a, b, c) = 2.0, (0.2, 0.2, 0.3)  # c along the tool axis
+    inertial(box, m, (0, 0, 0), m * (b * b + c * c) / 12, m * (a * a + c * c) / 12,
+             m * (a * a + b * b) / 12)
+    joint(robot, "a_holds_box", "fixed", "a_tool", "box", (0, 0, c / 2))
+    frame(robot, "box_grasp_b", "box", (0, 0, c / 2), rpy=(math.pi, 0, 0))
+    return robot
+
+
 def main() -> None:
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "data/models")
     out.mkdir(parents=True, exist_ok=True)
@@ -336,6 +461,14 @@ def main() -> None:
     write(puma762(), out / "puma762.urdf",
           "Puma 762-class arm: Riley's 762 geometry, Puma 560 inertias scaled by 1.45 "
           "(see tools/make_models.py for every source and estimate).")
+    write(fourbar(), out / "fourbar.urdf",
+          "Planar crank-rocker four-bar, cut at the coupler-rocker joint (see "
+          "tools/make_models.py).")
+    write(fivebar(), out / "fivebar.urdf",
+          "Planar five-bar parallel robot: two motors, three passive joints, one loop (see "
+          "tools/make_models.py).")
+    write(dual_arm(), out / "dual_arm.urdf",
+          "Two UR5-class arms holding a 2 kg box, a 6-D loop (see tools/make_models.py).")
 
 
 if __name__ == "__main__":

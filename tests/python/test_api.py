@@ -167,8 +167,8 @@ def test_repr_and_names(arm: poe.Model) -> None:
     assert poe.status_string(0) == "ok"
 
 
-@pytest.mark.parametrize("module", ["poe", "poe._model", "poe._geometry", "poe.examples",
-                                    "poe._urdf", "poe._export", "poe.cli"])
+@pytest.mark.parametrize("module", ["poe", "poe._model", "poe._loops", "poe._geometry",
+                                    "poe.examples", "poe._urdf", "poe._export", "poe.cli"])
 def test_docstring_examples(module: str) -> None:
     mod = importlib.import_module(module)
     result = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)

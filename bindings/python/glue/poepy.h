@@ -53,6 +53,20 @@ long long poepy_jacobian(poepy_lock *l, const poe_model *m, poe_data *d, int N,
                          const double *q, int link, const poe_transform *offset,
                          const double *point, int frame, double *J);
 
+/* The loops over N states of a closed chain (the loops of poe/loops.h;
+ * k their rows): the constrained forward dynamics, qdd (N x n) and the cut
+ * wrenches w (N x count x 6); the closure error e (N x k) and, unless NULL,
+ * its derivative dedq (N x k x n); the loops' Jacobian J (N x k x n). */
+long long poepy_constrained_fd(poepy_lock *l, const poe_model *m, poe_data *d,
+                               const poe_loop *loops, int count, int N, const double *q,
+                               const double *qd, const double *tau, double alpha, double beta,
+                               double *qdd, double *w);
+long long poepy_loop_error(poepy_lock *l, const poe_model *m, poe_data *d, const poe_loop *loops,
+                           int count, int N, const double *q, double *e, double *dedq);
+long long poepy_loop_jacobian(poepy_lock *l, const poe_model *m, poe_data *d,
+                              const poe_loop *loops, int count, int N, const double *q,
+                              double *J);
+
 /* The batch form of poepy_rnea (N >= 2) runs the best build of
  * poe_rnea_lanes the CPU has: 0 the core's (baseline flags), 1 AVX2 + FMA,
  * 2 AVX-512 (F, VL, DQ), each capped by poepy_set_batch_isa (for tests and

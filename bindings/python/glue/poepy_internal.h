@@ -21,6 +21,10 @@ struct poepy_lock {
 /* The failure code of poepy.h: status, argument, row and column (-1: none). */
 long long glue_code(poe_status st, int arg, int row, int col);
 
+/* The first non-finite value among the inputs a, b, c (b, c may be NULL)
+ * of row r, n values each, as a failure code; 0 if all are finite (rows.c). */
+long long glue_check_row(const double *a, const double *b, const double *c, int n, int r);
+
 /* Rows r0..N-1 of inverse dynamics, one poe_rnea each (rows.c). */
 long long glue_rnea_rows(const poe_model *m, poe_data *d, int r0, int N, const double *q,
                          const double *qd, const double *qdd, double *tau);

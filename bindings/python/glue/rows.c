@@ -16,9 +16,7 @@ static long long fail(poe_status st, int r)
     return glue_code(st, -1, r, -1);
 }
 
-/* The first non-finite value among the inputs a, b, c (b, c may be NULL)
- * of row r, n values each, as a failure code; 0 if all are finite. */
-static long long check_row(const double *a, const double *b, const double *c, int n, int r)
+long long glue_check_row(const double *a, const double *b, const double *c, int n, int r)
 {
     const double *in[3];
     int i, k;
@@ -69,7 +67,7 @@ static inline long long rows(algorithm a, const poe_model *m, poe_data *d, const
     int r;
     for (r = r0; r < N; ++r) {
         poe_status st;
-        if ((e = check_row(x->in[0], x->in[1], x->in[2], m->n, r)) != 0)
+        if ((e = glue_check_row(x->in[0], x->in[1], x->in[2], m->n, r)) != 0)
             return e;
         if ((st = row(a, m, d, x, r)) != POE_OK)
             return fail(st, r);
@@ -95,7 +93,7 @@ static long long pose_rows(const poe_model *m, poe_data *d, int N, const double 
     for (r = 0; r < N; ++r) {
         poe_transform T;
         poe_status st;
-        if ((e = check_row(q, NULL, NULL, n, r)) != 0)
+        if ((e = glue_check_row(q, NULL, NULL, n, r)) != 0)
             return e;
         if (link < 0) {
             T = *offset;
@@ -147,7 +145,7 @@ static long long jacobian_rows(const poe_model *m, poe_data *d, int N, const dou
     for (r = 0; r < N; ++r) {
         double *Jr = J + (size_t)r * 6 * n;
         poe_status st;
-        if ((e = check_row(q, NULL, NULL, n, r)) != 0)
+        if ((e = glue_check_row(q, NULL, NULL, n, r)) != 0)
             return e;
         if (link < 0) {
             memset(Jr, 0, sizeof(double) * 6 * (size_t)n);

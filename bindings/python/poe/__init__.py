@@ -18,6 +18,7 @@ ValueError); bad arguments raise ValueError.
 """
 from . import dataset, examples, primitives, sweep
 from ._errors import ModelError, ProblemError, status_string
+from ._loops import Loop
 from ._model import Model
 from ._playback import Playback
 from ._problem import Problem
@@ -25,6 +26,6 @@ from ._result import Result
 from ._spline import BSpline, effort
 from ._version import __version__
 
-__all__ = ["BSpline", "Model", "ModelError", "Playback", "Problem", "ProblemError", "Result",
+__all__ = ["BSpline", "Loop", "Model", "ModelError", "Playback", "Problem", "ProblemError", "Result",
            "effort", "examples", "status_string", "dataset", "primitives", "sweep",
            "__version__"]

@@ -11,6 +11,7 @@ from . import _urdf
 from ._errors import ModelError, raise_status, status_string
 from ._export import export_c
 from ._geometry import set_transform
+from ._loops import LoopDynamics
 from ._poe_cffi import ffi, lib
 
 __all__ = ["Model"]
@@ -63,7 +64,7 @@ def _array(x: Any, name: str) -> Array:
     return x
 
 
-class Model:
+class Model(LoopDynamics):
     """A fixed-base tree of rigid links (the C core's poe_model) and the
     scratch space (poe_data) its algorithms run in.
 
