@@ -279,6 +279,66 @@ poe_status poe_loop_motion(const poe_model *m, poe_data *d, const poe_loop *loop
     return POE_OK;
 }
 
+/* D6 (6 x n) += sign d(J_F qd)/dq at fixed qd for the point p on link:
+ * with the columns (s_w, s_v + s_w x p), ds_j/dq_l = [s_l, s_j] for l
+ * before j on the path, and dp/dq_l = s_lv + s_lw x p, whose term sums to
+ * w x dp/dq_l (w the link's angular velocity). */
+static void add_velocity_derivative(const poe_model *m, const poe_data *d, int link,
+                                    const poe_real p[3], const poe_real *qd, poe_real sign,
+                                    poe_real *D6)
+{
+    const int n = m->n;
+    poe_real w[3] = {0, 0, 0};
+    int j, l, r;
+    for (j = link; j >= 0; j = m->parent[j])
+        for (r = 0; r < 3; ++r)
+            w[r] += d->s[j][r] * qd[j];
+    for (l = link; l >= 0; l = m->parent[l]) {
+        poe_real dp[6], wx[3];
+        point_column(d->s[l], p, dp);
+        v3_cross(w, dp + 3, wx);
+        for (r = 0; r < 3; ++r)
+            D6[(3 + r) * n + l] += sign * wx[r];
+    }
+    for (j = link; j >= 0; j = m->parent[j])
+        for (l = m->parent[j]; l >= 0; l = m->parent[l]) {
+            poe_real ad[6], col[6];
+            twist_ad(d->s[l], d->s[j], ad);
+            point_column(ad, p, col);
+            for (r = 0; r < 6; ++r)
+                D6[r * n + l] += sign * qd[j] * col[r];
+        }
+}
+
+poe_status poe_loop_velocity_derivative(const poe_model *m, poe_data *d, const poe_loop *loops,
+                                        int count, const poe_real *q, const poe_real *qd,
+                                        poe_real *dnu_dq)
+{
+    const int n = m ? m->n : 0;
+    poe_real D6[6 * POE_MAX_JOINTS];
+    poe_status st;
+    int l, k, rows, row = 0;
+    if (!qd || !dnu_dq)
+        return POE_ERR_NULL;
+    if ((st = start(m, d, loops, count, q, &rows)) != POE_OK)
+        return st;
+    if (!poei_all_finite(qd, n))
+        return POE_ERR_NONFINITE;
+    for (l = 0; l < count; ++l) {
+        const poe_loop *c = &loops[l];
+        poe_transform XA, XB;
+        frame_pose(d, &c->frame[0], &XA);
+        frame_pose(d, &c->frame[1], &XB);
+        for (k = 0; k < 6 * n; ++k)
+            D6[k] = 0;
+        add_velocity_derivative(m, d, c->frame[0].link, XA.p, qd, -1, D6);
+        add_velocity_derivative(m, d, c->frame[1].link, XB.p, qd, 1, D6);
+        held_rows(c, D6, n, dnu_dq + (size_t)row * n);
+        row += axis_count(c->axes) + axis_count(c->rotation_axes);
+    }
+    return poei_all_finite(dnu_dq, rows * n) ? POE_OK : POE_ERR_NONFINITE;
+}
+
 /* tau += sign J_F^T w for the frame F at p on link, and its q-derivative:
  * with W = (n + p x f, f), the wrench at the base origin, tau_j = s_j . W
  * for j on the path, and

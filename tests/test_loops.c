@@ -206,6 +206,33 @@ static void check_bias(const char *name, const poe_model *m, const poe_loop *loo
     check_near_r(what, bias, fd, rows, TOL_FD);
 }
 
+/* d(J_c qd)/dq at fixed qd against central differences of nu. */
+static void check_velocity_derivative(const char *name, const poe_model *m,
+                                      const poe_loop *loops, int count, const poe_real *q0,
+                                      const poe_real *qd)
+{
+    const int n = m->n;
+    static poe_real q[N], D[ROWS * N], F[ROWS * N], np[ROWS], nm[ROWS];
+    char what[200];
+    int rows, j, i;
+    poe_loops_check(m, loops, count, &rows);
+    memcpy(q, q0, sizeof(poe_real) * (size_t)n);
+    check_status(poe_loop_velocity_derivative(m, &data, loops, count, q, qd, D), POE_OK,
+                 "velocity derivative");
+    for (j = 0; j < n; ++j) {
+        const poe_real keep = q[j];
+        q[j] = (poe_real)(keep + FD_STEP);
+        poe_loop_motion(m, &data, loops, count, q, qd, NULL, np, NULL);
+        q[j] = (poe_real)(keep - FD_STEP);
+        poe_loop_motion(m, &data, loops, count, q, qd, NULL, nm, NULL);
+        q[j] = keep;
+        for (i = 0; i < rows; ++i)
+            F[i * n + j] = (poe_real)((np[i] - nm[i]) / (2 * FD_STEP));
+    }
+    snprintf(what, sizeof what, "%s: d(J_c qd)/dq vs central differences", name);
+    check_near_r(what, D, F, rows * n, TOL_FD);
+}
+
 /* Random cut wrenches, zero where a loop does not hold. */
 static void random_wrenches(rng *r, const poe_loop *loops, int count, poe_real *w)
 {
@@ -316,6 +343,7 @@ static void check_model(const char *name, const poe_model *m, rng *r, int with_f
     check_error_derivative(name, m, loops, count, q0, r);
     check_jacobian(name, m, loops, count, q0, qd);
     check_bias(name, m, loops, count, q0, qd);
+    check_velocity_derivative(name, m, loops, count, q0, qd);
     check_wrench_torque(name, m, loops, count, q0, r);
     check_constrained(name, m, loops, count, q0, r);
 }
@@ -448,6 +476,8 @@ static void check_refused(void)
                  "qd NULL");
     check_status(poe_loop_wrench_torque(&m, &data, &l, 1, q, NULL, tau, NULL), POE_ERR_NULL,
                  "w NULL");
+    check_status(poe_loop_velocity_derivative(&m, &data, &l, 1, q, qd, NULL), POE_ERR_NULL,
+                 "dnu_dq NULL");
     check_status(poe_loop_error(&m, NULL, &l, 1, q, e, NULL), POE_ERR_NULL, "data NULL");
     check_status(poe_constrained_forward_dynamics(&m, &data, NULL, &l, 1, q, qd, tau, 1, 1, qdd,
                                                   w),
@@ -483,6 +513,10 @@ static poe_status c_motion(void)
 {
     return poe_loop_motion(&in.m, &data, &nl, 1, in.q, in.qd, nout, nout + 2, nout + 4);
 }
+static poe_status c_velocity(void)
+{
+    return poe_loop_velocity_derivative(&in.m, &data, &nl, 1, in.q, in.qd, nout);
+}
 static poe_status c_torque(void)
 {
     return poe_loop_wrench_torque(&in.m, &data, &nl, 1, in.q, nw, nout, nout + 3);
@@ -509,6 +543,8 @@ static void check_nonfinite_inputs(rng *r)
         {"loop error q", in.q, 3, c_error, 0},
         {"loop error placement", &nl.frame[1].placement.R[0][0], 12, c_error, 0},
         {"loop motion qd", in.qd, 3, c_motion, 0},
+        {"loop velocity derivative q", in.q, 3, c_velocity, 0},
+        {"loop velocity derivative qd", in.qd, 3, c_velocity, 0},
         {"loop wrench torque w", nw, 6, c_torque, 0},
     };
     test_inputs_init(&in);

@@ -73,6 +73,12 @@ poe_status poe_loop_motion(const poe_model *m, poe_data *d, const poe_loop *loop
                            const poe_real *q, const poe_real *qd, poe_real *e, poe_real *nu,
                            poe_real *bias);
 
+/* The derivative of the loops' velocity nu = J_c(q) qd with respect to q
+ * at fixed qd (rows x n, row-major). */
+poe_status poe_loop_velocity_derivative(const poe_model *m, poe_data *d, const poe_loop *loops,
+                                        int count, const poe_real *q, const poe_real *qd,
+                                        poe_real *dnu_dq);
+
 /* The loops' generalized force tau = J_c(q)^T w for the cut wrenches w
  * (count x 6, (n, f) per loop; the components a loop does not hold must be
  * 0, else POE_ERR_ARGUMENT) and, when dtau_dq is not NULL, its derivative

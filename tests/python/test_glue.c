@@ -167,6 +167,50 @@ static void test_rows(const poe_model *m, poepy_lock *l, poe_data *d)
     qd[4 * n + n - 1] = -0.5;
 }
 
+/* The closed-chain loops: each row the core's call; a loop over the
+ * last link's tip held to the base (a spherical cut), NaN in tau. */
+static void test_loops(const poe_model *m, poepy_lock *l, poe_data *d)
+{
+    enum { N = 3 };
+    const int n = m->n;
+    static poe_loop_data ld;
+    static double got[N * N_MAX * 6], want[N * N_MAX * 6], w[N * 6], w1[6];
+    poe_loop loop;
+    int r, rows;
+    loop.frame[0].link = n - 1;
+    tf_set(NULL, 0.1, 0.0, 0.2, &loop.frame[0].placement);
+    loop.frame[1].link = -1;
+    tf_set(NULL, 0.3, 0.2, 0.5, &loop.frame[1].placement);
+    loop.axes = 7;
+    loop.rotation_axes = 0;
+    poe_loops_check(m, &loop, 1, &rows);
+    check_true(poepy_constrained_fd(l, m, d, &loop, 1, N, q, qd, qdd, 1.0, 2.0, got, w) == 0,
+               "poepy_constrained_fd ok");
+    for (r = 0; r < N; ++r) {
+        poe_constrained_forward_dynamics(m, d, &ld, &loop, 1, q + r * n, qd + r * n,
+                                         qdd + r * n, 1.0, 2.0, want + r * n, w1);
+        check_near("poepy_constrained_fd wrenches", w + 6 * r, w1, 6, 0);
+    }
+    check_near("poepy_constrained_fd", got, want, N * n, 0);
+    check_true(poepy_loop_error(l, m, d, &loop, 1, N, q, got, got + N * rows) == 0,
+               "poepy_loop_error ok");
+    for (r = 0; r < N; ++r)
+        poe_loop_error(m, d, &loop, 1, q + r * n, want + r * rows,
+                       want + N * rows + r * rows * n);
+    check_near("poepy_loop_error", got, want, N * rows * (n + 1), 0);
+    check_true(poepy_loop_jacobian(l, m, d, &loop, 1, N, q, got) == 0, "poepy_loop_jacobian ok");
+    for (r = 0; r < N; ++r)
+        poe_loop_jacobian(m, d, &loop, 1, q + r * n, want + r * rows * n);
+    check_near("poepy_loop_jacobian", got, want, N * rows * n, 0);
+    qdd[2 * n + 1] = NAN; /* tau, the third argument */
+    check_code(poepy_constrained_fd(l, m, d, &loop, 1, N, q, qd, qdd, 1.0, 2.0, got, w),
+               POE_ERR_NONFINITE, 2, 1, 2, "poepy_constrained_fd, NaN in tau[2][1]");
+    qdd[2 * n + 1] = 0.5;
+    loop.axes = 9;
+    check_code(poepy_loop_error(l, m, d, &loop, 1, N, q, got, NULL), POE_ERR_ARGUMENT, -1, -1,
+               -1, "poepy_loop_error, a bad loop");
+}
+
 static void test_spline(void)
 {
     enum { M = 7, J = 2, K = 9 };
@@ -283,6 +327,7 @@ int main(void)
     rng_fill(&r, qdd, ROWS * m.n, 5.0);
     test_rnea(&m, l, &d);
     test_rows(&m, l, &d);
+    test_loops(&m, l, &d);
     test_spline();
     test_drives(m.n);
     test_model(&m, l);
