@@ -53,34 +53,34 @@ def defaults() -> Dict[Tuple[str, str], Any]:
     _check(lib.poe_opt_options_defaults(o), "poe_opt_options_defaults")
     name = {code: key for key, code in HESSIANS.items()}
     return {
-        ("trajectory", "degree"): pb.degree,
-        ("trajectory", "control_points"): pb.control_points,
-        ("trajectory", "duration"): float(pb.duration),
-        ("trajectory", "free_start"): bool(pb.free_start),
-        ("trajectory", "free_end"): bool(pb.free_end),
-        ("trajectory", "rest_start"): bool(pb.rest_start),
-        ("trajectory", "rest_end"): bool(pb.rest_end),
-        ("cost", "effort"): float(pb.effort_weight),
-        ("cost", "weights"): float(pb.weight[0]),
-        ("cost", "terminal_weight"): float(pb.terminal_weight[0]),
-        ("cost", "payload"): float(pb.payload_weight),
-        ("cost", "passive"): float(pb.passive_weight),
-        ("limits", "position"): bool(pb.position_limits),
-        ("limits", "velocity"): bool(pb.velocity_limits),
-        ("limits", "torque"): bool(pb.torque_limits),
-        ("limits", "check_points"): pb.check_points,
-        ("payload", "mass"): float(pb.payload_mass),
-        ("drives", "armature"): float(pb.armature[0]),
-        ("drives", "viscous"): float(pb.viscous[0]),
-        ("drives", "coulomb"): float(pb.coulomb[0]),
-        ("drives", "coulomb_speed"): float(pb.coulomb_eps),
+        ("trajectory", "degree"): pb.trajectory.degree,
+        ("trajectory", "control_points"): pb.trajectory.control_points,
+        ("trajectory", "duration"): float(pb.trajectory.duration),
+        ("trajectory", "free_start"): bool(pb.trajectory.free_start),
+        ("trajectory", "free_end"): bool(pb.trajectory.free_end),
+        ("trajectory", "rest_start"): bool(pb.trajectory.rest_start),
+        ("trajectory", "rest_end"): bool(pb.trajectory.rest_end),
+        ("cost", "effort"): float(pb.cost.effort),
+        ("cost", "weights"): float(pb.cost.weights[0]),
+        ("cost", "terminal_weight"): float(pb.cost.terminal_weight[0]),
+        ("cost", "payload"): float(pb.cost.payload),
+        ("cost", "passive"): float(pb.cost.passive),
+        ("limits", "position"): bool(pb.limits.position),
+        ("limits", "velocity"): bool(pb.limits.velocity),
+        ("limits", "torque"): bool(pb.limits.torque),
+        ("limits", "check_points"): pb.limits.check_points,
+        ("payload", "mass"): float(pb.payload.mass),
+        ("drives", "armature"): float(pb.drives.armature[0]),
+        ("drives", "viscous"): float(pb.drives.viscous[0]),
+        ("drives", "coulomb"): float(pb.drives.coulomb[0]),
+        ("drives", "coulomb_speed"): float(pb.drives.coulomb_speed),
         ("closed_chain", "elbow_margin"): float(pb.closed.elbow_margin),
         ("solver", "tol"): float(o.tol),
         ("solver", "max_iter"): o.max_iter,
         ("solver", "max_time"): float(o.max_cpu_time),
         ("solver", "print_level"): o.print_level,
         ("solver", "gradient"): "finite-difference" if o.finite_differences else "exact",
-        ("solver", "quadrature_points"): pb.quadrature_points,
+        ("solver", "quadrature_points"): pb.cost.quadrature_points,
         ("solver", "derivative_test"): bool(o.derivative_test),
         ("solver", "lbfgs_history"): o.lbfgs_history,
         ("solver", "hessian"): name[o.hessian],
@@ -133,18 +133,18 @@ class CProblem:
         _check(lib.poe_opt_problem_defaults(pb, model._m), "poe_opt_problem_defaults")
         self._trajectory(s)
         self._cost(s)
-        pb.position_limits, pb.velocity_limits = int(s.position_limits), int(s.velocity_limits)
-        pb.torque_limits, pb.check_points = int(s.torque_limits), s.check_points
+        pb.limits.position, pb.limits.velocity = int(s.position_limits), int(s.velocity_limits)
+        pb.limits.torque, pb.limits.check_points = int(s.torque_limits), s.check_points
         if s.payload is not None:
             self._payload(s.payload)
-        pb.payload_weight = s.payload_weight
+        pb.cost.payload = s.payload_weight
         if s.drives is not None:
-            pb.drives = 1
+            pb.drives.enabled = 1
             for j in range(model.nq):
-                pb.armature[j] = s.drives.armature[j]
-                pb.viscous[j] = s.drives.viscous[j]
-                pb.coulomb[j] = s.drives.coulomb[j]
-            pb.coulomb_eps = s.drives.coulomb_speed
+                pb.drives.armature[j] = s.drives.armature[j]
+                pb.drives.viscous[j] = s.drives.viscous[j]
+                pb.drives.coulomb[j] = s.drives.coulomb[j]
+            pb.drives.coulomb_speed = s.drives.coulomb_speed
         for c, item in enumerate(s.cartesian):
             self._cartesian(pb.cartesian[c], item)
         pb.ncartesian = len(s.cartesian)
@@ -156,50 +156,51 @@ class CProblem:
         st = lib.poe_opt_check(pb, ffi.cast("const char **", why))
         if st != lib.POE_OK:
             raise ProblemError(f"{source}: {ffi.string(why[0]).decode()} (poe_status {st})")
+        d = pb.drives
         self._actuators = ffi.new("poe_actuators *", {
-            "armature": pb.armature, "viscous": pb.viscous, "coulomb": pb.coulomb,
-            "eps": pb.coulomb_eps})
+            "armature": d.armature, "viscous": d.viscous, "coulomb": d.coulomb,
+            "eps": d.coulomb_speed})
 
     # ------------------------------------------------------------ filling
 
     def _trajectory(self, s: Any) -> None:
-        pb, n = self.pb, self.model.nq
-        pb.degree, pb.control_points = s.degree, s.control_points
-        pb.free_start, pb.free_end = int(s.free_start), int(s.free_end)
+        pb, tr, n = self.pb, self.pb.trajectory, self.model.nq
+        tr.degree, tr.control_points = s.degree, s.control_points
+        tr.free_start, tr.free_end = int(s.free_start), int(s.free_end)
         for j in range(n):
-            pb.q_start[j], pb.q_end[j] = s.q_start[j], s.q_end[j]
+            tr.q_start[j], tr.q_end[j] = s.q_start[j], s.q_end[j]
         for i in s.locked:
-            pb.locked[i] = 1
-        pb.passive_integrate = int(s.integrated)
+            tr.locked[i] = 1
+        pb.path = lib.POE_PATH_INTEGRATED if s.integrated else lib.POE_PATH_SPLINES
         if s.integrated:
-            pb.flight_steps = s.flight_steps
-        pb.rest_start, pb.rest_end = int(s.rest_start), int(s.rest_end)
-        for velocity, given, value in ((s.start_velocity, pb.start_velocity_set,
-                                        pb.start_velocity),
-                                       (s.end_velocity, pb.end_velocity_set, pb.end_velocity)):
+            pb.integrated.steps = s.flight_steps
+        tr.rest_start, tr.rest_end = int(s.rest_start), int(s.rest_end)
+        for velocity, given, value in ((s.start_velocity, tr.start_velocity_set,
+                                        tr.start_velocity),
+                                       (s.end_velocity, tr.end_velocity_set, tr.end_velocity)):
             for j, v in velocity.items():
                 given[j], value[j] = 1, v
-        pb.duration, pb.duration_min, pb.duration_max = s.duration, s.duration_min, \
+        tr.duration, tr.duration_min, tr.duration_max = s.duration, s.duration_min, \
             s.duration_max
 
     def _cost(self, s: Any) -> None:
         pb = self.pb
-        pb.effort_weight, pb.passive_weight = s.effort_weight, s.passive_weight
+        pb.cost.effort, pb.cost.passive = s.effort_weight, s.passive_weight
         for j in range(self.model.nq):
-            pb.weight[j], pb.terminal_weight[j] = s.weight[j], s.terminal_weight[j]
-            pb.terminal_target[j] = s.terminal_target[j]
-        pb.quadrature_points = s.quadrature_points
+            pb.cost.weights[j], pb.cost.terminal_weight[j] = s.weight[j], s.terminal_weight[j]
+            pb.cost.terminal_target[j] = s.terminal_target[j]
+        pb.cost.quadrature_points = s.quadrature_points
 
     def _payload(self, p: Any) -> None:
         pb = self.pb
         com = ffi.new("poe_transform *")
         store_transform(com, p.com)
         st = lib.poe_inertia_from_com(1.0, com, ffi.new("double[6]", list(p.inertia)),
-                                      ffi.addressof(pb, "payload_unit"))
+                                      ffi.addressof(pb.payload, "unit"))
         if st != lib.POE_OK:
             raise_status(st, f"{self.source}: [payload] shape")
-        pb.payload_link = p.link
-        pb.payload_mass, pb.payload_min, pb.payload_max = p.mass, p.low, p.high
+        pb.payload.link = p.link
+        pb.payload.mass, pb.payload.min, pb.payload.max = p.mass, p.low, p.high
 
     @staticmethod
     def _cartesian(k: Any, c: Any) -> None:
@@ -223,17 +224,17 @@ class CProblem:
         k.elbow_a, k.elbow_b = c.elbow_a, c.elbow_b
         k.elbow_margin = c.elbow_margin
         k.no_wrench = int(c.no_wrench)
-        k.active = 1
+        self.pb.path = lib.POE_PATH_CLOSED_CHAIN
 
     def _initial(self, init: Any) -> None:
         pb = self.pb
-        for q, end in ((pb.q_start, init.start), (pb.q_end, init.end)):
+        for q, end in ((pb.trajectory.q_start, init.start), (pb.trajectory.q_end, init.end)):
             if end is not None:
                 for j in range(self.model.nq):
                     q[j] = end[j]
         x = ffi.new("double[]", [float(v) for v in init.variables])
         self._keep.append(x)
-        pb.initial = x
+        pb.trajectory.initial = x
 
     def _options(self) -> Any:
         o = ffi.new("poe_opt_options *")
@@ -318,7 +319,7 @@ class CProblem:
 
     def decode(self, x: Array, columns: int) -> Tuple[Array, float, float]:
         """The control points (m, columns), duration and payload mass of x."""
-        P = np.zeros((self.pb.control_points, columns))
+        P = np.zeros((self.pb.trajectory.control_points, columns))
         T, mass = ffi.new("double *"), ffi.new("double *")
         lib.poe_opt_decode(self.pb, ffi.from_buffer(_DOUBLES, x), ffi.from_buffer(_DOUBLES, P),
                            T, mass)
@@ -327,7 +328,7 @@ class CProblem:
     def flight_samples(self, x: Array) -> Tuple[Array, ...]:
         """The integrated motion of x at its integration grid: t, q, qd, qdd,
         tau (poe_opt_flight_samples)."""
-        rows, n = self.pb.flight_steps + 1, self.model.nq
+        rows, n = self.pb.integrated.steps + 1, self.model.nq
         t, out = np.empty(rows), [np.empty((rows, n)) for _ in range(4)]
         count = ffi.new("int *")
         st = lib.poe_opt_flight_samples(self.pb, ffi.from_buffer(_DOUBLES, x), rows, count,
@@ -353,11 +354,11 @@ class CProblem:
         """The model with the payload of `mass` [kg] on its link (the model
         itself when there is none)."""
         pb = self.pb
-        if pb.payload_link < 0 or mass == 0:
+        if pb.payload.link < 0 or mass == 0:
             return self.model
         model = self.model.copy()
-        st = lib.poepy_add_payload(model._mu, model._m, pb.payload_link,
-                                   ffi.addressof(pb, "payload_unit"), mass)
+        st = lib.poepy_add_payload(model._mu, model._m, pb.payload.link,
+                                   ffi.addressof(pb.payload, "unit"), mass)
         if st != lib.POE_OK:
             raise_status(st, f"{self.source}: a payload of {mass:g} kg")
         return model
@@ -366,7 +367,7 @@ class CProblem:
         """tau += the drive terms at (qd, qdd), shapes (n,) or (N, n)
         (poe/actuator.h: armature, viscous and smoothed Coulomb friction);
         nothing without drives."""
-        if not self.pb.drives:
+        if not self.pb.drives.enabled:
             return
         n = self.model.nq
         qd, qdd = np.ascontiguousarray(qd, dtype=np.float64), \
