@@ -139,6 +139,20 @@ typedef struct poe_closed_chain {
                                    paper); 0: the best internal wrench for the path */
 } poe_closed_chain;
 
+/* Loop closures (poe/loops.h) on a path of joint B-splines
+ * (docs/closed_chains.md): rows hold each loop's closure error within half
+ * its tolerance at the effort's quadrature nodes, the check times and the
+ * extra times; the torques are the tree's plus the cut wrenches of least
+ * effort (w-weighted, over the actuated joints) that hold the passive
+ * joints' torques at zero, tau = RNEA + drives + J_c^T w, at every instant. */
+typedef struct poe_opt_loops {
+    int             count;                     /* 0: none */
+    poe_loop        loop[POE_MAX_LOOPS];
+    poe_real        tolerance[POE_MAX_LOOPS];  /* [m or rad] > 0 */
+    int             nextra;                    /* more times for the rows: fractions s = t / T */
+    const poe_real *extra;                     /* in (0, 1), increasing */
+} poe_opt_loops;
+
 /* The problem: what every parameterization shares, then the
  * parameterization and its own settings. */
 typedef struct poe_opt_problem {
@@ -151,6 +165,7 @@ typedef struct poe_opt_problem {
     poe_cartesian      cartesian[POE_MAX_CARTESIAN];
     poe_opt_payload    payload;
     poe_opt_drives     drives;
+    poe_opt_loops      loops;      /* with POE_PATH_SPLINES */
     int                path;       /* POE_PATH_SPLINES, _INTEGRATED or _CLOSED_CHAIN */
     poe_opt_integrated integrated; /* path == POE_PATH_INTEGRATED */
     poe_closed_chain   closed;     /* path == POE_PATH_CLOSED_CHAIN */
@@ -243,6 +258,14 @@ poe_status poe_opt_flight_samples(const poe_opt_problem *pb, const poe_real *x, 
 poe_status poe_opt_closed_samples(const poe_opt_problem *pb, const poe_real *x, int N,
                                   const poe_real *t, poe_real *q, poe_real *qd, poe_real *qdd,
                                   poe_real *tau, poe_real *wrench);
+
+/* The torque model of the problem at N states (q, qd, qdd: N x n each) with
+ * the payload mass of a solution x: tau (N x n) and, with loops, the cut
+ * wrenches (N x loops x 6, (n, f) per loop as in poe/loops.h; NULL: not
+ * wanted). For the joint B-splines' path. */
+poe_status poe_opt_torques(const poe_opt_problem *pb, const poe_real *x, int N, const poe_real *q,
+                           const poe_real *qd, const poe_real *qdd, poe_real *tau,
+                           poe_real *wrench);
 
 /* The NLP behind poe_opt_solve, for tests and other solvers: an evaluator
  * that owns its scratch (allocated). */

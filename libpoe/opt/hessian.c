@@ -229,6 +229,11 @@ poe_nlp_hessian *poe_nlp_hessian_create(poe_nlp *nlp, int second_order, poe_stat
     if (!(h = calloc(1, sizeof *h)))
         return refused(NULL, status, why, POE_ERR_SIZE, "out of memory");
     poei_opt_nlp_view_of(nlp, &v);
+    if (v.wrench)
+        return refused(h, status, why, POE_ERR_ARGUMENT,
+                       "with loops, Newton's and Gauss-Newton's Hessians are not available (the "
+                       "cut wrenches' curvature is not computed): use hessian = \"auto\" or "
+                       "\"limited-memory\"");
     h->nlp = nlp;
     h->second_order = second_order;
     h->n = v.tr->n;

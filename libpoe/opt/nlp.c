@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include "loop_wrench.h"
 #include "nlp.h"
 
 struct poe_nlp {
@@ -15,6 +16,7 @@ struct poe_nlp {
     poe_actuators       act;
     poe_effort_config   cfg;
     poe_data            d;
+    opt_loop_wrench     wrench; /* with loops */
     opt_view            v;
     const opt_path_ops *path;
     void               *path_self;
@@ -77,6 +79,7 @@ void poe_nlp_destroy(poe_nlp *nlp)
     free(nlp->ji);
     free(nlp->gP);
     free(nlp->v.dense);
+    poei_opt_loop_wrench_free(&nlp->wrench);
     free(nlp);
 }
 
@@ -266,7 +269,12 @@ poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *status, const cha
         return NULL;
     }
     init_view(nlp, pb);
-    if ((*status = create_parts(nlp, why)) == POE_OK) {
+    if (pb->loops.count > 0) {
+        nlp->v.wrench = &nlp->wrench;
+        if ((*status = poei_opt_loop_wrench_init(&nlp->wrench, &nlp->pb)) != POE_OK)
+            *why = "out of memory";
+    }
+    if (*status == POE_OK && (*status = create_parts(nlp, why)) == POE_OK) {
         const size_t m = (size_t)(nlp->v.tr->basis.m * nlp->v.tr->n);
         nlp->v.dense = calloc((size_t)nlp->v.nx + 1, sizeof(double));
         nlp->gP = malloc(sizeof(poe_real) * m);

@@ -39,6 +39,9 @@ static inline poe_status poei_opt_refuse(const char **why, const char *reason, p
     return st;
 }
 
+/* The cut wrenches of a problem's loops and their scratch (loop_wrench.h). */
+typedef struct opt_loop_wrench opt_loop_wrench;
+
 /* The NLP at an iterate: what terms read. Pointers into the NLP, valid
  * until its next evaluation. */
 typedef struct opt_view {
@@ -59,6 +62,8 @@ typedef struct opt_view {
     int                      nxt;   /* the path's: the first nxt */
     int                      ixT, ixm; /* the duration's and the mass's, -1 when fixed */
     double                  *dense; /* nx doubles of scratch, 0 between uses */
+    opt_loop_wrench         *wrench;/* the loops' cut wrenches in the torque model (node.h);
+                                       NULL without loops */
 } opt_view;
 
 /* What a term's create may change: the view (v->nx counts the variables so
@@ -105,6 +110,8 @@ typedef struct opt_points {
 
 /* The K check times s_k = k / (K - 1) of the problem's limits. */
 poe_status poei_opt_check_times(opt_points *pt, const poe_bspline *b, int K);
+/* The count times s (in [0, 1], increasing; NULL: k / (count - 1)). */
+poe_status poei_opt_points_at(opt_points *pt, const poe_bspline *b, const poe_real *s, int count);
 void poei_opt_points_free(opt_points *pt);
 const poe_real *poei_opt_point_basis(const opt_points *pt, const poe_bspline *b, int k);
 
@@ -200,7 +207,7 @@ extern const opt_path_ops poei_opt_path_splines, poei_opt_path_integrated,
     poei_opt_path_closed_chain;
 extern const opt_term_ops poei_opt_effort, poei_opt_terminal, poei_opt_payload,
     poei_opt_duration, poei_opt_joint_limits, poei_opt_velocity_rows, poei_opt_torque_rows,
-    poei_opt_passive_rows, poei_opt_cartesian_rows;
+    poei_opt_passive_rows, poei_opt_cartesian_rows, poei_opt_loop_rows;
 
 /* The path of problem pb. */
 const opt_path_ops *poei_opt_path_of(const poe_opt_problem *pb);

@@ -2,6 +2,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include "loop_wrench.h"
 #include "node.h"
 
 #define N POE_MAX_JOINTS
@@ -25,12 +26,14 @@ void poei_opt_node_state(const poe_real *P, int n, int p, int first, const poe_r
 }
 
 poe_status poei_opt_node_torque(const opt_view *v, const poe_real *q, const poe_real *qd,
-                                const poe_real *qdd, poe_real *tau)
+                                const poe_real *qdd, poe_real *tau, poe_real *w)
 {
-    const poe_status st = poe_rnea(v->model, v->d, q, qd, qdd, tau);
-    if (st != POE_OK || !v->cfg->actuators)
+    poe_status st = poe_rnea(v->model, v->d, q, qd, qdd, tau);
+    if (st == POE_OK && v->cfg->actuators)
+        st = poe_actuator_torque(v->cfg->actuators, v->model->n, qd, qdd, tau);
+    if (st != POE_OK || !v->wrench)
         return st;
-    return poe_actuator_torque(v->cfg->actuators, v->model->n, qd, qdd, tau);
+    return poei_opt_loop_wrench_solve(v->wrench, v->model, v->d, q, tau, w);
 }
 
 poe_status poei_opt_node_init(opt_node *nd, const opt_view *v)
@@ -60,8 +63,9 @@ void poei_opt_node_free(opt_node *nd)
     free(nd->Y);
 }
 
-poe_status poei_opt_node_linearize(opt_node *nd, const opt_view *v, const poe_real *q,
-                                   const poe_real *qd, const poe_real *qdd, poe_real *tau)
+/* The tree's torques (RNEA and the drive terms) and their derivatives. */
+static poe_status linearize_tree(opt_node *nd, const opt_view *v, const poe_real *q,
+                                 const poe_real *qd, const poe_real *qdd, poe_real *tau)
 {
     const poe_actuators *act = v->cfg->actuators;
     const int n = nd->n;
@@ -83,6 +87,30 @@ poe_status poei_opt_node_linearize(opt_node *nd, const opt_view *v, const poe_re
         nd->dqdd[j * n + j] += a2[j];
     }
     return POE_OK;
+}
+
+poe_status poei_opt_node_linearize(opt_node *nd, const opt_view *v, const poe_real *q,
+                                   const poe_real *qd, const poe_real *qdd, poe_real *tau)
+{
+    poe_real t0[N], *out = tau ? tau : t0;
+    poe_status st;
+    if (!v->wrench)
+        return linearize_tree(nd, v, q, qd, qdd, tau);
+    /* the loops: the cut wrenches at the tree's torques, then the total derivatives */
+    if ((st = linearize_tree(nd, v, q, qd, qdd, out)) != POE_OK ||
+        (st = poei_opt_loop_wrench_solve(v->wrench, v->model, v->d, q, out, NULL)) != POE_OK)
+        return st;
+    return poei_opt_loop_wrench_linearize(v->wrench, v->model, v->d, q, nd->dq, nd->dqd,
+                                          nd->dqdd);
+}
+
+poe_status poei_opt_node_mass_torque(const opt_view *v, const poe_real *q, const poe_real *qd,
+                                     const poe_real *qdd, poe_real *tau_m)
+{
+    const poe_status st = poe_rnea(v->cfg->dmodel, v->d, q, qd, qdd, tau_m);
+    if (st == POE_OK && v->wrench)
+        poei_opt_loop_wrench_project(v->wrench, tau_m);
+    return st;
 }
 
 /* out = g^T dtau/dy (3n values: the q, qd, qdd parts) at y for the model
@@ -265,6 +293,8 @@ poe_status poei_opt_node_curvature(opt_node *nd, const opt_view *v, const poe_re
     double yT1[N] = {0}, yT2[N] = {0}; /* y_z's T column: dqd/dT, dqdd/dT */
     poe_status st;
     int l;
+    if (v->wrench) /* the cut wrenches' second derivatives are not computed */
+        return POE_ERR_ARGUMENT;
     if ((st = second_derivatives(nd, v, q, qd, qdd, g, v0)) != POE_OK)
         return st;
     for (l = 0; l < n; ++l) {

@@ -144,7 +144,7 @@ static const opt_term_ops *const terms[] = {
     &poei_opt_effort,        &poei_opt_terminal,   &poei_opt_duration,
     &poei_opt_payload,       &poei_opt_joint_limits, &poei_opt_velocity_rows,
     &poei_opt_torque_rows,   &poei_opt_passive_rows, &poei_opt_cartesian_rows,
-    NULL};
+    &poei_opt_loop_rows,     NULL};
 
 const opt_path_ops poei_opt_path_splines = {
     "joint B-splines", poei_opt_check_joints, terms, create, poei_opt_splines_destroy,

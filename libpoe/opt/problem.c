@@ -144,6 +144,65 @@ static poe_status check_cartesian(const poe_opt_problem *pb, const char **why)
     return POE_OK;
 }
 
+/* The largest closure error of the loops at q relative to its loop's
+ * tolerance, or -1 if it cannot be computed. */
+static double loop_gap(const poe_opt_problem *pb, const poe_real *q)
+{
+    poe_real e[POE_MAX_LOOP_ROWS];
+    poe_data *d = malloc(sizeof *d);
+    double worst = -1;
+    int rows, l, r, row = 0;
+    if (d && poe_loops_check(pb->model, pb->loops.loop, pb->loops.count, &rows) == POE_OK &&
+        poe_loop_error(pb->model, d, pb->loops.loop, pb->loops.count, q, e, NULL) == POE_OK) {
+        worst = 0;
+        for (l = 0; l < pb->loops.count; ++l)
+            for (r = 0; r < 6; ++r)
+                if ((r < 3 ? pb->loops.loop[l].rotation_axes : pb->loops.loop[l].axes) >> (r % 3) &
+                    1) {
+                    const double gap = fabs((double)e[row++]) / (double)pb->loops.tolerance[l];
+                    worst = gap > worst ? gap : worst;
+                }
+    }
+    free(d);
+    return worst;
+}
+
+/* The loops: on joint B-splines, valid for the model, no more rows than
+ * joints, positive tolerances, the extra times in (0, 1) increasing, and
+ * closed (within their tolerances) at the ends that are fixed. */
+static poe_status check_loops(const poe_opt_problem *pb, const char **why)
+{
+    const poe_opt_loops *L = &pb->loops;
+    poe_status st;
+    int l, k, rows;
+    if (L->count == 0)
+        return POE_OK;
+    if (pb->path != POE_PATH_SPLINES)
+        return poei_opt_refuse(why, "loops need every joint a B-spline (POE_PATH_SPLINES)",
+                               POE_ERR_ARGUMENT);
+    if ((st = poe_loops_check(pb->model, L->loop, L->count, &rows)) != POE_OK)
+        return poei_opt_refuse(why, "a loop is not valid for the model (poe_loops_check)", st);
+    if (rows > pb->model->n)
+        return poei_opt_refuse(why, "the loops hold more components than the model has joints",
+                               POE_ERR_SINGULAR);
+    for (l = 0; l < L->count; ++l)
+        if (!(L->tolerance[l] > 0) || !isfinite(L->tolerance[l]))
+            return poei_opt_refuse(why, "a loop's tolerance must be positive", POE_ERR_ARGUMENT);
+    if (L->nextra < 0 || (L->nextra > 0 && !L->extra))
+        return poei_opt_refuse(why, "the loops' extra times", POE_ERR_NULL);
+    for (k = 0; k < L->nextra; ++k)
+        if (!(L->extra[k] > 0 && L->extra[k] < 1) || (k > 0 && !(L->extra[k] > L->extra[k - 1])))
+            return poei_opt_refuse(why, "the loops' extra times must increase within (0, 1)",
+                                   POE_ERR_ARGUMENT);
+    if (!pb->trajectory.free_start && !(loop_gap(pb, pb->trajectory.q_start) <= 1))
+        return poei_opt_refuse(why, "the start configuration does not close the loops (within "
+                                    "their tolerances)", POE_ERR_ARGUMENT);
+    if (!pb->trajectory.free_end && !(loop_gap(pb, pb->trajectory.q_end) <= 1))
+        return poei_opt_refuse(why, "the end configuration does not close the loops (within "
+                                    "their tolerances)", POE_ERR_ARGUMENT);
+    return POE_OK;
+}
+
 poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
 {
     const char *dummy;
@@ -160,7 +219,8 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
                                     "_CLOSED_CHAIN", POE_ERR_ARGUMENT);
     if ((st = check_shape(pb, why)) != POE_OK ||
         (st = poei_opt_path_of(pb)->check(pb, why)) != POE_OK ||
-        (st = check_payload(pb, why)) != POE_OK || (st = check_cartesian(pb, why)) != POE_OK)
+        (st = check_payload(pb, why)) != POE_OK || (st = check_cartesian(pb, why)) != POE_OK ||
+        (st = check_loops(pb, why)) != POE_OK)
         return st;
     return POE_OK;
 }

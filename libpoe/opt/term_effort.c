@@ -92,9 +92,10 @@ static poe_status create(opt_build *b, void **self, const char **why)
     return POE_OK;
 }
 
-static poe_status cost(void *self, const opt_view *v, double *f, poe_real *gP, double *grad)
+/* The cost by poe_effort: the torque model of the tree. */
+static poe_status cost_tree(effort *e, const opt_view *v, double *f, poe_real *gP,
+                            double *grad)
 {
-    effort *e = self;
     const poe_opt_cost *c = &v->pb->cost;
     const int size = v->tr->basis.m * v->tr->n;
     poe_effort_value ev;
@@ -115,12 +116,11 @@ static poe_status cost(void *self, const opt_view *v, double *f, poe_real *gP, d
     return POE_OK;
 }
 
-static poe_status effort_value(void *self, const opt_view *v, double *J)
+static poe_status effort_tree(const opt_view *v, double *J)
 {
     poe_effort_value ev;
     const poe_status st =
         poe_effort(v->model, v->d, &v->tr->basis, v->P, v->T, v->cfg, &ev, NULL, NULL);
-    (void)self;
     if (st == POE_OK)
         *J += (double)ev.J;
     return st;
@@ -139,7 +139,7 @@ static poe_status residual_jacobian(effort *e, const opt_view *v, const poe_real
     int j, l, r;
     if ((st = poei_opt_node_linearize(&e->node, v, q, qd, qdd, e->tau)) != POE_OK)
         return st;
-    if (v->ixm >= 0 && (st = poe_rnea(v->cfg->dmodel, v->d, q, qd, qdd, tau_m)) != POE_OK)
+    if (v->ixm >= 0 && (st = poei_opt_node_mass_torque(v, q, qd, qdd, tau_m)) != POE_OK)
         return st;
     for (j = 0; j < n; ++j) {
         const poe_real w = v->cfg->weight ? v->cfg->weight[j] : 1;
@@ -298,6 +298,83 @@ static poe_status cost_hessian(void *self, const opt_view *v, const opt_hessian 
         }
     }
     return POE_OK;
+}
+
+/* With loops the torques are node.h's, which poe_effort does not know: the
+ * cost J_w = sum_k 1/2 |R_k|^2 (and the effort J, weighted by w alone) at
+ * the quadrature nodes of span() and, with gP, its gradient
+ * sum_k A_k^T R_k, A's T column completed as in gauss_newton. */
+static poe_status cost_nodes(effort *e, const opt_view *v, double *f, poe_real *gP,
+                             double *grad, double *J)
+{
+    const poe_bspline *b = &v->tr->basis;
+    const int n = e->node.n, p = b->degree, nc = poei_opt_local_columns(v), np = (p + 1) * n;
+    const poe_real L = b->knots[b->m] - b->knots[p], f1 = L / v->T, f2 = f1 * f1;
+    poe_real B[3 * (POE_MAX_DEGREE + 1)], q[N], qd[N], qdd[N];
+    const poe_real *gx, *gw;
+    poe_status st;
+    int s, k, r, j, l, a, first;
+    if ((st = poe_gauss_legendre(v->cfg->points, &gx, &gw)) != POE_OK)
+        return st;
+    for (s = p; s < b->m; ++s) {
+        const poe_real u0 = b->knots[s], u1 = b->knots[s + 1];
+        for (k = 0; u1 > u0 && k < v->cfg->points; ++k) {
+            const poe_real u = (u0 + u1) / 2 + (u1 - u0) / 2 * gx[k];
+            const double w = (double)((u1 - u0) / 2 * gw[k] * v->T / L);
+            double rr = 0, jj = 0;
+            if ((st = poe_bspline_basis(b, u, 2, &first, B)) != POE_OK)
+                return st;
+            for (r = 0; r <= p; ++r) {
+                B[p + 1 + r] *= f1;
+                B[2 * (p + 1) + r] *= f2;
+            }
+            poei_opt_node_state(v->P, n, p, first, B, 1, q, qd, qdd);
+            st = gP ? residual_jacobian(e, v, B, q, qd, qdd)
+                    : poei_opt_node_torque(v, q, qd, qdd, e->tau, NULL);
+            if (st != POE_OK)
+                return st;
+            for (j = 0; j < n; ++j) {
+                const poe_real wj = v->cfg->weight ? v->cfg->weight[j] : 1;
+                const double omega = sqrt(v->model->passive[j] ? v->pb->cost.passive
+                                                               : v->pb->cost.effort * wj * wj);
+                rr += omega * omega * (double)(e->tau[j] * e->tau[j]);
+                jj += v->model->passive[j] ? 0 : (double)(wj * wj * e->tau[j] * e->tau[j]);
+            }
+            if (f)
+                *f += w * rr / 2;
+            if (J)
+                *J += w * jj / 2;
+            if (!gP)
+                continue;
+            for (a = 0; a < nc; ++a) {
+                double g = 0;
+                for (j = 0; j < n; ++j)
+                    g += (e->A[j * nc + a] + (a == np && v->ixT >= 0
+                                                  ? e->omega[j] * (double)e->tau[j] / (2 * v->T)
+                                                  : 0)) *
+                         e->omega[j] * (double)e->tau[j];
+                e->dphi[a] = w * g;
+            }
+            for (r = 0; r <= p; ++r)
+                for (l = 0; l < n; ++l)
+                    gP[(first + r) * n + l] += (poe_real)e->dphi[r * n + l];
+            if (v->ixT >= 0)
+                grad[v->ixT] += e->dphi[np];
+            if (v->ixm >= 0)
+                grad[v->ixm] += e->dphi[nc - 1];
+        }
+    }
+    return POE_OK;
+}
+
+static poe_status cost(void *self, const opt_view *v, double *f, poe_real *gP, double *grad)
+{
+    return v->wrench ? cost_nodes(self, v, f, gP, grad, NULL) : cost_tree(self, v, f, gP, grad);
+}
+
+static poe_status effort_value(void *self, const opt_view *v, double *J)
+{
+    return v->wrench ? cost_nodes(self, v, NULL, NULL, NULL, J) : effort_tree(v, J);
 }
 
 const opt_term_ops poei_opt_effort = {

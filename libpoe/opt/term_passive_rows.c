@@ -1,6 +1,7 @@
 /* Passive joints held to zero torque at the check times, tau_j(t_k) = 0
  * for every passive joint of the model, when they are B-splines (with
- * POE_PATH_INTEGRATED they are integrated instead, flight.c). With the
+ * POE_PATH_INTEGRATED they are integrated instead, flight.c; with loops the
+ * cut wrenches hold their torques at zero at every instant, loop_wrench.h). With the
  * cost's passive weight on Jp the torques stay small between the check
  * times too. The rows' machinery is torque_rows.c's. */
 #include "torque_rows.h"
@@ -8,6 +9,8 @@
 static int applies(const poe_opt_problem *pb)
 {
     int j;
+    if (pb->loops.count > 0)
+        return 0;
     for (j = 0; j < pb->model->n; ++j)
         if (pb->model->passive[j])
             return 1;

@@ -116,7 +116,7 @@ poe_status poei_opt_torque_rows_values(void *self, const opt_view *v, double *g)
         if (t->row[r].point != k) {
             k = t->row[r].point;
             state(t, v, k, q, qd, qdd);
-            if ((st = poei_opt_node_torque(v, q, qd, qdd, tau)) != POE_OK)
+            if ((st = poei_opt_node_torque(v, q, qd, qdd, tau, NULL)) != POE_OK)
                 return st;
         }
         g[r] = (double)tau[t->row[r].joint];
@@ -166,7 +166,7 @@ poe_status poei_opt_torque_rows_jacobian(void *self, const opt_view *v, const op
             state(t, v, k, q, qd, qdd);
             if ((st = poei_opt_node_linearize(&t->node, v, q, qd, qdd, NULL)) != POE_OK ||
                 (v->ixm >= 0 &&
-                 (st = poe_rnea(v->cfg->dmodel, v->d, q, qd, qdd, tau_m)) != POE_OK))
+                 (st = poei_opt_node_mass_torque(v, q, qd, qdd, tau_m)) != POE_OK))
                 return st;
         }
         row_derivative(t, v, r, qd, qdd, tau_m);

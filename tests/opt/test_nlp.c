@@ -5,7 +5,9 @@
  * cost term's gradient, each row term's Jacobian block); the Hessians of hessian.c against
  * J_R^T J_R from central differences of independently computed residuals
  * (Gauss-Newton), central differences of the exact gradient (Newton) and
- * of lambda^T J (the velocity, torque and passive rows); then Ipopt solves small problems (a 3R
+ * of lambda^T J (the velocity, torque and passive rows); loops (a five-bar
+ * with passive joints, an over-actuated pair of arms): the same derivatives
+ * with the cut wrenches in the torques, and what they refuse; then Ipopt solves small problems (a 3R
  * arm with every Hessian, a planar 2R problem whose constraints are checked
  * on the result, ...). */
 #include <stdlib.h>
@@ -495,6 +497,156 @@ static void all_features(void)
     check_hessian("Puma-like, fixed ends and duration", &pb);
     pb.trajectory.free_end = 1, pb.trajectory.rest_end = 0; /* a moving free end */
     check_hessian("Puma-like, a free end in motion", &pb);
+}
+
+/* A planar five-bar (links along z, joints about y): arm A (motor,
+ * elbow, wrist carrying a plate) and arm B (motor, elbow), the plate welded
+ * in the plane to arm B's tip; the elbows and the wrist passive. */
+static void fivebar(poe_model *m, poe_loop *l)
+{
+    const poe_real y[3] = {0, 1, 0};
+    const double len[5] = {0.25, 0.35, 0.05, 0.25, 0.35}, mass[5] = {0.8, 0.6, 0.5, 0.8, 0.6};
+    const int parent[5] = {0, 1, 2, 0, 4}; /* bodies: 0 the base, joint i makes body i + 1 */
+    poe_builder b;
+    int i;
+    poe_builder_init(&b, m, NULL);
+    for (i = 0; i < 5; ++i) {
+        const poe_real rod = (poe_real)(mass[i] * len[i] * len[i] / 12);
+        const poe_real Ic[6] = {rod, 0, 0, rod, 0, (poe_real)(mass[i] * 2e-4)};
+        const poe_transform c = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)(len[i] / 2)}};
+        poe_transform M = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, 0}};
+        poe_inertia G;
+        if (parent[i] == 0)
+            M.p[0] = i ? (poe_real)0.1 : (poe_real)-0.1;
+        else
+            M.p[2] = (poe_real)len[parent[i] - 1];
+        poe_inertia_from_com((poe_real)mass[i], &c, Ic, &G);
+        poe_builder_add(&b, parent[i], POE_JOINT_REVOLUTE, &M, y, &G, NULL);
+    }
+    check_status(poe_builder_finish(&b), POE_OK, "five-bar");
+    m->passive[1] = m->passive[2] = m->passive[4] = 1;
+    memset(l, 0, sizeof *l);
+    l->frame[0].link = 2;
+    l->frame[1].link = 4;
+    tf_set(NULL, 0, 0, 0, &l->frame[0].placement);
+    tf_set(NULL, 0, 0, 0.35, &l->frame[1].placement);
+    l->axes = POE_LOOP_X | POE_LOOP_Z;
+    l->rotation_axes = POE_LOOP_Y;
+}
+
+/* Two Puma-like arms 1 m apart, their last links welded (a 6-D loop). */
+static void puma_pair(poe_model *m, poe_loop *l)
+{
+    static poe_model a;
+    int i;
+    puma_like(&a);
+    *m = a;
+    m->n = 12;
+    for (i = 0; i < 6; ++i) {
+        m->parent[6 + i] = a.parent[i] < 0 ? -1 : a.parent[i] + 6;
+        m->M[6 + i] = a.M[i];
+        memcpy(m->S[6 + i], a.S[i], sizeof a.S[i]);
+        m->G[6 + i] = a.G[i];
+        m->lower[6 + i] = a.lower[i], m->upper[6 + i] = a.upper[i];
+        m->velocity[6 + i] = a.velocity[i], m->effort[6 + i] = a.effort[i];
+    }
+    m->M[6].p[0] += 1;
+    check_status(poe_model_validate(m), POE_OK, "Puma-like pair");
+    memset(l, 0, sizeof *l);
+    l->frame[0].link = 5;
+    l->frame[1].link = 11;
+    tf_set(NULL, 0.5, 0, 0.1, &l->frame[0].placement);
+    tf_set(NULL, -0.5, 0, 0.1, &l->frame[1].placement);
+    l->axes = l->rotation_axes = 7;
+}
+
+/* Loops: the five-bar with every feature its path takes (free ends and
+ * duration, a payload on the plate, drives, velocity and torque rows) and
+ * the over-actuated Puma pair; the derivatives of every term, the loop
+ * rows' included, against central differences. No Newton Hessian. */
+static void loop_features(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_status st;
+    const char *why = NULL;
+    poe_nlp *nlp;
+    rng r = {11};
+    int j;
+    fivebar(&m, &pb.loops.loop[0]);
+    {
+        const poe_loop l = pb.loops.loop[0];
+        poe_opt_problem_defaults(&pb, &m);
+        pb.loops.loop[0] = l;
+    }
+    pb.loops.count = 1;
+    pb.loops.tolerance[0] = (poe_real)1e-6;
+    for (j = 0; j < m.n; ++j)
+        m.velocity[j] = 5, m.effort[j] = 30, m.lower[j] = -3, m.upper[j] = 3;
+    pb.trajectory.degree = 5;
+    pb.trajectory.control_points = 9;
+    pb.trajectory.free_start = pb.trajectory.free_end = 1;
+    rng_fill(&r, pb.trajectory.q_start, m.n, 0.5);
+    rng_fill(&r, pb.trajectory.q_end, m.n, 0.5);
+    pb.trajectory.duration = (poe_real)1.5, pb.trajectory.duration_min = (poe_real)0.5;
+    pb.trajectory.duration_max = 5;
+    pb.limits.velocity = pb.limits.torque = 1;
+    pb.limits.check_points = 9;
+    pb.cost.weights[3] = 2;
+    pb.payload.link = 2;
+    poe_inertia_from_com(1, NULL, (const poe_real[6]){(poe_real)1e-3, 0, 0, (poe_real)1e-3, 0,
+                                                      (poe_real)1e-3},
+                         &pb.payload.unit);
+    pb.payload.mass = (poe_real)0.5, pb.payload.min = 0, pb.payload.max = 5, pb.cost.payload = 1;
+    pb.drives.enabled = 1;
+    for (j = 0; j < m.n; ++j)
+        pb.drives.armature[j] = (poe_real)0.01, pb.drives.viscous[j] = (poe_real)0.1;
+    pb.drives.coulomb_speed = (poe_real)0.3;
+    check_derivatives("five-bar, loops and every feature", &pb);
+    nlp = poe_nlp_create(&pb, &st, &why);
+    check_true(nlp && !poe_nlp_hessian_complete(nlp), "five-bar: the Hessian is incomplete");
+    check_true(!poe_nlp_hessian_create(nlp, 0, &st, &why) && st == POE_ERR_ARGUMENT &&
+                   strstr(why, "loops") != NULL,
+               "five-bar: no Gauss-Newton Hessian with loops: %s", why);
+    poe_nlp_destroy(nlp);
+    m.passive[3] = 1; /* four passive joints, three loop rows */
+    nlp = poe_nlp_create(&pb, &st, &why);
+    check_true(!nlp && st == POE_ERR_SINGULAR && strstr(why, "passive") != NULL,
+               "five-bar, a motor made passive: refused: %s", why);
+    m.passive[3] = 0;
+    pb.loops.loop[0].axes = 7; /* y: no joint moves along it */
+    nlp = poe_nlp_create(&pb, &st, &why);
+    check_true(!nlp && st == POE_ERR_SINGULAR && strstr(why, "redundant") != NULL,
+               "five-bar holding y: refused: %s", why);
+    pb.loops.loop[0].axes = 5;
+    pb.trajectory.free_start = 0;
+    check_true(poe_opt_check(&pb, &why) == POE_ERR_ARGUMENT && strstr(why, "start") != NULL,
+               "five-bar: an open fixed start refused: %s", why);
+    pb.trajectory.free_start = 1;
+    pb.loops.nextra = 2;
+    pb.loops.extra = (const poe_real[2]){(poe_real)0.5, (poe_real)0.4};
+    check_true(poe_opt_check(&pb, &why) == POE_ERR_ARGUMENT && strstr(why, "extra") != NULL,
+               "five-bar: extra times out of order refused: %s", why);
+    pb.loops.extra = (const poe_real[2]){(poe_real)0.4, (poe_real)0.5};
+    check_derivatives("five-bar, two extra times", &pb);
+
+    puma_pair(&m, &pb.loops.loop[0]);
+    {
+        const poe_loop l = pb.loops.loop[0];
+        poe_opt_problem_defaults(&pb, &m);
+        pb.loops.loop[0] = l;
+    }
+    pb.loops.count = 1;
+    pb.loops.tolerance[0] = (poe_real)1e-6;
+    pb.trajectory.control_points = 7;
+    pb.trajectory.free_start = pb.trajectory.free_end = 1;
+    rng_fill(&r, pb.trajectory.q_start, m.n, 0.5);
+    rng_fill(&r, pb.trajectory.q_end, m.n, 0.5);
+    pb.limits.torque = 1;
+    pb.limits.check_points = 6;
+    for (j = 0; j < m.n; ++j)
+        m.effort[j] = 100, pb.cost.weights[j] = (poe_real)(1 + 0.1 * j);
+    check_derivatives("Puma-like pair, a 6-D loop", &pb);
 }
 
 static void check_errors(void)
@@ -989,6 +1141,7 @@ int main(void)
 {
     solve_hessians();
     all_features();
+    loop_features();
     solve_locked();
     solve_throw();
     solve_flight();
