@@ -39,15 +39,11 @@ def row(name: str, runs: int) -> str:
             break
     assert result is not None
     effort = f"{result.initial_effort:.3g} → {result.effort:.3g}"
-    if problem.closed:
-        effort = f"{problem.initial_effort('none'):.3g} (no internal force) → {result.effort:.3g}"
-    replay = "closed chain: n/a"
-    if not problem.closed:
-        step = 6.25e-5 if name.startswith("weightlifter") else 1e-3
-        check = problem.playback.verify(result, dt=step)
-        worst = int(np.argmax(check["max_deviation"]))
-        replay = (f"{check['max_deviation'][worst]:.2g} ({check['joint_names'][worst]}, "
-                  f"step {step:g} s)")
+    step = 6.25e-5 if name.startswith("weightlifter") else 1e-3
+    check = problem.playback.verify(result, dt=step)
+    worst = int(np.argmax(check["max_deviation"]))
+    replay = (f"{check['max_deviation'][worst]:.2g} ({check['joint_names'][worst]}, "
+              f"step {step:g} s)")
     return (f"| {name} | {problem.model.nq} | {result.status} | {result.iterations} | "
             f"{statistics.median(times):.3g} | {len(times)} | "
             f"{result.initial_cost:.4g} → {result.cost:.4g} | {effort} | "

@@ -7,7 +7,7 @@
 #
 # The optimizer's libraries are checked where they are built (double, with
 # Ipopt): libpoe_opt.a by the rule of libpoe.a. libpoe_opt.so is not checked
-# yet: it still exports internal poe_closed_*, poe_flight_* and poe_nlp_*
+# yet: it still exports internal poe_flight_* and poe_nlp_*
 # functions that no public header declares. Add it to SHARED once they are
 # poei_ or static.
 BUILD=${BUILD:-build/cc-double}

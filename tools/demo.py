@@ -127,7 +127,6 @@ def run(names: List[str], out: Path, max_iter: Optional[int], height: int) -> in
         initial = render.initial_motion(path)
         initial.label = "initial guess" + (
             "" if "initial" in problem.spec else
-            " (straight line of the object)" if problem.closed else
             " (straight line in joint space)")
         video = render.render_video([motion], out / f"{name}.mp4", height=height, trail="")
         render.render_video([initial, motion], out / f"{name}_vs_initial.mp4", height=height,

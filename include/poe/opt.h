@@ -102,42 +102,11 @@ typedef struct poe_opt_drives {
                                        B-splines; J is integrated with them. Needs a fixed
                                        duration and start, no payload, drives, velocity or
                                        torque limits or Cartesian constraints */
-#define POE_PATH_CLOSED_CHAIN     2 /* a closed chain (poe_closed_chain): the variables are
-                                       the object's path; the trajectory's degree, control
-                                       points and duration are its, and only the effort's
-                                       weights are used */
 
 /* The settings of POE_PATH_INTEGRATED. */
 typedef struct poe_opt_integrated {
     int steps;                   /* RK4 steps over [0, T]; 0: T / 5 ms */
 } poe_opt_integrated;
-
-/* The settings of POE_PATH_CLOSED_CHAIN: two planar 3R arms holding one
- * object (libpoe/opt/closed.c; docs/closed_chains.md). All six joints turn
- * about y and the motion is in the x-z plane. The object is fixed to arm
- * A's last link; the loop is cut where arm B holds it. The variables are
- * the object's path, a rest-to-rest B-spline of its planar pose (x, z,
- * angle about y): both arms follow it by closed-form inverse kinematics, so
- * the loop is closed at every instant. The wrench (force x, force z, moment
- * about y, in the base frame) arm B applies to the object at the cut — the
- * internal force that the over-actuated pair leaves free — is a B-spline on
- * the same basis, optimized exactly for each path (the torques are linear
- * in it: a linear least-squares problem). Reach rows keep both elbows away
- * from stretched and folded at the effort's quadrature nodes. */
-typedef struct poe_closed_chain {
-    int           arm_a[3], arm_b[3]; /* joint indices: shoulder, elbow, wrist (a chain) */
-    poe_transform object;  /* the object's frame in arm A's last link frame */
-    poe_transform grasp_b; /* where arm B holds the object, in the object frame */
-    poe_transform end_b;   /* the frame of arm B's last link that is held there */
-    int           elbow_a, elbow_b; /* inverse kinematics branch: the sign of the
-                                       elbow's relative angle (+1 or -1) */
-    poe_real      start[3], goal[3]; /* the object's pose (x, z, angle) at 0 and T */
-    poe_real      elbow_margin; /* keep both elbows this far [rad] from stretched and
-                                   folded (at the effort's quadrature nodes); 0: 0.1 */
-    int           no_wrench;    /* 1: arm B applies no wrench to the object, arm A carries
-                                   it alone (the internal force's starting guess in the
-                                   paper); 0: the best internal wrench for the path */
-} poe_closed_chain;
 
 /* Loop closures (poe/loops.h) on a path of joint B-splines
  * (docs/closed_chains.md): rows hold each loop's closure error within half
@@ -166,9 +135,8 @@ typedef struct poe_opt_problem {
     poe_opt_payload    payload;
     poe_opt_drives     drives;
     poe_opt_loops      loops;      /* with POE_PATH_SPLINES */
-    int                path;       /* POE_PATH_SPLINES, _INTEGRATED or _CLOSED_CHAIN */
+    int                path;       /* POE_PATH_SPLINES or POE_PATH_INTEGRATED */
     poe_opt_integrated integrated; /* path == POE_PATH_INTEGRATED */
-    poe_closed_chain   closed;     /* path == POE_PATH_CLOSED_CHAIN */
 } poe_opt_problem;
 
 typedef struct poe_opt_options {
@@ -252,12 +220,6 @@ poe_status poe_opt_decode(const poe_opt_problem *pb, const poe_real *x, poe_real
 poe_status poe_opt_flight_samples(const poe_opt_problem *pb, const poe_real *x, int max,
                                   int *count, poe_real *t, poe_real *q, poe_real *qd,
                                   poe_real *qdd, poe_real *tau);
-
-/* With a closed chain: the motion of a solution x at N times t (within
- * [0, T]): q, qd, qdd, tau (N x n each) and the internal wrench (N x 3). */
-poe_status poe_opt_closed_samples(const poe_opt_problem *pb, const poe_real *x, int N,
-                                  const poe_real *t, poe_real *q, poe_real *qd, poe_real *qdd,
-                                  poe_real *tau, poe_real *wrench);
 
 /* The torque model of the problem at N states (q, qd, qdd: N x n each) with
  * the payload mass of a solution x: tau (N x n) and, with loops, the cut

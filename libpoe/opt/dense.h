@@ -1,8 +1,8 @@
 /* dense.h - the optimizer layer's dense linear algebra (internal to
- * libpoe_opt): Cholesky for symmetric positive definite systems (the closed
- * chain's wrench least squares, the Hessian's positive definiteness check)
- * and LU with partial pivoting (the passive block of the mass matrix of
- * integrated joints). Double precision, row-major, in place, no allocation. */
+ * libpoe_opt): Cholesky for symmetric positive definite systems (the
+ * Hessian's positive definiteness check) and LU with partial pivoting (the
+ * passive block of the mass matrix of integrated joints, the loops' cut
+ * wrenches, loop_wrench.c). Double precision, row-major, in place, no allocation. */
 #ifndef POE_OPT_DENSE_H
 #define POE_OPT_DENSE_H
 

@@ -5,16 +5,16 @@
  *
  * - The path (opt_path_ops) maps the variables x to the motion, bounds and
  *   initializes its variables, and pulls gradients with respect to the
- *   control points back to x: every joint a B-spline (path_splines.c), the
- *   passive joints integrated (flight.c), or a closed chain's object path
- *   (closed.c).
+ *   control points back to x: every joint a B-spline (path_splines.c, with
+ *   the loop closures of closed chains as rows), or the passive joints
+ *   integrated (flight.c).
  * - Each term (opt_term_ops) owns what it adds to the NLP: variables (the
  *   duration, the payload mass) with their bounds and initial values, a
  *   cost and its gradient, rows with their bounds, their Jacobian columns
  *   and values, and its part of the Hessian of the Lagrangian (hessian.c).
  *   The path lists its terms in order: the joint B-splines' each in a
- *   term_*.c file; flight.c and closed.c hold their own paths' costs and
- *   rows, and share the others.
+ *   term_*.c file; flight.c holds its own path's costs and rows, and shares
+ *   the others.
  *
  * Rows are path rows, each at a time along the motion (a fraction s = t / T
  * of the duration, from the term's own list of evaluation times), or point
@@ -50,7 +50,7 @@ typedef struct opt_view {
     const poe_effort_config *cfg;   /* the torque model: quadrature points, weights w,
                                        drives, dtau/dm (the payload's unit inertia) */
     poe_data                *d;     /* scratch */
-    const poe_trajectory    *tr;    /* the path's B-splines (a closed chain's: the object's) */
+    const poe_trajectory    *tr;    /* the path's B-splines */
     const int               *var;   /* var[i n + j]: the variable of control point i of
                                        curve j, -1 when fixed (m x n) */
     const int               *spline;/* spline[j]: joint j follows its B-spline (model n) */
@@ -203,8 +203,7 @@ typedef struct opt_path_ops {
                                  NULL for the general one */
 } opt_path_ops;
 
-extern const opt_path_ops poei_opt_path_splines, poei_opt_path_integrated,
-    poei_opt_path_closed_chain;
+extern const opt_path_ops poei_opt_path_splines, poei_opt_path_integrated;
 extern const opt_term_ops poei_opt_effort, poei_opt_terminal, poei_opt_payload,
     poei_opt_duration, poei_opt_joint_limits, poei_opt_velocity_rows, poei_opt_torque_rows,
     poei_opt_passive_rows, poei_opt_cartesian_rows, poei_opt_loop_rows;

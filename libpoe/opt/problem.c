@@ -34,8 +34,7 @@ poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m)
 
 const opt_path_ops *poei_opt_path_of(const poe_opt_problem *pb)
 {
-    static const opt_path_ops *const paths[] = {&poei_opt_path_splines, &poei_opt_path_integrated,
-                                                &poei_opt_path_closed_chain};
+    static const opt_path_ops *const paths[] = {&poei_opt_path_splines, &poei_opt_path_integrated};
     return paths[pb->path];
 }
 
@@ -214,9 +213,9 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
         return poei_opt_refuse(why, "no problem or no model", POE_ERR_NULL);
     if ((st = poe_model_validate(pb->model)) != POE_OK)
         return poei_opt_refuse(why, "the model is not valid (poe_model_validate)", st);
-    if (pb->path < POE_PATH_SPLINES || pb->path > POE_PATH_CLOSED_CHAIN)
-        return poei_opt_refuse(why, "path must be POE_PATH_SPLINES, _INTEGRATED or "
-                                    "_CLOSED_CHAIN", POE_ERR_ARGUMENT);
+    if (pb->path != POE_PATH_SPLINES && pb->path != POE_PATH_INTEGRATED)
+        return poei_opt_refuse(why, "path must be POE_PATH_SPLINES or POE_PATH_INTEGRATED",
+                               POE_ERR_ARGUMENT);
     if ((st = check_shape(pb, why)) != POE_OK ||
         (st = poei_opt_path_of(pb)->check(pb, why)) != POE_OK ||
         (st = check_payload(pb, why)) != POE_OK || (st = check_cartesian(pb, why)) != POE_OK ||

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,7 +18,7 @@ from ._model import Model
 from ._poe_cffi import ffi, lib
 
 __all__ = ["HAVE_OPTIMIZER", "HESSIANS", "MAX_CARTESIAN", "CProblem", "Outcome", "defaults",
-           "mark_passive", "passive", "require"]
+           "mark_passive", "passive", "repeated", "require", "trajectory_variables"]
 
 Array = NDArray[np.float64]
 _DOUBLES = ffi.typeof("double[]")
@@ -74,7 +74,6 @@ def defaults() -> Dict[Tuple[str, str], Any]:
         ("drives", "viscous"): float(pb.drives.viscous[0]),
         ("drives", "coulomb"): float(pb.drives.coulomb[0]),
         ("drives", "coulomb_speed"): float(pb.drives.coulomb_speed),
-        ("closed_chain", "elbow_margin"): float(pb.closed.elbow_margin),
         ("solver", "tol"): float(o.tol),
         ("solver", "max_iter"): o.max_iter,
         ("solver", "max_time"): float(o.max_cpu_time),
@@ -96,6 +95,22 @@ def mark_passive(model: Model, joints: Sequence[int]) -> None:
 def passive(model: Model) -> Tuple[bool, ...]:
     """Which joints of the model are passive (unactuated)."""
     return tuple(bool(model._m.passive[j]) for j in range(model.nq))
+
+
+def repeated(s: Any) -> Tuple[int, int]:
+    """How many control points repeat the start and the end (poe/
+    trajectory.h) for the Settings s: (degree + 1) / 2 at an end at rest."""
+    k = (s.degree + 1) // 2
+    return (k if s.rest_start else 1), (k if s.rest_end else 1)
+
+
+def trajectory_variables(s: Any, P: Array) -> List[float]:
+    """The trajectory variables of control points P (m, n) for the
+    Settings s: the free start, the interior points, the free end."""
+    a, b = repeated(s)
+    m = P.shape[0]
+    rows = ([P[0]] if s.free_start else []) + list(P[a:m - b]) + ([P[-1]] if s.free_end else [])
+    return [float(v) for row in rows for v in row]
 
 
 def _text(ipopt: Dict[str, Any]) -> bytes:
@@ -148,8 +163,7 @@ class CProblem:
         for c, item in enumerate(s.cartesian):
             self._cartesian(pb.cartesian[c], item)
         pb.ncartesian = len(s.cartesian)
-        if s.closed is not None:
-            self._closed(s.closed)
+        self._loops(s.loops, s.loop_tolerance, s.loop_times)
         if s.initial is not None:
             self._initial(s.initial)
         why = ffi.new("char **")
@@ -213,18 +227,21 @@ class CProblem:
         k.position_axes, k.rotation_axes, k.at_end = c.position_axes, c.rotation_axes, \
             int(c.at_end)
 
-    def _closed(self, c: Any) -> None:
-        k = self.pb.closed
-        for i in range(3):
-            k.arm_a[i], k.arm_b[i] = c.arm_a[i], c.arm_b[i]
-            k.start[i], k.goal[i] = c.start[i], c.goal[i]
-        store_transform(k.object, c.object)
-        store_transform(k.grasp_b, c.grasp_b)
-        store_transform(k.end_b, c.end_b)
-        k.elbow_a, k.elbow_b = c.elbow_a, c.elbow_b
-        k.elbow_margin = c.elbow_margin
-        k.no_wrench = int(c.no_wrench)
-        self.pb.path = lib.POE_PATH_CLOSED_CHAIN
+    def _loops(self, loops: Sequence[Any], tolerance: Sequence[float],
+               times: Sequence[float]) -> None:
+        """[[loop]]: the poe_loop of each (Model's frames), its tolerance,
+        and the extra times of the closure rows."""
+        if not loops:
+            return
+        c, count, _ = self.model._c_loops(loops)
+        L = self.pb.loops
+        L.count = count
+        for i in range(count):
+            L.loop[i] = c[i]
+            L.tolerance[i] = tolerance[i]
+        extra = ffi.new("double[]", [float(t) for t in times] or [0.0])
+        self._keep.append(extra)
+        L.nextra, L.extra = len(times), extra
 
     def _initial(self, init: Any) -> None:
         pb = self.pb
@@ -273,17 +290,10 @@ class CProblem:
                           solve_time=res.solve_time, violation=res.violation,
                           hessian=name.get(res.hessian, ""))
 
-    def _nlp(self, no_wrench: Optional[bool] = None) -> Any:
-        """A poe_nlp of the problem (the caller destroys it); `no_wrench`
-        overrides a closed chain's internal wrench setting."""
-        kept = self.pb.closed.no_wrench
-        if no_wrench is not None:
-            self.pb.closed.no_wrench = int(no_wrench)
+    def _nlp(self) -> Any:
+        """A poe_nlp of the problem (the caller destroys it)."""
         st, why = ffi.new("poe_status *"), ffi.new("char **")
-        try:
-            nlp = lib.poe_nlp_create(self.pb, st, ffi.cast("const char **", why))
-        finally:
-            self.pb.closed.no_wrench = kept
+        nlp = lib.poe_nlp_create(self.pb, st, ffi.cast("const char **", why))
         if nlp == ffi.NULL:
             raise ProblemError(f"{self.source}: {ffi.string(why[0]).decode()} (poe_status "
                                f"{st[0]})")
@@ -303,9 +313,9 @@ class CProblem:
         finally:
             lib.poe_nlp_destroy(nlp)
 
-    def initial_effort(self, no_wrench: Optional[bool] = None) -> float:
+    def initial_effort(self) -> float:
         """The effort J at the initial guess."""
-        nlp = self._nlp(no_wrench)
+        nlp = self._nlp()
         J = ffi.new("double *")
         try:
             code = lib.poe_nlp_effort(nlp, ffi.from_buffer(_DOUBLES, self._start(nlp)), J)
@@ -338,17 +348,48 @@ class CProblem:
             raise_status(st, f"{self.source}: integrating the passive joints")
         return (t, *out)
 
-    def closed_samples(self, x: Array, t: Array) -> Tuple[Array, ...]:
-        """The closed chain's motion of x at t: q, qd, qdd, tau (N, n) and
-        the internal wrench (N, 3) (poe_opt_closed_samples)."""
-        N, n = t.size, self.model.nq
-        out = [np.empty((N, n)) for _ in range(4)] + [np.empty((N, 3))]
-        st = lib.poe_opt_closed_samples(self.pb, ffi.from_buffer(_DOUBLES, x), N,
-                                        ffi.from_buffer(_DOUBLES, t),
-                                        *[ffi.from_buffer(_DOUBLES, a) for a in out])
+    def variables(self, P: Array, T: float, mass: float) -> Array:
+        """The optimizer's variables of control points P, duration T and
+        payload mass: the trajectory's, then T and the mass where free."""
+        pb = self.pb
+        x = trajectory_variables(self.settings, P)
+        if pb.trajectory.duration_min < pb.trajectory.duration_max:
+            x.append(T)
+        if pb.payload.link >= 0:
+            x.append(mass)
+        return np.array(x)
+
+    def warm_start(self, x: Array) -> None:
+        """Starts the next solve from x (a solution of this problem or one
+        with other loop row times): its trajectory variables, duration and
+        payload mass become the initial guess."""
+        pb = self.pb
+        P, T, mass = self.decode(x, self.model.nq)
+        trajectory = trajectory_variables(self.settings, P)
+        keep = ffi.new("double[]", trajectory)
+        self._keep.append(keep)
+        pb.trajectory.initial = keep
+        for j in range(self.model.nq):
+            if pb.trajectory.free_start:
+                pb.trajectory.q_start[j] = P[0, j]
+            if pb.trajectory.free_end:
+                pb.trajectory.q_end[j] = P[-1, j]
+        pb.trajectory.duration = T
+        if pb.payload.link >= 0:
+            pb.payload.mass = min(max(mass, pb.payload.min), pb.payload.max)
+
+    def torques(self, x: Array, q: Array, qd: Array, qdd: Array) -> Tuple[Array, Array]:
+        """The problem's torque model at the states (N, n), the payload mass
+        of x: tau (N, n) and the loops' cut wrenches (N, loops, 6), (n, f)
+        per loop (poe_opt_torques)."""
+        N, n = q.shape[0], self.model.nq
+        tau, w = np.empty((N, n)), np.empty((N, self.pb.loops.count, 6))
+        q, qd, qdd = (np.ascontiguousarray(a, dtype=np.float64) for a in (q, qd, qdd))
+        st = lib.poe_opt_torques(self.pb, ffi.from_buffer(_DOUBLES, x), N,
+                                 *[ffi.from_buffer(_DOUBLES, a) for a in (q, qd, qdd, tau, w)])
         if st != lib.POE_OK:
-            raise_status(st, f"{self.source}: sampling the closed chain")
-        return tuple(out)
+            raise_status(st, f"{self.source}: the torques of the loops' model")
+        return tau, w
 
     def loaded_model(self, mass: float) -> Model:
         """The model with the payload of `mass` [kg] on its link (the model

@@ -12,7 +12,6 @@ from numpy.typing import NDArray
 
 from . import _cproblem
 from ._cproblem import CProblem
-from ._errors import ProblemError
 from ._model import Model
 from ._result import Result
 from ._spline import BSpline
@@ -20,7 +19,14 @@ from ._spline import BSpline
 __all__ = ["Playback"]
 
 Array = NDArray[np.float64]
-SAMPLES = ("control_points", "duration", "payload", "t", "q", "qd", "qdd", "tau", "wrench")
+SAMPLES = ("control_points", "duration", "payload", "t", "q", "qd", "qdd", "tau", "loop_wrench")
+#: The closure's check grid [Hz] (loop_gap) and the Baumgarte rates [1/s] of
+#: verify's constrained forward dynamics for loops: a gap decays as
+#: e^(-20 t) (1 + 20 t).
+LOOP_GRID = 2000.0
+BAUMGARTE = 20.0
+# C orders a loop's wrench (moment, force); Result (force, moment)
+_FORCE_FIRST = np.array([3, 4, 5, 0, 1, 2])
 
 
 class Playback:
@@ -38,21 +44,42 @@ class Playback:
     def samples(self, x: Array, rate: float = 200.0) -> Dict[str, Any]:
         """The motion of the optimizer's variables x: a dict of
         control_points, duration [s], payload [kg], and t, q, qd, qdd, tau,
-        wrench (see Result) sampled at `rate` Hz (at least 200 samples; the
+        loop_wrench (see Result) sampled at `rate` Hz (at least 200 samples; the
         integration grid for integrated passive joints)."""
         s = self._s
-        P, T, mass = self._c.decode(x, 3 if s.closed else self.model.nq)
-        wrench = np.zeros((0, 3))
+        P, T, mass = self._c.decode(x, self.model.nq)
+        loop_wrench = np.zeros((0, 0, 6))
         if s.integrated:
             t, q, qd, qdd, tau = self._c.flight_samples(x)
         else:
             t = np.linspace(0.0, T, max(200, int(math.ceil(rate * T)) + 1))
-            if s.closed:
-                q, qd, qdd, tau, wrench = self._c.closed_samples(x, t)
+            q, qd, qdd = BSpline(s.degree, P, T).sample(t)
+            if s.loops:
+                tau, w = self._c.torques(x, q, qd, qdd)
+                loop_wrench = w[..., _FORCE_FIRST]
             else:
-                q, qd, qdd = BSpline(s.degree, P, T).sample(t)
                 tau = self.torque(q, qd, qdd, mass)
-        return dict(zip(SAMPLES, (P, T, mass, t, q, qd, qdd, tau, wrench)))
+        return dict(zip(SAMPLES, (P, T, mass, t, q, qd, qdd, tau, loop_wrench)))
+
+    def loop_gaps(self, P: Array, T: float) -> Tuple[Array, Array]:
+        """The closure error of the loops along the path with control points
+        P (m, n) played over T [s], on the LOOP_GRID grid: the times t and
+        each time's largest error relative to its loop's tolerance."""
+        s = self._s
+        t = np.linspace(0.0, T, int(math.ceil(LOOP_GRID * T)) + 1)
+        e = np.abs(self.model.loop_error(BSpline(s.degree, P, T).sample(t)[0], s.loops))
+        return t, (e.max(axis=2) / np.array(s.loop_tolerance)).max(axis=1)
+
+    def loop_gap_of(self, P: Array, T: float) -> float:
+        """The largest closure error of the loops [m or rad] along the path
+        with control points P played over T, on the LOOP_GRID grid (0
+        without loops)."""
+        s = self._s
+        if not s.loops:
+            return 0.0
+        t = np.linspace(0.0, T, int(math.ceil(LOOP_GRID * T)) + 1)
+        return float(np.abs(self.model.loop_error(BSpline(s.degree, P, T).sample(t)[0],
+                                                  s.loops)).max())
 
     def initial(self, rate: float = 200.0) -> Dict[str, Any]:
         """The initial guess the optimizer starts from, sampled like a
@@ -78,12 +105,10 @@ class Playback:
         qd(0)), the planned torques on the actuated joints and zero torque on
         the passive ones. Forward dynamics by ABA, or, with drives, by the
         mass matrix with the armature added and the friction moved to the
-        torque side. Returns the step times t and the simulated q, qd.
-        Not for closed chains (their loop needs constrained dynamics)."""
+        torque side; with loops, by the constrained forward dynamics
+        (Model.constrained_forward_dynamics, Baumgarte rates BAUMGARTE).
+        Returns the step times t and the simulated q, qd."""
         s = self._s
-        if s.closed:
-            raise ProblemError(f"{self._c.source}: a closed chain cannot be replayed open loop "
-                               "(simulate and verify are for open chains)")
         model = self.loaded_model(result.payload)
         spline = result.spline()
         T = result.duration
@@ -99,6 +124,9 @@ class Playback:
         if s.integrated:
             tau_plan = _hermite(result.t, result.tau, th)
             q, qd = result.q[0], result.qd[0]
+        elif s.loops:
+            tau_plan = self._c.torques(self._variables(result), *spline.sample(th))[0]
+            q, qd = spline.sample(0.0)[:2]
         else:
             tau_plan = self.torque(*spline.sample(th), payload=result.payload)
             q, qd = spline.sample(0.0)[:2]
@@ -106,6 +134,9 @@ class Playback:
         arm = s.drives.armature if s.drives is not None else None
 
         def accel(q: Array, qd: Array, tau: Array) -> Array:
+            if s.loops:
+                return model.constrained_forward_dynamics(q, qd, tau, s.loops, BAUMGARTE,
+                                                          BAUMGARTE)[0]
             if arm is None:
                 return model.forward_dynamics(q, qd, tau)
             bias = model.inverse_dynamics(q, qd, np.zeros_like(q))
@@ -137,8 +168,17 @@ class Playback:
         else:
             plan = result.spline().sample(t)[0]
         dev = np.abs(q - plan)
-        return {"t": t, "q": q, "max_deviation": dev.max(axis=0), "final_deviation": dev[-1],
-                "joint_names": self.model.joint_names}
+        out = {"t": t, "q": q, "max_deviation": dev.max(axis=0), "final_deviation": dev[-1],
+               "joint_names": self.model.joint_names}
+        if self._s.loops:  # the simulated motion's largest closure error
+            out["loop_gap"] = float(np.abs(self.model.loop_error(q, self._s.loops)).max())
+        return out
+
+    def _variables(self, result: Result) -> Array:
+        """The optimizer's variables of a result's control points, duration
+        and payload (for the C torque model, which reads the payload mass
+        from them)."""
+        return self._c.variables(result.control_points, result.duration, result.payload)
 
 
 def _hermite(t: Array, y: Array, ts: Array) -> Array:

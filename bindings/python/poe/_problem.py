@@ -3,6 +3,7 @@ built (_schema, _settings, _cproblem) and solved by the C optimizer
 (libpoe/opt, Ipopt); Problem.playback samples and replays their motions."""
 from __future__ import annotations
 
+import dataclasses
 import os
 from pathlib import Path
 from typing import Any, Callable, List, Mapping, Optional, Tuple, Union
@@ -20,6 +21,9 @@ __all__ = ["Problem", "ProblemError"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 Progress = Callable[[int, float, float], Optional[bool]]
+#: Solves of a problem with loops at most: the first, then one after each
+#: dense check that found the loops open (Problem.solve).
+LOOP_ROUNDS = 6
 
 
 class Problem:
@@ -45,7 +49,6 @@ class Problem:
         self.degree, self.control_points = s.degree, s.control_points
         self.q_start, self.q_end = s.q_start, s.q_end
         self.integrated = s.integrated    # passive joints integrated
-        self.closed = s.closed is not None  # a [closed_chain]
         # the control points of [initial], if any
         self.initial_control_points = s.initial.control_points if s.initial else None
 
@@ -92,6 +95,8 @@ class Problem:
             return progress is None or progress(it, cost, violation) is not False
 
         x, out = self.c.solve(on_iteration)
+        if self.settings.loops:
+            x, out = self._close_loops(x, out, on_iteration)
         s = self.playback.samples(x, rate)
         return Result(t=s["t"], q=s["q"], qd=s["qd"], qdd=s["qdd"], tau=s["tau"],
                       joint_names=self.model.joint_names, control_points=s["control_points"],
@@ -101,15 +106,35 @@ class Problem:
                       status_code=out.status_code, iterations=out.iterations,
                       solve_time=out.solve_time, violation=out.violation,
                       history=np.array(history).reshape(-1, 3), problem=self.source,
-                      wrench=s["wrench"], hessian=out.hessian)
+                      hessian=out.hessian, loop_wrench=s["loop_wrench"],
+                      loop_gap=self.playback.loop_gap_of(s["control_points"], s["duration"]))
 
-    def initial_effort(self, internal_wrench: Optional[str] = None) -> float:
-        """The effort J of the initial guess (without solving). For a closed
-        chain, `internal_wrench` "best" or "none" overrides the problem's
-        (the straight line with arm A carrying the object alone is the
-        paper's starting point)."""
-        if internal_wrench is not None and (not self.closed or
-                                            internal_wrench not in ("best", "none")):
-            raise ValueError("internal_wrench: 'best' or 'none', for a closed chain only")
-        return self.c.initial_effort(None if internal_wrench is None else
-                                     internal_wrench == "none")
+    def _close_loops(self, x: np.ndarray, out: Any,
+                     on_iteration: Callable[[int, float, float], bool]) -> Tuple[np.ndarray, Any]:
+        """The refinement of the loop rows: where the closure error on the
+        2 kHz grid (Playback.loop_gaps) exceeds a loop's tolerance, a row at
+        each local maximum joins the loop rows (poe_opt_loops.extra), and the
+        problem is solved again from x; up to LOOP_ROUNDS solves. The
+        outcome sums their iterations and times."""
+        s = self.settings
+        first, iterations, seconds = out, out.iterations, out.solve_time
+        for _ in range(LOOP_ROUNDS - 1):
+            P, T, _ = self.c.decode(x, self.model.nq)
+            t, gap = self.playback.loop_gaps(P, T)
+            inner = gap[1:-1]
+            peaks = np.flatnonzero((inner > 1) & (inner >= gap[:-2]) & (inner > gap[2:])) + 1
+            if peaks.size == 0:
+                break
+            s.loop_times = sorted(set(s.loop_times) | {float(v) for v in t[peaks] / T})
+            self.c = CProblem(self.model, s, self.source)
+            self.c.warm_start(x)
+            self.playback = Playback(self.c)
+            x, out = self.c.solve(on_iteration)
+            iterations, seconds = iterations + out.iterations, seconds + out.solve_time
+        return x, dataclasses.replace(out, iterations=iterations, solve_time=seconds,
+                                      initial_cost=first.initial_cost,
+                                      initial_effort=first.initial_effort)
+
+    def initial_effort(self) -> float:
+        """The effort J of the initial guess (without solving)."""
+        return self.c.initial_effort()

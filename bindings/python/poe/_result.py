@@ -32,10 +32,12 @@ class Result:
     (iteration, cost, violation) of every iteration; hessian: the one Ipopt
     used, "newton", "gauss-newton" or "limited-memory" ([solver] hessian).
 
-    With a [closed_chain], control_points (m, 3) and spline() are the
-    object's path (x, z, angle about y), and wrench (N, 3) is the internal
-    wrench arm B applies to the object (force x, force z [N], moment about y
-    [N m], in the base frame); it is empty otherwise."""
+    With [[loop]]s, loop_wrench (N, loops, 6) is each cut's wrench on its
+    first frame's body, (force [N], moment [N m] about the cut point), in
+    the base frame: tau = RNEA(q, qd, qdd) + drives + sum_l J_l^T w_l, J_l =
+    J_B - J_A the loop's Jacobian (poe.Model.loop_jacobian); and loop_gap is
+    the largest closure error of the loops on a 2 kHz grid [m or rad]
+    (both empty or 0 without loops)."""
 
     t: Array
     q: Array
@@ -58,8 +60,9 @@ class Result:
     violation: float
     history: Array = field(default_factory=lambda: np.zeros((0, 3)))
     problem: str = ""
-    wrench: Array = field(default_factory=lambda: np.zeros((0, 3)))
     hessian: str = ""
+    loop_wrench: Array = field(default_factory=lambda: np.zeros((0, 0, 6)))
+    loop_gap: float = 0.0
 
     @property
     def success(self) -> bool:
@@ -80,8 +83,8 @@ class Result:
                  initial_effort=self.initial_effort, status=self.status,
                  status_code=self.status_code, iterations=self.iterations,
                  solve_time=self.solve_time, violation=self.violation, history=self.history,
-                 problem=self.problem, wrench=self.wrench,
-                 hessian=self.hessian)
+                 problem=self.problem,
+                 hessian=self.hessian, loop_wrench=self.loop_wrench, loop_gap=self.loop_gap)
 
     @classmethod
     def load(cls, path: PathLike) -> "Result":
@@ -99,5 +102,6 @@ class Result:
                    iterations=scalar("iterations", int), solve_time=scalar("solve_time", float),
                    violation=scalar("violation", float), history=get["history"],
                    problem=scalar("problem", str),
-                   wrench=get.get("wrench", np.zeros((0, 3))),
-                   hessian=scalar("hessian", str) if "hessian" in get else "")
+                   hessian=scalar("hessian", str) if "hessian" in get else "",
+                   loop_wrench=get.get("loop_wrench", np.zeros((0, 0, 6))),
+                   loop_gap=scalar("loop_gap", float) if "loop_gap" in get else 0.0)

@@ -37,6 +37,7 @@ STRING = "string"          # a name, a link or one of `choices`
 FILE = "file"              # a path, relative to the problem file
 JOINTS = "per-joint"       # a list in joint order, a table by joint name, or one number
 NAMES = "joint names"      # a list of joint names
+LINKS = "link names"       # a list of URDF link names
 NUMBERS = "numbers"        # a list of `size` numbers
 ROWS = "rows"              # a list of lists of numbers (control points)
 TABLE = "table"            # a table of anything (Ipopt's options)
@@ -79,7 +80,7 @@ def _tables(*keys: Key) -> Dict[str, Dict[str, Key]]:
 
 
 #: Every key a problem file may hold, by table (anything else is a typo).
-#: [[cartesian]] is an array of tables; the others are tables.
+#: [[cartesian]] and [[loop]] are arrays of tables; the others are tables.
 TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("model", "urdf", FILE),
     Key("model", "gravity", NUMBERS, size=3),  # default: the model's, (0, 0, -9.81)
@@ -129,20 +130,13 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("cartesian", "axes", STRING, fallback="xyz"),
     Key("cartesian", "rotation_axes", STRING, fallback="xyz"),
     Key("cartesian", "at", STRING, choices=("start", "end"), fallback="start"),
+    Key("loop", "frames", LINKS),
+    Key("loop", "axes", STRING, fallback="xyz"),
+    Key("loop", "rotation_axes", STRING, fallback="xyz"),
+    Key("loop", "tolerance", NUMBER, fallback=1e-6),
     Key("initial", "control_points", ROWS),
     Key("initial", "primitives", FILE),
     Key("initial", "weights", NUMBERS),
-    Key("closed_chain", "arm_a", NAMES),
-    Key("closed_chain", "arm_b", NAMES),
-    Key("closed_chain", "object", STRING),
-    Key("closed_chain", "grasp_b", STRING),
-    Key("closed_chain", "hand_b", STRING),
-    Key("closed_chain", "elbow_a", INTEGER, choices=(1, -1), fallback=1),
-    Key("closed_chain", "elbow_b", INTEGER, choices=(1, -1), fallback=1),
-    Key("closed_chain", "start", NUMBERS, size=3),
-    Key("closed_chain", "goal", NUMBERS, size=3),
-    Key("closed_chain", "elbow_margin", NUMBER, c=True),  # the C default 0 means 0.1 rad
-    Key("closed_chain", "internal_wrench", STRING, choices=("best", "none"), fallback="best"),
     Key("solver", "tol", NUMBER, c=True),
     Key("solver", "max_iter", INTEGER, c=True),
     Key("solver", "max_time", NUMBER, c=True),
@@ -154,7 +148,7 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("solver", "hessian", STRING, choices=tuple(_cproblem.HESSIANS), c=True),
     Key("solver", "ipopt", TABLE),
 )
-ARRAY_TABLES = ("cartesian",)
+ARRAY_TABLES = ("cartesian", "loop")
 #: The keys that name files: paths relative to the problem file.
 FILE_KEYS: Tuple[str, ...] = tuple(k.path for keys in TABLES.values() for k in keys.values()
                                    if k.kind == FILE)

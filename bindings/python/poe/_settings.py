@@ -10,9 +10,10 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _blend, _cproblem
+from . import _blend, _cproblem, _warm
 from ._errors import ProblemError
 from ._geometry import rpy_matrix, transform_matrix
+from ._loops import Loop
 from ._model import Model
 from ._schema import default, key, value
 
@@ -56,25 +57,6 @@ class Cartesian:
     position_axes: int
     rotation_axes: int
     at_end: bool
-
-
-@dataclass
-class ClosedChain:
-    """[closed_chain] (docs/closed_chains.md): the arms' joints, the frames
-    (4x4) of the object on arm A's last link, of arm B's grasp on the object
-    and of arm B's last link held there, the elbow branches, the object's
-    planar poses, the elbow margin (0: the C default) and the wrench mode."""
-    arm_a: List[int]
-    arm_b: List[int]
-    object: Array
-    grasp_b: Array
-    end_b: Array
-    elbow_a: int
-    elbow_b: int
-    start: Array
-    goal: Array
-    elbow_margin: float
-    no_wrench: bool
 
 
 @dataclass
@@ -136,7 +118,9 @@ class Settings:
     payload_weight: float = 0.0
     drives: Optional[Drives] = None
     cartesian: List[Cartesian] = field(default_factory=list)
-    closed: Optional[ClosedChain] = None
+    loops: List[Loop] = field(default_factory=list)
+    loop_tolerance: List[float] = field(default_factory=list)
+    loop_times: List[float] = field(default_factory=list)  # more times of the closure rows
     initial: Optional[Initial] = None
 
 
@@ -240,7 +224,11 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
     free_end = bool(r.get("trajectory", "free_end"))
     locked = r.names("trajectory", "locked", r.get("trajectory", "locked") or [])
     mode = r.choice("trajectory", "passive", r.get("trajectory", "passive"))
-    integrated = mode == "integrate" and any(_cproblem.passive(model))
+    loops, loop_tolerance = _loops(r, spec.get("loop", []))
+    if loops and "passive" in spec.get("trajectory", {}):
+        raise ProblemError(f"{r.where('trajectory', 'passive')}: with [[loop]] the cut "
+                           "wrenches hold the passive joints' torques at 0: leave it out")
+    integrated = mode == "integrate" and any(_cproblem.passive(model)) and not loops
     flight_steps = 0
     if integrated:
         step = r.number("trajectory", "integration_step", r.get("trajectory", "integration_step"))
@@ -292,10 +280,18 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
         s.drives = Drives(**drives, coulomb_speed=r.number(
             "drives", "coulomb_speed", r.get("drives", "coulomb_speed")))
     s.cartesian = _cartesians(r, spec.get("cartesian", []))
-    if "closed_chain" in spec:
-        s.closed = _closed(r, spec["closed_chain"])
+    s.loops, s.loop_tolerance = loops, loop_tolerance
+    if loops:
+        check_loop_ends(s, model, source)
     if "initial" in spec:
         s.initial = _initial(r, s, spec["initial"])
+    elif loops:  # the straight line, moved onto the loops
+        P = _warm.within_limits(
+            _warm.loop_guess(model, loops, degree, control_points, _cproblem.repeated(s),
+                             s.q_start, s.q_end, s.locked), spec, degree, model.lower, model.upper)
+        s.initial = Initial(control_points=P, variables=_cproblem.trajectory_variables(s, P),
+                            start=P[0] if s.free_start else None,
+                            end=P[-1] if s.free_end else None)
     return s
 
 
@@ -370,53 +366,66 @@ def _cartesians(r: _Reader, items: Any) -> List[Cartesian]:
     return out
 
 
-def _closed(r: _Reader, c: Mapping[str, Any]) -> ClosedChain:
-    """[closed_chain]: two planar 3R arms holding one object."""
-    where = lambda name: r.where("closed_chain", name)  # noqa: E731
-    for name in ("arm_a", "arm_b", "object", "grasp_b", "hand_b", "start", "goal"):
-        if name not in c:
-            raise ProblemError(f"{where(name)}: required")
-    arms = {}
-    for name in ("arm_a", "arm_b"):
-        joints = r.names("closed_chain", name, c[name])
-        if len(joints) != 3:
-            raise ProblemError(f"{where(name)}: {len(joints)} joints, expected 3 (shoulder, "
-                               "elbow, wrist)")
-        arms[name] = joints
+def _loops(r: _Reader, items: Any) -> Tuple[List[Loop], List[float]]:
+    """[[loop]]: two URDF frames that coincide, the held axes, and the
+    tolerance of each."""
+    if isinstance(items, Mapping):
+        items = [items]
+    out: List[Loop] = []
+    tolerance: List[float] = []
+    for c, item in enumerate(items):
+        where = f"{r.source}: [[loop]] {c + 1}"
+        frames = item.get("frames")
+        if not isinstance(frames, list) or len(frames) != 2 or \
+                not all(isinstance(f, str) for f in frames):
+            raise ProblemError(f"{where}: frames must be two URDF link names, got {frames!r}")
+        for f in frames:
+            if f not in r.model.link_names:
+                raise ProblemError(f"{where}: frames: no link named '{f}' (links: "
+                                   f"{', '.join(r.model.link_names)})")
+        loop = Loop((frames[0], frames[1]), item.get("axes", default("loop", "axes")),
+                    item.get("rotation_axes", default("loop", "rotation_axes")),
+                    name=f"[[loop]] {c + 1} ({frames[0]} - {frames[1]})")
+        try:
+            if not loop.held().any():
+                raise ValueError("axes and rotation_axes are both empty: it holds nothing")
+        except ValueError as e:
+            raise ProblemError(f"{where}: {e}") from None
+        tol = r.number("loop", "tolerance", item.get("tolerance", default("loop", "tolerance")))
+        if not tol > 0:
+            raise ProblemError(f"{where}: tolerance {tol:g} must be positive [m or rad]")
+        out.append(loop)
+        tolerance.append(tol)
+    return out, tolerance
 
-    def frame(name: str, carrier: int) -> Array:
-        """URDF link c[name] as a 4x4 in the frame of joint `carrier`'s link."""
-        link, T = r.link("closed_chain", c[name])
-        if link != carrier:
-            raise ProblemError(f"{where(name)}: '{c[name]}' is not fixed to the link of "
-                               f"joint '{r.model.joint_names[carrier]}'")
-        return transform_matrix(T)
 
-    obj = frame("object", arms["arm_a"][2])
-    grasp_b = np.linalg.solve(obj, frame("grasp_b", arms["arm_a"][2]))
-    end_b = frame("hand_b", arms["arm_b"][2])
-    elbows = []
-    for name in ("elbow_a", "elbow_b"):
-        v = c.get(name, default("closed_chain", name))
-        if v not in key("closed_chain", name).choices or isinstance(v, bool):
-            raise ProblemError(f"{where(name)}: {v!r}, expected 1 or -1")
-        elbows.append(int(v))
-    poses = []
-    for name in ("start", "goal"):
-        pose = c[name]
-        if not isinstance(pose, list) or len(pose) != 3:
-            raise ProblemError(f"{where(name)}: expected [x, z, angle]")
-        poses.append(np.array([r.number("closed_chain", name, v) for v in pose]))
-    margin = default("closed_chain", "elbow_margin")
-    if "elbow_margin" in c:
-        margin = r.number("closed_chain", "elbow_margin", c["elbow_margin"])
-        if not 0 < margin < math.pi / 2:
-            raise ProblemError(f"{where('elbow_margin')}: must be in (0, pi/2) rad")
-    wrench = r.choice("closed_chain", "internal_wrench",
-                      c.get("internal_wrench", default("closed_chain", "internal_wrench")))
-    return ClosedChain(arm_a=arms["arm_a"], arm_b=arms["arm_b"], object=obj, grasp_b=grasp_b,
-                       end_b=end_b, elbow_a=elbows[0], elbow_b=elbows[1], start=poses[0],
-                       goal=poses[1], elbow_margin=margin, no_wrench=wrench == "none")
+def loop_gap(model: Model, loops: Sequence[Loop], q: Array) -> Tuple[float, str]:
+    """The largest closure error of the loops at q and where it is (the
+    loop, the component and its unit)."""
+    e = np.abs(model.loop_error(q, loops))
+    l, c = np.unravel_index(int(np.argmax(e)), e.shape)
+    what = f"{loops[l].label()}: {abs(e[l, c]):.3g} {'m' if c < 3 else 'rad'} in " \
+        f"{'xyz'[c % 3] if c < 3 else 'r' + 'xyz'[c % 3]}"
+    return float(e[l, c]), what
+
+
+def check_loop_ends(s: Settings, model: Model, source: str) -> None:
+    """A fixed start or goal must close every loop (to its tolerance); a
+    free one (the initial guess) is moved onto the loops."""
+    for table, free, name in (("start", s.free_start, "q_start"), ("goal", s.free_end, "q_end")):
+        q = getattr(s, name)
+        if free:
+            try:
+                setattr(s, name, model.close_loops(q, s.loops, fixed=s.locked))
+            except ValueError as e:
+                raise ProblemError(f"{source}: [{table}] q (the free {table}'s initial guess): "
+                                   f"{e}") from None
+            continue
+        e = np.abs(model.loop_error(q, s.loops)).max(axis=1)
+        if (e > np.array(s.loop_tolerance)).any():
+            gap, what = loop_gap(model, s.loops, q)
+            raise ProblemError(f"{source}: [{table}] q does not close {what} (tolerance "
+                               f"{s.loop_tolerance[int(np.argmax(e / s.loop_tolerance))]:g})")
 
 
 def _initial(r: _Reader, s: Settings, init: Mapping[str, Any]) -> Initial:
@@ -439,18 +448,16 @@ def _initial(r: _Reader, s: Settings, init: Mapping[str, Any]) -> Initial:
     if P.shape != (m, n):
         raise ProblemError(f"{r.where('initial', 'control_points')}: shape {P.shape}, expected "
                            f"({m}, {n}) (control_points x joints)")
-    k = (s.degree + 1) // 2
-    a, b = (k if s.rest_start else 1), (k if s.rest_end else 1)
+    a, b = _cproblem.repeated(s)
     start, end = P[0], P[-1]
     if not (np.allclose(P[:a], start) and np.allclose(P[m - b:], end)):
         raise ProblemError(f"{r.where('initial', 'control_points')}: the first {a} and the "
                            f"last {b} rows must repeat (rest at an end at rest)")
-    rows = ([start] if s.free_start else []) + list(P[a:m - b]) + ([end] if s.free_end else [])
     if not s.free_start and not np.allclose(start, s.q_start):
         raise ProblemError(f"{r.where('initial', 'control_points')}: the first row differs "
                            "from [start] q, which is fixed")
     if not s.free_end and not np.allclose(end, s.q_end):
         raise ProblemError(f"{r.where('initial', 'control_points')}: the last row differs "
                            "from [goal] q, which is fixed")
-    return Initial(control_points=P, variables=[float(v) for row in rows for v in row],
+    return Initial(control_points=P, variables=_cproblem.trajectory_variables(s, P),
                    start=start if s.free_start else None, end=end if s.free_end else None)

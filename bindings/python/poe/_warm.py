@@ -3,14 +3,18 @@ ends, and a neighbour's control points moved to another problem's ends and
 limits (the warm starts of sweeps, the residuals of motion primitives)."""
 from __future__ import annotations
 
-from typing import Any, Mapping, Tuple
+from typing import Any, Mapping, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ._loops import Loop
+from ._model import Model
 from ._schema import value
+from ._spline import BSpline
 
-__all__ = ["straight_line_blend", "end_rows", "shifted_control_points", "within_limits"]
+__all__ = ["straight_line_blend", "end_rows", "shifted_control_points", "within_limits",
+           "loop_guess"]
 
 Array = NDArray[np.float64]
 
@@ -58,3 +62,22 @@ def within_limits(P: Array, spec: Mapping[str, Any], degree: int, lower: Array,
     out = np.array(P, dtype=np.float64)
     out[a:out.shape[0] - b] = np.clip(out[a:out.shape[0] - b], lower, upper)
     return out
+
+
+def loop_guess(model: Model, loops: Sequence[Loop], degree: int, m: int, ends: Tuple[int, int],
+               q0: Array, q1: Array, locked: Sequence[int] = ()) -> Array:
+    """Control points (m, n) of a first guess that closes the loops: the
+    straight line from q0 to q1 (the optimizer's own first guess) sampled at
+    4 m times, each sample moved onto the loops (Model.close_loops, the
+    locked joints kept), and the B-spline fitted to those by least squares,
+    its first and last `ends` rows tied to q0 and q1."""
+    a, b = ends
+    line = q0 + straight_line_blend(m, a, b)[:, None] * (q1 - q0)[None, :]
+    s = np.linspace(0.0, 1.0, 4 * m)
+    B = BSpline(degree, np.eye(m), 1.0).sample(s)[0]  # (4 m, m): the basis
+    closed = np.array([model.close_loops(q, loops, fixed=locked) for q in B @ line])
+    P = line.copy()
+    inner = slice(a, m - b)
+    rest = closed - B[:, :a] @ line[:a] - B[:, m - b:] @ line[m - b:]
+    P[inner] = np.linalg.lstsq(B[:, inner], rest, rcond=None)[0]
+    return P

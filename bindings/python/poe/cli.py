@@ -24,6 +24,7 @@ from ._cli_sweep import add_primitives, add_sweep
 from ._errors import ModelError
 from ._export import c_identifier
 from ._model import Model
+from ._playback import BAUMGARTE
 from ._problem import Problem
 from .plot import plot_result
 
@@ -87,6 +88,8 @@ def _run_solve(args: argparse.Namespace) -> int:
               f"  duration {result.duration:.4g} s   payload {result.payload:.4g} kg"
               f"   max constraint violation {result.violation:.2e}\n"
               f"  wrote {args.output} ({result.t.size} samples at {args.rate:g} Hz)\n")
+    if problem.settings.loops:
+        out.write(f"  loops closed to {result.loop_gap:.2e} (m or rad) on a 2 kHz grid\n")
     if args.verify:
         v = problem.playback.verify(result, args.verify_step)
         out.write(f"forward simulation (RK4, {args.verify_step * 1e3:g} ms, planned torques on the "
@@ -95,6 +98,9 @@ def _run_solve(args: argparse.Namespace) -> int:
                                               v["final_deviation"]):
             out.write(f"  {name:>16s}{' (passive)' if passive else '          '}  max "
                       f"{worst:.3e}   at T {last:.3e}\n")
+        if "loop_gap" in v:
+            out.write(f"  the loops (constrained dynamics, Baumgarte {BAUMGARTE:g}/s): largest "
+                      f"gap {v['loop_gap']:.3e} (m or rad)\n")
     return 0 if result.success else 3
 
 
