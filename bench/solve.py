@@ -167,7 +167,9 @@ def contenders(name: str, exact: bool) -> Tuple[List[Contender], Dict[str, Any]]
     out.append(Contender("poe, finite differences", "L-BFGS", go_fd, time.perf_counter() - t0))
     specs.append(s_fd)
     t0 = time.perf_counter()
-    nlp = cc.SplineNLP(spec, path.parent)
+    refined = [(j, s) for kind, j, s in go.result.added_rows  # type: ignore[attr-defined]
+               if kind == "torque"]
+    nlp = cc.SplineNLP(spec, path.parent, torque_rows=refined)
     t_nlp = time.perf_counter() - t0
     info = {"spec": spec, "nlp": nlp, "path": path, "poe_specs": specs}
     hessians = ["limited-memory"] + (["exact"] if exact else [])
@@ -408,7 +410,8 @@ def main() -> int:
     plan = [("weightlifter", args.runs, args.runs)]
     if not args.quick:
         exact = 0 if args.no_exact_puma else 1
-        plan += [("puma_6dof", args.puma_runs, exact), ("puma_1dof", args.puma_runs, exact)]
+        plan += [("puma_6dof", args.puma_runs, exact), ("puma_1dof", args.puma_runs, exact),
+                 ("ur5_move", args.puma_runs, exact)]
     else:
         plan = [("weightlifter", 3, 3)]
     results = []

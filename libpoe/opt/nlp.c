@@ -56,6 +56,25 @@ void poei_opt_gather(const opt_view *v, const opt_structure *s, int r, double *v
 
 /* ---- set-up ---------------------------------------------------------- */
 
+/* The row and Jacobian layout (layout_rows, layout_jacobian). */
+static void free_layout(poe_nlp *nlp)
+{
+    free(nlp->row_term);
+    free(nlp->row_local);
+    free(nlp->row_of);
+    free(nlp->nz_of);
+    free(nlp->jstart);
+    free(nlp->jcol);
+    free(nlp->jrow_out);
+    free(nlp->jcol_out);
+    free(nlp->gi);
+    free(nlp->ji);
+    nlp->row_term = nlp->row_local = nlp->row_of = nlp->nz_of = NULL;
+    nlp->jstart = nlp->jcol = nlp->jrow_out = nlp->jcol_out = NULL;
+    nlp->gi = nlp->ji = NULL;
+    nlp->ng = nlp->nnz = 0;
+}
+
 void poe_nlp_destroy(poe_nlp *nlp)
 {
     int t;
@@ -67,16 +86,7 @@ void poe_nlp_destroy(poe_nlp *nlp)
     if (nlp->path)
         nlp->path->destroy(nlp->path_self);
     free(nlp->term);
-    free(nlp->row_term);
-    free(nlp->row_local);
-    free(nlp->row_of);
-    free(nlp->nz_of);
-    free(nlp->jstart);
-    free(nlp->jcol);
-    free(nlp->jrow_out);
-    free(nlp->jcol_out);
-    free(nlp->gi);
-    free(nlp->ji);
+    free_layout(nlp);
     free(nlp->gP);
     free(nlp->v.dense);
     poei_opt_loop_wrench_free(&nlp->wrench);
@@ -291,9 +301,40 @@ poe_nlp *poe_nlp_create(const poe_opt_problem *pb, poe_status *status, const cha
     return nlp;
 }
 
+poe_status poei_opt_nlp_relayout(poe_nlp *nlp)
+{
+    poe_status st;
+    free_layout(nlp);
+    if ((st = layout_rows(nlp)) != POE_OK)
+        return st;
+    return layout_jacobian(nlp);
+}
+
+int poei_opt_nlp_row_number(const poe_nlp *nlp, int t, int local)
+{
+    return nlp->row_of[nlp->term[t].row_offset + local];
+}
+
 int poe_nlp_num_variables(const poe_nlp *nlp) { return nlp ? nlp->v.nx : 0; }
 int poe_nlp_num_constraints(const poe_nlp *nlp) { return nlp ? nlp->ng : 0; }
 int poe_nlp_jacobian_nonzeros(const poe_nlp *nlp) { return nlp ? nlp->nnz : 0; }
+
+poe_status poe_nlp_row_info(const poe_nlp *nlp, int r, const char **term, int *joint,
+                            int *entry, poe_real *s)
+{
+    const opt_term *t;
+    int local;
+    if (!nlp || !term || !joint || !entry || !s)
+        return POE_ERR_NULL;
+    if (!(t = poei_opt_nlp_row(nlp, r, &local)))
+        return POE_ERR_SIZE;
+    *term = t->ops->name;
+    *joint = *entry = -1;
+    if (t->ops->row_entry)
+        t->ops->row_entry(t->self, local, joint, entry);
+    *s = t->ops->row_time ? t->ops->row_time(t->self, local) : -1;
+    return POE_OK;
+}
 
 poe_status poe_nlp_bounds(const poe_nlp *nlp, double *xl, double *xu, double *gl, double *gu)
 {

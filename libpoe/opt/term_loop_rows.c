@@ -72,7 +72,7 @@ static poe_status row_times(const opt_build *b, loop_rows *t)
             continue;
         s[kept++] = s[k];
     }
-    st = poei_opt_points_at(&t->pt, bs, s, kept);
+    st = poei_opt_points_add(&t->pt, bs, s, kept);
     free(s);
     return st;
 }

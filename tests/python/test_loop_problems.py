@@ -1,10 +1,12 @@
-"""Problem files with [[loop]] (docs/closed_chains.md): the five-bar pick and
-place (data/problems/fivebar_pick_place.toml) solved and checked against
-Pinocchio: the loop closed on the 2 kHz grid, the passive torques zero, the
-torques those of Pinocchio's RNEA plus the cut wrenches through Pinocchio's
-frame Jacobians, the torque limits, the planned torques played back through
-the constrained forward dynamics (verify); the refinement of the loop rows;
-the problem file's errors; the CLI."""
+"""Problem files with [[loop]] (docs/closed_chains.md), solved and checked
+against Pinocchio: the loops closed on a 2 kHz resampling, the torques
+those of Pinocchio's RNEA plus the cut wrenches through Pinocchio's frame
+Jacobians (to 1e-9 x scale), the planned torques played back through the
+constrained forward dynamics (verify, drift under 1e-3 rad). The five-bar
+pick and place (data/problems/fivebar_pick_place.toml): passive torques
+zero, torque limits; the rising camel (rising_camel.toml): the optimum of
+the paper's example; two arms carrying a box (dual_arm_box.toml). Then the
+refinement of the loop rows, the problem file's errors and the CLI."""
 from __future__ import annotations
 
 import copy
@@ -21,7 +23,8 @@ import poe
 from conftest import PinRef, assert_close, import_pinocchio
 
 ROOT = Path(__file__).resolve().parents[2]
-FIVEBAR = ROOT / "data" / "problems" / "fivebar_pick_place.toml"
+PROBLEMS = ROOT / "data" / "problems"
+FIVEBAR = PROBLEMS / "fivebar_pick_place.toml"
 
 
 @pytest.fixture(scope="module")
@@ -47,27 +50,48 @@ def problem(spec: Dict[str, Any], **changes: Any) -> poe.Problem:
     return poe.Problem.from_dict(s, FIVEBAR.parent, "fivebar-test")
 
 
-def test_fivebar_closes_and_its_torques_are_pinocchios(solved: tuple) -> None:
-    p, r = solved
+def pinocchio_check(p: poe.Problem, r: poe.Result, urdf: str, rate: float = 2000.0) -> None:
+    """The solution against Pinocchio: the loops closed on a dense
+    resampling of the B-splines (Pinocchio's frame placements, the held
+    components within each loop's tolerance), and the torques those of
+    Pinocchio's RNEA plus the cut wrenches through its frame Jacobians,
+    tau = RNEA_pin(q, qd, qdd) + sum (J_B - J_A)^T w (v, w rows, base axes)."""
     pin = import_pinocchio()
-    assert r.success, r.status
-    assert r.loop_gap <= 1e-6, f"the loop opens by {r.loop_gap:.3g} on the 2 kHz grid"
-    passive = np.array(p.passive)
-    assert np.abs(r.tau[:, passive]).max() <= 1e-9 * np.abs(r.tau).max()
-    assert r.loop_wrench.shape == (r.t.size, 1, 6)
-    # tau = RNEA_pin(q, qd, qdd) + (J_B - J_A)^T w, Pinocchio's frame Jacobians (v, w rows)
-    pm = pin.buildModelFromUrdf(str(ROOT / "data" / "models" / "fivebar.urdf"))
+    pm = pin.buildModelFromUrdf(str(ROOT / "data" / "models" / urdf))
     ref, data = PinRef(p.model, pm), pm.createData()
-    ia, ib = (pm.getFrameId(f) for f in ("tool", "b_tip"))
+    loops = p.settings.loops
+    ids = [tuple(pm.getFrameId(f) for f in loop.frames) for loop in loops]
+    q_dense = r.spline().sample(np.linspace(0.0, r.duration, int(rate * r.duration) + 1))[0]
+    for i, loop in enumerate(loops):
+        held, worst = loop.held(), 0.0
+        for q in q_dense:
+            pin.framesForwardKinematics(pm, data, ref.q(q))
+            A, B = data.oMf[ids[i][0]], data.oMf[ids[i][1]]
+            e = np.concatenate([B.translation - A.translation,
+                                pin.log3(B.rotation @ A.rotation.T)])
+            worst = max(worst, float(np.abs(e[held]).max()))
+        assert worst <= p.settings.loop_tolerance[i], (
+            f"{loop.label()} opens by {worst:.3g} on the {rate:g} Hz grid (Pinocchio)")
     for k in range(0, r.t.size, 7):
         q = ref.q(r.q[k])
         tau = ref.back(pin.rnea(pm, data, q, ref.v(r.qd[k]), ref.v(r.qdd[k])))
         pin.computeJointJacobians(pm, data, q)
         pin.framesForwardKinematics(pm, data, q)
-        J = [pin.getFrameJacobian(pm, data, i, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-             for i in (ia, ib)]
-        tau = tau + ((J[1] - J[0]).T @ r.loop_wrench[k, 0])[ref.iv]
+        for i, (ia, ib) in enumerate(ids):
+            J = [pin.getFrameJacobian(pm, data, f, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+                 for f in (ia, ib)]
+            tau = tau + ((J[1] - J[0]).T @ r.loop_wrench[k, i])[ref.iv]
         assert_close(r.tau[k], tau, f"torques at t = {r.t[k]:.3f} vs RNEA_pin + J_c^T w")
+
+
+def test_fivebar_closes_and_its_torques_are_pinocchios(solved: tuple) -> None:
+    p, r = solved
+    assert r.success, r.status
+    assert r.loop_gap <= 1e-6, f"the loop opens by {r.loop_gap:.3g} on the 2 kHz grid"
+    passive = np.array(p.passive)
+    assert np.abs(r.tau[:, passive]).max() <= 1e-9 * np.abs(r.tau).max()
+    assert r.loop_wrench.shape == (r.t.size, 1, 6)
+    pinocchio_check(p, r, "fivebar.urdf")
     motors = ~passive
     limit = p.model.effort_limit[motors]
     assert (np.abs(r.tau[:, motors]) <= limit * (1 + 1e-3)).all()
@@ -79,6 +103,38 @@ def test_fivebar_verify_plays_the_plan_back(solved: tuple) -> None:
     v = p.playback.verify(r, 1e-3)
     assert v["max_deviation"].max() < 1e-3, v["max_deviation"]
     assert v["loop_gap"] < 1e-6
+
+
+#: The rising camel's optimum through [closed_chain] (the object's path as
+#: a cubic B-spline, closed-form inverse kinematics; bench/RESULTS.md),
+#: which the general loop path must reach within 0.1 %.
+CAMEL_EFFORT = 1.827e4
+
+
+def test_the_rising_camel_reaches_its_optimum() -> None:
+    p = poe.Problem.from_toml(PROBLEMS / "rising_camel.toml")
+    r = p.solve()
+    assert r.success, r.status
+    assert r.effort <= CAMEL_EFFORT * 1.001, f"effort {r.effort:.6g}"
+    assert r.effort < 0.6 * r.initial_effort, "the object's straight line is improved on"
+    assert r.loop_gap <= 1e-6, f"the loop opens by {r.loop_gap:.3g} on the 2 kHz grid"
+    pinocchio_check(p, r, "camel.urdf")
+    v = p.playback.verify(r, 1e-3)
+    assert v["max_deviation"].max() < 1e-3, v["max_deviation"]
+    assert v["loop_gap"] < 1e-6
+
+
+def test_two_arms_carry_the_box() -> None:
+    p = poe.Problem.from_toml(PROBLEMS / "dual_arm_box.toml")
+    r = p.solve()
+    assert r.success, r.status
+    assert r.effort < r.initial_effort
+    assert r.loop_gap <= 1e-6, f"the loop opens by {r.loop_gap:.3g} on the 2 kHz grid"
+    assert r.loop_wrench.shape == (r.t.size, 1, 6)
+    pinocchio_check(p, r, "dual_arm.urdf")
+    assert (np.abs(r.tau) <= p.model.effort_limit * (1 + 1e-3)).all()
+    v = p.playback.verify(r, 1e-3)
+    assert v["max_deviation"].max() < 1e-3, v["max_deviation"]
 
 
 def test_the_result_keeps_the_loops(solved: tuple, tmp_path: Path) -> None:
@@ -107,7 +163,7 @@ def test_loop_errors_name_the_loop(spec: Dict[str, Any]) -> None:
         problem(spec, loop=[{"frames": ["tool", "nowhere"]}])
     with pytest.raises(poe.ProblemError, match="axes: 'xq'"):
         problem(spec, loop=[{"frames": ["tool", "b_tip"], "axes": "xq"}])
-    with pytest.raises(poe.ProblemError, match="tolerance .* must be positive"):
+    with pytest.raises(poe.ProblemError, match=r"\[\[loop\]\] 1 tolerance = 0.0 is not above 0"):
         problem(spec, loop=[{"frames": ["tool", "b_tip"], "axes": "xz", "rotation_axes": "y",
                              "tolerance": 0.0}])
     # refused when the NLP is built, before Ipopt runs

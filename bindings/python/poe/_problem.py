@@ -5,17 +5,18 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import warnings
 from pathlib import Path
 from typing import Any, Callable, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _cproblem, _schema, _settings
+from . import _cproblem, _diagnose, _schema, _settings
 from ._cproblem import CProblem
-from ._errors import ProblemError
+from ._errors import ModelError, ProblemError, ProblemWarning
 from ._model import Model
 from ._playback import Playback
-from ._result import Result
+from ._result import SUCCESS, Result
 
 __all__ = ["Problem", "ProblemError"]
 
@@ -24,6 +25,8 @@ Progress = Callable[[int, float, float], Optional[bool]]
 #: Solves of a problem with loops at most: the first, then one after each
 #: dense check that found the loops open (Problem.solve).
 LOOP_ROUNDS = 6
+#: The grid of Result.dense_violation [Hz].
+DENSE_RATE = 2000.0
 
 
 class Problem:
@@ -39,8 +42,16 @@ class Problem:
 
     def __init__(self, model: Model, spec: Mapping[str, Any], source: str = "<dict>") -> None:
         _cproblem.require()
+        if model.mimic_joints:
+            raise ProblemError(
+                f"{source}: the model has mimic joints ({', '.join(model.mimic_joints)}), which "
+                "the optimizer cannot plan yet (it has no couplings between joints); remove "
+                "their <mimic> elements to plan every joint on its own")
         self.model = model
         self.source = source
+        # what a result records: the file, absolute, so that it is found
+        # from any working directory
+        self.file = os.path.abspath(source) if os.path.isfile(source) else source
         self.spec = spec
         self.settings = _settings.read(model, spec, source)
         self.c = CProblem(model, self.settings, source)
@@ -58,7 +69,7 @@ class Problem:
         relative to the file."""
         path = Path(path)
         spec, _ = _schema.read_toml(path)
-        return cls.from_dict(spec, path.parent, str(path.resolve()))
+        return cls.from_dict(spec, path.parent, str(path))
 
     @classmethod
     def from_dict(cls, spec: Mapping[str, Any], base: PathLike = ".",
@@ -66,17 +77,22 @@ class Problem:
         """The problem of a dict shaped like the TOML file; [model] urdf is
         relative to `base`."""
         _schema.check_tables(spec, source)
+        if "urdf" not in spec.get("model", {}):
+            raise ProblemError(f"{source}: [model] urdf is required")
+        where = lambda name: f"{source}: [model] {name}"  # noqa: E731
+        urdf = Path(base) / _schema.check(_schema.key("model", "urdf"), spec["model"]["urdf"],
+                                          where("urdf"))
         try:
-            urdf = spec["model"]["urdf"]
-        except (KeyError, TypeError):
-            raise ProblemError(f"{source}: [model] urdf is required") from None
-        model = Model.from_urdf(Path(base) / urdf)
+            model = Model.from_urdf(urdf)
+        except ModelError as e:
+            raise ModelError(f"{where('urdf')}: {e}") from None
         init = spec.get("initial")
         if isinstance(init, Mapping) and isinstance(init.get("primitives"), str):
             spec = {**spec, "initial": {**init, "primitives": str(Path(base) /
                                                                   init["primitives"])}}
         if "gravity" in spec["model"]:
-            model.gravity = spec["model"]["gravity"]
+            model.gravity = _schema.check(_schema.key("model", "gravity"),
+                                          spec["model"]["gravity"], where("gravity"))
         return cls(model, spec, source)
 
     @property
@@ -84,20 +100,40 @@ class Problem:
         """Which joints are passive (unactuated)."""
         return _cproblem.passive(self.model)
 
-    def solve(self, progress: Optional[Progress] = None, rate: float = 200.0) -> Result:
-        """Solves the problem with Ipopt; `progress(iteration, cost,
-        violation)` is called at every iteration (return False to stop).
-        The motion is sampled at `rate` Hz (at least 200 samples)."""
+    def check(self) -> List[str]:
+        """What rules the problem out before a solve (docs/problems.md,
+        Infeasible problems): a joint's travel against its velocity limit
+        and the duration, the torque that holds an end at rest against the
+        effort limits, a Cartesian target beyond the arm's reach. Raises
+        ProblemError naming them; returns the warnings (a target that may be
+        out of reach)."""
+        errors, warnings = _diagnose.infeasible(self.c)
+        if errors:
+            raise ProblemError(f"{self.source}: {'; '.join(errors)}")
+        return [f"{self.source}: {w}" for w in warnings]
+
+    def solve(self, progress: Optional[Progress] = None, rate: float = 200.0,
+              max_iter: Optional[int] = None) -> Result:
+        """Solves the problem with Ipopt, after check() (its warnings as
+        ProblemWarning); `progress(iteration, cost, violation)` is called at
+        every iteration (return False to stop). The motion is sampled at
+        `rate` Hz (at least 200 samples). `max_iter` overrides [solver]
+        max_iter. A result that did not converge names the constraint rows
+        left violated most (Result.violations)."""
+        for w in self.check():
+            warnings.warn(w, ProblemWarning, stacklevel=2)
         history: List[Tuple[int, float, float]] = []
 
         def on_iteration(it: int, cost: float, violation: float) -> bool:
             history.append((it, cost, violation))
             return progress is None or progress(it, cost, violation) is not False
 
-        x, out = self.c.solve(on_iteration)
+        x, out = self.c.solve(on_iteration, max_iter)
         if self.settings.loops:
-            x, out = self._close_loops(x, out, on_iteration)
+            x, out = self._close_loops(x, out, on_iteration, max_iter)
         s = self.playback.samples(x, rate)
+        violated = () if out.status_code in SUCCESS else \
+            tuple(_diagnose.violated(self.c, x, s["duration"]))
         return Result(t=s["t"], q=s["q"], qd=s["qd"], qdd=s["qdd"], tau=s["tau"],
                       joint_names=self.model.joint_names, control_points=s["control_points"],
                       degree=self.degree, duration=s["duration"], payload=s["payload"],
@@ -105,12 +141,17 @@ class Problem:
                       initial_effort=out.initial_effort, status=out.status,
                       status_code=out.status_code, iterations=out.iterations,
                       solve_time=out.solve_time, violation=out.violation,
-                      history=np.array(history).reshape(-1, 3), problem=self.source,
-                      hessian=out.hessian, loop_wrench=s["loop_wrench"],
+                      history=np.array(history).reshape(-1, 3), problem=self.file,
+                      hessian=out.hessian, violations=violated,
+                      joint_types=self.model.joint_types,
+                      dense_violation=self.c.dense_violation(x, DENSE_RATE), rows=out.rows,
+                      refine_passes=out.refine_passes, refined=out.refined,
+                      added_rows=tuple(out.added), loop_wrench=s["loop_wrench"],
                       loop_gap=self.playback.loop_gap_of(s["control_points"], s["duration"]))
 
     def _close_loops(self, x: np.ndarray, out: Any,
-                     on_iteration: Callable[[int, float, float], bool]) -> Tuple[np.ndarray, Any]:
+                     on_iteration: Callable[[int, float, float], bool],
+                     max_iter: Optional[int]) -> Tuple[np.ndarray, Any]:
         """The refinement of the loop rows: where the closure error on the
         2 kHz grid (Playback.loop_gaps) exceeds a loop's tolerance, a row at
         each local maximum joins the loop rows (poe_opt_loops.extra), and the
@@ -129,7 +170,7 @@ class Problem:
             self.c = CProblem(self.model, s, self.source)
             self.c.warm_start(x)
             self.playback = Playback(self.c)
-            x, out = self.c.solve(on_iteration)
+            x, out = self.c.solve(on_iteration, max_iter)
             iterations, seconds = iterations + out.iterations, seconds + out.solve_time
         return x, dataclasses.replace(out, iterations=iterations, solve_time=seconds,
                                       initial_cost=first.initial_cost,
