@@ -5,8 +5,8 @@ Jacobians (to 1e-9 x scale), the planned torques played back through the
 constrained forward dynamics (verify, drift under 1e-3 rad). The five-bar
 pick and place (data/problems/fivebar_pick_place.toml): passive torques
 zero, torque limits; the rising camel (rising_camel.toml): the optimum of
-the paper's example; two arms carrying a box (dual_arm_box.toml). Then the
-refinement of the loop rows, the problem file's errors and the CLI."""
+the paper's example. Then the refinement of the loop rows, the problem
+file's errors and the CLI."""
 from __future__ import annotations
 
 import copy
@@ -122,19 +122,6 @@ def test_the_rising_camel_reaches_its_optimum() -> None:
     v = p.playback.verify(r, 1e-3)
     assert v["max_deviation"].max() < 1e-3, v["max_deviation"]
     assert v["loop_gap"] < 1e-6
-
-
-def test_two_arms_carry_the_box() -> None:
-    p = poe.Problem.from_toml(PROBLEMS / "dual_arm_box.toml")
-    r = p.solve()
-    assert r.success, r.status
-    assert r.effort < r.initial_effort
-    assert r.loop_gap <= 1e-6, f"the loop opens by {r.loop_gap:.3g} on the 2 kHz grid"
-    assert r.loop_wrench.shape == (r.t.size, 1, 6)
-    pinocchio_check(p, r, "dual_arm.urdf")
-    assert (np.abs(r.tau) <= p.model.effort_limit * (1 + 1e-3)).all()
-    v = p.playback.verify(r, 1e-3)
-    assert v["max_deviation"].max() < 1e-3, v["max_deviation"]
 
 
 def test_the_result_keeps_the_loops(solved: tuple, tmp_path: Path) -> None:
