@@ -5,7 +5,8 @@ Jacobians (to 1e-9 x scale). The five-bar pick and place
 (data/problems/fivebar_pick_place.toml): passive torques zero, torque
 limits, the planned torques played back through the constrained forward
 dynamics (verify, drift under 1e-3 rad); the rising camel (rising_camel.toml): the optimum of
-the paper's example. Then the refinement of the loop rows, the problem
+the paper's example; two arms carrying a box (dual_arm_box.toml, a 6-D
+loop). Then the refinement of the loop rows, the problem
 file's errors and the CLI."""
 from __future__ import annotations
 
@@ -119,6 +120,17 @@ def test_the_rising_camel_reaches_its_optimum() -> None:
     assert r.effort < 0.6 * r.initial_effort, "the object's straight line is improved on"
     assert r.loop_gap <= 1e-6, f"the loop opens by {r.loop_gap:.3g} on the 2 kHz grid"
     pinocchio_check(p, r, "camel.urdf")
+
+
+def test_two_arms_carry_the_box() -> None:
+    p = poe.Problem.from_toml(PROBLEMS / "dual_arm_box.toml")
+    r = p.solve()
+    assert r.success, r.status
+    assert r.effort < r.initial_effort
+    assert r.loop_gap <= 1e-6, f"the loop opens by {r.loop_gap:.3g} on the 2 kHz grid"
+    assert r.loop_wrench.shape == (r.t.size, 1, 6)
+    pinocchio_check(p, r, "dual_arm.urdf")
+    assert (np.abs(r.tau) <= p.model.effort_limit * (1 + 1e-3)).all()
 
 
 def test_the_result_keeps_the_loops(solved: tuple, tmp_path: Path) -> None:
