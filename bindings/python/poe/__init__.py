@@ -23,9 +23,10 @@ from ._model import Model
 from ._playback import Playback
 from ._problem import Problem
 from ._result import Result
+from ._settings import Cartesian
 from ._spline import BSpline, effort
 from ._version import __version__
 
-__all__ = ["BSpline", "Loop", "Model", "ModelError", "ModelWarning", "Playback", "Problem",
+__all__ = ["BSpline", "Cartesian", "Loop", "Model", "ModelError", "ModelWarning", "Playback", "Problem",
            "ProblemError", "ProblemWarning", "Result", "effort", "examples", "status_string",
            "dataset", "primitives", "sweep", "__version__"]

@@ -13,18 +13,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._errors import ProblemError, raise_status
-from ._geometry import store_transform
+from ._geometry import store_transform, transform_matrix
 from ._model import Model
 from ._poe_cffi import ffi, lib
 
-__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "LIMIT_METHODS", "MAX_CARTESIAN", "MAX_CONTROL_POINTS",
+__all__ = ["HAVE_OPTIMIZER", "HESSIANS", "LIMIT_METHODS", "MAX_CONTROL_POINTS",
            "MAX_GAUSS_POINTS", "ROW_KINDS", "CProblem", "Outcome", "Row", "defaults",
            "mark_passive", "passive", "repeated", "require", "trajectory_variables"]
 
 Array = NDArray[np.float64]
 _DOUBLES = ffi.typeof("double[]")
 HAVE_OPTIMIZER = hasattr(lib, "poe_opt_solve")
-MAX_CARTESIAN = lib.POE_MAX_CARTESIAN if HAVE_OPTIMIZER else 0
 MAX_CONTROL_POINTS = lib.POE_MAX_CONTROL_POINTS
 MAX_GAUSS_POINTS = lib.POE_MAX_GAUSS_POINTS
 #: [solver] hessian: the names of poe/opt.h's POE_HESSIAN_ constants
@@ -73,6 +72,10 @@ def defaults() -> Dict[Tuple[str, str], Any]:
         ("cost", "terminal_weight"): float(pb.cost.terminal_weight[0]),
         ("cost", "payload"): float(pb.cost.payload),
         ("cost", "passive"): float(pb.cost.passive),
+        ("cost", "velocity"): float(pb.cost.velocity[0]),
+        ("cost", "acceleration"): float(pb.cost.acceleration[0]),
+        ("cost", "jerk"): float(pb.cost.jerk[0]),
+        ("cost", "duration"): float(pb.cost.duration),
         ("limits", "position"): bool(pb.limits.position),
         ("limits", "method"): LIMIT_METHODS[pb.limits.method],
         ("limits", "check_points"): pb.limits.check_points,
@@ -121,6 +124,11 @@ def trajectory_variables(s: Any, P: Array) -> List[float]:
     return [float(v) for row in rows for v in row]
 
 
+def _mask(axes: str) -> int:
+    """'xz' -> the bit mask 0b101."""
+    return sum(1 << "xyz".index(a) for a in axes)
+
+
 def _text(ipopt: Dict[str, Any]) -> bytes:
     """Ipopt options as poe_opt_options.ipopt's lines "name value"."""
     return "".join(f"{k} {str(v).lower() if isinstance(v, bool) else v}\n"
@@ -128,23 +136,27 @@ def _text(ipopt: Dict[str, Any]) -> bytes:
 
 
 #: The kinds of rows by the name of their term in the C NLP (poe_nlp_row_info);
-#: a Cartesian row is "position" or "rotation" by its component. A hull row's
-#: value is a derivative control point over its limit (libpoe/opt/term_hull_rows.c).
+#: a Cartesian row is "position", "rotation" or "tilt" by its component. A hull
+#: row's value is a derivative control point over its limit (libpoe/opt/term_hull_rows.c).
 ROW_KINDS: Dict[str, str] = {"velocity rows": "velocity", "acceleration rows": "acceleration",
                              "jerk rows": "jerk", "velocity hull rows": "velocity hull",
                              "acceleration hull rows": "acceleration hull",
                              "jerk hull rows": "jerk hull",
                              "torque rows": "torque", "passive rows": "passive",
-                             "Cartesian rows": "cartesian"}
+                             "Cartesian waypoints": "cartesian",
+                             "Cartesian path constraints": "cartesian"}
+#: A Cartesian row's kind and axis by its component (cartesian_rows.h).
+_CARTESIAN_COMPONENTS = [("position", a) for a in range(3)] + \
+    [("rotation", a) for a in range(3)] + [("tilt", -1)]
 
 
 @dataclass
 class Row:
     """One constraint row of the NLP at an iterate: its kind ("velocity",
-    "torque", "passive", "position", "rotation", or the C term's name), its
-    joint (the axis 0..2 of a Cartesian row; -1: none), its entry (the
-    Cartesian constraint; -1: none), its time as a fraction s = t / T (-1:
-    an end's or none), its value and bounds."""
+    "torque", "passive", "position", "rotation", "tilt", or the C term's
+    name), its joint (the axis 0..2 of a Cartesian row; -1: none), its entry
+    (the [[cartesian]] entry's index; -1: none), its time as a fraction
+    s = t / T (-1: none), its value and bounds."""
     kind: str
     joint: int
     entry: int
@@ -204,9 +216,13 @@ class CProblem:
                 pb.drives.viscous[j] = s.drives.viscous[j]
                 pb.drives.coulomb[j] = s.drives.coulomb[j]
             pb.drives.coulomb_speed = s.drives.coulomb_speed
-        for c, item in enumerate(s.cartesian):
-            self._cartesian(pb.cartesian[c], item)
-        pb.ncartesian = len(s.cartesian)
+        if s.cartesian:
+            entries = ffi.new("poe_cartesian[]", len(s.cartesian))
+            self._keep.append(entries)
+            for c, item in enumerate(s.cartesian):
+                self._cartesian(entries[c], item)
+            pb.cartesian, pb.ncartesian = entries, len(s.cartesian)
+            self._fixed_ends(s.cartesian)
         self._loops(s.loops, s.loop_tolerance, s.loop_times)
         if s.initial is not None:
             self._initial(s.initial)
@@ -254,9 +270,13 @@ class CProblem:
     def _cost(self, s: Any) -> None:
         pb = self.pb
         pb.cost.effort, pb.cost.passive = s.effort_weight, s.passive_weight
+        pb.cost.duration = s.duration_weight
         for j in range(self.model.nq):
             pb.cost.weights[j], pb.cost.terminal_weight[j] = s.weight[j], s.terminal_weight[j]
             pb.cost.terminal_target[j] = s.terminal_target[j]
+            pb.cost.velocity[j], pb.cost.acceleration[j] = s.velocity_weight[j], \
+                s.acceleration_weight[j]
+            pb.cost.jerk[j] = s.jerk_weight[j]
         pb.cost.quadrature_points = s.quadrature_points
 
     def _payload(self, p: Any) -> None:
@@ -270,16 +290,50 @@ class CProblem:
         pb.payload.link = p.link
         pb.payload.mass, pb.payload.min, pb.payload.max = p.mass, p.low, p.high
 
-    @staticmethod
-    def _cartesian(k: Any, c: Any) -> None:
-        k.link = c.link
+    def _cartesian(self, k: Any, c: Any) -> None:
+        """The poe_cartesian k of the entry c (_settings.Cartesian): its
+        point, axes and orientation moved from the URDF link's frame to the
+        frame of the link that carries it; its times as fractions of T."""
+        link, offset = self.model._frame(c.link)
+        F = transform_matrix(offset)
+        k.link = link
+        point, axis = F[:3, :3] @ c.point + F[:3, 3], F[:3, :3] @ c.axis
         for i in range(3):
-            k.point[i] = float(c.point[i])
-        H = np.eye(4)
-        H[:3, :3], H[:3, 3] = c.rotation, c.position
-        store_transform(ffi.addressof(k, "target"), H)
-        k.position_axes, k.rotation_axes, k.at_end = c.position_axes, c.rotation_axes, \
-            int(c.at_end)
+            k.point[i], k.axis[i], k.up[i] = point[i], axis[i], c.up[i]
+        if c.waypoint:
+            k.when, k.time[0] = lib.POE_CARTESIAN_FRACTION, c.at
+            H = np.eye(4)
+            if c.rotation is not None:  # the URDF frame's axes: the link's are R_t R_off^T
+                H[:3, :3] = c.rotation @ F[:3, :3].T
+            if c.position is not None:
+                H[:3, 3] = c.position
+            store_transform(ffi.addressof(k, "target"), H)
+            k.position_axes, k.rotation_axes = _mask(c.axes), _mask(c.rotation_axes)
+            return
+        k.when = lib.POE_CARTESIAN_DURING_FRACTION
+        k.time[0], k.time[1] = c.during
+        k.lower_axes, k.upper_axes = _mask("".join(c.lower)), _mask("".join(c.upper))
+        for i, a in enumerate("xyz"):
+            k.lower[i], k.upper[i] = c.lower.get(a, 0.0), c.upper.get(a, 0.0)
+        k.tilt = c.tilt or 0.0
+
+    def _fixed_ends(self, entries: Sequence[Any]) -> None:
+        """ProblemError naming the entry and its gap where one at a fixed
+        start or end does not hold there (poe_opt_cartesian_gap)."""
+        gap, end = ffi.new("double *"), ffi.new("int *")
+        for c, e in enumerate(entries):
+            _check(lib.poe_opt_cartesian_gap(self.pb, c, gap, end), "poe_opt_cartesian_gap")
+            if end[0] >= 0:
+                which, flag, q = (("end", "free_end", "goal") if end[0] else
+                                  ("start", "free_start", "start"))
+                what = "from its target" if e.waypoint else "outside its bounds"
+                metres = e.position is not None or bool(e.lower or e.upper)
+                radians = e.rotation is not None or e.tilt is not None
+                unit = "m" if not radians else ("rad" if not metres else "m or rad")
+                raise ProblemError(
+                    f"{self.source}: [[cartesian]] {e.number} (link '{e.link}') is {gap[0]:.6g} "
+                    f"{unit} {what} at the {which}, which is fixed: the [{q}] q there must "
+                    f"meet it, or set [trajectory] {flag} = true")
 
     def _loops(self, loops: Sequence[Any], tolerance: Sequence[float],
                times: Sequence[float]) -> None:
@@ -358,7 +412,8 @@ class CProblem:
         """The largest violation of each limit kind along the motion of x on
         a grid of `rate` Hz (poe_opt_dense_violation): relative to the
         limit, or in m or rad for a Cartesian bound; a kind of one entry
-        of several (a [[cartesian]] entry) is named "kind N"."""
+        of several (a [[cartesian]] entry) is named "kind N", N its
+        number in the file (from 1)."""
         room = 64
         out = ffi.new("poe_opt_dense[]", room)
         st = ffi.new("poe_status *")
@@ -369,7 +424,7 @@ class CProblem:
         table: Dict[str, float] = {}
         for e in out[0:min(count, room)]:
             label = ffi.string(e.label).decode()
-            table[label if e.item < 0 else f"{label} {e.item}"] = float(e.violation)
+            table[label if e.item < 0 else f"{label} {e.item + 1}"] = float(e.violation)
         return table
 
     def _nlp(self) -> Any:
@@ -402,7 +457,7 @@ class CProblem:
                 kind = ROW_KINDS.get(name, name)
                 j = joint[0]
                 if kind == "cartesian":
-                    kind, j = ("position", j) if j < 3 else ("rotation", j - 3)
+                    kind, j = _CARTESIAN_COMPONENTS[j]
                 out.append(Row(kind, j, entry[0], float(s[0]), float(g[r]), float(gl[r]),
                                float(gu[r])))
             return out
