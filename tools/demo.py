@@ -41,7 +41,8 @@ PROBLEMS = ROOT / "data" / "problems"
 
 #: The demo's problems, in order: NAME is data/problems/NAME.toml.
 DEMO = ["weightlifter", "weightlifter_free_start", "puma_1dof", "puma_3dof", "puma_6dof",
-        "panda_cup", "humanoid_dumbbell", "rising_camel", "diver"]
+        "panda_cup", "humanoid_dumbbell", "rising_camel", "fivebar_pick_place", "dual_arm_box",
+        "diver"]
 
 # What the demo needs: Python modules (pip name) and programs.
 MODULES = {"numpy": "numpy", "cffi": "cffi", "setuptools": "setuptools", "cv2":
@@ -131,7 +132,6 @@ def run(names: List[str], out: Path, max_iter: Optional[int], height: int) -> in
         initial = render.initial_motion(path)
         initial.label = "initial guess" + (
             "" if "initial" in problem.spec else
-            " (straight line of the object)" if problem.closed else
             " (straight line in joint space)")
         video = render.render_video([motion], out / f"{name}.mp4", height=height, trail="")
         both = render.render_video([initial, motion], out / f"{name}_vs_initial.mp4",

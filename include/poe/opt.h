@@ -161,42 +161,25 @@ typedef struct poe_opt_drives {
                                        B-splines; J is integrated with them. Needs a fixed
                                        duration and start, no payload, drives, velocity or
                                        torque limits or Cartesian constraints */
-#define POE_PATH_CLOSED_CHAIN     2 /* a closed chain (poe_closed_chain): the variables are
-                                       the object's path; the trajectory's degree, control
-                                       points and duration are its, and only the effort's
-                                       weights are used */
 
 /* The settings of POE_PATH_INTEGRATED. */
 typedef struct poe_opt_integrated {
     int steps;                   /* RK4 steps over [0, T]; 0: T / 5 ms */
 } poe_opt_integrated;
 
-/* The settings of POE_PATH_CLOSED_CHAIN: two planar 3R arms holding one
- * object (libpoe/opt/closed.c; docs/closed_chains.md). All six joints turn
- * about y and the motion is in the x-z plane. The object is fixed to arm
- * A's last link; the loop is cut where arm B holds it. The variables are
- * the object's path, a rest-to-rest B-spline of its planar pose (x, z,
- * angle about y): both arms follow it by closed-form inverse kinematics, so
- * the loop is closed at every instant. The wrench (force x, force z, moment
- * about y, in the base frame) arm B applies to the object at the cut — the
- * internal force that the over-actuated pair leaves free — is a B-spline on
- * the same basis, optimized exactly for each path (the torques are linear
- * in it: a linear least-squares problem). Reach rows keep both elbows away
- * from stretched and folded at the effort's quadrature nodes. */
-typedef struct poe_closed_chain {
-    int           arm_a[3], arm_b[3]; /* joint indices: shoulder, elbow, wrist (a chain) */
-    poe_transform object;  /* the object's frame in arm A's last link frame */
-    poe_transform grasp_b; /* where arm B holds the object, in the object frame */
-    poe_transform end_b;   /* the frame of arm B's last link that is held there */
-    int           elbow_a, elbow_b; /* inverse kinematics branch: the sign of the
-                                       elbow's relative angle (+1 or -1) */
-    poe_real      start[3], goal[3]; /* the object's pose (x, z, angle) at 0 and T */
-    poe_real      elbow_margin; /* keep both elbows this far [rad] from stretched and
-                                   folded (at the effort's quadrature nodes); 0: 0.1 */
-    int           no_wrench;    /* 1: arm B applies no wrench to the object, arm A carries
-                                   it alone (the internal force's starting guess in the
-                                   paper); 0: the best internal wrench for the path */
-} poe_closed_chain;
+/* Loop closures (poe/loops.h) on a path of joint B-splines
+ * (docs/closed_chains.md): rows hold each loop's closure error within half
+ * its tolerance at the effort's quadrature nodes, the check times and the
+ * extra times; the torques are the tree's plus the cut wrenches of least
+ * effort (w-weighted, over the actuated joints) that hold the passive
+ * joints' torques at zero, tau = RNEA + drives + J_c^T w, at every instant. */
+typedef struct poe_opt_loops {
+    int             count;                     /* 0: none */
+    poe_loop        loop[POE_MAX_LOOPS];
+    poe_real        tolerance[POE_MAX_LOOPS];  /* [m or rad] > 0 */
+    int             nextra;                    /* more times for the rows: fractions s = t / T */
+    const poe_real *extra;                     /* in (0, 1), increasing */
+} poe_opt_loops;
 
 /* The problem: what every parameterization shares, then the
  * parameterization and its own settings. */
@@ -211,9 +194,9 @@ typedef struct poe_opt_problem {
                                       the problem lives) */
     poe_opt_payload    payload;
     poe_opt_drives     drives;
-    int                path;       /* POE_PATH_SPLINES, _INTEGRATED or _CLOSED_CHAIN */
+    poe_opt_loops      loops;      /* with POE_PATH_SPLINES */
+    int                path;       /* POE_PATH_SPLINES or POE_PATH_INTEGRATED */
     poe_opt_integrated integrated; /* path == POE_PATH_INTEGRATED */
-    poe_closed_chain   closed;     /* path == POE_PATH_CLOSED_CHAIN */
 } poe_opt_problem;
 
 /* A row the refinement added (poe_opt_options.added), as poe_nlp_row_info
@@ -380,7 +363,7 @@ poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
  * levels->count it holds on entry: 0, or the coarser levels solved before
  * pb (poe_opt_refine_problem made pb from the last), so that the first
  * change tested is that from the last of them. Every path whose variables
- * start from trajectory.initial (not the closed chain). */
+ * start from trajectory.initial; not a problem with loops. */
 poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_options *o,
                                  const poe_opt_refinement *r, poe_real *x, poe_opt_result *res,
                                  poe_opt_levels *levels, const char **why);
@@ -415,11 +398,13 @@ poe_status poe_opt_flight_samples(const poe_opt_problem *pb, const poe_real *x, 
                                   int *count, poe_real *t, poe_real *q, poe_real *qd,
                                   poe_real *qdd, poe_real *tau);
 
-/* With a closed chain: the motion of a solution x at N times t (within
- * [0, T]): q, qd, qdd, tau (N x n each) and the internal wrench (N x 3). */
-poe_status poe_opt_closed_samples(const poe_opt_problem *pb, const poe_real *x, int N,
-                                  const poe_real *t, poe_real *q, poe_real *qd, poe_real *qdd,
-                                  poe_real *tau, poe_real *wrench);
+/* The torque model of the problem at N states (q, qd, qdd: N x n each) with
+ * the payload mass of a solution x: tau (N x n) and, with loops, the cut
+ * wrenches (N x loops x 6, (n, f) per loop as in poe/loops.h; NULL: not
+ * wanted). For the joint B-splines' path. */
+poe_status poe_opt_torques(const poe_opt_problem *pb, const poe_real *x, int N, const poe_real *q,
+                           const poe_real *qd, const poe_real *qdd, poe_real *tau,
+                           poe_real *wrench);
 
 /* The NLP behind poe_opt_solve, for tests and other solvers: an evaluator
  * that owns its scratch (allocated). */

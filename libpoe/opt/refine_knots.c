@@ -57,9 +57,9 @@ poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
         return poei_opt_refuse(why, "problem, x, fine or xi missing", POE_ERR_NULL);
     if ((st = poe_opt_check(pb, why)) != POE_OK)
         return st;
-    if (pb->path == POE_PATH_CLOSED_CHAIN)
-        return poei_opt_refuse(why, "refinement: a closed chain starts from the object's "
-                                    "straight line only", POE_ERR_ARGUMENT);
+    if (pb->loops.count > 0)
+        return poei_opt_refuse(why, "refinement: a problem with loops is not refined by knot "
+                                    "insertion", POE_ERR_ARGUMENT);
     if (finer(pb->trajectory.degree, pb->trajectory.control_points) > POE_MAX_CONTROL_POINTS)
         return poei_opt_refuse(why, "refinement: the finer basis would have more than "
                                     "POE_MAX_CONTROL_POINTS control points", POE_ERR_SIZE);
@@ -121,9 +121,9 @@ static poe_status check(const poe_opt_problem *pb, const poe_opt_refinement *r, 
     poe_status st;
     if ((st = poe_opt_check(pb, why)) != POE_OK)
         return st;
-    if (pb->path == POE_PATH_CLOSED_CHAIN)
-        return poei_opt_refuse(why, "refinement: a closed chain starts from the object's "
-                                    "straight line only", POE_ERR_ARGUMENT);
+    if (pb->loops.count > 0)
+        return poei_opt_refuse(why, "refinement: a problem with loops is not refined by knot "
+                                    "insertion", POE_ERR_ARGUMENT);
     if (!(r->tol >= 0) || !isfinite(r->tol))
         return poei_opt_refuse(why, "refinement: tol must be finite and >= 0", POE_ERR_ARGUMENT);
     if (r->max_points < pb->trajectory.control_points || r->max_points > POE_MAX_CONTROL_POINTS)

@@ -7,7 +7,9 @@
  * Hessians of hessian.c against J_R^T J_R from central differences of
  * independently computed residuals (Gauss-Newton), central differences of
  * the exact gradient (Newton) and of lambda^T J (the rows: all, and term by
- * term); then Ipopt solves small problems (a 3R
+ * term); loops (a five-bar with passive joints, an over-actuated pair of
+ * arms): the same derivatives with the cut wrenches in the torques, and
+ * what they refuse; then Ipopt solves small problems (a 3R
  * arm with every Hessian, a planar 2R problem whose constraints are checked
  * on the result, ...). */
 #include <stdlib.h>
@@ -642,6 +644,156 @@ static void all_features(void)
     check_hessian("Puma-like, a free end in motion", &pb, 0);
 }
 
+/* A planar five-bar (links along z, joints about y): arm A (motor,
+ * elbow, wrist carrying a plate) and arm B (motor, elbow), the plate welded
+ * in the plane to arm B's tip; the elbows and the wrist passive. */
+static void fivebar(poe_model *m, poe_loop *l)
+{
+    const poe_real y[3] = {0, 1, 0};
+    const double len[5] = {0.25, 0.35, 0.05, 0.25, 0.35}, mass[5] = {0.8, 0.6, 0.5, 0.8, 0.6};
+    const int parent[5] = {0, 1, 2, 0, 4}; /* bodies: 0 the base, joint i makes body i + 1 */
+    poe_builder b;
+    int i;
+    poe_builder_init(&b, m, NULL);
+    for (i = 0; i < 5; ++i) {
+        const poe_real rod = (poe_real)(mass[i] * len[i] * len[i] / 12);
+        const poe_real Ic[6] = {rod, 0, 0, rod, 0, (poe_real)(mass[i] * 2e-4)};
+        const poe_transform c = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)(len[i] / 2)}};
+        poe_transform M = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, 0}};
+        poe_inertia G;
+        if (parent[i] == 0)
+            M.p[0] = i ? (poe_real)0.1 : (poe_real)-0.1;
+        else
+            M.p[2] = (poe_real)len[parent[i] - 1];
+        poe_inertia_from_com((poe_real)mass[i], &c, Ic, &G);
+        poe_builder_add(&b, parent[i], POE_JOINT_REVOLUTE, &M, y, &G, NULL);
+    }
+    check_status(poe_builder_finish(&b), POE_OK, "five-bar");
+    m->passive[1] = m->passive[2] = m->passive[4] = 1;
+    memset(l, 0, sizeof *l);
+    l->frame[0].link = 2;
+    l->frame[1].link = 4;
+    tf_set(NULL, 0, 0, 0, &l->frame[0].placement);
+    tf_set(NULL, 0, 0, 0.35, &l->frame[1].placement);
+    l->axes = POE_LOOP_X | POE_LOOP_Z;
+    l->rotation_axes = POE_LOOP_Y;
+}
+
+/* Two Puma-like arms 1 m apart, their last links welded (a 6-D loop). */
+static void puma_pair(poe_model *m, poe_loop *l)
+{
+    static poe_model a;
+    int i;
+    puma_like(&a);
+    *m = a;
+    m->n = 12;
+    for (i = 0; i < 6; ++i) {
+        m->parent[6 + i] = a.parent[i] < 0 ? -1 : a.parent[i] + 6;
+        m->M[6 + i] = a.M[i];
+        memcpy(m->S[6 + i], a.S[i], sizeof a.S[i]);
+        m->G[6 + i] = a.G[i];
+        m->lower[6 + i] = a.lower[i], m->upper[6 + i] = a.upper[i];
+        m->velocity[6 + i] = a.velocity[i], m->effort[6 + i] = a.effort[i];
+    }
+    m->M[6].p[0] += 1;
+    check_status(poe_model_validate(m), POE_OK, "Puma-like pair");
+    memset(l, 0, sizeof *l);
+    l->frame[0].link = 5;
+    l->frame[1].link = 11;
+    tf_set(NULL, 0.5, 0, 0.1, &l->frame[0].placement);
+    tf_set(NULL, -0.5, 0, 0.1, &l->frame[1].placement);
+    l->axes = l->rotation_axes = 7;
+}
+
+/* Loops: the five-bar with every feature its path takes (free ends and
+ * duration, a payload on the plate, drives, velocity and torque rows) and
+ * the over-actuated Puma pair; the derivatives of every term, the loop
+ * rows' included, against central differences. No Newton Hessian. */
+static void loop_features(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_status st;
+    const char *why = NULL;
+    poe_nlp *nlp;
+    rng r = {11};
+    int j;
+    fivebar(&m, &pb.loops.loop[0]);
+    {
+        const poe_loop l = pb.loops.loop[0];
+        poe_opt_problem_defaults(&pb, &m);
+        pb.loops.loop[0] = l;
+    }
+    pb.loops.count = 1;
+    pb.loops.tolerance[0] = (poe_real)1e-6;
+    for (j = 0; j < m.n; ++j)
+        m.velocity[j] = 5, m.effort[j] = 30, m.lower[j] = -3, m.upper[j] = 3;
+    pb.trajectory.degree = 5;
+    pb.trajectory.control_points = 9;
+    pb.trajectory.free_start = pb.trajectory.free_end = 1;
+    rng_fill(&r, pb.trajectory.q_start, m.n, 0.5);
+    rng_fill(&r, pb.trajectory.q_end, m.n, 0.5);
+    pb.trajectory.duration = (poe_real)1.5, pb.trajectory.duration_min = (poe_real)0.5;
+    pb.trajectory.duration_max = 5;
+    poe_opt_model_limits(&pb, &m, 1, 1);
+    pb.limits.check_points = 9;
+    pb.cost.weights[3] = 2;
+    pb.payload.link = 2;
+    poe_inertia_from_com(1, NULL, (const poe_real[6]){(poe_real)1e-3, 0, 0, (poe_real)1e-3, 0,
+                                                      (poe_real)1e-3},
+                         &pb.payload.unit);
+    pb.payload.mass = (poe_real)0.5, pb.payload.min = 0, pb.payload.max = 5, pb.cost.payload = 1;
+    pb.drives.enabled = 1;
+    for (j = 0; j < m.n; ++j)
+        pb.drives.armature[j] = (poe_real)0.01, pb.drives.viscous[j] = (poe_real)0.1;
+    pb.drives.coulomb_speed = (poe_real)0.3;
+    check_derivatives("five-bar, loops and every feature", &pb, 0);
+    nlp = poe_nlp_create(&pb, &st, &why);
+    check_true(nlp && !poe_nlp_hessian_complete(nlp), "five-bar: the Hessian is incomplete");
+    check_true(!poe_nlp_hessian_create(nlp, 0, &st, &why) && st == POE_ERR_ARGUMENT &&
+                   strstr(why, "loops") != NULL,
+               "five-bar: no Gauss-Newton Hessian with loops: %s", why);
+    poe_nlp_destroy(nlp);
+    m.passive[3] = 1; /* four passive joints, three loop rows */
+    nlp = poe_nlp_create(&pb, &st, &why);
+    check_true(!nlp && st == POE_ERR_SINGULAR && strstr(why, "passive") != NULL,
+               "five-bar, a motor made passive: refused: %s", why);
+    m.passive[3] = 0;
+    pb.loops.loop[0].axes = 7; /* y: no joint moves along it */
+    nlp = poe_nlp_create(&pb, &st, &why);
+    check_true(!nlp && st == POE_ERR_SINGULAR && strstr(why, "redundant") != NULL,
+               "five-bar holding y: refused: %s", why);
+    pb.loops.loop[0].axes = 5;
+    pb.trajectory.free_start = 0;
+    check_true(poe_opt_check(&pb, &why) == POE_ERR_ARGUMENT && strstr(why, "start") != NULL,
+               "five-bar: an open fixed start refused: %s", why);
+    pb.trajectory.free_start = 1;
+    pb.loops.nextra = 2;
+    pb.loops.extra = (const poe_real[2]){(poe_real)0.5, (poe_real)0.4};
+    check_true(poe_opt_check(&pb, &why) == POE_ERR_ARGUMENT && strstr(why, "extra") != NULL,
+               "five-bar: extra times out of order refused: %s", why);
+    pb.loops.extra = (const poe_real[2]){(poe_real)0.4, (poe_real)0.5};
+    check_derivatives("five-bar, two extra times", &pb, 0);
+
+    puma_pair(&m, &pb.loops.loop[0]);
+    {
+        const poe_loop l = pb.loops.loop[0];
+        poe_opt_problem_defaults(&pb, &m);
+        pb.loops.loop[0] = l;
+    }
+    pb.loops.count = 1;
+    pb.loops.tolerance[0] = (poe_real)1e-6;
+    pb.trajectory.control_points = 7;
+    pb.trajectory.free_start = pb.trajectory.free_end = 1;
+    rng_fill(&r, pb.trajectory.q_start, m.n, 0.5);
+    rng_fill(&r, pb.trajectory.q_end, m.n, 0.5);
+    pb.limits.check_points = 6;
+    for (j = 0; j < m.n; ++j)
+        m.effort[j] = 100, pb.cost.weights[j] = (poe_real)(1 + 0.1 * j);
+    poe_opt_model_limits(&pb, &m, 0, 1);
+    check_derivatives("Puma-like pair, a 6-D loop", &pb, 0);
+}
+
 /* The Cartesian entries a problem refuses, each with its status. */
 static void cartesian_errors(poe_opt_problem *pb)
 {
@@ -1244,173 +1396,6 @@ static void solve_flight(void)
     check_true(strstr(why, "payload") != NULL, "it says why: %s", why);
 }
 
-/* The rising camel's geometry (data/models/camel.urdf): two planar 3R arms
- * 1.6 m apart, a 55 kg object fixed to arm A's hand, held by arm B's. */
-static const poe_transform hand = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)0.2}};
-
-static void camel(poe_model *m)
-{
-    const poe_real y[3] = {0, 1, 0};
-    const double L[3] = {0.7, 0.7, 0.2}, mass[3] = {8, 6, 2};
-    const poe_real Ib[6] = {(poe_real)(55.0 * 0.18 / 12), 0, 0, (poe_real)(55.0 * 0.73 / 12), 0,
-                            (poe_real)(55.0 * 0.73 / 12)};
-    const poe_transform obj = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {(poe_real)0.4, 0, 0}};
-    poe_builder b;
-    poe_inertia G;
-    int side, k, body;
-    poe_builder_init(&b, m, NULL);
-    for (side = 0; side < 2; ++side) {
-        body = 0;
-        for (k = 0; k < 3; ++k) {
-            const poe_real rod = (poe_real)(mass[k] * L[k] * L[k] / 12);
-            const poe_real Ic[6] = {rod, 0, 0, rod, 0, (poe_real)(mass[k] * 0.00045)};
-            const poe_transform c = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, (poe_real)(L[k] / 2)}};
-            poe_transform M = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, 0}};
-            if (k == 0)
-                M.p[0] = side ? (poe_real)0.8 : (poe_real)-0.8;
-            else
-                M.p[2] = (poe_real)L[k - 1];
-            poe_inertia_from_com((poe_real)mass[k], &c, Ic, &G);
-            poe_builder_add(&b, body, POE_JOINT_REVOLUTE, &M, y, &G, &body);
-        }
-        if (side == 0) { /* the object at the hand's point + 0.4 m in x */
-            poe_transform at;
-            poe_se3_mul(&hand, &obj, &at);
-            poe_inertia_from_com(55, NULL, Ib, &G);
-            poe_builder_add(&b, body, POE_JOINT_FIXED, &at, NULL, &G, NULL);
-        }
-    }
-    check_status(poe_builder_finish(&b), POE_OK, "camel");
-}
-
-static void camel_problem(const poe_model *m, poe_opt_problem *pb)
-{
-    const poe_transform end = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {(poe_real)0.4, 0, 0}};
-    poe_closed_chain *c = &pb->closed;
-    int k;
-    poe_opt_problem_defaults(pb, m);
-    pb->trajectory.control_points = 8;
-    pb->trajectory.duration = 2;
-    pb->path = POE_PATH_CLOSED_CHAIN;
-    for (k = 0; k < 3; ++k)
-        c->arm_a[k] = k, c->arm_b[k] = 3 + k;
-    poe_se3_mul(&hand, &end, &c->object); /* the object's centre on a3 */
-    c->grasp_b = end;                      /* its right end, 0.4 m further */
-    c->end_b = hand;
-    c->elbow_a = 1, c->elbow_b = -1;
-    c->start[0] = 0, c->start[1] = (poe_real)0.3, c->start[2] = 0;
-    c->goal[0] = 0, c->goal[1] = (poe_real)1.45, c->goal[2] = 0;
-}
-
-/* The effort of the initial guess (the object's straight line) with arm A
- * carrying the object alone (no internal wrench) or with the best one. */
-static double camel_initial_effort(const poe_opt_problem *pb0, int no_wrench)
-{
-    poe_opt_problem pb = *pb0;
-    poe_status st;
-    poe_nlp *nlp;
-    double x[64], J = -1;
-    pb.closed.no_wrench = no_wrench;
-    nlp = poe_nlp_create(&pb, &st, NULL);
-    check_status(st, POE_OK, "camel NLP");
-    if (!nlp)
-        return J;
-    check_status(poe_nlp_initial(nlp, x), POE_OK, "camel initial");
-    check_status(poe_nlp_effort(nlp, x, &J), POE_OK, "camel initial effort");
-    poe_nlp_destroy(nlp);
-    return J;
-}
-
-/* A closed chain that cannot be: each gives its status and a reason. */
-static void camel_errors(const poe_model *m, const poe_opt_problem *good)
-{
-    poe_opt_problem pb;
-    poe_opt_options o;
-    poe_opt_result res;
-    poe_status st;
-    const char *why = NULL;
-    static poe_real x[64];
-    poe_nlp *nlp;
-    pb = *good, pb.closed.elbow_a = 0;
-    nlp = poe_nlp_create(&pb, &st, &why);
-    check_true(!nlp && st == POE_ERR_ARGUMENT && why, "camel: elbow 0 rejected");
-    pb = *good, pb.closed.arm_b[2] = 9;
-    nlp = poe_nlp_create(&pb, &st, &why);
-    check_true(!nlp && st == POE_ERR_SIZE, "camel: a joint the model lacks rejected");
-    pb = *good, pb.closed.arm_a[1] = 2, pb.closed.arm_a[2] = 1;
-    nlp = poe_nlp_create(&pb, &st, &why);
-    check_true(!nlp && st == POE_ERR_PARENT, "camel: an arm that is not a chain rejected");
-    pb = *good, pb.closed.start[2] = (poe_real)NAN;
-    nlp = poe_nlp_create(&pb, &st, &why);
-    check_true(!nlp && st == POE_ERR_NONFINITE, "camel: NaN pose rejected");
-    pb = *good, pb.limits.velocity[0] = 2;
-    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "camel with velocity rows");
-    pb = *good, pb.closed.goal[1] = 3; /* out of both arms' reach */
-    poe_opt_options_defaults(&o);
-    st = poe_opt_solve(&pb, &o, x, &res, &why);
-    check_true(st != POE_OK && why, "camel: an unreachable goal is an error (%s)",
-               why ? why : "no reason");
-    (void)m;
-}
-
-/* Closed chain: the exact gradient, a solve that cuts the effort of the
- * straight line (internal force zero, as the paper starts) by 10x, the loop
- * closed at every sample (forward kinematics puts arm B's hand on the
- * object's end), and the elbows inside their margin. */
-static void solve_camel(void)
-{
-    static poe_model m;
-    static poe_data d;
-    poe_opt_problem pb;
-    poe_opt_options o;
-    poe_opt_result res;
-    const char *why;
-    static poe_real x[512], t[401], q[401 * 6], qd[401 * 6], qdd[401 * 6], tau[401 * 6], w[401 * 3];
-    double gap = 0, J0, cmax = -1;
-    int k, j;
-    camel(&m);
-    camel_problem(&m, &pb);
-    check_derivatives("closed chain", &pb, 0);
-    {
-        poe_status st;
-        poe_nlp *nlp = poe_nlp_create(&pb, &st, &why);
-        check_true(nlp && poe_nlp_num_constraints(nlp) > 0 && !poe_nlp_hessian_complete(nlp),
-                   "closed chain: hessian.c's matrix is not its Hessian");
-        poe_nlp_destroy(nlp);
-    }
-    poe_opt_options_defaults(&o);
-    check_status(poe_opt_solve(&pb, &o, x, &res, &why), POE_OK, "solve the camel");
-    check_true(res.status == 0 || res.status == 1, "camel: Ipopt status %s", res.status_name);
-    printf("camel: %s in %d iterations, %.3f s; effort %.6g -> %.6g\n", res.status_name,
-           res.iterations, res.solve_time, res.initial_effort, res.effort);
-    J0 = camel_initial_effort(&pb, 1);
-    check_true(fabs(res.initial_effort - camel_initial_effort(&pb, 0)) <=
-                   1e-9 * res.initial_effort,
-               "camel: the initial effort is the straight line's with its best wrench");
-    printf("camel: straight line without internal force %.6g, with the best %.6g\n", J0,
-           res.initial_effort);
-    check_true(res.initial_effort < J0, "camel: the best wrench lowers the effort");
-    check_true(res.effort < 0.1 * J0, "camel: effort %.4g vs the straight line's %.4g",
-               res.effort, J0);
-    for (k = 0; k <= 400; ++k)
-        t[k] = pb.trajectory.duration * (poe_real)k / 400;
-    check_status(poe_opt_closed_samples(&pb, x, 401, t, q, qd, qdd, tau, w), POE_OK,
-                 "camel samples");
-    for (k = 0; k <= 400; ++k) {
-        poe_transform Pa, Pb;
-        poe_forward_kinematics(&m, &d, q + 6 * k);
-        poe_se3_mul(&d.X[2], &pb.closed.object, &Pa);
-        poe_se3_mul(&Pa, &pb.closed.grasp_b, &Pa); /* the object's right end */
-        poe_se3_mul(&d.X[5], &pb.closed.end_b, &Pb); /* arm B's hand */
-        for (j = 0; j < 3; ++j)
-            gap = fmax(gap, fabs((double)(Pa.p[j] - Pb.p[j])));
-        cmax = fmax(cmax, fmax(fabs(cos((double)q[6 * k + 1])), fabs(cos((double)q[6 * k + 4]))));
-    }
-    check_true(gap < 1e-9, "camel: the loop is closed to %.3g m on a dense grid", gap);
-    check_true(cmax < cos(0.1) + 1e-3, "camel: elbows within the margin (|cos| %.5f)", cmax);
-    camel_errors(&m, &pb);
-}
-
 /* A throw: the arm leaves at a given speed (not at rest at T). */
 static void solve_throw(void)
 {
@@ -1564,12 +1549,12 @@ int main(void)
 {
     solve_hessians();
     all_features();
+    loop_features();
     solve_derivative_costs();
     solve_cartesian();
     solve_locked();
     solve_throw();
     solve_flight();
-    solve_camel();
     check_errors();
     solve_2r();
     solve_refined();

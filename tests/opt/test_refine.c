@@ -230,10 +230,10 @@ static void check_errors(void)
                      "no xi");
         pb.trajectory.control_points = 6;
     }
-    pb.path = POE_PATH_CLOSED_CHAIN;
+    pb.loops.count = 1;
     check_true(poe_opt_solve_refined(&pb, &o, &r, x, &res, &lv, &why) != POE_OK,
-               "a closed chain is refused");
-    pb.path = POE_PATH_SPLINES;
+               "a problem with loops is refused");
+    pb.loops.count = 0;
     pb.trajectory.degree = 4;
     check_status(poe_opt_solve_refined(&pb, &o, &r, x, &res, &lv, &why), POE_ERR_ARGUMENT,
                  "a problem poe_opt_check refuses");

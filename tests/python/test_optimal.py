@@ -99,7 +99,13 @@ def test_refinement_is_refused_where_it_cannot_run() -> None:
     camel = tomllib.loads((PROBLEMS / "rising_camel.toml").read_text())
     camel["model"]["urdf"] = str((PROBLEMS / camel["model"]["urdf"]).resolve())
     camel["trajectory"]["control_points"] = "auto"
-    with pytest.raises(poe.ProblemError, match=r"control_points: a closed chain is not refined"):
+    with pytest.raises(poe.ProblemError, match=r"control_points: a problem with \[\[loop\]\] "
+                                               r"is not refined"):
+        problem(camel)
+    camel["trajectory"]["control_points"] = 40
+    camel["solver"]["starts"] = 4
+    with pytest.raises(poe.ProblemError, match=r"\[solver\] starts = 4: a problem with "
+                                               r"\[\[loop\]\] solves from one start"):
         problem(camel)
 
 

@@ -146,8 +146,10 @@ BATTERY: List[Tuple[str, Edit, str]] = [
      "[[cartesian]] 1 during = [1.0, 0.5] is not [t0, t1] with t0 < t1"),
     ("cartesian.lower", lambda s: s.update(cartesian=[{"link": "tip", "lower": {"w": 0.1}}]),
      "[[cartesian]] 1 lower.w: is not an axis x, y or z"),
-    ("closed_chain.elbow_a", lambda s: s.update(closed_chain={"elbow_a": 2}),
-     "[closed_chain] elbow_a = 2 is not 1 or -1"),
+    ("loop.frames", lambda s: s.update(loop=[{"frames": "tip"}]),
+     '[[loop]] 1 frames = "tip" is not a list of URDF link names'),
+    ("loop.tolerance", lambda s: s.update(loop=[{"frames": ["tip", "base"], "tolerance": 0.0}]),
+     "[[loop]] 1 tolerance = 0.0 is not above 0"),
     ("trajectory.duration", lambda s: s["trajectory"].update(duration=0.2),
      "joint 'j1' travels 1 rad from [start] q to [goal] q, which takes at least 0.25 s at its "
      "velocity limit 4 rad/s, but [trajectory] duration is 0.2 s"),
@@ -195,8 +197,9 @@ def test_bad_file_is_one_line_naming_its_cause(tmp_path: Path, path: str, edit: 
 
 def test_the_battery_covers_every_kind() -> None:
     kinds = {k.kind for keys in _schema.TABLES.values() for k in keys.values()}
-    tried = {_schema.key(*_schema.split_key(p if not p.startswith("cartesian.") else
-                                            "cartesian.0." + p.split(".", 1)[1])[:2]).kind
+    arrays = tuple(f"{table}." for table in _schema.ARRAY_TABLES)
+    tried = {_schema.key(*_schema.split_key(p if not p.startswith(arrays) else
+                                            p.replace(".", ".0.", 1))[:2]).kind
              for p, _, _ in BATTERY}
     assert kinds <= tried, f"kinds no bad file tries: {sorted(kinds - tried)}"
     assert len(BATTERY) >= 30

@@ -18,6 +18,7 @@ ValueError); bad arguments raise ValueError.
 """
 from . import _coupled, dataset, examples, primitives, sweep
 from ._errors import ModelError, ModelWarning, ProblemError, ProblemWarning, status_string
+from ._loops import Loop
 from ._model import Model
 from ._playback import Playback
 from ._problem import Problem
@@ -26,6 +27,6 @@ from ._settings import Cartesian
 from ._spline import BSpline, effort
 from ._version import __version__
 
-__all__ = ["BSpline", "Cartesian", "Model", "ModelError", "ModelWarning", "Playback", "Problem",
+__all__ = ["BSpline", "Cartesian", "Loop", "Model", "ModelError", "ModelWarning", "Playback", "Problem",
            "ProblemError", "ProblemWarning", "Result", "effort", "examples", "status_string",
            "dataset", "primitives", "sweep", "__version__"]

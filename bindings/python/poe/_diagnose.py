@@ -31,11 +31,11 @@ def _g(x: float) -> str:
 def infeasible(c: CProblem) -> Tuple[List[str], List[str]]:
     """The errors (problems no motion can solve) and warnings (targets that
     may be out of reach) of a problem's settings, before the solve, each
-    without the file's name. A closed chain's are left to its own checks."""
+    without the file's name. With loops the holding torques are not the
+    tree's alone (the cut wrenches share them): the poe_opt_check and the
+    solve judge them."""
     s = c.settings
-    if s.closed is not None:
-        return [], []
-    errors = _travel(c) + _holding(c)
+    errors = _travel(c) + ([] if s.loops else _holding(c))
     reach = [_reach(c, i) for i in range(len(s.cartesian))]
     errors += [m for kind, m in reach if kind == "error"]
     return errors, [m for kind, m in reach if kind == "warning"]
@@ -232,7 +232,7 @@ def _row_text(c: CProblem, r: Row, T: float) -> str:
                     f"{'m' if r.kind == 'position' else 'rad'} off its target")
         return (f"{where}{what} at t = {_g(r.s * T)} s: {_g(r.value)} m, bounds "
                 f"[{_g(r.low)}, {_g(r.high)}] m")
-    if r.joint < 0:  # a row of no joint (a closed chain's reach)
+    if r.joint < 0:  # a row of no joint (a loop's closure)
         return f"{r.kind} row: {_g(r.value)}, limit [{_g(r.low)}, {_g(r.high)}]"
     t = r.s * T
     name = model.joint_names[r.joint]

@@ -26,8 +26,8 @@ Samples = Dict[str, Array]
 
 
 def is_spline(result: Result) -> bool:
-    """Whether the result's joint paths are its B-spline (not the object
-    path of a closed chain, nor integrated passive joints)."""
+    """Whether the result's joint paths are its B-spline (not integrated
+    passive joints)."""
     P = result.control_points
     if P.ndim != 2 or P.shape[1] != len(result.joint_names):
         return False
@@ -38,9 +38,8 @@ def is_spline(result: Result) -> bool:
 def _spline_only(result: Result, source: str, what: str) -> None:
     if not is_spline(result):
         raise ValueError(f"{source}: {what} needs the joints' B-spline, and this result's "
-                         "joint paths are not one (a closed chain's control points are its "
-                         "object's path; integrated passive joints are not B-splines): export "
-                         "its samples as csv or json, without --rate")
+                         "joint paths are not one (integrated passive joints are not "
+                         "B-splines): export its samples as csv or json, without --rate")
 
 
 def c_header(result: Result, name: str, source: str) -> str:

@@ -13,6 +13,7 @@ from ._cmodel import build
 from ._errors import ModelError, raise_status, status_string
 from ._export import export_c
 from ._ik import IKResult, inverse_kinematics
+from ._loops import LoopDynamics
 from ._poe_cffi import ffi, lib
 
 __all__ = ["Model"]
@@ -56,7 +57,7 @@ def _new_lock() -> Any:
     return ffi.gc(lock, lib.poepy_lock_free)
 
 
-class Model:
+class Model(LoopDynamics):
     """A fixed-base tree of rigid links (the C core's poe_model) and the
     scratch space (poe_data) its algorithms run in.
 

@@ -66,10 +66,12 @@ class Result:
     guess of [solver] starts, its kind, status, cost and refined cost, so
     that the spread shows.
 
-    With a [closed_chain], control_points (m, 3) and spline() are the
-    object's path (x, z, angle about y), and wrench (N, 3) is the internal
-    wrench arm B applies to the object (force x, force z [N], moment about y
-    [N m], in the base frame); it is empty otherwise."""
+    With [[loop]]s, loop_wrench (N, loops, 6) is each cut's wrench on its
+    first frame's body, (force [N], moment [N m] about the cut point), in
+    the base frame: tau = RNEA(q, qd, qdd) + drives + sum_l J_l^T w_l, J_l =
+    J_B - J_A the loop's Jacobian (poe.Model.loop_jacobian); and loop_gap is
+    the largest closure error of the loops on a 2 kHz grid [m or rad]
+    (both empty or 0 without loops)."""
 
     t: Array
     q: Array
@@ -92,8 +94,9 @@ class Result:
     violation: float
     history: Array = field(default_factory=lambda: np.zeros((0, 3)))
     problem: str = ""
-    wrench: Array = field(default_factory=lambda: np.zeros((0, 3)))
     hessian: str = ""
+    loop_wrench: Array = field(default_factory=lambda: np.zeros((0, 0, 6)))
+    loop_gap: float = 0.0
     violations: Tuple[str, ...] = ()
     joint_types: Tuple[str, ...] = ()
     dense_violation: Dict[str, float] = field(default_factory=dict)
@@ -125,12 +128,13 @@ class Result:
                       initial_effort=self.initial_effort, status=self.status,
                       status_code=self.status_code, iterations=self.iterations,
                       solve_time=self.solve_time, violation=self.violation,
-                      history=self.history, problem=self.problem, wrench=self.wrench,
+                      history=self.history, problem=self.problem,
                       hessian=self.hessian, violations=np.array(self.violations, dtype=str),
                       joint_types=np.array(self.joint_types, dtype=str),
                       dense_violation=_table(self.dense_violation), rows=self.rows,
                       refine_passes=self.refine_passes, refined=self.refined,
-                      levels=self.levels, converged=self.converged, starts=self.starts)
+                      levels=self.levels, converged=self.converged, starts=self.starts,
+                      loop_wrench=self.loop_wrench, loop_gap=self.loop_gap)
         if hasattr(path, "write"):
             np.savez(path, **arrays)
             return
@@ -166,7 +170,6 @@ class Result:
                    iterations=scalar("iterations", int), solve_time=scalar("solve_time", float),
                    violation=scalar("violation", float), history=get["history"],
                    problem=scalar("problem", str),
-                   wrench=get.get("wrench", np.zeros((0, 3))),
                    hessian=scalar("hessian", str) if "hessian" in get else "",
                    violations=strings("violations"), joint_types=strings("joint_types"),
                    dense_violation={str(k): float(v) for k, v in
@@ -176,7 +179,9 @@ class Result:
                    refined=scalar("refined", bool) if "refined" in get else True,
                    levels=get.get("levels", np.zeros(0, LEVELS)),
                    converged=scalar("converged", bool) if "converged" in get else False,
-                   starts=get.get("starts", np.zeros(0, STARTS)))
+                   starts=get.get("starts", np.zeros(0, STARTS)),
+                   loop_wrench=get.get("loop_wrench", np.zeros((0, 0, 6))),
+                   loop_gap=scalar("loop_gap", float) if "loop_gap" in get else 0.0)
 
 
 def _table(violations: Mapping[str, float]) -> np.ndarray:

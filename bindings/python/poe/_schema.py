@@ -44,6 +44,7 @@ LIMITS = "limits"          # true (the URDF's), false, or per joint as JOINTS
 NAMES = "joint names"      # a list of joint names
 NUMBERS = "numbers"        # a list of `size` numbers (size 0: one or more)
 BOUNDS = "bounds"          # [min, max] with min <= max
+LINKS = "link names"       # a list of URDF link names
 ROWS = "rows"              # a list of lists of numbers (control points)
 TABLE = "table"            # a table of strings, numbers and booleans (Ipopt's options)
 COUNT = "count"            # an integer within the range, or "auto"
@@ -98,7 +99,7 @@ def _tables(*keys: Key) -> Dict[str, Dict[str, Key]]:
 
 
 #: Every key a problem file may hold, by table (anything else is a typo).
-#: [[cartesian]] is an array of tables; the others are tables.
+#: [[cartesian]] and [[loop]] are arrays of tables; the others are tables.
 TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("model", "urdf", FILE),
     # gravity's default: the model's, (0, 0, -9.81)
@@ -172,20 +173,13 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
     Key("cartesian", "tilt", NUMBER, above=0, below=math.pi),
     Key("cartesian", "axis", NUMBERS, size=3, fallback=(0.0, 0.0, 1.0), form="[x, y, z]"),
     Key("cartesian", "up", NUMBERS, size=3, fallback=(0.0, 0.0, 1.0), form="[x, y, z]"),
+    Key("loop", "frames", LINKS),
+    Key("loop", "axes", STRING, fallback="xyz"),
+    Key("loop", "rotation_axes", STRING, fallback="xyz"),
+    Key("loop", "tolerance", NUMBER, fallback=1e-6, above=0),
     Key("initial", "control_points", ROWS),
     Key("initial", "primitives", FILE),
     Key("initial", "weights", NUMBERS),
-    Key("closed_chain", "arm_a", NAMES),
-    Key("closed_chain", "arm_b", NAMES),
-    Key("closed_chain", "object", STRING),
-    Key("closed_chain", "grasp_b", STRING),
-    Key("closed_chain", "hand_b", STRING),
-    Key("closed_chain", "elbow_a", INTEGER, choices=(1, -1), fallback=1),
-    Key("closed_chain", "elbow_b", INTEGER, choices=(1, -1), fallback=1),
-    Key("closed_chain", "start", NUMBERS, size=3, form="[x, z, angle]"),
-    Key("closed_chain", "goal", NUMBERS, size=3, form="[x, z, angle]"),
-    Key("closed_chain", "elbow_margin", NUMBER, c=True, above=0, below=math.pi / 2),  # C: 0 is 0.1
-    Key("closed_chain", "internal_wrench", STRING, choices=("best", "none"), fallback="best"),
     Key("solver", "tol", NUMBER, c=True, above=0),
     Key("solver", "max_iter", INTEGER, c=True, low=0),
     Key("solver", "max_time", NUMBER, c=True, above=0),
@@ -204,7 +198,7 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
 #: [trajectory] refine's keys and their defaults: the relative change of the
 #: cost that ends the refinement, the most control points.
 REFINE: Dict[str, Any] = {"tol": 0.005, "max_points": 40}
-ARRAY_TABLES = ("cartesian",)
+ARRAY_TABLES = ("cartesian", "loop")
 #: The keys that name files: paths relative to the problem file.
 FILE_KEYS: Tuple[str, ...] = tuple(k.path for keys in TABLES.values() for k in keys.values()
                                    if k.kind == FILE)
@@ -534,6 +528,13 @@ def _check_names(k: Key, v: Any, joints: Sequence[str]) -> List[int]:
     return [list(joints).index(j) for j in v]
 
 
+def _check_links(k: Key, v: Any, joints: Sequence[str]) -> List[str]:
+    """URDF link names; that the model has them is the settings' check."""
+    if not isinstance(v, list) or not all(isinstance(x, str) and x for x in v):
+        raise _Wrong(v, "is not a list of URDF link names")
+    return list(v)
+
+
 def _check_numbers(k: Key, v: Any, joints: Sequence[str]) -> List[float]:
     what = f"a list of {k.size} numbers" if k.size else "a list of numbers"
     return _numbers(k, v, k.size, f"{k.form}, {what}" if k.form else what)
@@ -598,9 +599,10 @@ def _check_axis_bounds(k: Key, v: Any, joints: Sequence[str]) -> Dict[str, float
 _CHECKERS: Dict[str, Callable[[Key, Any, Sequence[str]], Any]] = {
     NUMBER: lambda k, v, joints: _a_number(k, v), INTEGER: _check_integer,
     BOOLEAN: _check_boolean, STRING: _check_string, FILE: _check_string, JOINTS: _check_joints,
-    LIMITS: _check_limits, NAMES: _check_names, NUMBERS: _check_numbers, BOUNDS: _check_bounds,
-    ROWS: _check_rows, TABLE: _check_table, INSTANT: _check_instant, INTERVAL: _check_interval,
-    AXIS_BOUNDS: _check_axis_bounds, COUNT: _check_count, REFINEMENT: _check_refinement}
+    LIMITS: _check_limits, NAMES: _check_names, LINKS: _check_links, NUMBERS: _check_numbers,
+    BOUNDS: _check_bounds, ROWS: _check_rows, TABLE: _check_table, INSTANT: _check_instant,
+    INTERVAL: _check_interval, AXIS_BOUNDS: _check_axis_bounds, COUNT: _check_count,
+    REFINEMENT: _check_refinement}
 
 
 def check(k: Key, v: Any, where: str, joints: Sequence[str] = ()) -> Any:
@@ -668,7 +670,7 @@ def type_error(path: str, value: Any, joints: Sequence[str], scalar: bool) -> Op
     k = key(table, name)
     if table in ARRAY_TABLES:
         rest = rest[1:]
-    lists = (JOINTS, LIMITS, NAMES, NUMBERS, BOUNDS, ROWS, TABLE, INTERVAL, AXIS_BOUNDS)
+    lists = (JOINTS, LIMITS, NAMES, LINKS, NUMBERS, BOUNDS, ROWS, TABLE, INTERVAL, AXIS_BOUNDS)
     if rest and k.kind == TABLE:
         return None  # an option of [solver] ipopt: any value Ipopt takes
     if rest and k.kind == REFINEMENT:

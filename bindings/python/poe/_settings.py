@@ -11,9 +11,10 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _blend, _cproblem
+from . import _blend, _cproblem, _warm
 from ._errors import ModelError, ProblemError
 from ._geometry import rpy_matrix, transform_matrix
+from ._loops import Loop
 from ._model import Model
 from ._schema import TABLES, Values, check, check_tables, default, key, shown
 
@@ -84,25 +85,6 @@ class Cartesian:
         """The instant (twice) or the interval [s] of a motion of `duration` [s]."""
         s0, s1 = (self.at, self.at) if self.at is not None else self.during  # type: ignore
         return s0 * duration, s1 * duration
-
-
-@dataclass
-class ClosedChain:
-    """[closed_chain] (docs/closed_chains.md): the arms' joints, the frames
-    (4x4) of the object on arm A's last link, of arm B's grasp on the object
-    and of arm B's last link held there, the elbow branches, the object's
-    planar poses, the elbow margin (0: the C default) and the wrench mode."""
-    arm_a: List[int]
-    arm_b: List[int]
-    object: Array
-    grasp_b: Array
-    end_b: Array
-    elbow_a: int
-    elbow_b: int
-    start: Array
-    goal: Array
-    elbow_margin: float
-    no_wrench: bool
 
 
 @dataclass
@@ -190,7 +172,9 @@ class Settings:
     duration_weight: float = 0.0
     drives: Optional[Drives] = None
     cartesian: List[Cartesian] = field(default_factory=list)
-    closed: Optional[ClosedChain] = None
+    loops: List[Loop] = field(default_factory=list)
+    loop_tolerance: List[float] = field(default_factory=list)
+    loop_times: List[float] = field(default_factory=list)  # more times of the closure rows
     initial: Optional[Initial] = None
     refinement: Optional[Refinement] = None  # [trajectory] refine
     search: Search = field(default_factory=Search)
@@ -284,9 +268,8 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
     value and the bound."""
     r = _Reader(model, spec, source)
     _cproblem.mark_passive(model, r.get("model", "passive") or [])
-    closed = r.has("closed_chain")
     free_start, free_end = r.get("trajectory", "free_start"), r.get("trajectory", "free_end")
-    if not closed and not free_end and not r.has("goal", "q"):
+    if not free_end and not r.has("goal", "q"):
         raise ProblemError(f"{r.where('goal', 'q')} is required (where the motion ends), "
                            "unless [trajectory] free_end = true")
     q_start, q_end = r.per_joint("start", "q"), r.per_joint("goal", "q")
@@ -299,8 +282,19 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
     if control_points < least:
         raise ProblemError(f"{r.where('trajectory', 'control_points')} = {control_points} is "
                            f"below the minimum {least} of degree {degree}")
+    loops, loop_tolerance = _loops(r)
+    if loops and refinement is not None:
+        raise ProblemError(f"{r.where('trajectory', 'control_points')}: a problem with [[loop]] "
+                           "is not refined by knot insertion (its loop rows are refined on "
+                           "the dense grid): give a number, without refine")
+    if loops and r.get("solver", "starts") > 1:
+        raise ProblemError(f"{r.where('solver', 'starts')} = {r.get('solver', 'starts')}: a "
+                           "problem with [[loop]] solves from one start")
+    if loops and r.has("trajectory", "passive"):
+        raise ProblemError(f"{r.where('trajectory', 'passive')}: with [[loop]] the cut "
+                           "wrenches hold the passive joints' torques at 0: leave it out")
     mode = r.get("trajectory", "passive")
-    integrated = mode == "integrate" and any(_cproblem.passive(model))
+    integrated = mode == "integrate" and any(_cproblem.passive(model)) and not loops
     duration = r.get("trajectory", "duration")
     flight_steps = 0
     if integrated:
@@ -332,8 +326,7 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
         torque_limit=r.limit("torque", model.effort_limit),
         limit_method=r.get("limits", "method"), check_points=r.get("limits", "check_points"),
         refine=r.get("limits", "refine"), options=_options(r))
-    if not closed:
-        _within_limits(r, s)
+    _within_limits(r, s)
     if r.has("payload"):
         s.payload = _payload(r)
     s.payload_weight = r.get("cost", "payload")
@@ -345,18 +338,22 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
                                                                      "coulomb")},
                           coulomb_speed=r.get("drives", "coulomb_speed"))
     s.cartesian = _cartesians(r, (duration, duration_min, duration_max))
-    if free_end and not r.has("goal", "q") and not r.has("initial"):
+    s.loops, s.loop_tolerance = loops, loop_tolerance
+    if loops:
+        check_loop_ends(s, model, source)
+    elif free_end and not r.has("goal", "q") and not r.has("initial"):
         _seed_end(r, s)
-    if closed:
-        s.closed = _closed(r)
     if r.has("initial"):
         s.initial = _initial(r, s, spec["initial"])
+    elif loops:  # the straight line, moved onto the loops
+        P = _warm.within_limits(
+            _warm.loop_guess(model, loops, degree, control_points, _cproblem.repeated(s),
+                             s.q_start, s.q_end, s.locked), spec, degree, model.lower, model.upper)
+        s.initial = Initial(control_points=P, variables=_cproblem.trajectory_variables(s, P),
+                            start=P[0] if s.free_start else None,
+                            end=P[-1] if s.free_end else None)
     s.refinement = refinement
     s.search = Search(**{name: r.get("solver", name) for name in ("starts", "seed", "workers")})
-    if refinement is not None and closed:
-        raise ProblemError(f"{r.where('trajectory', 'control_points')}: a closed chain is not "
-                           "refined (its object's path starts from the straight line only): "
-                           "give a number, without refine")
     return s
 
 
@@ -563,37 +560,64 @@ def _path(r: _Reader, item: Mapping[str, Any], e: Cartesian, where: Any,
                            "lower, upper or tilt")
 
 
-def _closed(r: _Reader) -> ClosedChain:
-    """[closed_chain]: two planar 3R arms holding one object."""
-    get = lambda name: r.get("closed_chain", name)  # noqa: E731
-    where = lambda name: r.where("closed_chain", name)  # noqa: E731
-    for name in ("arm_a", "arm_b", "object", "grasp_b", "hand_b", "start", "goal"):
-        if not r.has("closed_chain", name):
-            raise ProblemError(f"{where(name)} is required")
-    arms = {}
-    for name in ("arm_a", "arm_b"):
-        joints = get(name)
-        if len(joints) != 3:
-            raise ProblemError(f"{where(name)}: {len(joints)} joints, expected 3 (shoulder, "
-                               "elbow, wrist)")
-        arms[name] = joints
+def _loops(r: _Reader) -> Tuple[List[Loop], List[float]]:
+    """[[loop]]: two URDF frames that coincide, the held axes, and the
+    tolerance of each."""
+    out: List[Loop] = []
+    tolerance: List[float] = []
+    for c, item in enumerate(r.values.items("loop")):
+        where = f"{r.source}: [[loop]] {c + 1}"
+        frames = item.get("frames")
+        if frames is None or len(frames) != 2:
+            raise ProblemError(f"{where}: frames must be two URDF link names, got "
+                               f"{shown(frames)}")
+        for f in frames:
+            if f not in r.model.link_names:
+                raise ProblemError(f"{where}: frames: no link named '{f}' (links: "
+                                   f"{', '.join(r.model.link_names)})")
+        loop = Loop((frames[0], frames[1]), item.get("axes", default("loop", "axes")),
+                    item.get("rotation_axes", default("loop", "rotation_axes")),
+                    name=f"[[loop]] {c + 1} ({frames[0]} - {frames[1]})")
+        try:
+            if not loop.held().any():
+                raise ValueError("axes and rotation_axes are both empty: it holds nothing")
+        except ValueError as e:
+            raise ProblemError(f"{where}: {e}") from None
+        tol = item.get("tolerance", default("loop", "tolerance"))
+        out.append(loop)
+        tolerance.append(tol)
+    return out, tolerance
 
-    def frame(name: str, carrier: int) -> Array:
-        """URDF link get(name) as a 4x4 in the frame of joint `carrier`'s link."""
-        link, T = r.link(where(name), get(name))
-        if link != carrier:
-            raise ProblemError(f"{where(name)}: '{get(name)}' is not fixed to the link of "
-                               f"joint '{r.model.joint_names[carrier]}'")
-        return transform_matrix(T)
 
-    obj = frame("object", arms["arm_a"][2])
-    grasp_b = np.linalg.solve(obj, frame("grasp_b", arms["arm_a"][2]))
-    end_b = frame("hand_b", arms["arm_b"][2])
-    return ClosedChain(arm_a=arms["arm_a"], arm_b=arms["arm_b"], object=obj, grasp_b=grasp_b,
-                       end_b=end_b, elbow_a=get("elbow_a"), elbow_b=get("elbow_b"),
-                       start=np.array(get("start")), goal=np.array(get("goal")),
-                       elbow_margin=get("elbow_margin"),
-                       no_wrench=get("internal_wrench") == "none")
+
+
+def loop_gap(model: Model, loops: Sequence[Loop], q: Array) -> Tuple[float, str]:
+    """The largest closure error of the loops at q and where it is (the
+    loop, the component and its unit)."""
+    e = np.abs(model.loop_error(q, loops))
+    l, c = np.unravel_index(int(np.argmax(e)), e.shape)
+    what = f"{loops[l].label()}: {abs(e[l, c]):.3g} {'m' if c < 3 else 'rad'} in " \
+        f"{'xyz'[c % 3] if c < 3 else 'r' + 'xyz'[c % 3]}"
+    return float(e[l, c]), what
+
+
+def check_loop_ends(s: Settings, model: Model, source: str) -> None:
+    """A fixed start or goal must close every loop (to its tolerance); a
+    free one (the initial guess) is moved onto the loops."""
+    for table, free, name in (("start", s.free_start, "q_start"), ("goal", s.free_end, "q_end")):
+        q = getattr(s, name)
+        if free:
+            try:
+                setattr(s, name, model.close_loops(q, s.loops, fixed=s.locked))
+            except ValueError as e:
+                raise ProblemError(f"{source}: [{table}] q (the free {table}'s initial guess): "
+                                   f"{e}") from None
+            continue
+        e = np.abs(model.loop_error(q, s.loops)).max(axis=1)
+        if (e > np.array(s.loop_tolerance)).any():
+            gap, what = loop_gap(model, s.loops, q)
+            raise ProblemError(f"{source}: [{table}] q does not close {what} (tolerance "
+                               f"{s.loop_tolerance[int(np.argmax(e / s.loop_tolerance))]:g})")
 
 
 def _initial(r: _Reader, s: Settings, init: Mapping[str, Any]) -> Initial:
@@ -619,18 +643,16 @@ def _initial(r: _Reader, s: Settings, init: Mapping[str, Any]) -> Initial:
     if P.shape != (m, n):
         raise ProblemError(f"{where('control_points')}: shape {P.shape}, expected "
                            f"({m}, {n}) (control_points x joints)")
-    k = (s.degree + 1) // 2
-    a, b = (k if s.rest_start else 1), (k if s.rest_end else 1)
+    a, b = _cproblem.repeated(s)
     start, end = P[0], P[-1]
     if not (np.allclose(P[:a], start) and np.allclose(P[m - b:], end)):
         raise ProblemError(f"{where('control_points')}: the first {a} and the "
                            f"last {b} rows must repeat (rest at an end at rest)")
-    rows = ([start] if s.free_start else []) + list(P[a:m - b]) + ([end] if s.free_end else [])
     if not s.free_start and not np.allclose(start, s.q_start):
         raise ProblemError(f"{where('control_points')}: the first row differs "
                            "from [start] q, which is fixed")
     if not s.free_end and not np.allclose(end, s.q_end):
         raise ProblemError(f"{where('control_points')}: the last row differs "
                            "from [goal] q, which is fixed")
-    return Initial(control_points=P, variables=[float(v) for row in rows for v in row],
+    return Initial(control_points=P, variables=_cproblem.trajectory_variables(s, P),
                    start=start if s.free_start else None, end=end if s.free_end else None)

@@ -33,6 +33,7 @@ from ._cli_sweep import add_primitives, add_sweep
 from ._errors import ModelError
 from ._export import c_identifier
 from ._model import Model
+from ._playback import BAUMGARTE
 from ._problem import Problem
 from ._result import Result
 from .plot import plot_result
@@ -160,6 +161,8 @@ def _run_solve(args: argparse.Namespace) -> int:
         out.write(f"  limits on a 2 kHz grid, largest violation relative to the limit: {table}\n"
                   f"  {result.rows} constraint rows, {result.refine_passes} refinement "
                   f"passes{refined}\n")
+    if problem.settings.loops:
+        out.write(f"  loops closed to {result.loop_gap:.2e} (m or rad) on a 2 kHz grid\n")
     out.write(f"  wrote {args.output} ({result.t.size} samples at {args.rate:g} Hz)\n")
     if result.violations:
         out.write("  the constraints violated most at the last iterate:\n")
@@ -172,6 +175,9 @@ def _run_solve(args: argparse.Namespace) -> int:
                                               v["final_deviation"]):
             out.write(f"  {name:>16s}{' (passive)' if passive else '          '}  max "
                       f"{worst:.3e}   at T {last:.3e}\n")
+        if "loop_gap" in v:
+            out.write(f"  the loops (constrained dynamics, Baumgarte {BAUMGARTE:g}/s): largest "
+                      f"gap {v['loop_gap']:.3e} (m or rad)\n")
     return 0 if result.success else 3
 
 
