@@ -112,6 +112,7 @@ def test_fivebar_verify_plays_the_plan_back(solved: tuple) -> None:
 CAMEL_EFFORT = 1.827e4
 
 
+@pytest.mark.slow
 def test_the_rising_camel_reaches_its_optimum() -> None:
     p = poe.Problem.from_toml(PROBLEMS / "rising_camel.toml")
     r = p.solve()

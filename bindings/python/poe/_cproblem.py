@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import contextlib
 import functools
-from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -16,10 +15,11 @@ from numpy.typing import NDArray
 from ._errors import ProblemError, raise_status
 from ._geometry import store_transform, transform_matrix
 from ._model import Model
+from ._outcome import Level, Outcome, Row
 from ._poe_cffi import ffi, lib
 
 __all__ = ["HAVE_OPTIMIZER", "HESSIANS", "LIMIT_METHODS", "MAX_CONTROL_POINTS",
-           "MAX_GAUSS_POINTS", "ROW_KINDS", "CProblem", "Level", "Outcome", "Row", "defaults",
+           "MAX_GAUSS_POINTS", "ROW_KINDS", "CProblem", "defaults",
            "mark_passive", "passive", "refine_start", "repeated", "require", "succeeded",
            "trajectory_variables"]
 
@@ -162,69 +162,6 @@ ROW_KINDS: Dict[str, str] = {"velocity rows": "velocity", "acceleration rows": "
 #: A Cartesian row's kind and axis by its component (cartesian_rows.h).
 _CARTESIAN_COMPONENTS = [("position", a) for a in range(3)] + \
     [("rotation", a) for a in range(3)] + [("tilt", -1)]
-
-
-@dataclass
-class Row:
-    """One constraint row of the NLP at an iterate: its kind ("velocity",
-    "torque", "passive", "position", "rotation", "tilt", or the C term's
-    name), its joint (the axis 0..2 of a Cartesian row; -1: none), its entry
-    (the [[cartesian]] entry's index; -1: none), its time as a fraction
-    s = t / T (-1: none), its value and bounds."""
-    kind: str
-    joint: int
-    entry: int
-    s: float
-    value: float
-    low: float
-    high: float
-
-    @property
-    def excess(self) -> float:
-        """How far the value is outside its bounds (0 inside)."""
-        return max(self.low - self.value, self.value - self.high, 0.0)
-
-
-@dataclass
-class Level:
-    """One level of a refined solve (poe_opt_level)."""
-    control_points: int
-    status_code: int
-    initial_cost: float
-    cost: float
-    effort: float
-    violation: float
-    iterations: int
-    solve_time: float
-
-
-@dataclass
-class Outcome:
-    """What poe_opt_solve reports (poe_opt_result); a refined solve's
-    levels, and whether the last change of the cost was within tol."""
-    status: str
-    status_code: int
-    cost: float
-    initial_cost: float
-    effort: float
-    initial_effort: float
-    iterations: int
-    solve_time: float
-    violation: float
-    hessian: str
-    rows: int = 0
-    refine_passes: int = 0
-    refined: bool = True
-    added: List[Tuple[str, int, float]] = field(default_factory=list)  # the refinement's
-    # rows: (kind, joint, s = t / T)
-    control_points: int = 0
-    levels: List[Level] = field(default_factory=list)
-    converged: bool = False
-
-    def level(self) -> Level:
-        """This solve as one level."""
-        return Level(self.control_points, self.status_code, self.initial_cost, self.cost,
-                     self.effort, self.violation, self.iterations, self.solve_time)
 
 
 class CProblem:
@@ -652,11 +589,11 @@ class CProblem:
             raise_status(st, f"{self.source}: integrating the passive joints")
         return (t, *out)
 
-    def variables(self, P: Array, T: float, mass: float) -> Array:
+    def nlp_variables(self, P: Array, T: float, mass: float) -> Array:
         """The optimizer's variables of control points P, duration T and
         payload mass: the trajectory's, then T and the mass where free."""
         pb = self.pb
-        x = trajectory_variables(self.settings, P)
+        x = list(self.variables(P))
         if pb.trajectory.duration_min < pb.trajectory.duration_max:
             x.append(T)
         if pb.payload.link >= 0:
@@ -669,7 +606,7 @@ class CProblem:
         payload mass become the initial guess."""
         pb = self.pb
         P, T, mass = self.decode(x, self.model.nq)
-        trajectory = trajectory_variables(self.settings, P)
+        trajectory = [float(v) for v in self.variables(P)]
         keep = ffi.new("double[]", trajectory)
         self._keep.append(keep)
         pb.trajectory.initial = keep

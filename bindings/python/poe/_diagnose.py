@@ -12,9 +12,10 @@ from typing import List, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from ._cproblem import CProblem, Row, passive
+from ._cproblem import CProblem, passive
 from ._export import units
 from ._model import Model
+from ._outcome import Row
 from ._schema import shown
 
 __all__ = ["infeasible", "violated"]

@@ -21,7 +21,8 @@ from numpy.typing import NDArray
 
 from . import _starts
 from ._backends import Dask, Pool, WorkerLost, local_spec, ship_files, single_threaded
-from ._cproblem import CProblem, Outcome, succeeded
+from ._cproblem import CProblem, succeeded
+from ._outcome import Outcome
 from ._schema import FILE_KEYS, get_key, set_key
 from ._settings import model_of, read
 

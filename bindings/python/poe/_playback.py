@@ -178,7 +178,7 @@ class Playback:
         """The optimizer's variables of a result's control points, duration
         and payload (for the C torque model, which reads the payload mass
         from them)."""
-        return self._c.variables(result.control_points, result.duration, result.payload)
+        return self._c.nlp_variables(result.control_points, result.duration, result.payload)
 
 
 def _hermite(t: Array, y: Array, ts: Array) -> Array:
