@@ -150,17 +150,18 @@ check:
 # the C++ exceptions of other extensions, matplotlib's); leaks are not
 # checked (the interpreter's own). In build/asan-py; its C test programs
 # (test_export_c) compile the core from source, uninstrumented. The CasADi
-# comparisons are left out: CasADi loads its plugins with RTLD_DEEPBIND,
-# which the sanitizer runtime cannot run; so are the tests marked slow
-# (tests/python/pytest.ini), whose C code the others run too. setuptools
-# keeps its objects in bindings/python/build and reuses them whatever the
-# flags: the instrumented ones are removed before and after.
+# comparisons are left out (test_casadi.py, the tests marked casadi):
+# CasADi loads its plugins with RTLD_DEEPBIND, which the sanitizer runtime
+# cannot run; so are the tests marked slow (tests/python/pytest.ini), whose
+# C code the others run too. setuptools keeps its objects in
+# bindings/python/build and reuses them whatever the flags: the
+# instrumented ones are removed before and after.
 ASAN_PY_FLAGS := -g -fsanitize=address -fno-omit-frame-pointer
 test-py-asan:
 	@rm -rf bindings/python/build; \
 	CFLAGS="$(ASAN_PY_FLAGS)" LDFLAGS="-fsanitize=address" BUILD=build/asan-py PYTEST=1 \
 	  PYTEST_PRELOAD="$$($${PYCC:-gcc} -print-file-name=libasan.so) $$($${PYCC:-gcc} -print-file-name=libstdc++.so.6)" \
-	  PYTEST_ARGS="--ignore=tests/python/test_casadi.py" PYTEST_ADDOPTS='-m "not slow"' \
+	  PYTEST_ARGS="--ignore=tests/python/test_casadi.py" PYTEST_ADDOPTS='-m "not slow and not casadi"' \
 	  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 sh tests/run_tests.sh tests/python/run.sh; \
 	rc=$$?; rm -rf bindings/python/build; exit $$rc
 

@@ -43,6 +43,7 @@ from task import Task  # noqa: E402
 import collocation as co  # noqa: E402
 
 PROBLEMS = ROOT / "data" / "problems"
+pytestmark = pytest.mark.casadi
 NEW = ["planar2r_swing", "planar3r_swing", "planar5r_swing", "panda_move"]
 ANCHORS = json.loads((ROOT / "data" / "anchors.json").read_text())["problems"]
 

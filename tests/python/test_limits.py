@@ -129,6 +129,7 @@ def test_solve_prints_and_saves_the_dense_violation(spec: Dict[str, Any],
         assert z["dense_violation"].dtype.names == ("kind", "violation")
 
 
+@pytest.mark.casadi
 @pytest.mark.parametrize("free_duration", [False, True])
 def test_casadi_builds_the_nlp_poe_ended_with(spec: Dict[str, Any], tmp_path: Path,
                                               free_duration: bool) -> None:
