@@ -43,12 +43,12 @@ from task import Task  # noqa: E402
 import collocation as co  # noqa: E402
 
 PROBLEMS = ROOT / "data" / "problems"
-pytestmark = pytest.mark.casadi
 NEW = ["planar2r_swing", "planar3r_swing", "planar5r_swing", "panda_move"]
 ANCHORS = json.loads((ROOT / "data" / "anchors.json").read_text())["problems"]
 
-pytestmark = pytest.mark.skipif(not hasattr(poe._poe_cffi.lib, "poe_opt_solve"),
-                                reason="poe was built without Ipopt (no poe.Problem.solve)")
+pytestmark = [pytest.mark.casadi,
+              pytest.mark.skipif(not hasattr(poe._poe_cffi.lib, "poe_opt_solve"),
+                                 reason="poe was built without Ipopt (no poe.Problem.solve)")]
 
 
 @pytest.mark.parametrize("name", NEW)
