@@ -181,6 +181,24 @@ typedef struct poe_opt_loops {
     const poe_real *extra;                     /* in (0, 1), increasing */
 } poe_opt_loops;
 
+/* Mimic joints (a URDF's <mimic>): joint[k] of the model follows master[k],
+ * q_joint = multiplier q_master + offset, at every instant (a master that
+ * is itself a mimic is refused; master -1: it follows a fixed joint and
+ * stays at its offset, locked). With them the torques of every term are
+ * those of the independent joints, tau' = C^T tau (tau of the whole tree,
+ * C = dq_tree/dq the coupling): the mimic's torque lands on its master
+ * times the multiplier and is 0 on the mimic itself (libpoe/opt/mimic.c);
+ * linear rows on the control points hold each mimic's the affine image
+ * of its master's, which holds the tree's motion to the relation since
+ * the basis is a partition of unity (term_mimic_rows.c). The mimics'
+ * weights, torque and derivative limits are unused; their ends must
+ * follow the masters'. With POE_PATH_SPLINES and no loops. */
+typedef struct poe_opt_mimic {
+    int      count;                     /* 0: none */
+    int      joint[POE_MAX_JOINTS], master[POE_MAX_JOINTS];
+    poe_real multiplier[POE_MAX_JOINTS], offset[POE_MAX_JOINTS];
+} poe_opt_mimic;
+
 /* The problem: what every parameterization shares, then the
  * parameterization and its own settings. */
 typedef struct poe_opt_problem {
@@ -195,6 +213,7 @@ typedef struct poe_opt_problem {
     poe_opt_payload    payload;
     poe_opt_drives     drives;
     poe_opt_loops      loops;      /* with POE_PATH_SPLINES */
+    poe_opt_mimic      mimic;      /* with POE_PATH_SPLINES, without loops */
     int                path;       /* POE_PATH_SPLINES or POE_PATH_INTEGRATED */
     poe_opt_integrated integrated; /* path == POE_PATH_INTEGRATED */
 } poe_opt_problem;

@@ -264,7 +264,7 @@ extern const opt_term_ops poei_opt_effort, poei_opt_terminal, poei_opt_payload,
     poei_opt_jerk_rows, poei_opt_hull_velocity, poei_opt_hull_acceleration, poei_opt_hull_jerk,
     poei_opt_torque_rows, poei_opt_passive_rows, poei_opt_cartesian_waypoints,
     poei_opt_cartesian_path, poei_opt_loop_rows, poei_opt_velocity_cost,
-    poei_opt_acceleration_cost, poei_opt_jerk_cost;
+    poei_opt_acceleration_cost, poei_opt_jerk_cost, poei_opt_mimic_rows;
 
 /* The path of problem pb. */
 const opt_path_ops *poei_opt_path_of(const poe_opt_problem *pb);

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "loop_wrench.h"
+#include "mimic.h"
 #include "node.h"
 
 #define N POE_MAX_JOINTS
@@ -31,6 +32,8 @@ poe_status poei_opt_node_torque(const opt_view *v, const poe_real *q, const poe_
     poe_status st = poe_rnea(v->model, v->d, q, qd, qdd, tau);
     if (st == POE_OK && v->cfg->actuators)
         st = poe_actuator_torque(v->cfg->actuators, v->model->n, qd, qdd, tau);
+    if (st == POE_OK)
+        poei_opt_mimic_torque(&v->pb->mimic, tau);
     if (st != POE_OK || !v->wrench)
         return st;
     return poei_opt_loop_wrench_solve(v->wrench, v->model, v->d, q, tau, w);
@@ -76,16 +79,20 @@ static poe_status linearize_tree(opt_node *nd, const opt_view *v, const poe_real
         (st = poe_rnea_linearization_matrices(v->model, v->d, nd->dq, nd->dqd, nd->dqdd)) !=
             POE_OK)
         return st;
-    if (!act)
-        return POE_OK;
     /* the drive terms: diagonal in qd and qdd */
-    if ((tau && (st = poe_actuator_torque(act, n, qd, qdd, tau)) != POE_OK) ||
-        (st = poe_actuator_derivatives(act, n, qd, a1, a2)) != POE_OK)
+    if (act && ((tau && (st = poe_actuator_torque(act, n, qd, qdd, tau)) != POE_OK) ||
+                (st = poe_actuator_derivatives(act, n, qd, a1, a2)) != POE_OK))
         return st;
-    for (j = 0; j < n; ++j) {
+    for (j = 0; act && j < n; ++j) {
         nd->dqd[j * n + j] += a1[j];
         nd->dqdd[j * n + j] += a2[j];
     }
+    /* the independent joints' (mimic.h) */
+    if (tau)
+        poei_opt_mimic_torque(&v->pb->mimic, tau);
+    poei_opt_mimic_rows_of(&v->pb->mimic, n, nd->dq);
+    poei_opt_mimic_rows_of(&v->pb->mimic, n, nd->dqd);
+    poei_opt_mimic_rows_of(&v->pb->mimic, n, nd->dqdd);
     return POE_OK;
 }
 
@@ -108,6 +115,8 @@ poe_status poei_opt_node_mass_torque(const opt_view *v, const poe_real *q, const
                                      const poe_real *qdd, poe_real *tau_m)
 {
     const poe_status st = poe_rnea(v->cfg->dmodel, v->d, q, qd, qdd, tau_m);
+    if (st == POE_OK)
+        poei_opt_mimic_torque(&v->pb->mimic, tau_m);
     if (st == POE_OK && v->wrench)
         poei_opt_loop_wrench_project(v->wrench, tau_m);
     return st;
@@ -139,11 +148,12 @@ static poe_status vjp(const opt_view *v, const poe_model *model, const poe_real 
 
 /* nd->K = d2phi/dy2 (symmetric), and v0 = g^T dtau/dy at y from the
  * node's matrices: the columns q_l, qd_l by forward differences of the
- * product, the (q, qd) block averaged with its transpose, the qdd columns
- * from the qdd rows, d2phi/dqdd2 = 0. */
+ * product (gt^T dtau_tree/dy, gt = C g the tree's weights, mimic.h), the
+ * (q, qd) block averaged with its transpose, the qdd columns from the qdd
+ * rows, d2phi/dqdd2 = 0. */
 static poe_status second_derivatives(opt_node *nd, const opt_view *v, const poe_real *q,
                                      const poe_real *qd, const poe_real *qdd,
-                                     const poe_real *g, poe_real *v0)
+                                     const poe_real *g, const poe_real *gt, poe_real *v0)
 {
     const int n = nd->n, n3 = 3 * n;
     poe_real v1[3 * N], y[2][N];
@@ -171,7 +181,7 @@ static poe_status second_derivatives(opt_node *nd, const opt_view *v, const poe_
         hh = (poe_real)1.5e-8 * (1 + (poe_real)fabs((double)y[kind][l]));
         y[kind][l] += hh;
         hh = y[kind][l] - (kind ? qd[l] : q[l]); /* the step as represented */
-        if ((st = vjp(v, v->model, y[0], y[1], qdd, g, 1, v1)) != POE_OK)
+        if ((st = vjp(v, v->model, y[0], y[1], qdd, gt, 1, v1)) != POE_OK)
             return st;
         for (a = 0; a < n3; ++a)
             K[a * n3 + dir] = (double)(v1[a] - v0[a]) / (double)hh;
@@ -255,7 +265,7 @@ static void time_scaling(opt_node *nd, const opt_view *v, const poe_real *B, con
     Y[np * nc + np] += tt;
 }
 
-/* The mass row and column of nd->Y: (g^T dtau_unit/dy) y_z. */
+/* The mass row and column of nd->Y: (gt^T dtau_unit/dy) y_z, gt the tree's weights. */
 static poe_status mass_row(opt_node *nd, const opt_view *v, const poe_real *B, const poe_real *q,
                            const poe_real *qd, const poe_real *qdd, const poe_real *g)
 {
@@ -289,13 +299,14 @@ poe_status poei_opt_node_curvature(opt_node *nd, const opt_view *v, const poe_re
 {
     const int n = nd->n;
     const double T = (double)v->T;
-    poe_real v0[3 * N];
+    poe_real v0[3 * N], gt[N];
     double yT1[N] = {0}, yT2[N] = {0}; /* y_z's T column: dqd/dT, dqdd/dT */
     poe_status st;
     int l;
     if (v->wrench) /* the cut wrenches' second derivatives are not computed */
         return POE_ERR_ARGUMENT;
-    if ((st = second_derivatives(nd, v, q, qd, qdd, g, v0)) != POE_OK)
+    poei_opt_mimic_weights(&v->pb->mimic, n, g, gt);
+    if ((st = second_derivatives(nd, v, q, qd, qdd, g, gt, v0)) != POE_OK)
         return st;
     for (l = 0; l < n; ++l) {
         yT1[l] = -(double)qd[l] / T;
@@ -305,6 +316,6 @@ poe_status poei_opt_node_curvature(opt_node *nd, const opt_view *v, const poe_re
     if (v->ixT >= 0)
         time_scaling(nd, v, B, qd, qdd, v0);
     if (v->ixm >= 0)
-        return mass_row(nd, v, B, q, qd, qdd, g);
+        return mass_row(nd, v, B, q, qd, qdd, gt);
     return POE_OK;
 }

@@ -147,7 +147,7 @@ static const opt_term_ops *const terms[] = {
     &poei_opt_acceleration_rows, &poei_opt_jerk_rows,      &poei_opt_hull_velocity,
     &poei_opt_hull_acceleration, &poei_opt_hull_jerk,      &poei_opt_torque_rows,
     &poei_opt_passive_rows,     &poei_opt_cartesian_waypoints, &poei_opt_cartesian_path,
-    &poei_opt_loop_rows,
+    &poei_opt_loop_rows,        &poei_opt_mimic_rows,
     NULL};
 
 const opt_path_ops poei_opt_path_splines = {

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cartesian_rows.h"
+#include "mimic.h"
 
 poe_status poe_opt_problem_defaults(poe_opt_problem *pb, const poe_model *m)
 {
@@ -466,7 +467,7 @@ poe_status poe_opt_check(const poe_opt_problem *pb, const char **why)
         (st = poei_opt_path_of(pb)->check(pb, why)) != POE_OK ||
         (st = check_payload(pb, why)) != POE_OK || (st = check_costs(pb, why)) != POE_OK ||
         (st = check_cartesian(pb, why)) != POE_OK || (st = check_limits(pb, why)) != POE_OK ||
-        (st = check_loops(pb, why)) != POE_OK)
+        (st = check_loops(pb, why)) != POE_OK || (st = poei_opt_mimic_check(pb, why)) != POE_OK)
         return st;
     return POE_OK;
 }
