@@ -300,9 +300,10 @@ static poe_status cost_hessian(void *self, const opt_view *v, const opt_hessian 
     return POE_OK;
 }
 
-/* With loops the torques are node.h's, which poe_effort does not know: the
- * cost J_w = sum_k 1/2 |R_k|^2 (and the effort J, weighted by w alone) at
- * the quadrature nodes of span() and, with gP, its gradient
+/* With loops or mimic joints the torques are node.h's, which poe_effort
+ * does not know (node_torques): the cost J_w = sum_k 1/2 |R_k|^2 (and the
+ * effort J, weighted by w alone) at the quadrature nodes of span() and,
+ * with gP, its gradient
  * sum_k A_k^T R_k, A's T column completed as in gauss_newton. */
 static poe_status cost_nodes(effort *e, const opt_view *v, double *f, poe_real *gP,
                              double *grad, double *J)
@@ -367,14 +368,20 @@ static poe_status cost_nodes(effort *e, const opt_view *v, double *f, poe_real *
     return POE_OK;
 }
 
+static int node_torques(const opt_view *v)
+{
+    return v->wrench || v->pb->mimic.count > 0;
+}
+
 static poe_status cost(void *self, const opt_view *v, double *f, poe_real *gP, double *grad)
 {
-    return v->wrench ? cost_nodes(self, v, f, gP, grad, NULL) : cost_tree(self, v, f, gP, grad);
+    return node_torques(v) ? cost_nodes(self, v, f, gP, grad, NULL)
+                           : cost_tree(self, v, f, gP, grad);
 }
 
 static poe_status effort_value(void *self, const opt_view *v, double *J)
 {
-    return v->wrench ? cost_nodes(self, v, NULL, NULL, NULL, J) : effort_tree(v, J);
+    return node_torques(v) ? cost_nodes(self, v, NULL, NULL, NULL, J) : effort_tree(v, J);
 }
 
 const opt_term_ops poei_opt_effort = {

@@ -268,6 +268,12 @@ static int residuals(const poe_opt_problem *pb, const double *x, int nx, double 
             poe_rnea(&lm, &d, q, qd, qdd, tau);
             if (pb->drives.enabled)
                 poe_actuator_torque(&act, lm.n, qd, qdd, tau);
+            for (j = 0; j < pb->mimic.count; ++j) { /* the independent joints': C^T tau */
+                const int i = pb->mimic.joint[j], master = pb->mimic.master[j];
+                if (master >= 0)
+                    tau[master] += pb->mimic.multiplier[j] * tau[i];
+                tau[i] = 0;
+            }
             for (j = 0; j < lm.n; ++j) {
                 const double w2 = lm.passive[j] ? (double)pb->cost.passive
                                                 : (double)(pb->cost.effort * pb->cost.weights[j] *
@@ -642,6 +648,70 @@ static void all_features(void)
     check_hessian("Puma-like, fixed ends and duration", &pb, 0);
     pb.trajectory.free_end = 1, pb.trajectory.rest_end = 0; /* a moving free end */
     check_hessian("Puma-like, a free end in motion", &pb, 0);
+}
+
+/* Mimic joints (poe_opt_mimic) on the Puma-like arm: joint 3 follows
+ * joint 1 and joint 5 joint 0, with a free duration, free ends, a payload,
+ * drives, torque limits and a Cartesian waypoint: the derivatives of the
+ * coupled torques and of the mimic rows against central differences (the
+ * residuals' reference projects RNEA's torques itself); then what
+ * poe_opt_check refuses. */
+static void mimic_features(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_cartesian cart;
+    poe_opt_mimic *mc = &pb.mimic;
+    rng r = {19};
+    const char *why;
+    int j;
+    puma_like(&m);
+    for (j = 0; j < m.n; ++j) {
+        m.velocity[j] = 2, m.effort[j] = 200;
+        m.lower[j] = -3, m.upper[j] = 3;
+    }
+    poe_opt_problem_defaults(&pb, &m);
+    pb.trajectory.degree = 5;
+    pb.trajectory.control_points = 9;
+    pb.trajectory.free_start = pb.trajectory.free_end = 1;
+    rng_fill(&r, pb.trajectory.q_start, m.n, 1.0);
+    rng_fill(&r, pb.trajectory.q_end, m.n, 1.0);
+    pb.trajectory.duration = (poe_real)1.5, pb.trajectory.duration_min = (poe_real)0.5;
+    pb.trajectory.duration_max = 5;
+    poe_opt_model_limits(&pb, &m, 1, 1);
+    pb.limits.check_points = 12;
+    pb.payload.link = 5;
+    pb.payload.unit.m = 1, pb.payload.unit.I[0] = pb.payload.unit.I[3] = pb.payload.unit.I[5] = (poe_real)0.01;
+    pb.payload.mass = 3, pb.payload.min = 0, pb.payload.max = 50, pb.cost.payload = 2;
+    pb.drives.enabled = 1;
+    for (j = 0; j < m.n; ++j)
+        pb.drives.armature[j] = (poe_real)0.3, pb.drives.viscous[j] = 2, pb.drives.coulomb[j] = 1;
+    pb.drives.coulomb_speed = (poe_real)0.3;
+    memset(&cart, 0, sizeof cart);
+    cart.link = 5, cart.when = POE_CARTESIAN_FRACTION, cart.time[0] = (poe_real)0.37;
+    cart.position_axes = 7, cart.point[2] = (poe_real)0.1;
+    tf_from_axis_angle(&r, 1.0, (const double[3]){-0.2, 0.4, 0.3}, &cart.target);
+    pb.ncartesian = 1, pb.cartesian = &cart;
+    mc->count = 2;
+    mc->joint[0] = 3, mc->master[0] = 1, mc->multiplier[0] = (poe_real)-0.7, mc->offset[0] = (poe_real)0.2;
+    mc->joint[1] = 5, mc->master[1] = 0, mc->multiplier[1] = (poe_real)1.3, mc->offset[1] = (poe_real)-0.1;
+    check_status(poe_opt_check(&pb, &why), POE_OK, "mimic: check");
+    check_derivatives("Puma-like, mimic joints", &pb, 0);
+    check_hessian("Puma-like, mimic joints", &pb, 0);
+    check_derivatives("Puma-like, mimic joints, refined", &pb, 1);
+    pb.trajectory.free_start = 0; /* the fixed start must follow the masters' */
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "mimic: a start that does not follow");
+    pb.trajectory.q_start[3] = mc->multiplier[0] * pb.trajectory.q_start[1] + mc->offset[0];
+    pb.trajectory.q_start[5] = mc->multiplier[1] * pb.trajectory.q_start[0] + mc->offset[1];
+    check_status(poe_opt_check(&pb, &why), POE_OK, "mimic: a start that follows");
+    mc->master[1] = 3; /* a master that mimics */
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "mimic: a chain");
+    mc->master[1] = 5;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "mimic: itself");
+    mc->master[1] = 0, m.passive[5] = 1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "mimic: passive");
+    m.passive[5] = 0, pb.trajectory.locked[0] = 1;
+    check_status(poe_opt_check(&pb, &why), POE_ERR_ARGUMENT, "mimic: of a locked joint");
 }
 
 /* A planar five-bar (links along z, joints about y): arm A (motor,
@@ -1549,6 +1619,7 @@ int main(void)
 {
     solve_hessians();
     all_features();
+    mimic_features();
     loop_features();
     solve_derivative_costs();
     solve_cartesian();

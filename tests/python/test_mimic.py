@@ -7,7 +7,7 @@ and against identities: forward dynamics undoes inverse dynamics, the mass
 matrix is dtau/dqdd, the Jacobian is d(pose)/dq, virtual work (tau . qd is
 the tree's power). The URDF cases: chains, a master that is a fixed joint,
 one the file lacks, a mimic on a fixed joint, cycles, limits narrowed by
-the mimics', and the places that take a model (export-c, problems)."""
+the mimics', and export-c (problems: test_mimic_problems.py)."""
 from __future__ import annotations
 
 import warnings
@@ -210,11 +210,3 @@ def test_export_c_lists_the_couplings() -> None:
     text = m.export_c("tree")
     assert ".n = 5," in text
     assert "Mimic joint b follows a: q = -2 q_master + 0.29999999999999999" in text
-
-
-def test_a_problem_on_a_model_with_mimic_joints_is_refused(tmp_path) -> None:
-    (tmp_path / "tree.urdf").write_text(TREE)
-    spec = {"model": {"urdf": "tree.urdf"}, "goal": {"q": 0.1}}
-    with pytest.raises(poe.ProblemError, match=r"mimic joints \(b, c\), which the optimizer "
-                                               r"cannot plan yet"):
-        poe.Problem.from_dict(spec, tmp_path, "p.toml")

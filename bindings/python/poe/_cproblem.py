@@ -2,7 +2,15 @@
 poe/opt.h) from the checked settings of a problem file (_settings), and the
 C calls on them: the one module that knows those structs' fields. Their
 defaults (poe_opt_problem_defaults, poe_opt_options_defaults) are the
-problem file's (_schema)."""
+problem file's (_schema).
+
+The C problem is the model's whole tree; a model with mimic joints
+(_coupled.py) plans its independent joints only. Tree is the one map
+between the two: what the settings give per joint goes to its tree joint,
+a mimic follows its master (positions G q + b, velocities G v), and what
+comes back from C (control points, torques, rows) is read at the
+independent joints (the torques there are G^T tau of the tree's,
+libpoe/opt/mimic.c)."""
 from __future__ import annotations
 
 import contextlib
@@ -20,7 +28,7 @@ from ._poe_cffi import ffi, lib
 
 __all__ = ["HAVE_OPTIMIZER", "HESSIANS", "LIMIT_METHODS", "MAX_CONTROL_POINTS",
            "MAX_GAUSS_POINTS", "ROW_KINDS", "CProblem", "defaults",
-           "mark_passive", "passive", "refine_start", "repeated", "require", "succeeded",
+           "Tree", "mark_passive", "passive", "refine_start", "repeated", "require", "succeeded",
            "trajectory_variables"]
 
 Array = NDArray[np.float64]
@@ -111,15 +119,59 @@ def succeeded(status_code: int) -> bool:
     return status_code in (0, 1)
 
 
+class Tree:
+    """The tree joints of a model's planned joints: G (tree x planned), b,
+    and `joints`, the tree index of each planned joint (the identity for a
+    model without mimic joints)."""
+
+    def __init__(self, model: Model) -> None:
+        n = model.nq
+        if model.mimic_joints:
+            G, b = model.coupling
+            self.G, self.b = np.asarray(G), np.asarray(b)
+        else:
+            self.G, self.b = np.eye(n), np.zeros(n)
+        self.n = self.G.shape[0]
+        names = getattr(model, "tree_joint_names", model.joint_names)
+        self.joints = [names.index(name) for name in model.joint_names]
+        self.mimic = [(i, names.index(master) if master else -1, a, off)
+                      for i, name in enumerate(names) if name in model.mimic_joints
+                      for master, a, off in [model.mimic_joints[name]]]
+        # the planned joint of each tree joint: its own, a mimic's master's (-1: none)
+        self.planned = [-1] * self.n
+        for k, i in enumerate(self.joints):
+            self.planned[i] = k
+        for i, master, _, _ in self.mimic:
+            self.planned[i] = self.planned[master] if master >= 0 else -1
+
+    def spread(self, values: Sequence[float]) -> Array:
+        """Per planned joint -> per tree joint, 0 at the mimics (no weight, no limit)."""
+        out = np.zeros(self.n)
+        out[self.joints] = values
+        return out
+
+    def positions(self, q: Any) -> Array:
+        """Planned positions (..., planned) -> the tree's, G q + b."""
+        return np.asarray(q, dtype=float) @ self.G.T + self.b
+
+    def velocities(self, v: Any) -> Array:
+        return np.asarray(v, dtype=float) @ self.G.T
+
+    def pick(self, a: Array) -> Array:
+        """The planned joints' columns of a tree array (..., tree)."""
+        return np.ascontiguousarray(a[..., self.joints])
+
+
 def mark_passive(model: Model, joints: Sequence[int]) -> None:
     """Marks the joints of the model unactuated (poe_model.passive)."""
+    tree = Tree(model)
     for i in joints:
-        model._m.passive[i] = 1
+        model._m.passive[tree.joints[i]] = 1
 
 
 def passive(model: Model) -> Tuple[bool, ...]:
     """Which joints of the model are passive (unactuated)."""
-    return tuple(bool(model._m.passive[j]) for j in range(model.nq))
+    return tuple(bool(model._m.passive[i]) for i in Tree(model).joints)
 
 
 def repeated(s: Any) -> Tuple[int, int]:
@@ -158,7 +210,8 @@ ROW_KINDS: Dict[str, str] = {"velocity rows": "velocity", "acceleration rows": "
                              "jerk hull rows": "jerk hull",
                              "torque rows": "torque", "passive rows": "passive",
                              "Cartesian waypoints": "cartesian",
-                             "Cartesian path constraints": "cartesian"}
+                             "Cartesian path constraints": "cartesian",
+                             "mimic rows": "mimic"}
 #: A Cartesian row's kind and axis by its component (cartesian_rows.h).
 _CARTESIAN_COMPONENTS = [("position", a) for a in range(3)] + \
     [("rotation", a) for a in range(3)] + [("tilt", -1)]
@@ -173,9 +226,11 @@ class CProblem:
         require()
         self.model, self.source = model, source
         self.settings = s
+        self.tree = Tree(model)
         self._keep: List[Any] = []  # C buffers the problem points to
         pb = self.pb = ffi.new("poe_opt_problem *")
         _check(lib.poe_opt_problem_defaults(pb, model._m), "poe_opt_problem_defaults")
+        self._mimic()
         self._trajectory(s)
         self._cost(s)
         self._limits(s)
@@ -184,10 +239,8 @@ class CProblem:
         pb.cost.payload = s.payload_weight
         if s.drives is not None:
             pb.drives.enabled = 1
-            for j in range(model.nq):
-                pb.drives.armature[j] = s.drives.armature[j]
-                pb.drives.viscous[j] = s.drives.viscous[j]
-                pb.drives.coulomb[j] = s.drives.coulomb[j]
+            for name in ("armature", "viscous", "coulomb"):
+                self._fill(getattr(pb.drives, name), getattr(s.drives, name))
             pb.drives.coulomb_speed = s.drives.coulomb_speed
         if s.cartesian:
             entries = ffi.new("poe_cartesian[]", len(s.cartesian))
@@ -203,20 +256,42 @@ class CProblem:
         st = lib.poe_opt_check(pb, ffi.cast("const char **", why))
         if st != lib.POE_OK:
             raise ProblemError(f"{source}: {ffi.string(why[0]).decode()}")
-        d = pb.drives
+        d = pb.drives  # the planned joints' (add_drive_torque)
+        planned = [ffi.new("double[]", list(self.tree.pick(np.array(list(getattr(d, name))))))
+                   for name in ("armature", "viscous", "coulomb")]
+        self._keep.extend(planned)
         self._actuators = ffi.new("poe_actuators *", {
-            "armature": d.armature, "viscous": d.viscous, "coulomb": d.coulomb,
+            "armature": planned[0], "viscous": planned[1], "coulomb": planned[2],
             "eps": d.coulomb_speed})
 
     # ------------------------------------------------------------ filling
 
+    def _fill(self, out: Any, values: Sequence[float]) -> None:
+        """A C array per tree joint from values per planned joint (0 at the mimics)."""
+        for i, v in enumerate(self.tree.spread(values)):
+            out[i] = v
+
+    def _mimic(self) -> None:
+        """pb.mimic: each mimic joint of the tree and the joint it follows."""
+        mc = self.pb.mimic
+        mc.count = len(self.tree.mimic)
+        for k, (i, master, a, b) in enumerate(self.tree.mimic):
+            mc.joint[k], mc.master[k], mc.multiplier[k], mc.offset[k] = i, master, a, b
+
+    def _locked(self, locked: Sequence[int]) -> List[int]:
+        """The tree joints held at their start: the planned ones locked and
+        their mimics, and the mimics of fixed joints."""
+        held = {self.tree.joints[k] for k in locked}
+        return sorted(held | {i for i, master, _, _ in self.tree.mimic
+                              if master < 0 or master in held})
+
     def _trajectory(self, s: Any) -> None:
-        pb, tr, n = self.pb, self.pb.trajectory, self.model.nq
+        pb, tr, tree = self.pb, self.pb.trajectory, self.tree
         tr.degree, tr.control_points = s.degree, s.control_points
         tr.free_start, tr.free_end = int(s.free_start), int(s.free_end)
-        for j in range(n):
-            tr.q_start[j], tr.q_end[j] = s.q_start[j], s.q_end[j]
-        for i in s.locked:
+        for i, (q0, q1) in enumerate(zip(tree.positions(s.q_start), tree.positions(s.q_end))):
+            tr.q_start[i], tr.q_end[i] = q0, q1
+        for i in self._locked(s.locked):
             tr.locked[i] = 1
         pb.path = lib.POE_PATH_INTEGRATED if s.integrated else lib.POE_PATH_SPLINES
         if s.integrated:
@@ -226,7 +301,8 @@ class CProblem:
                                         tr.start_velocity),
                                        (s.end_velocity, tr.end_velocity_set, tr.end_velocity)):
             for j, v in velocity.items():
-                given[j], value[j] = 1, v
+                for i in np.flatnonzero(tree.G[:, j]):
+                    given[i], value[i] = 1, tree.G[i, j] * v
         tr.duration, tr.duration_min, tr.duration_max = s.duration, s.duration_min, \
             s.duration_max
 
@@ -236,20 +312,20 @@ class CProblem:
         lim.method = {name: code for code, name in LIMIT_METHODS.items()}[s.limit_method]
         if not s.refine:  # else the C default's passes
             lim.refine = 0
-        for j in range(self.model.nq):
-            lim.velocity[j], lim.acceleration[j] = s.velocity_limit[j], s.acceleration_limit[j]
-            lim.jerk[j], lim.torque[j] = s.jerk_limit[j], s.torque_limit[j]
+        for name, values in (("velocity", s.velocity_limit), ("acceleration",
+                             s.acceleration_limit), ("jerk", s.jerk_limit),
+                             ("torque", s.torque_limit)):
+            self._fill(getattr(lim, name), values)
 
     def _cost(self, s: Any) -> None:
         pb = self.pb
         pb.cost.effort, pb.cost.passive = s.effort_weight, s.passive_weight
         pb.cost.duration = s.duration_weight
-        for j in range(self.model.nq):
-            pb.cost.weights[j], pb.cost.terminal_weight[j] = s.weight[j], s.terminal_weight[j]
-            pb.cost.terminal_target[j] = s.terminal_target[j]
-            pb.cost.velocity[j], pb.cost.acceleration[j] = s.velocity_weight[j], \
-                s.acceleration_weight[j]
-            pb.cost.jerk[j] = s.jerk_weight[j]
+        for name, values in (("weights", s.weight), ("terminal_weight", s.terminal_weight),
+                             ("terminal_target", s.terminal_target),
+                             ("velocity", s.velocity_weight),
+                             ("acceleration", s.acceleration_weight), ("jerk", s.jerk_weight)):
+            self._fill(getattr(pb.cost, name), values)
         pb.cost.quadrature_points = s.quadrature_points
 
     def _payload(self, p: Any) -> None:
@@ -328,9 +404,10 @@ class CProblem:
         pb = self.pb
         for q, end in ((pb.trajectory.q_start, init.start), (pb.trajectory.q_end, init.end)):
             if end is not None:
-                for j in range(self.model.nq):
-                    q[j] = end[j]
-        x = ffi.new("double[]", [float(v) for v in init.variables])
+                for i, v in enumerate(self.tree.positions(end)):
+                    q[i] = v
+        points = np.reshape(init.variables, (-1, self.model.nq))
+        x = ffi.new("double[]", [float(v) for v in self.tree.positions(points).ravel()])
         self._keep.append(x)
         pb.trajectory.initial = x
 
@@ -391,7 +468,8 @@ class CProblem:
                        solve_time=res.solve_time, violation=res.violation,
                        hessian=name.get(res.hessian, ""), rows=res.rows,
                        refine_passes=res.refine_passes, refined=bool(res.refined),
-                       added=[(ROW_KINDS.get(ffi.string(a.term).decode(), ""), a.joint,
+                       added=[(ROW_KINDS.get(ffi.string(a.term).decode(), ""),
+                               self.tree.planned[a.joint] if a.joint >= 0 else a.joint,
                                float(a.s)) for a in added[0:min(res.added_rows, room)]],
                        control_points=self.control_points)
 
@@ -473,6 +551,7 @@ class CProblem:
         if P.shape != (self.control_points, n):
             raise ValueError(f"control points of shape {P.shape}, expected "
                              f"({self.control_points}, {n})")
+        P, n = np.ascontiguousarray(self.tree.positions(P)), self.tree.n
         st = lib.poe_trajectory_init(tr, t.degree, t.control_points, n, t.free_start, t.free_end)
         if st == lib.POE_OK:
             st = lib.poe_trajectory_set_rest(tr, t.rest_start, t.rest_end)
@@ -534,6 +613,8 @@ class CProblem:
                 j = joint[0]
                 if kind == "cartesian":
                     kind, j = _CARTESIAN_COMPONENTS[j]
+                elif j >= 0:
+                    j = self.tree.planned[j]
                 out.append(Row(kind, j, entry[0], float(s[0]), float(g[r]), float(gl[r]),
                                float(gu[r])))
             return out
@@ -569,12 +650,13 @@ class CProblem:
     # ------------------------------------------------------------ the motion
 
     def decode(self, x: Array, columns: int) -> Tuple[Array, float, float]:
-        """The control points (m, columns), duration and payload mass of x."""
-        P = np.zeros((self.pb.trajectory.control_points, columns))
+        """The control points (m, columns), duration and payload mass of x:
+        the planned joints' (columns = model.nq)."""
+        P = np.zeros((self.pb.trajectory.control_points, self.tree.n))
         T, mass = ffi.new("double *"), ffi.new("double *")
         lib.poe_opt_decode(self.pb, ffi.from_buffer(_DOUBLES, x), ffi.from_buffer(_DOUBLES, P),
                            T, mass)
-        return P, float(T[0]), float(mass[0])
+        return self.tree.pick(P)[:, :columns], float(T[0]), float(mass[0])
 
     def flight_samples(self, x: Array) -> Tuple[Array, ...]:
         """The integrated motion of x at its integration grid: t, q, qd, qdd,
@@ -610,11 +692,11 @@ class CProblem:
         keep = ffi.new("double[]", trajectory)
         self._keep.append(keep)
         pb.trajectory.initial = keep
-        for j in range(self.model.nq):
+        for i, (q0, q1) in enumerate(zip(self.tree.positions(P[0]), self.tree.positions(P[-1]))):
             if pb.trajectory.free_start:
-                pb.trajectory.q_start[j] = P[0, j]
+                pb.trajectory.q_start[i] = q0
             if pb.trajectory.free_end:
-                pb.trajectory.q_end[j] = P[-1, j]
+                pb.trajectory.q_end[i] = q1
         pb.trajectory.duration = T
         if pb.payload.link >= 0:
             pb.payload.mass = min(max(mass, pb.payload.min), pb.payload.max)
@@ -623,14 +705,16 @@ class CProblem:
         """The problem's torque model at the states (N, n), the payload mass
         of x: tau (N, n) and the loops' cut wrenches (N, loops, 6), (n, f)
         per loop (poe_opt_torques)."""
-        N, n = q.shape[0], self.model.nq
-        tau, w = np.empty((N, n)), np.empty((N, self.pb.loops.count, 6))
-        q, qd, qdd = (np.ascontiguousarray(a, dtype=np.float64) for a in (q, qd, qdd))
+        tree = self.tree
+        N = q.shape[0]
+        tau, w = np.empty((N, tree.n)), np.empty((N, self.pb.loops.count, 6))
+        q, qd, qdd = (np.ascontiguousarray(a, dtype=np.float64) for a in
+                      (tree.positions(q), tree.velocities(qd), tree.velocities(qdd)))
         st = lib.poe_opt_torques(self.pb, ffi.from_buffer(_DOUBLES, x), N,
                                  *[ffi.from_buffer(_DOUBLES, a) for a in (q, qd, qdd, tau, w)])
         if st != lib.POE_OK:
             raise_status(st, f"{self.source}: the torques of the loops' model")
-        return tau, w
+        return tree.pick(tau), w
 
     def loaded_model(self, mass: float) -> Model:
         """The model with the payload of `mass` [kg] on its link (the model

@@ -44,11 +44,6 @@ class Problem:
 
     def __init__(self, model: Model, spec: Mapping[str, Any], source: str = "<dict>") -> None:
         _cproblem.require()
-        if model.mimic_joints:
-            raise ProblemError(
-                f"{source}: the model has mimic joints ({', '.join(model.mimic_joints)}), which "
-                "the optimizer cannot plan yet (it has no couplings between joints); remove "
-                "their <mimic> elements to plan every joint on its own")
         self.model = model
         self.source = source
         # what a result records: the file, absolute, so that it is found

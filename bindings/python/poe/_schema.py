@@ -28,8 +28,9 @@ from numpy.typing import NDArray
 from . import _cproblem
 from ._errors import ProblemError, SweepError
 
-__all__ = ["Key", "TABLES", "FILE_KEYS", "REFINE", "Values", "key", "default", "check", "shown",
-           "read_toml", "check_tables", "split_key", "get_key", "set_key", "type_error"]
+__all__ = ["Joints", "Key", "TABLES", "FILE_KEYS", "REFINE", "Values", "key", "default", "check",
+           "shown", "no_joint_text", "read_toml", "check_tables", "split_key", "get_key",
+           "set_key", "type_error"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -290,7 +291,7 @@ def _joint(path: str, seg: str, joints: Optional[Sequence[str]]) -> int:
     if seg.isdigit() and int(seg) < len(joints):
         return int(seg)
     if seg not in joints:
-        raise SweepError(f"key '{path}': no joint named '{seg}' (joints: {', '.join(joints)})")
+        raise SweepError(f"key '{path}': {no_joint_text(seg, joints)}")
     return list(joints).index(seg)
 
 
@@ -399,8 +400,32 @@ class _Wrong(Exception):
         self.value, self.what, self.element = value, what, element
 
 
+class Joints(Tuple[str, ...]):
+    """The joint names a problem plans (a model's joint_names) and the
+    mimic joints that follow them (Model.mimic_joints), which it does not."""
+    mimic: Dict[str, Tuple[str, float, float]]
+
+    def __new__(cls, names: Sequence[str],
+                mimic: Optional[Mapping[str, Tuple[str, float, float]]] = None) -> "Joints":
+        self = super().__new__(cls, names)
+        self.mimic = dict(mimic or {})
+        return self
+
+
+def no_joint_text(joint: str, joints: Sequence[str]) -> str:
+    """Why `joint` is not one of `joints`: a mimic joint names its master."""
+    mimic = getattr(joints, "mimic", {})
+    if joint in mimic:
+        master, a, b = mimic[joint]
+        rule = f"q = {a:g} q_{master} + {b:g}" if master else f"fixed at {b:g}"
+        plan = f"plan '{master}' instead" if master else "it does not move"
+        return (f"'{joint}' is a mimic joint: it follows '{master or 'a fixed joint'}' "
+                f"({rule}), so a problem does not plan it; {plan}")
+    return f"no joint named '{joint}' (joints: {', '.join(joints)})"
+
+
 def _no_joint(joint: str, joints: Sequence[str], element: str = "") -> _Wrong:
-    return _Wrong(_UNSHOWN, f"no joint named '{joint}' (joints: {', '.join(joints)})", element)
+    return _Wrong(_UNSHOWN, no_joint_text(joint, joints), element)
 
 
 def shown(v: Any) -> str:

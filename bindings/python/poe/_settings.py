@@ -16,7 +16,7 @@ from ._errors import ModelError, ProblemError
 from ._geometry import rpy_matrix, transform_matrix
 from ._loops import Loop
 from ._model import Model
-from ._schema import TABLES, Values, check, check_tables, default, key, shown
+from ._schema import TABLES, Joints, Values, check, check_tables, default, key, shown
 
 __all__ = ["Cartesian", "Refinement", "Search", "Settings", "model_of", "read"]
 
@@ -191,7 +191,7 @@ class _Reader:
 
     def __init__(self, model: Model, spec: Mapping[str, Any], source: str) -> None:
         self.model, self.spec, self.source = model, spec, source
-        self.values = Values(spec, source, model.joint_names)
+        self.values = Values(spec, source, Joints(model.joint_names, model.mimic_joints))
         self.get, self.has, self.where = self.values.get, self.values.has, self.values.where
 
     def joints(self, given: Mapping[int, float], fill: float) -> Array:

@@ -20,7 +20,7 @@ from . import _schema
 from ._errors import ProblemError, SweepError
 from ._model import Model
 from ._problem import Problem
-from ._schema import FILE_KEYS, get_key, read_toml, set_key, split_key, type_error
+from ._schema import FILE_KEYS, Joints, get_key, read_toml, set_key, split_key, type_error
 
 __all__ = ["Axis", "Sweep", "Scalar", "case_spec"]
 
@@ -123,7 +123,8 @@ class Sweep:
         _absolute_files(problem, problem_path.parent)
         try:
             urdf = Path(problem["model"]["urdf"])
-            joints = Model.from_urdf(urdf).joint_names
+            model = Model.from_urdf(urdf)
+            joints = Joints(model.joint_names, model.mimic_joints)
         except (KeyError, TypeError):
             raise SweepError(f"{source}: the base problem {problem_path} has no [model] urdf") \
                 from None
