@@ -193,3 +193,12 @@ def test_a_list_per_joint_counts_the_planned_joints(tmp_path: Path) -> None:
     with pytest.raises(poe.ProblemError, match=r"\[goal\] q = \[0.8, -0.6, 0.2\] has 3 values, "
                                                r"the model has 2 joints \(a, b\)"):
         poe.Problem.from_dict(spec, tmp_path, "arm.toml")
+
+
+def test_what_does_not_take_mimic_joints(tmp_path: Path) -> None:
+    spec = arm_spec(tmp_path)
+    spec["model"]["passive"] = ["a"]
+    with pytest.raises(poe.ProblemError, match=r'^arm.toml: \[trajectory\] passive = "integrate" '
+                                               r'\(the default with passive joints; "constrain" '
+                                               r'takes them\) does not take mimic joints \(c\)$'):
+        poe.Problem.from_dict(spec, tmp_path, "arm.toml")

@@ -230,7 +230,7 @@ class CProblem:
         self._keep: List[Any] = []  # C buffers the problem points to
         pb = self.pb = ffi.new("poe_opt_problem *")
         _check(lib.poe_opt_problem_defaults(pb, model._m), "poe_opt_problem_defaults")
-        self._mimic()
+        self._mimic(s)
         self._trajectory(s)
         self._cost(s)
         self._limits(s)
@@ -271,8 +271,14 @@ class CProblem:
         for i, v in enumerate(self.tree.spread(values)):
             out[i] = v
 
-    def _mimic(self) -> None:
-        """pb.mimic: each mimic joint of the tree and the joint it follows."""
+    def _mimic(self, s: Any) -> None:
+        """pb.mimic: each mimic joint of the tree and the joint it follows
+        (with B-splines only, and no loops)."""
+        if self.tree.mimic and (s.integrated or s.loops):
+            what = "[[loop]]" if s.loops else ('[trajectory] passive = "integrate" (the default '
+                                              'with passive joints; "constrain" takes them)')
+            raise ProblemError(f"{self.source}: {what} does not take mimic joints "
+                               f"({', '.join(self.model.mimic_joints)})")
         mc = self.pb.mimic
         mc.count = len(self.tree.mimic)
         for k, (i, master, a, b) in enumerate(self.tree.mimic):
