@@ -650,6 +650,21 @@ static void all_features(void)
     check_hessian("Puma-like, a free end in motion", &pb, 0);
 }
 
+/* A quintic path of 9 control points with free ends (uniform within
+ * +-scale) and a free duration (1.5 s within [0.5, 5] s), under the model's
+ * velocity and effort limits. */
+static void free_quintic(poe_opt_problem *pb, const poe_model *m, rng *r, double scale)
+{
+    pb->trajectory.degree = 5;
+    pb->trajectory.control_points = 9;
+    pb->trajectory.free_start = pb->trajectory.free_end = 1;
+    rng_fill(r, pb->trajectory.q_start, m->n, scale);
+    rng_fill(r, pb->trajectory.q_end, m->n, scale);
+    pb->trajectory.duration = (poe_real)1.5, pb->trajectory.duration_min = (poe_real)0.5;
+    pb->trajectory.duration_max = 5;
+    poe_opt_model_limits(pb, m, 1, 1);
+}
+
 /* Mimic joints (poe_opt_mimic) on the Puma-like arm: joint 3 follows
  * joint 1 and joint 5 joint 0, with a free duration, free ends, a payload,
  * drives, torque limits and a Cartesian waypoint: the derivatives of the
@@ -671,14 +686,7 @@ static void mimic_features(void)
         m.lower[j] = -3, m.upper[j] = 3;
     }
     poe_opt_problem_defaults(&pb, &m);
-    pb.trajectory.degree = 5;
-    pb.trajectory.control_points = 9;
-    pb.trajectory.free_start = pb.trajectory.free_end = 1;
-    rng_fill(&r, pb.trajectory.q_start, m.n, 1.0);
-    rng_fill(&r, pb.trajectory.q_end, m.n, 1.0);
-    pb.trajectory.duration = (poe_real)1.5, pb.trajectory.duration_min = (poe_real)0.5;
-    pb.trajectory.duration_max = 5;
-    poe_opt_model_limits(&pb, &m, 1, 1);
+    free_quintic(&pb, &m, &r, 1.0);
     pb.limits.check_points = 12;
     pb.payload.link = 5;
     pb.payload.unit.m = 1, pb.payload.unit.I[0] = pb.payload.unit.I[3] = pb.payload.unit.I[5] = (poe_real)0.01;
@@ -798,14 +806,7 @@ static void loop_features(void)
     pb.loops.tolerance[0] = (poe_real)1e-6;
     for (j = 0; j < m.n; ++j)
         m.velocity[j] = 5, m.effort[j] = 30, m.lower[j] = -3, m.upper[j] = 3;
-    pb.trajectory.degree = 5;
-    pb.trajectory.control_points = 9;
-    pb.trajectory.free_start = pb.trajectory.free_end = 1;
-    rng_fill(&r, pb.trajectory.q_start, m.n, 0.5);
-    rng_fill(&r, pb.trajectory.q_end, m.n, 0.5);
-    pb.trajectory.duration = (poe_real)1.5, pb.trajectory.duration_min = (poe_real)0.5;
-    pb.trajectory.duration_max = 5;
-    poe_opt_model_limits(&pb, &m, 1, 1);
+    free_quintic(&pb, &m, &r, 0.5);
     pb.limits.check_points = 9;
     pb.cost.weights[3] = 2;
     pb.payload.link = 2;
