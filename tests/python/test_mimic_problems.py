@@ -10,6 +10,7 @@ in tests/opt/test_nlp.c (mimic_features). Then the errors for a mimic
 joint named where a planned joint is expected."""
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any, Dict, Tuple
 
@@ -156,16 +157,21 @@ def test_panda_fingers(robots: Path) -> None:
 
 
 def test_poe_solve_plans_the_independent_joints(tmp_path: Path) -> None:
+    """`poe solve --verify` on a problem file of the arm: the result has the
+    independent joints, and the forward simulation follows the plan."""
     spec = arm_spec(tmp_path)
     (tmp_path / "arm.toml").write_text(
         '[model]\nurdf = "arm.urdf"\n[start]\nq = { a = 0.0, b = 0.0 }\n'
         '[goal]\nq = { a = 0.8, b = -0.6 }\n[trajectory]\nduration = 1.0\n'
         f'control_points = {spec["trajectory"]["control_points"]}\n')
-    run = run_cli("solve", tmp_path / "arm.toml", "-o", tmp_path / "arm.npz")
+    run = run_cli("solve", tmp_path / "arm.toml", "-o", tmp_path / "arm.npz", "--verify")
     assert run.code == 0, run.err
     saved = np.load(tmp_path / "arm.npz")
     assert [str(s) for s in saved["joint_names"]] == ["a", "b"]
     assert saved["q"].shape[1] == 2
+    # the planned torques replayed open loop through the coupled forward dynamics
+    drift = re.findall(r"^ +([ab]) +max ([0-9.e+-]+)", run.out, re.M)
+    assert [j for j, _ in drift] == ["a", "b"] and max(float(d) for _, d in drift) < 1e-6, run.out
 
 
 FOLLOWS = r"'c' is a mimic joint: it follows 'b' \(q = 0.5 q_b \+ 0.1\), so a problem does " \
