@@ -190,9 +190,11 @@ typedef struct poe_opt_loops {
  * times the multiplier and is 0 on the mimic itself (libpoe/opt/mimic.c);
  * linear rows on the control points hold each mimic's the affine image
  * of its master's, which holds the tree's motion to the relation since
- * the basis is a partition of unity (term_mimic_rows.c). The mimics'
- * weights, torque and derivative limits are unused; their ends must
- * follow the masters'. With POE_PATH_SPLINES and no loops. */
+ * the basis is a partition of unity (term_mimic_rows.c). A mimic's torque
+ * weight and limit act on its torque, 0, and its derivative limits on its
+ * own curve: give the masters the limits (the Python front end gives the
+ * mimics none). Its fixed ends and given velocities must follow the
+ * masters'. With POE_PATH_SPLINES and no loops. */
 typedef struct poe_opt_mimic {
     int      count;                     /* 0: none */
     int      joint[POE_MAX_JOINTS], master[POE_MAX_JOINTS];

@@ -134,9 +134,11 @@ class Tree:
         self.n = self.G.shape[0]
         names = getattr(model, "tree_joint_names", model.joint_names)
         self.joints = [names.index(name) for name in model.joint_names]
-        self.mimic = [(i, names.index(master) if master else -1, a, off)
-                      for i, name in enumerate(names) if name in model.mimic_joints
-                      for master, a, off in [model.mimic_joints[name]]]
+        # (tree joint, its master's tree joint or -1 for a fixed one, multiplier, offset)
+        self.mimic: List[Tuple[int, int, float, float]] = []
+        for name, (master, a, offset) in model.mimic_joints.items():
+            self.mimic.append((names.index(name), names.index(master) if master else -1, a,
+                               offset))
         # the planned joint of each tree joint: its own, a mimic's master's (-1: none)
         self.planned = [-1] * self.n
         for k, i in enumerate(self.joints):
@@ -474,10 +476,15 @@ class CProblem:
                        solve_time=res.solve_time, violation=res.violation,
                        hessian=name.get(res.hessian, ""), rows=res.rows,
                        refine_passes=res.refine_passes, refined=bool(res.refined),
-                       added=[(ROW_KINDS.get(ffi.string(a.term).decode(), ""),
-                               self.tree.planned[a.joint] if a.joint >= 0 else a.joint,
-                               float(a.s)) for a in added[0:min(res.added_rows, room)]],
+                       added=[self._added(ffi.string(a.term).decode(), a.joint, float(a.s))
+                              for a in added[0:min(res.added_rows, room)]],
                        control_points=self.control_points)
+
+    def _added(self, term: str, joint: int, s: float) -> Tuple[str, int, float]:
+        """A row the refinement added: its kind, its planned joint (a
+        Cartesian row's component), its time."""
+        kind = ROW_KINDS.get(term, "")
+        return kind, joint if kind == "cartesian" or joint < 0 else self.tree.planned[joint], s
 
     def solve(self, on_iteration: Callable[[int, float, float], bool],
               start: Optional[Tuple[Array, float]] = None,
@@ -655,14 +662,14 @@ class CProblem:
 
     # ------------------------------------------------------------ the motion
 
-    def decode(self, x: Array, columns: int) -> Tuple[Array, float, float]:
-        """The control points (m, columns), duration and payload mass of x:
-        the planned joints' (columns = model.nq)."""
+    def decode(self, x: Array) -> Tuple[Array, float, float]:
+        """The control points of the planned joints (m, model.nq), duration
+        and payload mass of x."""
         P = np.zeros((self.pb.trajectory.control_points, self.tree.n))
         T, mass = ffi.new("double *"), ffi.new("double *")
         lib.poe_opt_decode(self.pb, ffi.from_buffer(_DOUBLES, x), ffi.from_buffer(_DOUBLES, P),
                            T, mass)
-        return self.tree.pick(P)[:, :columns], float(T[0]), float(mass[0])
+        return self.tree.pick(P), float(T[0]), float(mass[0])
 
     def flight_samples(self, x: Array) -> Tuple[Array, ...]:
         """The integrated motion of x at its integration grid: t, q, qd, qdd,
@@ -693,7 +700,7 @@ class CProblem:
         with other loop row times): its trajectory variables, duration and
         payload mass become the initial guess."""
         pb = self.pb
-        P, T, mass = self.decode(x, self.model.nq)
+        P, T, mass = self.decode(x)
         trajectory = [float(v) for v in self.variables(P)]
         keep = ffi.new("double[]", trajectory)
         self._keep.append(keep)

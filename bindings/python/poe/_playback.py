@@ -47,7 +47,7 @@ class Playback:
         loop_wrench (see Result) sampled at `rate` Hz (at least 200 samples; the
         integration grid for integrated passive joints)."""
         s = self._s
-        P, T, mass = self._c.decode(x, self.model.nq)
+        P, T, mass = self._c.decode(x)
         loop_wrench = np.zeros((0, 0, 6))
         if s.integrated:
             t, q, qd, qdd, tau = self._c.flight_samples(x)

@@ -176,7 +176,7 @@ class Problem:
         s = self.settings
         first, iterations, seconds = out, out.iterations, out.solve_time
         for _ in range(LOOP_ROUNDS - 1):
-            P, T, _ = self.c.decode(x, self.model.nq)
+            P, T, _ = self.c.decode(x)
             t, gap = self.playback.loop_gaps(P, T)
             inner = gap[1:-1]
             peaks = np.flatnonzero((inner > 1) & (inner >= gap[:-2]) & (inner > gap[2:])) + 1
