@@ -73,7 +73,7 @@ MISSING += $(if $(shell command -v cmake 2>/dev/null),,cmake)
 MISSING := $(strip $(MISSING))
 
 .PHONY: all harness check time count results profile poe effort python solve examples sweep overhead \
-        anchors clean
+        anchors optimal clean
 .DEFAULT_GOAL := all
 
 # Always delegated: the top-level Makefile knows when libpoe is out of date.
@@ -124,6 +124,16 @@ examples: python
 	@if [ -s $(DIR)/examples.md ] && [ -z "$(POE_OPT)" ]; then \
 	    $(BENCH_PY) $(SECTION) "The paper's examples" $(ABS_DIR)/examples.md; fi
 
+# Refinement and multi-start against the anchors: bench/optimal.py, each
+# anchored problem as shipped, "auto", "auto" with 16 starts. Not pinned:
+# the starts run on two workers. About 5 minutes on 2 cores.
+optimal: python
+	@rm -f $(DIR)/optimal.md
+	@echo "bench: refinement and starts vs the anchors"
+	@$(BENCH_PY) $(PYTHON) -m bench.optimal --out $(ABS_DIR)/optimal.md
+	@if [ -s $(DIR)/optimal.md ] && [ -z "$(POE_OPT)" ]; then \
+	    $(BENCH_PY) $(SECTION) "Optimal motions: refinement and starts" $(ABS_DIR)/optimal.md; fi
+
 # Sweeps: the 200-case weightlifter payload x duration sweep with 1 and
 # 2 workers, with and without warm starts, on Dask, and motion primitives on
 # held-out cases (bench/sweep.py; needs pyarrow, and dask for its row). Not
@@ -168,13 +178,13 @@ anchors: python $(CROC_PY)
 	    cd $(abspath $(ROOT)) && $(SECTION) "Anchors: reference optima" $(ABS_DIR)/anchors.md; fi
 
 ifneq ($(MISSING),)
-all: effort solve examples sweep overhead anchors
+all: effort solve examples sweep overhead anchors optimal
 harness check time count results profile:
 	@echo "bench: skipped, missing: $(MISSING)."
 	@echo "bench: install with: pip install pin cmeel-eigen cmeel-urdfdom-headers (and apt-get install cmake valgrind)"
 else
 
-all: results effort solve examples sweep overhead anchors
+all: results effort solve examples sweep overhead anchors optimal
 
 
 $(HARNESS_DIR)/CMakeCache.txt: CMakeLists.txt | poe

@@ -11,9 +11,10 @@
 #define POE_MAX_JOINTS 64
 #endif
 
-/* Control points of one B-spline curve (poe/bspline.h). */
+/* Control points of one B-spline curve (poe/bspline.h): 128 holds the four
+ * levels of a refinement by knot insertion from 18 (18, 33, 63, 123). */
 #ifndef POE_MAX_CONTROL_POINTS
-#define POE_MAX_CONTROL_POINTS 64
+#define POE_MAX_CONTROL_POINTS 128
 #endif
 
 /* Bodies of a model under construction: links plus frames attached by fixed

@@ -334,13 +334,13 @@ typedef struct poe_opt_levels {
 
 /* The control points of the coarsest level that poe_opt_solve_refined
  * starts from when the problem leaves the count to it (the problem file's
- * control_points = "auto"): two levels where max_points allows,
- * (max_points - p) / 2 knot spans; -1 for a degree that is not 3 or 5 or a
- * max_points below degree + 1 (quintic: degree + 2) or above
- * POE_MAX_CONTROL_POINTS. Two, not more: a cold solve costs about as many
- * iterations on a fine spline as on a coarse one, and a coarse level too
- * coarse for the motion ends in other optima than the finer one
- * (docs/problems.md, Refinement). */
+ * control_points = "auto"): max_points - p knot spans halved while at least
+ * 15 remain (cubic, 128 or 64: 18, then 33, 63 and 123; 40: 21, then 39);
+ * -1 for a degree that is not 3 or 5 or a max_points below degree + 1
+ * (quintic: degree + 2) or above POE_MAX_CONTROL_POINTS. About 15 spans:
+ * cheap to solve and to screen starts on (a multi-start), yet fine enough
+ * that its optima lie in the finer levels' basins (docs/problems.md,
+ * Refinement). */
 int poe_opt_refine_start(int degree, int max_points);
 
 /* One step of it: fine = pb with 2 (m - p) + p control points, starting
@@ -356,7 +356,8 @@ poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
  * warm-started from the last (the duration and the payload mass too, and
  * the iterate clamped into its bounds first), until converged, or
  * max_points, or a level whose status is not Solve_Succeeded or
- * Solved_To_Acceptable_Level. x receives the last level's iterate: it holds
+ * Solved_To_Acceptable_Level (nor Maximum_Iterations_Exceeded with its rows
+ * held to 1e-6: the next level starts from that point). x receives the last level's iterate: it holds
  * poe_opt_num_variables of pb with r->max_points control points; res is the
  * last level's result, with the initial cost and effort of the first level
  * and the iterations and time of all; levels records each after the

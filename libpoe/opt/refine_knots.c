@@ -16,6 +16,9 @@ static int finer(int degree, int m)
     return 2 * (m - degree) + degree;
 }
 
+/* The fewest knot spans of the first level of control_points = "auto". */
+enum { AUTO_SPANS = 15 };
+
 int poe_opt_refine_start(int degree, int max_points)
 {
     const int least = degree + 1 + (degree == 5);
@@ -23,7 +26,10 @@ int poe_opt_refine_start(int degree, int max_points)
     if ((degree != 3 && degree != 5) || max_points < least ||
         max_points > POE_MAX_CONTROL_POINTS)
         return -1;
-    spans = (max_points - degree) / 2;
+    /* the spans of the finest level that fits, halved while at least
+     * AUTO_SPANS remain: every level of the refinement then fits */
+    for (spans = max_points - degree; spans / 2 >= AUTO_SPANS; spans /= 2)
+        ;
     return spans + degree < least ? least : spans + degree;
 }
 
@@ -36,6 +42,14 @@ static int converged(const poe_opt_levels *lv, double tol)
 static int succeeded(int status)
 {
     return status == 0 || status == 1;
+}
+
+/* A level the next may start from: solved, or out of iterations
+ * (Maximum_Iterations_Exceeded) at a point within its rows to 1e-6: the
+ * finer level starts from that motion and solves on. */
+static int refinable(const poe_opt_result *res)
+{
+    return succeeded(res->status) || (res->status == -1 && res->violation <= 1e-6);
 }
 
 poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
@@ -172,7 +186,7 @@ poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_option
             levels->converged = 1;
             break;
         }
-        if (!succeeded(one.status) || next > r->max_points ||
+        if (!refinable(&one) || next > r->max_points ||
             levels->count == POE_OPT_MAX_LEVELS)
             break;
         free(xi); /* the last level's start, solved */

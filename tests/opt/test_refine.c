@@ -185,9 +185,12 @@ static void refine_payload(void)
 static void check_start(void)
 {
     check_true(poe_opt_refine_start(3, 40) == 21, "auto, cubic, 40: 21 control points");
-    check_true(poe_opt_refine_start(3, 64) == 33, "auto, cubic, 64: 33 control points");
+    check_true(poe_opt_refine_start(3, 64) == 18, "auto, cubic, 64: 18 control points");
+    check_true(poe_opt_refine_start(3, 128) == 18, "auto, cubic, 128: 18 control points");
     check_true(poe_opt_refine_start(5, 40) == 22, "auto, quintic, 40: 22 control points");
-    check_true(poe_opt_refine_start(3, 5) == 4, "auto, cubic, 5: the fewest, 4");
+    check_true(poe_opt_refine_start(5, 128) == 20, "auto, quintic, 128: 20 control points");
+    check_true(poe_opt_refine_start(3, 20) == 20, "auto, cubic, 20: one level");
+    check_true(poe_opt_refine_start(3, 5) == 5, "auto, cubic, 5: one level");
     check_true(poe_opt_refine_start(5, 7) == 7, "auto, quintic, 7: the fewest, 7");
     check_true(poe_opt_refine_start(3, 3) == -1, "auto, cubic, 3: none");
     check_true(poe_opt_refine_start(4, 40) == -1, "auto, degree 4: none");
@@ -223,7 +226,7 @@ static void check_errors(void)
     {
         poe_opt_problem fine;
         static poe_real xi[MAXX];
-        pb.trajectory.control_points = 40; /* 77 > POE_MAX_CONTROL_POINTS */
+        pb.trajectory.control_points = POE_MAX_CONTROL_POINTS / 2 + 2; /* 2 m - 3 > max */
         check_status(poe_opt_refine_problem(&pb, x, &fine, xi, &why), POE_ERR_SIZE,
                      "a finer basis beyond POE_MAX_CONTROL_POINTS");
         check_status(poe_opt_refine_problem(&pb, x, &fine, NULL, &why), POE_ERR_NULL,

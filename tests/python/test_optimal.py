@@ -3,11 +3,14 @@ refine, [solver] starts, seed, workers): the levels of a refinement each
 start at the coarser optimum's cost and end at or below it; the starts are
 drawn reproducibly within the limits; a seed gives the same motion twice
 and on any number of workers; multi-start finds a better optimum than the
-straight line on a planar swing where one is known; Result.levels and
-starts survive the .npz; `poe solve` prints them and runs its flags."""
+straight line on a planar swing where one is known, refined level by
+level until converged, within the limits; a start far above the incumbent
+is stopped; Result.levels and starts survive the .npz; `poe solve` prints
+them and runs its flags."""
 from __future__ import annotations
 
 import copy
+import math
 import subprocess
 import sys
 import tomllib
@@ -26,12 +29,20 @@ PROBLEMS = ROOT / "data" / "problems"
 SWING = PROBLEMS / "planar2r_swing.toml"
 
 
-def swing(**solver: Any) -> Dict[str, Any]:
+def swing(file: Path = SWING, **solver: Any) -> Dict[str, Any]:
     """The planar 2R swing-up (joints too weak to hold the arm out: local
-    optima in how far it swings back), its URDF path absolute."""
-    spec = tomllib.loads(SWING.read_text())
+    optima in how far it swings back), or another `file`, its URDF path
+    absolute."""
+    spec = tomllib.loads(file.read_text())
     spec["model"]["urdf"] = str((PROBLEMS / spec["model"]["urdf"]).resolve())
     spec["solver"].update(solver)
+    return spec
+
+
+def swing3(**solver: Any) -> Dict[str, Any]:
+    """The planar 3R swing-up refined from 6 control points to 15 (6, 9, 15)."""
+    spec = swing(PROBLEMS / "planar3r_swing.toml", **solver)
+    spec["trajectory"].update(control_points=6, refine={"tol": 0.005, "max_points": 21})
     return spec
 
 
@@ -181,6 +192,46 @@ def test_a_failed_refinement_keeps_the_screened_optimum() -> None:
     assert not b.kept_refined and b.final is b.screened
     assert not _multistart.feasible(c.final)
     assert _multistart._best([a, b, c], 2) == [b, a]
+
+
+def test_refined_multistart_beats_the_line_within_limits_on_any_workers() -> None:
+    line = problem(swing3()).solve()
+    one = problem(swing3(starts=8, seed=0, workers=1)).solve()
+    two = problem(swing3(starts=8, seed=0)).solve(workers=2)
+    # the 3R swing: a start folds the arm into an optimum 18 % below the line's
+    assert one.success and one.cost < 0.9 * line.cost, (one.cost, line.cost, one.starts)
+    assert two.cost == one.cost
+    np.testing.assert_array_equal(two.control_points, one.control_points)
+    same_records(two.starts, one.starts, "solve_time")
+    assert list(one.levels["control_points"]) == [6, 9, 15] and one.control_points.shape[0] == 15
+    # the best two screened optima refined to 9 points, the better of them to 15
+    st = one.starts
+    refined = st[~np.isnan(st["refined_cost"])]
+    assert sorted(refined["control_points"]) == [9, 15], st
+    assert one.cost == min(refined["refined_cost"]) == refined["refined_cost"][
+        refined["control_points"] == 15][0]
+    for r in (line, one):  # the motion keeps its limits on the 2 kHz grid
+        assert max(r.dense_violation.values()) <= 1e-3, r.dense_violation
+
+
+def test_multistart_refines_until_converged() -> None:
+    spec = swing(starts=4, workers=1)
+    spec["trajectory"].update(control_points=6, refine={"tol": 0.1, "max_points": 64})
+    r = problem(spec).solve()
+    L = r.levels
+    change = np.abs(np.diff(L["cost"])) / L["cost"][:-1]
+    # 6, 9, 15, 27: tol ends it, not max_points (51 would fit)
+    assert r.converged and change[-1] <= 0.1 and (change[:-1] > 0.1).all(), L
+    assert _multistart.finer(3, L["control_points"][-1]) <= 64
+
+
+def test_a_start_far_above_the_incumbent_is_stopped() -> None:
+    early, margin = _multistart.EARLY, _multistart.MARGIN
+    assert _multistart.stopped_early(early, 100 * (1 + margin) + 1, 0.0, 100.0)
+    assert not _multistart.stopped_early(early - 1, 1e9, 0.0, 100.0)  # too soon
+    assert not _multistart.stopped_early(early, 1e9, 1e-3, 100.0)  # not feasible yet
+    assert not _multistart.stopped_early(early, 100 * (1 + margin) - 1, 0.0, 100.0)
+    assert not _multistart.stopped_early(early, 1e9, 0.0, math.inf)  # no incumbent
 
 
 # ---------------------------------------------------------------- poe solve

@@ -197,7 +197,7 @@ TABLES: Dict[str, Dict[str, Key]] = _tables(
 )
 #: [trajectory] refine's keys and their defaults: the relative change of the
 #: cost that ends the refinement, the most control points.
-REFINE: Dict[str, Any] = {"tol": 0.005, "max_points": 40}
+REFINE: Dict[str, Any] = {"tol": 0.005, "max_points": _cproblem.MAX_CONTROL_POINTS}
 ARRAY_TABLES = ("cartesian", "loop")
 #: The keys that name files: paths relative to the problem file.
 FILE_KEYS: Tuple[str, ...] = tuple(k.path for keys in TABLES.values() for k in keys.values()
