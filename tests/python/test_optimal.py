@@ -196,8 +196,8 @@ def test_a_failed_refinement_keeps_the_screened_optimum() -> None:
 
 def test_refined_multistart_beats_the_line_within_limits_on_any_workers() -> None:
     line = problem(swing3()).solve()
-    one = problem(swing3(starts=8, seed=0, workers=1)).solve()
-    two = problem(swing3(starts=8, seed=0)).solve(workers=2)
+    one = problem(swing3(starts=12, seed=0, workers=1)).solve()
+    two = problem(swing3(starts=12, seed=0)).solve(workers=2)
     # the 3R swing: a start folds the arm into an optimum 18 % below the line's
     assert one.success and one.cost < 0.9 * line.cost, (one.cost, line.cost, one.starts)
     assert two.cost == one.cost
@@ -210,6 +210,10 @@ def test_refined_multistart_beats_the_line_within_limits_on_any_workers() -> Non
     assert sorted(refined["control_points"]) == [9, 15], st
     assert one.cost == min(refined["refined_cost"]) == refined["refined_cost"][
         refined["control_points"] == 15][0]
+    # starts far above the best of those 8 before them were stopped, the same on 1 and 2 workers
+    stopped = st[st["status"] == "User_Requested_Stop"]
+    assert stopped.size and (stopped["start"] >= _multistart.LAG).all(), st
+    assert not stopped["feasible"].any()
     for r in (line, one):  # the motion keeps its limits on the 2 kHz grid
         assert max(r.dense_violation.values()) <= 1e-3, r.dense_violation
 
