@@ -95,6 +95,17 @@ def test_refinement_stops_within_tol() -> None:
     assert r.converged and change[-1] <= 0.2 and (change[:-1] > 0.2).all(), L
 
 
+def test_a_level_out_of_iterations_leads_on() -> None:
+    spec = swing(PROBLEMS / "weightlifter.toml")
+    spec["trajectory"].update(control_points=18, refine={"tol": 0.005, "max_points": 63})
+    r = problem(spec).solve(max_iter=60)
+    L = r.levels
+    # 33 points need more than 60 iterations: that level ends out of them
+    # (Maximum_Iterations_Exceeded, -1) within its rows, and 63 starts from it
+    assert list(L["control_points"]) == [18, 33, 63] and L["status_code"][1] == -1, L
+    assert L["violation"][1] <= 1e-6 and L["initial_cost"][2] <= L["cost"][1] * (1 + 1e-5), L
+
+
 def test_a_fixed_count_is_one_level() -> None:
     r = problem(swing()).solve()
     assert r.levels.size == 1 and r.levels["control_points"][0] == 12
