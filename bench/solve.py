@@ -127,7 +127,8 @@ def poe_x(nlp: "cc.SplineNLP", r: Any) -> np.ndarray:
     return np.concatenate(parts)
 
 
-def contenders(name: str, exact: bool) -> Tuple[List[Contender], Dict[str, Any]]:
+def contenders(name: str, exact: bool,
+               finite_differences: bool = True) -> Tuple[List[Contender], Dict[str, Any]]:
     import casadi as ca
     import poe
     path = ROOT / "data" / "problems" / f"{name}.toml"
@@ -162,14 +163,17 @@ def contenders(name: str, exact: bool) -> Tuple[List[Contender], Dict[str, Any]]
             go_h, s_h = poe_solver("exact", h)
             out.append(Contender("poe", HESSIAN_NAMES[h], go_h, time.perf_counter() - t0))
             specs.append(s_h)
+    if finite_differences:
+        t0 = time.perf_counter()
+        go_fd, s_fd = poe_solver("finite-difference")
+        out.append(Contender("poe, finite differences", "L-BFGS", go_fd,
+                             time.perf_counter() - t0))
+        specs.append(s_fd)
     t0 = time.perf_counter()
-    go_fd, s_fd = poe_solver("finite-difference")
-    out.append(Contender("poe, finite differences", "L-BFGS", go_fd, time.perf_counter() - t0))
-    specs.append(s_fd)
-    t0 = time.perf_counter()
-    refined = [(j, s) for kind, j, s in go.result.added_rows  # type: ignore[attr-defined]
-               if kind == "torque"]
-    nlp = cc.SplineNLP(spec, path.parent, torque_rows=refined)
+    added = go.result.added_rows  # type: ignore[attr-defined]
+    nlp = cc.SplineNLP(spec, path.parent,
+                       torque_rows=[(j, s) for kind, j, s in added if kind == "torque"],
+                       cartesian_rows=[(c, s) for kind, c, s in added if kind == "cartesian"])
     t_nlp = time.perf_counter() - t0
     info = {"spec": spec, "nlp": nlp, "path": path, "poe_specs": specs}
     hessians = ["limited-memory"] + (["exact"] if exact else [])
@@ -214,8 +218,9 @@ def split_casadi(solver: Any, wall: float) -> Tuple[float, float]:
     return funcs, wall - funcs
 
 
-def bench(name: str, runs: int, exact_runs: int) -> Dict[str, Any]:
-    cs, info = contenders(name, exact_runs > 0)
+def bench(name: str, runs: int, exact_runs: int,
+          finite_differences: bool = True) -> Dict[str, Any]:
+    cs, info = contenders(name, exact_runs > 0, finite_differences)
     for c in cs:
         c.runs = exact_runs if c.hessian == "exact" else runs
         c.last = c.solve()  # untimed: warm-up (a single run, for the slowest, is timed)
@@ -407,17 +412,20 @@ def main() -> int:
               file=sys.stderr)
         return 1
     t0 = time.perf_counter()
-    plan = [("weightlifter", args.runs, args.runs)]
+    plan = [("weightlifter", args.runs, args.runs, True)]
     if not args.quick:
         exact = 0 if args.no_exact_puma else 1
-        plan += [("puma_6dof", args.puma_runs, exact), ("puma_1dof", args.puma_runs, exact),
-                 ("ur5_move", args.puma_runs, exact)]
+        # the Panda: no exact Hessian (CasADi builds it in over half a minute with the
+        # Cartesian rows) nor finite differences (73 variables, 384 rows: 30 s a solve)
+        plan += [("puma_6dof", args.puma_runs, exact, True),
+                 ("puma_1dof", args.puma_runs, exact, True),
+                 ("ur5_move", args.puma_runs, exact, True), ("panda_cup", args.puma_runs, 0, False)]
     else:
-        plan = [("weightlifter", 3, 3)]
+        plan = [("weightlifter", 3, 3, True)]
     results = []
-    for name, runs, exact_runs in plan:
+    for name, runs, exact_runs, fd in plan:
         print(f"bench: solve {name} ...", file=sys.stderr, flush=True)
-        results.append(bench(name, runs, exact_runs))
+        results.append(bench(name, runs, exact_runs, fd))
     body = report(results, plan[0][1], time.perf_counter() - t0)
     print(body)
     if args.out:

@@ -327,6 +327,36 @@ def rnea(robot: Robot, q: Any, qd: Any, qdd: Any, extra: Optional[Dict[int, Body
     return ca.vertcat(*tau)
 
 
+def kinematics(robot: Robot, q: Any) -> List[Tuple[Any, Any]]:
+    """(R, p) of every joint's frame in the base frame at q (CasADi), the
+    transforms of rnea() composed from the base."""
+    out: List[Tuple[Any, Any]] = []
+    for i, jt in enumerate(robot.joints):
+        ax = ca.DM(jt.axis)
+        if jt.prismatic:
+            Ri, pi = ca.DM(jt.R0), ca.DM(jt.p0) + ca.mtimes(ca.DM(jt.R0), ax) * q[i]
+        else:
+            K = _skew(jt.axis)
+            Ri = ca.mtimes(ca.DM(jt.R0), ca.DM.eye(3) + ca.sin(q[i]) * K +
+                           (1 - ca.cos(q[i])) * ca.mtimes(K, K))
+            pi = ca.DM(jt.p0)
+        if jt.parent < 0:
+            out.append((Ri, pi))
+        else:
+            Rp, pp = out[jt.parent]
+            out.append((ca.mtimes(Rp, Ri), pp + ca.mtimes(Rp, pi)))
+    return out
+
+
+def link_pose(robot: Robot, frames: List[Tuple[Any, Any]], link: str) -> Tuple[Any, Any]:
+    """(R, p) of a URDF link in the base frame, from kinematics()' frames."""
+    carrier, Rf, pf = robot.frames[link]
+    if carrier < 0:
+        return ca.DM(Rf), ca.DM(pf)
+    R, p = frames[carrier]
+    return ca.mtimes(R, ca.DM(Rf)), p + ca.mtimes(R, ca.DM(pf))
+
+
 # ---------------------------------------------------------------- the 2R arm
 
 
@@ -495,9 +525,16 @@ def _box_unit(size: Sequence[float]) -> np.ndarray:
 
 SUPPORTED = {"model": {"urdf", "gravity"},
              "trajectory": {"degree", "control_points", "duration", "duration_bounds", "locked"},
-             "start": {"q"}, "goal": {"q"}, "cost": {"effort", "weights", "payload"},
-             "limits": {"position", "velocity", "torque", "velocity_scale", "torque_scale",
-                        "method", "check_points", "refine"},
+             "start": {"q"}, "goal": {"q"},
+             "cost": {"effort", "weights", "payload", "velocity", "acceleration", "jerk",
+                      "duration"},
+             "limits": {"position", "velocity", "acceleration", "jerk", "torque",
+                        "velocity_scale", "acceleration_scale", "torque_scale", "method",
+                        "check_points", "refine"},
+             # waypoints (position at an instant) and path constraints (bounds on a
+             # point's coordinates, a link axis' tilt from up, over an interval)
+             "cartesian": {"link", "point", "position", "axes", "at", "at_fraction", "during",
+                           "during_fraction", "lower", "upper", "tilt", "axis", "up"},
              "payload": {"link", "mass", "bounds", "shape", "size", "offset"},
              "drives": {"armature", "viscous", "coulomb", "coulomb_speed"},
              # hessian is poe's choice of solver, not part of the problem (CasADi's:
@@ -506,34 +543,63 @@ SUPPORTED = {"model": {"urdf", "gravity"},
                         "quadrature_points", "lbfgs_history", "hessian"}}
 
 
+def _derivative_point(U: np.ndarray, p: int, i: int, order: int, P: Any) -> Any:
+    """Control point i of the order-th derivative in s of the B-spline with
+    control points P (rows) and knots U (Piegl & Tiller eq. 3.8, applied
+    order times): Q_i^(k) = (p - k + 1) (Q_(i+1)^(k-1) - Q_i^(k-1)) /
+    (u_(i+p+1) - u_(i+k)), Q^(0) = P."""
+    level = [P[i + a, :] for a in range(order + 1)]
+    for k in range(1, order + 1):
+        level = [(p - k + 1) * (level[a + 1] - level[a]) / (U[i + a + p + 1] - U[i + a + k])
+                 for a in range(order + 1 - k)]
+    return level[0]
+
+
+AXIS = {"x": 0, "y": 1, "z": 2}
+TILT = 6  # a Cartesian row's component: 0-2 the axes, 6 the tilt (Result.added_rows)
+
+
+def _components(item: Mapping[str, Any]) -> List[int]:
+    """The components a path constraint bounds (AXIS, TILT)."""
+    bounded = set(item.get("lower", {})) | set(item.get("upper", {}))
+    return [AXIS[a] for a in "xyz" if a in bounded] + ([TILT] if "tilt" in item else [])
+
+
 class SplineNLP:
     """The B-spline problem of a poe problem file (docs/problems.md) as a
     CasADi NLP, written from the file's meaning, not from poe's code paths:
     the same variables in the same order (interior control points row-major,
     then T if free, then the payload mass), the same cost effort J -
-    payload_weight m with J by Gauss-Legendre on each knot span, the same
-    bounds (joint limits on control points, locked joints fixed) and the same
-    constraint rows: velocity limits by the convex hull of the velocity's
-    B-spline control points (method "hull", the default: the differences
-    p (P_(i+1) - P_i) / (u_(i+p+1) - u_(i+1)) within v T, Piegl & Tiller
-    eq. 3.8; two rows Q/v -+ T with a free T) or at the interior check times
-    (method "sampled"), and the drive torque at the check times t_k = k T /
-    (K - 1) and at the (joint, s) of `torque_rows`: the rows poe's dense-grid
-    refinement added, so that this is the NLP poe ended with (the refine
-    key itself is poe's process, not part of the NLP). Supports the keys of
-    SUPPORTED (not: Cartesian constraints, free ends, passive joints,
-    terminal cost, initial guesses).
+    payload_weight m (+ the [cost] velocity, acceleration, jerk and duration
+    terms) with J by Gauss-Legendre on each knot span, the same bounds (joint
+    limits on control points, locked joints fixed) and the same constraint
+    rows: velocity, acceleration and jerk limits by the convex hull of the
+    derivative's B-spline control points (method "hull", the default: the
+    r-th differences Q_i^(r), Piegl & Tiller eq. 3.8, within L T^r; two rows
+    Q/L -+ T^r with a free T) or at the interior check times (method
+    "sampled"); the drive torque at the check times t_k = k T / (K - 1) and
+    at the (joint, s) of `torque_rows`; the [[cartesian]] waypoints
+    (position equalities at their instant) and path constraints (bounds on a
+    point's coordinates, up . R axis >= cos(tilt)) at the check times inside
+    their interval and at the (component, s) of `cartesian_rows`. The
+    torque_rows and cartesian_rows are the rows poe's dense-grid refinement
+    added (Result.added_rows), so that this is the NLP poe ended with (the
+    refine key itself is poe's process, not part of the NLP). Supports the
+    keys of SUPPORTED (not: orientation waypoints, free ends, passive
+    joints, terminal cost, initial guesses).
 
     torque(q, qd, qdd, payload_mass) -> rigid-body tau; default: rnea() on
     the URDF."""
 
     def __init__(self, spec: Mapping[str, Any], base: Path = Path("."),
                  torque: Any = None,
-                 torque_rows: Sequence[Tuple[int, float]] = ()) -> None:
+                 torque_rows: Sequence[Tuple[int, float]] = (),
+                 cartesian_rows: Sequence[Tuple[int, float]] = ()) -> None:
         for table, value in spec.items():
             if table not in SUPPORTED:
                 raise NotImplementedError(f"[{table}]: not in the CasADi formulation")
-            extra = set(value) - SUPPORTED[table]
+            keys = set().union(*value) if isinstance(value, list) else set(value)
+            extra = keys - SUPPORTED[table]
             if extra:
                 raise NotImplementedError(f"[{table}] {', '.join(sorted(extra))}: not in the "
                                           "CasADi formulation")
@@ -616,55 +682,144 @@ class SplineNLP:
                             [drive_torque(qsym, qdsym, qddsym, msym)])
         self.tau_function = tau_f
 
-        def states(svals: np.ndarray) -> Tuple[Any, Any, Any]:
-            B = np.array([bspline_basis(U, p, si, 2) for si in svals])  # (N, 3, m)
-            return (ca.mtimes(ca.DM(B[:, 0]), P).T, ca.mtimes(ca.DM(B[:, 1]), P).T / T,
-                    ca.mtimes(ca.DM(B[:, 2]), P).T / T ** 2)  # each n x N
+        def states(svals: np.ndarray, ders: int = 2) -> List[Any]:
+            """q and its first `ders` derivatives in t at s = svals, each n x N."""
+            B = np.array([bspline_basis(U, p, si, ders) for si in svals])  # (N, ders + 1, m)
+            return [ca.mtimes(ca.DM(B[:, k]), P).T / T ** k for k in range(ders + 1)]
 
         qn, qdn, qddn = states(s)
         tau_nodes = tau_f.map(len(s))(qn, qdn, qddn, mass)  # n x N
         J = T * ca.sum2(ca.DM(ws).T * 0.5 * ca.sum1((ca.DM(self.w) * tau_nodes) ** 2))
         self.J = ca.Function("J", [x], [J])
         cost = self.effort_weight * J - self.payload_weight * mass
-        # constraints: velocity (the hull's rows, or per interior check time), torque
+        # the costs on the derivatives, sum_j w_j integral 1/2 (d^r q_j / dt^r)^2 dt, by the
+        # same rule (exact: the integrands are polynomials of degree 2 (p - r) on each span)
+        for order, key in enumerate(("velocity", "acceleration", "jerk"), 1):
+            wr = _per_joint(names, g("cost", key, 0.0), 0.0)
+            if wr.any():
+                d = states(s, order)[order]
+                cost = cost + T * ca.sum2(ca.DM(ws).T * 0.5 * ca.sum1(ca.DM(wr) * d ** 2))
+        cost = cost + float(g("cost", "duration", 0.0)) * T
+        # constraints: derivative limits (the hull's rows, or per interior check time), torque
         gs, lbg, ubg = [], [], []
-        vmax = _limits(names, g("limits", "velocity", False),
-                       [j.velocity for j in self.robot.joints]) * \
-            float(g("limits", "velocity_scale", 1.0))
-        tmax = _limits(names, g("limits", "torque", False),
-                       [j.effort for j in self.robot.joints]) * \
-            float(g("limits", "torque_scale", 1.0))
+
+        def rows(values: Sequence[Any], lo: Sequence[float], hi: Sequence[float]) -> None:
+            gs.extend(values)
+            lbg.extend(lo)
+            ubg.extend(hi)
+
+        urdf_limits = {"velocity": [j.velocity for j in self.robot.joints],
+                       "torque": [j.effort for j in self.robot.joints]}
+        scales = {"velocity": "velocity_scale", "acceleration": "acceleration_scale",
+                  "torque": "torque_scale"}
+
+        def limit(key: str) -> np.ndarray:
+            return _limits(names, g("limits", key, False), urdf_limits.get(key, [0.0] * n)) * \
+                float(g("limits", scales.get(key, ""), 1.0))
+
         hull = g("limits", "method", "hull") == "hull"
         sk = np.arange(K) / (K - 1)
-        if hull and vmax.any():
-            for i in range(r - 1, m - r):  # the differences of the rest ends' repeats are 0
-                Q = p * (P[i + 1, :] - P[i, :]) / (U[i + p + 1] - U[i + 1])
+        fixed = [0 <= i < r or m - r <= i < m for i in range(m)]  # the rest ends' repeats
+        for order, key in enumerate(("velocity", "acceleration", "jerk"), 1):
+            L = limit(key)
+            if not L.any():
+                continue
+            if not hull:
+                d = states(sk, order)[order]
+                for k in range(1, K - 1):
+                    rows([d[j, k] for j in range(n) if L[j] > 0],
+                         [-L[j] for j in range(n) if L[j] > 0],
+                         [L[j] for j in range(n) if L[j] > 0])
+                continue
+            for i in range(m - order):  # the rows with a free control point
+                if all(fixed[i:i + order + 1]):
+                    continue
+                Q = _derivative_point(U, p, i, order, P)
                 for j in range(n):
-                    if vmax[j] > 0 and j not in locked:
+                    if L[j] > 0 and j not in locked:
                         if self.free_T:
-                            gs += [Q[j] / vmax[j] - T, Q[j] / vmax[j] + T]
-                            lbg += [-np.inf, 0.0]
-                            ubg += [0.0, np.inf]
+                            rows([Q[j] / L[j] - T ** order, Q[j] / L[j] + T ** order],
+                                 [-np.inf, 0.0], [0.0, np.inf])
                         else:
-                            gs.append(Q[j] / (vmax[j] * T)), lbg.append(-1.0), ubg.append(1.0)
-        if vmax.any() and not hull:
-            qdk = states(sk)[1]
-            for k in range(1, K - 1):
-                for j in range(n):
-                    if vmax[j] > 0:
-                        gs.append(qdk[j, k]), lbg.append(-vmax[j]), ubg.append(vmax[j])
+                            rows([Q[j] / (L[j] * T ** order)], [-1.0], [1.0])
+        tmax = limit("torque")
         if tmax.any():
             times = list(sk) + [si for _, si in torque_rows]
             joints = [[j for j in range(n) if tmax[j] > 0]] * K + [[j] for j, _ in torque_rows]
             qk, qdk, qddk = states(np.array(times))
             tau_k = tau_f.map(len(times))(qk, qdk, qddk, mass)
             for k, js in enumerate(joints):
-                for j in js:
-                    gs.append(tau_k[j, k]), lbg.append(-tmax[j]), ubg.append(tmax[j])
+                rows([tau_k[j, k] for j in js], [-tmax[j] for j in js], [tmax[j] for j in js])
+        self._cartesian(spec, K, states, cartesian_rows, rows)
         self.x, self.cost = x, cost
         self.g = ca.vertcat(*gs) if gs else ca.SX(0, 1)
         self.lbg, self.ubg = np.array(lbg), np.array(ubg)
         self.solver_spec = spec.get("solver", {})
+
+    def _cartesian(self, spec: Mapping[str, Any], K: int, states: Any,
+                   added: Sequence[Tuple[int, float]], rows: Any) -> None:
+        """The [[cartesian]] rows: a waypoint's equalities on the point's
+        coordinates (its axes) at its instant; a path constraint's bounds on
+        them and up . R axis >= cos(tilt) at its interval's ends and the
+        check times k / (K - 1) inside it (none at a fixed end: both ends
+        are), and at the (component, s) of `added` (poe's refinement)."""
+        entries = spec.get("cartesian", [])
+        path = [e for e, item in enumerate(entries) if "position" not in item]
+        qs = ca.SX.sym("q", self.n)
+        frames = kinematics(self.robot, qs)
+        T0 = self.T0
+
+        def fraction(item: Mapping[str, Any], key: str, default: Any) -> Any:
+            if f"{key}_fraction" in item:
+                return item[f"{key}_fraction"]
+            v = item.get(key, default)
+            if v in ("start", "end"):
+                return 0.0 if v == "start" else 1.0
+            if v == "all":
+                return (0.0, 1.0)
+            return v / T0 if isinstance(v, (int, float)) else tuple(a / T0 for a in v)
+
+        for e, item in enumerate(entries):
+            R, pos = link_pose(self.robot, frames, item["link"])
+            x = pos + ca.mtimes(R, ca.DM(item.get("point", [0.0, 0.0, 0.0])))
+            if "position" in item:  # a waypoint
+                s = fraction(item, "at", "start")
+                axes = [AXIS[a] for a in "xyz" if a in item.get("axes", "xyz")]
+                if 0 < s < 1:
+                    f = ca.Function("waypoint", [qs], [ca.vertcat(*[x[a] for a in axes])])
+                    v = f(states(np.array([s]), 0)[0])
+                    rows([v[k] for k in range(len(axes))],
+                         [item["position"][a] for a in axes], [item["position"][a] for a in axes])
+                continue
+            lo, hi = item.get("lower", {}), item.get("upper", {})
+            comps = [AXIS[a] for a in "xyz" if a in lo or a in hi]
+            values = [x[c] for c in comps]
+            bounds = [(lo.get(a, -np.inf), hi.get(a, np.inf)) for a in "xyz" if a in lo or a in hi]
+            if "tilt" in item:
+                axis = np.array(item.get("axis", [0.0, 0.0, 1.0]), float)
+                up = np.array(item.get("up", [0.0, 0.0, 1.0]), float)
+                values.append(ca.dot(ca.DM(up / np.linalg.norm(up)),
+                                     ca.mtimes(R, ca.DM(axis / np.linalg.norm(axis)))))
+                comps.append(TILT)
+                bounds.append((math.cos(item["tilt"]), np.inf))
+            f = ca.Function("path", [qs], [ca.vertcat(*values)])
+            s0, s1 = fraction(item, "during", "all")
+            times = [(s, list(range(len(comps)))) for s in
+                     [s0] + [k / (K - 1) for k in range(K) if s0 < k / (K - 1) < s1] + [s1]
+                     if 0 < s < 1]
+            for c, s in added:
+                owners = [o for o in path if c in _components(entries[o])]
+                if len(owners) != 1:
+                    raise NotImplementedError(f"an added Cartesian row on component {c}: "
+                                              f"{len(owners)} path entries bound it")
+                if owners[0] == e:
+                    times.append((s, [comps.index(c)]))
+            if not times:
+                continue
+            v = f.map(len(times))(states(np.array([s for s, _ in times]), 0)[0])
+            for k, (_, which) in enumerate(times):
+                rows([v[c, k] for c in which], [bounds[c][0] for c in which],
+                     [bounds[c][1] for c in which])
 
     def options(self, hessian: str = "limited-memory") -> Dict[str, Any]:
         """Ipopt options as poe_opt_solve sets them (libpoe/opt/solve.c), or

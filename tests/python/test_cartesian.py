@@ -231,6 +231,34 @@ def test_panda_cup_holds_by_pinocchio() -> None:
     assert (np.abs(tau[:, arm]) / problem.model.effort_limit[arm]).max() <= 1 + 1e-4
 
 
+@pytest.mark.casadi
+def test_casadi_builds_the_panda_cup_nlp_poe_ended_with() -> None:
+    """tools/compare_casadi.py's formulation of panda_cup.toml (its own
+    forward kinematics and RNEA: the waypoint, the path bounds, the tilt, the
+    acceleration hull, the jerk cost) with the rows poe's refinement added:
+    as many rows as poe's last NLP, all holding at poe's solution, the same
+    cost there and at the initial guess."""
+    ca = pytest.importorskip("casadi")
+    from tools import compare_casadi as cc
+    path = ROOT / "data" / "problems" / "panda_cup.toml"
+    spec = tomllib.loads(path.read_text())
+    r = poe.Problem.from_toml(path).solve()
+    assert r.success and r.refine_passes >= 1
+    added = r.added_rows
+    assert {kind for kind, _, _ in added} <= {"torque", "cartesian"} and added
+    nlp = cc.SplineNLP(spec, path.parent,
+                       torque_rows=[(j, s) for kind, j, s in added if kind == "torque"],
+                       cartesian_rows=[(c, s) for kind, c, s in added if kind == "cartesian"])
+    assert nlp.g.shape[0] == r.rows
+    x = np.concatenate([r.control_points[nlp.r:nlp.m - nlp.r].ravel(), [r.payload]])
+    f = ca.Function("f", [nlp.x], [nlp.cost, nlp.g])
+    cost, g = f(x)
+    g = np.array(g).ravel()
+    assert abs(float(cost) - r.cost) <= 1e-9 * abs(r.cost)
+    assert (g >= nlp.lbg - 1e-6).all() and (g <= nlp.ubg + 1e-6).all()
+    assert abs(float(f(nlp.x0)[0]) - r.initial_cost) <= 1e-9 * abs(r.initial_cost)
+
+
 def test_a_free_end_at_a_pose_is_seeded_by_inverse_kinematics() -> None:
     """The Panda cup with its goal given as the tool point's pose at the
     end (free end, no [goal] q): the guess ends where inverse kinematics
