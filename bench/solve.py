@@ -6,8 +6,8 @@ For each problem file (data/problems/*.toml), the same B-spline NLP solved by:
   poe                      poe.Problem(...).solve(): libpoe's exact gradients and
                            Jacobians, Ipopt (Debian's 3.11) with [solver] hessian =
                            "auto" (Newton's, libpoe/opt/hessian.c, where it is the
-                           whole Hessian of the Lagrangian: no Cartesian rows; else
-                           the limited-memory BFGS one), libpoe/opt/solve.c's options;
+                           whole Hessian of the Lagrangian; else the limited-memory
+                           BFGS one), libpoe/opt/solve.c's options;
   poe, L-BFGS              where auto is Newton's: the same with hessian =
                            "limited-memory" (poe's default, the paper's method), and
                            with hessian = "gauss-newton" (Newton's without the
@@ -263,7 +263,14 @@ def describe(b: Dict[str, Any]) -> str:
     if locked:
         extras.append(f"{locked} locked joints")
     s.append(f"{nlp.nx} variables" + (f" ({', '.join(extras)})" if extras else ""))
-    s.append(f"{len(nlp.lbg)} constraint rows" if len(nlp.lbg) else "bounds only")
+    if not len(nlp.lbg):
+        s.append("bounds only")
+        return "; ".join(s)
+    r = b["poe"]
+    first = r.rows - len(r.added_rows)
+    s.append(f"poe: {first} rows (the hull's and the check times'), {r.rows} after "
+             f"{r.refine_passes} refinement passes (+{len(r.added_rows)} at the dense grid's "
+             f"violated maxima); CasADi: those {len(nlp.lbg)} rows from the start")
     return "; ".join(s)
 
 
@@ -304,15 +311,24 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
              "formulation (its own URDF reader and RNEA in CasADi symbols). Wall time: median "
              "of the timed runs (solver built and run once before), one core. poe's first row "
              "is [solver] hessian = \"auto\": Newton's where it is the whole Hessian of the "
-             "Lagrangian (no Cartesian rows), else L-BFGS (docs/problems.md, The "
+             "Lagrangian, else L-BFGS (docs/problems.md, The "
              "Hessian); the poe L-BFGS row beside a Newton one is poe's default (the paper's "
              "method), the Gauss-Newton row Newton's without the residual curvature (not "
-             "with torque limits, where it does not converge).", ""]
+             "with torque limits, where it does not converge). The problem: the file's, "
+             "velocity (and acceleration) limits by the hull at every instant, torque limits "
+             "and path constraints holding on the dense grid (20 points per knot span, 2 kHz; "
+             "1e-4 of the limit, 1e-5 m or rad). poe reaches it by refinement: it solves with "
+             "the rows at the file's check times, adds rows where the dense grid exceeds a "
+             "limit and solves again, warm, until it holds. CasADi solves the NLP poe ended "
+             "with, every row (check times and added ones) there from its first iteration: "
+             "it is handed the rows poe found, which it would need a refinement of its own to "
+             "find. Spread: the fastest and slowest timed runs; the ratio's range is over the "
+             "pairs of runs timed one after the other.", ""]
     for b in results:
         lines.append(f"- `{b['name']}.toml`: {describe(b)}")
-    lines += ["", "| problem | solver | Hessian | wall [s] | runs | iterations | ms / iter "
-              "| final cost | (cost - poe's) / abs(poe's) | poe faster by |",
-              "|---|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    lines += ["", "| problem | solver | Hessian | wall [s] | spread [s] | runs | iterations "
+              "| ms / iter | final cost | (cost - poe's) / abs(poe's) | poe faster by |",
+              "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     verdicts = []
     for b in results:
         cs = b["contenders"]
@@ -326,7 +342,12 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
             ok = c.last.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
             stat = "" if c.last.status == "Solve_Succeeded" else f" ({c.last.status})"
             ratio = "" if c is cs[0] else f"{t / poe_t:.2f}x"
-            lines.append(f"| {b['name']} | {c.name} | {c.hessian} | {t:.3f} | {len(c.times)} | "
+            pairs = [a / b for a, b in zip(c.times, cs[0].times)]
+            if c is not cs[0] and len(pairs) > 1:
+                ratio += f" ({min(pairs):.2f}-{max(pairs):.2f})"
+            spread = f"{min(c.times):.3f}-{max(c.times):.3f}"
+            lines.append(f"| {b['name']} | {c.name} | {c.hessian} | {t:.3f} | {spread} | "
+                         f"{len(c.times)} | "
                          f"{c.last.iterations}{stat} | {1000 * t / max(1, c.last.iterations):.2f}"
                          f" | {c.last.cost:.10g} | {rel:+.1e}{flag} | {ratio} |")
             if c.name == "CasADi":
