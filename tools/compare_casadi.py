@@ -261,6 +261,17 @@ def _skew(a: Any) -> Any:
                       ca.horzcat(-a[1], a[0], 0))
 
 
+def joint_transform(jt: Joint, q: Any) -> Tuple[Any, Any]:
+    """(R, p) of a joint's frame in its parent's at joint value q (CasADi):
+    the origin, then the rotation about the axis (Rodrigues) or the slide
+    along it."""
+    if jt.prismatic:
+        return ca.DM(jt.R0), ca.DM(jt.p0) + ca.mtimes(ca.DM(jt.R0), ca.DM(jt.axis)) * q
+    K = _skew(jt.axis)
+    return (ca.mtimes(ca.DM(jt.R0), ca.DM.eye(3) + ca.sin(q) * K +
+                      (1 - ca.cos(q)) * ca.mtimes(K, K)), ca.DM(jt.p0))
+
+
 def rnea(robot: Robot, q: Any, qd: Any, qdd: Any, extra: Optional[Dict[int, Body]] = None,
          extra_mass: Any = 0.0) -> Any:
     """Joint torques (n, CasADi) by the recursive Newton-Euler algorithm in
@@ -273,13 +284,7 @@ def rnea(robot: Robot, q: Any, qd: Any, qdd: Any, extra: Optional[Dict[int, Body
     g = ca.DM(robot.gravity)
     for i, jt in enumerate(robot.joints):
         ax = ca.DM(jt.axis)
-        if jt.prismatic:
-            Ri, pi = ca.DM(jt.R0), ca.DM(jt.p0) + ca.mtimes(ca.DM(jt.R0), ax) * q[i]
-        else:
-            K = _skew(jt.axis)
-            Ri = ca.mtimes(ca.DM(jt.R0), ca.DM.eye(3) + ca.sin(q[i]) * K +
-                           (1 - ca.cos(q[i])) * ca.mtimes(K, K))
-            pi = ca.DM(jt.p0)
+        Ri, pi = joint_transform(jt, q[i])
         R[i] = Ri
         if jt.parent < 0:
             wp, dwp, ap = ca.DM.zeros(3), ca.DM.zeros(3), -g
@@ -332,14 +337,7 @@ def kinematics(robot: Robot, q: Any) -> List[Tuple[Any, Any]]:
     transforms of rnea() composed from the base."""
     out: List[Tuple[Any, Any]] = []
     for i, jt in enumerate(robot.joints):
-        ax = ca.DM(jt.axis)
-        if jt.prismatic:
-            Ri, pi = ca.DM(jt.R0), ca.DM(jt.p0) + ca.mtimes(ca.DM(jt.R0), ax) * q[i]
-        else:
-            K = _skew(jt.axis)
-            Ri = ca.mtimes(ca.DM(jt.R0), ca.DM.eye(3) + ca.sin(q[i]) * K +
-                           (1 - ca.cos(q[i])) * ca.mtimes(K, K))
-            pi = ca.DM(jt.p0)
+        Ri, pi = joint_transform(jt, q[i])
         if jt.parent < 0:
             out.append((Ri, pi))
         else:
