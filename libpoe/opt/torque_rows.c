@@ -211,23 +211,63 @@ static int has_row_near(const torque_rows *t, int j, poe_real s)
     return 0;
 }
 
-/* A row at each maximum found, for its joint. */
+/* The times of joint j's rows nearest s on either side into *left and
+ * *right (-1, 2: none). */
+static void neighbours(const torque_rows *t, int j, poe_real s, double *left, double *right)
+{
+    int r;
+    *left = -1;
+    *right = 2;
+    for (r = 0; r < t->count; ++r)
+        if (t->row[r].joint == j) {
+            const double u = (double)t->pt.s[t->row[r].point];
+            if (u < (double)s && u > *left)
+                *left = u;
+            if (u > (double)s && u < *right)
+                *right = u;
+        }
+}
+
+/* Joint j's row at time s, unless it has one there. */
+static poe_status add_row_at(torque_rows *t, const opt_view *v, int j, poe_real s)
+{
+    poe_status st;
+    if (has_row_near(t, j, s))
+        return POE_OK;
+    if ((st = poei_opt_points_add(&t->pt, &v->tr->basis, &s, 1)) != POE_OK)
+        return st;
+    add_row(t, t->pt.count - 1, j);
+    return POE_OK;
+}
+
+/* At each maximum found, a row for its joint, and rows halfway to the
+ * joint's nearest rows on either side. A torque limit of an optimum is
+ * often active along an arc: held at the rows, the torque bulges between
+ * them, and a row at the peak alone moves the bulge beside it, one pass
+ * each; halving the spacing on both sides cuts the bulges there to about
+ * a quarter (they grow as its square): fewer passes (bench/README.md). */
 poe_status poei_opt_torque_rows_refine(void *self, const opt_view *v, const opt_dense *found)
 {
     torque_rows *t = self;
     const int count = found->count < found->max ? found->count : found->max;
-    poe_status st;
+    poe_status st = POE_OK;
     int i;
-    if (!reserve(t, count))
+    if (!reserve(t, 3 * count))
         return POE_ERR_SIZE;
-    for (i = 0; i < count; ++i) {
-        if (has_row_near(t, found->index[i], found->s[i]))
+    for (i = 0; i < count && st == POE_OK; ++i) {
+        const int j = found->index[i];
+        const poe_real s = found->s[i];
+        double left, right;
+        if (has_row_near(t, j, s))
             continue;
-        if ((st = poei_opt_points_add(&t->pt, &v->tr->basis, &found->s[i], 1)) != POE_OK)
-            return st;
-        add_row(t, t->pt.count - 1, found->index[i]);
+        neighbours(t, j, s, &left, &right);
+        st = add_row_at(t, v, j, s);
+        if (st == POE_OK && left >= 0)
+            st = add_row_at(t, v, j, (poe_real)((left + (double)s) / 2));
+        if (st == POE_OK && right <= 1)
+            st = add_row_at(t, v, j, (poe_real)(((double)s + right) / 2));
     }
-    return POE_OK;
+    return st;
 }
 
 /* Row r's derivative into v->dense, at the state of its check time (q,

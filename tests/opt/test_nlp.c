@@ -1019,6 +1019,69 @@ static void solve_hull(void)
                "2R, hull: dense_violation %s %.3g", count ? dense[0].label : "", count ? dense[0].violation : -1);
 }
 
+/* Joint j's torque rows at s (within 1e-12) among the NLP's rows. */
+static int torque_rows_at(const poe_nlp *nlp, int j, double s)
+{
+    int r, count = 0;
+    for (r = 0; r < poe_nlp_num_constraints(nlp); ++r) {
+        const char *term;
+        int joint, entry;
+        poe_real at;
+        if (poe_nlp_row_info(nlp, r, &term, &joint, &entry, &at) == POE_OK &&
+            strcmp(term, "torque rows") == 0 && joint == j && fabs((double)at - s) < 1e-12)
+            ++count;
+    }
+    return count;
+}
+
+/* A refinement pass at a torque maximum between two rows: rows for its
+ * joint at the maximum and halfway to its rows on either side (the 2R
+ * swing's rows at s = 0, 0.2, ..., 1), none for the other joint; a maximum
+ * where the joint has a row adds nothing. */
+static void refine_halves(void)
+{
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_status st;
+    const char *why;
+    const opt_term *term;
+    poe_nlp *nlp;
+    opt_checks c;
+    opt_dense e;
+    poe_real s = (poe_real)0.3;
+    int index = 1, t, nterms, added = -1, again = -1;
+    swing_2r(&m, &pb);
+    m.effort[0] = m.effort[1] = 18;
+    poe_opt_model_limits(&pb, &m, 0, 1);
+    pb.limits.check_points = 6;
+    nlp = poe_nlp_create(&pb, &st, &why);
+    check_true(nlp != NULL, "2R, 6 check times: %s", why);
+    if (!nlp)
+        return;
+    term = poei_opt_nlp_terms(nlp, &nterms);
+    for (t = 0; t < nterms && term[t].ops != &poei_opt_torque_rows; ++t)
+        ;
+    memset(&e, 0, sizeof e);
+    e.count = e.max = 1;
+    e.s = &s;
+    e.index = &index;
+    c.count = 1;
+    c.entry = &e;
+    c.term = &t;
+    check_true(t < nterms && poe_nlp_num_constraints(nlp) == 12, "2R: 12 torque rows");
+    if (t < nterms) {
+        check_status(poei_opt_refine(nlp, &c, &added), POE_OK, "refine at s = 0.3");
+        check_status(poei_opt_refine(nlp, &c, &again), POE_OK, "refine at s = 0.3 again");
+    }
+    check_true(added == 3 && torque_rows_at(nlp, 1, 0.3) == 1 &&
+                   torque_rows_at(nlp, 1, 0.25) == 1 && torque_rows_at(nlp, 1, 0.35) == 1 &&
+                   torque_rows_at(nlp, 0, 0.3) == 0 && torque_rows_at(nlp, 0, 0.25) == 0 &&
+                   again == 0,
+               "2R: a maximum of joint 1 at s = 0.3 adds %d rows (3: at 0.3, 0.25, 0.35), "
+               "again %d (0)", added, again);
+    poe_nlp_destroy(nlp);
+}
+
 /* Torque limits from few check times: the refinement adds rows until
  * they hold on the dense grid; without it they do not. */
 static void solve_refined(void)
@@ -1557,6 +1620,7 @@ int main(void)
     solve_flight();
     check_errors();
     solve_2r();
+    refine_halves();
     solve_refined();
     solve_hull();
     return check_summary("test_nlp");
