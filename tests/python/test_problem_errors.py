@@ -17,7 +17,7 @@ import pytest
 
 import poe
 from conftest import run_cli
-from poe import _cproblem, _schema
+from poe import _cproblem, _dotted, _schema
 from test_problem import PROBLEMS, TWO_LINK, _toml
 
 pytestmark = pytest.mark.skipif(not _cproblem.HAVE_OPTIMIZER, reason="built without Ipopt")
@@ -198,7 +198,7 @@ def test_bad_file_is_one_line_naming_its_cause(tmp_path: Path, path: str, edit: 
 def test_the_battery_covers_every_kind() -> None:
     kinds = {k.kind for keys in _schema.TABLES.values() for k in keys.values()}
     arrays = tuple(f"{table}." for table in _schema.ARRAY_TABLES)
-    tried = {_schema.key(*_schema.split_key(p if not p.startswith(arrays) else
+    tried = {_schema.key(*_dotted.split_key(p if not p.startswith(arrays) else
                                             p.replace(".", ".0.", 1))[:2]).kind
              for p, _, _ in BATTERY}
     assert kinds <= tried, f"kinds no bad file tries: {sorted(kinds - tried)}"

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import poe
-from poe import _cproblem, _motion, _schema
+from poe import _cproblem, _dotted, _motion, _schema
 from poe._poe_cffi import ffi, lib
 from poe.sweep import Sweep, SweepError
 from test_problem import TWO_LINK
@@ -78,21 +78,21 @@ def test_hessian_names_are_the_c_constants() -> None:
 
 def test_types_of_keys() -> None:
     joints = ("j1", "j2")
-    assert _schema.type_error("solver.hessian", 3, joints, True) == "3 is not a string"
-    assert _schema.type_error("limits.position", 1, joints, True).startswith("1 is not a boolean")
-    assert _schema.type_error("limits.torque", True, joints, True) is None
-    assert _schema.type_error("limits.torque.j1", 40.0, joints, True) is None
-    assert _schema.type_error("limits.torque.j1", -4.0, joints, True) == "-4.0 is not above 0"
-    assert _schema.type_error("limits.torque", "on", joints, True).startswith(
+    assert _dotted.type_error("solver.hessian", 3, joints, True) == "3 is not a string"
+    assert _dotted.type_error("limits.position", 1, joints, True).startswith("1 is not a boolean")
+    assert _dotted.type_error("limits.torque", True, joints, True) is None
+    assert _dotted.type_error("limits.torque.j1", 40.0, joints, True) is None
+    assert _dotted.type_error("limits.torque.j1", -4.0, joints, True) == "-4.0 is not above 0"
+    assert _dotted.type_error("limits.torque", "on", joints, True).startswith(
         '"on" is not a boolean')
-    assert _schema.type_error("trajectory.degree", 3.0, joints, True) == \
+    assert _dotted.type_error("trajectory.degree", 3.0, joints, True) == \
         "3.0 is not an integer (3 or 5)"
-    assert _schema.type_error("start.q", [0, 1], joints, True).endswith("e.g. start.q.j1")
-    assert _schema.type_error("start.q.j2", "1", joints, True) == '"1" is not a number'
-    assert _schema.type_error("drives.armature.j1", -1, joints, True) == \
+    assert _dotted.type_error("start.q", [0, 1], joints, True).endswith("e.g. start.q.j1")
+    assert _dotted.type_error("start.q.j2", "1", joints, True) == '"1" is not a number'
+    assert _dotted.type_error("drives.armature.j1", -1, joints, True) == \
         "-1.0 is below the minimum 0"
-    assert _schema.type_error("start.q", [0, 1], joints, False) is None
-    assert _schema.type_error("cartesian.0.position.1", 0.5, joints, True) is None
+    assert _dotted.type_error("start.q", [0, 1], joints, False) is None
+    assert _dotted.type_error("cartesian.0.position.1", 0.5, joints, True) is None
     assert _schema.FILE_KEYS == ("model.urdf", "initial.primitives")
     assert [k.name for k in _schema.TABLES["start"].values() if k.per_joint] == ["q", "qd"]
 

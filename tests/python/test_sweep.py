@@ -391,7 +391,7 @@ def test_cli_primitives_saves_iterations_on_held_out_cases(prim_data: Path) -> N
     assert (prim_data / "primitives.npz").exists()
 
 
-@pytest.mark.parametrize("module", ["poe.sweep", "poe._blend", "poe._schema", "poe._warm"])
+@pytest.mark.parametrize("module", ["poe.sweep", "poe._blend", "poe._schema", "poe._dotted", "poe._warm"])
 def test_docstring_examples(module: str) -> None:
     import doctest
     import importlib

@@ -19,8 +19,9 @@ from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, Mapping, Optional, Sequence, Set, Tuple
 
 from ._cproblem import HAVE_OPTIMIZER
+from ._dotted import get_key, set_key
 from ._errors import SweepError
-from ._schema import FILE_KEYS, get_key, set_key
+from ._schema import FILE_KEYS
 from ._version import __version__
 
 __all__ = ["Dask", "Pool", "WorkerLost", "local_spec", "ship_files", "single_threaded"]

@@ -12,7 +12,8 @@ from typing import Any, List, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 from numpy.typing import NDArray
 
-from ._schema import get_key, key, split_key
+from ._dotted import get_key, split_key
+from ._schema import key
 from ._warm import end_rows, straight_line_blend, within_limits
 
 __all__ = ["Primitives", "features", "scale", "initial_control_points"]

@@ -12,7 +12,8 @@ from typing import List, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from ._cproblem import CProblem, passive
+from ._cproblem import CProblem
+from ._layout import passive
 from ._export import units
 from ._model import Model
 from ._outcome import Row

@@ -31,8 +31,9 @@ from numpy.typing import NDArray
 from . import _starts
 from ._backends import Dask, Pool, WorkerLost, local_spec, ship_files, single_threaded
 from ._cproblem import CProblem, succeeded
+from ._dotted import get_key, set_key
 from ._outcome import Outcome
-from ._schema import FILE_KEYS, get_key, set_key
+from ._schema import FILE_KEYS
 from ._settings import model_of, read
 
 __all__ = ["StartRecord", "feasible", "finer", "refinable", "refined_count", "solve",

@@ -10,7 +10,7 @@ from typing import Any, Dict, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _cproblem
+from . import _layout
 from ._cproblem import CProblem
 from ._model import Model
 from ._result import Result
@@ -130,7 +130,7 @@ class Playback:
         else:
             tau_plan = self.torque(*spline.sample(th), payload=result.payload)
             q, qd = spline.sample(0.0)[:2]
-        tau_plan[:, np.array(_cproblem.passive(self.model), dtype=bool)] = 0.0
+        tau_plan[:, np.array(_layout.passive(self.model), dtype=bool)] = 0.0
         arm = s.drives.armature if s.drives is not None else None
 
         def accel(q: Array, qd: Array, tau: Array) -> Array:

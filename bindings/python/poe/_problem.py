@@ -11,7 +11,7 @@ from typing import Any, Callable, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _cproblem, _diagnose, _multistart, _schema, _settings
+from . import _cproblem, _diagnose, _layout, _multistart, _schema, _settings
 from ._cproblem import CProblem
 from ._errors import ProblemError, ProblemWarning
 from ._model import Model
@@ -84,7 +84,7 @@ class Problem:
     @property
     def passive(self) -> Tuple[bool, ...]:
         """Which joints are passive (unactuated)."""
-        return _cproblem.passive(self.model)
+        return _layout.passive(self.model)
 
     def check(self) -> List[str]:
         """What rules the problem out before a solve (docs/problems.md,

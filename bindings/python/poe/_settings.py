@@ -11,7 +11,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _blend, _cproblem, _warm
+from . import _blend, _cproblem, _layout, _warm
 from ._errors import ModelError, ProblemError
 from ._geometry import rpy_matrix, transform_matrix
 from ._loops import Loop
@@ -132,7 +132,7 @@ class Search:
 @dataclass
 class Settings:
     """Everything a problem file sets, checked (see docs/problems.md); its
-    passive joints are marked on the model (_cproblem.passive)."""
+    passive joints are marked on the model (_layout.passive)."""
     degree: int
     control_points: int
     free_start: bool
@@ -267,7 +267,7 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
     joints. Raises ProblemError naming the file, the key, the joint, the
     value and the bound."""
     r = _Reader(model, spec, source)
-    _cproblem.mark_passive(model, r.get("model", "passive") or [])
+    _layout.mark_passive(model, r.get("model", "passive") or [])
     free_start, free_end = r.get("trajectory", "free_start"), r.get("trajectory", "free_end")
     if not free_end and not r.has("goal", "q"):
         raise ProblemError(f"{r.where('goal', 'q')} is required (where the motion ends), "
@@ -294,7 +294,7 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
         raise ProblemError(f"{r.where('trajectory', 'passive')}: with [[loop]] the cut "
                            "wrenches hold the passive joints' torques at 0: leave it out")
     mode = r.get("trajectory", "passive")
-    integrated = mode == "integrate" and any(_cproblem.passive(model)) and not loops
+    integrated = mode == "integrate" and any(_layout.passive(model)) and not loops
     duration = r.get("trajectory", "duration")
     flight_steps = 0
     if integrated:
@@ -347,9 +347,9 @@ def read(model: Model, spec: Mapping[str, Any], source: str) -> Settings:
         s.initial = _initial(r, s, spec["initial"])
     elif loops:  # the straight line, moved onto the loops
         P = _warm.within_limits(
-            _warm.loop_guess(model, loops, degree, control_points, _cproblem.repeated(s),
+            _warm.loop_guess(model, loops, degree, control_points, _layout.repeated(s),
                              s.q_start, s.q_end, s.locked), spec, degree, model.lower, model.upper)
-        s.initial = Initial(control_points=P, variables=_cproblem.trajectory_variables(s, P),
+        s.initial = Initial(control_points=P, variables=_layout.trajectory_variables(s, P),
                             start=P[0] if s.free_start else None,
                             end=P[-1] if s.free_end else None)
     s.refinement = refinement
@@ -643,7 +643,7 @@ def _initial(r: _Reader, s: Settings, init: Mapping[str, Any]) -> Initial:
     if P.shape != (m, n):
         raise ProblemError(f"{where('control_points')}: shape {P.shape}, expected "
                            f"({m}, {n}) (control_points x joints)")
-    a, b = _cproblem.repeated(s)
+    a, b = _layout.repeated(s)
     start, end = P[0], P[-1]
     if not (np.allclose(P[:a], start) and np.allclose(P[m - b:], end)):
         raise ProblemError(f"{where('control_points')}: the first {a} and the "
@@ -654,5 +654,5 @@ def _initial(r: _Reader, s: Settings, init: Mapping[str, Any]) -> Initial:
     if not s.free_end and not np.allclose(end, s.q_end):
         raise ProblemError(f"{where('control_points')}: the last row differs "
                            "from [goal] q, which is fixed")
-    return Initial(control_points=P, variables=_cproblem.trajectory_variables(s, P),
+    return Initial(control_points=P, variables=_layout.trajectory_variables(s, P),
                    start=start if s.free_start else None, end=end if s.free_end else None)

@@ -17,10 +17,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _schema
+from ._dotted import get_key, set_key, split_key, type_error
 from ._errors import ProblemError, SweepError
 from ._model import Model
 from ._problem import Problem
-from ._schema import FILE_KEYS, Joints, get_key, read_toml, set_key, split_key, type_error
+from ._schema import FILE_KEYS, Joints, read_toml
 
 __all__ = ["Axis", "Sweep", "Scalar", "case_spec"]
 

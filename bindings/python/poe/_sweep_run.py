@@ -13,8 +13,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._backends import Dask, Pool, WorkerLost, ship_files, single_threaded
+from ._dotted import get_key, set_key
 from ._errors import SweepError
-from ._schema import FILE_KEYS, get_key, set_key
+from ._schema import FILE_KEYS
 from ._store import Store, collect
 from ._sweep_case import complete_row, solve_case
 from ._sweep_file import Sweep

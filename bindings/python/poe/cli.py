@@ -28,7 +28,7 @@ import warnings
 from pathlib import Path
 from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
-from . import _export_motion, _schema, _solve_report, render
+from . import _dotted, _export_motion, _schema, _solve_report, render
 from ._cli_sweep import add_primitives, add_sweep
 from ._errors import ModelError
 from ._export import c_identifier
@@ -123,7 +123,7 @@ def _run_solve(args: argparse.Namespace) -> int:
     spec, _ = _schema.read_toml(path)
     for name in ("starts", "seed"):
         if getattr(args, name) is not None:
-            _schema.set_key(spec, f"solver.{name}", getattr(args, name))
+            _dotted.set_key(spec, f"solver.{name}", getattr(args, name))
     problem = Problem.from_dict(spec, path.parent, str(path))
     step = args.verify_step or 1e-3
     out = sys.stdout

@@ -19,8 +19,8 @@ docs/sweeps.md has the file format and the data set layout.
 """
 from __future__ import annotations
 
+from ._dotted import get_key, set_key
 from ._errors import SweepError
-from ._schema import get_key, set_key
 from ._store import collect, read_meta, toml_dumps
 from ._sweep_file import Axis, Scalar, Sweep, case_spec
 from ._sweep_run import SweepSummary, run_sweep
