@@ -1,12 +1,13 @@
 """Problem files with [[loop]] (docs/closed_chains.md), solved and checked
 against Pinocchio: the loops closed on a 2 kHz resampling, the torques
 those of Pinocchio's RNEA plus the cut wrenches through Pinocchio's frame
-Jacobians (to 1e-9 x scale). The five-bar pick and place
-(data/problems/fivebar_pick_place.toml): passive torques zero, torque
-limits, the planned torques played back through the constrained forward
-dynamics (verify, drift under 1e-3 rad); the rising camel (rising_camel.toml): the optimum of
-the paper's example; two arms carrying a box (dual_arm_box.toml, a 6-D
-loop). Then the refinement of the loop rows, the problem
+Jacobians (to 1e-9 x scale), the planned torques played back through the
+constrained forward dynamics (verify, drift under 1e-3 rad). The five-bar
+pick and place (data/problems/fivebar_pick_place.toml): passive torques
+zero, torque limits, the replay open loop; the rising camel
+(rising_camel.toml): the optimum of the paper's example; two arms carrying
+a box (dual_arm_box.toml, a 6-D loop); these two unstable open loop, the
+replay restarted from the plan every e-folding time. Then the refinement of the loop rows, the problem
 file's errors and the CLI."""
 from __future__ import annotations
 
@@ -104,6 +105,29 @@ def test_fivebar_verify_plays_the_plan_back(solved: tuple) -> None:
     v = p.playback.verify(r, 1e-3)
     assert v["max_deviation"].max() < 1e-3, v["max_deviation"]
     assert v["loop_gap"] < 1e-6
+    # restarted from the plan every 0.1 s: within the open loop drift's order
+    v = p.playback.verify(r, 1e-3, interval=0.1)
+    assert v["interval"] == pytest.approx(0.1) and v["interval_deviation"].max() < 1e-3
+    with pytest.raises(ValueError, match="interval = -1"):
+        p.playback.verify(r, 1e-3, interval=-1.0)
+
+
+def unstable_replay(p: poe.Problem, r: poe.Result) -> None:
+    """An over-actuated plan is dynamically consistent (restarted from the
+    plan every e-folding time, the replay stays within 1e-3 rad), but
+    unstable open loop: the linearized dynamics' growth rate is that of the
+    open loop replay's drift, which reaches radians over T."""
+    v = p.playback.verify(r, 1e-3)
+    assert v["interval_deviation"].max() < 1e-3, v["interval_deviation"]
+    assert v["loop_gap"] < 1e-6
+    rate = v["growth_rate"]
+    assert rate * r.duration > 10 and v["interval"] <= 1 / rate
+    # the open loop drift from 40 % to 60 % of T: grows at most at the rate, and at half of it
+    drift = np.abs(v["q"] - r.spline().sample(v["t"])[0]).max(axis=1)
+    a, b = (int(f * (v["t"].size - 1)) for f in (0.4, 0.6))
+    slope = np.log(drift[b] / drift[a]) / (v["t"][b] - v["t"][a])
+    assert 0.5 * rate < slope < 1.05 * rate, (slope, rate)
+    assert v["max_deviation"].max() > 0.1
 
 
 #: The rising camel's optimum through [closed_chain] (the object's path as
@@ -121,6 +145,7 @@ def test_the_rising_camel_reaches_its_optimum() -> None:
     assert r.effort < 0.6 * r.initial_effort, "the object's straight line is improved on"
     assert r.loop_gap <= 1e-6, f"the loop opens by {r.loop_gap:.3g} on the 2 kHz grid"
     pinocchio_check(p, r, "camel.urdf")
+    unstable_replay(p, r)
 
 
 def test_two_arms_carry_the_box() -> None:
@@ -132,6 +157,7 @@ def test_two_arms_carry_the_box() -> None:
     assert r.loop_wrench.shape == (r.t.size, 1, 6)
     pinocchio_check(p, r, "dual_arm.urdf")
     assert (np.abs(r.tau) <= p.model.effort_limit * (1 + 1e-3)).all()
+    unstable_replay(p, r)
 
 
 def test_the_result_keeps_the_loops(solved: tuple, tmp_path: Path) -> None:
@@ -190,3 +216,4 @@ def test_cli_verify_prints_the_loops(tmp_path: Path) -> None:
                          capture_output=True, text=True, check=True).stdout
     assert "loops closed to" in out and "on a 2 kHz grid" in out
     assert "the loops (constrained dynamics, Baumgarte" in out
+    assert "restarted from the plan every" in out and "errors grow up to e^(" in out

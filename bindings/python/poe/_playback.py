@@ -5,7 +5,7 @@ verify)."""
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, Tuple
+from typing import Any, Callable, Dict, Iterator, Optional, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -108,67 +108,65 @@ class Playback:
         torque side; with loops, by the constrained forward dynamics
         (Model.constrained_forward_dynamics, Baumgarte rates BAUMGARTE).
         Returns the step times t and the simulated q, qd."""
-        s = self._s
-        model = self.loaded_model(result.payload)
-        spline = result.spline()
-        T = result.duration
-        if s.integrated:
-            # the plan is known at its grid: step a divisor of its spacing,
-            # torques between samples by cubic Hermite interpolation
-            sub = max(1, int(math.ceil((result.t[1] - result.t[0]) / dt - 1e-9)))
-            steps = sub * (result.t.size - 1)
-        else:
-            steps = max(1, int(math.ceil(T / dt)))
-        h = T / steps
-        th = np.linspace(0.0, T, 2 * steps + 1)  # every half step
-        if s.integrated:
-            tau_plan = _hermite(result.t, result.tau, th)
-            q, qd = result.q[0], result.qd[0]
-        elif s.loops:
-            tau_plan = self._c.torques(self._variables(result), *spline.sample(th))[0]
-            q, qd = spline.sample(0.0)[:2]
-        else:
-            tau_plan = self.torque(*spline.sample(th), payload=result.payload)
-            q, qd = spline.sample(0.0)[:2]
-        tau_plan[:, np.array(_cproblem.passive(self.model), dtype=bool)] = 0.0
-        arm = s.drives.armature if s.drives is not None else None
+        replay = _Replay(self, result, dt)
+        q, qd = replay.run(0, replay.steps, *replay.plan_state(0))
+        return replay.t, q, qd
 
-        def accel(q: Array, qd: Array, tau: Array) -> Array:
-            if s.loops:
-                return model.constrained_forward_dynamics(q, qd, tau, s.loops, BAUMGARTE,
-                                                          BAUMGARTE)[0]
-            if arm is None:
-                return model.forward_dynamics(q, qd, tau)
-            bias = model.inverse_dynamics(q, qd, np.zeros_like(q))
-            self._c.add_drive_torque(qd, np.zeros_like(q), bias)
-            return np.linalg.solve(model.mass_matrix(q) + np.diag(arm), tau - bias)
+    def growth_rate(self, result: Result, times: int = 11) -> float:
+        """How fast the motion's errors grow open loop [1/s]: the largest
+        real part of the eigenvalues of the forward dynamics of simulate(),
+        linearized in (q, qd) by central differences under the planned
+        torques, at `times` evenly spaced samples of the result. Above 1/T
+        a replay over T amplifies its seeds (the integrator's error, the
+        plan's own closure error) by about e^(rate T)."""
+        n = self.model.nq
+        accel = _accel(self, self.loaded_model(result.payload))
+        passive = np.array(_cproblem.passive(self.model), dtype=bool)
+        worst = -math.inf
+        for k in np.linspace(0, result.t.size - 1, times).round().astype(int):
+            tau = np.where(passive, 0.0, result.tau[k])
+            z = np.concatenate([result.q[k], result.qd[k]])
+            step = 1e-6 * np.maximum(1.0, np.abs(z))
+            A = np.empty((2 * n, 2 * n))
+            for i in range(2 * n):
+                dz = np.zeros(2 * n)
+                dz[i] = step[i]
+                hi, lo = z + dz, z - dz
+                A[n:, i] = (accel(hi[:n], hi[n:], tau) - accel(lo[:n], lo[n:], tau)) / (2 * step[i])
+            A[:n] = np.eye(n, 2 * n, n)  # d q / dt = qd
+            worst = max(worst, float(np.linalg.eigvals(A).real.max()))
+        return worst
 
-        qs, qds = [q], [qd]
-        for k in range(steps):
-            t0, tm, t1 = tau_plan[2 * k], tau_plan[2 * k + 1], tau_plan[2 * k + 2]
-            k1q, k1v = qd, accel(q, qd, t0)
-            k2q, k2v = qd + h / 2 * k1v, accel(q + h / 2 * k1q, qd + h / 2 * k1v, tm)
-            k3q, k3v = qd + h / 2 * k2v, accel(q + h / 2 * k2q, qd + h / 2 * k2v, tm)
-            k4q, k4v = qd + h * k3v, accel(q + h * k3q, qd + h * k3v, t1)
-            q = q + h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q)
-            qd = qd + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
-            qs.append(q)
-            qds.append(qd)
-        return th[::2], np.array(qs), np.array(qds)
-
-    def verify(self, result: Result, dt: float = 1e-3) -> Dict[str, Any]:
+    def verify(self, result: Result, dt: float = 1e-3,
+               interval: Optional[float] = None) -> Dict[str, Any]:
         """The simulation check of simulate(): the largest deviation of the
         simulated joint paths from the planned ones, per joint [rad or m],
-        and the deviation at T."""
-        t, q, _ = self.simulate(result, dt)
-        if self._s.integrated:  # compare at the plan's grid
-            pick = np.round(np.interp(result.t, t, np.arange(t.size))).astype(int)
-            q, plan = q[pick], result.q
-            t = result.t
-        else:
-            plan = result.spline().sample(t)[0]
-        dev = np.abs(q - plan)
-        out = {"t": t, "q": q, "max_deviation": dev.max(axis=0), "final_deviation": dev[-1],
+        and the deviation at T, of the replay over the whole duration (open
+        loop); and the same replay restarted from the plan's state every
+        `interval` [s] (default: the duration split into pieces of at most
+        one e-folding time 1/growth_rate, the whole duration for a motion
+        stable over it), its largest deviation per joint in any piece
+        (interval_deviation): the plan's dynamic consistency where an
+        unstable motion amplifies the open loop replay's tiny seeds into
+        radians. growth_rate and interval (the pieces' length) come with
+        them; with loops, loop_gap, the open loop replay's largest closure
+        error."""
+        if interval is not None and not (math.isfinite(interval) and interval > 0):
+            raise ValueError(f"verify: interval = {interval}, expected a positive duration [s]")
+        replay = _Replay(self, result, dt)
+        rate = self.growth_rate(result)
+        T = result.duration
+        pieces = max(1, math.ceil(T / interval - 1e-9) if interval is not None
+                     else math.ceil(rate * T - 1e-9))
+        q = replay.run(0, replay.steps, *replay.plan_state(0))[0]
+        keep, dev = replay.deviation(0, q)
+        q = q[keep]
+        piece_dev = np.zeros(self.model.nq)
+        for a, b in replay.pieces(pieces):
+            piece = replay.run(a, b, *replay.plan_state(a))[0]
+            piece_dev = np.maximum(piece_dev, replay.deviation(a, piece)[1].max(axis=0))
+        out = {"t": replay.t[keep], "q": q, "max_deviation": dev.max(axis=0), "final_deviation": dev[-1],
+               "interval_deviation": piece_dev, "interval": T / pieces, "growth_rate": rate,
                "joint_names": self.model.joint_names}
         if self._s.loops:  # the simulated motion's largest closure error
             out["loop_gap"] = float(np.abs(self.model.loop_error(q, self._s.loops)).max())
@@ -179,6 +177,95 @@ class Playback:
         and payload (for the C torque model, which reads the payload mass
         from them)."""
         return self._c.nlp_variables(result.control_points, result.duration, result.payload)
+
+
+def _accel(pb: Playback, model: Model) -> Callable[[Array, Array, Array], Array]:
+    """The forward dynamics qdd(q, qd, tau) of pb's problem on `model`
+    (see Playback.simulate)."""
+    s = pb._s
+    arm = s.drives.armature if s.drives is not None else None
+
+    def accel(q: Array, qd: Array, tau: Array) -> Array:
+        if s.loops:
+            return model.constrained_forward_dynamics(q, qd, tau, s.loops, BAUMGARTE,
+                                                      BAUMGARTE)[0]
+        if arm is None:
+            return model.forward_dynamics(q, qd, tau)
+        bias = model.inverse_dynamics(q, qd, np.zeros_like(q))
+        pb._c.add_drive_torque(qd, np.zeros_like(q), bias)
+        return np.linalg.solve(model.mass_matrix(q) + np.diag(arm), tau - bias)
+    return accel
+
+
+class _Replay:
+    """A result's planned torques at every half step of RK4 on a grid of
+    `steps` steps over T (the step dt shortened to divide T; for an
+    integrated motion, to divide its grid's spacing, the torques between its
+    samples by cubic Hermite interpolation), and RK4 from any step."""
+
+    def __init__(self, pb: Playback, result: Result, dt: float) -> None:
+        s, T = pb._s, result.duration
+        self.result, self.integrated, self.spline = result, s.integrated, result.spline()
+        if s.integrated:
+            sub = max(1, int(math.ceil((result.t[1] - result.t[0]) / dt - 1e-9)))
+            self.steps = sub * (result.t.size - 1)
+        else:
+            self.steps = max(1, int(math.ceil(T / dt)))
+        self.h = T / self.steps
+        th = np.linspace(0.0, T, 2 * self.steps + 1)  # every half step
+        self.t = th[::2]
+        if s.integrated:
+            tau = _hermite(result.t, result.tau, th)
+            # the step of each of the plan's samples
+            self.grid = np.round(np.interp(result.t, self.t, np.arange(self.t.size))).astype(int)
+        elif s.loops:
+            tau = pb._c.torques(pb._variables(result), *self.spline.sample(th))[0]
+        else:
+            tau = pb.torque(*self.spline.sample(th), payload=result.payload)
+        tau[:, np.array(_cproblem.passive(pb.model), dtype=bool)] = 0.0
+        self.tau = tau
+        self.accel = _accel(pb, pb.loaded_model(result.payload))
+
+    def plan_state(self, k: int) -> Tuple[Array, Array]:
+        """The plan's (q, qd) at step k (for an integrated motion, a step of
+        its grid)."""
+        if self.integrated:
+            i = int(np.searchsorted(self.grid, k))
+            return self.result.q[i], self.result.qd[i]
+        q, qd = self.spline.sample(self.t[k])[:2]
+        return q, qd
+
+    def pieces(self, count: int) -> Iterator[Tuple[int, int]]:
+        """The first and last steps of `count` pieces of about equal length
+        covering the grid (on the plan's grid for an integrated motion)."""
+        ends = self.grid if self.integrated else np.arange(self.steps + 1)
+        cut = np.unique(ends[np.linspace(0, ends.size - 1, count + 1).round().astype(int)])
+        return zip(cut[:-1].tolist(), cut[1:].tolist())
+
+    def deviation(self, a: int, q: Array) -> Tuple[Array, Array]:
+        """A replay q from step a against the plan where the plan is known:
+        the steps of q compared and |q - plan| there."""
+        k = np.arange(a, a + q.shape[0])
+        if self.integrated:
+            keep = np.isin(k, self.grid)
+            return k[keep], np.abs(q[keep] - self.result.q[np.searchsorted(self.grid, k[keep])])
+        return k, np.abs(q - self.spline.sample(self.t[k])[0])
+
+    def run(self, a: int, b: int, q: Array, qd: Array) -> Tuple[Array, Array]:
+        """RK4 from (q, qd) at step a to step b: q and qd at every step."""
+        h, tau, accel = self.h, self.tau, self.accel
+        qs, qds = [q], [qd]
+        for k in range(a, b):
+            t0, tm, t1 = tau[2 * k], tau[2 * k + 1], tau[2 * k + 2]
+            k1q, k1v = qd, accel(q, qd, t0)
+            k2q, k2v = qd + h / 2 * k1v, accel(q + h / 2 * k1q, qd + h / 2 * k1v, tm)
+            k3q, k3v = qd + h / 2 * k2v, accel(q + h / 2 * k2q, qd + h / 2 * k2v, tm)
+            k4q, k4v = qd + h * k3v, accel(q + h * k3q, qd + h * k3v, t1)
+            q = q + h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q)
+            qd = qd + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+            qs.append(q)
+            qds.append(qd)
+        return np.array(qs), np.array(qds)
 
 
 def _hermite(t: Array, y: Array, ts: Array) -> Array:

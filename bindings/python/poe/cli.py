@@ -170,11 +170,15 @@ def _run_solve(args: argparse.Namespace) -> int:
     if args.verify:
         v = problem.playback.verify(result, step)
         out.write(f"forward simulation (RK4, {step * 1e3:g} ms, planned torques on the "
-                  "actuated joints, zero on the passive ones), deviation from the plan:\n")
-        for name, passive, worst, last in zip(v["joint_names"], problem.passive, v["max_deviation"],
-                                              v["final_deviation"]):
+                  "actuated joints, zero on the passive ones), deviation from the plan open "
+                  f"loop over T and restarted from the plan every {v['interval']:.3g} s:\n")
+        for name, passive, worst, last, piece in zip(
+                v["joint_names"], problem.passive, v["max_deviation"], v["final_deviation"],
+                v["interval_deviation"]):
             out.write(f"  {name:>16s}{' (passive)' if passive else '          '}  max "
-                      f"{worst:.3e}   at T {last:.3e}\n")
+                      f"{worst:.3e}   at T {last:.3e}   restarted {piece:.3e}\n")
+        out.write(f"  open loop, errors grow up to e^({v['growth_rate']:.3g} t) (the dynamics "
+                  "linearized along the plan)\n")
         if "loop_gap" in v:
             out.write(f"  the loops (constrained dynamics, Baumgarte {BAUMGARTE:g}/s): largest "
                       f"gap {v['loop_gap']:.3e} (m or rad)\n")
