@@ -2,8 +2,8 @@
 """The paper's examples at full size: every problem file
 of data/problems solved, with its solve time, iterations, effort before and
 after, payload and duration, and the open-loop replay check of
-Problem.verify (RK4 + ABA, the planned torques, zero passive torque) where it
-applies.
+Problem.playback.verify (RK4, the planned torques, zero passive torque; for
+unstable motions the replay restarted every e-folding time as well).
 
     python3 -m bench.examples [--runs 3] [--out BODY.md] [NAME ...]
 
@@ -27,6 +27,15 @@ import poe
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "data" / "problems"
 
+#: The rising camel before [[loop]], for comparison: `[closed_chain]`, removed since, can no
+#: longer be run (its row of `make bench` on 2026-12-12).
+CLOSED_CHAIN_CAMEL = (
+    "The rising camel before `[[loop]]`, as `[closed_chain]` (the object's path a cubic "
+    "B-spline of 10 control points, the joints by closed-form inverse kinematics; removed "
+    "since, its row of 2026-12-12): Solve_Succeeded, 92 iterations, 0.32 s, "
+    "cost 3.547e4 → 1.827e4. Through `[[loop]]` (the rising_camel row: every joint a B-spline of "
+    "40 control points, the loop as rows) the optimum is lower and the solve far longer.")
+
 
 def row(name: str, runs: int) -> str:
     problem = poe.Problem.from_toml(PROBLEMS / f"{name}.toml")
@@ -44,6 +53,9 @@ def row(name: str, runs: int) -> str:
     worst = int(np.argmax(check["max_deviation"]))
     replay = (f"{check['max_deviation'][worst]:.2g} ({check['joint_names'][worst]}, "
               f"step {step:g} s)")
+    if check["interval"] < result.duration:  # unstable over T: the restarted replay too
+        replay += (f"; e^({check['growth_rate']:.3g} t), every {check['interval']:.2g} s: "
+                   f"{check['interval_deviation'].max():.2g}")
     return (f"| {name} | {problem.model.nq} | {result.status} | {result.iterations} | "
             f"{statistics.median(times):.3g} | {len(times)} | "
             f"{result.initial_cost:.4g} → {result.cost:.4g} | {effort} | "
@@ -58,15 +70,19 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = ap.parse_args(argv)
     names = args.names or sorted(p.stem for p in PROBLEMS.glob("*.toml"))
     lines = ["Every problem file of `data/problems` solved at full size by `bench/examples.py` "
-             "(`poe.Problem.solve`, Ipopt with L-BFGS, exact gradients). Wall time: median of "
+             "(`poe.Problem.solve`, Ipopt, exact gradients). Wall time: median of "
              "the runs (one run above 5 s). Replay: the largest deviation of an open-loop "
              "forward simulation of the planned torques (RK4 and ABA, passive joints "
-             "unactuated) from the plan, `Problem.verify`. The weightlifters end balancing "
-             "40 kg overhead, an unstable motion (errors grow about e^(24 t)): the small "
-             "step keeps the fixed-start lift (T = 1.5 s) within millimetres, but over the "
-             "free-start lift's 2.8 s any error grows past recovery, which says the plan "
-             "needs feedback, not that it is wrong. The Puma's payload problems trade effort "
-             "for payload (cost = effort - w payload), so their effort may rise.",
+             "unactuated; with `[[loop]]`s the constrained forward dynamics) from the plan, "
+             "`Problem.playback.verify`; for a motion unstable over its duration, the growth "
+             "e^(rate t) of its errors (the dynamics linearized along the plan) and the "
+             "largest deviation of the replay restarted from the plan every e-folding time. "
+             "The weightlifters end balancing 40 kg overhead: the small step keeps the "
+             "fixed-start lift (T = 1.5 s) within millimetres, but over the free-start lift's "
+             "2.8 s any error grows past recovery, which says the plan needs feedback, not "
+             "that it is wrong; so do the camel's and the two arms' 3.6 rad "
+             "(docs/closed_chains.md). The Puma's payload problems trade effort for payload "
+             "(cost = effort - w payload), so their effort may rise.",
              "",
              "| problem | joints | status | iterations | wall [s] | runs | cost | "
              "effort J [N² m² s] | payload [kg] | T [s] | replay: max deviation [rad or m] |",
@@ -74,6 +90,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     for name in names:
         print(f"bench: {name}", file=sys.stderr, flush=True)
         lines.append(row(name, args.runs))
+    lines += ["", CLOSED_CHAIN_CAMEL]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out:

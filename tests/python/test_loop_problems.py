@@ -7,8 +7,8 @@ pick and place (data/problems/fivebar_pick_place.toml): passive torques
 zero, torque limits, the replay open loop; the rising camel
 (rising_camel.toml): the optimum of the paper's example; two arms carrying
 a box (dual_arm_box.toml, a 6-D loop); these two unstable open loop, the
-replay restarted from the plan every e-folding time. Then the refinement of the loop rows, the problem
-file's errors and the CLI."""
+replay restarted from the plan every e-folding time. Then the refinement
+of the loop rows, the problem file's errors and the CLI."""
 from __future__ import annotations
 
 import copy

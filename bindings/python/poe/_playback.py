@@ -165,8 +165,8 @@ class Playback:
         for a, b in replay.pieces(pieces):
             piece = replay.run(a, b, *replay.plan_state(a))[0]
             piece_dev = np.maximum(piece_dev, replay.deviation(a, piece)[1].max(axis=0))
-        out = {"t": replay.t[keep], "q": q, "max_deviation": dev.max(axis=0), "final_deviation": dev[-1],
-               "interval_deviation": piece_dev, "interval": T / pieces, "growth_rate": rate,
+        out = {"t": replay.t[keep], "q": q, "max_deviation": dev.max(axis=0),
+               "final_deviation": dev[-1], "interval_deviation": piece_dev, "interval": T / pieces, "growth_rate": rate,
                "joint_names": self.model.joint_names}
         if self._s.loops:  # the simulated motion's largest closure error
             out["loop_gap"] = float(np.abs(self.model.loop_error(q, self._s.loops)).max())
