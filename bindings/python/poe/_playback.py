@@ -1,7 +1,7 @@
 """poe.Playback: a problem's motion played from its variables or a result:
 the samples of a solution or of the initial guess, the drive torques along
 states, and the forward simulation of the planned torques (simulate,
-verify)."""
+verify, growth_rate)."""
 from __future__ import annotations
 
 import math
@@ -161,13 +161,14 @@ class Playback:
         q = replay.run(0, replay.steps, *replay.plan_state(0))[0]
         keep, dev = replay.deviation(0, q)
         q = q[keep]
-        piece_dev = np.zeros(self.model.nq)
+        piece_dev, longest = np.zeros(self.model.nq), 0.0
         for a, b in replay.pieces(pieces):
             piece = replay.run(a, b, *replay.plan_state(a))[0]
             piece_dev = np.maximum(piece_dev, replay.deviation(a, piece)[1].max(axis=0))
+            longest = max(longest, float(replay.t[b] - replay.t[a]))
         out = {"t": replay.t[keep], "q": q, "max_deviation": dev.max(axis=0),
-               "final_deviation": dev[-1], "interval_deviation": piece_dev, "interval": T / pieces, "growth_rate": rate,
-               "joint_names": self.model.joint_names}
+               "final_deviation": dev[-1], "interval_deviation": piece_dev, "interval": longest,
+               "growth_rate": rate, "joint_names": self.model.joint_names}
         if self._s.loops:  # the simulated motion's largest closure error
             out["loop_gap"] = float(np.abs(self.model.loop_error(q, self._s.loops)).max())
         return out
