@@ -133,10 +133,11 @@ poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
     for (i = 0; i < m->n; ++i) {
         const int p = m->parent[i];
         const poe_real *S = m->S[i], *Vp = p < 0 ? V0 : d->V[p], *Vdp = p < 0 ? Vd0 : d->Vd[p];
-        const poe_real sq = SIN(q[i]), cq = COS(q[i]); /* first: see joint_transform */
         const int kind = joint_kind(S);
+        poe_real sq, cq;
         const poe_transform *T = &d->T[i];
         poe_real *V = d->V[i], *Vd = d->Vd[i];
+        sin_cos(q[i], &sq, &cq);
         joint_transform_sc(&m->M[i], S, kind, q[i], sq, cq, &d->T[i]);
         switch (code[i] = joint_code(kind, &m->M[i])) { /* axis and turn as constants */
         case 0: forward_axis(0, 0, T, S[0], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
