@@ -315,6 +315,20 @@ static inline void rotation_axis(int k, poe_real c, poe_real s, poe_real (*restr
     R[a][b] = -s;
 }
 
+/* T_{parent,i}(q) = M Rot_k(q) for a joint about +-e_k, given c = cos q
+ * and s = sin (+-q) (turn: R_M = 1, so that T = (Rot_k, p_M)). */
+static inline void joint_transform_axis(const poe_transform *restrict M, int k, int turn,
+                                        poe_real c, poe_real s, poe_transform *restrict T)
+{
+    if (turn)
+        rotation_axis(k, c, s, T->R);
+    else
+        turn_columns(M->R, k, c, s, T->R);
+    T->p[0] = M->p[0];
+    T->p[1] = M->p[1];
+    T->p[2] = M->p[2];
+}
+
 /* joint_pose for a joint about S_k e_k (turn: R_M = 1), sq = sin q and
  * cq = cos q; k and turn are constants where it is inlined (joint_pose's
  * switch), so that the columns a and b are fixed registers. */
@@ -326,13 +340,7 @@ static inline void joint_pose_axis(const poe_model *m, poe_data *d, int i, int k
     const poe_real sk = m->S[i][k], s = sk * sq;
     poe_transform *T = &d->T[i], *X = &d->X[i];
     poe_real *si = d->s[i];
-    if (turn)
-        rotation_axis(k, cq, s, T->R);
-    else
-        turn_columns(M->R, k, cq, s, T->R);
-    T->p[0] = M->p[0];
-    T->p[1] = M->p[1];
-    T->p[2] = M->p[2];
+    joint_transform_axis(M, k, turn, cq, s, T);
     if (p < 0)
         *X = *T;
     else if (turn)

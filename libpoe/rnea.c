@@ -60,18 +60,20 @@ static inline void wrench_to_parent_turn(int k, poe_real c, poe_real s,
 }
 
 /* The forward step of a joint about sk e_k (turn: R_M = 1, so that T's
- * rotation is Rot_k, of cosine T_aa and sine T_ba): V_i and Vd_i from the
- * parent's Vp and Vdp. */
-static inline void forward_axis(int k, int turn, const poe_transform *restrict T, poe_real sk,
-                                const poe_real *restrict Vp, const poe_real *restrict Vdp,
-                                poe_real qd, poe_real qdd, poe_real *restrict V,
+ * rotation is Rot_k): T = T_{parent,i}(q) from sq = sin q and cq = cos q,
+ * then V_i and Vd_i from the parent's Vp and Vdp. k and turn are constants
+ * where it is inlined (the switch of poe_rnea_fext). */
+static inline void forward_axis(int k, int turn, const poe_transform *restrict M, poe_real sk,
+                                poe_real sq, poe_real cq, const poe_real *restrict Vp,
+                                const poe_real *restrict Vdp, poe_real qd, poe_real qdd,
+                                poe_transform *restrict T, poe_real *restrict V,
                                 poe_real *restrict Vd)
 {
+    const poe_real s = sk * sq;
+    joint_transform_axis(M, k, turn, cq, s, T);
     if (turn) {
-        const int a = (k + 1) % 3, b = (k + 2) % 3;
-        const poe_real c = T->R[a][a], s = T->R[b][a];
-        twist_Ad_inv_turn(k, c, s, T->p, Vp, V);
-        twist_Ad_inv_turn(k, c, s, T->p, Vdp, Vd);
+        twist_Ad_inv_turn(k, cq, s, M->p, Vp, V);
+        twist_Ad_inv_turn(k, cq, s, M->p, Vdp, Vd);
     } else {
         twist_Ad_inv(T, Vp, V);
         twist_Ad_inv(T, Vdp, Vd);
@@ -133,20 +135,22 @@ poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
     for (i = 0; i < m->n; ++i) {
         const int p = m->parent[i];
         const poe_real *S = m->S[i], *Vp = p < 0 ? V0 : d->V[p], *Vdp = p < 0 ? Vd0 : d->Vd[p];
+        const poe_transform *M = &m->M[i];
         const int kind = joint_kind(S);
-        poe_real sq, cq;
-        const poe_transform *T = &d->T[i];
-        poe_real *V = d->V[i], *Vd = d->Vd[i];
+        poe_transform *T = &d->T[i];
+        poe_real *V = d->V[i], *Vd = d->Vd[i], sq, cq;
         sin_cos(q[i], &sq, &cq);
-        joint_transform_sc(&m->M[i], S, kind, q[i], sq, cq, &d->T[i]);
-        switch (code[i] = joint_code(kind, &m->M[i])) { /* axis and turn as constants */
-        case 0: forward_axis(0, 0, T, S[0], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
-        case 1: forward_axis(0, 1, T, S[0], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
-        case 2: forward_axis(1, 0, T, S[1], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
-        case 3: forward_axis(1, 1, T, S[1], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
-        case 4: forward_axis(2, 0, T, S[2], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
-        case 5: forward_axis(2, 1, T, S[2], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
-        default: forward_screw(T, S, Vp, Vdp, qd[i], qdd[i], V, Vd); break;
+        switch (code[i] = joint_code(kind, M)) { /* axis and turn as constants */
+        case 0: forward_axis(0, 0, M, S[0], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
+        case 1: forward_axis(0, 1, M, S[0], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
+        case 2: forward_axis(1, 0, M, S[1], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
+        case 3: forward_axis(1, 1, M, S[1], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
+        case 4: forward_axis(2, 0, M, S[2], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
+        case 5: forward_axis(2, 1, M, S[2], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
+        default:
+            joint_transform_sc(M, S, kind, q[i], sq, cq, T);
+            forward_screw(T, S, Vp, Vdp, qd[i], qdd[i], V, Vd);
+            break;
         }
         /* W_i starts as the body's own wrench J_i Vd_i - ad*_{V_i} (J_i V_i) */
         inertia_apply(&m->G[i], Vd, d->W[i]);
