@@ -411,6 +411,36 @@ static inline void wrench_to_parent(const poe_transform *restrict T, const poe_r
     v3_cross_add(T->p, out + 3, out);
 }
 
+/* out = (Ad_{T^-1})^T F for T = (Rot_k, p), Rot_k of cosine c and sine s
+ * (rotation_axis), as wrench_to_parent. */
+static inline void wrench_to_parent_turn(int k, poe_real c, poe_real s,
+                                         const poe_real *restrict p, const poe_real *restrict F,
+                                         poe_real *restrict out)
+{
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    out[k] = F[k];
+    out[a] = c * F[a] - s * F[b];
+    out[b] = s * F[a] + c * F[b];
+    out[3 + k] = F[3 + k];
+    out[3 + a] = c * F[3 + a] - s * F[3 + b];
+    out[3 + b] = s * F[3 + a] + c * F[3 + b];
+    v3_cross_add(p, out + 3, out);
+}
+
+/* wrench_to_parent for T = T_{parent,i} of a joint of the given code
+ * (joint_code): for a turn (R_M = 1), T = (Rot_k, p) with the cosine T_aa
+ * and sine T_ba, a, b = k+1, k+2 (cyclic). */
+static inline void wrench_to_parent_coded(int code, const poe_transform *restrict T,
+                                          const poe_real *restrict F, poe_real *restrict out)
+{
+    switch (code) {
+    case 1: wrench_to_parent_turn(0, T->R[1][1], T->R[2][1], T->p, F, out); return;
+    case 3: wrench_to_parent_turn(1, T->R[2][2], T->R[0][2], T->p, F, out); return;
+    case 5: wrench_to_parent_turn(2, T->R[0][0], T->R[1][0], T->p, F, out); return;
+    default: wrench_to_parent(T, F, out); return;
+    }
+}
+
 /* out = (Ad_T)^T F = (R^T (n - p x f), R^T f): a wrench in T's parent frame
  * expressed in its child frame. */
 static inline void wrench_to_child(const poe_transform *restrict T, const poe_real *restrict F,

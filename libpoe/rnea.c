@@ -44,21 +44,6 @@ static inline void joint_rates_axis(int k, poe_real sk, poe_real qd, poe_real qd
     V[k] += w;
 }
 
-/* out = (Ad_{T^-1})^T F for T = (Rot_k, p), as wrench_to_parent. */
-static inline void wrench_to_parent_turn(int k, poe_real c, poe_real s,
-                                         const poe_real *restrict p, const poe_real *restrict F,
-                                         poe_real *restrict out)
-{
-    const int a = (k + 1) % 3, b = (k + 2) % 3;
-    out[k] = F[k];
-    out[a] = c * F[a] - s * F[b];
-    out[b] = s * F[a] + c * F[b];
-    out[3 + k] = F[3 + k];
-    out[3 + a] = c * F[3 + a] - s * F[3 + b];
-    out[3 + b] = s * F[3 + a] + c * F[3 + b];
-    v3_cross_add(p, out + 3, out);
-}
-
 /* The forward step of a joint about sk e_k (turn: R_M = 1, so that T's
  * rotation is Rot_k): T = T_{parent,i}(q) from sq = sin q and cq = cos q,
  * then V_i and Vd_i from the parent's Vp and Vdp. k and turn are constants
@@ -98,20 +83,6 @@ static inline void forward_screw(const poe_transform *restrict T, const poe_real
         V[k] += Sqd[k];
         Vd[k] += S[k] * qdd + bracket[k];
     }
-}
-
-/* Wp += (Ad_{T^-1})^T W, T's rotation Rot_k if turn. */
-static inline void backward_axis(int k, int turn, const poe_transform *restrict T,
-                                 const poe_real *restrict W, poe_real *restrict Wp)
-{
-    poe_real F[6];
-    if (turn) {
-        const int a = (k + 1) % 3, b = (k + 2) % 3;
-        wrench_to_parent_turn(k, T->R[a][a], T->R[b][a], T->p, W, F);
-    } else {
-        wrench_to_parent(T, W, F);
-    }
-    v6_add(F, Wp);
 }
 
 poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
@@ -169,15 +140,12 @@ poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
         const int p = m->parent[i];
         const poe_transform *T = &d->T[i];
         const poe_real *S = m->S[i], *W = d->W[i];
+        poe_real F[6];
         tau[i] = code[i] == JOINT_CODE_SCREW ? v6_dot(S, W) : S[code[i] / 2] * W[code[i] / 2];
         if (p < 0)
             continue;
-        switch (code[i]) {
-        case 1: backward_axis(0, 1, T, W, d->W[p]); break;
-        case 3: backward_axis(1, 1, T, W, d->W[p]); break;
-        case 5: backward_axis(2, 1, T, W, d->W[p]); break;
-        default: backward_axis(0, 0, T, W, d->W[p]); break;
-        }
+        wrench_to_parent_coded(code[i], T, W, F);
+        v6_add(F, d->W[p]);
     }
     return poei_all_finite(tau, m->n) ? POE_OK : POE_ERR_NONFINITE;
 }
