@@ -64,19 +64,34 @@ static poe_status ltl_factor(const poe_model *m, poe_real *H)
 }
 
 /* x -= l y over the entries a..b (rows of one matrix: they do not
- * overlap) */
-static void row_axpy(int a, int b, poe_real l, const poe_real *restrict y, poe_real *restrict x)
+ * overlap); the same for x2 and y2, rows of a second matrix, if x2 is not
+ * NULL (one loop over both: the rows are short, a subtree's span). */
+static void row_axpy(int a, int b, poe_real l, const poe_real *restrict y, poe_real *restrict x,
+                     const poe_real *restrict y2, poe_real *restrict x2)
 {
     int k;
-    for (k = a; k <= b; ++k)
-        x[k] -= l * y[k];
+    if (x2)
+        for (k = a; k <= b; ++k) {
+            x[k] -= l * y[k];
+            x2[k] -= l * y2[k];
+        }
+    else
+        for (k = a; k <= b; ++k)
+            x[k] -= l * y[k];
 }
 
-static void row_scale(int a, int b, poe_real r, poe_real *x)
+/* x *= r over the entries a..b, and x2 if not NULL. */
+static void row_scale(int a, int b, poe_real r, poe_real *restrict x, poe_real *restrict x2)
 {
     int k;
-    for (k = a; k <= b; ++k)
-        x[k] *= r;
+    if (x2)
+        for (k = a; k <= b; ++k) {
+            x[k] *= r;
+            x2[k] *= r;
+        }
+    else
+        for (k = a; k <= b; ++k)
+            x[k] *= r;
 }
 
 /* The spans of columns that the solves below visit: root[k], the root of
@@ -107,25 +122,26 @@ static void subtree_spans(const poe_model *m, int *root, int *last)
  * part k..last[root[k]] right of the diagonal (which needs only the same
  * part of the ancestors' rows). The first pass leaves sign Z (its row of
  * k scaled by sign / L_kk, the rows it updates by the same sign), which
- * the second, linear, turns into sign X. */
+ * the second, linear, turns into sign X. X2, if not NULL, is a second X
+ * of the same pattern, solved in the same pass. */
 static void ltl_solve(const poe_model *m, const poe_real *L, const int *root, const int *last,
-                      int identity, poe_real sign, poe_real *X)
+                      int identity, poe_real sign, poe_real *X, poe_real *X2)
 {
     const int n = m->n;
     int i, k;
     for (k = n - 1; k >= 0; --k) {
         const int a = identity ? k : root[k], b = last[k];
-        poe_real *xk = X + k * n;
-        row_scale(a, b, sign / L[k * n + k], xk);
+        poe_real *xk = X + k * n, *x2k = X2 ? X2 + k * n : NULL;
+        row_scale(a, b, sign / L[k * n + k], xk, x2k);
         for (i = m->parent[k]; i >= 0; i = m->parent[i])
-            row_axpy(a, b, sign * L[k * n + i], xk, X + i * n);
+            row_axpy(a, b, sign * L[k * n + i], xk, X + i * n, x2k, X2 ? X2 + i * n : NULL);
     }
     for (k = 0; k < n; ++k) {
         const int a = identity ? k : root[k], b = last[root[k]];
-        poe_real *xk = X + k * n;
+        poe_real *xk = X + k * n, *x2k = X2 ? X2 + k * n : NULL;
         for (i = m->parent[k]; i >= 0; i = m->parent[i])
-            row_axpy(a, b, L[k * n + i], X + i * n, xk);
-        row_scale(a, b, 1 / L[k * n + k], xk);
+            row_axpy(a, b, L[k * n + i], X + i * n, xk, X2 ? X2 + i * n : NULL, x2k);
+        row_scale(a, b, 1 / L[k * n + k], xk, x2k);
     }
 }
 
@@ -179,9 +195,8 @@ poe_status poe_aba_derivatives_fext(const poe_model *m, poe_data *d, const poe_r
     for (i = 0; i < n; ++i)
         Minv[i * n + i] = 1;
     subtree_spans(m, root, last);
-    ltl_solve(m, d->Mq, root, last, 0, -1, dqdd_dq);
-    ltl_solve(m, d->Mq, root, last, 0, -1, dqdd_dqd);
-    ltl_solve(m, d->Mq, root, last, 1, 1, Minv);
+    ltl_solve(m, d->Mq, root, last, 0, -1, dqdd_dq, dqdd_dqd);
+    ltl_solve(m, d->Mq, root, last, 1, 1, Minv, NULL);
     for (i = 0; i < n; ++i) /* the lower triangle of M^-1 from its upper */
         for (k = 0; k < i; ++k)
             Minv[i * n + k] = Minv[k * n + i];
