@@ -6,7 +6,6 @@
 #ifndef POEI_LIE_H
 #define POEI_LIE_H
 
-#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include "poe/config.h"
@@ -32,70 +31,6 @@
 #define ATAN2(y, x) atan2(y, x)
 #define TANH(x) tanh(x)
 #endif
-
-/* sin x and cos x. In double, for |x| < POEI_SINCOS_MAX, a polynomial
- * (libm's sin and cos are calls of about a hundred instructions, a tenth
- * of a joint's step in the recursions): x reduced to r in [-pi/4, pi/4]
- * by the nearest multiple n pi/2 of x, in two rounds of pi/2 split in
- * 33-bit parts (exact products for |n| < 2^20), then the kernels of fdlibm
- * (musl's __sin, __cos), whose error is below 1 ulp. In float, and where
- * double arithmetic runs in a wider format (FLT_EVAL_METHOD != 0, e.g. the
- * x87), whose rounding the reduction cannot rely on: libm. */
-#if defined(POE_FLOAT) || !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
-#define POEI_SINCOS_MAX INFINITY
-static inline void sin_cos_reduced(poe_real x, poe_real *restrict s, poe_real *restrict c)
-{
-    *s = SIN(x);
-    *c = COS(x);
-}
-#else
-#define POEI_SINCOS_MAX 0x1p20 /* |x| from which sin_cos calls libm */
-/* sin_cos for |x| < POEI_SINCOS_MAX, without a branch (a loop of it
- * vectorizes: rnea_lanes.c). */
-static inline void sin_cos_reduced(double x, double *restrict s, double *restrict c)
-{
-    const double toint = 0x1.8p52, invpio2 = 6.36619772367581382433e-01,
-                 pio2_1 = 1.57079632673412561417e+00,  /* first 33 bits of pi/2 */
-                 pio2_2 = 6.07710050630396597660e-11,  /* next 33 bits */
-                 pio2_2t = 2.02226624879595063154e-21, /* pi/2 - pio2_1 - pio2_2 */
-                 S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
-                 S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
-                 S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10,
-                 C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
-                 C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
-                 C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
-    const double fn = x * invpio2 + toint - toint; /* nearest integer n to x / (pi/2) */
-    const double k = fn - 4 * (fn * 0.25 + toint - toint); /* n mod 4, in -2..2 */
-    const double t = x - fn * pio2_1;                       /* exact */
-    const double w1 = fn * pio2_2;
-    const double r0 = t - w1;
-    const double w2 = fn * pio2_2t - ((t - r0) - w1);
-    const double r = r0 - w2, y = (r0 - r) - w2; /* r + y = x - n pi/2 */
-    const double z = r * r, zz = z * z, v = z * r;
-    const double ps = S2 + z * (S3 + z * S4) + z * zz * (S5 + z * S6);
-    const double sr = r - ((z * (0.5 * y - v * ps) - y) - v * S1);
-    const double pc = z * (C1 + z * (C2 + z * C3)) + zz * zz * (C4 + z * (C5 + z * C6));
-    const double hz = 0.5 * z, one_hz = 1.0 - hz;
-    const double cr = one_hz + (((1.0 - one_hz) - hz) + (z * pc - r * y));
-    /* quadrant n mod 4 = 0, 1, 2 (k = +-2), 3 (k = -1):
-     * (sin, cos) = (sr, cr), (cr, -sr), (-sr, -cr), (-cr, sr) */
-    const int odd = k == 1 || k == -1;
-    const double a = odd ? cr : sr, b = odd ? sr : cr;
-    *s = k > 1.5 || k < -0.5 ? -a : a;
-    *c = k > 0.5 || k < -1.5 ? -b : b;
-}
-#endif
-
-/* *s = sin x, *c = cos x (see sin_cos_reduced). */
-static inline void sin_cos(poe_real x, poe_real *restrict s, poe_real *restrict c)
-{
-    if (FABS(x) < POEI_SINCOS_MAX) {
-        sin_cos_reduced(x, s, c);
-    } else {
-        *s = SIN(x);
-        *c = COS(x);
-    }
-}
 
 /* Index of (r, c) in a packed symmetric 3x3 (xx, xy, xz, yy, yz, zz). */
 static const int SYM[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
@@ -358,10 +293,9 @@ static inline void joint_pose_axis(const poe_model *m, poe_data *d, int i, int k
  * of two columns of R_{0,p}. */
 static inline void joint_pose(const poe_model *m, poe_data *d, int i, poe_real q)
 {
+    const poe_real sq = SIN(q), cq = COS(q); /* first, before the branches: one sincos */
     const int p = m->parent[i], kind = joint_kind(m->S[i]);
-    poe_real sq, cq;
     poe_transform *T = &d->T[i], *X = &d->X[i];
-    sin_cos(q, &sq, &cq);
     switch (joint_code(kind, &m->M[i])) { /* axis and turn as constants */
     case 0: joint_pose_axis(m, d, i, 0, 0, sq, cq); return;
     case 1: joint_pose_axis(m, d, i, 0, 1, sq, cq); return;

@@ -109,8 +109,8 @@ poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
         const poe_transform *M = &m->M[i];
         const int kind = joint_kind(S);
         poe_transform *T = &d->T[i];
-        poe_real *V = d->V[i], *Vd = d->Vd[i], sq, cq;
-        sin_cos(q[i], &sq, &cq);
+        poe_real *V = d->V[i], *Vd = d->Vd[i];
+        const poe_real sq = SIN(q[i]), cq = COS(q[i]); /* before the switch: see joint_pose */
         switch (code[i] = joint_code(kind, M)) { /* axis and turn as constants */
         case 0: forward_axis(0, 0, M, S[0], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
         case 1: forward_axis(0, 1, M, S[0], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;

@@ -13,25 +13,74 @@
 
 typedef poe_real lanes[L]; /* one value per state */
 
-/* sin q and cos q for every lane: the polynomial of sin_cos_reduced
- * (lie.h), which the compiler vectorizes (libm's sin and cos are scalar
- * calls, which would take half of the time); if far, the lanes with
- * |q| >= POEI_SINCOS_MAX go to libm. */
+/* sin q and cos q for every lane. In double, a polynomial that the compiler
+ * vectorizes (libm's sin and cos are scalar calls, which would take half of the
+ * time): q reduced to r in [-pi/4, pi/4] by the nearest multiple n pi/2 of
+ * q, in two rounds of pi/2 split in 33-bit parts (exact products for |n| <
+ * 2^20), then the kernels of fdlibm (musl's __sin, __cos), whose error is
+ * below 1 ulp; if far, the lanes with |q| >= 2^20 go to libm. In float, and
+ * where double arithmetic runs in a wider format (FLT_EVAL_METHOD != 0, e.g.
+ * the x87), whose rounding the reduction cannot rely on: libm. */
+#if defined(POE_FLOAT) || !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#define LANES_SINCOS_MAX INFINITY
 static void lanes_sincos(const poe_real *restrict q, int far, poe_real *restrict s,
                          poe_real *restrict c)
 {
     int l;
-    for (l = 0; l < L; ++l)
-        sin_cos_reduced(q[l], s + l, c + l);
+    (void)far;
+    for (l = 0; l < L; ++l) {
+        s[l] = SIN(q[l]);
+        c[l] = COS(q[l]);
+    }
+}
+#else
+#define LANES_SINCOS_MAX 0x1p20 /* |q| from which lanes_sincos calls libm */
+static void lanes_sincos(const poe_real *restrict q, int far, poe_real *restrict s,
+                         poe_real *restrict c)
+{
+    const double toint = 0x1.8p52, invpio2 = 6.36619772367581382433e-01,
+                 pio2_1 = 1.57079632673412561417e+00,  /* first 33 bits of pi/2 */
+                 pio2_2 = 6.07710050630396597660e-11,  /* next 33 bits */
+                 pio2_2t = 2.02226624879595063154e-21, /* pi/2 - pio2_1 - pio2_2 */
+                 S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+                 S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+                 S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10,
+                 C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+                 C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+                 C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+    int l;
+    for (l = 0; l < L; ++l) {
+        const double x = q[l];
+        const double fn = x * invpio2 + toint - toint; /* nearest integer n to x / (pi/2) */
+        const double k = fn - 4 * (fn * 0.25 + toint - toint); /* n mod 4, in -2..2 */
+        const double t = x - fn * pio2_1;                       /* exact */
+        const double w1 = fn * pio2_2;
+        const double r0 = t - w1;
+        const double w2 = fn * pio2_2t - ((t - r0) - w1);
+        const double r = r0 - w2, y = (r0 - r) - w2; /* r + y = x - n pi/2 */
+        const double z = r * r, zz = z * z, v = z * r;
+        const double ps = S2 + z * (S3 + z * S4) + z * zz * (S5 + z * S6);
+        const double sr = r - ((z * (0.5 * y - v * ps) - y) - v * S1);
+        const double pc = z * (C1 + z * (C2 + z * C3)) + zz * zz * (C4 + z * (C5 + z * C6));
+        const double hz = 0.5 * z, one_hz = 1.0 - hz;
+        const double cr = one_hz + (((1.0 - one_hz) - hz) + (z * pc - r * y));
+        /* quadrant n mod 4 = 0, 1, 2 (k = +-2), 3 (k = -1):
+         * (sin, cos) = (sr, cr), (cr, -sr), (-sr, -cr), (-cr, sr) */
+        const int odd = k == 1 || k == -1;
+        const double a = odd ? cr : sr, b = odd ? sr : cr;
+        s[l] = k > 1.5 || k < -0.5 ? -a : a;
+        c[l] = k > 0.5 || k < -1.5 ? -b : b;
+    }
     for (l = 0; far && l < L; ++l)
-        if (!(FABS(q[l]) < POEI_SINCOS_MAX)) {
+        if (!(FABS(q[l]) < LANES_SINCOS_MAX)) {
             s[l] = SIN(q[l]);
             c[l] = COS(q[l]);
         }
 }
+#endif
 
 /* A joint about +-e_k (w_k = +-1): columns a, b = k+1, k+2 (cyclic) of M
- * turn by w_k q, as in joint_transform_sc. */
+ * turn by w_k q, as in joint_transform. */
 static inline void lanes_turn(const poe_transform *restrict M, poe_real wk,
                               const poe_real *restrict sq, const poe_real *restrict cq, int k,
                               int a, int b, lanes *restrict R, lanes *restrict p)
@@ -55,7 +104,7 @@ static inline void lanes_turn(const poe_transform *restrict M, poe_real wk,
     }
 }
 
-/* T_{parent,i}(q) = M exp([S] q) for every lane, as joint_transform_sc. */
+/* T_{parent,i}(q) = M exp([S] q) for every lane, as joint_transform. */
 static void lanes_joint_transform(const poe_transform *restrict M, const poe_real S[6],
                                   const poe_real *restrict q, int far, lanes *restrict R,
                                   lanes *restrict p)
@@ -284,7 +333,7 @@ poe_status poe_rnea_lanes(const poe_model *m, poe_lanes_data *d, int count, cons
     for (l = 0; l < L; ++l) {
         if (bad[l] != 0)
             return POE_ERR_NONFINITE;
-        far |= !(qmax[l] < POEI_SINCOS_MAX);
+        far |= !(qmax[l] < LANES_SINCOS_MAX);
     }
     for (k = 0; k < 6; ++k)
         for (l = 0; l < L; ++l) {
