@@ -80,7 +80,7 @@ static void lanes_sincos(const poe_real *restrict q, int far, poe_real *restrict
 #endif
 
 /* A joint about +-e_k (w_k = +-1): columns a, b = k+1, k+2 (cyclic) of M
- * turn by w_k q, as in joint_transform. */
+ * turn by w_k q, as in joint_transform_sc. */
 static inline void lanes_turn(const poe_transform *restrict M, poe_real wk,
                               const poe_real *restrict sq, const poe_real *restrict cq, int k,
                               int a, int b, lanes *restrict R, lanes *restrict p)
@@ -104,7 +104,7 @@ static inline void lanes_turn(const poe_transform *restrict M, poe_real wk,
     }
 }
 
-/* T_{parent,i}(q) = M exp([S] q) for every lane, as joint_transform. */
+/* T_{parent,i}(q) = M exp([S] q) for every lane, as joint_transform_sc. */
 static void lanes_joint_transform(const poe_transform *restrict M, const poe_real S[6],
                                   const poe_real *restrict q, int far, lanes *restrict R,
                                   lanes *restrict p)
