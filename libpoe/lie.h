@@ -237,9 +237,8 @@ static inline int joint_code(int kind, const poe_transform *M)
     return kind < 0 ? JOINT_CODE_SCREW : 2 * kind + rotation_is_identity(M->R);
 }
 
-/* The rotation Rot_k of cosine c and sine s about e_k, and the columns
- * a, b = k+1, k+2 (cyclic) of R_M turned by it, as turn_columns of the
- * identity. */
+/* R = Rot_k, the rotation about e_k of cosine c and sine s (turn_columns
+ * of the identity). */
 static inline void rotation_axis(int k, poe_real c, poe_real s, poe_real (*restrict R)[3])
 {
     const int a = (k + 1) % 3, b = (k + 2) % 3;
