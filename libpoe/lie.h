@@ -200,15 +200,6 @@ static inline void joint_transform_sc(const poe_transform *restrict M, const poe
     }
 }
 
-/* T_{parent,i}(q) = M exp([S] q). sin q and cos q come first, before the
- * branches on the kind, so that the compiler makes them one sincos. */
-static inline void joint_transform(const poe_transform *restrict M, const poe_real S[6],
-                                   poe_real q, poe_transform *restrict T)
-{
-    const poe_real sq = SIN(q), cq = COS(q);
-    joint_transform_sc(M, S, joint_kind(S), q, sq, cq, T);
-}
-
 /* out = Ad_T V = (R w, p x R w + R v) */
 static inline void twist_Ad(const poe_transform *restrict T, const poe_real *restrict V,
                             poe_real *restrict out)
@@ -216,21 +207,6 @@ static inline void twist_Ad(const poe_transform *restrict T, const poe_real *res
     rot(T, V, out);
     rot(T, V + 3, out + 3);
     v3_cross_add(T->p, out, out + 3);
-}
-
-/* s = Ad_X S; for a revolute joint about +-e_k through the origin,
- * R w = +-(column k of R) and s = (R w, p x R w) needs no product. */
-static inline void screw_to_base(const poe_transform *restrict X, const poe_real S[6], int kind,
-                                 poe_real *restrict s)
-{
-    if (kind < 0) {
-        twist_Ad(X, S, s);
-        return;
-    }
-    s[0] = S[kind] * X->R[0][kind];
-    s[1] = S[kind] * X->R[1][kind];
-    s[2] = S[kind] * X->R[2][kind];
-    v3_cross(X->p, s, s + 3);
 }
 
 static inline int rotation_is_identity(const poe_real (*R)[3])
@@ -261,24 +237,79 @@ static inline int joint_code(int kind, const poe_transform *M)
     return kind < 0 ? JOINT_CODE_SCREW : 2 * kind + rotation_is_identity(M->R);
 }
 
+/* R = Rot_k, the rotation about e_k of cosine c and sine s (turn_columns
+ * of the identity). */
+static inline void rotation_axis(int k, poe_real c, poe_real s, poe_real (*restrict R)[3])
+{
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    R[k][k] = 1;
+    R[k][a] = R[k][b] = R[a][k] = R[b][k] = 0;
+    R[a][a] = R[b][b] = c;
+    R[b][a] = s;
+    R[a][b] = -s;
+}
+
+/* T_{parent,i}(q) = M Rot_k(q) for a joint about +-e_k, given c = cos q
+ * and s = sin (+-q) (turn: R_M = 1, so that T = (Rot_k, p_M)). */
+static inline void joint_transform_axis(const poe_transform *restrict M, int k, int turn,
+                                        poe_real c, poe_real s, poe_transform *restrict T)
+{
+    if (turn)
+        rotation_axis(k, c, s, T->R);
+    else
+        turn_columns(M->R, k, c, s, T->R);
+    T->p[0] = M->p[0];
+    T->p[1] = M->p[1];
+    T->p[2] = M->p[2];
+}
+
+/* joint_pose for a joint about S_k e_k (turn: R_M = 1), sq = sin q and
+ * cq = cos q; k and turn are constants where it is inlined (joint_pose's
+ * switch), so that the columns a and b are fixed registers. */
+static inline void joint_pose_axis(const poe_model *m, poe_data *d, int i, int k, int turn,
+                                   poe_real sq, poe_real cq)
+{
+    const int p = m->parent[i];
+    const poe_transform *M = &m->M[i];
+    const poe_real sk = m->S[i][k], s = sk * sq;
+    poe_transform *T = &d->T[i], *X = &d->X[i];
+    poe_real *si = d->s[i];
+    joint_transform_axis(M, k, turn, cq, s, T);
+    if (p < 0)
+        *X = *T;
+    else if (turn)
+        tf_mul_turn(&d->X[p], M->p, k, cq, s, X);
+    else
+        tf_mul(&d->X[p], T, X);
+    si[0] = sk * X->R[0][k];
+    si[1] = sk * X->R[1][k];
+    si[2] = sk * X->R[2][k];
+    v3_cross(X->p, si, si + 3);
+}
+
 /* Forward kinematics of joint i, its parent's done: d->T[i] = M_i exp([S_i] q),
  * d->X[i] = T_{0,i} and d->s[i] = Ad_{X_i} S_i. With R_M = 1 about +-e_k, R_{0,i} = R_{0,p} Rot_k(q) is a plane rotation
  * of two columns of R_{0,p}. */
 static inline void joint_pose(const poe_model *m, poe_data *d, int i, poe_real q)
 {
-    const poe_real sq = SIN(q), cq = COS(q); /* first: see joint_transform */
+    const poe_real sq = SIN(q), cq = COS(q); /* first, before the branches: one sincos */
     const int p = m->parent[i], kind = joint_kind(m->S[i]);
-    const poe_transform *M = &m->M[i];
-    const int code = joint_code(kind, M);
     poe_transform *T = &d->T[i], *X = &d->X[i];
-    joint_transform_sc(M, m->S[i], kind, q, sq, cq, T);
+    switch (joint_code(kind, &m->M[i])) { /* axis and turn as constants */
+    case 0: joint_pose_axis(m, d, i, 0, 0, sq, cq); return;
+    case 1: joint_pose_axis(m, d, i, 0, 1, sq, cq); return;
+    case 2: joint_pose_axis(m, d, i, 1, 0, sq, cq); return;
+    case 3: joint_pose_axis(m, d, i, 1, 1, sq, cq); return;
+    case 4: joint_pose_axis(m, d, i, 2, 0, sq, cq); return;
+    case 5: joint_pose_axis(m, d, i, 2, 1, sq, cq); return;
+    default: break;
+    }
+    joint_transform_sc(&m->M[i], m->S[i], kind, q, sq, cq, T);
     if (p < 0)
         *X = *T;
-    else if (code != JOINT_CODE_SCREW && code % 2)
-        tf_mul_turn(&d->X[p], M->p, kind, cq, m->S[i][kind] * sq, X);
     else
         tf_mul(&d->X[p], T, X);
-    screw_to_base(X, m->S[i], kind, d->s[i]);
+    twist_Ad(X, m->S[i], d->s[i]);
 }
 
 /* out = Ad_{T^-1} V = (R^T w, R^T (v - p x w)) */
@@ -311,6 +342,36 @@ static inline void wrench_to_parent(const poe_transform *restrict T, const poe_r
     rot(T, F, out);
     rot(T, F + 3, out + 3);
     v3_cross_add(T->p, out + 3, out);
+}
+
+/* out = (Ad_{T^-1})^T F for T = (Rot_k, p), Rot_k of cosine c and sine s
+ * (rotation_axis), as wrench_to_parent. */
+static inline void wrench_to_parent_turn(int k, poe_real c, poe_real s,
+                                         const poe_real *restrict p, const poe_real *restrict F,
+                                         poe_real *restrict out)
+{
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    out[k] = F[k];
+    out[a] = c * F[a] - s * F[b];
+    out[b] = s * F[a] + c * F[b];
+    out[3 + k] = F[3 + k];
+    out[3 + a] = c * F[3 + a] - s * F[3 + b];
+    out[3 + b] = s * F[3 + a] + c * F[3 + b];
+    v3_cross_add(p, out + 3, out);
+}
+
+/* wrench_to_parent for T = T_{parent,i} of a joint of the given code
+ * (joint_code): for a turn (R_M = 1), T = (Rot_k, p) with the cosine T_aa
+ * and sine T_ba, a, b = k+1, k+2 (cyclic). */
+static inline void wrench_to_parent_coded(int code, const poe_transform *restrict T,
+                                          const poe_real *restrict F, poe_real *restrict out)
+{
+    switch (code) {
+    case 1: wrench_to_parent_turn(0, T->R[1][1], T->R[2][1], T->p, F, out); return;
+    case 3: wrench_to_parent_turn(1, T->R[2][2], T->R[0][2], T->p, F, out); return;
+    case 5: wrench_to_parent_turn(2, T->R[0][0], T->R[1][0], T->p, F, out); return;
+    default: wrench_to_parent(T, F, out); return;
+    }
 }
 
 /* out = (Ad_T)^T F = (R^T (n - p x f), R^T f): a wrench in T's parent frame

@@ -44,34 +44,21 @@ static inline void joint_rates_axis(int k, poe_real sk, poe_real qd, poe_real qd
     V[k] += w;
 }
 
-/* out = (Ad_{T^-1})^T F for T = (Rot_k, p), as wrench_to_parent. */
-static inline void wrench_to_parent_turn(int k, poe_real c, poe_real s,
-                                         const poe_real *restrict p, const poe_real *restrict F,
-                                         poe_real *restrict out)
-{
-    const int a = (k + 1) % 3, b = (k + 2) % 3;
-    out[k] = F[k];
-    out[a] = c * F[a] - s * F[b];
-    out[b] = s * F[a] + c * F[b];
-    out[3 + k] = F[3 + k];
-    out[3 + a] = c * F[3 + a] - s * F[3 + b];
-    out[3 + b] = s * F[3 + a] + c * F[3 + b];
-    v3_cross_add(p, out + 3, out);
-}
-
 /* The forward step of a joint about sk e_k (turn: R_M = 1, so that T's
- * rotation is Rot_k, of cosine T_aa and sine T_ba): V_i and Vd_i from the
- * parent's Vp and Vdp. */
-static inline void forward_axis(int k, int turn, const poe_transform *restrict T, poe_real sk,
-                                const poe_real *restrict Vp, const poe_real *restrict Vdp,
-                                poe_real qd, poe_real qdd, poe_real *restrict V,
+ * rotation is Rot_k): T = T_{parent,i}(q) from sq = sin q and cq = cos q,
+ * then V_i and Vd_i from the parent's Vp and Vdp. k and turn are constants
+ * where it is inlined (the switch of poe_rnea_fext). */
+static inline void forward_axis(int k, int turn, const poe_transform *restrict M, poe_real sk,
+                                poe_real sq, poe_real cq, const poe_real *restrict Vp,
+                                const poe_real *restrict Vdp, poe_real qd, poe_real qdd,
+                                poe_transform *restrict T, poe_real *restrict V,
                                 poe_real *restrict Vd)
 {
+    const poe_real s = sk * sq;
+    joint_transform_axis(M, k, turn, cq, s, T);
     if (turn) {
-        const int a = (k + 1) % 3, b = (k + 2) % 3;
-        const poe_real c = T->R[a][a], s = T->R[b][a];
-        twist_Ad_inv_turn(k, c, s, T->p, Vp, V);
-        twist_Ad_inv_turn(k, c, s, T->p, Vdp, Vd);
+        twist_Ad_inv_turn(k, cq, s, M->p, Vp, V);
+        twist_Ad_inv_turn(k, cq, s, M->p, Vdp, Vd);
     } else {
         twist_Ad_inv(T, Vp, V);
         twist_Ad_inv(T, Vdp, Vd);
@@ -98,20 +85,6 @@ static inline void forward_screw(const poe_transform *restrict T, const poe_real
     }
 }
 
-/* Wp += (Ad_{T^-1})^T W, T's rotation Rot_k if turn. */
-static inline void backward_axis(int k, int turn, const poe_transform *restrict T,
-                                 const poe_real *restrict W, poe_real *restrict Wp)
-{
-    poe_real F[6];
-    if (turn) {
-        const int a = (k + 1) % 3, b = (k + 2) % 3;
-        wrench_to_parent_turn(k, T->R[a][a], T->R[b][a], T->p, W, F);
-    } else {
-        wrench_to_parent(T, W, F);
-    }
-    v6_add(F, Wp);
-}
-
 poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
                          const poe_real *qd, const poe_real *qdd, const poe_real *fext,
                          poe_real *tau)
@@ -133,19 +106,22 @@ poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
     for (i = 0; i < m->n; ++i) {
         const int p = m->parent[i];
         const poe_real *S = m->S[i], *Vp = p < 0 ? V0 : d->V[p], *Vdp = p < 0 ? Vd0 : d->Vd[p];
-        const poe_real sq = SIN(q[i]), cq = COS(q[i]); /* first: see joint_transform */
+        const poe_transform *M = &m->M[i];
         const int kind = joint_kind(S);
-        const poe_transform *T = &d->T[i];
+        poe_transform *T = &d->T[i];
         poe_real *V = d->V[i], *Vd = d->Vd[i];
-        joint_transform_sc(&m->M[i], S, kind, q[i], sq, cq, &d->T[i]);
-        switch (code[i] = joint_code(kind, &m->M[i])) { /* axis and turn as constants */
-        case 0: forward_axis(0, 0, T, S[0], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
-        case 1: forward_axis(0, 1, T, S[0], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
-        case 2: forward_axis(1, 0, T, S[1], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
-        case 3: forward_axis(1, 1, T, S[1], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
-        case 4: forward_axis(2, 0, T, S[2], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
-        case 5: forward_axis(2, 1, T, S[2], Vp, Vdp, qd[i], qdd[i], V, Vd); break;
-        default: forward_screw(T, S, Vp, Vdp, qd[i], qdd[i], V, Vd); break;
+        const poe_real sq = SIN(q[i]), cq = COS(q[i]); /* before the switch: see joint_pose */
+        switch (code[i] = joint_code(kind, M)) { /* axis and turn as constants */
+        case 0: forward_axis(0, 0, M, S[0], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
+        case 1: forward_axis(0, 1, M, S[0], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
+        case 2: forward_axis(1, 0, M, S[1], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
+        case 3: forward_axis(1, 1, M, S[1], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
+        case 4: forward_axis(2, 0, M, S[2], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
+        case 5: forward_axis(2, 1, M, S[2], sq, cq, Vp, Vdp, qd[i], qdd[i], T, V, Vd); break;
+        default:
+            joint_transform_sc(M, S, kind, q[i], sq, cq, T);
+            forward_screw(T, S, Vp, Vdp, qd[i], qdd[i], V, Vd);
+            break;
         }
         /* W_i starts as the body's own wrench J_i Vd_i - ad*_{V_i} (J_i V_i) */
         inertia_apply(&m->G[i], Vd, d->W[i]);
@@ -164,15 +140,12 @@ poe_status poe_rnea_fext(const poe_model *m, poe_data *d, const poe_real *q,
         const int p = m->parent[i];
         const poe_transform *T = &d->T[i];
         const poe_real *S = m->S[i], *W = d->W[i];
+        poe_real F[6];
         tau[i] = code[i] == JOINT_CODE_SCREW ? v6_dot(S, W) : S[code[i] / 2] * W[code[i] / 2];
         if (p < 0)
             continue;
-        switch (code[i]) {
-        case 1: backward_axis(0, 1, T, W, d->W[p]); break;
-        case 3: backward_axis(1, 1, T, W, d->W[p]); break;
-        case 5: backward_axis(2, 1, T, W, d->W[p]); break;
-        default: backward_axis(0, 0, T, W, d->W[p]); break;
-        }
+        wrench_to_parent_coded(code[i], T, W, F);
+        v6_add(F, d->W[p]);
     }
     return poei_all_finite(tau, m->n) ? POE_OK : POE_ERR_NONFINITE;
 }
