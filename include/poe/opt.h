@@ -364,6 +364,17 @@ typedef struct poe_opt_levels {
  * Refinement). */
 int poe_opt_refine_start(int degree, int max_points);
 
+/* The control points of the level after one of m: each of the m - p spans
+ * of the clamped uniform basis split in two, 2 (m - p) + p. */
+int poe_opt_refine_next(int degree, int m);
+
+/* Whether the next level may start from a level that ended with this
+ * Ipopt status and constraint violation: solved (Solve_Succeeded,
+ * Solved_To_Acceptable_Level), or out of iterations
+ * (Maximum_Iterations_Exceeded) at a point within its rows to 1e-6, from
+ * which the finer level solves on. */
+int poe_opt_refinable(int status, double violation);
+
 /* One step of it: fine = pb with 2 (m - p) + p control points, starting
  * from the solution x of pb (clamped into its bounds) moved exactly onto
  * the finer basis: its trajectory variables written to xi ((2 (m - p) + p)
@@ -378,7 +389,8 @@ poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
  * the iterate clamped into its bounds first), until converged, or
  * max_points, or a level whose status is not Solve_Succeeded or
  * Solved_To_Acceptable_Level (nor Maximum_Iterations_Exceeded with its rows
- * held to 1e-6: the next level starts from that point). x receives the last level's iterate: it holds
+ * held to 1e-6: the next level starts from that point; poe_opt_refinable).
+ * x receives the last level's iterate: it holds
  * poe_opt_num_variables of pb with r->max_points control points; res is the
  * last level's result, with the initial cost and effort of the first level
  * and the iterations and time of all; levels records each after the

@@ -9,9 +9,7 @@
 #include <string.h>
 #include "nlp.h"
 
-/* m' = 2 (m - p) + p: each of the m - p spans of a clamped uniform basis
- * in two. */
-static int finer(int degree, int m)
+int poe_opt_refine_next(int degree, int m)
 {
     return 2 * (m - degree) + degree;
 }
@@ -39,17 +37,9 @@ static int converged(const poe_opt_levels *lv, double tol)
     return lv->count >= 2 && fabs(b - a) <= tol * fabs(a);
 }
 
-static int succeeded(int status)
+int poe_opt_refinable(int status, double violation)
 {
-    return status == 0 || status == 1;
-}
-
-/* A level the next may start from: solved, or out of iterations
- * (Maximum_Iterations_Exceeded) at a point within its rows to 1e-6: the
- * finer level starts from that motion and solves on. */
-static int refinable(const poe_opt_result *res)
-{
-    return succeeded(res->status) || (res->status == -1 && res->violation <= 1e-6);
+    return status == 0 || status == 1 || (status == -1 && violation <= 1e-6);
 }
 
 poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
@@ -74,7 +64,8 @@ poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
     if (pb->loops.count > 0)
         return poei_opt_refuse(why, "refinement: a problem with loops is not refined by knot "
                                     "insertion", POE_ERR_ARGUMENT);
-    if (finer(pb->trajectory.degree, pb->trajectory.control_points) > POE_MAX_CONTROL_POINTS)
+    if (poe_opt_refine_next(pb->trajectory.degree, pb->trajectory.control_points) >
+        POE_MAX_CONTROL_POINTS)
         return poei_opt_refuse(why, "refinement: the finer basis would have more than "
                                     "POE_MAX_CONTROL_POINTS control points", POE_ERR_SIZE);
     st = poei_opt_nlp_solution(pb, x, &nlp, &xd, &v);
@@ -92,10 +83,11 @@ poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
             xd[k] = fmin(fmax(xd[k], bounds[k]), bounds[nx + k]);
         st = poei_opt_nlp_view(nlp, xd, &v);
     }
-    if (st == POE_OK &&
-        !(Q = malloc(sizeof(poe_real) * (size_t)(finer(v.tr->basis.degree, v.tr->basis.m) *
-                                                  v.tr->n))))
-        st = POE_ERR_SIZE;
+    if (st == POE_OK) {
+        const int fine_m = poe_opt_refine_next(v.tr->basis.degree, v.tr->basis.m);
+        if (!(Q = malloc(sizeof(poe_real) * (size_t)(fine_m * v.tr->n))))
+            st = POE_ERR_SIZE;
+    }
     if (st == POE_OK)
         st = poe_bspline_subdivide(&v.tr->basis, v.P, v.tr->n, 2, &b, Q);
     tr = *v.tr; /* the same ends, rest and free flags; the finer uniform basis */
@@ -174,7 +166,8 @@ poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_option
         return st;
     cur = *pb;
     for (;;) {
-        const int m = cur.trajectory.control_points, next = finer(cur.trajectory.degree, m);
+        const int m = cur.trajectory.control_points;
+        const int next = poe_opt_refine_next(cur.trajectory.degree, m);
         if ((st = poe_opt_solve(&cur, o, x, &one, why)) != POE_OK)
             break;
         if (solved++ == 0)
@@ -186,7 +179,7 @@ poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_option
             levels->converged = 1;
             break;
         }
-        if (!refinable(&one) || next > r->max_points ||
+        if (!poe_opt_refinable(one.status, one.violation) || next > r->max_points ||
             levels->count == POE_OPT_MAX_LEVELS)
             break;
         free(xi); /* the last level's start, solved */

@@ -237,7 +237,7 @@ def test_multistart_refines_until_converged() -> None:
     change = np.abs(np.diff(L["cost"])) / L["cost"][:-1]
     # 6, 9, 15, 27: tol ends it, not max_points (51 would fit)
     assert r.converged and change[-1] <= 0.1 and (change[:-1] > 0.1).all(), L
-    assert _multistart.finer(3, L["control_points"][-1]) <= 64
+    assert _cproblem.refine_next(3, L["control_points"][-1]) <= 64
 
 
 def test_a_start_far_above_the_incumbent_is_stopped() -> None:

@@ -19,10 +19,11 @@ from ._layout import Tree
 from ._model import Model
 from ._outcome import Level, Outcome, Row
 from ._poe_cffi import ffi, lib
+from ._result import SUCCESS
 
 __all__ = ["HAVE_OPTIMIZER", "HESSIANS", "LIMIT_METHODS", "MAX_CONTROL_POINTS",
-           "MAX_GAUSS_POINTS", "ROW_KINDS", "CProblem", "defaults", "refine_start", "require",
-           "succeeded"]
+           "MAX_GAUSS_POINTS", "ROW_KINDS", "CProblem", "defaults", "refinable", "refine_next",
+           "refine_start", "require", "succeeded"]
 
 Array = NDArray[np.float64]
 _DOUBLES = ffi.typeof("double[]")
@@ -107,9 +108,19 @@ def refine_start(degree: int, max_points: int) -> int:
     return int(lib.poe_opt_refine_start(degree, max_points))
 
 
+def refine_next(degree: int, m: int) -> int:
+    """The control points of the level after one of m (poe_opt_refine_next)."""
+    return int(lib.poe_opt_refine_next(degree, m))
+
+
+def refinable(status_code: int, violation: float) -> bool:
+    """Whether the next level may start from one that ended so (poe_opt_refinable)."""
+    return bool(lib.poe_opt_refinable(status_code, violation))
+
+
 def succeeded(status_code: int) -> bool:
     """Ipopt's Solve_Succeeded or Solved_To_Acceptable_Level."""
-    return status_code in (0, 1)
+    return status_code in SUCCESS
 
 
 def _mask(axes: str) -> int:

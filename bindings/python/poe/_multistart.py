@@ -28,16 +28,16 @@ from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Seque
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _starts
+from . import _cproblem, _starts
 from ._backends import Dask, Pool, WorkerLost, local_spec, ship_files, single_threaded
-from ._cproblem import CProblem, succeeded
+from ._cproblem import CProblem, refine_next, succeeded
 from ._dotted import get_key, set_key
 from ._outcome import Outcome
 from ._schema import FILE_KEYS
 from ._settings import model_of, read
 
-__all__ = ["StartRecord", "feasible", "finer", "refinable", "refined_count", "solve",
-           "solve_start", "stopped_early"]
+__all__ = ["StartRecord", "feasible", "refinable", "refined_count", "solve", "solve_start",
+           "stopped_early"]
 
 Array = NDArray[np.float64]
 
@@ -57,12 +57,6 @@ SAME = 1e-6
 #: planar 5R swing (32 starts at 17 control points) that saves 9 % of the
 #: screening's iterations and never stops one of the best four.
 EARLY, FEASIBLE, MARGIN, LAG = 10, 1e-6, 0.25, 8
-
-
-def finer(degree: int, m: int) -> int:
-    """The control points of the next refinement level: every knot span of
-    m control points split in two (poe_bspline_subdivide)."""
-    return 2 * (m - degree) + degree
 
 
 def stopped_early(it: int, cost: float, violation: float, incumbent: float) -> bool:
@@ -99,16 +93,11 @@ def feasible(out: Optional[Outcome]) -> bool:
     return out is not None and succeeded(out.status_code)
 
 
-#: Ipopt's Maximum_Iterations_Exceeded.
-MAX_ITER = -1
-
-
 def refinable(out: Optional[Outcome]) -> bool:
     """A level the next one may start from, as poe_opt_solve_refined has
-    it: feasible, or out of iterations at a point within the rows
-    (FEASIBLE): the finer level starts from that motion and solves on."""
-    return feasible(out) or (out is not None and out.status_code == MAX_ITER and
-                             out.violation <= FEASIBLE)
+    it (poe_opt_refinable): feasible, or out of iterations at a point within
+    the rows: the finer level starts from that motion and solves on."""
+    return out is not None and _cproblem.refinable(out.status_code, out.violation)
 
 
 # ---------------------------------------------------------------- the worker
@@ -158,7 +147,7 @@ def solve_start(task: Dict[str, Any]) -> Dict[str, Any]:
             m = task["solved"][1].control_points
             with c.at(m):  # the problem at the solved level's control points
                 x, out = c.solve_refined(lambda it, cost, v: True, r.tol,
-                                         finer(c.settings.degree, m), solved=task["solved"],
+                                         refine_next(c.settings.degree, m), solved=task["solved"],
                                          max_iter=task["max_iter"])
         return {"x": x, "outcome": out, "error": ""}
     except Exception as e:  # noqa: BLE001 - one start's failure is its record
@@ -274,6 +263,13 @@ def _incumbent(records: Sequence[StartRecord], before: int) -> float:
                 if feasible(r.screened)), default=math.inf)
 
 
+def _goes_on(out: Optional[Outcome], degree: int, max_points: int) -> bool:
+    """Whether a refined record goes on to the next level: refinable, not
+    converged, and the next level within max_points."""
+    return out is not None and refinable(out) and not out.converged and \
+        refine_next(degree, out.control_points) <= max_points
+
+
 def _levels(out: Outcome) -> List[Any]:
     return out.levels or [out.level()]
 
@@ -297,7 +293,7 @@ def solve(c: CProblem, spec: Mapping[str, Any], base: Path, *, workers: Optional
     runner = _Runner(min(n, len(starts)), scheduler, client)
     xs: Dict[Tuple[int, bool], Array] = {}
     # a refinement to follow: the screening holds the torques at the check times
-    screen = refine is not None and finer(s.degree, c.control_points) <= refine.max_points
+    screen = refine is not None and refine_next(s.degree, c.control_points) <= refine.max_points
     progress = {"done": 0, "total": len(starts)}
 
     def report(r: StartRecord) -> None:
@@ -323,10 +319,7 @@ def solve(c: CProblem, spec: Mapping[str, Any], base: Path, *, workers: Optional
         best = _best(records, refined_count(len(starts))) if refine is not None else []
         while best:
             _refine_level(runner, best, xs, common, report, progress)
-            going = sorted((r for r in best if refinable(r.refined) and
-                            not r.refined.converged and  # type: ignore[union-attr]
-                            finer(s.degree, r.refined.control_points)  # type: ignore[union-attr]
-                            <= refine.max_points),
+            going = sorted((r for r in best if _goes_on(r.refined, s.degree, refine.max_points)),
                            key=lambda r: (r.refined.cost, r.index))  # type: ignore[union-attr]
             best = going[:max(1, len(going) // 2)]
     finally:
