@@ -6,8 +6,9 @@ constrained forward dynamics (verify, drift under 1e-3 rad). The five-bar
 pick and place (data/problems/fivebar_pick_place.toml): passive torques
 zero, torque limits, the replay open loop; the rising camel
 (rising_camel.toml): the optimum of the paper's example; two arms carrying
-a box (dual_arm_box.toml, a 6-D loop); these two unstable open loop, the
-replay restarted from the plan every e-folding time. Then the refinement
+a box (dual_arm_box.toml, a 6-D loop), and the heaviest box they can lift
+(dual_arm_payload.toml); these unstable open loop, the replay restarted
+from the plan every e-folding time. Then the refinement
 of the loop rows, the problem file's errors and the CLI."""
 from __future__ import annotations
 
@@ -52,14 +53,16 @@ def problem(spec: Dict[str, Any], **changes: Any) -> poe.Problem:
     return poe.Problem.from_dict(s, FIVEBAR.parent, "fivebar-test")
 
 
-def pinocchio_check(p: poe.Problem, r: poe.Result, urdf: str, rate: float = 2000.0) -> None:
+def pinocchio_check(p: poe.Problem, r: poe.Result, path: Path, rate: float = 2000.0) -> None:
     """The solution against Pinocchio: the loops closed on a dense
     resampling of the B-splines (Pinocchio's frame placements, the held
     components within each loop's tolerance), and the torques those of
-    Pinocchio's RNEA plus the cut wrenches through its frame Jacobians,
-    tau = RNEA_pin(q, qd, qdd) + sum (J_B - J_A)^T w (v, w rows, base axes)."""
+    Pinocchio's RNEA (the payload on its link) plus the cut wrenches
+    through its frame Jacobians, tau = RNEA_pin(q, qd, qdd) + sum
+    (J_B - J_A)^T w (v, w rows, base axes)."""
     pin = import_pinocchio()
-    pm = pin.buildModelFromUrdf(str(ROOT / "data" / "models" / urdf))
+    from tools import make_golden_motions as mgm  # Pinocchio's model, the payload on its link
+    pm = mgm.pinocchio_model(path, dict(p.spec), r.payload)
     ref, data = PinRef(p.model, pm), pm.createData()
     loops = p.settings.loops
     ids = [tuple(pm.getFrameId(f) for f in loop.frames) for loop in loops]
@@ -93,7 +96,7 @@ def test_fivebar_closes_and_its_torques_are_pinocchios(solved: tuple) -> None:
     passive = np.array(p.passive)
     assert np.abs(r.tau[:, passive]).max() <= 1e-9 * np.abs(r.tau).max()
     assert r.loop_wrench.shape == (r.t.size, 1, 6)
-    pinocchio_check(p, r, "fivebar.urdf")
+    pinocchio_check(p, r, FIVEBAR)
     motors = ~passive
     limit = p.model.effort_limit[motors]
     assert (np.abs(r.tau[:, motors]) <= limit * (1 + 1e-3)).all()
@@ -144,20 +147,42 @@ def test_the_rising_camel_reaches_its_optimum() -> None:
     assert r.effort <= CAMEL_EFFORT * 1.001, f"effort {r.effort:.6g}"
     assert r.effort < 0.6 * r.initial_effort, "the object's straight line is improved on"
     assert r.loop_gap <= 1e-6, f"the loop opens by {r.loop_gap:.3g} on the 2 kHz grid"
-    pinocchio_check(p, r, "camel.urdf")
+    pinocchio_check(p, r, PROBLEMS / "rising_camel.toml")
     unstable_replay(p, r)
 
 
 def test_two_arms_carry_the_box() -> None:
-    p = poe.Problem.from_toml(PROBLEMS / "dual_arm_box.toml")
+    path = PROBLEMS / "dual_arm_box.toml"
+    p = poe.Problem.from_toml(path)
     r = p.solve()
     assert r.success, r.status
     assert r.effort < r.initial_effort
     assert r.loop_gap <= 1e-6, f"the loop opens by {r.loop_gap:.3g} on the 2 kHz grid"
     assert r.loop_wrench.shape == (r.t.size, 1, 6)
-    pinocchio_check(p, r, "dual_arm.urdf")
+    pinocchio_check(p, r, path)
     assert (np.abs(r.tau) <= p.model.effort_limit * (1 + 1e-3)).all()
     unstable_replay(p, r)
+
+
+def test_two_arms_lift_the_heaviest_box() -> None:
+    """The payload problem: the box's mass maximized under the wrists' torque
+    limits, which bind during the motion (the payload is below the 18.05 kg
+    the wrists hold at rest at the start), on the 2 kHz grid too."""
+    path = PROBLEMS / "dual_arm_payload.toml"
+    p = poe.Problem.from_toml(path)
+    r = p.solve()
+    assert r.success, r.status
+    assert 10.0 < r.payload < 18.0, f"payload {r.payload:.4g} kg"
+    assert r.loop_gap <= 1e-6, f"the loop opens by {r.loop_gap:.3g} on the 2 kHz grid"
+    pinocchio_check(p, r, path)
+    ratio = np.abs(r.tau) / p.model.effort_limit
+    assert ratio.max() <= 1 + 1e-3 and r.dense_violation["torque"] <= 1e-3
+    bound = ratio.max(axis=1) > 0.999
+    assert bound[(r.t > 0.05) & (r.t < r.duration - 0.05)].any(), "no limit binds in the motion"
+    assert not bound[0] and not bound[-1], "a limit binds at rest: the motion does not matter"
+    v = p.playback.verify(r, 1e-3)  # restarted from the plan every e-folding time
+    assert v["interval_deviation"].max() < 1e-3, v["interval_deviation"]
+    assert v["interval"] < r.duration
 
 
 def test_the_result_keeps_the_loops(solved: tuple, tmp_path: Path) -> None:
