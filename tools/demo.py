@@ -42,7 +42,7 @@ PROBLEMS = ROOT / "data" / "problems"
 #: The demo's problems, in order: NAME is data/problems/NAME.toml.
 DEMO = ["weightlifter", "weightlifter_free_start", "puma_1dof", "puma_3dof", "puma_6dof",
         "panda_cup", "humanoid_dumbbell", "rising_camel", "fivebar_pick_place", "dual_arm_box",
-        "diver"]
+        "dual_arm_payload", "diver"]
 
 # What the demo needs: Python modules (pip name) and programs.
 MODULES = {"numpy": "numpy", "cffi": "cffi", "setuptools": "setuptools", "cv2":
