@@ -80,6 +80,7 @@ HESSIAN_NAMES = {"newton": "Newton", "gauss-newton": "Gauss-Newton", "limited-me
 @dataclass
 class Run:
     wall: float
+    cpu: float
     iterations: int
     cost: float
     status: str
@@ -94,6 +95,7 @@ class Contender:
     build: float = 0.0
     runs: int = 0            # timed runs wanted
     times: List[float] = field(default_factory=list)
+    cpus: List[float] = field(default_factory=list)  # the same runs' CPU seconds
     last: Optional[Run] = None
     split: Tuple[float, float] = (float("nan"), float("nan"))  # functions, Ipopt [s]
     note: str = ""
@@ -142,11 +144,11 @@ def contenders(name: str, exact: bool,
         problem = poe.Problem.from_dict(s, path.parent, str(path))
 
         def go() -> Run:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             r = problem.solve()
-            wall = time.perf_counter() - t0
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             go.result = r  # type: ignore[attr-defined]
-            return Run(wall, r.iterations, r.cost, r.status)
+            return Run(wall, cpu, r.iterations, r.cost, r.status)
         return go, s
 
     specs = []
@@ -183,8 +185,10 @@ def contenders(name: str, exact: bool,
         build = t_nlp + time.perf_counter() - t0
 
         def go_ca(solver: Any = solver) -> Run:
+            c0 = time.process_time()
             r = nlp.solve(solver)
-            return Run(r["time"], r["iterations"], r["cost"], r["status"], r["x"])
+            cpu = time.process_time() - c0
+            return Run(r["time"], cpu, r["iterations"], r["cost"], r["status"], r["x"])
         c = Contender("CasADi", "L-BFGS" if h == "limited-memory" else "exact", go_ca, build)
         c.solver = solver  # type: ignore[attr-defined]
         out.append(c)
@@ -192,10 +196,13 @@ def contenders(name: str, exact: bool,
     return out, info
 
 
-def split_poe(spec: Dict[str, Any], path: Path, wall: float) -> Tuple[float, float]:
-    """(function evaluations [wall s] from Ipopt's timing statistics, the rest of `wall`).
-    Wall clock, as CasADi's counters: on a shared machine Ipopt's CPU seconds can be
-    half the wall time of the same evaluations."""
+def split_poe(spec: Dict[str, Any], path: Path,
+              wall: float) -> Tuple[Tuple[float, float], List[int]]:
+    """((function evaluations [wall s] from Ipopt's timing statistics, the rest of `wall`),
+    the iterations of each Ipopt run: the first solve, then each refinement pass, whose
+    statistics Ipopt prints apart and which are summed). Wall clock, as CasADi's
+    counters: on a shared machine Ipopt's CPU seconds can be half the wall time of the
+    same evaluations."""
     import poe
     s = copy.deepcopy(spec)
     s["solver"]["print_level"] = 3
@@ -204,11 +211,13 @@ def split_poe(spec: Dict[str, Any], path: Path, wall: float) -> Tuple[float, flo
     with captured_stdout() as text:
         problem.solve()
     t = "".join(text)
-    funcs = re.search(r"Function Evaluations\.*:\s*[0-9.]+\s*\(sys:\s*[0-9.]+\s*wall:\s*([0-9.]+)\)",
-                      t)
+    funcs = re.findall(r"Function Evaluations\.*:\s*[0-9.]+\s*\(sys:\s*[0-9.]+\s*wall:\s*"
+                       r"([0-9.]+)\)", t)
+    passes = [int(k) for k in re.findall(r"Number of Iterations\.*:\s*([0-9]+)", t)]
     if not funcs:
-        return float("nan"), float("nan")
-    return float(funcs.group(1)), wall - float(funcs.group(1))
+        return (float("nan"), float("nan")), passes
+    f = sum(float(v) for v in funcs)
+    return (f, wall - f), passes
 
 
 def split_casadi(solver: Any, wall: float) -> Tuple[float, float]:
@@ -226,17 +235,21 @@ def bench(name: str, runs: int, exact_runs: int,
         c.last = c.solve()  # untimed: warm-up (a single run, for the slowest, is timed)
         if c.runs == 1:
             c.times.append(c.last.wall)
+            c.cpus.append(c.last.cpu)
     for k in range(max(c.runs for c in cs)):
         order = cs if k % 2 == 0 else cs[::-1]
         for c in order:
             if len(c.times) < c.runs:
                 r = c.solve()
                 c.times.append(r.wall)
+                c.cpus.append(r.cpu)
                 c.last = r
     poe_result = cs[0].solve.result  # type: ignore[attr-defined]
+    passes: List[int] = []
     for i, c in enumerate(cs):
         if c.name.startswith("poe"):
-            c.split = split_poe(info["poe_specs"][i], info["path"], statistics.median(c.times))
+            c.split, p = split_poe(info["poe_specs"][i], info["path"], statistics.median(c.times))
+            passes = passes or p
         else:
             c.split = split_casadi(c.solver, statistics.median(c.times))  # type: ignore
     nlp = info["nlp"]
@@ -245,7 +258,7 @@ def bench(name: str, runs: int, exact_runs: int,
     g = np.array(g).ravel()
     viol = max([0.0] + list(nlp.lbx - xp) + list(xp - nlp.ubx) + list(nlp.lbg - g) +
                list(g - nlp.ubg))
-    return {"name": name, "contenders": cs, "nlp": nlp, "poe": poe_result,
+    return {"name": name, "contenders": cs, "nlp": nlp, "poe": poe_result, "passes": passes,
             "cross_cost": float(cost), "cross_viol": viol}
 
 
@@ -271,6 +284,9 @@ def describe(b: Dict[str, Any]) -> str:
     s.append(f"poe: {first} rows (the hull's and the check times'), {r.rows} after "
              f"{r.refine_passes} refinement passes (+{len(r.added_rows)} at the dense grid's "
              f"violated maxima); CasADi: those {len(nlp.lbg)} rows from the start")
+    if len(b["passes"]) > 1:
+        s.append("poe's iterations, the first solve + each pass: " +
+                 " + ".join(map(str, b["passes"])))
     return "; ".join(s)
 
 
@@ -308,8 +324,11 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
     lines = ["poe against CasADi + Ipopt on the problem files, the same B-spline NLP "
              "(variables, bounds, cost, quadrature, constraint rows, initial guess) for every "
              "solver; `bench/solve.py` has the method, `tools/compare_casadi.py` the CasADi "
-             "formulation (its own URDF reader and RNEA in CasADi symbols). Wall time: median "
-             "of the timed runs (solver built and run once before), one core. poe's first row "
+             "formulation (its own URDF reader and RNEA in CasADi symbols). Wall and CPU time: "
+             "medians of the timed runs (solver built and run once before), one core; the "
+             "machine is shared, so the ratios, ms / iter and the targets are by CPU time "
+             "(this process's, poe's solve and CasADi's solver call), which other jobs' load "
+             "on the core inflates less than the wall time. poe's first row "
              "is [solver] hessian = \"auto\": Newton's where it is the whole Hessian of the "
              "Lagrangian, else L-BFGS (docs/problems.md, The "
              "Hessian); the poe L-BFGS row beside a Newton one is poe's default (the paper's "
@@ -322,31 +341,33 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
              "limit and solves again, warm, until it holds. CasADi solves the NLP poe ended "
              "with, every row (check times and added ones) there from its first iteration: "
              "it is handed the rows poe found, which it would need a refinement of its own to "
-             "find. Spread: the fastest and slowest timed runs; the ratio's range is over the "
-             "pairs of runs timed one after the other.", ""]
+             "find. Spread: the fastest and slowest timed runs' CPU time; the ratio's range is "
+             "over the pairs of runs timed one after the other.", ""]
     for b in results:
         lines.append(f"- `{b['name']}.toml`: {describe(b)}")
-    lines += ["", "| problem | solver | Hessian | wall [s] | spread [s] | runs | iterations "
-              "| ms / iter | final cost | (cost - poe's) / abs(poe's) | poe faster by |",
-              "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines += ["", "| problem | solver | Hessian | wall [s] | CPU [s] | spread [s] | runs "
+              "| iterations | ms / iter | final cost | (cost - poe's) / abs(poe's) "
+              "| poe faster by |",
+              "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     verdicts = []
     for b in results:
         cs = b["contenders"]
-        poe_t = statistics.median(cs[0].times)
+        poe_t = statistics.median(cs[0].cpus)
         poe_cost = cs[0].last.cost
         for c in cs:
-            t = statistics.median(c.times)
+            wall, t = statistics.median(c.times), statistics.median(c.cpus)
             rel = (c.last.cost - poe_cost) / abs(poe_cost) if poe_cost else 0.0
             same = abs(rel) <= EQUAL
             flag = "" if same else f" (other local optimum, {'lower' if rel < 0 else 'higher'})"
             ok = c.last.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
             stat = "" if c.last.status == "Solve_Succeeded" else f" ({c.last.status})"
             ratio = "" if c is cs[0] else f"{t / poe_t:.2f}x"
-            pairs = [a / b for a, b in zip(c.times, cs[0].times)]
+            pairs = [a / b for a, b in zip(c.cpus, cs[0].cpus)]
             if c is not cs[0] and len(pairs) > 1:
                 ratio += f" ({min(pairs):.2f}-{max(pairs):.2f})"
-            spread = f"{min(c.times):.3f}-{max(c.times):.3f}"
-            lines.append(f"| {b['name']} | {c.name} | {c.hessian} | {t:.3f} | {spread} | "
+            spread = f"{min(c.cpus):.3f}-{max(c.cpus):.3f}"
+            lines.append(f"| {b['name']} | {c.name} | {c.hessian} | {wall:.3f} | {t:.3f} | "
+                         f"{spread} | "
                          f"{len(c.times)} | "
                          f"{c.last.iterations}{stat} | {1000 * t / max(1, c.last.iterations):.2f}"
                          f" | {c.last.cost:.10g} | {rel:+.1e}{flag} | {ratio} |")
@@ -354,8 +375,10 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
                 verdicts.append((b["name"], c.hessian, t / poe_t, same and ok, rel))
     lines += ["", "Where the time goes: the function evaluations (cost, gradient, constraints, "
               "Jacobian, Hessian) of one run, wall clock, by Ipopt's timing statistics for poe "
-              "(print_timing_statistics, one more run) and CasADi's own counters; the rest of the median wall time is Ipopt "
-              "itself (linear algebra, MUMPS, bookkeeping) and the callers' overhead:", "",
+              "(print_timing_statistics, one more run, the first solve's and every refinement "
+              "pass's summed) and CasADi's own counters; the rest of the median wall time is "
+              "Ipopt itself (linear algebra, MUMPS, bookkeeping), poe's dense-grid checks "
+              "between passes and the callers' overhead:", "",
               "| problem | solver | Hessian | function evaluations [s] | the rest [s] | "
               "evaluations share |", "|---|---|---|---:|---:|---:|"]
     for b in results:
@@ -387,9 +410,9 @@ def report(results: List[Dict[str, Any]], runs: int, elapsed: float) -> str:
     lines.append("")
     wl = next((b for b in results if b["name"] == "weightlifter"), None)
     if wl:
-        t = statistics.median(wl["contenders"][0].times)
+        t = statistics.median(wl["contenders"][0].cpus)
         lines.append(f"Target: weightlifter with poe under {TARGET_TIME} s: "
-                     f"{t:.3f} s, {'met' if t < TARGET_TIME else 'NOT met'}.")
+                     f"{t:.3f} s CPU, {'met' if t < TARGET_TIME else 'NOT met'}.")
     for name, h, ratio, same, rel in verdicts:
         word = "met" if same and ratio >= TARGET_RATIO else "NOT met"
         why = "" if same else (f" (not at equal cost: CasADi ends at another local optimum, "
