@@ -188,28 +188,65 @@ static int has_row_near(const opt_cartesian_rows *c, int e, int comp, poe_real s
     return 0;
 }
 
+/* The times of entry e's rows on component comp nearest s on either side
+ * into *left and *right (-1, 2: none). */
+static void neighbours(const opt_cartesian_rows *c, int e, int comp, poe_real s, double *left,
+                       double *right)
+{
+    int r;
+    *left = -1;
+    *right = 2;
+    for (r = 0; r < c->count; ++r)
+        if (c->row[r].entry == e && c->row[r].component == comp) {
+            const double u = (double)c->pt.s[c->row[r].point];
+            if (u < (double)s && u > *left)
+                *left = u;
+            if (u > (double)s && u < *right)
+                *right = u;
+        }
+}
+
+/* Entry e's row on component comp at time s, unless it has one there. */
+static poe_status row_at(path_rows *t, const opt_view *v, int e, int comp, poe_real s)
+{
+    poe_status st;
+    int point;
+    if (poei_opt_cartesian_fixed(v->pb, s) || has_row_near(&t->rows, e, comp, s))
+        return POE_OK;
+    if ((st = poei_opt_cartesian_time(&t->rows, &v->tr->basis, s, &point)) != POE_OK)
+        return st;
+    return component_row(&t->rows, v, point, e, comp);
+}
+
+/* At each maximum found, a row for its entry and component, and rows
+ * halfway to that component's nearest rows on either side: as for the
+ * torque rows (torque_rows.c), a bound active along an arc bulges between
+ * its rows, and a row at the peak alone moves the bulge beside it. */
 static poe_status refine(void *self, const opt_view *v, const opt_dense *found)
 {
     path_rows *t = self;
-    poe_status st;
-    int e, i, point;
+    poe_status st = POE_OK;
+    int e, i;
     for (e = 0; e < t->entries; ++e) {
         const opt_dense *f = &found[e];
-        const int count = f->count < f->max ? f->count : f->max;
-        for (i = 0; i < count; ++i) {
+        const int count = f->count < f->max ? f->count : f->max, k = t->entry[e];
+        for (i = 0; i < count && st == POE_OK; ++i) {
             const int comp = f->index[i];
+            const poe_real s = f->s[i];
+            double left, right;
             if (!(comp >= 0 && comp < OPT_COMPONENTS && (comp < OPT_ROTATION || comp == OPT_TILT) &&
-                  bounded(&v->pb->cartesian[t->entry[e]], comp)) ||
-                poei_opt_cartesian_fixed(v->pb, f->s[i]) ||
-                has_row_near(&t->rows, t->entry[e], f->index[i], f->s[i]))
+                  bounded(&v->pb->cartesian[k], comp)) ||
+                poei_opt_cartesian_fixed(v->pb, s) || has_row_near(&t->rows, k, comp, s))
                 continue;
-            if ((st = poei_opt_cartesian_time(&t->rows, &v->tr->basis, f->s[i], &point)) !=
-                    POE_OK ||
-                (st = component_row(&t->rows, v, point, t->entry[e], f->index[i])) != POE_OK)
-                return st;
+            neighbours(&t->rows, k, comp, s, &left, &right);
+            st = row_at(t, v, k, comp, s);
+            if (st == POE_OK && left >= 0)
+                st = row_at(t, v, k, comp, (poe_real)((left + (double)s) / 2));
+            if (st == POE_OK && right <= 1)
+                st = row_at(t, v, k, comp, (poe_real)(((double)s + right) / 2));
         }
     }
-    return POE_OK;
+    return st;
 }
 
 const opt_term_ops poei_opt_cartesian_path = {

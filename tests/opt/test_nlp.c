@@ -1090,8 +1090,9 @@ static void solve_hull(void)
                "2R, hull: dense_violation %s %.3g", count ? dense[0].label : "", count ? dense[0].violation : -1);
 }
 
-/* Joint j's torque rows at s (within 1e-12) among the NLP's rows. */
-static int torque_rows_at(const poe_nlp *nlp, int j, double s)
+/* The rows of term name at s (within 1e-12) with joint j (a torque row's
+ * joint, a path row's component) among the NLP's rows. */
+static int rows_at(const poe_nlp *nlp, const char *name, int j, double s)
 {
     int r, count = 0;
     for (r = 0; r < poe_nlp_num_constraints(nlp); ++r) {
@@ -1099,10 +1100,15 @@ static int torque_rows_at(const poe_nlp *nlp, int j, double s)
         int joint, entry;
         poe_real at;
         if (poe_nlp_row_info(nlp, r, &term, &joint, &entry, &at) == POE_OK &&
-            strcmp(term, "torque rows") == 0 && joint == j && fabs((double)at - s) < 1e-12)
+            strcmp(term, name) == 0 && joint == j && fabs((double)at - s) < 1e-12)
             ++count;
     }
     return count;
+}
+
+static int torque_rows_at(const poe_nlp *nlp, int j, double s)
+{
+    return rows_at(nlp, "torque rows", j, s);
 }
 
 /* A refinement pass at a torque maximum between two rows: rows for its
@@ -1150,6 +1156,62 @@ static void refine_halves(void)
                    again == 0,
                "2R: a maximum of joint 1 at s = 0.3 adds %d rows (3: at 0.3, 0.25, 0.35), "
                "again %d (0)", added, again);
+    poe_nlp_destroy(nlp);
+}
+
+/* The same for a path constraint: a maximum of the 2R tip's lower z bound
+ * (held all along, rows at the check times s = 0.2, ..., 0.8 inside the
+ * fixed ends) at s = 0.3 adds rows on z at 0.3 and halfway to 0.2 and 0.4,
+ * none on the other bound (x), nothing when repeated. */
+static void refine_path_halves(void)
+{
+    static const char *path = "Cartesian path constraints";
+    static poe_model m;
+    poe_opt_problem pb;
+    poe_cartesian cart;
+    poe_status st;
+    const char *why;
+    const opt_term *term;
+    poe_nlp *nlp;
+    opt_checks c;
+    opt_dense e;
+    poe_real s = (poe_real)0.3;
+    int index = OPT_POINT_X + 2, t, nterms, added = -1, again = -1, before;
+    swing_2r(&m, &pb);
+    pb.limits.check_points = 6;
+    memset(&cart, 0, sizeof cart);
+    cart.link = 1, cart.when = POE_CARTESIAN_DURING_FRACTION, cart.time[1] = 1;
+    cart.lower_axes = 4, cart.lower[2] = -10; /* z, and x, far from the arm */
+    cart.upper_axes = 1, cart.upper[0] = 10;
+    pb.ncartesian = 1, pb.cartesian = &cart;
+    nlp = poe_nlp_create(&pb, &st, &why);
+    check_true(nlp != NULL, "2R, a path constraint: %s", why);
+    if (!nlp)
+        return;
+    term = poei_opt_nlp_terms(nlp, &nterms);
+    for (t = 0; t < nterms && term[t].ops != &poei_opt_cartesian_path; ++t)
+        ;
+    memset(&e, 0, sizeof e);
+    e.count = e.max = 1;
+    e.s = &s;
+    e.index = &index;
+    c.count = 1;
+    c.entry = &e;
+    c.term = &t;
+    before = poe_nlp_num_constraints(nlp);
+    check_true(t < nterms && rows_at(nlp, path, 2, 0.2) == 1 && rows_at(nlp, path, 2, 0.4) == 1 &&
+                   rows_at(nlp, path, 0, 0.2) == 1,
+               "2R: path rows on z and x at the check times");
+    if (t < nterms) {
+        check_status(poei_opt_refine(nlp, &c, &added), POE_OK, "path: refine at s = 0.3");
+        check_status(poei_opt_refine(nlp, &c, &again), POE_OK, "path: refine at s = 0.3 again");
+    }
+    check_true(added == 3 && poe_nlp_num_constraints(nlp) == before + 3 &&
+                   rows_at(nlp, path, 2, 0.3) == 1 && rows_at(nlp, path, 2, 0.25) == 1 &&
+                   rows_at(nlp, path, 2, 0.35) == 1 && rows_at(nlp, path, 0, 0.3) == 0 &&
+                   again == 0,
+               "2R: a maximum of the z bound at s = 0.3 adds %d path rows (3: at 0.3, 0.25, "
+               "0.35), again %d (0)", added, again);
     poe_nlp_destroy(nlp);
 }
 
@@ -1693,6 +1755,7 @@ int main(void)
     check_errors();
     solve_2r();
     refine_halves();
+    refine_path_halves();
     solve_refined();
     solve_hull();
     return check_summary("test_nlp");
