@@ -1111,6 +1111,33 @@ static int torque_rows_at(const poe_nlp *nlp, int j, double s)
     return rows_at(nlp, "torque rows", j, s);
 }
 
+/* Two refinement passes of the term ops of nlp, each with one maximum (at
+ * s, its index: a torque row's joint, a path row's component), the rows
+ * they added into *added and *again; 0 when nlp has no such term. */
+static int refine_twice(poe_nlp *nlp, const opt_term_ops *ops, poe_real s, int index,
+                        int *added, int *again)
+{
+    const opt_term *term;
+    opt_checks c;
+    opt_dense e;
+    int t, nterms;
+    term = poei_opt_nlp_terms(nlp, &nterms);
+    for (t = 0; t < nterms && term[t].ops != ops; ++t)
+        ;
+    if (t == nterms)
+        return 0;
+    memset(&e, 0, sizeof e);
+    e.count = e.max = 1;
+    e.s = &s;
+    e.index = &index;
+    c.count = 1;
+    c.entry = &e;
+    c.term = &t;
+    check_status(poei_opt_refine(nlp, &c, added), POE_OK, ops->name);
+    check_status(poei_opt_refine(nlp, &c, again), POE_OK, ops->name);
+    return 1;
+}
+
 /* A refinement pass at a torque maximum between two rows: rows for its
  * joint at the maximum and halfway to its rows on either side (the 2R
  * swing's rows at s = 0, 0.2, ..., 1), none for the other joint; a maximum
@@ -1121,12 +1148,8 @@ static void refine_halves(void)
     poe_opt_problem pb;
     poe_status st;
     const char *why;
-    const opt_term *term;
     poe_nlp *nlp;
-    opt_checks c;
-    opt_dense e;
-    poe_real s = (poe_real)0.3;
-    int index = 1, t, nterms, added = -1, again = -1;
+    int added = -1, again = -1;
     swing_2r(&m, &pb);
     m.effort[0] = m.effort[1] = 18;
     poe_opt_model_limits(&pb, &m, 0, 1);
@@ -1135,21 +1158,9 @@ static void refine_halves(void)
     check_true(nlp != NULL, "2R, 6 check times: %s", why);
     if (!nlp)
         return;
-    term = poei_opt_nlp_terms(nlp, &nterms);
-    for (t = 0; t < nterms && term[t].ops != &poei_opt_torque_rows; ++t)
-        ;
-    memset(&e, 0, sizeof e);
-    e.count = e.max = 1;
-    e.s = &s;
-    e.index = &index;
-    c.count = 1;
-    c.entry = &e;
-    c.term = &t;
-    check_true(t < nterms && poe_nlp_num_constraints(nlp) == 12, "2R: 12 torque rows");
-    if (t < nterms) {
-        check_status(poei_opt_refine(nlp, &c, &added), POE_OK, "refine at s = 0.3");
-        check_status(poei_opt_refine(nlp, &c, &again), POE_OK, "refine at s = 0.3 again");
-    }
+    check_true(poe_nlp_num_constraints(nlp) == 12, "2R: 12 torque rows");
+    check_true(refine_twice(nlp, &poei_opt_torque_rows, (poe_real)0.3, 1, &added, &again),
+               "2R: torque rows");
     check_true(added == 3 && torque_rows_at(nlp, 1, 0.3) == 1 &&
                    torque_rows_at(nlp, 1, 0.25) == 1 && torque_rows_at(nlp, 1, 0.35) == 1 &&
                    torque_rows_at(nlp, 0, 0.3) == 0 && torque_rows_at(nlp, 0, 0.25) == 0 &&
@@ -1171,12 +1182,8 @@ static void refine_path_halves(void)
     poe_cartesian cart;
     poe_status st;
     const char *why;
-    const opt_term *term;
     poe_nlp *nlp;
-    opt_checks c;
-    opt_dense e;
-    poe_real s = (poe_real)0.3;
-    int index = OPT_POINT_X + 2, t, nterms, added = -1, again = -1, before;
+    int added = -1, again = -1, before;
     swing_2r(&m, &pb);
     pb.limits.check_points = 6;
     memset(&cart, 0, sizeof cart);
@@ -1188,24 +1195,13 @@ static void refine_path_halves(void)
     check_true(nlp != NULL, "2R, a path constraint: %s", why);
     if (!nlp)
         return;
-    term = poei_opt_nlp_terms(nlp, &nterms);
-    for (t = 0; t < nterms && term[t].ops != &poei_opt_cartesian_path; ++t)
-        ;
-    memset(&e, 0, sizeof e);
-    e.count = e.max = 1;
-    e.s = &s;
-    e.index = &index;
-    c.count = 1;
-    c.entry = &e;
-    c.term = &t;
     before = poe_nlp_num_constraints(nlp);
-    check_true(t < nterms && rows_at(nlp, path, 2, 0.2) == 1 && rows_at(nlp, path, 2, 0.4) == 1 &&
+    check_true(rows_at(nlp, path, 2, 0.2) == 1 && rows_at(nlp, path, 2, 0.4) == 1 &&
                    rows_at(nlp, path, 0, 0.2) == 1,
                "2R: path rows on z and x at the check times");
-    if (t < nterms) {
-        check_status(poei_opt_refine(nlp, &c, &added), POE_OK, "path: refine at s = 0.3");
-        check_status(poei_opt_refine(nlp, &c, &again), POE_OK, "path: refine at s = 0.3 again");
-    }
+    check_true(refine_twice(nlp, &poei_opt_cartesian_path, (poe_real)0.3, OPT_POINT_X + 2,
+                            &added, &again),
+               "2R: path rows");
     check_true(added == 3 && poe_nlp_num_constraints(nlp) == before + 3 &&
                    rows_at(nlp, path, 2, 0.3) == 1 && rows_at(nlp, path, 2, 0.25) == 1 &&
                    rows_at(nlp, path, 2, 0.35) == 1 && rows_at(nlp, path, 0, 0.3) == 0 &&
