@@ -6,6 +6,8 @@
 #   make -C bench check    agreement of poe and Pinocchio only
 #   make -C bench time     timing only (table on stderr, records in build/bench/time.tsv)
 #   make -C bench count    instruction counts only (callgrind)
+#   make -C bench time ALGOS=crba,crba_world
+#                          time (or count) some algorithms only
 #   make -C bench profile MODEL=talos ALGO=crba LIB=poe
 #                          callgrind profile of one function, annotated per function and line
 #   make -C bench sweep    poe sweep: cases/s with 1 and 2 workers, warm starts, primitives
@@ -60,6 +62,9 @@ CG_ENV   := GLIBC_TUNABLES=glibc.cpu.x86_rep_stosb_threshold=0x7fffffff:glibc.cp
 CALLS    ?= 256
 BATCHES  ?= 201
 BATCH_MS ?= 1
+# time and count: a comma-separated list of the harness's algorithms, or all.
+ALGOS    ?=
+ALGOS_FLAG := $(if $(ALGOS),--algos $(ALGOS))
 
 # What is missing, if anything.
 MISSING := $(if $(CMEEL),,the PyPI package pin ($(PYTHON) -m cmeel cmake fails))
@@ -207,9 +212,10 @@ check: harness
 # make time prints a line per measurement; make (results) only the final table.
 TIME_FLAGS := --verbose
 results: TIME_FLAGS :=
+results: ALGOS_FLAG :=
 time: harness
 	@echo "bench: timing ($(if $(TASKSET),$(TASKSET),not pinned: no taskset), $(BATCHES) batches of ~$(BATCH_MS) ms per library)"
-	@$(TASKSET) $(HARNESS) time --batches $(BATCHES) --batch-ms $(BATCH_MS) $(TIME_FLAGS) > $(TIME_TSV).tmp
+	@$(TASKSET) $(HARNESS) time --batches $(BATCHES) --batch-ms $(BATCH_MS) $(TIME_FLAGS) $(ALGOS_FLAG) > $(TIME_TSV).tmp
 	@mv $(TIME_TSV).tmp $(TIME_TSV)
 
 count: harness
@@ -220,7 +226,7 @@ else
 	@echo "bench: counting instructions (callgrind, $(CALLS) calls per function)"
 	@rm -rf $(CG_DIR) && mkdir -p $(CG_DIR)
 	@$(CG_ENV) valgrind --tool=callgrind --instr-atstart=no --callgrind-out-file=$(CG_DIR)/cg.out \
-	    $(HARNESS) count --calls $(CALLS) > $(CG_DIR)/stdout.tsv 2> $(CG_DIR)/valgrind.log \
+	    $(HARNESS) count --calls $(CALLS) $(ALGOS_FLAG) > $(CG_DIR)/stdout.tsv 2> $(CG_DIR)/valgrind.log \
 	  || { cat $(CG_DIR)/valgrind.log; exit 1; }
 endif
 

@@ -76,6 +76,7 @@ using RowMatRef = Eigen::Ref<RowMajor>;  // Data::dtau_dq and dtau_dv are row-ma
 constexpr int kPool = 1024;            // random states (a power of two: idx & mask)
 int g_pool_mask = kPool - 1;           // the timed loops cycle through the first mask + 1
 bool g_verbose = false;                // time: a readable line per measurement on stderr
+std::string g_algos;                   // time, count: a comma-separated list of algorithms, or all
 constexpr double kMaxRelDiff = 1e-8;   // poe and Pinocchio must agree to this
 constexpr std::uint64_t kSeed = 20260101;
 
@@ -388,6 +389,15 @@ void run_calls(Bench &b, Algo a, long calls, int *idx)
     *idx = k;
 }
 
+// Whether --algos selects algorithm a (time and count; check runs them all).
+bool selected(Algo a)
+{
+    if (g_algos.empty())
+        return true;
+    const std::string list = "," + g_algos + ",";
+    return list.find("," + std::string(kAlgoName[a]) + ",") != std::string::npos;
+}
+
 // ---------------------------------------------------------------------------
 // check: poe and Pinocchio compute the same thing
 // ---------------------------------------------------------------------------
@@ -510,6 +520,8 @@ void time_all(std::vector<std::unique_ptr<Bench>> &models, int batches, double b
         Bench &b = *bp;
         for (int ai = 0; ai < ALGO_COUNT; ++ai) {
             const Algo a = Algo(ai);
+            if (!selected(a))
+                continue;
             int ip = 0, iq = 0;  // both libraries cycle through the same pool from state 0
             const long cp = calibrate<true>(b, a, batch_ms, &ip);
             const long cq = calibrate<false>(b, a, batch_ms, &iq);
@@ -563,6 +575,8 @@ void count_all(std::vector<std::unique_ptr<Bench>> &models, long calls)
     for (auto &bp : models) {
         Bench &b = *bp;
         for (int ai = 0; ai < ALGO_COUNT; ++ai) {
+            if (!selected(Algo(ai)))
+                continue;
             for (int lib = 0; lib < 2; ++lib) {
                 int idx = 0;
                 char label[128];
@@ -625,7 +639,7 @@ void usage()
 {
     std::fprintf(stderr,
                  "usage: poe_vs_pinocchio [--robots DIR] [--batches N] [--batch-ms X] [--calls K] [--pool P]\n"
-                 "                        [--verbose]\n"
+                 "                        [--verbose] [--algos rnea,crba,...]\n"
                  "                        check | time | count | profile MODEL ALGO poe|pin\n");
     std::exit(2);
 }
@@ -654,6 +668,16 @@ int main(int argc, char **argv)
             batch_ms = std::max(0.01, std::atof(value().c_str()));
         else if (s == "--verbose")
             g_verbose = true;
+        else if (s == "--algos") {
+            g_algos = value();
+            for (size_t at = 0; at <= g_algos.size();) {
+                const size_t end = std::min(g_algos.find(',', at), g_algos.size());
+                if (std::find(kAlgoName, kAlgoName + ALGO_COUNT, g_algos.substr(at, end - at)) ==
+                    kAlgoName + ALGO_COUNT)
+                    die("--algos: unknown algorithm " + g_algos.substr(at, end - at));
+                at = end + 1;
+            }
+        }
         else if (s == "--pool") {
             const int p = std::atoi(value().c_str());
             if (p < 1 || p > kPool || (p & (p - 1)))
