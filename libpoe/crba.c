@@ -9,6 +9,7 @@
 
 poe_status poe_crba(const poe_model *m, poe_data *d, const poe_real *q, poe_real *M)
 {
+    poe_real(*s)[6] = d->s;
     poe_status st;
     int i, j, k, n;
     if (!q || !M)
@@ -27,10 +28,13 @@ poe_status poe_crba(const poe_model *m, poe_data *d, const poe_real *q, poe_real
         M[k] = 0;
     for (i = n - 1; i >= 0; --i) {
         const int p = m->parent[i];
-        poe_real F[6];
-        inertia_apply(&d->Ic[i], d->s[i], F);
-        for (j = i; j >= 0; j = m->parent[j])
-            M[i * n + j] = M[j * n + i] = v6_dot(F, d->s[j]);
+        poe_real F[6], *row = M + i * n, *col = M + i;
+        inertia_apply(&d->Ic[i], s[i], F);
+        for (j = i; j >= 0; j = m->parent[j]) {
+            const poe_real Mij = v6_dot(F, s[j]);
+            row[j] = Mij;
+            col[(size_t)j * (size_t)n] = Mij;
+        }
         if (p >= 0)
             inertia_add_to(&d->Ic[i], &d->Ic[p]);
     }

@@ -146,14 +146,15 @@ enum { JOINT_PRISMATIC = -2, JOINT_SCREW = -1 };
 static inline int joint_kind(const poe_real S[6])
 {
     const poe_real *w = S, *v = S + 3;
-    if (w[0] == 0 && w[1] == 0 && w[2] == 0)
-        return JOINT_PRISMATIC;
+    /* the tests of v first: for a revolute joint v = 0 is three, and then
+     * each component of w is tested at most once */
     if (v[0] != 0 || v[1] != 0 || v[2] != 0)
+        return w[0] == 0 && w[1] == 0 && w[2] == 0 ? JOINT_PRISMATIC : JOINT_SCREW;
+    if (w[1] == 0 && w[2] == 0)
+        return w[0] == 0 ? JOINT_PRISMATIC : 0;
+    if (w[0] != 0)
         return JOINT_SCREW;
-    return w[1] == 0 && w[2] == 0   ? 0
-           : w[0] == 0 && w[2] == 0 ? 1
-           : w[0] == 0 && w[1] == 0 ? 2
-                                    : JOINT_SCREW;
+    return w[2] == 0 ? 1 : w[1] == 0 ? 2 : JOINT_SCREW;
 }
 
 /* R = R_M with its columns a, b = k+1, k+2 (cyclic) turned by the angle
