@@ -8,6 +8,8 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
+#include <string.h>
 #include "poe/config.h"
 #include "poe/data.h"
 #include "poe/model.h"
@@ -210,10 +212,25 @@ static inline void twist_Ad(const poe_transform *restrict T, const poe_real *res
     v3_cross_add(T->p, out, out + 3);
 }
 
+/* The bits of x shifted past its sign: 0 if and only if x == 0 (+0 or -0).
+ * rotation_is_identity ORs six of them: one test and branch, not six. */
+#ifdef POE_FLOAT
+typedef uint32_t real_bits;
+#else
+typedef uint64_t real_bits;
+#endif
+static inline real_bits nonzero_bits(poe_real x)
+{
+    real_bits u;
+    memcpy(&u, &x, sizeof u);
+    return u << 1;
+}
+
 static inline int rotation_is_identity(const poe_real (*R)[3])
 {
-    return R[0][0] == 1 && R[1][1] == 1 && R[2][2] == 1 && R[0][1] == 0 && R[0][2] == 0 &&
-           R[1][0] == 0 && R[1][2] == 0 && R[2][0] == 0 && R[2][1] == 0;
+    return R[0][0] == 1 && R[1][1] == 1 && R[2][2] == 1 &&
+           (nonzero_bits(R[0][1]) | nonzero_bits(R[0][2]) | nonzero_bits(R[1][0]) |
+            nonzero_bits(R[1][2]) | nonzero_bits(R[2][0]) | nonzero_bits(R[2][1])) == 0;
 }
 
 /* X = A (Rot_k, p): the columns of R_A turned as by turn_columns, and
