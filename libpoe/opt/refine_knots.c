@@ -139,6 +139,63 @@ static poe_status check(const poe_opt_problem *pb, const poe_opt_refinement *r, 
     return POE_OK;
 }
 
+/* Ipopt's start for a level at the coarser optimum: its barrier small and
+ * the point hardly pushed off its bounds. Ipopt's defaults (mu_init 0.1,
+ * bound_push 0.01) push the optimum's active limits into the interior, far
+ * enough that the level may end in another, worse optimum. */
+static const char GENTLE[] = "mu_init 1e-5\nbound_push 1e-8\nbound_frac 1e-8\n"
+                             "slack_bound_push 1e-8\nslack_bound_frac 1e-8\n"
+                             "bound_mult_init_method mu-based\n";
+
+/* Whether a level that started at the coarser optimum ended above it. */
+static int rose(const poe_opt_result *res)
+{
+    return poe_opt_refinable(res->status, res->violation) &&
+           res->cost > res->initial_cost + 1e-6 * fabs(res->initial_cost);
+}
+
+/* The level cur, which starts at the coarser optimum (cur's initial
+ * trajectory), solved again from there with the caller's Ipopt options
+ * and GENTLE after them (the start is this solve's point); res and x
+ * become the second solve's where it is refinable and better. */
+static poe_status solve_gently(const poe_opt_problem *cur, const poe_opt_options *o, poe_real *x,
+                               poe_opt_result *res, const char **why)
+{
+    const size_t nx = (size_t)poe_opt_num_variables(cur);
+    const size_t len = (o->ipopt ? strlen(o->ipopt) : 0) + strlen(GENTLE) + 2;
+    poe_opt_options go = *o;
+    poe_opt_result again;
+    char *text = malloc(len);
+    poe_real *y = malloc(sizeof(poe_real) * (nx + 1));
+    poe_opt_added_row *added = o->added_max > 0 ? malloc(sizeof *added * (size_t)o->added_max)
+                                                : NULL;
+    poe_status st = POE_ERR_SIZE;
+    if (text && y && (added || o->added_max <= 0)) {
+        strcpy(text, o->ipopt ? o->ipopt : "");
+        strcat(text, "\n");
+        strcat(text, GENTLE);
+        go.ipopt = text;
+        go.added = added;
+        st = poe_opt_solve(cur, &go, y, &again, why);
+    }
+    if (st == POE_OK && poe_opt_refinable(again.status, again.violation) &&
+        again.cost < res->cost) {
+        again.iterations += res->iterations;
+        again.solve_time += res->solve_time;
+        *res = again;
+        memcpy(x, y, sizeof(poe_real) * nx);
+        if (added)
+            memcpy(o->added, added, sizeof *added * (size_t)o->added_max);
+    } else if (st == POE_OK) {
+        res->iterations += again.iterations;
+        res->solve_time += again.solve_time;
+    }
+    free(added);
+    free(y);
+    free(text);
+    return st;
+}
+
 poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_options *o,
                                  const poe_opt_refinement *r, poe_real *x, poe_opt_result *res,
                                  poe_opt_levels *levels, const char **why)
@@ -168,7 +225,9 @@ poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_option
     for (;;) {
         const int m = cur.trajectory.control_points;
         const int next = poe_opt_refine_next(cur.trajectory.degree, m);
-        if ((st = poe_opt_solve(&cur, o, x, &one, why)) != POE_OK)
+        if ((st = poe_opt_solve(&cur, o, x, &one, why)) != POE_OK ||
+            (levels->count > 0 && rose(&one) &&
+             (st = solve_gently(&cur, o, x, &one, why)) != POE_OK))
             break;
         if (solved++ == 0)
             first = one;

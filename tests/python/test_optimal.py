@@ -1,6 +1,7 @@
 """Refined and multi-start solves ([trajectory] control_points = "auto" and
 refine, [solver] starts, seed, workers): the levels of a refinement each
-start at the coarser optimum's cost and end at or below it; the starts are
+start at the coarser optimum's cost and end at or below it (one that left
+its basin solved again from the coarser optimum); the starts are
 drawn reproducibly within the limits; a seed gives the same motion twice
 and on any number of workers; multi-start finds a better optimum than the
 straight line on a planar swing where one is known, refined level by
@@ -83,6 +84,25 @@ def test_refined_levels_start_where_the_coarser_ended() -> None:
     np.testing.assert_allclose(r.q[0], spec["start"]["q"], atol=1e-12)
     np.testing.assert_allclose(r.q[-1], spec["goal"]["q"], atol=1e-12)
     np.testing.assert_allclose(r.qd[[0, -1]], 0.0, atol=1e-9)
+
+
+def test_a_level_that_left_its_basin_is_solved_again_gently() -> None:
+    # Ipopt starts the finer level with its bounds pushed far into the
+    # interior (bound_push 0.5): from the 3R's optimum at 33 control points
+    # that solve ends 0.9 % above the motion it started from, in another
+    # optimum; solved again from that motion with the barrier small and the
+    # pushes 1e-8 (poe_opt_solve_refined), the level ends below it
+    spec = swing(PROBLEMS / "planar3r_swing.toml", ipopt={
+        "bound_push": 0.5, "bound_frac": 0.5, "slack_bound_push": 0.5, "slack_bound_frac": 0.5})
+    spec["trajectory"].update(control_points=33, refine={"tol": 0.0, "max_points": 63})
+    c = problem(spec).c
+    x, coarse = c.solve(lambda *_: True)
+    assert _multistart.feasible(coarse)
+    _, out = c.solve_refined(lambda *_: True, 0.0, 63, solved=(x, coarse))
+    fine = out.levels[-1]
+    assert [L.control_points for L in out.levels] == [33, 63] and fine.status_code == 0
+    assert abs(fine.initial_cost - coarse.cost) <= 1e-7 * coarse.cost
+    assert fine.cost <= fine.initial_cost, (fine.initial_cost, fine.cost)
 
 
 def test_refinement_stops_within_tol() -> None:
