@@ -167,15 +167,16 @@ static poe_status solve_gently(const poe_opt_problem *cur, const poe_opt_options
     poe_opt_result again;
     char *text = malloc(len);
     poe_real *y = malloc(sizeof(poe_real) * (nx + 1));
-    poe_opt_added_row *added = o->added_max > 0 ? malloc(sizeof *added * (size_t)o->added_max)
-                                                : NULL;
+    const int room = o->added ? o->added_max : 0; /* the caller's rows, kept apart */
+    poe_opt_added_row *added = room > 0 ? malloc(sizeof *added * (size_t)room) : NULL;
     poe_status st = POE_ERR_SIZE;
-    if (text && y && (added || o->added_max <= 0)) {
+    if (text && y && (added || room <= 0)) {
         strcpy(text, o->ipopt ? o->ipopt : "");
         strcat(text, "\n");
         strcat(text, GENTLE);
         go.ipopt = text;
         go.added = added;
+        go.added_max = room;
         st = poe_opt_solve(cur, &go, y, &again, why);
     }
     if (st == POE_OK && poe_opt_refinable(again.status, again.violation) &&
@@ -185,7 +186,7 @@ static poe_status solve_gently(const poe_opt_problem *cur, const poe_opt_options
         *res = again;
         memcpy(x, y, sizeof(poe_real) * nx);
         if (added)
-            memcpy(o->added, added, sizeof *added * (size_t)o->added_max);
+            memcpy(o->added, added, sizeof *added * (size_t)room);
     } else if (st == POE_OK) {
         res->iterations += again.iterations;
         res->solve_time += again.solve_time;
@@ -193,7 +194,7 @@ static poe_status solve_gently(const poe_opt_problem *cur, const poe_opt_options
     free(added);
     free(y);
     free(text);
-    return st;
+    return st == POE_ERR_SIZE ? poei_opt_refuse(why, "out of memory", st) : st;
 }
 
 poe_status poe_opt_solve_refined(const poe_opt_problem *pb, const poe_opt_options *o,
