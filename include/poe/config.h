@@ -11,10 +11,10 @@
 #define POE_MAX_JOINTS 64
 #endif
 
-/* Control points of one B-spline curve (poe/bspline.h): 128 holds the four
- * levels of a refinement by knot insertion from 18 (18, 33, 63, 123). */
+/* Control points of one B-spline curve (poe/bspline.h): 256 holds the five
+ * levels of a refinement by knot insertion from 18 (18, 33, 63, 123, 243). */
 #ifndef POE_MAX_CONTROL_POINTS
-#define POE_MAX_CONTROL_POINTS 128
+#define POE_MAX_CONTROL_POINTS 256
 #endif
 
 /* Bodies of a model under construction: links plus frames attached by fixed

@@ -356,7 +356,7 @@ typedef struct poe_opt_levels {
 /* The control points of the coarsest level that poe_opt_solve_refined
  * starts from when the problem leaves the count to it (the problem file's
  * control_points = "auto"): max_points - p knot spans halved while at least
- * 15 remain (cubic, 128 or 64: 18, then 33, 63 and 123; 40: 21, then 39);
+ * 15 remain (cubic, 256: 18, then 33, 63, 123 and 243; 64: 18, 33, 63; 40: 21, then 39);
  * -1 for a degree that is not 3 or 5 or a max_points below degree + 1
  * (quintic: degree + 2) or above POE_MAX_CONTROL_POINTS. About 15 spans:
  * cheap to solve and to screen starts on (a multi-start), yet fine enough

@@ -187,6 +187,8 @@ static void check_start(void)
     check_true(poe_opt_refine_start(3, 40) == 21, "auto, cubic, 40: 21 control points");
     check_true(poe_opt_refine_start(3, 64) == 18, "auto, cubic, 64: 18 control points");
     check_true(poe_opt_refine_start(3, 128) == 18, "auto, cubic, 128: 18 control points");
+    check_true(poe_opt_refine_start(3, 256) == 18, "auto, cubic, 256: 18 control points");
+    check_true(poe_opt_refine_start(5, 256) == 20, "auto, quintic, 256: 20 control points");
     check_true(poe_opt_refine_start(5, 40) == 22, "auto, quintic, 40: 22 control points");
     check_true(poe_opt_refine_start(5, 128) == 20, "auto, quintic, 128: 20 control points");
     check_true(poe_opt_refine_start(3, 20) == 20, "auto, cubic, 20: one level");
