@@ -121,7 +121,7 @@ solve: python
 	    $(BENCH_PY) $(SECTION) "Motion optimization" $(ABS_DIR)/solve.md; fi
 
 # The paper's examples at full size: bench/examples.py on every
-# problem file, in the package that `solve` builds. About 2 minutes.
+# problem file, in the package that `solve` builds. About 3 minutes.
 examples: python
 	@rm -f $(DIR)/examples.md
 	@echo "bench: the paper's examples at full size"
