@@ -176,6 +176,23 @@ def test_starts_are_reproducible_within_the_limits() -> None:
         np.testing.assert_array_equal(P[-2:], [s.q_end, s.q_end])
 
 
+def test_hops_are_reproducible_moves_within_the_limits() -> None:
+    p = problem(swing())
+    s = p.settings
+    P = np.linspace(s.q_start, s.q_end, 12)
+    a = _starts.hops(s, p.model, p.spec, P, 4, seed=3)
+    b = _starts.hops(s, p.model, p.spec, P, 4, seed=3)
+    c = _starts.hops(s, p.model, p.spec, P, 4, seed=4)
+    assert len(a) == 4
+    for x, y, z in zip(a, b, c):
+        np.testing.assert_array_equal(x, y)
+        assert not np.array_equal(x, z)
+        assert (x >= p.model.lower).all() and (x <= p.model.upper).all()
+        np.testing.assert_array_equal(x[:2], P[:2])  # the ends kept
+        np.testing.assert_array_equal(x[-2:], P[-2:])
+        assert 0 < np.abs(x - P).max() <= _starts.HOP + 1e-12
+
+
 def test_multistart_beats_the_straight_line_and_is_deterministic(tmp_path: Path) -> None:
     spec = swing(starts=6, seed=1, workers=1)
     line = problem(swing()).solve()

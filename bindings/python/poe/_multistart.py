@@ -3,7 +3,9 @@ at the problem's control points (the coarsest level of a refinement) in
 parallel, on a local process pool or a Dask cluster (_backends, as sweeps
 run); with [trajectory] refine, the best few distinct feasible optima are
 refined level by level by knot insertion (poe_opt_refine_problem, one
-level a task), the better half of them going on to each next level, until
+level a task), joined at the first refined level by hops around its best
+optimum (_starts.hops, solved there), the better half of the distinct
+optima going on to each next level, until
 each converged to tol or the next level would exceed max_points; the best
 feasible kept. While a refinement follows, the screening solves hold the
 torque limits at the check times only (their dense-grid refinement is
@@ -40,6 +42,16 @@ __all__ = ["StartRecord", "feasible", "refinable", "refined_count", "solve", "so
            "stopped_early"]
 
 Array = NDArray[np.float64]
+
+
+#: With HOPS_FROM starts or more, hop_count(starts) hops (_starts.hops)
+#: around the best optimum of the first refined level join the next.
+HOPS_FROM = 8
+
+
+def hop_count(starts: int) -> int:
+    """How many hops around the first refined level's best optimum."""
+    return starts // 2
 
 
 def refined_count(starts: int) -> int:
@@ -140,7 +152,7 @@ def solve_start(task: Dict[str, Any]) -> Dict[str, Any]:
         if task["solved"] is None:
             incumbent = task["incumbent"]
             go_on = lambda it, cost, v: not stopped_early(it, cost, v, incumbent)  # noqa: E731
-            with _check_times_only(c, task["screen"]):
+            with _check_times_only(c, task["screen"]), c.at(task.get("points", c.control_points)):
                 x, out = c.solve(go_on, task["start"], max_iter=task["max_iter"])
         else:
             r = c.settings.refinement
@@ -270,6 +282,23 @@ def _goes_on(out: Optional[Outcome], degree: int, max_points: int) -> bool:
         refine_next(degree, out.control_points) <= max_points
 
 
+def _distinct(records: Sequence[StartRecord]) -> List[StartRecord]:
+    """Records in order of their last level's cost then start, one per
+    optimum (costs within SAME)."""
+    chosen: List[StartRecord] = []
+    for r in sorted(records, key=lambda r: (_last(r).cost, r.index)):  # type: ignore[union-attr]
+        cost = _last(r).cost  # type: ignore[union-attr]
+        if all(abs(cost - _last(o).cost) > SAME * max(1.0, abs(cost))  # type: ignore[union-attr]
+               for o in chosen):
+            chosen.append(r)
+    return chosen
+
+
+def _last(r: StartRecord) -> Optional[Outcome]:
+    """A record's last level: its refined outcome, else its screened one."""
+    return r.refined if r.refined is not None else r.screened
+
+
 def _levels(out: Outcome) -> List[Any]:
     return out.levels or [out.level()]
 
@@ -317,10 +346,16 @@ def solve(c: CProblem, spec: Mapping[str, Any], base: Path, *, workers: Optional
     try:
         runner.run(len(starts), start_task, screened, lag=LAG)
         best = _best(records, refined_count(len(starts))) if refine is not None else []
+        hopped = s.search.starts < 2 * HOPS_FROM
         while best:
             _refine_level(runner, best, xs, common, report, progress)
-            going = sorted((r for r in best if _goes_on(r.refined, s.degree, refine.max_points)),
-                           key=lambda r: (r.refined.cost, r.index))  # type: ignore[union-attr]
+            going = [r for r in best if _goes_on(r.refined, s.degree, refine.max_points)]
+            if going and not hopped:  # hops around the best of the first level
+                hopped = True
+                going += _hop(runner, c, spec, min(going, key=lambda r: r.refined.cost),  # type: ignore
+                              records, xs, common, report, progress)
+            going = _distinct([r for r in going if _goes_on(_last(r), s.degree,
+                                                            refine.max_points)])
             best = going[:max(1, len(going) // 2)]
     finally:
         runner.close()
@@ -338,6 +373,34 @@ def solve(c: CProblem, spec: Mapping[str, Any], base: Path, *, workers: Optional
     out.initial_cost = pick.screened.initial_cost
     out.initial_effort = pick.screened.initial_effort
     return x, out, records
+
+
+def _hop(runner: _Runner, c: CProblem, spec: Mapping[str, Any], best: StartRecord,
+         records: List[StartRecord], xs: Dict[Tuple[int, bool], Array], common: Dict[str, Any],
+         report: Callable[[StartRecord], None], progress: Dict[str, int]) -> List[StartRecord]:
+    """Starts around `best`'s refined optimum (_starts.hops), solved at its
+    control points: new records, their solve their `screened` outcome."""
+    assert best.refined is not None
+    m = best.refined.control_points
+    with c.at(m):
+        P, T, _ = c.decode(xs[(best.index, True)])
+        hops = _starts.hops(c.settings, c.model, spec, P, hop_count(len(records)),
+                            c.settings.search.seed)
+        start = [(c.variables(Q), T) for Q in hops]
+    new = [StartRecord(len(records) + k, "hop", None) for k in range(len(hops))]
+    records.extend(new)
+    progress["total"] += len(new)
+
+    def solved(i: int, res: Dict[str, Any]) -> None:
+        new[i].screened, new[i].error = res["outcome"], res["error"]
+        if res["x"] is not None:
+            xs[(new[i].index, False)] = res["x"]
+        report(new[i])
+
+    runner.run(len(new), lambda i: {**common, "key": f"hop-{new[i].index}", "solved": None,
+                                    "screen": False, "incumbent": math.inf, "points": m,
+                                    "start": start[i]}, solved)
+    return [r for r in new if refinable(r.screened)]
 
 
 def _refine_level(runner: _Runner, best: List[StartRecord], xs: Dict[Tuple[int, bool], Array],

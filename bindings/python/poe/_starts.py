@@ -5,7 +5,8 @@ the straight line; two: a path stopping at each), time-warped straight
 lines (each joint its own monotone warp), and with [initial] primitives
 the blends of the sweep's motions nearest the problem's blend. Start k's
 draw depends on the seed and k only: the first N starts are the same
-whatever the number of starts or of workers.
+whatever the number of starts or of workers. Hops: moves of a refined
+optimum's control points by a rest-to-rest bump (_multistart).
 
 >>> knots = greville(3, 6); knots[0], knots[-1], len(knots)
 (0.0, 1.0, 6)
@@ -22,7 +23,7 @@ from numpy.typing import NDArray
 from ._blend import Primitives
 from ._warm import end_rows, within_limits
 
-__all__ = ["Start", "draw", "greville", "own_kind", "smoothstep"]
+__all__ = ["Start", "draw", "greville", "hops", "own_kind", "smoothstep"]
 
 Array = NDArray[np.float64]
 #: The kinds drawn after the problem's own guess (and the primitives), in turn.
@@ -136,3 +137,28 @@ def draw(s: Any, model: Any, spec: Mapping[str, Any], count: int, seed: int) -> 
         P[:, s.locked] = s.q_start[s.locked]
         st.control_points = within_limits(P, spec, degree, model.lower, model.upper)
     return starts
+
+
+#: A hop moves each joint by up to HOP [rad] (a bump 0 -> 1 -> 0 in time).
+HOP = 1.5
+
+
+def hops(s: Any, model: Any, spec: Mapping[str, Any], P: Array, count: int,
+         seed: int) -> List[Array]:
+    """`count` control points (m, n) around an optimum's P (m, n): P plus a
+    rest-to-rest bump to a displacement drawn within +-HOP per joint at a
+    time drawn in [0.2, 0.8], the ends and locked joints kept, within the
+    limits; hop k drawn by its own generator (seed, count, k)."""
+    m, degree = P.shape[0], s.degree
+    xi = greville(degree, m)
+    a, b = end_rows(spec, degree)
+    out = []
+    for k in range(count):
+        rng = np.random.default_rng([seed, 1 << 20, k])
+        d, sv = rng.uniform(-HOP, HOP, P.shape[1]), rng.uniform(0.2, 0.8)
+        bump = np.where(xi < sv, smoothstep(xi / sv), smoothstep((1 - xi) / (1 - sv)))
+        Q = P + np.outer(bump, d)
+        Q[:a], Q[m - b:] = P[:a], P[m - b:]
+        Q[:, s.locked] = P[:, s.locked]
+        out.append(within_limits(Q, spec, degree, model.lower, model.upper))
+    return out
