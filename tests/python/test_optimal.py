@@ -193,6 +193,22 @@ def test_hops_are_reproducible_moves_within_the_limits() -> None:
         assert 0 < np.abs(x - P).max() <= _starts.HOP + 1e-12
 
 
+def test_hops_join_the_first_refined_level_on_any_workers() -> None:
+    spec = swing(starts=_multistart.HOPS_FROM, workers=1)
+    spec["trajectory"]["refine"] = {"tol": 0.005, "max_points": 39}  # 12, 21, 39
+    one = problem(spec).solve()
+    two = problem(copy.deepcopy(spec)).solve(workers=2)
+    st = one.starts
+    hops = st[st["kind"] == "hop"]
+    assert hops.size == _multistart.hop_count(_multistart.HOPS_FROM), st
+    assert list(hops["start"]) == list(range(st.size - hops.size, st.size))
+    assert hops["feasible"].any() and (hops["control_points"] >= 21).all()
+    assert one.success and one.cost <= min(st["refined_cost"][~np.isnan(st["refined_cost"])])
+    assert two.cost == one.cost
+    np.testing.assert_array_equal(two.control_points, one.control_points)
+    same_records(two.starts, one.starts, "solve_time")
+
+
 def test_multistart_beats_the_straight_line_and_is_deterministic(tmp_path: Path) -> None:
     spec = swing(starts=6, seed=1, workers=1)
     line = problem(swing()).solve()

@@ -45,8 +45,8 @@ Array = NDArray[np.float64]
 
 
 #: With HOPS_FROM starts or more, hop_count(starts) hops (_starts.hops)
-#: around the best optimum of the first refined level join the next.
-HOPS_FROM = 8
+#: around the best optimum of the first refined level join it.
+HOPS_FROM = 16
 
 
 def hop_count(starts: int) -> int:
@@ -346,17 +346,18 @@ def solve(c: CProblem, spec: Mapping[str, Any], base: Path, *, workers: Optional
     try:
         runner.run(len(starts), start_task, screened, lag=LAG)
         best = _best(records, refined_count(len(starts))) if refine is not None else []
-        hopped = s.search.starts < 2 * HOPS_FROM
+        hopped = s.search.starts < HOPS_FROM
         while best:
             _refine_level(runner, best, xs, common, report, progress)
             going = [r for r in best if _goes_on(r.refined, s.degree, refine.max_points)]
+            keep = max(1, len(going) // 2)  # hops compete for the same places
             if going and not hopped:  # hops around the best of the first level
                 hopped = True
-                going += _hop(runner, c, spec, min(going, key=lambda r: r.refined.cost),  # type: ignore
-                              records, xs, common, report, progress)
+                top = min(going, key=lambda r: r.refined.cost)  # type: ignore[union-attr]
+                going += _hop(runner, c, spec, top, records, xs, common, report, progress)
             going = _distinct([r for r in going if _goes_on(_last(r), s.degree,
                                                             refine.max_points)])
-            best = going[:max(1, len(going) // 2)]
+            best = going[:keep]
     finally:
         runner.close()
     refined = [r for r in records if feasible(r.refined)]
@@ -379,7 +380,8 @@ def _hop(runner: _Runner, c: CProblem, spec: Mapping[str, Any], best: StartRecor
          records: List[StartRecord], xs: Dict[Tuple[int, bool], Array], common: Dict[str, Any],
          report: Callable[[StartRecord], None], progress: Dict[str, int]) -> List[StartRecord]:
     """Starts around `best`'s refined optimum (_starts.hops), solved at its
-    control points: new records, their solve their `screened` outcome."""
+    control points, each stopped early against `best`'s cost as a screened
+    start is: new records, their solve their `screened` outcome."""
     assert best.refined is not None
     m = best.refined.control_points
     with c.at(m):
@@ -398,7 +400,7 @@ def _hop(runner: _Runner, c: CProblem, spec: Mapping[str, Any], best: StartRecor
         report(new[i])
 
     runner.run(len(new), lambda i: {**common, "key": f"hop-{new[i].index}", "solved": None,
-                                    "screen": False, "incumbent": math.inf, "points": m,
+                                    "screen": False, "incumbent": best.refined.cost, "points": m,
                                     "start": start[i]}, solved)
     return [r for r in new if refinable(r.screened)]
 
