@@ -67,6 +67,11 @@ def smoothstep(s: Array) -> Array:
     return s ** 3 * (10 - 15 * s + 6 * s ** 2)
 
 
+def _bump(xi: Array, sv: float) -> Array:
+    """0 -> 1 -> 0 on [0, 1], at rest at 0, sv and 1 (smoothstep both ways)."""
+    return np.where(xi < sv, smoothstep(xi / sv), smoothstep((1 - xi) / (1 - sv)))
+
+
 def _draw_one(kind: str, rng: np.random.Generator, s: Any, model: Any, xi: Array) -> Array:
     """Control points (m, n) at the Greville abscissae xi of a path of `kind`."""
     q0, q1, n = s.q_start, s.q_end, s.q_start.size
@@ -79,8 +84,7 @@ def _draw_one(kind: str, rng: np.random.Generator, s: Any, model: Any, xi: Array
     box = _box(s, model)
     if kind == "via":  # the line plus a bump 0 -> 1 -> 0 that reaches the via point at sv
         via, sv = rng.uniform(box[0], box[1]), rng.uniform(0.25, 0.75)
-        bump = np.where(xi < sv, smoothstep(xi / sv), smoothstep((1 - xi) / (1 - sv)))
-        return line + np.outer(bump, via - (q0 + smoothstep(np.array(sv)) * (q1 - q0)))
+        return line + np.outer(_bump(xi, sv), via - (q0 + smoothstep(np.array(sv)) * (q1 - q0)))
     times = np.array([0.0, rng.uniform(0.2, 0.45), rng.uniform(0.55, 0.8), 1.0])
     points = np.vstack([q0, rng.uniform(box[0], box[1], (2, n)), q1])  # via2: stop at each
     k = np.clip(np.searchsorted(times, xi, side="right") - 1, 0, 2)
@@ -156,8 +160,7 @@ def hops(s: Any, model: Any, spec: Mapping[str, Any], P: Array, count: int,
     for k in range(count):
         rng = np.random.default_rng([seed, 1 << 20, k])
         d, sv = rng.uniform(-HOP, HOP, P.shape[1]), rng.uniform(0.2, 0.8)
-        bump = np.where(xi < sv, smoothstep(xi / sv), smoothstep((1 - xi) / (1 - sv)))
-        Q = P + np.outer(bump, d)
+        Q = P + np.outer(_bump(xi, sv), d)
         Q[:a], Q[m - b:] = P[:a], P[m - b:]
         Q[:, s.locked] = P[:, s.locked]
         out.append(within_limits(Q, spec, degree, model.lower, model.upper))
