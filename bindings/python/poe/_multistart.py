@@ -351,10 +351,11 @@ def solve(c: CProblem, spec: Mapping[str, Any], base: Path, *, workers: Optional
             _refine_level(runner, best, xs, common, report, progress)
             going = [r for r in best if _goes_on(r.refined, s.degree, refine.max_points)]
             keep = max(1, len(going) // 2)  # hops compete for the same places
-            if going and not hopped:  # hops around the best of the first level
-                hopped = True
-                top = min(going, key=lambda r: r.refined.cost)  # type: ignore[union-attr]
+            top = min(going, key=lambda r: r.refined.cost, default=None)  # type: ignore
+            if top is not None and not hopped and feasible(top.refined):
+                # hops around the best optimum of the first level, if it is one (solved)
                 going += _hop(runner, c, spec, top, records, xs, common, report, progress)
+            hopped = True
             going = _distinct([r for r in going if _goes_on(_last(r), s.degree,
                                                             refine.max_points)])
             best = going[:keep]
