@@ -387,7 +387,7 @@ def _hop(runner: _Runner, c: CProblem, spec: Mapping[str, Any], best: StartRecor
     m = best.refined.control_points
     with c.at(m):
         P, T, _ = c.decode(xs[(best.index, True)])
-        hops = _starts.hops(c.settings, c.model, spec, P, hop_count(len(records)),
+        hops = _starts.hops(c.settings, c.model, spec, P, hop_count(c.settings.search.starts),
                             c.settings.search.seed)
         start = [(c.variables(Q), T) for Q in hops]
     new = [StartRecord(len(records) + k, "hop", None) for k in range(len(hops))]

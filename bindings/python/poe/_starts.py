@@ -152,7 +152,8 @@ def hops(s: Any, model: Any, spec: Mapping[str, Any], P: Array, count: int,
     """`count` control points (m, n) around an optimum's P (m, n): P plus a
     rest-to-rest bump to a displacement drawn within +-HOP per joint at a
     time drawn in [0.2, 0.8], the ends and locked joints kept, within the
-    limits; hop k drawn by its own generator (seed, count, k)."""
+    limits; hop k drawn by its own generator (seed, 2^20, k), apart from
+    the starts' (seed, k)."""
     m, degree = P.shape[0], s.degree
     xi = greville(degree, m)
     a, b = end_rows(spec, degree)
