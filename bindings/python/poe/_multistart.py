@@ -253,13 +253,18 @@ class _Runner:
 def _best(records: Sequence[StartRecord], count: int) -> List[StartRecord]:
     """The `count` feasible records of least final cost, one per optimum
     (costs within SAME), in order of cost then start."""
-    ranked = sorted((r for r in records if feasible(r.final)),
-                    key=lambda r: (r.final.cost, r.index))  # type: ignore[union-attr]
+    return _distinct([r for r in records if feasible(r.final)], lambda r: r.final, count)
+
+
+def _distinct(records: Sequence[StartRecord], of: Callable[[StartRecord], Optional[Outcome]],
+              count: Optional[int] = None) -> List[StartRecord]:
+    """At most `count` records in order of the cost of their outcome `of`
+    then start, one per optimum (costs within SAME)."""
     chosen: List[StartRecord] = []
-    for r in ranked:
-        cost = r.final.cost  # type: ignore[union-attr]
-        if all(abs(cost - c.final.cost) > SAME * max(1.0, abs(cost))  # type: ignore[union-attr]
-               for c in chosen):
+    for r in sorted(records, key=lambda r: (of(r).cost, r.index)):  # type: ignore[union-attr]
+        cost = of(r).cost  # type: ignore[union-attr]
+        if all(abs(cost - of(o).cost) > SAME * max(1.0, abs(cost))  # type: ignore[union-attr]
+               for o in chosen):
             chosen.append(r)
         if len(chosen) == count:
             break
@@ -280,18 +285,6 @@ def _goes_on(out: Optional[Outcome], degree: int, max_points: int) -> bool:
     converged, and the next level within max_points."""
     return out is not None and refinable(out) and not out.converged and \
         refine_next(degree, out.control_points) <= max_points
-
-
-def _distinct(records: Sequence[StartRecord]) -> List[StartRecord]:
-    """Records in order of their last level's cost then start, one per
-    optimum (costs within SAME)."""
-    chosen: List[StartRecord] = []
-    for r in sorted(records, key=lambda r: (_last(r).cost, r.index)):  # type: ignore[union-attr]
-        cost = _last(r).cost  # type: ignore[union-attr]
-        if all(abs(cost - _last(o).cost) > SAME * max(1.0, abs(cost))  # type: ignore[union-attr]
-               for o in chosen):
-            chosen.append(r)
-    return chosen
 
 
 def _last(r: StartRecord) -> Optional[Outcome]:
@@ -357,7 +350,7 @@ def solve(c: CProblem, spec: Mapping[str, Any], base: Path, *, workers: Optional
                 going += _hop(runner, c, spec, top, records, xs, common, report, progress)
             hopped = True
             going = _distinct([r for r in going if _goes_on(_last(r), s.degree,
-                                                            refine.max_points)])
+                                                            refine.max_points)], _last)
             best = going[:keep]
     finally:
         runner.close()
