@@ -169,15 +169,24 @@ typedef struct opt_dense {
  * its values at the grid's times in order, then ended, it raises
  * out->violation to the largest value, and records (index, the time) of
  * every local maximum whose peak, interpolated by the parabola through it
- * and its neighbours, is above out->tolerance. */
+ * and its neighbours, is above out->tolerance. A maximum fed as a kink
+ * (the function's slope may jump there, poei_opt_kink) is its own peak:
+ * a parabola through a kink overshoots it, in value and time. */
 typedef struct opt_peaks {
     int      seen; /* values fed so far */
     poe_real s[3];
     double   e[3];
+    int      kink[3];
 } opt_peaks;
 /* A refining term adds no row within this (in s) of one it has. */
 #define OPT_REFINE_APART 1e-9
-void poei_opt_peaks_feed(opt_peaks *p, poe_real s, double e, int index, opt_dense *out);
+void poei_opt_peaks_feed(opt_peaks *p, poe_real s, double e, int kink, int index,
+                         opt_dense *out);
+/* 1 when s, in the span of basis function first (poe_bspline_basis), is an
+ * interior knot where a function of the path's derivatives up to order
+ * has a kink: the order-th derivative of a degree-p spline is C^(p-order-1)
+ * there (a cubic's acceleration, and so its torques, bend at its knots). */
+int poei_opt_kink(const poe_bspline *b, int first, poe_real s, int order);
 void poei_opt_peaks_end(opt_peaks *p, int index, opt_dense *out);
 
 /* One cost or row kind. Every function may be NULL where the term has

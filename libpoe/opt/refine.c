@@ -30,19 +30,27 @@ static void interpolated_peak(const opt_peaks *p, poe_real *s, double *e)
     double d;
     *s = p->s[1];
     *e = p->e[1];
-    if (!(a < 0))
+    if (!(a < 0) || p->kink[1])
         return;
     d = fmin(fmax(-b / (2 * a), d0), d2);
     *s = p->s[1] + (poe_real)d;
     *e = fmax(p->e[1], p->e[1] + b * d + a * d * d);
 }
 
-void poei_opt_peaks_feed(opt_peaks *p, poe_real s, double e, int index, opt_dense *out)
+int poei_opt_kink(const poe_bspline *b, int first, poe_real s, int order)
+{
+    const int p = b->degree;
+    return p - order <= 1 && s > b->knots[p] && s == b->knots[first + p];
+}
+
+void poei_opt_peaks_feed(opt_peaks *p, poe_real s, double e, int kink, int index,
+                         opt_dense *out)
 {
     if (e > out->violation)
         out->violation = e;
     p->s[2] = s;
     p->e[2] = e;
+    p->kink[2] = kink;
     if (p->seen > 0 && p->e[1] > e && (p->seen == 1 || p->e[1] >= p->e[0])) {
         poe_real sp = p->s[1];
         double ep = p->e[1];
@@ -52,8 +60,10 @@ void poei_opt_peaks_feed(opt_peaks *p, poe_real s, double e, int index, opt_dens
     }
     p->s[0] = p->s[1];
     p->e[0] = p->e[1];
+    p->kink[0] = p->kink[1];
     p->s[1] = s;
     p->e[1] = e;
+    p->kink[1] = kink;
     ++p->seen;
 }
 
@@ -112,7 +122,8 @@ poe_status poei_opt_derivative_dense(const opt_view *v, int order, const poe_rea
                 continue;
             for (r = 0; r <= p; ++r)
                 d += (double)(B[order * (p + 1) + r] * v->P[(first + r) * n + j]);
-            poei_opt_peaks_feed(&peak[j], s[i], fabs(d / Tr) / (double)L[j] - 1, j, out);
+            poei_opt_peaks_feed(&peak[j], s[i], fabs(d / Tr) / (double)L[j] - 1,
+                                poei_opt_kink(&v->tr->basis, first, s[i], order), j, out);
         }
     }
     for (j = 0; j < n; ++j)

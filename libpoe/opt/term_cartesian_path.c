@@ -157,7 +157,8 @@ static poe_status check_entry(const opt_view *v, int e, const poe_real *s, int c
             return st;
         for (c = 0; c < OPT_COMPONENTS; ++c)
             if ((c < OPT_ROTATION || c == OPT_TILT) && bounded(k, c))
-                poei_opt_peaks_feed(&peak[c], u, excess(k, value, c), c, out);
+                poei_opt_peaks_feed(&peak[c], u, excess(k, value, c),
+                                    poei_opt_kink(&v->tr->basis, first, u, 0), c, out);
     }
     for (c = 0; c < OPT_COMPONENTS; ++c)
         if ((c < OPT_ROTATION || c == OPT_TILT) && bounded(k, c))

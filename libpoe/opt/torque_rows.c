@@ -180,7 +180,7 @@ poe_status poei_opt_torque_rows_dense(void *self, const opt_view *v, const poe_r
     poe_real B[3 * (POE_MAX_DEGREE + 1)], q[N], qd[N], qdd[N], tau[N];
     opt_peaks peak[N];
     poe_status st;
-    int i, j, first;
+    int i, j, first, kink;
     out->label = t->label;
     out->item = -1;
     out->tolerance = OPT_TORQUE_TOLERANCE;
@@ -191,9 +191,10 @@ poe_status poei_opt_torque_rows_dense(void *self, const opt_view *v, const poe_r
         poei_opt_node_state(v->P, n, p, first, B, v->T, q, qd, qdd);
         if ((st = poei_opt_node_torque(v, q, qd, qdd, tau, NULL)) != POE_OK)
             return st;
+        kink = poei_opt_kink(&v->tr->basis, first, s[i], 2);
         for (j = 0; j < n; ++j)
             if (t->limited[j])
-                poei_opt_peaks_feed(&peak[j], s[i], excess(t, j, (double)tau[j]), j, out);
+                poei_opt_peaks_feed(&peak[j], s[i], excess(t, j, (double)tau[j]), kink, j, out);
     }
     for (j = 0; j < n; ++j)
         if (t->limited[j])

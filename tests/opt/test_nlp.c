@@ -1211,6 +1211,51 @@ static void refine_path_halves(void)
     poe_nlp_destroy(nlp);
 }
 
+/* A violation that bends at a knot, as a cubic's torques do (its
+ * acceleration is piecewise linear): e = 1 - |s - 0.5|, 4 times as steep
+ * after 0.5, on the grid 0.3 .. 0.7. Fed as a kink there, its maximum is
+ * recorded at the knot; fed as smooth, the parabola through 0.4, 0.5, 0.6
+ * puts it beside the knot, where a row leaves the peak violated pass after
+ * pass. poei_opt_kink: a uniform cubic's interior knot bends functions of
+ * the acceleration (order 2) and the jerk, not of q (order 0); a
+ * quintic's bend only from order 4; the ends are no kinks. */
+static void peaks_at_a_kink(void)
+{
+    static const poe_real grid[] = {0.3, 0.4, 0.5, 0.6, 0.7};
+    poe_real s[2];
+    int index[2], i, kink;
+    poe_bspline cubic, quintic;
+    for (kink = 0; kink <= 1; ++kink) {
+        opt_peaks peak;
+        opt_dense out;
+        memset(&peak, 0, sizeof peak);
+        memset(&out, 0, sizeof out);
+        out.max = 1, out.s = s + kink, out.index = index + kink;
+        for (i = 0; i < 5; ++i) {
+            const double d = (double)grid[i] - 0.5;
+            poei_opt_peaks_feed(&peak, grid[i], 1 - (d < 0 ? -d : 4 * d), kink && i == 2, 7,
+                                &out);
+        }
+        poei_opt_peaks_end(&peak, 7, &out);
+        check_true(out.count == 1 && out.index[0] == 7 && fabs(out.violation - 1) < 1e-12,
+                   "a kink fed as %s: one maximum, of joint 7, violation 1 (%d, %g)",
+                   kink ? "a kink" : "smooth", out.count, out.violation);
+    }
+    check_true(s[1] == (poe_real)0.5 && fabs((double)s[0] - 0.5) > 1e-3,
+               "the maximum at the kink: at %g (0.5); fed as smooth at %g (beside it)",
+               (double)s[1], (double)s[0]);
+    poe_bspline_uniform(&cubic, 3, 7, 0, 1);   /* knots 0, 0.25, 0.5, 0.75, 1 */
+    poe_bspline_uniform(&quintic, 5, 9, 0, 1); /* the same */
+    check_true(poei_opt_kink(&cubic, 2, (poe_real)0.5, 2) &&
+                   poei_opt_kink(&cubic, 1, (poe_real)0.25, 3) &&
+                   !poei_opt_kink(&cubic, 2, (poe_real)0.5, 0) &&
+                   !poei_opt_kink(&cubic, 2, (poe_real)0.55, 2) && !poei_opt_kink(&cubic, 0, 0, 2) &&
+                   !poei_opt_kink(&quintic, 2, (poe_real)0.5, 2) &&
+                   poei_opt_kink(&quintic, 2, (poe_real)0.5, 4),
+               "poei_opt_kink: a cubic's interior knots bend order 2 and 3, not 0; a "
+               "quintic's order 4, not 2; an end is no kink");
+}
+
 /* Torque limits from few check times: the refinement adds rows until
  * they hold on the dense grid; without it they do not. */
 static void solve_refined(void)
@@ -1752,6 +1797,7 @@ int main(void)
     solve_2r();
     refine_halves();
     refine_path_halves();
+    peaks_at_a_kink();
     solve_refined();
     solve_hull();
     return check_summary("test_nlp");
