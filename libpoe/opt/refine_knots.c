@@ -3,7 +3,13 @@
  * basis with every span split in two (poe_bspline_subdivide), and solved
  * again from there, level by level. Each level is poe_opt_solve on a copy
  * of the problem with more control points and the last solution as its
- * initial trajectory, duration and payload mass. */
+ * initial trajectory, duration and payload mass, and check times at least
+ * at every knot. A cubic's torques bend at its knots, where their maxima
+ * gather: with the coarser level's check times over twice its spans, the
+ * first solve of a level is free to bend its torques far beyond their
+ * limits between the rows (the planar 5R at 243 points: 2.2 times them),
+ * and the dense refinement then spends pass after pass (8, 480 iterations
+ * there; with a row at each knot 161). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -100,6 +106,8 @@ poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
         fine->trajectory.control_points = b.m;
         fine->trajectory.initial = xi;
         fine->trajectory.duration = v.T;
+        if (fine->limits.check_points < b.m - b.degree + 1)
+            fine->limits.check_points = b.m - b.degree + 1; /* one at each knot */
         if (fine->payload.link >= 0)
             fine->payload.mass = v.mass;
     }

@@ -128,6 +128,7 @@ static void refine_from_solved(void)
     poe_opt_result res;
     poe_opt_levels lv = {0};
     const char *why;
+    int K;
     swing(&m, &pb);
     poe_opt_options_defaults(&o);
     o.hessian = POE_HESSIAN_AUTO;
@@ -137,8 +138,17 @@ static void refine_from_solved(void)
     lv.level[0].cost = res.cost;
     lv.level[0].status = res.status;
     check_status(poe_opt_refine_problem(&pb, x, &fine, xi, &why), POE_OK, "refine problem");
-    check_true(fine.trajectory.control_points == 9 && fine.trajectory.initial == xi,
-               "the finer problem: 9 control points from xi");
+    check_true(fine.trajectory.control_points == 9 && fine.trajectory.initial == xi &&
+                   fine.limits.check_points == pb.limits.check_points,
+               "the finer problem: 9 control points from xi, the check times kept (%d, %d)",
+               fine.limits.check_points, pb.limits.check_points);
+    K = pb.limits.check_points;
+    pb.limits.check_points = 3;
+    check_status(poe_opt_refine_problem(&pb, x, &fine, xi, &why), POE_OK, "refine problem");
+    check_true(fine.limits.check_points == 7,
+               "from 3 check times: the finer problem's at its 7 knots (%d)",
+               fine.limits.check_points);
+    pb.limits.check_points = K;
     check_status(poe_opt_solve_refined(&fine, &o, &r, x, &res, &lv, &why), POE_OK,
                  "refined from the solved level");
     check_true(lv.count == 3 && lv.level[0].control_points == 6 &&
