@@ -151,6 +151,7 @@ def test_the_rising_camel_reaches_its_optimum() -> None:
     unstable_replay(p, r)
 
 
+@pytest.mark.slow
 def test_two_arms_carry_the_box() -> None:
     path = PROBLEMS / "dual_arm_box.toml"
     p = poe.Problem.from_toml(path)

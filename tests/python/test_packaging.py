@@ -15,6 +15,8 @@ import subprocess
 import venv
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -24,6 +26,7 @@ def run(cmd, cwd: Path, env: dict) -> str:
     return done.stdout
 
 
+@pytest.mark.slow
 def test_editable_install_in_a_fresh_venv(tmp_path: Path) -> None:
     repo = tmp_path / "repo"
     junk = shutil.ignore_patterns("build", "*.egg-info", "libpoe", "_poe_cffi*", "__pycache__",

@@ -348,6 +348,7 @@ def test_bad_input_is_one_clear_error(lifter: Path, tmp_path: Path) -> None:
             f"poe {what}: {run.stderr!r} does not say {expected!r}"
 
 
+@pytest.mark.slow
 def test_make_demo_smoke(tmp_path: Path) -> None:
     """make demo at reduced size: its own build folder, the weightlifter
     alone at 15 iterations, every output and the table."""
