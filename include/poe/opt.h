@@ -380,8 +380,8 @@ int poe_opt_refinable(int status, double violation);
  * the finer basis: its trajectory variables written to xi ((2 (m - p) + p)
  * n values suffice), to which fine->trajectory.initial points, its
  * duration and payload mass; its check times at least one at each knot
- * (limits.check_points raised to the spans + 1). fine may be pb. POE_ERR_SIZE when the finer
- * basis would exceed POE_MAX_CONTROL_POINTS. */
+ * (limits.check_points raised to the spans + 1). fine may be pb.
+ * POE_ERR_SIZE when the finer basis would exceed POE_MAX_CONTROL_POINTS. */
 poe_status poe_opt_refine_problem(const poe_opt_problem *pb, const poe_real *x,
                                   poe_opt_problem *fine, poe_real *xi, const char **why);
 
